@@ -1,0 +1,17 @@
+# libawc: the VTK-free codec.  No VTK header may be included under codec/.
+add_library(awc
+  src/TriangleMesh.cpp
+  src/LevelMesh.cpp
+  src/ProgressiveHierarchy.cpp
+  src/HierarchyRecord.cpp
+  src/SecondDifference.cpp
+  src/PredictionStencil.cpp
+  src/LocalFrame.cpp
+  src/WaveletTransform.cpp
+)
+add_library(AWC::awc ALIAS awc)
+target_include_directories(awc
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(awc PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE PkgConfig::ZSTD)
+target_compile_options(awc PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)

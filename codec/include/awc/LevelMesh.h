@@ -1,0 +1,61 @@
+// LevelMesh: the connectivity of one level S_n of the hierarchy, changed in
+// place by half-edge collapses.  Used by simplification, by replaying a stored
+// hierarchy, and by the stencil builder, which reads each level before its
+// batch is collapsed.  Only the construction stage uses it; the per-frame path
+// works on the flat arrays the transform precomputes from it.
+#pragma once
+
+#include "awc/TriangleMesh.h"
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace awc {
+
+class LevelMesh {
+public:
+  explicit LevelMesh(const TriangleMesh& mesh);
+
+  int32_t numVertices() const { return int32_t(vertexTriangles_.size()); }
+  bool alive(int32_t v) const { return alive_[size_t(v)] != 0; }
+  int32_t aliveVertexCount() const { return aliveCount_; }
+  const std::array<int32_t, 3>& triangle(int32_t t) const { return triangles_[size_t(t)]; }
+  const std::vector<int32_t>& trianglesOf(int32_t v) const { return vertexTriangles_[size_t(v)]; }
+
+  // The one-ring of v in counter-clockwise order (the triangles' orientation).
+  // Closed ring: every neighbour once, ring[k], ring[k+1] and v form a triangle.
+  // Open ring (v on the boundary): a chain from one boundary neighbour to the
+  // other.  Returns false if v's triangles do not form one fan.
+  bool orderedRing(int32_t v, std::vector<int32_t>& ring, bool& boundary) const;
+  // Neighbours of v in ascending order.
+  void sortedNeighbours(int32_t v, std::vector<int32_t>& out) const;
+  bool isBoundaryVertex(int32_t v) const;
+  // Vertices opposite to edge (a, b) in its triangles; returns their count.
+  int32_t opposite(int32_t a, int32_t b, int32_t out[2]) const;
+
+  // Topological validity of the half-edge collapse v -> u: u is a neighbour,
+  // the link condition holds (with a virtual vertex joined to the boundary,
+  // so boundaries stay manifold), a boundary vertex moves only along its
+  // boundary edge, and boundary "ears" (one triangle) are kept.  On false,
+  // *reason names the rule that failed.
+  bool canCollapse(int32_t v, int32_t u, const char** reason = nullptr) const;
+
+  // Half-edge collapse v -> u: triangles with both disappear, the others
+  // replace v by u.  The caller has checked validity.
+  void collapse(int32_t v, int32_t u);
+
+  // Every edge in at most two triangles with opposite directions, and every
+  // alive vertex's triangles one fan.  Used by tests and record validation.
+  bool isManifold() const;
+
+private:
+  std::vector<std::array<int32_t, 3>> triangles_;
+  std::vector<uint8_t> triangleAlive_;
+  std::vector<std::vector<int32_t>> vertexTriangles_;
+  std::vector<uint8_t> alive_;
+  int32_t aliveCount_ = 0;
+};
+
+} // namespace awc

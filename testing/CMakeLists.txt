@@ -1,0 +1,11 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+if(AWC_BUILD_PARAVIEW)
+  add_subdirectory(support)  # awc_testing_vtk: .pvd loader for the shared data
+endif()
+add_subdirectory(codec)
+add_subdirectory(benchmarks)
+if(AWC_BUILD_PARAVIEW)
+  add_subdirectory(paraview)
+endif()

@@ -1,0 +1,171 @@
+#include "MeshFixtures.h"
+
+#include "awc/Error.h"
+#include "awc/LevelMesh.h"
+#include "awc/ProgressiveHierarchy.h"
+
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cmath>
+#include <set>
+
+using awc::LevelMesh;
+using awc::ProgressiveHierarchy;
+using awc::TriangleMesh;
+
+namespace {
+
+struct Case {
+  const char* name;
+  awc_test::PolyMesh mesh;
+};
+
+std::vector<Case> cases() {
+  return {{"cloth quads", awc_test::clothGrid(40, 30, true, 0.25)},
+          {"cloth triangles", awc_test::clothGrid(33, 33, false, 0.0, 0.3)},
+          {"sphere", awc_test::icosphere(4)},
+          {"three components", awc_test::multiComponentMesh()}};
+}
+
+double normalTurnCos(const double* p, const std::array<int32_t, 3>& before, const std::array<int32_t, 3>& after) {
+  auto normal = [&](const std::array<int32_t, 3>& t, double n[3]) {
+    const double* a = p + 3 * t[0];
+    const double* b = p + 3 * t[1];
+    const double* c = p + 3 * t[2];
+    const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    n[0] = u[1] * w[2] - u[2] * w[1], n[1] = u[2] * w[0] - u[0] * w[2], n[2] = u[0] * w[1] - u[1] * w[0];
+  };
+  double n0[3], n1[3];
+  normal(before, n0);
+  normal(after, n1);
+  return (n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2]) /
+         std::sqrt((n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2]) * (n1[0] * n1[0] + n1[1] * n1[1] + n1[2] * n1[2]));
+}
+
+} // namespace
+
+TEST(ProgressiveHierarchy, EveryNonBaseVertexIsRemovedExactlyOnce) {
+  for (const Case& c : cases()) {
+    SCOPED_TRACE(c.name);
+    TriangleMesh m = c.mesh.triangulate();
+    ProgressiveHierarchy h = ProgressiveHierarchy::build(m);
+    std::vector<int> seen(size_t(m.numVertices()), 0);
+    for (const auto& col : h.collapses()) ++seen[size_t(col.vertex)];
+    for (int32_t v : h.baseVertices()) seen[size_t(v)] += 10;
+    for (int32_t v = 0; v < m.numVertices(); ++v) {
+      ASSERT_TRUE(seen[size_t(v)] == 1 || seen[size_t(v)] == 10) << "vertex " << v;
+      EXPECT_EQ(h.batchOf(v) < 0, seen[size_t(v)] == 10);
+    }
+    EXPECT_GT(h.numBatches(), 5);
+    // Simplification goes down to a small base mesh per component.
+    EXPECT_LE(int(h.baseVertices().size()), 30 * m.diagnostics().components) << h.baseVertices().size();
+  }
+}
+
+TEST(ProgressiveHierarchy, EveryLevelIsManifoldAndBatchesAreIndependent) {
+  for (const Case& c : cases()) {
+    SCOPED_TRACE(c.name);
+    TriangleMesh m = c.mesh.triangulate();
+    ProgressiveHierarchy h = ProgressiveHierarchy::build(m);
+    const double* p = m.positions().data();
+    std::vector<int32_t> nb, mark(size_t(m.numVertices()), -1);
+    int levels = 0;
+    h.replay(m, [&](int32_t b, const LevelMesh& level) {
+      ++levels;
+      ASSERT_TRUE(level.isManifold()) << "level before batch " << b;
+      if (b == h.numBatches()) return;
+      for (int32_t i = h.batchOffsets()[size_t(b)]; i < h.batchOffsets()[size_t(b) + 1]; ++i) {
+        const auto col = h.collapses()[size_t(i)];
+        ASSERT_TRUE(level.canCollapse(col.vertex, col.target));
+        // Closed one-rings of one batch are disjoint.
+        level.sortedNeighbours(col.vertex, nb);
+        nb.push_back(col.vertex);
+        for (int32_t x : nb) {
+          ASSERT_NE(mark[size_t(x)], b) << "vertex " << x << " in two regions of batch " << b;
+          mark[size_t(x)] = b;
+        }
+        // Boundary vertices move only along the boundary.
+        if (level.isBoundaryVertex(col.vertex)) {
+          int32_t o[2];
+          EXPECT_EQ(level.opposite(col.vertex, col.target, o), 1);
+        }
+        // No triangle normal flips in M_par.
+        for (int32_t t : level.trianglesOf(col.vertex)) {
+          auto tr = level.triangle(t);
+          if (tr[0] == col.target || tr[1] == col.target || tr[2] == col.target) continue;
+          auto moved = tr;
+          for (auto& x : moved)
+            if (x == col.vertex) x = col.target;
+          EXPECT_GT(normalTurnCos(p, tr, moved), 0.0);
+        }
+      }
+    });
+    EXPECT_EQ(levels, h.numBatches() + 1);
+  }
+}
+
+TEST(ProgressiveHierarchy, RecordRoundTripGivesTheIdenticalHierarchy) {
+  for (const Case& c : cases()) {
+    SCOPED_TRACE(c.name);
+    TriangleMesh m = c.mesh.triangulate();
+    ProgressiveHierarchy h = ProgressiveHierarchy::build(m);
+    const auto bytes = h.serialize();
+    ProgressiveHierarchy r = ProgressiveHierarchy::deserialize(bytes.data(), bytes.size(), m);
+    EXPECT_TRUE(r == h);
+    EXPECT_EQ(r.serialize(), bytes);
+    // A few bits per removed vertex.
+    EXPECT_LT(8.0 * double(bytes.size()) / double(h.collapses().size()), 12.0);
+  }
+}
+
+TEST(ProgressiveHierarchy, SameInputGivesTheSameBytesWhateverTheThreadCount) {
+  TriangleMesh m = awc_test::multiComponentMesh().triangulate();
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const auto one = ProgressiveHierarchy::build(m).serialize();
+  omp_set_num_threads(std::max(2, threads));
+  const auto many = ProgressiveHierarchy::build(m).serialize();
+  const auto again = ProgressiveHierarchy::build(m).serialize();
+  omp_set_num_threads(threads);
+  EXPECT_EQ(one, many);
+  EXPECT_EQ(many, again);
+}
+
+TEST(ProgressiveHierarchy, KeepsIsolatedAndNonManifoldVerticesInTheBase) {
+  awc_test::PolyMesh g = awc_test::clothGrid(12, 12, false);
+  // A second fan at the grid's corner vertex 0 (a bow-tie), and an isolated point.
+  const int64_t n = g.numPoints();
+  g.points.insert(g.points.end(), {-0.1, -0.05, 0, -0.05, -0.1, 0, 9, 9, 9});
+  g.cells.connectivity.insert(g.cells.connectivity.end(), {0, n, n + 1});
+  g.cells.offsets.push_back(int64_t(g.cells.connectivity.size()));
+  TriangleMesh m = g.triangulate();
+  ASSERT_TRUE(m.vertexFlags()[0] & awc::kNonManifold);
+  ProgressiveHierarchy h = ProgressiveHierarchy::build(m);
+  EXPECT_EQ(h.batchOf(0), -1);
+  EXPECT_EQ(h.batchOf(int32_t(n + 2)), -1);
+}
+
+TEST(ProgressiveHierarchy, BadRecordsGiveErrorsNotCrashes) {
+  TriangleMesh m = awc_test::clothGrid(20, 20, true, 0.2).triangulate();
+  const auto bytes = ProgressiveHierarchy::build(m).serialize();
+  for (size_t cut = 0; cut < bytes.size(); ++cut)
+    EXPECT_THROW(ProgressiveHierarchy::deserialize(bytes.data(), cut, m), awc::Error) << "cut at " << cut;
+  // Flipped bytes: either a clean error or (rarely) another valid hierarchy.
+  for (size_t i = 0; i < bytes.size(); ++i) {
+    auto bad = bytes;
+    bad[i] ^= 0x5a;
+    try {
+      ProgressiveHierarchy h = ProgressiveHierarchy::deserialize(bad.data(), bad.size(), m);
+      EXPECT_EQ(h.numVertices(), m.numVertices());
+    } catch (const awc::Error&) {
+    }
+  }
+  TriangleMesh other = awc_test::clothGrid(21, 20, true, 0.2).triangulate();
+  try {
+    ProgressiveHierarchy::deserialize(bytes.data(), bytes.size(), other);
+    FAIL() << "record accepted for another mesh";
+  } catch (const awc::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("hierarchy record"), std::string::npos);
+  }
+}
