@@ -21,25 +21,17 @@ void ringMasks(size_t ringSize, bool boundary, std::vector<double>& alpha, std::
 // Orthonormal frame rows e1, e2, e3 (= normal) of one vertex from positions X.
 // A degenerate ring falls back to a frame from the ring centroid and the ring
 // polygon's area vector, and to the world axes as the last resort; all
-// branches depend on X only, so encoder and decoder take the same one for the
-// same positions.  Returns false when a fallback was used.
+// branches depend on X and the fixed threshold `tiny` only, so encoder and
+// decoder take the same one for the same positions.  Returns false when a
+// fallback was used.
 inline bool localFrame(const int32_t* ring, const double* alpha, const double* beta, int32_t n, const double* X,
-                       double e[3][3]) {
-  double t1[3] = {0, 0, 0}, t2[3] = {0, 0, 0}, c[3] = {0, 0, 0};
+                       double tiny, double e[3][3]) {
+  double t1[3] = {0, 0, 0}, t2[3] = {0, 0, 0};
   for (int32_t k = 0; k < n; ++k) {
     const double* p = X + 3 * size_t(ring[k]);
     for (int d = 0; d < 3; ++d) {
       t1[d] += alpha[k] * p[d];
       t2[d] += beta[k] * p[d];
-      c[d] += p[d];
-    }
-  }
-  double scale2 = 0;
-  for (int32_t k = 0; k < n; ++k) {
-    const double* p = X + 3 * size_t(ring[k]);
-    for (int d = 0; d < 3; ++d) {
-      const double q = p[d] - c[d] / n;
-      scale2 += q * q;
     }
   }
   auto crossInto = [](const double* a, const double* b, double* r) {
@@ -51,26 +43,28 @@ inline bool localFrame(const int32_t* ring, const double* alpha, const double* b
   double nn[3];
   crossInto(t1, t2, nn);
   const double l1 = n2(t1), l2 = n2(t2), ln = n2(nn);
-  const double tiny = 1e-24 * scale2;
-  bool primary = l1 > tiny && l2 > tiny && ln > 1e-18 * l1 * l2;
+  const bool primary = l1 > tiny && l2 > tiny && ln > 1e-18 * l1 * l2;
   if (!primary) {
     // Fallback: first ring vertex relative to the centroid, and the ring
     // polygon's area vector as the normal.
+    double c[3] = {0, 0, 0};
+    for (int32_t k = 0; k < n; ++k)
+      for (int d = 0; d < 3; ++d) c[d] += X[3 * size_t(ring[k]) + d] / n;
     const double* p0 = X + 3 * size_t(ring[0]);
-    for (int d = 0; d < 3; ++d) t1[d] = p0[d] - c[d] / n;
+    for (int d = 0; d < 3; ++d) t1[d] = p0[d] - c[d];
     nn[0] = nn[1] = nn[2] = 0;
     for (int32_t k = 0; k + 1 < n; ++k) {
       const double* a = X + 3 * size_t(ring[k]);
       const double* b = X + 3 * size_t(ring[k + 1]);
+      const double ca[3] = {a[0] - c[0], a[1] - c[1], a[2] - c[2]};
+      const double cb[3] = {b[0] - c[0], b[1] - c[1], b[2] - c[2]};
       double r[3];
-      double ca[3] = {a[0] - c[0] / n, a[1] - c[1] / n, a[2] - c[2] / n};
-      double cb[3] = {b[0] - c[0] / n, b[1] - c[1] / n, b[2] - c[2] / n};
       crossInto(ca, cb, r);
       for (int d = 0; d < 3; ++d) nn[d] += r[d];
     }
-    // Make t1 orthogonal to the normal.
     const double lnn = n2(nn);
     if (n2(t1) > tiny && lnn > tiny * tiny) {
+      // Make t1 orthogonal to the normal.
       const double proj = (t1[0] * nn[0] + t1[1] * nn[1] + t1[2] * nn[2]) / lnn;
       for (int d = 0; d < 3; ++d) t1[d] -= proj * nn[d];
     }
@@ -90,6 +84,21 @@ inline bool localFrame(const int32_t* ring, const double* alpha, const double* b
   // e2 = e3 x e1 completes an orthonormal right-handed frame.
   crossInto(e[2], e[0], e[1]);
   return primary;
+}
+
+// The degeneracy threshold of localFrame for a ring: a tiny fraction of the
+// ring's squared spread in M_par (fixed per vertex, so the per-frame path does
+// not measure it again).
+inline double frameThreshold(const int32_t* ring, int32_t n, const double* X) {
+  double c[3] = {0, 0, 0}, s = 0;
+  for (int32_t k = 0; k < n; ++k)
+    for (int d = 0; d < 3; ++d) c[d] += X[3 * size_t(ring[k]) + d] / n;
+  for (int32_t k = 0; k < n; ++k)
+    for (int d = 0; d < 3; ++d) {
+      const double q = X[3 * size_t(ring[k]) + d] - c[d];
+      s += q * q;
+    }
+  return 1e-24 * (s > 0 ? s : 1.0);
 }
 
 } // namespace awc

@@ -105,11 +105,15 @@ WaveletTransform WaveletTransform::build(const TriangleMesh& parametric, const P
     }
     w.levelOffsets_.push_back(int32_t(w.detailVertex_.size()));
   }
-  // Frames that already degenerate on M_par (reported, not an error).
+  // Degeneracy thresholds, and frames that already degenerate on M_par
+  // (reported, not an error).
+  w.frameTiny_.resize(size_t(w.numDetails()));
   for (int32_t i = 0; i < w.numDetails(); ++i) {
     double e[3][3];
     const int32_t r0 = w.ringOffsets_[size_t(i)], rn = w.ringOffsets_[size_t(i) + 1] - r0;
-    if (!localFrame(&w.ringVertex_[size_t(r0)], &w.ringAlpha_[size_t(r0)], &w.ringBeta_[size_t(r0)], rn, pos, e))
+    w.frameTiny_[size_t(i)] = frameThreshold(&w.ringVertex_[size_t(r0)], rn, pos);
+    if (!localFrame(&w.ringVertex_[size_t(r0)], &w.ringAlpha_[size_t(r0)], &w.ringBeta_[size_t(r0)], rn, pos,
+                    w.frameTiny_[size_t(i)], e))
       ++w.stats_.fallbackFrames;
   }
   return w;
@@ -141,7 +145,7 @@ void WaveletTransform::analyze(const double* X, double* base, double* details) c
     double e[3][3];
     const int32_t r0 = ringOffsets_[size_t(i)];
     localFrame(&ringVertex_[size_t(r0)], &ringAlpha_[size_t(r0)], &ringBeta_[size_t(r0)],
-               ringOffsets_[size_t(i) + 1] - r0, X, e);
+               ringOffsets_[size_t(i) + 1] - r0, X, frameTiny_[size_t(i)], e);
     const double s = scale_[size_t(i)];
     for (int a = 0; a < 3; ++a) details[3 * size_t(i) + a] = s * (e[a][0] * r[0] + e[a][1] * r[1] + e[a][2] * r[2]);
   }
@@ -157,7 +161,7 @@ inline void WaveletTransform::synthesizeOne(int32_t i, const double* details, do
   double e[3][3];
   const int32_t r0 = ringOffsets_[size_t(i)];
   localFrame(&ringVertex_[size_t(r0)], &ringAlpha_[size_t(r0)], &ringBeta_[size_t(r0)],
-             ringOffsets_[size_t(i) + 1] - r0, X, e);
+             ringOffsets_[size_t(i) + 1] - r0, X, frameTiny_[size_t(i)], e);
   const double inv = 1.0 / scale_[size_t(i)];
   const double* d = details + 3 * size_t(i);
   double* xv = X + 3 * size_t(detailVertex_[size_t(i)]);
@@ -168,18 +172,18 @@ void WaveletTransform::synthesize(const double* base, const double* details, dou
   const int32_t nb = numBase(), L = numLevels();
   for (int32_t i = 0; i < nb; ++i)
     for (int d = 0; d < 3; ++d) X[3 * size_t(baseVertex_[size_t(i)]) + d] = base[3 * i + d];
-  // One parallel region; a barrier between levels because a level reads the
-  // coarser ones.  Small coarse levels are not worth splitting.
+  // Levels grow from coarse to fine.  The small coarse ones run on this
+  // thread (a barrier costs more than they do); from the first level worth
+  // splitting on, one parallel region with a barrier per level, because a
+  // level reads the coarser ones.
+  int32_t l = 0;
+  for (; l < L && levelOffsets_[size_t(l) + 1] - levelOffsets_[size_t(l)] < kMinParallelLevel; ++l)
+    for (int32_t i = levelOffsets_[size_t(l)]; i < levelOffsets_[size_t(l) + 1]; ++i) synthesizeOne(i, details, X);
+  if (l == L) return;
 #pragma omp parallel
-  for (int32_t l = 0; l < L; ++l) {
-    const int32_t b = levelOffsets_[size_t(l)], e = levelOffsets_[size_t(l) + 1];
-    if (e - b < 256) {
-#pragma omp single
-      for (int32_t i = b; i < e; ++i) synthesizeOne(i, details, X);
-    } else {
+  for (int32_t m = l; m < L; ++m) {
 #pragma omp for schedule(static)
-      for (int32_t i = b; i < e; ++i) synthesizeOne(i, details, X);
-    }
+    for (int32_t i = levelOffsets_[size_t(m)]; i < levelOffsets_[size_t(m) + 1]; ++i) synthesizeOne(i, details, X);
   }
 }
 

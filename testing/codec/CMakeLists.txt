@@ -7,5 +7,10 @@ add_executable(awc_codec_tests
 )
 target_link_libraries(awc_codec_tests PRIVATE AWC::awc GTest::gtest GTest::gtest_main)
 target_include_directories(awc_codec_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(awc_codec_tests PRIVATE AWC_SHARED_DATA_DEFAULT="${PROJECT_SOURCE_DIR}/../shared/data")
+if(TARGET awc_testing_vtk)
+  # The shared reference sequences are read through VTK; without the ParaView
+  # side these tests are not built.
+  target_sources(awc_codec_tests PRIVATE SharedDataTest.cpp)
+  target_link_libraries(awc_codec_tests PRIVATE awc_testing_vtk)
+endif()
 gtest_discover_tests(awc_codec_tests TEST_PREFIX "codec." DISCOVERY_TIMEOUT 60)

@@ -95,8 +95,12 @@ TEST(WaveletTransform, RigidMotionChangesOnlyTheBaseCoordinates) {
 }
 
 TEST(WaveletTransform, BatchParallelSynthesisEqualsOneVertexAtATime) {
-  Built b = buildAll(awc_test::clothGrid(80, 70, true, 0.3));  // levels big enough to split
+  Built b = buildAll(awc_test::clothGrid(200, 160, true, 0.3));
   const WaveletTransform& w = b.transform;
+  int32_t largest = 0;
+  for (int32_t l = 0; l < w.numLevels(); ++l)
+    largest = std::max(largest, w.levelOffsets()[size_t(l) + 1] - w.levelOffsets()[size_t(l)]);
+  ASSERT_GE(largest, WaveletTransform::kMinParallelLevel) << "the parallel path is not exercised";
   std::vector<double> base(3 * size_t(w.numBase())), det(3 * size_t(w.numDetails()));
   w.analyze(deform(b.mesh.positions(), 0.9).data(), base.data(), det.data());
   // Perturb the details as a quantizer would.

@@ -50,8 +50,9 @@ public:
   // base vertices in baseVertex() order).  details: 3 * numDetails, each
   // (tangent1, tangent2, normal) in the local frame, times scale.
   void analyze(const double* positions, double* base, double* details) const;
-  // Inverse of analyze; batches in parallel (OpenMP), vertices of a batch in
-  // any order.
+  // Inverse of analyze; vertices of a level in any order, levels of at least
+  // kMinParallelLevel coefficients split across OpenMP threads.
+  static constexpr int32_t kMinParallelLevel = 2048;
   void synthesize(const double* base, const double* details, double* positions) const;
   // The same, one vertex at a time in coefficient order; the reference the
   // parallel version is tested against.
@@ -90,6 +91,7 @@ private:
   std::vector<int32_t> ringVertex_;
   std::vector<double> ringAlpha_;
   std::vector<double> ringBeta_;
+  std::vector<double> frameTiny_;  // per coefficient, see localFrame()
   TransformStatistics stats_;
 };
 
