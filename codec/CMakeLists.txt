@@ -8,6 +8,9 @@ add_library(awc
   src/PredictionStencil.cpp
   src/LocalFrame.cpp
   src/WaveletTransform.cpp
+  src/RangeCoder.cpp
+  src/BitplaneCoder.cpp
+  src/Crc32.cpp
 )
 add_library(AWC::awc ALIAS awc)
 target_include_directories(awc

@@ -27,6 +27,7 @@ packages=(
   python3-mpi4py
   # AWC additions
   libomp-dev zstd python3-numpy python3-matplotlib
+  clang-14 libclang-rt-14-dev
 )
 
 missing=()

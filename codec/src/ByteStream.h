@@ -5,6 +5,7 @@
 
 #include "awc/Error.h"
 
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <string>
@@ -17,6 +18,29 @@ public:
   void u8(uint8_t v) { bytes_.push_back(v); }
   void u32(uint32_t v) {
     for (int k = 0; k < 4; ++k) bytes_.push_back(uint8_t(v >> (8 * k)));
+  }
+  void u16(uint16_t v) {
+    bytes_.push_back(uint8_t(v));
+    bytes_.push_back(uint8_t(v >> 8));
+  }
+  void u64(uint64_t v) {
+    for (int k = 0; k < 8; ++k) bytes_.push_back(uint8_t(v >> (8 * k)));
+  }
+  void f64(double v) {
+    uint64_t u;
+    std::memcpy(&u, &v, 8);
+    u64(u);
+  }
+  void f32(float v) {
+    uint32_t u;
+    std::memcpy(&u, &v, 4);
+    u32(u);
+  }
+  void svarint(int64_t v) { varint((uint64_t(v) << 1) ^ uint64_t(v >> 63)); }
+  void raw(const uint8_t* p, size_t n) { bytes_.insert(bytes_.end(), p, p + n); }
+  void string(const std::string& s) {
+    varint(s.size());
+    raw(reinterpret_cast<const uint8_t*>(s.data()), s.size());
   }
   void varint(uint64_t v) {
     while (v >= 0x80) {
@@ -46,6 +70,52 @@ public:
     for (int k = 0; k < 4; ++k) v |= uint32_t(p_[k]) << (8 * k);
     p_ += 4;
     return v;
+  }
+  uint16_t u16() {
+    need(2);
+    const uint16_t v = uint16_t(p_[0] | (p_[1] << 8));
+    p_ += 2;
+    return v;
+  }
+  uint64_t u64() {
+    need(8);
+    uint64_t v = 0;
+    for (int k = 0; k < 8; ++k) v |= uint64_t(p_[k]) << (8 * k);
+    p_ += 8;
+    return v;
+  }
+  double f64() {
+    const uint64_t u = u64();
+    double v;
+    std::memcpy(&v, &u, 8);
+    return v;
+  }
+  float f32() {
+    const uint32_t u = u32();
+    float v;
+    std::memcpy(&v, &u, 4);
+    return v;
+  }
+  // A finite double (header fields that must be numbers).
+  double finite(const char* field) {
+    const double v = f64();
+    if (!std::isfinite(v)) throw Error(what_ + ": " + field + " is not a finite number");
+    return v;
+  }
+  int64_t svarint() {
+    const uint64_t u = varint();
+    return int64_t(u >> 1) ^ -int64_t(u & 1);
+  }
+  const uint8_t* raw(size_t n) {
+    need(n);
+    const uint8_t* p = p_;
+    p_ += n;
+    return p;
+  }
+  std::string string(size_t limit = 4096) {
+    const size_t n = size_t(varint(limit, "string length"));
+    const uint8_t* p = raw(n);
+    return std::string(reinterpret_cast<const char*>(p), n);
   }
   uint64_t varint() {
     uint64_t v = 0;
