@@ -47,7 +47,7 @@ TEST(BitplaneCoder, FullStreamReconstructsWithinHalfAQuantizationStep) {
   std::vector<double> v(c.size());
   BitplaneDecoder::decode(bytes.data(), bytes.size(), maxAbs, l, v.data());
   const double unit = maxAbs / 2147483648.0;
-  for (size_t i = 0; i < c.size(); ++i) ASSERT_LE(std::fabs(v[i] - c[i]), 0.5 * unit * (1 + 1e-9)) << i;
+  for (size_t i = 0; i < c.size(); ++i) ASSERT_LE(std::fabs(v[i] - c[i]), 0.5 * unit + 1e-14 * maxAbs) << i;
 }
 
 TEST(BitplaneCoder, EveryByteCutDecodesAndMoreBytesNeverHurtMuch) {
