@@ -11,6 +11,15 @@ add_library(awc
   src/RangeCoder.cpp
   src/BitplaneCoder.cpp
   src/Crc32.cpp
+  src/Metrics.cpp
+  src/Zstd.cpp
+  src/StaticCodec.cpp
+  src/StaticPart.cpp
+  src/ParametricGeometry.cpp
+  src/SequenceModel.cpp
+  src/AwcFile.cpp
+  src/Encoder.cpp
+  src/Decoder.cpp
 )
 add_library(AWC::awc ALIAS awc)
 target_include_directories(awc

@@ -37,7 +37,7 @@ struct EdgeUse {
 } // namespace
 
 TriangleMesh TriangleMesh::fromPolygons(const double* points, int64_t numPoints,
-                                        const PolygonCells& cells) {
+                                        const PolygonCells& cells, const std::vector<uint8_t>* quadSplits) {
   if (numPoints <= 0) throw Error("mesh: no points");
   if (numPoints > int64_t(INT32_MAX / 4)) throw Error("mesh: too many points (" + std::to_string(numPoints) + ")");
   const int64_t numCells = cells.numCells();
@@ -73,9 +73,18 @@ TriangleMesh TriangleMesh::fromPolygons(const double* points, int64_t numPoints,
       tris.push_back(int32_t(cc));
       triCell.push_back(c);
     };
-    if (n == 4 && dist2(points, id[1], id[3]) < dist2(points, id[0], id[2])) {
-      emit(id[0], id[1], id[3]);
-      emit(id[1], id[2], id[3]);
+    if (n == 4) {
+      const size_t k = m.quadSplits_.size();
+      if (quadSplits && k >= quadSplits->size()) throw Error("mesh: fewer quad diagonals given than quads");
+      const uint8_t split = quadSplits ? (*quadSplits)[k] : uint8_t(dist2(points, id[1], id[3]) < dist2(points, id[0], id[2]));
+      m.quadSplits_.push_back(split);
+      if (split) {
+        emit(id[0], id[1], id[3]);
+        emit(id[1], id[2], id[3]);
+      } else {
+        emit(id[0], id[1], id[2]);
+        emit(id[0], id[2], id[3]);
+      }
     } else {
       for (int64_t k = 1; k + 1 < n; ++k) emit(id[0], id[k], id[k + 1]);
     }
@@ -125,6 +134,13 @@ TriangleMesh TriangleMesh::fromTriangles(const double* points, int64_t numPoints
   cells.connectivity.assign(triangles, triangles + 3 * numTriangles);
   for (int64_t t = 0; t <= numTriangles; ++t) cells.offsets[size_t(t)] = 3 * t;
   return fromPolygons(points, numPoints, cells);
+}
+
+void TriangleMesh::setPositions(const double* points) {
+  for (size_t i = 0; i < positions_.size(); ++i)
+    if (!std::isfinite(points[i]))
+      throw Error("mesh: vertex " + std::to_string(i / 3) + " has a non-finite coordinate");
+  std::copy(points, points + positions_.size(), positions_.begin());
 }
 
 double TriangleMesh::boundingBoxDiagonal() const {

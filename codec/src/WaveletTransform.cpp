@@ -56,7 +56,15 @@ WaveletTransform WaveletTransform::build(const TriangleMesh& parametric, const P
       finestMeanArea = count ? sum / double(count) : 1.0;
       if (!(finestMeanArea > 0)) finestMeanArea = 1.0;
     }
-    if (b == hierarchy.numBatches()) return;
+    if (b == hierarchy.numBatches()) {
+      w.baseScale_.assign(w.baseVertex_.size(), 1.0);
+      for (size_t k = 0; k < w.baseVertex_.size(); ++k) {
+        double a = 0;
+        for (int32_t t : level.trianglesOf(w.baseVertex_[k])) a += triArea(t);
+        if (options.normalizeDetails && a > 0) w.baseScale_[k] = std::sqrt(a / finestMeanArea);
+      }
+      return;
+    }
     const int32_t begin = hierarchy.batchOffsets()[size_t(b)], end = hierarchy.batchOffsets()[size_t(b) + 1];
     auto& out = batches[size_t(b)];
     out.resize(size_t(end - begin));

@@ -48,8 +48,12 @@ public:
   TriangleMesh() = default;
 
   // points: 3 * numPoints doubles (x, y, z interleaved).  Throws awc::Error.
+  // quadSplits: if given, the diagonal of the k-th quad (0: 0-2, 1: 1-3), as a
+  // decoder has it from the file before it has positions; otherwise each quad
+  // is split along its shorter diagonal.  quadSplits() tells the choice.
   static TriangleMesh fromPolygons(const double* points, int64_t numPoints,
-                                   const PolygonCells& cells);
+                                   const PolygonCells& cells,
+                                   const std::vector<uint8_t>* quadSplits = nullptr);
   static TriangleMesh fromTriangles(const double* points, int64_t numPoints,
                                     const int32_t* triangles, int64_t numTriangles);
 
@@ -62,6 +66,11 @@ public:
   const std::vector<int32_t>& vertexComponent() const { return component_; } // -1: isolated
   const MeshDiagnostics& diagnostics() const { return diagnostics_; }
 
+  const std::vector<uint8_t>& quadSplits() const { return quadSplits_; }
+
+  // Replaces the positions (same vertex count; finite); connectivity stays.
+  void setPositions(const double* points);
+
   // Length of the bounding-box diagonal of positions().
   double boundingBoxDiagonal() const;
 
@@ -71,6 +80,7 @@ private:
   std::vector<double> positions_;
   std::vector<int32_t> triangles_;
   std::vector<int64_t> triangleToCell_;
+  std::vector<uint8_t> quadSplits_;
   std::vector<uint8_t> flags_;
   std::vector<int32_t> component_;
   MeshDiagnostics diagnostics_;

@@ -64,6 +64,10 @@ public:
   const std::vector<int32_t>& detailVertex() const { return detailVertex_; }
   const std::vector<int32_t>& levelOffsets() const { return levelOffsets_; }
   const std::vector<double>& detailScale() const { return scale_; }
+  // The same normalization for base vertices (their one-ring on the base
+  // mesh; 1 for a vertex in no triangle), for coders that code base
+  // coordinates beside the details.
+  const std::vector<double>& baseScale() const { return baseScale_; }
   const TransformStatistics& statistics() const { return stats_; }
 
   // CSR prediction stencil of coefficient i: weights sum to one.
@@ -82,6 +86,7 @@ private:
   std::vector<int32_t> detailVertex_;
   std::vector<int32_t> levelOffsets_{0};
   std::vector<double> scale_;
+  std::vector<double> baseScale_;
   // prediction weights
   std::vector<int32_t> stencilOffsets_{0};
   std::vector<int32_t> stencilVertex_;

@@ -1,0 +1,78 @@
+// awc::Decoder: random access to the frames of an .awc file at a chosen
+// budget.  open() reads the header and the frame index only; the first
+// frame() call decodes the static part (parametric mesh, hierarchy,
+// stencils), which then serves every later call.  The decoder keeps the
+// reference chain, so sequential playback costs one frame per call and
+// random access at most one keyframe interval.
+#pragma once
+
+#include "awc/DataArray.h"
+#include "awc/EncoderOptions.h"
+#include "awc/TriangleMesh.h"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace awc {
+
+struct Budget {
+  enum Kind : uint8_t {
+    Full = 0,           // everything stored
+    BitsPerVertex = 1,  // read at most value bits per vertex of each frame
+    RelativeRmse = 2,   // the least stored bytes whose RMSE / diagonal <= value
+    KGError = 3,        // ... whose KG error (percent) <= value
+    MaxError = 4,       // ... whose max vertex error / diagonal <= value
+  };
+  Kind kind = Full;
+  double value = 0;
+  bool operator==(const Budget& o) const { return kind == o.kind && value == o.value; }
+};
+
+struct DecodedFrame {
+  double time = 0;
+  std::vector<double> positions;  // 3 * numPoints
+  std::vector<DataArray> arrays;  // the frame's time-varying arrays
+  uint32_t bytesUsed = 0;
+  double bitsPerVertex = 0;       // geometry bits read per vertex
+  // Errors the encoder measured at the truncation point at or below the
+  // budget (relative to the diagonal; KG in percent).  Exact when the budget
+  // is an error target; valid only without drift.
+  double rmseBound = 0, maxErrorBound = 0, kgBound = 0;
+  bool drift = false;  // a reference in the chain was read below its reference budget
+};
+
+class Decoder {
+public:
+  Decoder();
+  ~Decoder();
+  Decoder(const Decoder&) = delete;
+  Decoder& operator=(const Decoder&) = delete;
+
+  void open(const std::string& path);
+  int64_t numFrames() const;
+  int64_t numPoints() const;
+  int64_t numCells() const;
+  const std::vector<double>& times() const;
+  const EncoderOptions& options() const;
+  double diagonal() const;
+  // Stored geometry bits per vertex of frame i, and the smallest budget that
+  // decodes frame i without drift.
+  double storedBitsPerVertex(int64_t i) const;
+  double referenceBitsPerVertex(int64_t i) const;
+  char frameType(int64_t i) const;
+  uint64_t fileBytes() const;
+
+  // The user's cells and static arrays (decodes the static part).
+  const PolygonCells& cells();
+  const std::vector<DataArray>& staticArrays();
+
+  void frame(int64_t i, const Budget& budget, DecodedFrame& out);
+  DecodedFrame frame(int64_t i, const Budget& budget = {});
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+} // namespace awc

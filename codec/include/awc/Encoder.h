@@ -1,0 +1,62 @@
+// awc::Encoder: compresses a time series of one mesh into an .awc file.
+//
+//   awc::Encoder e;
+//   e.open("run.awc", frame0, numPoints, cells, options);  // frame0: the parametric frame
+//   for (each time step) e.addFrame(time, positions, arrays);  // every frame, frame 0 too
+//   e.finish();
+//
+// Memory stays independent of the frame count (apart from the index, about
+// 100 bytes per frame); the file appears only when finish() succeeds.
+#pragma once
+
+#include "awc/DataArray.h"
+#include "awc/EncoderOptions.h"
+#include "awc/TriangleMesh.h"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace awc {
+
+struct EncodedFrameStats {
+  double time = 0;
+  char type = 'I';
+  uint32_t geometryBytes = 0;
+  double rmse = 0, maxError = 0, kg = 0;  // of the stored frame; rmse/max relative to the diagonal
+};
+
+struct EncoderStats {
+  uint64_t fileBytes = 0;
+  uint64_t staticBytes = 0;          // STAT section payload
+  uint64_t connectivityBytes = 0;    // cells + quad diagonals
+  uint64_t parametricGeometryBytes = 0;
+  uint64_t hierarchyBytes = 0;
+  int64_t numPoints = 0, baseVertices = 0, levels = 0;
+  double diagonal = 0;
+  std::vector<EncodedFrameStats> frames;
+};
+
+class Encoder {
+public:
+  Encoder();
+  ~Encoder();
+  Encoder(const Encoder&) = delete;
+  Encoder& operator=(const Encoder&) = delete;
+
+  // firstFrame: 3 * numPoints doubles, the parametric frame M_par.  Throws
+  // awc::Error for a mesh or options the codec cannot take.
+  void open(const std::string& path, const double* firstFrame, int64_t numPoints, const PolygonCells& cells,
+            const EncoderOptions& options = {}, const std::vector<DataArray>& staticArrays = {});
+  // Times must increase.  arrays: time-varying point/cell data (lossless).
+  void addFrame(double time, const double* positions, const std::vector<DataArray>& arrays = {});
+  // Writes the index and moves the file into place.
+  const EncoderStats& finish();
+  const EncoderStats& stats() const;
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+} // namespace awc

@@ -1,0 +1,43 @@
+// Options of awc::Encoder, with their defaults.  Every option is recorded in
+// the file's header.
+#pragma once
+
+#include "awc/ProgressiveHierarchy.h"
+#include "awc/WaveletTransform.h"
+
+#include <cstdint>
+
+namespace awc {
+
+enum class FrameMode : uint8_t { IOnly = 0, PFrames = 1 };
+
+enum class RateMode : uint8_t {
+  FixedBitsPerVertex = 0,  // bitsPerVertex bits per vertex per frame
+  RelativeRmse = 1,        // per frame: RMSE / bbox diagonal <= targetError
+  KGError = 2,             // per frame: KG error (percent) <= targetError
+  MaxError = 3,            // per frame: max vertex error / diagonal <= targetError (guaranteed)
+};
+
+enum class ContextModel : uint8_t {
+  Single = 0,        // one adaptive model for every coefficient
+  AxisAndLevel = 1,  // per axis (tangent 1, tangent 2, normal, base) x level class
+};
+
+struct EncoderOptions {
+  RateMode rateMode = RateMode::FixedBitsPerVertex;
+  double bitsPerVertex = 4.0;  // FixedBitsPerVertex: geometry bits per vertex per frame
+  double targetError = 1e-4;   // the other rate modes
+  FrameMode frameMode = FrameMode::PFrames;
+  int32_t keyframeInterval = 32;  // an I-frame every this many frames (P-frames mode)
+  // The reference of a P-frame is the previous frame decoded at this budget;
+  // 0 means the full stored frame (closed loop at the encoded rate).  Readers
+  // at or above it decode without drift.
+  double referenceBitsPerVertex = 0;
+  PredictorWeights weights = PredictorWeights::Anisotropic;
+  int32_t parametricBits = 20;  // quantization of the parametric frame, per coordinate
+  ContextModel contexts = ContextModel::AxisAndLevel;
+  int32_t truncationPoints = 12;  // entries of each frame's truncation table
+  HierarchyOptions hierarchy;
+};
+
+} // namespace awc

@@ -1,0 +1,312 @@
+#include "AwcFile.h"
+
+#include "ByteStream.h"
+#include "Crc32.h"
+#include "awc/Error.h"
+
+#include <cerrno>
+#include <cstring>
+#include <unistd.h>
+
+namespace awc {
+namespace {
+
+const uint8_t kMagic[8] = {0x89, 'A', 'W', 'C', '\r', '\n', 0x1a, '\n'};
+const char kTrailerMagic[4] = {'A', 'W', 'C', 'E'};
+constexpr size_t kSectionOverhead = 4 + 8 + 4;  // tag, length, crc
+
+std::string tagText(const uint8_t* t) { return std::string(reinterpret_cast<const char*>(t), 4); }
+
+} // namespace
+
+std::vector<uint8_t> encodeHeader(const SequenceHeader& h) {
+  ByteWriter w;
+  const EncoderOptions& o = h.options;
+  w.u64(h.numPoints);
+  w.u64(h.numCells);
+  w.u8(uint8_t(o.rateMode));
+  w.f64(o.bitsPerVertex);
+  w.f64(o.targetError);
+  w.u8(uint8_t(o.frameMode));
+  w.u32(uint32_t(o.keyframeInterval));
+  w.f64(o.referenceBitsPerVertex);
+  w.u8(uint8_t(o.weights));
+  w.u32(uint32_t(o.parametricBits));
+  w.u8(uint8_t(o.contexts));
+  w.u32(uint32_t(o.truncationPoints));
+  w.u32(uint32_t(o.hierarchy.baseVerticesPerComponent));
+  w.f64(o.hierarchy.edgeLengthCapFactor);
+  w.f64(o.hierarchy.maxNormalTurn);
+  w.f64(o.hierarchy.minTriangleQuality);
+  w.f64(o.hierarchy.boundaryCornerAngle);
+  for (int k = 0; k < 3; ++k) w.f64(h.boundsMin[k]);
+  for (int k = 0; k < 3; ++k) w.f64(h.boundsMax[k]);
+  w.f64(h.diagonal);
+  w.u32(h.numBlocks);
+  return std::move(w.bytes());
+}
+
+SequenceHeader decodeHeader(const uint8_t* data, size_t size) {
+  // Fields a newer minor version appends after these are ignored.
+  ByteReader r(data, size, "section HEAD");
+  SequenceHeader h;
+  EncoderOptions& o = h.options;
+  h.numPoints = r.u64();
+  h.numCells = r.u64();
+  if (h.numPoints == 0 || h.numPoints > (1ull << 30) || h.numCells > (1ull << 32))
+    throw Error("section HEAD: implausible point or cell count");
+  const uint8_t rate = r.u8();
+  if (rate > 3) throw Error("section HEAD: unknown rate mode");
+  o.rateMode = RateMode(rate);
+  o.bitsPerVertex = r.finite("bits per vertex");
+  o.targetError = r.finite("target error");
+  const uint8_t mode = r.u8();
+  if (mode > 1) throw Error("section HEAD: unknown frame mode");
+  o.frameMode = FrameMode(mode);
+  o.keyframeInterval = int32_t(r.u32());
+  o.referenceBitsPerVertex = r.finite("reference bits per vertex");
+  const uint8_t weights = r.u8();
+  if (weights > 1) throw Error("section HEAD: unknown predictor weights");
+  o.weights = PredictorWeights(weights);
+  o.parametricBits = int32_t(r.u32());
+  if (o.parametricBits < 8 || o.parametricBits > 30) throw Error("section HEAD: parametric bits out of range");
+  const uint8_t ctx = r.u8();
+  if (ctx > 1) throw Error("section HEAD: unknown context model");
+  o.contexts = ContextModel(ctx);
+  o.truncationPoints = int32_t(r.u32());
+  o.hierarchy.baseVerticesPerComponent = int32_t(r.u32());
+  o.hierarchy.edgeLengthCapFactor = r.finite("hierarchy option");
+  o.hierarchy.maxNormalTurn = r.finite("hierarchy option");
+  o.hierarchy.minTriangleQuality = r.finite("hierarchy option");
+  o.hierarchy.boundaryCornerAngle = r.finite("hierarchy option");
+  for (int k = 0; k < 3; ++k) h.boundsMin[k] = r.finite("bounds");
+  for (int k = 0; k < 3; ++k) h.boundsMax[k] = r.finite("bounds");
+  h.diagonal = r.finite("diagonal");
+  h.numBlocks = r.u32();
+  if (h.numBlocks != 1)
+    throw Error("section HEAD: " + std::to_string(h.numBlocks) +
+                " spatial blocks; this reader decodes files with one block");
+  return h;
+}
+
+std::vector<uint8_t> encodeIndex(const std::vector<FrameRecord>& frames) {
+  ByteWriter w;
+  w.varint(frames.size());
+  for (const FrameRecord& f : frames) {
+    w.f64(f.time);
+    w.u64(f.offset);
+    w.u64(f.payloadSize);
+    w.u32(f.geometryBytes);
+    w.u8(uint8_t(f.type));
+    w.varint(uint64_t(f.reference + 1));
+    w.f64(f.maxAbs);
+    w.f32(f.spread);
+    w.u32(f.referenceBytes);
+    w.varint(f.table.size());
+    for (const TruncationPoint& t : f.table) {
+      w.u32(t.bytes);
+      w.f32(t.rmse);
+      w.f32(t.maxError);
+    }
+  }
+  return std::move(w.bytes());
+}
+
+std::vector<FrameRecord> decodeIndex(const uint8_t* data, size_t size, uint64_t fileSize, uint64_t numPoints) {
+  ByteReader r(data, size, "section INDX");
+  // Each entry takes at least 47 bytes, which bounds the count.
+  const size_t n = size_t(r.varint(size / 47 + 1, "frame count"));
+  std::vector<FrameRecord> frames(n);
+  for (size_t i = 0; i < n; ++i) {
+    FrameRecord& f = frames[i];
+    const std::string where = "section INDX: frame " + std::to_string(i);
+    f.time = r.finite("time value");
+    f.offset = r.u64();
+    f.payloadSize = r.u64();
+    if (f.offset > fileSize || f.payloadSize > fileSize - f.offset)
+      throw Error(where + ": points outside the file");
+    f.geometryBytes = r.u32();
+    if (f.geometryBytes > f.payloadSize) throw Error(where + ": geometry larger than its section");
+    const uint8_t type = r.u8();
+    if (type > 1) throw Error(where + ": unknown frame type");
+    f.type = FrameType(type);
+    f.reference = int64_t(r.varint(i, "reference")) - 1;
+    if ((f.type == FrameType::P) != (f.reference >= 0) || (f.reference >= 0 && size_t(f.reference) != i - 1))
+      throw Error(where + ": inconsistent reference");
+    f.maxAbs = r.finite("coefficient scale");
+    if (f.maxAbs < 0) throw Error(where + ": negative coefficient scale");
+    f.spread = r.f32();
+    if (!std::isfinite(f.spread) || f.spread < 0) throw Error(where + ": bad frame spread");
+    f.referenceBytes = r.u32();
+    const size_t t = size_t(r.varint(64, "truncation table size"));
+    f.table.resize(t);
+    for (auto& p : f.table) {
+      p.bytes = r.u32();
+      p.rmse = r.f32();
+      p.maxError = r.f32();
+      if (p.bytes > f.geometryBytes || !std::isfinite(p.rmse) || !std::isfinite(p.maxError))
+        throw Error(where + ": bad truncation table");
+    }
+    if (i > 0 && !(f.time > frames[i - 1].time)) throw Error(where + ": time values not increasing");
+  }
+  (void)numPoints;
+  if (r.remaining() != 0) throw Error("section INDX: trailing bytes");
+  return frames;
+}
+
+// ---------------------------------------------------------------- writer
+
+AwcFileWriter::AwcFileWriter(const std::string& path) : path_(path) {
+  temp_ = path + ".tmp." + std::to_string(::getpid());
+  file_ = std::fopen(temp_.c_str(), "wb");
+  if (!file_) throw Error(path + ": cannot create (" + std::strerror(errno) + ")");
+  uint8_t head[16] = {};
+  std::memcpy(head, kMagic, 8);
+  head[8] = uint8_t(kFormatMajor), head[9] = uint8_t(kFormatMajor >> 8);
+  head[10] = uint8_t(kFormatMinor), head[11] = uint8_t(kFormatMinor >> 8);
+  write(head, 16);
+}
+
+AwcFileWriter::~AwcFileWriter() {
+  if (file_) {
+    std::fclose(file_);
+    std::remove(temp_.c_str());
+  }
+}
+
+void AwcFileWriter::write(const uint8_t* p, size_t n) {
+  if (n && std::fwrite(p, 1, n, file_) != n) throw Error(path_ + ": write failed (" + std::strerror(errno) + ")");
+  offset_ += n;
+}
+
+uint64_t AwcFileWriter::writeSection(const char tag[4], const std::vector<uint8_t>& payload) {
+  if (!file_) throw Error(path_ + ": writer already finished");
+  const uint64_t at = offset_;
+  ByteWriter w;
+  w.raw(reinterpret_cast<const uint8_t*>(tag), 4);
+  w.u64(payload.size());
+  write(w.bytes().data(), w.bytes().size());
+  write(payload.data(), payload.size());
+  ByteWriter c;
+  c.u32(crc32(payload.data(), payload.size()));
+  write(c.bytes().data(), 4);
+  return at;
+}
+
+void AwcFileWriter::finish(const std::vector<uint8_t>& indexPayload) {
+  const uint64_t indexOffset = writeSection("INDX", indexPayload);
+  ByteWriter t;
+  t.u64(indexOffset);
+  t.u32(crc32(t.bytes().data(), 8));
+  t.raw(reinterpret_cast<const uint8_t*>(kTrailerMagic), 4);
+  write(t.bytes().data(), t.bytes().size());
+  const bool ok = std::fflush(file_) == 0 && ::fsync(::fileno(file_)) == 0;
+  const bool closed = std::fclose(file_) == 0;
+  file_ = nullptr;
+  if (!ok || !closed || std::rename(temp_.c_str(), path_.c_str()) != 0) {
+    const std::string why = std::strerror(errno);
+    std::remove(temp_.c_str());
+    throw Error(path_ + ": cannot finish writing (" + why + ")");
+  }
+}
+
+// ---------------------------------------------------------------- reader
+
+AwcFileReader::AwcFileReader(const std::string& path) : path_(path) {
+  file_ = std::fopen(path.c_str(), "rb");
+  if (!file_) throw Error(path + ": cannot open (" + std::strerror(errno) + ")");
+  std::fseek(file_, 0, SEEK_END);
+  const long end = std::ftell(file_);
+  size_ = end > 0 ? uint64_t(end) : 0;
+  uint8_t head[16];
+  std::fseek(file_, 0, SEEK_SET);
+  if (size_ < 16 || std::fread(head, 1, 16, file_) != 16 || std::memcmp(head, kMagic, 8) != 0)
+    throw Error(path + ": not an AWC file");
+  const uint16_t major = uint16_t(head[8] | (head[9] << 8));
+  minor_ = uint16_t(head[10] | (head[11] << 8));
+  if (major > kFormatMajor)
+    throw Error(path + ": written in AWC format version " + std::to_string(major) + "." + std::to_string(minor_) +
+                ", newer than this reader (version " + std::to_string(kFormatMajor) + ")");
+  if (major == 0) throw Error(path + ": not an AWC file (format version 0)");
+
+  // Trailer -> index.
+  if (size_ < 16 + 16 + kSectionOverhead) throw Error(path + ": truncated file");
+  uint8_t trailer[16];
+  std::fseek(file_, long(size_ - 16), SEEK_SET);
+  if (std::fread(trailer, 1, 16, file_) != 16 || std::memcmp(trailer + 12, kTrailerMagic, 4) != 0)
+    throw Error(path + ": truncated or unfinished file (no index trailer)");
+  ByteReader tr(trailer, 16, path + ": trailer");
+  const uint64_t indexOffset = tr.u64();
+  if (tr.u32() != crc32(trailer, 8)) throw Error(path + ": trailer checksum mismatch (file corrupted)");
+
+  // Sections from the start: HEAD, then unknown ones skipped, until STAT.
+  std::vector<uint8_t> payload;
+  uint64_t at = 16, next = 0;
+  readSection(at, "HEAD", payload, &next);
+  header_ = decodeHeader(payload.data(), payload.size());
+  for (at = next;;) {
+    if (at + 12 > size_) throw Error(path + ": truncated file (no STAT section)");
+    uint8_t sh[12];
+    std::fseek(file_, long(at), SEEK_SET);
+    if (std::fread(sh, 1, 12, file_) != 12) throw Error(path + ": truncated file");
+    ByteReader hr(sh + 4, 8, path);
+    const uint64_t len = hr.u64();
+    if (std::memcmp(sh, "STAT", 4) == 0) {
+      staticOffset_ = at;
+      break;
+    }
+    if (len > size_ - at - kSectionOverhead) throw Error(path + ": section " + tagText(sh) + " runs past the end");
+    at += kSectionOverhead + len;
+  }
+  if (indexOffset >= size_) throw Error(path + ": index offset outside the file");
+  readSection(indexOffset, "INDX", payload);
+  try {
+    frames_ = decodeIndex(payload.data(), payload.size(), size_, header_.numPoints);
+  } catch (const Error& e) {
+    throw Error(path + ": " + e.what());
+  }
+}
+
+AwcFileReader::~AwcFileReader() {
+  if (file_) std::fclose(file_);
+}
+
+void AwcFileReader::readSection(uint64_t offset, const char tag[4], std::vector<uint8_t>& payload, uint64_t* next) {
+  const std::string name = std::string(tag, 4);
+  if (offset > size_ || size_ - offset < kSectionOverhead)
+    throw Error(path_ + ": section " + name + " is truncated");
+  uint8_t sh[12];
+  std::fseek(file_, long(offset), SEEK_SET);
+  if (std::fread(sh, 1, 12, file_) != 12) throw Error(path_ + ": section " + name + " is truncated");
+  if (std::memcmp(sh, tag, 4) != 0)
+    throw Error(path_ + ": expected section " + name + " at offset " + std::to_string(offset) + ", found '" +
+                tagText(sh) + "' (file corrupted)");
+  ByteReader hr(sh + 4, 8, path_);
+  const uint64_t len = hr.u64();
+  if (len > size_ - offset - kSectionOverhead) throw Error(path_ + ": section " + name + " is truncated");
+  payload.resize(size_t(len));
+  uint8_t crc[4];
+  if ((len && std::fread(payload.data(), 1, size_t(len), file_) != len) || std::fread(crc, 1, 4, file_) != 4)
+    throw Error(path_ + ": section " + name + " is truncated");
+  ByteReader cr(crc, 4, path_);
+  if (cr.u32() != crc32(payload.data(), payload.size()))
+    throw Error(path_ + ": section " + name + " checksum mismatch (file corrupted)");
+  if (next) *next = offset + kSectionOverhead + len;
+}
+
+const std::vector<uint8_t>& AwcFileReader::staticPart() {
+  if (!staticRead_) {
+    readSection(staticOffset_, "STAT", static_);
+    staticRead_ = true;
+  }
+  return static_;
+}
+
+void AwcFileReader::readFrame(size_t i, std::vector<uint8_t>& payload) {
+  if (i >= frames_.size()) throw Error(path_ + ": no frame " + std::to_string(i));
+  readSection(frames_[i].offset, "FRAM", payload);
+  if (payload.size() != frames_[i].payloadSize)
+    throw Error(path_ + ": section FRAM of frame " + std::to_string(i) + " does not match the index");
+}
+
+} // namespace awc

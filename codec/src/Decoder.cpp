@@ -1,0 +1,250 @@
+// Decoder: lazy static part, budget -> byte cut per frame, and the reference
+// chain cached between calls.
+#include "awc/Decoder.h"
+
+#include "AwcFile.h"
+#include "ByteStream.h"
+#include "ParametricGeometry.h"
+#include "SequenceModel.h"
+#include "StaticCodec.h"
+#include "StaticPart.h"
+#include "awc/BitplaneCoder.h"
+#include "awc/Error.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace awc {
+
+struct Decoder::Impl {
+  std::unique_ptr<AwcFileReader> file;
+  std::vector<double> times;
+  bool staticReady = false;
+  PolygonCells cells;
+  std::vector<DataArray> staticArrays;
+  SequenceModel model;
+  // Reference chain: frame `chainFrame` reconstructed (coefficient domain)
+  // at the cuts `chainBudget` gives, `chainDrift` if any cut was below the
+  // frame's reference cut.
+  int64_t chainFrame = -1;
+  Budget chainBudget;
+  bool chainDrift = false;
+  std::vector<double> refBase, refDet, values, chainValues, base, det;
+  std::vector<uint8_t> payload;
+
+  const SequenceHeader& header() const { return file->header(); }
+  const FrameRecord& record(int64_t i) const { return file->frames()[size_t(i)]; }
+
+  void requireOpen() const {
+    if (!file) throw Error("decoder: no file open");
+  }
+
+  void loadStatic() {
+    if (staticReady) return;
+    const SequenceHeader& h = header();
+    const auto& bytes = file->staticPart();
+    try {
+      StaticPart sp = decodeStaticPart(bytes.data(), bytes.size(), int64_t(h.numPoints), int64_t(h.numCells));
+      // Connectivity first (positions come from the coded parametric frame,
+      // which the hierarchy orders).
+      std::vector<double> zeros(3 * size_t(h.numPoints), 0.0);
+      TriangleMesh mesh = TriangleMesh::fromPolygons(zeros.data(), int64_t(h.numPoints), sp.cells, &sp.quadSplits);
+      ProgressiveHierarchy hierarchy =
+          ProgressiveHierarchy::deserialize(sp.hierarchyRecord.data(), sp.hierarchyRecord.size(), mesh);
+      const std::vector<int64_t> q =
+          decodeParametricGeometry(sp.geometry.data(), sp.geometry.size(), mesh, hierarchy, sp.quantizer.bits);
+      mesh.setPositions(sp.quantizer.dequantize(q).data());
+      model = makeSequenceModel(std::move(mesh), std::move(hierarchy), h.options.weights, h.options.contexts);
+      cells = std::move(sp.cells);
+      staticArrays = std::move(sp.arrays);
+    } catch (const Error& e) {
+      const std::string msg = e.what();
+      throw Error(file->path() + ": " + (msg.rfind("section", 0) == 0 ? msg : "section STAT: " + msg));
+    }
+    refBase.assign(model.numBase3(), 0);
+    refDet.assign(model.numDetail3(), 0);
+    base = refBase;
+    det = refDet;
+    values.assign(model.numCoefficients(), 0);
+    chainValues = values;
+    staticReady = true;
+  }
+
+  size_t cutFor(int64_t i, const Budget& b) const {
+    const FrameRecord& r = record(i);
+    const double d = header().diagonal;
+    auto firstMeeting = [&](auto ok) -> size_t {
+      for (const TruncationPoint& t : r.table)
+        if (ok(t)) return t.bytes;
+      return r.geometryBytes;
+    };
+    switch (b.kind) {
+    case Budget::Full: return r.geometryBytes;
+    case Budget::BitsPerVertex:
+      return std::min<size_t>(r.geometryBytes, size_t(std::max(0.0, std::floor(b.value * double(header().numPoints) / 8.0))));
+    case Budget::RelativeRmse: return firstMeeting([&](const TruncationPoint& t) { return t.rmse <= b.value * d; });
+    case Budget::MaxError: return firstMeeting([&](const TruncationPoint& t) { return t.maxError <= b.value * d; });
+    case Budget::KGError:
+      return firstMeeting([&](const TruncationPoint& t) { return r.spread > 0 && 100.0 * t.rmse / r.spread <= b.value; });
+    }
+    return r.geometryBytes;
+  }
+
+  // Decodes frame i's stream cut at `cut`; values at the display cut, and
+  // chainValues at the reference cut (never above the display cut).
+  size_t decodeStream(int64_t i, size_t cut, bool wantChain, size_t& chainCut) {
+    const FrameRecord& r = record(i);
+    file->readFrame(size_t(i), payload);
+    chainCut = std::min<size_t>(cut, r.referenceBytes);
+    const std::vector<size_t> snaps = wantChain ? std::vector<size_t>{chainCut} : std::vector<size_t>{};
+    BitplaneDecoder::decode(payload.data(), cut, r.maxAbs, model.layout, values.data(), snaps,
+                            [&](size_t, const double* v) { std::copy(v, v + values.size(), chainValues.begin()); });
+    return cut;
+  }
+
+  void resetReference(int64_t i) {
+    if (record(i).type == FrameType::I) {
+      refBase = model.parametricBase;
+      std::fill(refDet.begin(), refDet.end(), 0.0);
+    }
+  }
+
+  // Advances the chain so that it holds frame i-1's reference.
+  void prepareReference(int64_t i, const Budget& b) {
+    if (record(i).type == FrameType::I) return;
+    if (chainFrame == i - 1 && chainBudget == b) return;
+    int64_t k = i - 1;
+    while (record(k).type != FrameType::I) --k;
+    chainDrift = false;
+    for (int64_t j = k; j < i; ++j) {
+      resetReference(j);
+      size_t chainCut = 0;
+      const size_t cut = cutFor(j, b);
+      file->readFrame(size_t(j), payload);
+      chainCut = std::min<size_t>(cut, record(j).referenceBytes);
+      chainDrift |= chainCut < record(j).referenceBytes;
+      BitplaneDecoder::decode(payload.data(), chainCut, record(j).maxAbs, model.layout, chainValues.data());
+      model.fromCoefficients(chainValues.data(), refBase.data(), refDet.data(), base.data(), det.data());
+      refBase.swap(base);
+      refDet.swap(det);
+    }
+    chainFrame = i - 1;
+    chainBudget = b;
+  }
+};
+
+Decoder::Decoder() : impl_(new Impl) {}
+Decoder::~Decoder() = default;
+
+void Decoder::open(const std::string& path) {
+  Impl fresh;
+  fresh.file.reset(new AwcFileReader(path));
+  for (const FrameRecord& r : fresh.file->frames()) fresh.times.push_back(r.time);
+  if (fresh.times.empty()) throw Error(path + ": section INDX: the file has no frames");
+  *impl_ = std::move(fresh);
+}
+
+int64_t Decoder::numFrames() const { return int64_t(impl_->times.size()); }
+int64_t Decoder::numPoints() const {
+  impl_->requireOpen();
+  return int64_t(impl_->header().numPoints);
+}
+int64_t Decoder::numCells() const {
+  impl_->requireOpen();
+  return int64_t(impl_->header().numCells);
+}
+const std::vector<double>& Decoder::times() const { return impl_->times; }
+const EncoderOptions& Decoder::options() const {
+  impl_->requireOpen();
+  return impl_->header().options;
+}
+double Decoder::diagonal() const {
+  impl_->requireOpen();
+  return impl_->header().diagonal;
+}
+uint64_t Decoder::fileBytes() const {
+  impl_->requireOpen();
+  return impl_->file->fileSize();
+}
+double Decoder::storedBitsPerVertex(int64_t i) const {
+  return 8.0 * impl_->record(i).geometryBytes / double(numPoints());
+}
+double Decoder::referenceBitsPerVertex(int64_t i) const {
+  return 8.0 * impl_->record(i).referenceBytes / double(numPoints());
+}
+char Decoder::frameType(int64_t i) const { return impl_->record(i).type == FrameType::I ? 'I' : 'P'; }
+
+const PolygonCells& Decoder::cells() {
+  impl_->requireOpen();
+  impl_->loadStatic();
+  return impl_->cells;
+}
+const std::vector<DataArray>& Decoder::staticArrays() {
+  impl_->requireOpen();
+  impl_->loadStatic();
+  return impl_->staticArrays;
+}
+
+DecodedFrame Decoder::frame(int64_t i, const Budget& budget) {
+  DecodedFrame out;
+  frame(i, budget, out);
+  return out;
+}
+
+void Decoder::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
+  Impl& s = *impl_;
+  s.requireOpen();
+  if (i < 0 || i >= numFrames())
+    throw Error(s.file->path() + ": no time step " + std::to_string(i) + " (the file has " +
+                std::to_string(numFrames()) + ")");
+  if (budget.kind > Budget::MaxError || !std::isfinite(budget.value) || budget.value < 0)
+    throw Error("decoder: invalid budget");
+  s.loadStatic();
+  s.prepareReference(i, budget);
+  bool drift = s.record(i).type == FrameType::P && s.chainDrift;
+  s.resetReference(i);
+
+  const size_t cut = s.cutFor(i, budget);
+  size_t chainCut = 0;
+  s.decodeStream(i, cut, true, chainCut);
+  const FrameRecord& r = s.record(i);
+
+  // Display: reference + this frame at the budget.
+  SequenceModel& m = s.model;
+  m.fromCoefficients(s.values.data(), s.refBase.data(), s.refDet.data(), s.base.data(), s.det.data());
+  out.positions.resize(3 * size_t(numPoints()));
+  m.transform.synthesize(s.base.data(), s.det.data(), out.positions.data());
+
+  // Arrays travel after the geometry stream.
+  ByteReader ar(s.payload.data() + r.geometryBytes, s.payload.size() - r.geometryBytes,
+                s.file->path() + ": section FRAM of time step " + std::to_string(i));
+  out.arrays = readArrays(ar, numPoints(), numCells());
+
+  // Advance the chain to this frame (its reference cut, or the budget below it).
+  m.fromCoefficients(s.chainValues.data(), s.refBase.data(), s.refDet.data(), s.base.data(), s.det.data());
+  s.refBase.swap(s.base);
+  s.refDet.swap(s.det);
+  if (r.type == FrameType::I) s.chainDrift = false;
+  s.chainDrift |= chainCut < r.referenceBytes;
+  s.chainFrame = i;
+  s.chainBudget = budget;
+  drift |= false;
+
+  out.time = r.time;
+  out.bytesUsed = uint32_t(cut);
+  out.bitsPerVertex = 8.0 * double(cut) / double(numPoints());
+  out.drift = drift;
+  const TruncationPoint* bound = nullptr;
+  for (const TruncationPoint& t : r.table)
+    if (t.bytes <= cut) bound = &t;
+  const double d = s.header().diagonal;
+  if (bound) {
+    out.rmseBound = bound->rmse / d;
+    out.maxErrorBound = bound->maxError / d;
+    out.kgBound = r.spread > 0 ? 100.0 * bound->rmse / r.spread : 0;
+  } else {
+    out.rmseBound = out.maxErrorBound = out.kgBound = INFINITY;
+  }
+}
+
+} // namespace awc

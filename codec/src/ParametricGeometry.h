@@ -1,0 +1,33 @@
+// The parametric frame's geometry (DESIGN 2): quantized to `bits` per
+// coordinate on a uniform grid over frame 0's bounding box, then coded vertex
+// by vertex in hierarchy order -- base vertices first, then each level from
+// coarse to fine -- each predicted from vertices already sent: the mean of the
+// parallelogram predictions across its one-ring edges (ring + flap vertices
+// of its level), the ring mean where it has none.  Residuals go through the
+// range coder (adaptive bit-length symbol per axis, raw low bits and sign).
+#pragma once
+
+#include "awc/ProgressiveHierarchy.h"
+#include "awc/TriangleMesh.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace awc {
+
+struct ParametricQuantizer {
+  double origin[3] = {0, 0, 0};
+  double step = 1;
+  int32_t bits = 20;
+  static ParametricQuantizer fit(const double* points, int64_t numPoints, int32_t bits);
+  std::vector<int64_t> quantize(const double* points, int64_t numPoints) const;
+  std::vector<double> dequantize(const std::vector<int64_t>& q) const;
+};
+
+// mesh: connectivity only is used (positions may be placeholders).
+std::vector<uint8_t> encodeParametricGeometry(const std::vector<int64_t>& q, const TriangleMesh& mesh,
+                                              const ProgressiveHierarchy& hierarchy, int32_t bits);
+std::vector<int64_t> decodeParametricGeometry(const uint8_t* data, size_t size, const TriangleMesh& mesh,
+                                              const ProgressiveHierarchy& hierarchy, int32_t bits);
+
+} // namespace awc

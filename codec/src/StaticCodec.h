@@ -1,0 +1,32 @@
+// Lossless coding of the static part's pieces: the user's cells exactly as
+// given, the quad diagonals chosen for the triangulation, and data arrays
+// (byte-shuffled zstd).  Every decoder validates counts against limits the
+// caller knows (point and cell counts) before it allocates.
+#pragma once
+
+#include "awc/DataArray.h"
+#include "awc/TriangleMesh.h"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace awc {
+
+class ByteReader;
+class ByteWriter;
+
+void writeCells(ByteWriter& w, const PolygonCells& cells);
+PolygonCells readCells(ByteReader& r, int64_t numPoints, int64_t numCells);
+
+void writeBits(ByteWriter& w, const std::vector<uint8_t>& bits);
+std::vector<uint8_t> readBits(ByteReader& r, size_t maxCount);
+
+// Arrays: tuples must be numPoints (point data) or numCells (cell data).
+void writeArrays(ByteWriter& w, const std::vector<DataArray>& arrays);
+std::vector<DataArray> readArrays(ByteReader& r, int64_t numPoints, int64_t numCells);
+
+// Checks an array the user hands in before it is written.
+void validateArray(const DataArray& a, int64_t numPoints, int64_t numCells, const std::string& where);
+
+} // namespace awc
