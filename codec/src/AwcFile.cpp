@@ -228,6 +228,8 @@ AwcFileReader::AwcFileReader(const std::string& path) : path_(path) {
     throw Error(path + ": written in AWC format version " + std::to_string(major) + "." + std::to_string(minor_) +
                 ", newer than this reader (version " + std::to_string(kFormatMajor) + ")");
   if (major == 0) throw Error(path + ": not an AWC file (format version 0)");
+  if (head[12] | head[13] | head[14] | head[15])
+    throw Error(path + ": file header has unknown flags (file corrupted or written by a newer AWC)");
 
   // Trailer -> index.
   if (size_ < 16 + 16 + kSectionOverhead) throw Error(path + ": truncated file");

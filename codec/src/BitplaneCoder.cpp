@@ -11,6 +11,7 @@ namespace {
 
 constexpr int kTopPlane = 30;  // magnitudes are < 2^31
 constexpr int kBlock = 16;
+constexpr size_t kSuper = 16;  // blocks per super-block
 constexpr double kScale = 2147483648.0;  // 2^31
 
 // Groups of planes [hi .. lo]: 30..27, then pairs, then plane 0.
@@ -32,13 +33,15 @@ int msbIndex(uint32_t q) { return q ? 31 - __builtin_clz(q) : -1; }
 // Models of one frame: per context, per group kind.
 struct Models {
   std::vector<AdaptiveModel> symbol;
-  std::vector<BinaryModel> block;
+  std::vector<BinaryModel> block, super;
   int numContexts;
   explicit Models(int n) : numContexts(n) {
     for (int c = 0; c < n; ++c)
       for (int k = 0; k < 3; ++k) symbol.emplace_back(k == 0 ? 5 : (k == 1 ? 3 : 2), 24, 1 << 13);
     block.resize(size_t(n) * 3);
+    super.resize(size_t(n) * 3);
   }
+  BinaryModel& sup(int ctx, int kind) { return super[size_t(ctx) * 3 + size_t(kind)]; }
   AdaptiveModel& sym(int ctx, int kind) { return symbol[size_t(ctx) * 3 + size_t(kind)]; }
   BinaryModel& blk(int ctx, int kind) { return block[size_t(ctx) * 3 + size_t(kind)]; }
 };
@@ -67,11 +70,32 @@ std::vector<uint8_t> BitplaneEncoder::encode(const double* c, const BitplaneLayo
   sigList.reserve(n);
   const size_t numBlocks = (n + kBlock - 1) / kBlock;
   std::vector<uint8_t> blockDone(numBlocks, 0);  // every member significant
+  auto superDone = [&](size_t b) {
+    for (size_t k = b; k < std::min(numBlocks, b + kSuper); ++k)
+      if (!blockDone[k]) return false;
+    return true;
+  };
 
   // Work past the byte budget is wasted: the stream is cut there.
   bool full = false;
   for (const Group& g : groups()) {
     for (size_t b = 0; b < numBlocks && !full; ++b) {
+      if (b % kSuper == 0 && superDone(b)) {
+        b += kSuper - 1;
+        continue;
+      }
+      if (b % kSuper == 0) {
+        // Super-block flag: does anything in these kSuper blocks become
+        // significant in this group?  Spares the block flags of quiet regions.
+        bool any = false;
+        for (size_t i = b * kBlock; i < std::min(n, (b + kSuper) * kBlock); ++i)
+          any |= !significant[i] && msb[i] >= g.lo;
+        enc.encodeBit(models.sup(layout.context[b * kBlock], g.kind()), any);
+        if (!any) {
+          b += kSuper - 1;
+          continue;
+        }
+      }
       if (blockDone[b]) continue;
       const size_t i0 = b * kBlock, i1 = std::min(n, i0 + kBlock);
       bool any = false, allSig = true;
@@ -124,6 +148,11 @@ void BitplaneDecoder::decode(const uint8_t* data, size_t size, double maxAbs, co
   sigList.reserve(n);
   const size_t numBlocks = (n + kBlock - 1) / kBlock;
   std::vector<uint8_t> blockDone(numBlocks, 0);
+  auto superDone = [&](size_t b) {
+    for (size_t k = b; k < std::min(numBlocks, b + kSuper); ++k)
+      if (!blockDone[k]) return false;
+    return true;
+  };
   Models models(layout.numContexts);
   const double unit = maxAbs / kScale;
 
@@ -159,6 +188,22 @@ void BitplaneDecoder::decode(const uint8_t* data, size_t size, double maxAbs, co
   for (const Group& g : groups()) {
     if (done) break;
     for (size_t b = 0; b < numBlocks && !done; ++b) {
+      if (b % kSuper == 0 && superDone(b)) {
+        b += kSuper - 1;
+        continue;
+      }
+      if (b % kSuper == 0) {
+        int any = 0;
+        if (!dec.decodeBit(models.sup(layout.context[b * kBlock], g.kind()), any)) {
+          done = true;
+          break;
+        }
+        takeSnapshots(false);
+        if (!any) {
+          b += kSuper - 1;
+          continue;
+        }
+      }
       if (blockDone[b]) continue;
       const size_t i0 = b * kBlock, i1 = std::min(n, i0 + kBlock);
       int any = 0;

@@ -90,16 +90,27 @@ struct Decoder::Impl {
     return r.geometryBytes;
   }
 
-  // Decodes frame i's stream cut at `cut`; values at the display cut, and
-  // chainValues at the reference cut (never above the display cut).
-  size_t decodeStream(int64_t i, size_t cut, bool wantChain, size_t& chainCut) {
+  // The cut of frame j that the next frame's reference is built from.  A
+  // bit budget reads at most that many bits of every frame, so below the
+  // reference budget the chain drifts (DESIGN 2.4).  An error target is
+  // answered from the truncation tables, which the encoder measured against
+  // the full reference, so its chain always uses the reference cut.
+  size_t chainCutFor(int64_t j, const Budget& b) const {
+    const size_t ref = record(j).referenceBytes;
+    return b.kind == Budget::Full || b.kind == Budget::BitsPerVertex ? std::min(cutFor(j, b), ref) : ref;
+  }
+
+  // Decodes frame i's stream: values at the display cut, chainValues at the
+  // chain cut, in one pass over the bytes both need.
+  void decodeStream(int64_t i, size_t cut, size_t chainCut) {
     const FrameRecord& r = record(i);
     file->readFrame(size_t(i), payload);
-    chainCut = std::min<size_t>(cut, r.referenceBytes);
-    const std::vector<size_t> snaps = wantChain ? std::vector<size_t>{chainCut} : std::vector<size_t>{};
-    BitplaneDecoder::decode(payload.data(), cut, r.maxAbs, model.layout, values.data(), snaps,
-                            [&](size_t, const double* v) { std::copy(v, v + values.size(), chainValues.begin()); });
-    return cut;
+    const size_t end = std::max(cut, chainCut);
+    std::vector<double>& display = cut == end ? values : chainValues;
+    std::vector<double>& other = cut == end ? chainValues : values;
+    const size_t otherCut = cut == end ? chainCut : cut;
+    BitplaneDecoder::decode(payload.data(), end, r.maxAbs, model.layout, display.data(), {otherCut},
+                            [&](size_t, const double* v) { std::copy(v, v + other.size(), other.begin()); });
   }
 
   void resetReference(int64_t i) {
@@ -118,10 +129,8 @@ struct Decoder::Impl {
     chainDrift = false;
     for (int64_t j = k; j < i; ++j) {
       resetReference(j);
-      size_t chainCut = 0;
-      const size_t cut = cutFor(j, b);
       file->readFrame(size_t(j), payload);
-      chainCut = std::min<size_t>(cut, record(j).referenceBytes);
+      const size_t chainCut = chainCutFor(j, b);
       chainDrift |= chainCut < record(j).referenceBytes;
       BitplaneDecoder::decode(payload.data(), chainCut, record(j).maxAbs, model.layout, chainValues.data());
       model.fromCoefficients(chainValues.data(), refBase.data(), refDet.data(), base.data(), det.data());
@@ -204,9 +213,8 @@ void Decoder::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
   bool drift = s.record(i).type == FrameType::P && s.chainDrift;
   s.resetReference(i);
 
-  const size_t cut = s.cutFor(i, budget);
-  size_t chainCut = 0;
-  s.decodeStream(i, cut, true, chainCut);
+  const size_t cut = s.cutFor(i, budget), chainCut = s.chainCutFor(i, budget);
+  s.decodeStream(i, cut, chainCut);
   const FrameRecord& r = s.record(i);
 
   // Display: reference + this frame at the budget.
@@ -228,7 +236,6 @@ void Decoder::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
   s.chainDrift |= chainCut < r.referenceBytes;
   s.chainFrame = i;
   s.chainBudget = budget;
-  drift |= false;
 
   out.time = r.time;
   out.bytesUsed = uint32_t(cut);

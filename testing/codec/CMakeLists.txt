@@ -6,6 +6,8 @@ add_executable(awc_codec_tests
   WaveletTransformTest.cpp
   RangeCoderTest.cpp
   BitplaneCoderTest.cpp
+  SequenceCodecTest.cpp
+  BadFileTest.cpp
 )
 target_link_libraries(awc_codec_tests PRIVATE AWC::awc GTest::gtest GTest::gtest_main)
 target_include_directories(awc_codec_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -1,0 +1,106 @@
+// Truncated, corrupted and foreign files give an awc::Error that names the
+// problem; never a crash, a hang or an unbounded allocation.
+#include "SequenceFixtures.h"
+
+#include "awc/Decoder.h"
+#include "awc/Encoder.h"
+#include "awc/Error.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+namespace {
+
+std::vector<uint8_t> smallFile(const awc_test::TempDir& dir) {
+  const auto s = awc_test::wavingCloth(8, 7, 3);
+  awc::Encoder e;
+  awc::EncoderOptions o;
+  o.bitsPerVertex = 3;
+  const std::string path = dir.file("good.awc");
+  e.open(path, s.frames[0].data(), s.mesh.numPoints(), s.mesh.cells, o);
+  for (size_t f = 0; f < s.frames.size(); ++f) e.addFrame(s.times[f], s.frames[f].data());
+  e.finish();
+  std::ifstream in(path, std::ios::binary);
+  return std::vector<uint8_t>((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+void write(const std::string& path, const std::vector<uint8_t>& b) {
+  std::ofstream f(path, std::ios::binary);
+  f.write(reinterpret_cast<const char*>(b.data()), std::streamsize(b.size()));
+}
+
+// Opens and decodes everything; returns the error message ("" if none).
+std::string openAndDecode(const std::string& path) {
+  try {
+    awc::Decoder d;
+    d.open(path);
+    for (int64_t i = 0; i < d.numFrames(); ++i) {
+      const auto fr = d.frame(i);
+      for (double x : fr.positions)
+        if (!std::isfinite(x)) return "NON-FINITE OUTPUT";
+    }
+  } catch (const awc::Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+} // namespace
+
+TEST(BadFile, EveryTruncationIsRefused) {
+  awc_test::TempDir dir;
+  const auto good = smallFile(dir);
+  ASSERT_EQ(openAndDecode(dir.file("good.awc")), "");
+  const std::string path = dir.file("cut.awc");
+  for (size_t n = 0; n < good.size(); n += 1 + n / 64) {
+    write(path, std::vector<uint8_t>(good.begin(), good.begin() + long(n)));
+    const std::string m = openAndDecode(path);
+    EXPECT_NE(m, "") << "a " << n << "-byte prefix was accepted";
+    EXPECT_NE(m.find(path), std::string::npos) << m;
+  }
+}
+
+TEST(BadFile, EveryCorruptedByteIsDetectedAndNamed) {
+  awc_test::TempDir dir;
+  const auto good = smallFile(dir);
+  const std::string path = dir.file("flip.awc");
+  for (size_t i = 0; i < good.size(); ++i) {
+    if (i == 10 || i == 11) continue;  // the minor version: a newer one is readable by design
+    auto bad = good;
+    bad[i] ^= 0x20;
+    write(path, bad);
+    const std::string m = openAndDecode(path);
+    ASSERT_NE(m, "") << "flipping byte " << i << " went unnoticed";
+    EXPECT_NE(m, "NON-FINITE OUTPUT");
+    const bool named = m.find("section") != std::string::npos || m.find("not an AWC file") != std::string::npos ||
+                       m.find("trailer") != std::string::npos || m.find("version") != std::string::npos ||
+                       m.find("truncated") != std::string::npos || m.find("header") != std::string::npos;
+    EXPECT_TRUE(named) << "byte " << i << ": " << m;
+  }
+}
+
+TEST(BadFile, ForeignEmptyMissingAndNewerFiles) {
+  awc_test::TempDir dir;
+  write(dir.file("empty.awc"), {});
+  EXPECT_NE(openAndDecode(dir.file("empty.awc")).find("not an AWC file"), std::string::npos);
+  const std::string text = "<?xml version=\"1.0\"?><VTKFile type=\"PolyData\"></VTKFile>\n";
+  write(dir.file("foreign.awc"), std::vector<uint8_t>(text.begin(), text.end()));
+  EXPECT_NE(openAndDecode(dir.file("foreign.awc")).find("not an AWC file"), std::string::npos);
+  EXPECT_NE(openAndDecode(dir.file("missing.awc")).find("cannot open"), std::string::npos);
+  auto newer = smallFile(dir);
+  newer[8] = 2;  // major version 2
+  write(dir.file("newer.awc"), newer);
+  const std::string m = openAndDecode(dir.file("newer.awc"));
+  EXPECT_NE(m.find("version 2"), std::string::npos) << m;
+  EXPECT_NE(m.find("newer"), std::string::npos) << m;
+}
+
+TEST(BadFile, ANewerMinorVersionIsRead) {
+  awc_test::TempDir dir;
+  auto file = smallFile(dir);
+  file[10] = 7;  // minor version 7: sections it adds would be skipped
+  write(dir.file("minor.awc"), file);
+  EXPECT_EQ(openAndDecode(dir.file("minor.awc")), "");
+}

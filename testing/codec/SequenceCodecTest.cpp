@@ -1,0 +1,303 @@
+// Encoder and Decoder end to end on generated sequences.
+#include "SequenceFixtures.h"
+
+#include "awc/Decoder.h"
+#include "awc/Encoder.h"
+#include "awc/Error.h"
+#include "awc/Metrics.h"
+
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cmath>
+#include <fstream>
+#include <random>
+
+using awc::Budget;
+using awc::Decoder;
+using awc::Encoder;
+using awc::EncoderOptions;
+using awc_test::Sequence;
+using awc_test::TempDir;
+
+namespace {
+
+awc::EncoderStats encode(const Sequence& s, const std::string& path, const EncoderOptions& o,
+                         const std::vector<awc::DataArray>& staticArrays = {},
+                         const std::vector<std::vector<awc::DataArray>>& frameArrays = {}) {
+  Encoder e;
+  e.open(path, s.frames[0].data(), s.mesh.numPoints(), s.mesh.cells, o, staticArrays);
+  for (size_t f = 0; f < s.frames.size(); ++f)
+    e.addFrame(s.times[f], s.frames[f].data(), frameArrays.empty() ? std::vector<awc::DataArray>{} : frameArrays[f]);
+  return e.finish();
+}
+
+std::vector<uint8_t> readFile(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  return std::vector<uint8_t>((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+}
+
+void writeFile(const std::string& path, const std::vector<uint8_t>& bytes) {
+  std::ofstream f(path, std::ios::binary);
+  f.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+}
+
+// RMSE over the whole sequence relative to the diagonal.
+double sequenceRmse(Decoder& d, const Sequence& s, const Budget& b) {
+  double se = 0;
+  for (int64_t i = 0; i < d.numFrames(); ++i) {
+    const auto fr = d.frame(i, b);
+    const auto e = awc::frameError(s.frames[size_t(i)].data(), fr.positions.data(), s.mesh.numPoints());
+    se += e.rmse * e.rmse;
+  }
+  return std::sqrt(se / double(d.numFrames())) / d.diagonal();
+}
+
+template <class F>
+std::string errorOf(F fn) {
+  try {
+    fn();
+  } catch (const awc::Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+} // namespace
+
+TEST(SequenceCodec, EveryRateControlModeMeetsItsTarget) {
+  const Sequence s = awc_test::wavingCloth();
+  TempDir dir;
+  struct Mode {
+    awc::RateMode mode;
+    double target;
+    Budget::Kind budget;
+  };
+  for (auto frameMode : {awc::FrameMode::IOnly, awc::FrameMode::PFrames})
+    for (Mode m : {Mode{awc::RateMode::RelativeRmse, 2e-4, Budget::RelativeRmse},
+                   Mode{awc::RateMode::KGError, 0.5, Budget::KGError},
+                   Mode{awc::RateMode::MaxError, 5e-4, Budget::MaxError}}) {
+      EncoderOptions o;
+      o.rateMode = m.mode;
+      o.targetError = m.target;
+      o.frameMode = frameMode;
+      o.keyframeInterval = 5;
+      const std::string path = dir.file("target.awc");
+      const auto stats = encode(s, path, o);
+      Decoder d;
+      d.open(path);
+      ASSERT_EQ(d.numFrames(), int64_t(s.frames.size()));
+      for (int64_t i = 0; i < d.numFrames(); ++i) {
+        const auto fr = d.frame(i);
+        EXPECT_EQ(fr.time, s.times[size_t(i)]);
+        const auto e = awc::frameError(s.frames[size_t(i)].data(), fr.positions.data(), s.mesh.numPoints());
+        const double diag = d.diagonal();
+        const double value = m.mode == awc::RateMode::RelativeRmse ? e.rmse / diag
+                             : m.mode == awc::RateMode::KGError    ? e.kg
+                                                                   : e.maxError / diag;
+        EXPECT_LE(value, m.target) << "frame " << i;
+        // The stored frame's error is what the encoder recorded.
+        EXPECT_NEAR(fr.rmseBound, e.rmse / diag, 1e-6 * (1 + fr.rmseBound));
+        // The reader's error-target budget gives the stored cut or less.
+        const auto viaTarget = d.frame(i, {m.budget, m.target});
+        EXPECT_LE(viaTarget.bytesUsed, fr.bytesUsed);
+        const auto e2 = awc::frameError(s.frames[size_t(i)].data(), viaTarget.positions.data(), s.mesh.numPoints());
+        const double v2 = m.mode == awc::RateMode::RelativeRmse ? e2.rmse / diag
+                          : m.mode == awc::RateMode::KGError    ? e2.kg
+                                                                : e2.maxError / diag;
+        EXPECT_LE(v2, m.target * (1 + 1e-6)) << "frame " << i << " via the truncation table";
+      }
+      EXPECT_EQ(stats.frames.size(), s.frames.size());
+    }
+}
+
+TEST(SequenceCodec, FixedRateUsesItsBudgetAndErrorFallsAsTheBudgetGrows) {
+  const Sequence s = awc_test::wavingCloth();
+  TempDir dir;
+  for (auto frameMode : {awc::FrameMode::IOnly, awc::FrameMode::PFrames}) {
+    EncoderOptions o;
+    o.bitsPerVertex = 8;
+    o.frameMode = frameMode;
+    o.referenceBitsPerVertex = 0.5;  // every budget below is drift-free
+    encode(s, dir.file("fixed.awc"), o);
+    Decoder d;
+    d.open(dir.file("fixed.awc"));
+    const int64_t V = d.numPoints();
+    for (int64_t i = 0; i < d.numFrames(); ++i) EXPECT_LE(d.storedBitsPerVertex(i), 8.0 + 8.0 / double(V));
+    double prev = INFINITY;
+    for (double bpv : {0.5, 1.0, 2.0, 4.0, 8.0}) {
+      const double e = sequenceRmse(d, s, {Budget::BitsPerVertex, bpv});
+      EXPECT_LE(e, prev) << bpv << " bits per vertex";
+      prev = e;
+    }
+    EXPECT_LT(prev, 2e-4);
+  }
+}
+
+TEST(SequenceCodec, EveryByteCutOfAFrameDecodes) {
+  const Sequence s = awc_test::wavingCloth(12, 10, 3);
+  TempDir dir;
+  EncoderOptions o;
+  o.bitsPerVertex = 6;
+  encode(s, dir.file("cut.awc"), o);
+  Decoder d;
+  d.open(dir.file("cut.awc"));
+  const double V = double(d.numPoints());
+  for (int64_t i = 0; i < d.numFrames(); ++i) {
+    const uint32_t stored = uint32_t(d.storedBitsPerVertex(i) * V / 8 + 0.5);
+    for (uint32_t bytes = 0; bytes <= stored; ++bytes) {
+      const auto fr = d.frame(i, {Budget::BitsPerVertex, 8.0 * bytes / V});
+      ASSERT_EQ(fr.bytesUsed, bytes);
+      for (double x : fr.positions) ASSERT_TRUE(std::isfinite(x)) << "frame " << i << " cut " << bytes;
+    }
+  }
+}
+
+TEST(SequenceCodec, RigidMotionCostsAlmostNothingPerPFrame) {
+  // A bumpy surface, so that its details cost something.
+  const Sequence s = awc_test::rigidlyMoving(awc_test::clothGrid(64, 64, false, 0.3, 0.3), 8);
+  TempDir dir;
+  EncoderOptions o;
+  o.rateMode = awc::RateMode::RelativeRmse;
+  o.targetError = 3e-5;
+  const auto stats = encode(s, dir.file("rigid.awc"), o);
+  o.frameMode = awc::FrameMode::IOnly;
+  const auto intra = encode(s, dir.file("rigid-i.awc"), o);
+  double pBytes = 0, iBytes = 0;
+  for (size_t f = 1; f < stats.frames.size(); ++f) {
+    pBytes += stats.frames[f].geometryBytes;
+    iBytes += intra.frames[f].geometryBytes;
+  }
+  pBytes /= double(stats.frames.size() - 1);
+  iBytes /= double(stats.frames.size() - 1);
+  // Only the base mesh moves in the detail domain: a P-frame costs about its
+  // base coordinates (at most 3 bytes each) plus a little for the empty
+  // detail planes.
+  EXPECT_LT(pBytes, 0.1 * iBytes) << "I " << iBytes << " B, mean P " << pBytes << " B";
+  EXPECT_LT(pBytes, 9.0 * double(stats.baseVertices) + 0.02 * double(stats.numPoints))
+      << "base vertices " << stats.baseVertices;
+  // And every frame still meets the target.
+  for (const auto& f : stats.frames) EXPECT_LE(f.rmse, 3e-5);
+}
+
+TEST(SequenceCodec, BudgetsAtOrAboveTheReferenceDoNotDrift) {
+  const Sequence s = awc_test::wavingCloth(24, 20, 16);
+  TempDir dir;
+  EncoderOptions o;
+  o.bitsPerVertex = 8;
+  o.referenceBitsPerVertex = 2;
+  o.keyframeInterval = 16;
+  encode(s, dir.file("ref.awc"), o);
+  Decoder d;
+  d.open(dir.file("ref.awc"));
+  for (double bpv : {2.0, 3.0, 8.0}) {
+    for (int64_t i = 0; i < d.numFrames(); ++i) {
+      const auto fr = d.frame(i, {Budget::BitsPerVertex, bpv});
+      EXPECT_FALSE(fr.drift);
+      const auto e = awc::frameError(s.frames[size_t(i)].data(), fr.positions.data(), d.numPoints());
+      // At most the error the encoder measured at the table point below the budget.
+      EXPECT_LE(e.rmse / d.diagonal(), fr.rmseBound * 1.05 + 1e-12) << bpv << " bpv, frame " << i;
+    }
+  }
+  // Below the reference budget the decoder reports drift.
+  bool drifted = false;
+  for (int64_t i = 0; i < d.numFrames(); ++i) drifted |= d.frame(i, {Budget::BitsPerVertex, 1.0}).drift;
+  EXPECT_TRUE(drifted);
+}
+
+TEST(SequenceCodec, RandomAccessEqualsSequentialPlayback) {
+  const Sequence s = awc_test::wavingCloth(20, 16, 14);
+  TempDir dir;
+  EncoderOptions o;
+  o.bitsPerVertex = 3;
+  o.keyframeInterval = 5;
+  encode(s, dir.file("ra.awc"), o);
+  Decoder seq, rnd;
+  seq.open(dir.file("ra.awc"));
+  rnd.open(dir.file("ra.awc"));
+  for (const Budget& b : {Budget{}, Budget{Budget::BitsPerVertex, 1.5}}) {
+    std::vector<std::vector<double>> ref;
+    for (int64_t i = 0; i < seq.numFrames(); ++i) ref.push_back(seq.frame(i, b).positions);
+    std::vector<int64_t> order;
+    for (int64_t i = seq.numFrames() - 1; i >= 0; --i) order.push_back(i);
+    std::mt19937 rng(3);
+    for (int k = 0; k < 20; ++k) order.push_back(int64_t(rng() % uint32_t(seq.numFrames())));
+    for (int64_t i : order) EXPECT_EQ(rnd.frame(i, b).positions, ref[size_t(i)]) << "frame " << i;
+  }
+}
+
+TEST(SequenceCodec, SameInputGivesTheSameBytes) {
+  const Sequence s = awc_test::wavingCloth();
+  TempDir dir;
+  EncoderOptions o;
+  o.bitsPerVertex = 4;
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+  encode(s, dir.file("a.awc"), o);
+  omp_set_num_threads(std::max(2, threads));
+  encode(s, dir.file("b.awc"), o);
+  omp_set_num_threads(threads);
+  EXPECT_EQ(readFile(dir.file("a.awc")), readFile(dir.file("b.awc")));
+}
+
+TEST(SequenceCodec, CellsArraysAndTimesRoundTripExactly) {
+  const Sequence s = awc_test::wavingCloth(10, 8, 4);
+  TempDir dir;
+  const int64_t V = s.mesh.numPoints(), C = s.mesh.cells.numCells();
+  awc::DataArray id{"CellId", awc::Association::Cell, awc::ValueType::Int32, 1, C, {}};
+  for (int32_t c = 0; c < C; ++c)
+    id.bytes.insert(id.bytes.end(), reinterpret_cast<uint8_t*>(&c), reinterpret_cast<uint8_t*>(&c) + 4);
+  std::vector<std::vector<awc::DataArray>> perFrame;
+  for (size_t f = 0; f < s.frames.size(); ++f) {
+    awc::DataArray vel{"Velocity", awc::Association::Point, awc::ValueType::Float64, 3, V, {}};
+    const auto* b = reinterpret_cast<const uint8_t*>(s.frames[f].data());
+    vel.bytes.assign(b, b + 24 * V);
+    perFrame.push_back({vel});
+  }
+  encode(s, dir.file("arrays.awc"), {}, {id}, perFrame);
+  Decoder d;
+  d.open(dir.file("arrays.awc"));
+  EXPECT_EQ(d.cells().offsets, s.mesh.cells.offsets);
+  EXPECT_EQ(d.cells().connectivity, s.mesh.cells.connectivity);
+  ASSERT_EQ(d.staticArrays().size(), 1u);
+  EXPECT_TRUE(d.staticArrays()[0] == id);
+  EXPECT_EQ(d.times(), s.times);
+  for (int64_t i = 0; i < d.numFrames(); ++i) {
+    const auto fr = d.frame(i);
+    ASSERT_EQ(fr.arrays.size(), 1u);
+    EXPECT_TRUE(fr.arrays[0] == perFrame[size_t(i)][0]);
+  }
+}
+
+TEST(SequenceCodec, BadInputToTheEncoderIsRefusedWithAClearMessage) {
+  const Sequence s = awc_test::wavingCloth(8, 8, 3);
+  TempDir dir;
+  const std::string path = dir.file("bad.awc");
+  EncoderOptions o;
+  o.keyframeInterval = 0;
+  EXPECT_NE(errorOf([&] { encode(s, path, o); }).find("KeyframeInterval"), std::string::npos);
+  Encoder e;
+  e.open(path, s.frames[0].data(), s.mesh.numPoints(), s.mesh.cells);
+  e.addFrame(1.0, s.frames[0].data());
+  EXPECT_NE(errorOf([&] { e.addFrame(1.0, s.frames[1].data()); }).find("time values must increase"), std::string::npos);
+  std::vector<double> nan = s.frames[1];
+  nan[3 * 5 + 2] = NAN;
+  const std::string m = errorOf([&] { e.addFrame(2.0, nan.data()); });
+  EXPECT_NE(m.find("time step 1"), std::string::npos) << m;
+  EXPECT_NE(m.find("vertex 5"), std::string::npos) << m;
+  awc::DataArray wrong{"w", awc::Association::Point, awc::ValueType::Float32, 1, 3, std::vector<uint8_t>(12)};
+  EXPECT_NE(errorOf([&] { e.addFrame(3.0, s.frames[1].data(), {wrong}); }).find("'w'"), std::string::npos);
+  // Nothing appears at the target path until finish().
+  EXPECT_FALSE(std::ifstream(path).good());
+}
+
+TEST(SequenceCodec, AbandonedEncoderLeavesNoFile) {
+  const Sequence s = awc_test::wavingCloth(8, 8, 3);
+  TempDir dir;
+  {
+    Encoder e;
+    e.open(dir.file("never.awc"), s.frames[0].data(), s.mesh.numPoints(), s.mesh.cells);
+    e.addFrame(0, s.frames[0].data());
+  }
+  EXPECT_EQ(std::system(("test -z \"$(ls -A '" + dir.path + "')\"").c_str()), 0);
+}

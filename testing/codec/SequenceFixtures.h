@@ -1,0 +1,65 @@
+// Small generated sequences for the sequence-codec tests: an open cloth-like
+// grid with quads that bends, waves and drifts, and rigid motions of a mesh.
+#pragma once
+
+#include "MeshFixtures.h"
+
+#include <cmath>
+#include <string>
+#include <vector>
+#include <unistd.h>
+
+namespace awc_test {
+
+struct Sequence {
+  PolyMesh mesh;  // frame 0 and the cells
+  std::vector<std::vector<double>> frames;
+  std::vector<double> times;
+};
+
+inline Sequence wavingCloth(int nx = 24, int ny = 20, int frames = 12) {
+  Sequence s;
+  s.mesh = clothGrid(nx, ny, true, 0.2, 0.05);
+  for (int f = 0; f < frames; ++f) {
+    const double t = 0.1 * f;
+    std::vector<double> p = s.mesh.points;
+    for (size_t i = 0; i < p.size(); i += 3) {
+      const double x = s.mesh.points[i], y = s.mesh.points[i + 1];
+      p[i + 2] += 0.15 * std::sin(4 * x - 6 * t) * y + 0.2 * t * x * x;
+      p[i] += 0.05 * t;  // drift
+    }
+    s.frames.push_back(std::move(p));
+    s.times.push_back(0.25 + 0.04 * f);
+  }
+  return s;
+}
+
+inline Sequence rigidlyMoving(const PolyMesh& mesh, int frames) {
+  Sequence s;
+  s.mesh = mesh;
+  for (int f = 0; f < frames; ++f) {
+    std::vector<double> p = mesh.points;
+    const double axis[3] = {0.0, 0.6, 0.8}, t[3] = {0.3 * f, -0.1 * f, 0.05 * f};
+    rigidMotion(p, axis, 0.15 * f, t);
+    s.frames.push_back(std::move(p));
+    s.times.push_back(double(f));
+  }
+  return s;
+}
+
+// A temporary directory removed with the object.
+struct TempDir {
+  std::string path;
+  TempDir() {
+    char tmpl[] = "/tmp/awc-test-XXXXXX";
+    path = mkdtemp(tmpl);
+  }
+  ~TempDir() {
+    std::string cmd = "rm -rf '" + path + "'";
+    if (std::system(cmd.c_str()) != 0) {
+    }
+  }
+  std::string file(const std::string& name) const { return path + "/" + name; }
+};
+
+} // namespace awc_test
