@@ -17,6 +17,7 @@ add_library(awc
   src/StaticPart.cpp
   src/ParametricGeometry.cpp
   src/SequenceModel.cpp
+  src/BaseMotion.cpp
   src/AwcFile.cpp
   src/Encoder.cpp
   src/Decoder.cpp

@@ -9,41 +9,91 @@
 namespace awc {
 namespace {
 
-constexpr int kTopPlane = 30;  // magnitudes are < 2^31
 constexpr int kBlock = 16;
-constexpr size_t kSuper = 16;  // blocks per super-block
-constexpr double kScale = 2147483648.0;  // 2^31
+constexpr size_t kSuper = 16;            // blocks per super-block
+constexpr double kScale = 2147483648.0;  // 2^31: magnitudes are < 2^31
 
 // Groups of planes [hi .. lo]: 30..27, then pairs, then plane 0.
 struct Group {
   int hi, lo;
   int kind() const { return hi - lo == 3 ? 0 : (hi - lo == 1 ? 1 : 2); }
-  int symbols() const { return hi - lo + 2; }
 };
 
-std::vector<Group> groups() {
-  std::vector<Group> g{{30, 27}};
-  for (int hi = 26; hi >= 1; hi -= 2) g.push_back({hi, hi - 1});
-  g.push_back({0, 0});
+const std::vector<Group>& groups() {
+  static const std::vector<Group> g = [] {
+    std::vector<Group> v{{30, 27}};
+    for (int hi = 26; hi >= 1; hi -= 2) v.push_back({hi, hi - 1});
+    v.push_back({0, 0});
+    return v;
+  }();
   return g;
 }
 
 int msbIndex(uint32_t q) { return q ? 31 - __builtin_clz(q) : -1; }
 
-// Models of one frame: per context, per group kind.
+// Adaptive binary models of one frame.  The most significant bit position
+// of a coefficient inside a group is sent as binary decisions -- "significant
+// in this group?", then which plane (two decisions for the first group of
+// four planes, one for a pair) -- each with its own model per context and
+// group kind: cheaper to code and faster to decode than one multi-symbol
+// model.
 struct Models {
-  std::vector<AdaptiveModel> symbol;
-  std::vector<BinaryModel> block, super;
+  std::vector<BinaryModel> m;
   int numContexts;
-  explicit Models(int n) : numContexts(n) {
-    for (int c = 0; c < n; ++c)
-      for (int k = 0; k < 3; ++k) symbol.emplace_back(k == 0 ? 5 : (k == 1 ? 3 : 2), 24, 1 << 13);
-    block.resize(size_t(n) * 3);
-    super.resize(size_t(n) * 3);
+  enum { kSig = 0, kPlaneHi = 3, kPlaneLo = 4, kPair = 6, kBlockFlag = 7, kSuperFlag = 10, kPerContext = 13 };
+  explicit Models(int n) : m(size_t(n) * kPerContext), numContexts(n) {}
+  void reset(int n) {
+    numContexts = n;
+    m.assign(size_t(n) * kPerContext, BinaryModel{});
   }
-  BinaryModel& sup(int ctx, int kind) { return super[size_t(ctx) * 3 + size_t(kind)]; }
-  AdaptiveModel& sym(int ctx, int kind) { return symbol[size_t(ctx) * 3 + size_t(kind)]; }
-  BinaryModel& blk(int ctx, int kind) { return block[size_t(ctx) * 3 + size_t(kind)]; }
+  BinaryModel& at(int ctx, int which) { return m[size_t(ctx) * kPerContext + size_t(which)]; }
+};
+
+// Encodes the plane offset s (1 .. group size) of a newly significant
+// coefficient; returns nothing to decode for a single-plane group.
+void encodeOffset(RangeEncoder& e, Models& md, int ctx, const Group& g, int s) {
+  const int k = g.kind();
+  if (k == 0) {
+    const int v = s - 1;  // 0..3
+    e.encodeBit(md.at(ctx, Models::kPlaneHi), v >> 1);
+    e.encodeBit(md.at(ctx, Models::kPlaneLo + (v >> 1)), v & 1);
+  } else if (k == 1) {
+    e.encodeBit(md.at(ctx, Models::kPair), s - 1);
+  }
+}
+
+bool decodeOffset(RangeDecoder& d, Models& md, int ctx, const Group& g, int& s) {
+  const int k = g.kind();
+  if (k == 0) {
+    int hi = 0, lo = 0;
+    if (!d.decodeBit(md.at(ctx, Models::kPlaneHi), hi) || !d.decodeBit(md.at(ctx, Models::kPlaneLo + hi), lo))
+      return false;
+    s = 1 + (hi << 1) + lo;
+  } else if (k == 1) {
+    int b = 0;
+    if (!d.decodeBit(md.at(ctx, Models::kPair), b)) return false;
+    s = 1 + b;
+  } else {
+    s = 1;
+  }
+  return true;
+}
+
+// Buffers reused from call to call (one set per thread): the per-frame path
+// allocates nothing once they have grown to the mesh's size.
+struct EncoderWork {
+  std::vector<uint32_t> q, sigList;
+  std::vector<int8_t> msb;
+  std::vector<uint8_t> significant, blockDone;
+  Models models{1};
+};
+
+struct DecoderWork {
+  std::vector<uint32_t> mag, sigList;
+  std::vector<int8_t> low;
+  std::vector<uint8_t> negative, blockDone;
+  std::vector<double> snap;
+  Models models{1};
 };
 
 } // namespace
@@ -57,70 +107,71 @@ std::vector<uint8_t> BitplaneEncoder::encode(const double* c, const BitplaneLayo
     maxAbs = std::max(maxAbs, std::fabs(c[i]));
   }
   if (maxAbs == 0 || maxBytes == 0) return {};
-  std::vector<uint32_t> q(n);
-  for (size_t i = 0; i < n; ++i)
-    q[i] = uint32_t(std::min(kScale - 1, std::floor(std::fabs(c[i]) / maxAbs * kScale)));
-
-  RangeEncoder enc;
-  Models models(layout.numContexts);
-  std::vector<int8_t> msb(n);
-  for (size_t i = 0; i < n; ++i) msb[i] = int8_t(msbIndex(q[i]));
-  std::vector<uint8_t> significant(n, 0);
-  std::vector<uint32_t> sigList;  // in the order coefficients became significant
-  sigList.reserve(n);
+  thread_local EncoderWork w;
+  w.q.resize(n);
+  w.msb.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    w.q[i] = uint32_t(std::min(kScale - 1, std::floor(std::fabs(c[i]) / maxAbs * kScale)));
+    w.msb[i] = int8_t(msbIndex(w.q[i]));
+  }
+  w.significant.assign(n, 0);
+  w.sigList.clear();
   const size_t numBlocks = (n + kBlock - 1) / kBlock;
-  std::vector<uint8_t> blockDone(numBlocks, 0);  // every member significant
+  w.blockDone.assign(numBlocks, 0);
+  w.models.reset(layout.numContexts);
   auto superDone = [&](size_t b) {
     for (size_t k = b; k < std::min(numBlocks, b + kSuper); ++k)
-      if (!blockDone[k]) return false;
+      if (!w.blockDone[k]) return false;
     return true;
   };
-
+  const uint8_t* ctx = layout.context.data();
+  RangeEncoder enc;
   // Work past the byte budget is wasted: the stream is cut there.
   bool full = false;
   for (const Group& g : groups()) {
+    const int kind = g.kind();
     for (size_t b = 0; b < numBlocks && !full; ++b) {
-      if (b % kSuper == 0 && superDone(b)) {
-        b += kSuper - 1;
-        continue;
-      }
       if (b % kSuper == 0) {
-        // Super-block flag: does anything in these kSuper blocks become
-        // significant in this group?  Spares the block flags of quiet regions.
+        if (superDone(b)) {
+          b += kSuper - 1;
+          continue;
+        }
+        // Super-block flag: does anything in these blocks become significant
+        // in this group?  Spares the block flags of quiet regions.
         bool any = false;
         for (size_t i = b * kBlock; i < std::min(n, (b + kSuper) * kBlock); ++i)
-          any |= !significant[i] && msb[i] >= g.lo;
-        enc.encodeBit(models.sup(layout.context[b * kBlock], g.kind()), any);
+          any |= !w.significant[i] && w.msb[i] >= g.lo;
+        enc.encodeBit(w.models.at(ctx[b * kBlock], Models::kSuperFlag + kind), any);
         if (!any) {
           b += kSuper - 1;
           continue;
         }
       }
-      if (blockDone[b]) continue;
+      if (w.blockDone[b]) continue;
       const size_t i0 = b * kBlock, i1 = std::min(n, i0 + kBlock);
       bool any = false, allSig = true;
-      for (size_t i = i0; i < i1; ++i)
-        if (!significant[i]) any |= msb[i] >= g.lo;
-      enc.encodeBit(models.blk(layout.context[i0], g.kind()), any);
+      for (size_t i = i0; i < i1; ++i) any |= !w.significant[i] && w.msb[i] >= g.lo;
+      enc.encodeBit(w.models.at(ctx[i0], Models::kBlockFlag + kind), any);
       if (any) {
         for (size_t i = i0; i < i1; ++i) {
-          if (significant[i]) continue;
-          const int s = msb[i] >= g.lo ? msb[i] - g.lo + 1 : 0;
-          enc.encode(models.sym(layout.context[i], g.kind()), s);
-          if (s) {
-            enc.encodeBypass(c[i] < 0, 1);
-            significant[i] = 1;
-            sigList.push_back(uint32_t(i));
+          if (w.significant[i]) continue;
+          const bool sig = w.msb[i] >= g.lo;
+          enc.encodeBit(w.models.at(ctx[i], Models::kSig + kind), sig);
+          if (sig) {
+            encodeOffset(enc, w.models, ctx[i], g, w.msb[i] - g.lo + 1);
+            enc.encodeBypassBit(c[i] < 0);
+            w.significant[i] = 1;
+            w.sigList.push_back(uint32_t(i));
           }
         }
       }
-      for (size_t i = i0; i < i1; ++i) allSig &= significant[i] != 0;
-      blockDone[b] = allSig;
+      for (size_t i = i0; i < i1; ++i) allSig &= w.significant[i] != 0;
+      w.blockDone[b] = allSig;
       full = enc.bytesNeeded() >= maxBytes;
     }
     for (int p = g.hi; p >= g.lo && !full; --p) {
-      for (uint32_t i : sigList)
-        if (msb[i] > p) enc.encodeBypass((q[i] >> p) & 1u, 1);
+      for (uint32_t i : w.sigList)
+        if (w.msb[i] > p) enc.encodeBypassBit((w.q[i] >> p) & 1u);
       full = enc.bytesNeeded() >= maxBytes;
     }
     if (full) break;
@@ -135,126 +186,137 @@ void BitplaneDecoder::decode(const uint8_t* data, size_t size, double maxAbs, co
                              double* values, const std::vector<size_t>& snapshots,
                              const std::function<void(size_t, const double*)>& onSnapshot) {
   const size_t n = layout.size();
-  std::fill(values, values + n, 0.0);
   if (!(maxAbs > 0) || !std::isfinite(maxAbs)) {
+    std::fill(values, values + n, 0.0);
     for (size_t k = 0; k < snapshots.size(); ++k)
       if (onSnapshot) onSnapshot(k, values);
     return;
   }
-  std::vector<uint32_t> mag(n, 0);
-  std::vector<int8_t> low(n, 31);  // lowest plane known; 31: not significant
-  std::vector<uint8_t> negative(n, 0);
-  std::vector<uint32_t> sigList;
-  sigList.reserve(n);
+  thread_local DecoderWork w;
+  w.mag.assign(n, 0);
+  w.low.assign(n, 31);  // lowest plane known; 31: not significant
+  w.negative.assign(n, 0);
+  w.sigList.clear();
   const size_t numBlocks = (n + kBlock - 1) / kBlock;
-  std::vector<uint8_t> blockDone(numBlocks, 0);
+  w.blockDone.assign(numBlocks, 0);
+  w.models.reset(layout.numContexts);
   auto superDone = [&](size_t b) {
     for (size_t k = b; k < std::min(numBlocks, b + kSuper); ++k)
-      if (!blockDone[k]) return false;
+      if (!w.blockDone[k]) return false;
     return true;
   };
-  Models models(layout.numContexts);
+  const uint8_t* ctx = layout.context.data();
   const double unit = maxAbs / kScale;
 
   auto reconstruct = [&](double* out) {
     for (size_t i = 0; i < n; ++i) {
-      if (low[i] == 31) {
+      const int lo = w.low[i];
+      if (lo == 31) {
         out[i] = 0;
         continue;
       }
-      const double half = low[i] > 0 ? double(1u << (low[i] - 1)) : 0.5;
-      const double v = (double(mag[i]) + half) * unit;
-      out[i] = negative[i] ? -v : v;
+      // Middle of the interval the received bits leave open.
+      const double half = lo > 0 ? double(1u << (lo - 1)) : 0.5;
+      const double v = (double(w.mag[i]) + half) * unit;
+      out[i] = w.negative[i] ? -v : v;
     }
   };
 
-  // Snapshots: a cut at s bytes decodes exactly the symbols decoded before
-  // the decoder first needs byte s.
+  // A cut at s bytes decodes exactly the symbols decoded before the decoder
+  // first needs byte s: snapshot then.
   size_t nextSnap = 0;
-  std::vector<double> snap;
   RangeDecoder dec(data, size);
-  auto takeSnapshots = [&](bool atEnd) {
-    while (nextSnap < snapshots.size() && (atEnd || dec.position() > snapshots[nextSnap])) {
+  auto takeSnapshotsAt = [&](bool atEnd, size_t position) {
+    while (nextSnap < snapshots.size() && (atEnd || position > snapshots[nextSnap])) {
       if (onSnapshot) {
-        snap.resize(n);
-        reconstruct(snap.data());
-        onSnapshot(nextSnap, snap.data());
+        w.snap.resize(n);
+        reconstruct(w.snap.data());
+        onSnapshot(nextSnap, w.snap.data());
       }
       ++nextSnap;
     }
   };
-  takeSnapshots(false);
+  auto takeSnapshots = [&](bool atEnd) { takeSnapshotsAt(atEnd, dec.position()); };
+  const bool snapping = !snapshots.empty();
+  if (snapping) takeSnapshots(false);
   bool done = dec.exhausted();
   for (const Group& g : groups()) {
     if (done) break;
+    const int kind = g.kind();
     for (size_t b = 0; b < numBlocks && !done; ++b) {
-      if (b % kSuper == 0 && superDone(b)) {
-        b += kSuper - 1;
-        continue;
-      }
       if (b % kSuper == 0) {
+        if (superDone(b)) {
+          b += kSuper - 1;
+          continue;
+        }
         int any = 0;
-        if (!dec.decodeBit(models.sup(layout.context[b * kBlock], g.kind()), any)) {
+        if (!dec.decodeBit(w.models.at(ctx[b * kBlock], Models::kSuperFlag + kind), any)) {
           done = true;
           break;
         }
-        takeSnapshots(false);
+        if (snapping) takeSnapshots(false);
         if (!any) {
           b += kSuper - 1;
           continue;
         }
       }
-      if (blockDone[b]) continue;
+      if (w.blockDone[b]) continue;
       const size_t i0 = b * kBlock, i1 = std::min(n, i0 + kBlock);
       int any = 0;
-      if (!dec.decodeBit(models.blk(layout.context[i0], g.kind()), any)) {
+      if (!dec.decodeBit(w.models.at(ctx[i0], Models::kBlockFlag + kind), any)) {
         done = true;
         break;
       }
-      takeSnapshots(false);
+      if (snapping) takeSnapshots(false);
       if (any) {
         for (size_t i = i0; i < i1; ++i) {
-          if (low[i] != 31) continue;
-          int s = 0;
-          if (!dec.decode(models.sym(layout.context[i], g.kind()), s)) {
+          if (w.low[i] != 31) continue;
+          int sig = 0, s = 0;
+          uint32_t sign = 0;
+          // Significance, plane and sign arrive together for reconstruction:
+          // a cut inside them leaves the coefficient insignificant.
+          if (!dec.decodeBit(w.models.at(ctx[i], Models::kSig + kind), sig)) {
             done = true;
             break;
           }
-          takeSnapshots(false);
-          if (s) {
-            uint32_t sign = 0;
-            if (!dec.decodeBypass(1, sign)) {
+          if (sig) {
+            if (!decodeOffset(dec, w.models, ctx[i], g, s)) {
               done = true;
               break;
             }
-            // Significance and sign arrive together for reconstruction.
+            // A cut that ends before the sign leaves this coefficient out.
+            if (snapping) takeSnapshotsAt(false, dec.position());
+            if (!dec.decodeBypassBit(sign)) {
+              done = true;
+              break;
+            }
             const int m = g.lo + s - 1;
-            mag[i] = 1u << m;
-            low[i] = int8_t(m);
-            negative[i] = uint8_t(sign);
-            sigList.push_back(uint32_t(i));
-            takeSnapshots(false);
+            w.mag[i] = 1u << m;
+            w.low[i] = int8_t(m);
+            w.negative[i] = uint8_t(sign);
+            w.sigList.push_back(uint32_t(i));
           }
+          if (snapping) takeSnapshots(false);
         }
       }
       bool allSig = true;
-      for (size_t i = i0; i < i1; ++i) allSig &= low[i] != 31;
-      blockDone[b] = allSig;
+      for (size_t i = i0; i < i1; ++i) allSig &= w.low[i] != 31;
+      w.blockDone[b] = allSig;
     }
     for (int p = g.hi; p >= g.lo && !done; --p)
-      for (uint32_t i : sigList) {
-        if (low[i] <= p) continue;  // msb at or below p: nothing to refine
+      for (uint32_t i : w.sigList) {
+        if (w.low[i] <= p) continue;  // msb at or below p: nothing to refine
         uint32_t bit = 0;
-        if (!dec.decodeBypass(1, bit)) {
+        if (!dec.decodeBypassBit(bit)) {
           done = true;
           break;
         }
-        mag[i] |= bit << p;
-        low[i] = int8_t(p);
-        takeSnapshots(false);
+        w.mag[i] |= bit << p;
+        w.low[i] = int8_t(p);
+        if (snapping) takeSnapshots(false);
       }
   }
-  takeSnapshots(true);
+  if (snapping) takeSnapshots(true);
   reconstruct(values);
 }
 

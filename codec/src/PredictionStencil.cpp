@@ -11,8 +11,6 @@ namespace {
 // Boundary-curve differences are left out across corners of the boundary
 // sharper than this: a corner is a feature, as a crease is for hinges.
 constexpr double kMaxCurveTurn = 0.9;  // radians, 3 sigma_w
-// Predictions that extrapolate this far (sum of |weights|) are not trusted.
-constexpr double kMaxWeightMass = 50.0;
 
 struct Accumulator {
   std::vector<std::pair<int32_t, double>>& terms;  // (vertex, a_vj)
@@ -116,7 +114,7 @@ void buildPredictionStencil(const LevelMesh& level, const double* positions, int
       t.second /= acc.Av;
       mass += std::fabs(t.second);
     }
-    ok = std::isfinite(mass) && mass <= kMaxWeightMass;
+    ok = std::isfinite(mass) && mass <= options.maxStencilMass;
   }
   if (!ok) {
     out.fallback = true;

@@ -65,19 +65,6 @@ void RangeEncoder::encode(AdaptiveModel& m, int s) {
   normalize();
 }
 
-void RangeEncoder::encodeBit(BinaryModel& m, int bit) {
-  const uint32_t bound = (range_ >> 12) * m.p0;
-  if (!bit) {
-    range_ = bound;
-    m.p0 = uint16_t(m.p0 + ((4096 - m.p0) >> 5));
-  } else {
-    low_ += bound;
-    range_ -= bound;
-    m.p0 = uint16_t(m.p0 - (m.p0 >> 5));
-  }
-  normalize();
-}
-
 void RangeEncoder::encodeBypass(uint32_t value, int bits) {
   for (int i = bits - 1; i >= 0; --i) {
     range_ >>= 1;
@@ -111,23 +98,6 @@ bool RangeDecoder::decode(AdaptiveModel& m, int& s) {
   code_ -= r * cum;
   range_ = r * m.freq(s);
   m.update(s);
-  normalize();
-  return true;
-}
-
-bool RangeDecoder::decodeBit(BinaryModel& m, int& bit) {
-  if (exhausted_) return false;
-  const uint32_t bound = (range_ >> 12) * m.p0;
-  if (code_ < bound) {
-    range_ = bound;
-    m.p0 = uint16_t(m.p0 + ((4096 - m.p0) >> 5));
-    bit = 0;
-  } else {
-    code_ -= bound;
-    range_ -= bound;
-    m.p0 = uint16_t(m.p0 - (m.p0 >> 5));
-    bit = 1;
-  }
   normalize();
   return true;
 }

@@ -3,12 +3,13 @@
 // (dequantized), its hierarchy, the transform, and the layout of a frame's
 // coefficient vector for the bit-plane coder.
 //
-// A frame's coefficient vector is [base | details] in coding order (base
-// vertices first, then levels coarse to fine), each entry the difference to
-// the frame's reference: base coordinates times their normalization scale,
-// details as the transform gives them (already normalized).
+// A frame's coefficient vector, in coding order, holds differences to the
+// frame's reference (M_par for I-frames, the previous reconstruction for
+// P-frames): [ base motion (BaseMotion) | base residuals | details, coarse
+// to fine ].
 #pragma once
 
+#include "BaseMotion.h"
 #include "awc/BitplaneCoder.h"
 #include "awc/EncoderOptions.h"
 #include "awc/ProgressiveHierarchy.h"
@@ -26,20 +27,21 @@ struct SequenceModel {
   BitplaneLayout layout;
   std::vector<double> parametricBase;  // M_par's base coordinates: the I-frame reference
 
+  BaseMotion motion;
+
   size_t numBase3() const { return 3 * size_t(transform.numBase()); }
   size_t numDetail3() const { return 3 * size_t(transform.numDetails()); }
-  size_t numCoefficients() const { return numBase3() + numDetail3(); }
+  size_t numMotion3() const { return motion.numCoefficients(); }
+  size_t numCoefficients() const { return numMotion3() + numBase3() + numDetail3(); }
 
-  // c = [ (base - refBase) * scale | det - refDet ]
   void toCoefficients(const double* base, const double* det, const double* refBase, const double* refDet,
                       double* c) const;
-  // base = refBase + c / scale, det = refDet + c
   void fromCoefficients(const double* c, const double* refBase, const double* refDet, double* base,
                         double* det) const;
 };
 
-// The context classes of the coefficient layout.
-BitplaneLayout coefficientLayout(const WaveletTransform& w, ContextModel model);
+// The context classes of the coefficient layout; `motion` entries first.
+BitplaneLayout coefficientLayout(const WaveletTransform& w, size_t motion, ContextModel model);
 
 // mesh: M_par with dequantized positions; hierarchy: stored or just built.
 SequenceModel makeSequenceModel(TriangleMesh mesh, ProgressiveHierarchy hierarchy, PredictorWeights weights,

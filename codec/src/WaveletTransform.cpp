@@ -43,25 +43,34 @@ WaveletTransform WaveletTransform::build(const TriangleMesh& parametric, const P
       return 0.5 * norm(cross(load3(pos, tr[1]) - load3(pos, tr[0]), load3(pos, tr[2]) - load3(pos, tr[0])));
     };
     if (b == 0) {
-      // Mean one-ring area of the finest level: the normalization's unit.
+      // One-ring areas of the finest level: the normalization's unit.
       double sum = 0;
       int64_t count = 0;
       for (int32_t v = 0; v < V; ++v) {
         if (level.trianglesOf(v).empty()) continue;
         double a = 0;
         for (int32_t t : level.trianglesOf(v)) a += triArea(t);
+        ringArea[size_t(v)] = a;
         sum += a;
         ++count;
       }
       finestMeanArea = count ? sum / double(count) : 1.0;
       if (!(finestMeanArea > 0)) finestMeanArea = 1.0;
     }
+    // sqrt(area at the level / unit); never below 1 (a vertex moves at least itself).
+    auto scaleOf = [&](int32_t v, double a) {
+      using N = TransformOptions::Normalization;
+      if (options.normalization == N::None || !(a > 0)) return 1.0;
+      const double unit = options.normalization == N::GlobalArea ? finestMeanArea : ringArea[size_t(v)];
+      const double s = unit > 0 ? std::sqrt(a / unit) : 1.0;
+      return options.normalization == N::GlobalArea ? s : std::max(1.0, s);
+    };
     if (b == hierarchy.numBatches()) {
       w.baseScale_.assign(w.baseVertex_.size(), 1.0);
       for (size_t k = 0; k < w.baseVertex_.size(); ++k) {
         double a = 0;
         for (int32_t t : level.trianglesOf(w.baseVertex_[k])) a += triArea(t);
-        if (options.normalizeDetails && a > 0) w.baseScale_[k] = std::sqrt(a / finestMeanArea);
+        w.baseScale_[k] = scaleOf(w.baseVertex_[k], a);
       }
       return;
     }
@@ -86,7 +95,7 @@ WaveletTransform WaveletTransform::build(const TriangleMesh& parametric, const P
       e.fallback = s.fallback;
       double a = 0;
       for (int32_t t : level.trianglesOf(c.vertex)) a += triArea(t);
-      e.scale = options.normalizeDetails ? std::sqrt(std::max(a, 1e-300) / finestMeanArea) : 1.0;
+      e.scale = scaleOf(c.vertex, a);
     }
     if (notManifold >= 0)
       throw Error("transform: vertex " + std::to_string(notManifold) + " is not manifold at its level");

@@ -42,8 +42,24 @@ struct BinaryModel {
 class RangeEncoder {
 public:
   void encode(AdaptiveModel& m, int symbol);
-  void encodeBit(BinaryModel& m, int bit);
+  void encodeBit(BinaryModel& m, int bit) {
+    const uint32_t bound = (range_ >> 12) * m.p0;
+    if (!bit) {
+      range_ = bound;
+      m.p0 = uint16_t(m.p0 + ((4096 - m.p0) >> 5));
+    } else {
+      low_ += bound;
+      range_ -= bound;
+      m.p0 = uint16_t(m.p0 - (m.p0 >> 5));
+    }
+    normalize();
+  }
   void encodeBypass(uint32_t value, int bits);  // bits <= 24, most significant first
+  void encodeBypassBit(uint32_t bit) {
+    range_ >>= 1;
+    if (bit) low_ += range_;
+    normalize();
+  }
   // Ends the stream; bytes() is then complete.
   void finish();
   const std::vector<uint8_t>& bytes() const { return out_; }
@@ -58,6 +74,7 @@ private:
       shiftLow();
     }
   }
+
   uint64_t low_ = 0;
   uint32_t range_ = 0xFFFFFFFFu;
   uint8_t cache_ = 0;
@@ -70,8 +87,31 @@ public:
   RangeDecoder(const uint8_t* data, size_t size);
   // Each returns false (and decodes nothing) once the stream is exhausted.
   bool decode(AdaptiveModel& m, int& symbol);
-  bool decodeBit(BinaryModel& m, int& bit);
+  bool decodeBit(BinaryModel& m, int& bit) {
+    if (exhausted_) return false;
+    const uint32_t bound = (range_ >> 12) * m.p0;
+    if (code_ < bound) {
+      range_ = bound;
+      m.p0 = uint16_t(m.p0 + ((4096 - m.p0) >> 5));
+      bit = 0;
+    } else {
+      code_ -= bound;
+      range_ -= bound;
+      m.p0 = uint16_t(m.p0 - (m.p0 >> 5));
+      bit = 1;
+    }
+    normalize();
+    return true;
+  }
   bool decodeBypass(int bits, uint32_t& value);
+  bool decodeBypassBit(uint32_t& bit) {
+    if (exhausted_) return false;
+    range_ >>= 1;
+    bit = code_ >= range_;
+    if (bit) code_ -= range_;
+    normalize();
+    return true;
+  }
   bool exhausted() const { return exhausted_; }
   // Bytes consumed so far (including the decoder's look-ahead window).
   size_t position() const { return pos_; }
