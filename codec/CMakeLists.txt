@@ -14,6 +14,7 @@ add_library(awc
   src/Metrics.cpp
   src/Zstd.cpp
   src/StaticCodec.cpp
+  src/CellCoder.cpp
   src/StaticPart.cpp
   src/ParametricGeometry.cpp
   src/SequenceModel.cpp

@@ -1,6 +1,7 @@
 #include "StaticCodec.h"
 
 #include "ByteStream.h"
+#include "CellCoder.h"
 #include "Zstd.h"
 #include "awc/Error.h"
 
@@ -23,43 +24,14 @@ int valueTypeSize(ValueType t) {
 }
 
 void writeCells(ByteWriter& w, const PolygonCells& cells) {
-  // Cell sizes, then connectivity as zig-zag deltas: both compress well.
-  ByteWriter raw;
-  for (int64_t c = 0; c < cells.numCells(); ++c) raw.varint(uint64_t(cells.offsets[size_t(c) + 1] - cells.offsets[size_t(c)]));
-  int64_t prev = 0;
-  for (int64_t id : cells.connectivity) {
-    raw.svarint(id - prev);
-    prev = id;
-  }
-  const auto packed = zstdPack(raw.bytes());
-  w.varint(packed.size());
-  w.raw(packed.data(), packed.size());
+  const auto bytes = encodeCells(cells);
+  w.varint(bytes.size());
+  w.raw(bytes.data(), bytes.size());
 }
 
 PolygonCells readCells(ByteReader& r, int64_t numPoints, int64_t numCells) {
   const size_t n = size_t(r.varint(r.remaining(), "cells size"));
-  // Per cell a size varint; per index at most 10 bytes.  A cell has at most
-  // 1024 vertices here, which bounds the connectivity.
-  constexpr int64_t kMaxCellSize = 1024;
-  const auto raw = zstdUnpack(r.raw(n), n, size_t(numCells) * (10 + 10 * kMaxCellSize) + 16, r.what() + ": cells");
-  ByteReader cr(raw.data(), raw.size(), r.what() + ": cells");
-  PolygonCells cells;
-  cells.offsets.assign(1, 0);
-  cells.offsets.reserve(size_t(numCells) + 1);
-  for (int64_t c = 0; c < numCells; ++c) {
-    const int64_t k = int64_t(cr.varint(kMaxCellSize, "cell size"));
-    cells.offsets.push_back(cells.offsets.back() + k);
-  }
-  cells.connectivity.reserve(size_t(cells.offsets.back()));
-  int64_t prev = 0;
-  for (int64_t i = 0; i < cells.offsets.back(); ++i) {
-    prev += cr.svarint();
-    if (prev < 0 || prev >= numPoints)
-      throw Error(r.what() + ": cells refer to vertex " + std::to_string(prev) + " of " + std::to_string(numPoints));
-    cells.connectivity.push_back(prev);
-  }
-  if (cr.remaining() != 0) throw Error(r.what() + ": cells have trailing bytes");
-  return cells;
+  return decodeCells(r.raw(n), n, numPoints, numCells, r.what());
 }
 
 void writeBits(ByteWriter& w, const std::vector<uint8_t>& bits) {

@@ -35,7 +35,10 @@ struct EncoderOptions {
   double referenceBitsPerVertex = 0;
   PredictorWeights weights = PredictorWeights::Anisotropic;
   int32_t parametricBits = 20;  // quantization of the parametric frame, per coordinate
-  ContextModel contexts = ContextModel::AxisAndLevel;
+  // Single by default: per-axis/level models measured 0.3-4 % worse RMSE at
+  // equal rate on both shared sequences (docs/BENCHMARKS.md) -- the adaptive
+  // binary models learn the statistics faster than split contexts pay off.
+  ContextModel contexts = ContextModel::Single;
   int32_t truncationPoints = 12;  // entries of each frame's truncation table
   HierarchyOptions hierarchy;
 };
