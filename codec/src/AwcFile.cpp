@@ -138,6 +138,7 @@ std::vector<FrameRecord> decodeIndex(const uint8_t* data, size_t size, uint64_t 
     f.spread = r.f32();
     if (!std::isfinite(f.spread) || f.spread < 0) throw Error(where + ": bad frame spread");
     f.referenceBytes = r.u32();
+    if (f.referenceBytes > f.geometryBytes) throw Error(where + ": reference cut beyond the stored frame");
     const size_t t = size_t(r.varint(64, "truncation table size"));
     f.table.resize(t);
     for (auto& p : f.table) {
@@ -164,7 +165,14 @@ AwcFileWriter::AwcFileWriter(const std::string& path) : path_(path) {
   std::memcpy(head, kMagic, 8);
   head[8] = uint8_t(kFormatMajor), head[9] = uint8_t(kFormatMajor >> 8);
   head[10] = uint8_t(kFormatMinor), head[11] = uint8_t(kFormatMinor >> 8);
-  write(head, 16);
+  try {
+    write(head, 16);
+  } catch (...) {
+    std::fclose(file_);
+    std::remove(temp_.c_str());
+    file_ = nullptr;
+    throw;
+  }
 }
 
 AwcFileWriter::~AwcFileWriter() {
@@ -215,6 +223,18 @@ void AwcFileWriter::finish(const std::vector<uint8_t>& indexPayload) {
 AwcFileReader::AwcFileReader(const std::string& path) : path_(path) {
   file_ = std::fopen(path.c_str(), "rb");
   if (!file_) throw Error(path + ": cannot open (" + std::strerror(errno) + ")");
+  // A constructor that throws runs no destructor: close the file here.
+  try {
+    openChecked();
+  } catch (...) {
+    std::fclose(file_);
+    file_ = nullptr;
+    throw;
+  }
+}
+
+void AwcFileReader::openChecked() {
+  const std::string& path = path_;
   std::fseek(file_, 0, SEEK_END);
   const long end = std::ftell(file_);
   size_ = end > 0 ? uint64_t(end) : 0;

@@ -98,6 +98,7 @@ public:
   const std::string& path() const { return path_; }
 
 private:
+  void openChecked();
   // Reads the section at offset; tag must match.  Returns the payload.
   void readSection(uint64_t offset, const char tag[4], std::vector<uint8_t>& payload, uint64_t* next = nullptr);
   std::string path_;

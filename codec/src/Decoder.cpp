@@ -105,7 +105,7 @@ struct Decoder::Impl {
   void decodeStream(int64_t i, size_t cut, size_t chainCut) {
     const FrameRecord& r = record(i);
     file->readFrame(size_t(i), payload);
-    const size_t end = std::max(cut, chainCut);
+    const size_t end = std::min(std::max(cut, chainCut), size_t(r.geometryBytes));
     std::vector<double>& display = cut == end ? values : chainValues;
     std::vector<double>& other = cut == end ? chainValues : values;
     const size_t otherCut = cut == end ? chainCut : cut;
