@@ -22,15 +22,17 @@ namespace awc {
 
 class LevelMesh;
 
+// Defaults chosen by rate-distortion: bits per vertex per frame at RMSE
+// 1e-4 on both shared sequences (docs/DESIGN.md has the sweep).
 struct HierarchyOptions {
   // A connected component stops simplifying at this many vertices.
-  int32_t baseVerticesPerComponent = 8;
+  int32_t baseVerticesPerComponent = 16;
   // Edge-length cap of a level, as a multiple of that level's mean edge length.
   // A collapse whose new edges exceed the cap waits for a coarser level.
-  double edgeLengthCapFactor = 1.8;
+  double edgeLengthCapFactor = 2.5;
   // A collapse is refused if a triangle's unit normal turns by more than this
   // angle (radians) or a new triangle's shape quality drops below minQuality.
-  double maxNormalTurn = 1.0;
+  double maxNormalTurn = 0.6;
   double minTriangleQuality = 0.05;
   // Boundary vertices where the boundary turns by more than this (radians)
   // are corners of the outline and stay in the base mesh, so straight
