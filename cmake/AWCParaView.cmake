@@ -1,11 +1,14 @@
-# ParaView side of AWC: the VTK modules under filters/ and the ParaView plugin
-# "AWC" that wraps them.  Included from the top-level CMakeLists.txt after the
+# ParaView side of AWC: the VTK modules under filters/ and readers/, the
+# ParaView plugin "AWC" that bundles them, their Python wrapping and the `awc`
+# command line (tools/).  Included from the top-level CMakeLists.txt after the
 # codec, so AWC::awc already exists when the modules link to it.
 #
 # Results for the rest of the build:
-#   - target AWC (the plugin, a loadable module) and the VTK module AWC::Filters;
+#   - target AWC (the plugin, a loadable module), the VTK modules AWC::Filters
+#     and AWC::Readers, AWC::Python (package awc_vtk) and awc_cli (build/bin/awc);
 #   - AWC_PLUGIN_PATH: full path of the built plugin library in the build tree,
-#     which the pvbatch tests hand to LoadPlugin().
+#     which the pvbatch tests hand to LoadPlugin();
+#   - AWC_PYTHON_DIR: the directory holding awc_vtk (for PYTHONPATH).
 
 find_package(ParaView REQUIRED)
 include(GNUInstallDirs)
@@ -64,3 +67,33 @@ endfunction()
 
 _awc_add_paraview_plugin()
 message(STATUS "AWC ParaView plugin: ${AWC_PLUGIN_PATH}")
+
+# Plain VTK Python: the AWC modules wrapped as the package `awc_vtk`
+# (build/python/awc_vtk), importable next to ParaView's `vtkmodules`:
+#   PYTHONPATH=build/python pvpython -c "from awc_vtk.AWCReaders import vtkAWCReader"
+# The extension modules link the static module libraries, so they are
+# independent of AWC.so (a process may load both).
+function(_awc_wrap_python)
+  set(BUILD_SHARED_LIBS ON)
+  find_package(Python3 3.11 REQUIRED COMPONENTS Interpreter Development.Module)
+  vtk_module_wrap_python(
+    MODULES          AWC::Filters AWC::Readers
+    TARGET           AWC::Python
+    WRAPPED_MODULES  awc_wrapped_modules
+    BUILD_STATIC     OFF
+    INSTALL_HEADERS  OFF
+    PYTHON_PACKAGE   "awc_vtk"
+    MODULE_DESTINATION "python"
+    LIBRARY_DESTINATION "${CMAKE_INSTALL_LIBDIR}")
+  # The package itself: import the classes of both modules.
+  file(WRITE "${PROJECT_BINARY_DIR}/python/awc_vtk/__init__.py"
+    "\"\"\"AWC VTK classes: vtkAWCReader, vtkAWCWriter, vtkAWCCompareFilter, vtkAWCHierarchyFilter.\"\"\"\n"
+    "from .AWCFilters import *  # noqa: F401,F403\n"
+    "from .AWCReaders import *  # noqa: F401,F403\n")
+  set(AWC_PYTHON_DIR "${PROJECT_BINARY_DIR}/python" CACHE INTERNAL
+    "Directory to add to PYTHONPATH for `import awc_vtk`")
+endfunction()
+_awc_wrap_python()
+
+# The `awc` command line (build/bin/awc), on the same VTK modules.
+add_subdirectory("${PROJECT_SOURCE_DIR}/tools" "${PROJECT_BINARY_DIR}/tools")

@@ -6,13 +6,18 @@ vtk_module_add_module(AWC::Filters
   # the plugin bundles.
   FORCE_STATIC
   CLASSES
+    vtkAWCCompareFilter
     vtkAWCHierarchyFilter
-  # The adapter is a set of plain functions over awc types: nothing for the
+    vtkAWCWriter
+  # The adapters are plain functions over awc types: nothing for the
   # ParaView client-server wrapper to expose (and it could not parse awc/).
   NOWRAP_CLASSES
-    vtkAWCMeshAdapter)
+    vtkAWCArrayAdapter
+    vtkAWCMeshAdapter
+    vtkAWCSurfaceCells)
 
-# PUBLIC: vtkAWCMeshAdapter.h exposes awc::PolygonCells to its users.
+# PUBLIC: the adapter headers expose awc types (PolygonCells, DataArray) to
+# their users.
 vtk_module_link(AWC::Filters
   PUBLIC
     AWC::awc)

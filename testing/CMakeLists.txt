@@ -9,4 +9,5 @@ add_subdirectory(benchmarks)
 add_subdirectory(fuzz)
 if(AWC_BUILD_PARAVIEW)
   add_subdirectory(paraview)
+  add_subdirectory(simulation)  # awc_simulate: Bullet soft-body scenes as .pvd series
 endif()

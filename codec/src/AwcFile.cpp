@@ -2,6 +2,7 @@
 
 #include "ByteStream.h"
 #include "Crc32.h"
+#include "awc/Decoder.h"
 #include "awc/Error.h"
 
 #include <cerrno>
@@ -153,6 +154,15 @@ std::vector<FrameRecord> decodeIndex(const uint8_t* data, size_t size, uint64_t 
   (void)numPoints;
   if (r.remaining() != 0) throw Error("section INDX: trailing bytes");
   return frames;
+}
+
+bool looksLikeAwcFile(const std::string& path) {
+  FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return false;
+  uint8_t head[8];
+  const bool ok = std::fread(head, 1, 8, f) == 8 && std::memcmp(head, kMagic, 8) == 0;
+  std::fclose(f);
+  return ok;
 }
 
 // ---------------------------------------------------------------- writer

@@ -126,6 +126,7 @@ struct Decoder::Impl {
     if (chainFrame == i - 1 && chainBudget == b) return;
     int64_t k = i - 1;
     while (record(k).type != FrameType::I) --k;
+    chainFrame = -1;  // stays invalid if anything below throws
     chainDrift = false;
     for (int64_t j = k; j < i; ++j) {
       resetReference(j);
@@ -210,6 +211,8 @@ void Decoder::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
     throw Error("decoder: invalid budget");
   s.loadStatic();
   s.prepareReference(i, budget);
+  // The chain is invalid until this frame has been decoded without error.
+  s.chainFrame = -1;
   bool drift = s.record(i).type == FrameType::P && s.chainDrift;
   s.resetReference(i);
 
@@ -222,6 +225,14 @@ void Decoder::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
   m.fromCoefficients(s.values.data(), s.refBase.data(), s.refDet.data(), s.base.data(), s.det.data());
   out.positions.resize(3 * size_t(numPoints()));
   m.transform.synthesize(s.base.data(), s.det.data(), out.positions.data());
+  // Valid files cannot produce this; a corrupted one whose checksums were
+  // forged could (huge scales overflow).  Never hand NaN to a viewer.
+  for (double x : out.positions)
+    if (!std::isfinite(x)) {
+      s.chainFrame = -1;
+      throw Error(s.file->path() + ": section FRAM of time step " + std::to_string(i) +
+                  ": decoded positions are not finite (file corrupted)");
+    }
 
   // Arrays travel after the geometry stream.
   ByteReader ar(s.payload.data() + r.geometryBytes, s.payload.size() - r.geometryBytes,

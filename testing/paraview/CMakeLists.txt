@@ -1,5 +1,7 @@
 # pvbatch tests of the AWC ParaView plugin: it loads into a real ParaView, its
-# proxy runs, and bad meshes are refused without taking ParaView down.
+# proxies (hierarchy filter, .awc writer and reader, compare filter) run,
+# bad meshes and damaged files are refused without taking ParaView down; the
+# `awc` command line and the plain VTK Python package are tested here too.
 # Needs the AWC target and AWC_PLUGIN_PATH from cmake/AWCParaView.cmake.
 
 if(NOT TARGET AWC OR NOT AWC_PLUGIN_PATH)
@@ -17,18 +19,49 @@ if(NOT AWC_PVBATCH_EXECUTABLE)
     "or configure with -DAWC_BUILD_TESTING=OFF.")
 endif()
 
-# Every script takes the plugin path as its first argument.  Besides the exit
-# status, a debug-leaks VTK reporting leaked objects fails the test: the
-# filter must release everything it creates.
+# Every script takes the plugin path as its first argument (extra arguments
+# after the script name follow it).  Besides the exit status, a debug-leaks
+# VTK reporting leaked objects fails the test: the classes must release
+# everything they create.  Status 77 means "skipped" (shared data absent).
 function(awc_add_pvbatch_test name script)
   add_test(NAME "paraview.${name}"
     COMMAND "${AWC_PVBATCH_EXECUTABLE}"
-            "${CMAKE_CURRENT_SOURCE_DIR}/${script}" "${AWC_PLUGIN_PATH}")
+            "${CMAKE_CURRENT_SOURCE_DIR}/${script}" "${AWC_PLUGIN_PATH}" ${ARGN})
   set_tests_properties("paraview.${name}" PROPERTIES
     FAIL_REGULAR_EXPRESSION "instance\\(s\\) still around"
+    SKIP_RETURN_CODE 77
     LABELS "paraview"
-    TIMEOUT 120)
+    TIMEOUT 300)
 endfunction()
 
 awc_add_pvbatch_test(plugin_loads plugin_loads.py)
 awc_add_pvbatch_test(plugin_refuses_bad_input plugin_refuses_bad_input.py)
+
+# .awc reader, writer and comparison filter on series the tests make.
+awc_add_pvbatch_test(generated_roundtrip generated_roundtrip.py)
+awc_add_pvbatch_test(writer_options writer_options.py)
+awc_add_pvbatch_test(writer_refuses writer_refuses.py)
+awc_add_pvbatch_test(reader_random_access reader_random_access.py)
+awc_add_pvbatch_test(reader_bad_files reader_bad_files.py)
+awc_add_pvbatch_test(compare_filter compare_filter.py)
+awc_add_pvbatch_test(cli_roundtrip cli_roundtrip.py "$<TARGET_FILE:awc_cli>")
+
+# The shared reference sequences (skip when ../shared/data is absent;
+# $AWC_SHARED_DATA overrides the directory, as for the codec tests).
+set(awc_shared_data "${PROJECT_SOURCE_DIR}/../shared/data")
+awc_add_pvbatch_test(shared_roundtrip.horse shared_roundtrip.py
+  "${awc_shared_data}" horse-gallop horse-gallop)
+awc_add_pvbatch_test(shared_roundtrip.chicken shared_roundtrip.py
+  "${awc_shared_data}" chickenCrossing chickenCrossing)
+
+# Plain VTK Python (no ParaView proxies) on the wrapped package awc_vtk, with
+# the interpreter the wrapping was built for.
+if(TARGET AWC::Python AND AWC_PYTHON_DIR)
+  add_test(NAME paraview.vtk_python
+    COMMAND "${Python3_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/vtk_python.py")
+  set_tests_properties(paraview.vtk_python PROPERTIES
+    ENVIRONMENT "PYTHONPATH=${AWC_PYTHON_DIR}"
+    FAIL_REGULAR_EXPRESSION "instance\\(s\\) still around"
+    LABELS "paraview"
+    TIMEOUT 300)
+endif()

@@ -42,6 +42,9 @@ struct DecodedFrame {
   bool drift = false;  // a reference in the chain was read below its reference budget
 };
 
+// True if the file starts with the .awc signature (cheap: reads 8 bytes).
+bool looksLikeAwcFile(const std::string& path);
+
 class Decoder {
 public:
   Decoder();

@@ -1,0 +1,307 @@
+#include "vtkAWCWriter.h"
+
+#include "vtkAWCArrayAdapter.h"
+#include "vtkAWCMeshAdapter.h"
+#include "vtkAWCSurfaceCells.h"
+
+#include "awc/Encoder.h"
+#include "awc/Error.h"
+
+#include "vtkCellData.h"
+#include "vtkDataArraySelection.h"
+#include "vtkDataObject.h"
+#include "vtkErrorCode.h"
+#include "vtkInformation.h"
+#include "vtkInformationVector.h"
+#include "vtkNew.h"
+#include "vtkObjectFactory.h"
+#include "vtkPointData.h"
+#include "vtkPolyData.h"
+#include "vtkStreamingDemandDrivenPipeline.h"
+
+#include <algorithm>
+#include <exception>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+vtkStandardNewMacro(vtkAWCWriter);
+
+// State of one write: the steps to visit and the open encoder.  Everything
+// the later steps are checked against comes from the first step.
+struct vtkAWCWriter::Internals {
+  std::vector<double> timeSteps; // empty: only the step the pipeline gives
+  size_t next = 0;               // step the next RequestData receives
+  std::unique_ptr<awc::Encoder> encoder;
+  awc::PolygonCells cells;       // first step's kept cells
+  int64_t numPoints = 0;
+  std::vector<awc::DataArray> firstArrays; // the static part
+  std::set<std::string> missingWarned;
+  vtkNew<vtkDataArraySelection> pointSelection, cellSelection;
+
+  void reset() {
+    encoder.reset(); // an unfinished encoder leaves no file behind
+    next = 0;
+    cells = awc::PolygonCells{};
+    numPoints = 0;
+    firstArrays.clear();
+    missingWarned.clear();
+  }
+};
+
+namespace {
+
+std::string stepName(size_t step, double time) {
+  std::ostringstream s;
+  s << "time step " << step << " (t = " << time << ")";
+  return s.str();
+}
+
+// Index of the first cell that differs between two cell sets, or -1.
+int64_t firstDifferentCell(const awc::PolygonCells& a, const awc::PolygonCells& b) {
+  const int64_t n = std::min(a.numCells(), b.numCells());
+  for (int64_t c = 0; c < n; ++c) {
+    const int64_t begin = a.offsets[c], end = a.offsets[c + 1];
+    if (b.offsets[c] != begin || b.offsets[c + 1] != end ||
+        !std::equal(a.connectivity.begin() + begin, a.connectivity.begin() + end,
+                    b.connectivity.begin() + begin)) {
+      return c;
+    }
+  }
+  return a.numCells() == b.numCells() ? -1 : n;
+}
+
+const awc::DataArray* findArray(const std::vector<awc::DataArray>& arrays, const awc::DataArray& like) {
+  for (const awc::DataArray& a : arrays) {
+    if (a.name == like.name && a.association == like.association) {
+      return &a;
+    }
+  }
+  return nullptr;
+}
+
+} // namespace
+
+vtkAWCWriter::vtkAWCWriter() : Internal(new Internals) {}
+
+vtkAWCWriter::~vtkAWCWriter() {
+  this->SetFileName(nullptr);
+}
+
+vtkDataArraySelection* vtkAWCWriter::GetPointDataArraySelection() {
+  return this->Internal->pointSelection;
+}
+
+vtkDataArraySelection* vtkAWCWriter::GetCellDataArraySelection() {
+  return this->Internal->cellSelection;
+}
+
+int vtkAWCWriter::FillInputPortInformation(int, vtkInformation* info) {
+  info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkDataObject");
+  return 1;
+}
+
+vtkTypeBool vtkAWCWriter::ProcessRequest(vtkInformation* request, vtkInformationVector** inputVector,
+                                         vtkInformationVector* outputVector) {
+  if (request->Has(vtkDemandDrivenPipeline::REQUEST_INFORMATION())) {
+    return this->RequestInformation(request, inputVector, outputVector);
+  }
+  if (request->Has(vtkStreamingDemandDrivenPipeline::REQUEST_UPDATE_EXTENT())) {
+    return this->RequestUpdateExtent(request, inputVector, outputVector);
+  }
+  if (request->Has(vtkDemandDrivenPipeline::REQUEST_DATA())) {
+    return this->RequestData(request, inputVector, outputVector);
+  }
+  return this->Superclass::ProcessRequest(request, inputVector, outputVector);
+}
+
+int vtkAWCWriter::RequestInformation(vtkInformation*, vtkInformationVector** inputVector,
+                                     vtkInformationVector*) {
+  // Write() marks the writer modified, so every write starts here afresh.
+  Internals& s = *this->Internal;
+  s.reset();
+  s.timeSteps.clear();
+  vtkInformation* inInfo = inputVector[0]->GetInformationObject(0);
+  if (this->WriteAllTimeSteps && inInfo->Has(vtkStreamingDemandDrivenPipeline::TIME_STEPS())) {
+    const double* steps = inInfo->Get(vtkStreamingDemandDrivenPipeline::TIME_STEPS());
+    s.timeSteps.assign(steps, steps + inInfo->Length(vtkStreamingDemandDrivenPipeline::TIME_STEPS()));
+  }
+  return 1;
+}
+
+int vtkAWCWriter::RequestUpdateExtent(vtkInformation*, vtkInformationVector** inputVector,
+                                      vtkInformationVector*) {
+  const Internals& s = *this->Internal;
+  vtkInformation* inInfo = inputVector[0]->GetInformationObject(0);
+  if (s.next < s.timeSteps.size()) {
+    inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP(), s.timeSteps[s.next]);
+  }
+  // The codec needs the whole mesh: ask for all of it, whatever the caller's piece.
+  inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER(), 0);
+  inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES(), 1);
+  return 1;
+}
+
+int vtkAWCWriter::RequestData(vtkInformation* request, vtkInformationVector** inputVector,
+                              vtkInformationVector*) {
+  Internals& s = *this->Internal;
+  this->SetErrorCode(vtkErrorCode::NoError);
+  const size_t total = std::max<size_t>(1, s.timeSteps.size());
+  const size_t step = s.next;
+  vtkDataObject* input = vtkDataObject::GetData(inputVector[0], 0);
+
+  double time = s.timeSteps.empty() ? 0.0 : s.timeSteps[step];
+  if (input && input->GetInformation()->Has(vtkDataObject::DATA_TIME_STEP())) {
+    time = input->GetInformation()->Get(vtkDataObject::DATA_TIME_STEP());
+  }
+  const std::string where = stepName(step, time);
+
+  try {
+    if (!this->FileName || !*this->FileName) {
+      throw awc::Error("no FileName set");
+    }
+    vtkPolyData* mesh = vtkPolyData::SafeDownCast(input);
+    if (!mesh) {
+      throw awc::Error(std::string("the input is ") + (input ? input->GetClassName() : "missing") +
+                       "; .awc files store surface meshes (vtkPolyData): apply Extract Surface first");
+    }
+    const awc_vtk::SurfaceCells surface = awc_vtk::surfaceCells(mesh);
+    const std::vector<double> positions = awc_vtk::pointsAsDoubles(mesh->GetPoints());
+    const int64_t numPoints = int64_t(positions.size() / 3);
+
+    // The arrays to keep, with cell data following the kept cells.
+    std::vector<awc::DataArray> arrays;
+    std::vector<std::string> skipped;
+    auto collect = [&](vtkFieldData* data, awc::Association association,
+                       vtkDataArraySelection* selection, const std::vector<int64_t>& tupleIds) {
+      for (int i = 0; i < data->GetNumberOfArrays(); ++i) {
+        vtkAbstractArray* array = data->GetAbstractArray(i);
+        const char* name = array->GetName();
+        if (this->ChooseArraysToWrite && (!name || !selection->ArrayIsEnabled(name))) {
+          continue;
+        }
+        awc::DataArray converted;
+        if (awc_vtk::toCodecArray(array, association, tupleIds, converted)) {
+          arrays.push_back(std::move(converted));
+        } else {
+          skipped.push_back(name ? name : "(unnamed)");
+        }
+      }
+    };
+    collect(mesh->GetPointData(), awc::Association::Point, s.pointSelection, {});
+    collect(mesh->GetCellData(), awc::Association::Cell, s.cellSelection, surface.sourceCell);
+
+    if (step == 0) {
+      if (surface.cells.numCells() == 0) {
+        std::ostringstream m;
+        m << where << " has no polygons (" << surface.droppedVertexCells << " vertex and "
+          << surface.droppedLineCells << " line cells); .awc files store surfaces";
+        throw awc::Error(m.str());
+      }
+      if (surface.numStrips > 0) {
+        vtkWarningMacro("AWC writer: " << surface.numStrips << " triangle strip(s) written as "
+                                       << surface.stripTriangles << " triangles.");
+      }
+      if (surface.droppedVertexCells + surface.droppedLineCells > 0) {
+        vtkWarningMacro("AWC writer: " << surface.droppedVertexCells << " vertex and "
+                                       << surface.droppedLineCells
+                                       << " line cells are not part of a surface and are not written.");
+      }
+      if (!skipped.empty()) {
+        std::string names;
+        for (const std::string& n : skipped) {
+          names += (names.empty() ? "" : ", ") + n;
+        }
+        vtkWarningMacro("AWC writer: arrays that are not numeric or have no name are not written: " << names);
+      }
+
+      awc::EncoderOptions options;
+      options.rateMode = awc::RateMode(this->RateMode);
+      options.bitsPerVertex = this->BitsPerVertex;
+      options.targetError = this->TargetError;
+      options.frameMode = awc::FrameMode(this->FrameMode);
+      options.keyframeInterval = this->KeyframeInterval;
+      options.referenceBitsPerVertex = this->ReferenceBitsPerVertex;
+      options.weights = this->Anisotropic ? awc::PredictorWeights::Anisotropic : awc::PredictorWeights::Isotropic;
+      options.parametricBits = this->ParametricBits;
+
+      s.encoder.reset(new awc::Encoder);
+      s.encoder->open(this->FileName, positions.data(), numPoints, surface.cells, options, arrays);
+      s.cells = surface.cells;
+      s.numPoints = numPoints;
+      s.firstArrays = std::move(arrays);
+      s.encoder->addFrame(time, positions.data());
+    } else {
+      if (!s.encoder) {
+        throw awc::Error(where + ": the write was not started at the first step");
+      }
+      if (numPoints != s.numPoints) {
+        throw awc::Error(where + " has " + std::to_string(numPoints) + " points, the first step " +
+                         std::to_string(s.numPoints) + "; .awc files need the same mesh at every step");
+      }
+      if (const int64_t c = firstDifferentCell(s.cells, surface.cells); c >= 0) {
+        const std::string counts = surface.cells.numCells() == s.cells.numCells()
+          ? ""
+          : " (" + std::to_string(surface.cells.numCells()) + " cells, the first step " +
+            std::to_string(s.cells.numCells()) + ")";
+        throw awc::Error("connectivity changes at " + where + ": cell " + std::to_string(c) +
+                         " differs from the first step" + counts +
+                         "; .awc files need the same cells at every step");
+      }
+      // Only what differs from the static part travels with the frame.
+      std::vector<awc::DataArray> changed;
+      for (awc::DataArray& a : arrays) {
+        const awc::DataArray* first = findArray(s.firstArrays, a);
+        if (!first || !(*first == a)) {
+          changed.push_back(std::move(a));
+        }
+      }
+      for (const awc::DataArray& a : s.firstArrays) {
+        if (!findArray(arrays, a) && !findArray(changed, a) && s.missingWarned.insert(a.name).second) {
+          vtkWarningMacro("AWC writer: array '" << a.name << "' is missing from " << where
+                                                << "; readers show its first-step values there.");
+        }
+      }
+      s.encoder->addFrame(time, positions.data(), changed);
+    }
+
+    s.next = step + 1;
+    this->UpdateProgress(double(step + 1) / double(total));
+    if (s.next < total) {
+      request->Set(vtkStreamingDemandDrivenPipeline::CONTINUE_EXECUTING(), 1);
+    } else {
+      request->Remove(vtkStreamingDemandDrivenPipeline::CONTINUE_EXECUTING());
+      const awc::EncoderStats& stats = s.encoder->finish();
+      this->NumberOfWrittenFrames = int(stats.frames.size());
+      this->WrittenFileBytes = vtkTypeInt64(stats.fileBytes);
+      s.reset();
+    }
+    return 1;
+  } catch (const std::exception& e) {
+    // awc::Error names the file, section or step; anything else (out of
+    // memory, ...) must not unwind through the pipeline either.
+    vtkErrorMacro("AWC writer: " << (this->FileName ? this->FileName : "") << ": " << e.what());
+    request->Remove(vtkStreamingDemandDrivenPipeline::CONTINUE_EXECUTING());
+    this->SetErrorCode(vtkErrorCode::UserError);
+    this->NumberOfWrittenFrames = 0;
+    this->WrittenFileBytes = 0;
+    s.reset();
+    return 0;
+  }
+}
+
+void vtkAWCWriter::PrintSelf(ostream& os, vtkIndent indent) {
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "FileName: " << (this->FileName ? this->FileName : "(none)") << "\n"
+     << indent << "WriteAllTimeSteps: " << this->WriteAllTimeSteps << "\n"
+     << indent << "RateMode: " << this->RateMode << "\n"
+     << indent << "BitsPerVertex: " << this->BitsPerVertex << "\n"
+     << indent << "TargetError: " << this->TargetError << "\n"
+     << indent << "FrameMode: " << this->FrameMode << "\n"
+     << indent << "KeyframeInterval: " << this->KeyframeInterval << "\n"
+     << indent << "ReferenceBitsPerVertex: " << this->ReferenceBitsPerVertex << "\n"
+     << indent << "Anisotropic: " << this->Anisotropic << "\n"
+     << indent << "ParametricBits: " << this->ParametricBits << "\n"
+     << indent << "ChooseArraysToWrite: " << this->ChooseArraysToWrite << "\n";
+}

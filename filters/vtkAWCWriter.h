@@ -1,0 +1,135 @@
+// vtkAWCWriter: writes a time-varying surface mesh (vtkPolyData) to one .awc
+// file with the AWC wavelet codec.
+//
+// With WriteAllTimeSteps on (the default) the writer asks its input for
+// every entry of TIME_STEPS in turn and adds one frame per step, keeping the
+// step's own time value; an input without TIME_STEPS, or WriteAllTimeSteps
+// off, gives a one-frame file of the current step.  The loop is the
+// pipeline's: RequestUpdateExtent sets UPDATE_TIME_STEP and RequestData sets
+// CONTINUE_EXECUTING until the last step (vtkWriter only forwards
+// REQUEST_DATA, hence the ProcessRequest override).
+//
+// What is kept (see docs/PARAVIEW.md):
+//  - the polys exactly (triangles, quads, polygons); triangle strips become
+//    triangles (with a warning); vertex and line cells are left out;
+//  - every numeric point and cell data array, losslessly.  Each array goes
+//    into the file's static part with its first-step values; a later step
+//    stores an array again only where it differs from those, so constant
+//    arrays cost nothing per frame and the reader shows each step's values.
+// Refused, with an error and no file: non-polydata input, input without
+// polygons (lines only, ...), and a point count or connectivity that changes
+// between steps (the message names the first such step).
+//
+// The class only moves data between VTK and awc::Encoder; the codec does
+// all the compression.
+#pragma once
+
+#include "AWCFiltersModule.h" // export macro
+#include "vtkWriter.h"
+
+#include <memory>
+
+class vtkDataArraySelection;
+
+class AWCFILTERS_EXPORT vtkAWCWriter : public vtkWriter {
+public:
+  static vtkAWCWriter* New();
+  vtkTypeMacro(vtkAWCWriter, vtkWriter);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  // Values of RateMode (the codec's awc::RateMode).
+  enum RateModes { FIXED_BITS_PER_VERTEX = 0, RELATIVE_RMSE = 1, KG_ERROR = 2, MAX_ERROR = 3 };
+  // Values of FrameMode (the codec's awc::FrameMode).
+  enum FrameModes { I_FRAMES_ONLY = 0, P_FRAMES = 1 };
+
+  vtkSetStringMacro(FileName);
+  vtkGetStringMacro(FileName);
+
+  // Every input time step (default) or only the current one.
+  vtkSetMacro(WriteAllTimeSteps, bool);
+  vtkGetMacro(WriteAllTimeSteps, bool);
+  vtkBooleanMacro(WriteAllTimeSteps, bool);
+
+  // How each frame's size is chosen: a fixed number of geometry bits per
+  // vertex (BitsPerVertex) or the least bits meeting TargetError in one of
+  // the error metrics (relative RMSE and max error: fractions of the first
+  // frame's bounding-box diagonal; KG error: percent).
+  vtkSetClampMacro(RateMode, int, FIXED_BITS_PER_VERTEX, MAX_ERROR);
+  vtkGetMacro(RateMode, int);
+  vtkSetMacro(BitsPerVertex, double);
+  vtkGetMacro(BitsPerVertex, double);
+  vtkSetMacro(TargetError, double);
+  vtkGetMacro(TargetError, double);
+
+  // I-frames only, or P-frames with an I-frame every KeyframeInterval frames.
+  vtkSetClampMacro(FrameMode, int, I_FRAMES_ONLY, P_FRAMES);
+  vtkGetMacro(FrameMode, int);
+  vtkSetMacro(KeyframeInterval, int);
+  vtkGetMacro(KeyframeInterval, int);
+
+  // Budget at which a P-frame's reference is reconstructed; readers at or
+  // above it decode without drift.  0: the full stored frame.
+  vtkSetMacro(ReferenceBitsPerVertex, double);
+  vtkGetMacro(ReferenceBitsPerVertex, double);
+
+  // Anisotropic (default) or isotropic second-difference predictor weights.
+  vtkSetMacro(Anisotropic, bool);
+  vtkGetMacro(Anisotropic, bool);
+  vtkBooleanMacro(Anisotropic, bool);
+
+  // Quantization of the parametric (first) frame, bits per coordinate.
+  vtkSetMacro(ParametricBits, int);
+  vtkGetMacro(ParametricBits, int);
+
+  // Array selection: with ChooseArraysToWrite off (default) every numeric
+  // point and cell array is written; on, only the arrays enabled in these
+  // selections (an array they do not list is not written).
+  vtkSetMacro(ChooseArraysToWrite, bool);
+  vtkGetMacro(ChooseArraysToWrite, bool);
+  vtkBooleanMacro(ChooseArraysToWrite, bool);
+  vtkDataArraySelection* GetPointDataArraySelection();
+  vtkDataArraySelection* GetCellDataArraySelection();
+
+  // After a successful write: frames written and file size in bytes.
+  vtkGetMacro(NumberOfWrittenFrames, int);
+  vtkGetMacro(WrittenFileBytes, vtkTypeInt64);
+
+protected:
+  vtkAWCWriter();
+  ~vtkAWCWriter() override;
+
+  vtkTypeBool ProcessRequest(vtkInformation* request, vtkInformationVector** inputVector,
+                             vtkInformationVector* outputVector) override;
+  int RequestInformation(vtkInformation* request, vtkInformationVector** inputVector,
+                         vtkInformationVector* outputVector);
+  int RequestUpdateExtent(vtkInformation* request, vtkInformationVector** inputVector,
+                          vtkInformationVector* outputVector);
+  int RequestData(vtkInformation* request, vtkInformationVector** inputVector,
+                  vtkInformationVector* outputVector) override;
+  // Unused: RequestData does the writing, one step per call.
+  void WriteData() override {}
+  // Any data object, so that a wrong type gets this writer's explanation
+  // rather than the pipeline's generic type error.
+  int FillInputPortInformation(int port, vtkInformation* info) override;
+
+  char* FileName = nullptr;
+  bool WriteAllTimeSteps = true;
+  int RateMode = FIXED_BITS_PER_VERTEX;
+  double BitsPerVertex = 4.0;
+  double TargetError = 1e-4;
+  int FrameMode = P_FRAMES;
+  int KeyframeInterval = 32;
+  double ReferenceBitsPerVertex = 0.0;
+  bool Anisotropic = true;
+  int ParametricBits = 20;
+  bool ChooseArraysToWrite = false;
+  int NumberOfWrittenFrames = 0;
+  vtkTypeInt64 WrittenFileBytes = 0;
+
+private:
+  vtkAWCWriter(const vtkAWCWriter&) = delete;
+  void operator=(const vtkAWCWriter&) = delete;
+
+  struct Internals;
+  std::unique_ptr<Internals> Internal;
+};

@@ -1,0 +1,137 @@
+<ServerManagerConfiguration>
+  <!-- AWC Reader: one time step of an .awc file at a time, at a budget the
+       user picks.  TimestepValues makes the time toolbar follow the file;
+       the BitsPerVertex slider takes its range from the file through the
+       information property BitsPerVertexRangeInfo (the pattern of
+       ParaView's VDFReader "Refinement"). -->
+  <ProxyGroup name="sources">
+    <SourceProxy name="AWCReader"
+                 class="vtkAWCReader"
+                 label="AWC Reader">
+      <Documentation
+          short_help="Read an AWC compressed mesh sequence (.awc)."
+          long_help="Reads a time series of one surface mesh compressed with the AWC wavelet codec, decoding only the requested time step at the chosen budget.">
+        Reads an .awc file: a time series of one surface mesh with fixed
+        connectivity, compressed with the AWC wavelet codec.  Only the
+        requested time step is decoded.  The budget is everything stored
+        (Full), a number of geometry bits per vertex (the slider's range is
+        the file's largest stored rate), or an error target.  Field data
+        AWCBudget, AWCBitsPerVertex, AWCRelativeRMSEBound,
+        AWCRelativeMaxErrorBound, AWCKGErrorBound and AWCDrift say how the
+        step was decoded.
+      </Documentation>
+
+      <StringVectorProperty name="FileName"
+                            command="SetFileName"
+                            animateable="0"
+                            number_of_elements="1"
+                            panel_visibility="never">
+        <FileListDomain name="files"/>
+        <Documentation>The .awc file to read.</Documentation>
+      </StringVectorProperty>
+
+      <DoubleVectorProperty name="TimestepValues"
+                            information_only="1">
+        <TimeStepsInformationHelper/>
+        <Documentation>The time values of the file's frames.</Documentation>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="TimeRange"
+                            information_only="1">
+        <TimeRangeInformationHelper/>
+      </DoubleVectorProperty>
+
+      <IntVectorProperty name="BudgetMode"
+                         command="SetBudgetMode"
+                         number_of_elements="1"
+                         default_values="1">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Full"/>
+          <Entry value="1" text="Bits per vertex"/>
+          <Entry value="2" text="Relative RMSE"/>
+          <Entry value="3" text="KG error"/>
+          <Entry value="4" text="Relative max error"/>
+        </EnumerationDomain>
+        <Documentation>
+          What limits the bits read per frame: nothing (Full), BitsPerVertex,
+          or TargetError in one error metric (relative RMSE and relative max
+          error: fraction of the first frame's bounding-box diagonal; KG
+          error: percent).
+        </Documentation>
+      </IntVectorProperty>
+
+      <DoubleVectorProperty name="BitsPerVertexRangeInfo"
+                            command="GetBitsPerVertexRange"
+                            number_of_elements="2"
+                            default_values="0 0"
+                            information_only="1">
+        <SimpleDoubleInformationHelper/>
+      </DoubleVectorProperty>
+
+      <!-- The slider starts at the file's largest rate (default_mode "max").
+           ParaView keeps a value given when the proxy is created only if it
+           differs from default_values, hence 1024 (the codec's ceiling), a
+           value no one asks for, rather than a plausible rate such as 4. -->
+      <DoubleVectorProperty name="BitsPerVertex"
+                            command="SetBitsPerVertex"
+                            number_of_elements="1"
+                            default_values="1024"
+                            animateable="0"
+                            information_property="BitsPerVertexRangeInfo">
+        <DoubleRangeDomain name="range" default_mode="max">
+          <RequiredProperties>
+            <Property name="BitsPerVertexRangeInfo" function="Range"/>
+          </RequiredProperties>
+        </DoubleRangeDomain>
+        <Documentation>
+          Geometry bits read per vertex of each frame (BudgetMode "Bits per
+          vertex").  Starts at the file's largest stored rate, i.e. full
+          quality.  Below the file's reference budget P-frames drift.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator"
+                                   mode="visibility"
+                                   property="BudgetMode"
+                                   value="1"/>
+        </Hints>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="TargetError"
+                            command="SetTargetError"
+                            number_of_elements="1"
+                            default_values="0.0001">
+        <DoubleRangeDomain name="range" min="0"/>
+        <Documentation>
+          Error target of the error budget modes: the least stored bits whose
+          recorded error is at or below it are read.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="CompositeDecorator">
+            <Expression type="or">
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="BudgetMode" value="2"/>
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="BudgetMode" value="3"/>
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="BudgetMode" value="4"/>
+            </Expression>
+          </PropertyWidgetDecorator>
+        </Hints>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="ReferenceBitsPerVertexInfo"
+                            command="GetReferenceBitsPerVertex"
+                            number_of_elements="1"
+                            default_values="0"
+                            information_only="1">
+        <SimpleDoubleInformationHelper/>
+        <Documentation>
+          The file's reference budget: bits per vertex at or above which
+          P-frames decode without drift.
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <Hints>
+        <ReaderFactory extensions="awc"
+                       file_description="AWC Compressed Mesh Sequence"/>
+      </Hints>
+    </SourceProxy>
+  </ProxyGroup>
+</ServerManagerConfiguration>

@@ -1,0 +1,191 @@
+<ServerManagerConfiguration>
+  <!-- AWC Writer: File > Save Data offers .awc through the WriterFactory
+       hint.  The writer loops over its input's time steps itself, so
+       WriteAllTimeSteps is its own property (no file-series wrapper). -->
+  <ProxyGroup name="writers">
+    <WriterProxy name="AWCWriter"
+                 class="vtkAWCWriter"
+                 label="AWC Writer">
+      <Documentation short_help="Write a surface mesh time series as one .awc file.">
+        Compresses a time series of one surface mesh (fixed connectivity)
+        into one .awc file with the AWC wavelet codec.  Every input time step
+        becomes a frame with its own time value.  Cells (triangles, quads,
+        polygons) are kept exactly, triangle strips become triangles, and
+        every numeric point and cell array is kept losslessly.  A point count
+        or connectivity that changes between steps is refused with an error
+        naming the first such step.
+      </Documentation>
+
+      <InputProperty name="Input" command="SetInputConnection">
+        <ProxyGroupDomain name="groups">
+          <Group name="sources"/>
+          <Group name="filters"/>
+        </ProxyGroupDomain>
+        <DataTypeDomain name="input_type" composite_data_supported="0">
+          <DataType value="vtkPolyData"/>
+        </DataTypeDomain>
+        <InputArrayDomain name="point_arrays" attribute_type="point" optional="1"/>
+        <InputArrayDomain name="cell_arrays" attribute_type="cell" optional="1"/>
+        <Documentation>The surface mesh series to write.</Documentation>
+      </InputProperty>
+
+      <StringVectorProperty name="FileName"
+                            command="SetFileName"
+                            number_of_elements="1">
+        <Documentation>The .awc file to write.</Documentation>
+      </StringVectorProperty>
+
+      <IntVectorProperty name="WriteAllTimeSteps"
+                         command="SetWriteAllTimeSteps"
+                         number_of_elements="1"
+                         default_values="1">
+        <BooleanDomain name="bool"/>
+        <Documentation>
+          Write every time step of the input (default), or only the current one.
+        </Documentation>
+      </IntVectorProperty>
+
+      <IntVectorProperty name="RateMode"
+                         command="SetRateMode"
+                         number_of_elements="1"
+                         default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Bits per vertex"/>
+          <Entry value="1" text="Relative RMSE"/>
+          <Entry value="2" text="KG error"/>
+          <Entry value="3" text="Relative max error"/>
+        </EnumerationDomain>
+        <Documentation>
+          Fixed geometry bits per vertex per frame (BitsPerVertex), or per
+          frame the least bits meeting TargetError in one metric (relative
+          RMSE and relative max error: fraction of the first frame's
+          bounding-box diagonal; KG error: percent).
+        </Documentation>
+      </IntVectorProperty>
+
+      <DoubleVectorProperty name="BitsPerVertex"
+                            command="SetBitsPerVertex"
+                            number_of_elements="1"
+                            default_values="4">
+        <DoubleRangeDomain name="range" min="0" max="1024"/>
+        <Documentation>Geometry bits per vertex per frame (RateMode "Bits per vertex").</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="RateMode" value="0"/>
+        </Hints>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="TargetError"
+                            command="SetTargetError"
+                            number_of_elements="1"
+                            default_values="0.0001">
+        <DoubleRangeDomain name="range" min="0"/>
+        <Documentation>Error each frame must meet (the error RateModes).</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="RateMode" value="0" inverse="1"/>
+        </Hints>
+      </DoubleVectorProperty>
+
+      <IntVectorProperty name="FrameMode"
+                         command="SetFrameMode"
+                         number_of_elements="1"
+                         default_values="1">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="I-frames only"/>
+          <Entry value="1" text="P-frames"/>
+        </EnumerationDomain>
+        <Documentation>
+          Every frame coded on its own (I-frames only: any budget decodes
+          without drift), or frames predicted from the previous one
+          (P-frames, smaller) with an I-frame every KeyframeInterval frames.
+        </Documentation>
+      </IntVectorProperty>
+
+      <IntVectorProperty name="KeyframeInterval"
+                         command="SetKeyframeInterval"
+                         number_of_elements="1"
+                         default_values="32">
+        <IntRangeDomain name="range" min="1"/>
+        <Documentation>An I-frame every this many frames (P-frames mode).</Documentation>
+      </IntVectorProperty>
+
+      <DoubleVectorProperty name="ReferenceBitsPerVertex"
+                            command="SetReferenceBitsPerVertex"
+                            number_of_elements="1"
+                            default_values="0">
+        <DoubleRangeDomain name="range" min="0"/>
+        <Documentation>
+          Budget at which P-frames' references are reconstructed; readers at
+          or above it decode without drift.  0: the full stored frame.
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <IntVectorProperty name="Anisotropic"
+                         command="SetAnisotropic"
+                         number_of_elements="1"
+                         default_values="1">
+        <BooleanDomain name="bool"/>
+        <Documentation>Anisotropic (dihedral-angle weighted) or isotropic predictor.</Documentation>
+      </IntVectorProperty>
+
+      <IntVectorProperty name="ParametricBits"
+                         command="SetParametricBits"
+                         number_of_elements="1"
+                         default_values="20">
+        <IntRangeDomain name="range" min="1" max="31"/>
+        <Documentation>Quantization of the first (parametric) frame, bits per coordinate.</Documentation>
+      </IntVectorProperty>
+
+      <IntVectorProperty name="ChooseArraysToWrite"
+                         command="SetChooseArraysToWrite"
+                         number_of_elements="1"
+                         default_values="0">
+        <BooleanDomain name="bool"/>
+        <Documentation>Write only the arrays selected below (default: all).</Documentation>
+      </IntVectorProperty>
+
+      <StringVectorProperty name="PointDataArrays"
+                            command="GetPointDataArraySelection"
+                            number_of_elements_per_command="1"
+                            repeat_command="1"
+                            si_class="vtkSIDataArraySelectionProperty">
+        <ArrayListDomain name="array_list" input_domain_name="point_arrays">
+          <RequiredProperties>
+            <Property name="Input" function="Input"/>
+          </RequiredProperties>
+        </ArrayListDomain>
+        <Documentation>Point arrays to write when ChooseArraysToWrite is on.</Documentation>
+        <Hints>
+          <ArraySelectionWidget icon_type="point"/>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="ChooseArraysToWrite" value="1"/>
+        </Hints>
+      </StringVectorProperty>
+
+      <StringVectorProperty name="CellDataArrays"
+                            command="GetCellDataArraySelection"
+                            number_of_elements_per_command="1"
+                            repeat_command="1"
+                            si_class="vtkSIDataArraySelectionProperty">
+        <ArrayListDomain name="array_list" input_domain_name="cell_arrays">
+          <RequiredProperties>
+            <Property name="Input" function="Input"/>
+          </RequiredProperties>
+        </ArrayListDomain>
+        <Documentation>Cell arrays to write when ChooseArraysToWrite is on.</Documentation>
+        <Hints>
+          <ArraySelectionWidget icon_type="cell"/>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="ChooseArraysToWrite" value="1"/>
+        </Hints>
+      </StringVectorProperty>
+
+      <Hints>
+        <Property name="Input" show="0"/>
+        <Property name="FileName" show="0"/>
+        <WriterFactory extensions="awc"
+                       file_description="AWC Compressed Mesh Sequence"/>
+      </Hints>
+    </WriterProxy>
+  </ProxyGroup>
+</ServerManagerConfiguration>

@@ -1,0 +1,290 @@
+#include "vtkAWCReader.h"
+
+#include "vtkAWCArrayAdapter.h"
+
+#include "awc/Decoder.h"
+#include "awc/Error.h"
+
+#include "vtkCellArray.h"
+#include "vtkCellData.h"
+#include "vtkDoubleArray.h"
+#include "vtkFieldData.h"
+#include "vtkInformation.h"
+#include "vtkInformationVector.h"
+#include "vtkIntArray.h"
+#include "vtkNew.h"
+#include "vtkObjectFactory.h"
+#include "vtkPointData.h"
+#include "vtkPoints.h"
+#include "vtkPolyData.h"
+#include "vtkSmartPointer.h"
+#include "vtkStreamingDemandDrivenPipeline.h"
+#include "vtkStringArray.h"
+#include "vtkTypeInt64Array.h"
+
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <sstream>
+#include <string>
+#include <vector>
+
+vtkStandardNewMacro(vtkAWCReader);
+
+// The decoder and what the output shares between steps.  Cells and static
+// arrays never change within a file, so every step's output references the
+// same VTK objects instead of copying them (downstream filters do not
+// modify their inputs).
+struct vtkAWCReader::Internals {
+  std::unique_ptr<awc::Decoder> decoder;
+  std::string path;          // file the decoder has open
+  struct stat fileStat = {}; // its size and time then: a rewritten file is reopened
+  vtkSmartPointer<vtkCellArray> polys;
+  std::vector<std::pair<awc::Association, vtkSmartPointer<vtkDataArray>>> staticArrays;
+  awc::DecodedFrame frame;   // reused: its buffers keep their capacity
+  std::string warnedBudget;  // budget the drift warning was last given for
+
+  void close() {
+    decoder.reset();
+    path.clear();
+    polys = nullptr;
+    staticArrays.clear();
+    warnedBudget.clear();
+  }
+
+  static bool sameFile(const struct stat& a, const struct stat& b) {
+    return a.st_size == b.st_size && a.st_mtim.tv_sec == b.st_mtim.tv_sec &&
+           a.st_mtim.tv_nsec == b.st_mtim.tv_nsec && a.st_ino == b.st_ino;
+  }
+
+  // Opens `fileName` unless it is the file already open and unchanged.
+  void open(const std::string& fileName) {
+    struct stat now = {};
+    if (stat(fileName.c_str(), &now) != 0) {
+      close();
+      throw awc::Error(fileName + ": cannot open (" + std::strerror(errno) + ")");
+    }
+    if (decoder && path == fileName && sameFile(now, fileStat)) {
+      return;
+    }
+    close();
+    auto fresh = std::make_unique<awc::Decoder>();
+    fresh->open(fileName); // header and index only
+    decoder = std::move(fresh);
+    path = fileName;
+    fileStat = now;
+  }
+
+  // Decodes the static part on first use and wraps it for VTK.
+  void loadStatic() {
+    if (polys) {
+      return;
+    }
+    const awc::PolygonCells& cells = decoder->cells();
+    vtkNew<vtkTypeInt64Array> offsets, connectivity;
+    offsets->SetNumberOfValues(vtkIdType(cells.offsets.size()));
+    std::copy(cells.offsets.begin(), cells.offsets.end(), offsets->GetPointer(0));
+    connectivity->SetNumberOfValues(vtkIdType(cells.connectivity.size()));
+    std::copy(cells.connectivity.begin(), cells.connectivity.end(), connectivity->GetPointer(0));
+    auto array = vtkSmartPointer<vtkCellArray>::New();
+    array->SetData(offsets, connectivity);
+    for (const awc::DataArray& a : decoder->staticArrays()) {
+      staticArrays.emplace_back(a.association, awc_vtk::toVTKArray(a));
+    }
+    polys = array;
+  }
+};
+
+namespace {
+
+template <typename ArrayT, typename T>
+void addValue(vtkFieldData* field, const char* name, T value) {
+  vtkNew<ArrayT> array;
+  array->SetName(name);
+  array->SetNumberOfValues(1);
+  array->SetValue(0, value);
+  field->AddArray(array);
+}
+
+std::string describeBudget(int mode, double bitsPerVertex, double target) {
+  std::ostringstream s;
+  switch (mode) {
+  case vtkAWCReader::BITS_PER_VERTEX: s << bitsPerVertex << " bits per vertex"; break;
+  case vtkAWCReader::RELATIVE_RMSE: s << "relative RMSE <= " << target; break;
+  case vtkAWCReader::KG_ERROR: s << "KG error <= " << target << " %"; break;
+  case vtkAWCReader::MAX_ERROR: s << "relative max error <= " << target; break;
+  default: s << "full (everything stored)"; break;
+  }
+  return s.str();
+}
+
+// Step index for a requested time: the last step at or before it (within
+// rounding), the first step for earlier times.
+int64_t snapToStep(const std::vector<double>& times, double t) {
+  const double tolerance = 1e-9 * std::max(1.0, std::fabs(t));
+  const auto after = std::upper_bound(times.begin(), times.end(), t + tolerance);
+  return after == times.begin() ? 0 : int64_t(after - times.begin()) - 1;
+}
+
+} // namespace
+
+vtkAWCReader::vtkAWCReader() : Internal(new Internals) {
+  this->SetNumberOfInputPorts(0);
+}
+
+vtkAWCReader::~vtkAWCReader() {
+  this->SetFileName(nullptr);
+}
+
+int vtkAWCReader::CanReadFile(const char* fileName) {
+  return fileName && awc::looksLikeAwcFile(fileName) ? 1 : 0;
+}
+
+int vtkAWCReader::RequestInformation(vtkInformation*, vtkInformationVector**,
+                                     vtkInformationVector* outputVector) {
+  Internals& s = *this->Internal;
+  vtkInformation* outInfo = outputVector->GetInformationObject(0);
+  this->NumberOfTimeSteps = 0;
+  this->BitsPerVertexRange[0] = this->BitsPerVertexRange[1] = 0.0;
+  this->ReferenceBitsPerVertex = 0.0;
+  outInfo->Remove(vtkStreamingDemandDrivenPipeline::TIME_STEPS());
+  outInfo->Remove(vtkStreamingDemandDrivenPipeline::TIME_RANGE());
+  if (!this->FileName || !*this->FileName) {
+    vtkErrorMacro("AWC reader: no FileName set.");
+    return 0;
+  }
+  try {
+    s.open(this->FileName);
+  } catch (const std::exception& e) {
+    vtkErrorMacro("AWC reader: " << e.what());
+    return 0;
+  }
+
+  const awc::Decoder& d = *s.decoder;
+  const std::vector<double>& times = d.times();
+  outInfo->Set(vtkStreamingDemandDrivenPipeline::TIME_STEPS(), times.data(), int(times.size()));
+  const double range[2] = {times.front(), times.back()};
+  outInfo->Set(vtkStreamingDemandDrivenPipeline::TIME_RANGE(), range, 2);
+  outInfo->Set(CAN_HANDLE_PIECE_REQUEST(), 1);
+
+  this->NumberOfTimeSteps = int(times.size());
+  for (int64_t i = 0; i < d.numFrames(); ++i) {
+    this->BitsPerVertexRange[1] = std::max(this->BitsPerVertexRange[1], d.storedBitsPerVertex(i));
+    if (d.frameType(i) == 'P' || (i + 1 < d.numFrames() && d.frameType(i + 1) == 'P')) {
+      this->ReferenceBitsPerVertex = std::max(this->ReferenceBitsPerVertex, d.referenceBitsPerVertex(i));
+    }
+  }
+  return 1;
+}
+
+int vtkAWCReader::RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector* outputVector) {
+  Internals& s = *this->Internal;
+  vtkInformation* outInfo = outputVector->GetInformationObject(0);
+  vtkPolyData* output = vtkPolyData::GetData(outInfo);
+  if (!this->FileName || !*this->FileName) {
+    vtkErrorMacro("AWC reader: no FileName set.");
+    return 0;
+  }
+
+  try {
+    s.open(this->FileName); // no-op unless an error closed it or the file changed
+    const std::vector<double>& times = s.decoder->times();
+    const int64_t step = outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP())
+      ? snapToStep(times, outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()))
+      : 0;
+    output->GetInformation()->Set(vtkDataObject::DATA_TIME_STEP(), times[size_t(step)]);
+
+    // Every rank gets the same request; one block means one piece holds it all.
+    const int piece = outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER())
+      ? outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER())
+      : 0;
+    if (piece > 0) {
+      return 1;
+    }
+
+    awc::Budget budget;
+    budget.kind = awc::Budget::Kind(this->BudgetMode);
+    budget.value = this->BudgetMode == BITS_PER_VERTEX ? this->BitsPerVertex
+      : this->BudgetMode == FULL                       ? 0.0
+                                                       : this->TargetError;
+    awc::Decoder& d = *s.decoder;
+    d.frame(step, budget, s.frame);
+    s.loadStatic();
+    const awc::DecodedFrame& f = s.frame;
+
+    vtkNew<vtkDoubleArray> coordinates;
+    coordinates->SetNumberOfComponents(3);
+    coordinates->SetNumberOfTuples(d.numPoints());
+    std::copy(f.positions.begin(), f.positions.end(), coordinates->GetPointer(0));
+    vtkNew<vtkPoints> points;
+    points->SetData(coordinates);
+    output->SetPoints(points);
+    output->SetPolys(s.polys);
+
+    // Static arrays, then the step's own values of the arrays that change.
+    for (const auto& [association, array] : s.staticArrays) {
+      (association == awc::Association::Point ? static_cast<vtkFieldData*>(output->GetPointData())
+                                              : output->GetCellData())
+        ->AddArray(array);
+    }
+    for (const awc::DataArray& a : f.arrays) {
+      (a.association == awc::Association::Point ? static_cast<vtkFieldData*>(output->GetPointData())
+                                                : output->GetCellData())
+        ->AddArray(awc_vtk::toVTKArray(a)); // replaces a static array of the same name
+    }
+
+    const std::string budgetText = describeBudget(this->BudgetMode, this->BitsPerVertex, this->TargetError);
+    vtkFieldData* field = output->GetFieldData();
+    {
+      vtkNew<vtkStringArray> text;
+      text->SetName("AWCBudget");
+      text->InsertNextValue(budgetText);
+      field->AddArray(text);
+    }
+    addValue<vtkIntArray>(field, "AWCBudgetMode", this->BudgetMode);
+    addValue<vtkDoubleArray>(field, "AWCBudgetValue", budget.value);
+    addValue<vtkIntArray>(field, "AWCTimeStepIndex", int(step));
+    addValue<vtkIntArray>(field, "AWCFrameType", int(d.frameType(step)));
+    addValue<vtkDoubleArray>(field, "AWCBitsPerVertex", f.bitsPerVertex);
+    addValue<vtkDoubleArray>(field, "AWCStoredBitsPerVertex", d.storedBitsPerVertex(step));
+    addValue<vtkDoubleArray>(field, "AWCReferenceBitsPerVertex", d.referenceBitsPerVertex(step));
+    addValue<vtkDoubleArray>(field, "AWCDiagonal", d.diagonal());
+    addValue<vtkDoubleArray>(field, "AWCRelativeRMSEBound", f.rmseBound);
+    addValue<vtkDoubleArray>(field, "AWCRelativeMaxErrorBound", f.maxErrorBound);
+    addValue<vtkDoubleArray>(field, "AWCKGErrorBound", f.kgBound);
+    addValue<vtkIntArray>(field, "AWCDrift", f.drift ? 1 : 0);
+
+    if (f.drift && s.warnedBudget != budgetText) {
+      s.warnedBudget = budgetText;
+      vtkWarningMacro("AWC reader: " << s.path << ": budget " << budgetText
+                                     << " is below the file's reference budget ("
+                                     << this->ReferenceBitsPerVertex
+                                     << " bits per vertex): P-frames drift and their error bounds do "
+                                        "not hold (AWCDrift = 1).");
+    }
+  } catch (const std::exception& e) {
+    // A damaged frame may leave the decoder's reference chain half advanced:
+    // start from a fresh decoder next time.
+    s.close();
+    output->Initialize();
+    vtkErrorMacro("AWC reader: " << e.what());
+    return 0;
+  }
+  return 1;
+}
+
+void vtkAWCReader::PrintSelf(ostream& os, vtkIndent indent) {
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "FileName: " << (this->FileName ? this->FileName : "(none)") << "\n"
+     << indent << "BudgetMode: " << this->BudgetMode << "\n"
+     << indent << "BitsPerVertex: " << this->BitsPerVertex << "\n"
+     << indent << "TargetError: " << this->TargetError << "\n"
+     << indent << "BitsPerVertexRange: " << this->BitsPerVertexRange[0] << " "
+     << this->BitsPerVertexRange[1] << "\n"
+     << indent << "ReferenceBitsPerVertex: " << this->ReferenceBitsPerVertex << "\n"
+     << indent << "NumberOfTimeSteps: " << this->NumberOfTimeSteps << "\n";
+}

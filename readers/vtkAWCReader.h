@@ -1,0 +1,90 @@
+// vtkAWCReader: reads an .awc file (a compressed time series of one surface
+// mesh) one time step at a time, at a chosen budget.
+//
+// RequestInformation reads the file's header and frame index only (no frame
+// is decoded) and publishes TIME_STEPS / TIME_RANGE, so ParaView's time
+// controls follow the file.  RequestData snaps UPDATE_TIME_STEP to a step
+// (the last one at or before the requested time; the first one before it),
+// decodes that step only and stamps DATA_TIME_STEP.  One awc::Decoder is
+// kept between calls: it holds the static part (parametric mesh, hierarchy,
+// stencils) and the reference chain, so playing forward costs one frame per
+// step and a budget change or a jump costs at most one keyframe interval.
+//
+// Budget (BudgetMode): everything stored (FULL, the default), a number of
+// geometry bits per vertex (BitsPerVertex, within BitsPerVertexRange), or
+// the least bits whose recorded error meets TargetError (relative RMSE and
+// max error as fractions of the first frame's bounding-box diagonal, KG
+// error in percent).  Below a P-frame file's reference budget the P-frames
+// drift: the output then says AWCDrift = 1 and a warning is printed once per
+// budget.
+//
+// Output: the original cells (polys) and point/cell arrays, double points,
+// and field data describing the decode (see docs/PARAVIEW.md):
+//   AWCBudget (string), AWCBudgetMode, AWCBudgetValue, AWCTimeStepIndex,
+//   AWCFrameType ('I' = 73 / 'P' = 80), AWCBitsPerVertex (read),
+//   AWCStoredBitsPerVertex, AWCReferenceBitsPerVertex, AWCDiagonal,
+//   AWCRelativeRMSEBound, AWCRelativeMaxErrorBound, AWCKGErrorBound, AWCDrift.
+// Pieces: the whole mesh goes to piece 0, other pieces are empty (the format
+// has a single spatial block so far).
+#pragma once
+
+#include "AWCReadersModule.h" // export macro
+#include "vtkPolyDataAlgorithm.h"
+
+#include <memory>
+
+class AWCREADERS_EXPORT vtkAWCReader : public vtkPolyDataAlgorithm {
+public:
+  static vtkAWCReader* New();
+  vtkTypeMacro(vtkAWCReader, vtkPolyDataAlgorithm);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  // Values of BudgetMode (the codec's awc::Budget::Kind).
+  enum BudgetModes { FULL = 0, BITS_PER_VERTEX = 1, RELATIVE_RMSE = 2, KG_ERROR = 3, MAX_ERROR = 4 };
+
+  vtkSetStringMacro(FileName);
+  vtkGetStringMacro(FileName);
+
+  // 1 if the file starts with the .awc signature (it may still be damaged;
+  // reading it then reports what is wrong).
+  int CanReadFile(const char* fileName);
+
+  vtkSetClampMacro(BudgetMode, int, FULL, MAX_ERROR);
+  vtkGetMacro(BudgetMode, int);
+  vtkSetMacro(BitsPerVertex, double);
+  vtkGetMacro(BitsPerVertex, double);
+  vtkSetMacro(TargetError, double);
+  vtkGetMacro(TargetError, double);
+
+  // From the file, after UpdateInformation(): 0 and the largest stored
+  // geometry bits per vertex of any frame (the BitsPerVertex slider's range),
+  // and the largest reference budget of any frame (decoding at or above it
+  // never drifts).
+  vtkGetVector2Macro(BitsPerVertexRange, double);
+  vtkGetMacro(ReferenceBitsPerVertex, double);
+  vtkGetMacro(NumberOfTimeSteps, int);
+
+protected:
+  vtkAWCReader();
+  ~vtkAWCReader() override;
+
+  int RequestInformation(vtkInformation* request, vtkInformationVector** inputVector,
+                         vtkInformationVector* outputVector) override;
+  int RequestData(vtkInformation* request, vtkInformationVector** inputVector,
+                  vtkInformationVector* outputVector) override;
+
+  char* FileName = nullptr;
+  int BudgetMode = FULL;
+  double BitsPerVertex = 4.0;
+  double TargetError = 1e-4;
+  double BitsPerVertexRange[2] = {0.0, 0.0};
+  double ReferenceBitsPerVertex = 0.0;
+  int NumberOfTimeSteps = 0;
+
+private:
+  vtkAWCReader(const vtkAWCReader&) = delete;
+  void operator=(const vtkAWCReader&) = delete;
+
+  struct Internals;
+  std::unique_ptr<Internals> Internal;
+};

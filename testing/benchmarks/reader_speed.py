@@ -1,0 +1,82 @@
+# pvbatch testing/benchmarks/reader_speed.py <AWC plugin path> [shared data dir] [--repeat N]
+#
+# Reader speed: the time ParaView (pvbatch) takes to produce one time step
+# from the .awc file versus from the zlib-compressed .vtp it replaces, on
+# the shared sequences.  Each step is requested through the reader proxy
+# (UpdatePipeline(t)), first in order (playback), then in a shuffled order
+# (random access: P-frames then replay from their keyframe).  Both readers
+# are timed warm (files in the page cache, one untimed pass first); the
+# figure is the median time per step; speed-up = .vtp time / .awc time
+# (above 1: the .awc step is faster).  Prints a Markdown table.
+import os
+import random
+import statistics
+import sys
+import tempfile
+import time
+
+from paraview.simple import LoadPlugin, PVDReader, SaveData, Delete
+
+if len(sys.argv) < 2:
+    sys.exit("usage: pvbatch reader_speed.py <AWC plugin path> [shared data dir] [--repeat N]")
+LoadPlugin(sys.argv[1], remote=False, ns=globals())
+here = os.path.dirname(os.path.abspath(__file__))
+data = os.environ.get("AWC_SHARED_DATA") or (
+    sys.argv[2] if len(sys.argv) > 2 and not sys.argv[2].startswith("--")
+    else os.path.join(here, "..", "..", "..", "shared", "data"))
+repeat = int(sys.argv[sys.argv.index("--repeat") + 1]) if "--repeat" in sys.argv else 3
+
+SEQUENCES = [("horse-gallop", "horse-gallop"), ("chickenCrossing", "chickenCrossing")]
+# (label, writer settings, reader settings)
+CONFIGS = [
+    ("P-frames 8 bpv, full", {"BitsPerVertex": 8}, {"BudgetMode": "Full"}),
+    ("P-frames 8 bpv, read at 4 bpv", {"BitsPerVertex": 8, "ReferenceBitsPerVertex": 4},
+     {"BudgetMode": "Bits per vertex", "BitsPerVertex": 4}),
+    ("I-frames 8 bpv, full", {"BitsPerVertex": 8, "FrameMode": "I-frames only"}, {"BudgetMode": "Full"}),
+]
+
+
+def per_step(proxy, times):
+    """Median seconds per step over `repeat` passes (after one warm-up)."""
+    samples = []
+    for p in range(repeat + 1):
+        for t in times:
+            start = time.perf_counter()
+            proxy.UpdatePipeline(t)
+            if p > 0:
+                samples.append(time.perf_counter() - start)
+    return statistics.median(samples)
+
+
+rows = []
+tmp = tempfile.mkdtemp(prefix="awc_speed_")
+for folder, stem in SEQUENCES:
+    pvd = os.path.join(data, folder, stem + ".pvd")
+    if not os.path.isfile(pvd):
+        print("skipping %s: %s not found" % (stem, pvd))
+        continue
+    vtp = PVDReader(FileName=pvd)
+    times = list(vtp.TimestepValues)
+    shuffled = times[:]
+    random.Random(1).shuffle(shuffled)
+    vtp_seq = per_step(vtp, times)
+    vtp_rand = per_step(vtp, shuffled)
+    vtp_bytes = sum(os.path.getsize(os.path.join(data, folder, f))
+                    for f in os.listdir(os.path.join(data, folder)) if f.endswith(".vtp"))
+    for label, write, read in CONFIGS:
+        path = os.path.join(tmp, stem + ".awc")
+        SaveData(path, proxy=vtp, **write)
+        reader = AWCReader(FileName=path, **read)  # noqa: F821 (defined by LoadPlugin)
+        seq = per_step(reader, times)
+        rand = per_step(reader, shuffled)
+        rows.append((stem, label, os.path.getsize(path), vtp_bytes, seq, vtp_seq, rand, vtp_rand))
+        Delete(reader)
+        os.remove(path)
+    Delete(vtp)
+
+print("\n| sequence | .awc | size .awc / .vtp | step in order: .awc / .vtp | speed-up | random step: .awc / .vtp | speed-up |")
+print("|---|---|---|---|---|---|---|")
+for stem, label, awc_bytes, vtp_bytes, seq, vtp_seq, rand, vtp_rand in rows:
+    print("| %s | %s | %.2f / %.2f MB | %.2f / %.2f ms | %.2fx | %.2f / %.2f ms | %.2fx |"
+          % (stem, label, awc_bytes / 1e6, vtp_bytes / 1e6, 1e3 * seq, 1e3 * vtp_seq, vtp_seq / seq,
+             1e3 * rand, 1e3 * vtp_rand, vtp_rand / rand))

@@ -1,0 +1,99 @@
+# pvbatch cli_roundtrip.py <AWC plugin path> <awc program>
+#
+# The `awc` command line: --help documents every option it accepts; encode
+# -> info -> decode round-trips a generated series (the decoded .pvd has the
+# original times, cells and arrays, and the same positions as the AWC reader
+# at that budget); bad input fails with status 1 and a message, bad usage
+# with status 2.  Also checks that the writer properties Anisotropic and
+# ParametricBits, set through SaveData, reach the file (awc info shows them).
+import os
+import re
+import subprocess
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import awc_test_support as support  # noqa: E402
+
+import numpy  # noqa: E402
+from paraview.simple import PVDReader, SaveData, Delete  # noqa: E402
+
+test = support.Test("cli_roundtrip")
+support.load_plugin(test, globals())
+test.check(len(sys.argv) > 2 and os.access(sys.argv[2], os.X_OK), "usage: ... <awc program>")
+awc = sys.argv[2]
+
+
+def run(*args, status=0):
+    done = subprocess.run([awc] + list(args), capture_output=True, text=True)
+    test.check(done.returncode == status, "awc %s: status %d, expected %d\n%s%s"
+               % (" ".join(args), done.returncode, status, done.stdout, done.stderr))
+    return done.stdout + done.stderr
+
+
+# --help: every option a command parses is documented (the parser's option
+# names are the quoted "--..." strings of its source file, checked here
+# against the help text).
+source_dir = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools", "awc")
+run("--help")
+for command, source in (("encode", "EncodeCommand.cxx"), ("decode", "DecodeCommand.cxx"),
+                        ("info", "InfoCommand.cxx")):
+    text = run(command, "--help")
+    with open(os.path.join(source_dir, source)) as f:
+        parsed = set(re.findall(r'a == "(--?[a-z-]+)"', f.read()))
+    test.check(parsed, "found no options in " + source)
+    missing = [o for o in parsed if o not in text]
+    test.check(not missing, "awc %s --help does not document %s" % (command, missing))
+run(status=2)
+run("frobnicate", status=2)
+run("encode", "only-one-argument", status=2)
+run("decode", "x.awc", "out", "--bpv", "many", status=2)
+
+tmp = support.temp_dir("awc_cli_")
+pvd = support.write_sheet_series(tmp)
+out = os.path.join(tmp, "sheet.awc")
+text = run("encode", pvd, out, "--bpv", "12", "--keyframe-interval", "4", "--reference-bpv", "6")
+test.check("12 frames" in text, "encode summary: " + text)
+info = run("info", out, "--bounds")
+for fragment in ("frames         12", "points         154", "12 bits per vertex", "keyframe interval 4",
+                 "Temperature", "Material"):
+    test.check(fragment in info, "awc info lacks '%s':\n%s" % (fragment, info))
+test.check(len([line for line in info.splitlines() if re.match(r"\s+\d+\s+\S+\s+[IP]\s", line)]) == 12,
+           "awc info has no 12-row frame table:\n" + info)
+
+decoded_dir = os.path.join(tmp, "decoded")
+run("decode", out, decoded_dir, "--bpv", "8")
+decoded = PVDReader(FileName=os.path.join(decoded_dir, "sheet.pvd"))
+test.check(list(decoded.TimestepValues) == support.TIMES, "decoded .pvd times %s" % list(decoded.TimestepValues))
+original = PVDReader(FileName=pvd)
+reader = AWCReader(FileName=out, BudgetMode="Bits per vertex", BitsPerVertex=8)  # noqa: F821
+for k, t in enumerate(support.TIMES):
+    where = "decoded step %d" % k
+    got, want = support.output_at(decoded, t), support.output_at(original, t)
+    eo, ec = support.cells_of(want)
+    go, gc = support.cells_of(got)
+    test.check((eo == go).all() and (ec == gc).all(), where + ": cells differ")
+    support.same_arrays(test, where, want, got)
+    test.check(numpy.array_equal(support.positions(got), support.positions(support.output_at(reader, t))),
+               where + ": positions differ from the AWC reader's at 8 bpv")
+Delete(reader)
+
+# Failures: a missing file, a changing mesh.
+text = run("info", os.path.join(tmp, "missing.awc"), status=1)
+test.check("missing.awc" in text, "no file name in: " + text)
+times = support.TIMES[:5]
+cells = support.sheet_cells()
+bad = support.write_pvd(tmp, "bad", [support.sheet_step(t, cells if k < 3 else cells[2:])
+                                     for k, t in enumerate(times)], times)
+text = run("encode", bad, os.path.join(tmp, "bad.awc"), status=1)
+test.check("connectivity changes at time step 3" in text, "encode of a changing mesh said: " + text)
+test.check(not os.path.exists(os.path.join(tmp, "bad.awc")), "a refused encode left a file")
+
+# Writer properties through SaveData, read back by awc info.
+iso = os.path.join(tmp, "iso.awc")
+SaveData(iso, proxy=original, Anisotropic=0, ParametricBits=12, FrameMode="I-frames only")
+info = run("info", iso, "--no-frames")
+test.check("isotropic, parametric bits 12" in info and "I-frames only" in info,
+           "SaveData options not in the file:\n" + info)
+for proxy in (decoded, original):
+    Delete(proxy)
+test.done()

@@ -1,0 +1,78 @@
+# pvbatch generated_roundtrip.py <AWC plugin path>
+#
+# A series this test makes itself (quads, triangles, a pentagon; static and
+# time-varying point and cell arrays; uneven times) goes through File > Save
+# Data's path (SaveData -> AWCWriter) and back through the AWC reader at
+# several budgets.  Checked: time values, point counts, cells and every
+# array exactly; positions within the error bounds the reader reports; no
+# drift at or above the reference budget, drift flagged below it; the
+# reader factory picks the AWC reader for .awc.
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import awc_test_support as support  # noqa: E402
+
+from paraview.simple import OpenDataFile, PVDReader, SaveData, Delete  # noqa: E402
+
+test = support.Test("generated_roundtrip")
+support.load_plugin(test, globals())
+
+tmp = support.temp_dir("awc_generated_")
+pvd = support.write_sheet_series(tmp)
+original = PVDReader(FileName=pvd)
+test.check(list(original.TimestepValues) == support.TIMES, "the .pvd series has the wrong times")
+
+awc = os.path.join(tmp, "sheet.awc")
+SaveData(awc, proxy=original, BitsPerVertex=24, ReferenceBitsPerVertex=6, KeyframeInterval=5)
+test.check(os.path.isfile(awc), "SaveData wrote no %s" % awc)
+test.log("%d bytes for %d steps" % (os.path.getsize(awc), len(support.TIMES)))
+
+# The reader factory must recognise the file (ReaderFactory hint + CanReadFile).
+reader = OpenDataFile(awc)
+test.check(reader is not None and reader.GetXMLName() == "AWCReader",
+           "OpenDataFile did not choose the AWC reader")
+test.check(list(reader.TimestepValues) == support.TIMES,
+           "reader times %s != %s" % (list(reader.TimestepValues), support.TIMES))
+bpv_range = list(reader.GetProperty("BitsPerVertexRangeInfo"))
+test.check(abs(bpv_range[1] - 24) < 0.1, "BitsPerVertexRangeInfo %s, expected [0, 24]" % bpv_range)
+test.check(abs(reader.BitsPerVertex - bpv_range[1]) < 1e-9,
+           "the BitsPerVertex slider does not start at the file's maximum")
+errors = support.Errors(reader)
+
+originals = [support.output_at(original, t) for t in support.TIMES]
+budgets = [("Full", {"BudgetMode": "Full"}, False),
+           ("12 bpv (table point)", {"BudgetMode": "Bits per vertex", "BitsPerVertex": 12}, False),
+           ("6 bpv (reference)", {"BudgetMode": "Bits per vertex", "BitsPerVertex": 6}, False),
+           ("RMSE 1e-3", {"BudgetMode": "Relative RMSE", "TargetError": 1e-3}, False),
+           ("3 bpv (drifts)", {"BudgetMode": "Bits per vertex", "BitsPerVertex": 3}, True)]
+for label, settings, drifts in budgets:
+    for key, value in settings.items():
+        setattr(reader, key, value)
+    worst = [0.0, 0.0]
+    any_drift = False
+    for k, t in enumerate(support.TIMES):
+        where = "%s, step %d" % (label, k)
+        got = support.output_at(reader, t)
+        expected = originals[k]
+        test.check(got.GetInformation().Get(got.DATA_TIME_STEP()) == t, where + ": DATA_TIME_STEP not stamped")
+        test.check(support.field_value(got, "AWCTimeStepIndex") == k, where + ": wrong step decoded")
+        test.check(got.GetNumberOfPoints() == expected.GetNumberOfPoints(), where + ": point count differs")
+        eo, ec = support.cells_of(expected)
+        go, gc = support.cells_of(got)
+        test.check((eo == go).all() and (ec == gc).all(), where + ": cells differ")
+        support.same_arrays(test, where, expected, got)
+        drift = support.field_value(got, "AWCDrift") == 1
+        any_drift |= drift
+        if not drift:
+            ratios = support.check_within_bounds(test, where, expected, got)
+            worst = [max(worst[0], ratios[0]), max(worst[1], ratios[1])]
+    test.check(any_drift == drifts, "%s: drift %s, expected %s" % (label, any_drift, drifts))
+    test.log("%-18s worst error / recorded bound: RMSE %.3f, max %.3f (drift: %s)"
+             % (label, worst[0], worst[1], any_drift))
+
+test.check(not errors.errors, "reader errors: " + errors.text())
+test.check(any("drift" in w for w in errors.warnings), "no drift warning below the reference budget")
+Delete(reader)
+Delete(original)
+test.done()

@@ -1,0 +1,96 @@
+# python3 vtk_python.py   (PYTHONPATH holding build/python, i.e. awc_vtk)
+#
+# Plain VTK Python, no ParaView proxies: vtkAWCWriter loops over the time
+# steps of a Python time-aware source (VTKPythonAlgorithmBase publishing
+# TIME_STEPS) and vtkAWCReader reads them back.  Checked: the properties are
+# reachable from Python, time values, cells and arrays exactly, positions
+# within the bounds at full budget, and the comparison filter on two inputs.
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import awc_test_support as support  # noqa: E402
+
+from vtkmodules.util.vtkAlgorithm import VTKPythonAlgorithmBase  # noqa: E402
+from vtkmodules.vtkCommonDataModel import vtkPolyData  # noqa: E402
+from vtkmodules.vtkCommonExecutionModel import vtkStreamingDemandDrivenPipeline as sddp  # noqa: E402
+
+test = support.Test("vtk_python")
+try:
+    from awc_vtk import vtkAWCCompareFilter, vtkAWCReader, vtkAWCWriter
+except ImportError as e:
+    test.fail("cannot import awc_vtk (is build/python on PYTHONPATH?): %s" % e)
+
+
+class SheetSource(VTKPythonAlgorithmBase):
+    """The generated sheet, one step per requested time."""
+
+    def __init__(self):
+        VTKPythonAlgorithmBase.__init__(self, nInputPorts=0, nOutputPorts=1, outputType="vtkPolyData")
+        self.requests = []
+
+    def RequestInformation(self, request, inInfo, outInfo):
+        info = outInfo.GetInformationObject(0)
+        info.Set(sddp.TIME_STEPS(), support.TIMES, len(support.TIMES))
+        info.Set(sddp.TIME_RANGE(), [support.TIMES[0], support.TIMES[-1]], 2)
+        return 1
+
+    def RequestData(self, request, inInfo, outInfo):
+        info = outInfo.GetInformationObject(0)
+        t = info.Get(sddp.UPDATE_TIME_STEP()) if info.Has(sddp.UPDATE_TIME_STEP()) else 0.0
+        self.requests.append(t)
+        output = vtkPolyData.GetData(outInfo)
+        output.ShallowCopy(support.sheet_step(t))
+        output.GetInformation().Set(output.DATA_TIME_STEP(), t)
+        return 1
+
+
+tmp = support.temp_dir("awc_vtkpy_")
+path = os.path.join(tmp, "sheet.awc")
+source = SheetSource()
+writer = vtkAWCWriter()
+writer.SetInputConnection(source.GetOutputPort())
+writer.SetFileName(path)
+writer.SetBitsPerVertex(20)
+writer.SetKeyframeInterval(6)
+writer.SetReferenceBitsPerVertex(5)
+test.check(writer.GetWriteAllTimeSteps(), "WriteAllTimeSteps is not on by default")
+test.check(writer.Write() == 1, "Write() failed")
+test.check(source.requests == support.TIMES, "the writer asked for times %s" % source.requests)
+test.check(writer.GetNumberOfWrittenFrames() == len(support.TIMES) and
+           writer.GetWrittenFileBytes() == os.path.getsize(path), "written frames / bytes are wrong")
+
+reader = vtkAWCReader()
+test.check(reader.CanReadFile(path) == 1, "CanReadFile refuses the file")
+reader.SetFileName(path)
+reader.UpdateInformation()
+times = reader.GetOutputInformation(0).Get(sddp.TIME_STEPS())
+test.check(list(times) == support.TIMES, "TIME_STEPS %s" % (times,))
+test.check(reader.GetNumberOfTimeSteps() == len(support.TIMES), "NumberOfTimeSteps")
+test.check(abs(reader.GetBitsPerVertexRange()[1] - 20) < 0.1, "range %s" % (reader.GetBitsPerVertexRange(),))
+test.check(abs(reader.GetReferenceBitsPerVertex() - 5) < 0.1, "reference %s" % reader.GetReferenceBitsPerVertex())
+test.check(reader.GetBudgetMode() == vtkAWCReader.FULL, "the VTK class does not default to the full budget")
+
+compare = vtkAWCCompareFilter()
+compare.SetInputConnection(0, source.GetOutputPort())
+compare.SetInputConnection(1, reader.GetOutputPort())
+for k in reversed(range(len(support.TIMES))):
+    t = support.TIMES[k]
+    compare.UpdateTimeStep(t)
+    got = reader.GetOutput()
+    expected = support.sheet_step(t)
+    test.check(got.GetInformation().Get(got.DATA_TIME_STEP()) == t, "step %d: DATA_TIME_STEP" % k)
+    eo, ec = support.cells_of(expected)
+    go, gc = support.cells_of(got)
+    test.check((eo == go).all() and (ec == gc).all(), "step %d: cells differ" % k)
+    support.same_arrays(test, "step %d" % k, expected, got)
+    support.check_within_bounds(test, "step %d" % k, expected, got)
+    rmse = compare.GetOutput().GetFieldData().GetArray("RMSE").GetValue(0)
+    bound = support.field_value(got, "AWCRelativeRMSEBound") * support.field_value(got, "AWCDiagonal")
+    test.check(rmse <= bound * 1.001, "step %d: compare RMSE %g above the bound %g" % (k, rmse, bound))
+
+reader.SetBudgetMode(vtkAWCReader.BITS_PER_VERTEX)
+reader.SetBitsPerVertex(5)
+reader.UpdateTimeStep(support.TIMES[7])
+test.check(support.field_value(reader.GetOutput(), "AWCDrift") == 0, "drift at the reference budget")
+test.done()

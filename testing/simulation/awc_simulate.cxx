@@ -1,0 +1,262 @@
+// awc_simulate: runs one of three Bullet soft-body scenes (cloth on a sphere,
+// flag in wind, pressurized ball) and writes the soft body's surface as a
+// .pvd series of .vtp frames with the solver's node velocities.
+// See README.md beside this file.
+
+#include "Scenes.h"
+#include "SeriesWriter.h"
+
+#include <BulletSoftBody/btSoftBody.h>
+
+#include <array>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <time.h>
+
+namespace {
+
+using awc_sim::SceneDefaults;
+using awc_sim::SceneOptions;
+
+void printHelp(std::ostream& out) {
+  out << "Usage: awc_simulate SCENE [options]\n"
+         "       awc_simulate --scene SCENE [options]\n"
+         "\n"
+         "Runs a Bullet soft-body scene and writes the soft body's surface as a\n"
+         "VTK series: OUTPUT/SCENE.pvd, OUTPUT/SCENE_NNNN.vtp (one per frame,\n"
+         "triangles with the same connectivity in every frame, Float32 points,\n"
+         "point array \"Velocity\" = the solver's node velocities in m/s), and\n"
+         "OUTPUT/SCENE.json (the scene parameters and counts).  Units: meters,\n"
+         "seconds, kilograms; z is up; the ground, where there is one, is z = 0.\n"
+         "Frame k is the state at t = k * dt (frame 0: the initial state), and\n"
+         "the .pvd timesteps are these times.  Fixed steps and no randomness:\n"
+         "the same command writes the same files.\n"
+         "\n"
+         "Scenes:\n";
+  for (const SceneDefaults& s : awc_sim::sceneDefaults())
+    out << "  " << s.name << std::string(8 - std::string(s.name).size(), ' ') << s.summary << "\n";
+  out << "\n"
+         "Options:\n"
+         "  --scene NAME       the scene (or give it as the first argument)\n"
+         "  --resolution N     mesh size; its meaning and default per scene:\n";
+  for (const SceneDefaults& s : awc_sim::sceneDefaults())
+    out << "                       " << s.name << ": " << s.resolutionMeaning << " (default "
+        << s.resolution << ", at least " << s.minResolution << ")\n";
+  out << "  --frames F         frames written, including frame 0 (default:";
+  for (const SceneDefaults& s : awc_sim::sceneDefaults()) out << " " << s.name << " " << s.frames;
+  out << ")\n"
+         "  --dt SECONDS       simulation time between frames (default 1/60 s)\n"
+         "  --substeps S       fixed solver steps per frame, each dt/S long (default:";
+  for (const SceneDefaults& s : awc_sim::sceneDefaults()) out << " " << s.name << " " << s.substeps;
+  out << ")\n"
+         "  --iterations K     position-solver iterations per solver step (default:";
+  for (const SceneDefaults& s : awc_sim::sceneDefaults()) out << " " << s.name << " " << s.iterations;
+  out << ")\n"
+         "  --output DIR       output folder, created if missing (default: ./SCENE)\n"
+         "  --quiet            print nothing but errors\n"
+         "  --help             this text\n"
+         "\n"
+         "Example: awc_simulate cloth --resolution 64 --frames 100 --output /tmp/cloth\n";
+}
+
+// CPU seconds of the calling thread: unlike wall time, hardly affected by
+// other work on the machine.
+double threadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+[[noreturn]] void usageError(const std::string& message) {
+  std::cerr << "awc_simulate: " << message << "\n(awc_simulate --help lists the options)\n";
+  std::exit(2);
+}
+
+long parseInt(const std::string& option, const std::string& value, long lo, long hi) {
+  char* end = nullptr;
+  errno = 0;
+  const long v = std::strtol(value.c_str(), &end, 10);
+  if (value.empty() || *end != '\0' || errno != 0 || v < lo || v > hi)
+    usageError(option + " needs an integer in [" + std::to_string(lo) + ", " +
+               std::to_string(hi) + "], not '" + value + "'");
+  return v;
+}
+
+double parseDouble(const std::string& option, const std::string& value) {
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(value.c_str(), &end);
+  if (value.empty() || *end != '\0' || errno != 0 || !std::isfinite(v) || v <= 0 || v > 10)
+    usageError(option + " needs a number of seconds in (0, 10], not '" + value + "'");
+  return v;
+}
+
+std::string jsonString(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (static_cast<unsigned char>(c) < 0x20) continue;
+    out += c;
+  }
+  return out + "\"";
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+  std::string sceneName, output;
+  SceneOptions opt;
+  bool quiet = false;
+
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) usageError(arg + " needs a value");
+      return argv[++i];
+    };
+    if (arg == "--help" || arg == "-h") {
+      printHelp(std::cout);
+      return 0;
+    } else if (arg == "--scene") {
+      sceneName = value();
+    } else if (arg == "--resolution") {
+      opt.resolution = static_cast<int>(parseInt(arg, value(), 1, 100000));
+    } else if (arg == "--frames") {
+      opt.frames = static_cast<int>(parseInt(arg, value(), 1, 1000000));
+    } else if (arg == "--dt") {
+      opt.dt = parseDouble(arg, value());
+    } else if (arg == "--substeps") {
+      opt.substeps = static_cast<int>(parseInt(arg, value(), 1, 10000));
+    } else if (arg == "--iterations") {
+      opt.iterations = static_cast<int>(parseInt(arg, value(), 1, 1000));
+    } else if (arg == "--output") {
+      output = value();
+    } else if (arg == "--quiet") {
+      quiet = true;
+    } else if (!arg.empty() && arg[0] != '-' && sceneName.empty()) {
+      sceneName = arg;
+    } else {
+      usageError("unknown argument '" + arg + "'");
+    }
+  }
+  if (sceneName.empty()) usageError("no scene given (cloth, flag or ball)");
+  const SceneDefaults* defaults = awc_sim::findScene(sceneName);
+  if (!defaults) usageError("unknown scene '" + sceneName + "' (cloth, flag or ball)");
+  if (opt.resolution < 0) opt.resolution = defaults->resolution;
+  if (opt.resolution < defaults->minResolution)
+    usageError("--resolution for " + sceneName + " must be at least " +
+               std::to_string(defaults->minResolution));
+  if (opt.frames < 0) opt.frames = defaults->frames;
+  if (opt.dt < 0) opt.dt = defaults->dt;
+  if (opt.substeps < 0) opt.substeps = defaults->substeps;
+  if (opt.iterations < 0) opt.iterations = defaults->iterations;
+  if (output.empty()) output = sceneName;
+
+  try {
+    using Clock = std::chrono::steady_clock;
+    const auto t0 = Clock::now();
+    std::unique_ptr<awc_sim::Scene> scene = awc_sim::buildScene(sceneName, opt);
+    btSoftBody* body = scene->body();
+
+    const int numNodes = body->m_nodes.size();
+    std::vector<std::array<int64_t, 3>> triangles(body->m_faces.size());
+    std::vector<char> used(numNodes, 0);
+    for (int f = 0; f < body->m_faces.size(); ++f) {
+      for (int k = 0; k < 3; ++k) {
+        const int64_t id = body->m_faces[f].m_n[k] - &body->m_nodes[0];
+        if (id < 0 || id >= numNodes) throw std::runtime_error("face node out of range");
+        triangles[f][k] = id;
+        used[id] = 1;
+      }
+    }
+    int unused = 0;
+    for (char u : used) unused += !u;
+    if (unused)
+      std::cerr << "awc_simulate: warning: " << unused << " of " << numNodes
+                << " nodes are in no face\n";
+
+    awc_sim::SeriesWriter writer(output, sceneName, numNodes, triangles, opt.frames);
+    std::vector<float> xyz(3 * static_cast<size_t>(numNodes)), vel(xyz.size());
+    double simSeconds = 0, simCpuSeconds = 0, writeSeconds = 0, writeCpuSeconds = 0;
+    const double h = opt.dt / opt.substeps;
+
+    for (int frame = 0; frame < opt.frames; ++frame) {
+      if (frame > 0) {
+        const auto s0 = Clock::now();
+        const double c0 = threadCpuSeconds();
+        for (int k = 0; k < opt.substeps; ++k)
+          scene->step((frame - 1) * opt.dt + k * h, h);
+        simCpuSeconds += threadCpuSeconds() - c0;
+        simSeconds += std::chrono::duration<double>(Clock::now() - s0).count();
+      }
+      for (int i = 0; i < numNodes; ++i) {
+        const btSoftBody::Node& n = body->m_nodes[i];
+        for (int c = 0; c < 3; ++c) {
+          xyz[3 * i + c] = static_cast<float>(n.m_x[c]);
+          vel[3 * i + c] = static_cast<float>(n.m_v[c]);
+          if (!std::isfinite(xyz[3 * i + c]) || !std::isfinite(vel[3 * i + c]))
+            throw std::runtime_error("the simulation diverged (non-finite node) at frame " +
+                                     std::to_string(frame));
+        }
+      }
+      writer.writeFrame(frame * opt.dt, xyz, vel);
+    }
+    writer.finish();
+    writeSeconds = writer.writeSeconds();
+    writeCpuSeconds = writer.writeCpuSeconds();
+    const double totalSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
+
+    // Side file: what was simulated, for tests, renders and the README.
+    const std::string jsonPath =
+      (std::filesystem::path(output) / (sceneName + ".json")).string();
+    {
+      std::ofstream js(jsonPath, std::ios::trunc);
+      js << "{\n  \"scene\": " << jsonString(sceneName)
+         << ",\n  \"description\": " << jsonString(defaults->summary)
+         << ",\n  \"engine\": \"Bullet " << BT_BULLET_VERSION / 100 << "." << BT_BULLET_VERSION % 100
+         << " soft body (btSoftRigidDynamicsWorld)\""
+         << ",\n  \"resolution\": " << opt.resolution
+         << ",\n  \"frames\": " << opt.frames
+         << ",\n  \"points\": " << numNodes
+         << ",\n  \"triangles\": " << triangles.size()
+         << ",\n  \"end_time\": " << (opt.frames - 1) * opt.dt;
+      for (const auto& [key, value] : scene->params)
+        js << ",\n  " << jsonString(key) << ": " << value;
+      char timing[300];
+      std::snprintf(timing, sizeof timing,
+                    ",\n  \"wall_seconds\": {\"simulate\": %.3f, \"write\": %.3f, \"total\": %.3f}"
+                    ",\n  \"cpu_seconds\": {\"simulate\": %.3f, \"write\": %.3f}\n}\n",
+                    simSeconds, writeSeconds, totalSeconds, simCpuSeconds, writeCpuSeconds);
+      js << timing;
+      if (!js.flush()) throw std::runtime_error("cannot write '" + jsonPath + "'");
+    }
+
+    if (!quiet) {
+      std::printf("%s: %d points, %zu triangles, %d frames (t = 0 .. %.4g s, dt %.6g s, "
+                  "%d substeps, %d iterations)\n",
+                  sceneName.c_str(), numNodes, triangles.size(), opt.frames,
+                  (opt.frames - 1) * opt.dt, opt.dt, opt.substeps, opt.iterations);
+      std::printf("%s: wrote %s (%.1f MB)\n", sceneName.c_str(), writer.pvdPath().c_str(),
+                  static_cast<double>(writer.bytesWritten()) / 1e6);
+      std::printf("%s: wall time %.2f s; simulate %.2f s (CPU %.2f s), write+verify %.2f s "
+                  "(CPU %.2f s, on a second thread)\n",
+                  sceneName.c_str(), totalSeconds, simSeconds, simCpuSeconds, writeSeconds,
+                  writeCpuSeconds);
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "awc_simulate: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

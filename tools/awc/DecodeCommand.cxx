@@ -1,0 +1,153 @@
+// awc decode: an .awc file -> OUTDIR/<name>.pvd and one .vtp per frame,
+// through vtkAWCReader at the chosen budget.
+#include "Cli.h"
+
+#include "vtkAWCReader.h"
+
+#include "vtkInformation.h"
+#include "vtkNew.h"
+#include "vtkPolyData.h"
+#include "vtkStreamingDemandDrivenPipeline.h"
+#include "vtkXMLPolyDataWriter.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace awc_cli {
+
+const char* const kDecodeHelp =
+  "usage: awc decode IN.awc OUTDIR [options]\n"
+  "\n"
+  "Decodes every frame of IN.awc into OUTDIR/NAME_0000.vtp, ... (zlib-compressed,\n"
+  "inline binary) and the collection OUTDIR/NAME.pvd with each frame's time\n"
+  "value, which ParaView opens as a time series.  OUTDIR is created if needed.\n"
+  "Each .vtp carries the original cells and arrays and the reader's AWC* field\n"
+  "arrays (budget used, error bounds, drift).\n"
+  "\n"
+  "budget (one of; default: everything stored):\n"
+  "  --bpv B          read B geometry bits per vertex of each frame\n"
+  "  --rmse E         the least stored bits with RMSE <= E x diagonal\n"
+  "  --max-error E    ... with max vertex error <= E x diagonal\n"
+  "  --kg E           ... with KG error <= E percent\n"
+  "\n"
+  "  --name NAME      file name stem (default: IN's stem)\n"
+  "  -q, --quiet      no summary line\n"
+  "  -h, --help       this text\n";
+
+int decodeCommand(const std::vector<std::string>& args) {
+  std::vector<std::string> positional;
+  vtkNew<vtkAWCReader> reader;
+  std::string name;
+  bool quiet = false, budgetGiven = false;
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    double number = 0;
+    if (a == "-h" || a == "--help") {
+      std::fputs(kDecodeHelp, stdout);
+      return kOk;
+    } else if (a == "--bpv" || a == "--rmse" || a == "--max-error" || a == "--kg") {
+      if (budgetGiven) {
+        return usageError("decode", "give one of --bpv, --rmse, --max-error, --kg");
+      }
+      budgetGiven = true;
+      if (!takeNumber(args, i, number)) {
+        return kUsage;
+      }
+      if (a == "--bpv") {
+        reader->SetBudgetMode(vtkAWCReader::BITS_PER_VERTEX);
+        reader->SetBitsPerVertex(number);
+      } else {
+        reader->SetBudgetMode(a == "--rmse" ? vtkAWCReader::RELATIVE_RMSE
+                                : a == "--kg" ? vtkAWCReader::KG_ERROR
+                                              : vtkAWCReader::MAX_ERROR);
+        reader->SetTargetError(number);
+      }
+    } else if (a == "--name") {
+      if (!takeValue(args, i, name)) {
+        return kUsage;
+      }
+    } else if (a == "-q" || a == "--quiet") {
+      quiet = true;
+    } else if (!a.empty() && a[0] == '-') {
+      return usageError("decode", "unknown option " + a);
+    } else {
+      positional.push_back(a);
+    }
+  }
+  if (positional.size() != 2) {
+    return usageError("decode", "needs IN.awc and OUTDIR");
+  }
+  const fs::path in = positional[0], outDir = positional[1];
+  if (name.empty()) {
+    name = in.stem().string();
+  }
+
+  reader->SetFileName(in.string().c_str());
+  reader->UpdateInformation();
+  if (vtkErrorCount() > 0) {
+    return kFailed;
+  }
+  std::error_code ec;
+  fs::create_directories(outDir, ec);
+  if (ec) {
+    std::fprintf(stderr, "awc: error: cannot create %s: %s\n", outDir.string().c_str(), ec.message().c_str());
+    return kFailed;
+  }
+
+  // Time values as the file has them (TIME_STEPS through the pipeline).
+  std::vector<double> times;
+  {
+    vtkInformation* info = reader->GetOutputInformation(0);
+    const double* t = info->Get(vtkStreamingDemandDrivenPipeline::TIME_STEPS());
+    times.assign(t, t + info->Length(vtkStreamingDemandDrivenPipeline::TIME_STEPS()));
+  }
+
+  std::ostringstream collection;
+  collection << std::setprecision(17);
+  collection << "<?xml version=\"1.0\"?>\n"
+             << "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+             << "  <Collection>\n";
+  vtkNew<vtkXMLPolyDataWriter> writer;
+  // Inline binary: raw appended data is what some VTK builds fail to read back.
+  writer->SetDataModeToBinary();
+  writer->SetCompressorTypeToZLib();
+  for (size_t i = 0; i < times.size(); ++i) {
+    std::ostringstream file;
+    file << name << "_" << std::setw(4) << std::setfill('0') << i << ".vtp";
+    writer->SetFileName((outDir / file.str()).string().c_str());
+    // A copy rather than a pipeline connection: the XML writer must not
+    // send time requests of its own to the reader.
+    if (!reader->UpdateTimeStep(times[i]) || vtkErrorCount() > 0) {
+      return kFailed;
+    }
+    vtkNew<vtkPolyData> frame;
+    frame->ShallowCopy(reader->GetOutput());
+    writer->SetInputData(frame);
+    if (!writer->Write()) {
+      return kFailed;
+    }
+    collection << "    <DataSet timestep=\"" << times[i] << "\" group=\"\" part=\"0\" file=\"" << file.str()
+               << "\"/>\n";
+  }
+  collection << "  </Collection>\n</VTKFile>\n";
+
+  const fs::path pvd = outDir / (name + ".pvd");
+  std::ofstream(pvd) << collection.str();
+  if (!fs::is_regular_file(pvd, ec)) {
+    std::fprintf(stderr, "awc: error: cannot write %s\n", pvd.string().c_str());
+    return kFailed;
+  }
+  if (!quiet) {
+    std::printf("%s: %zu frames\n", pvd.string().c_str(), times.size());
+  }
+  return kOk;
+}
+
+} // namespace awc_cli

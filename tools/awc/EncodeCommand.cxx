@@ -1,0 +1,181 @@
+// awc encode: a .pvd series (or one .vtp) -> one .awc file, through
+// vtkAWCWriter with the same options ParaView's writer proxy has.
+#include "Cli.h"
+
+#include "vtkAWCWriter.h"
+
+#include "vtkAlgorithm.h"
+#include "vtkDataArraySelection.h"
+#include "vtkNew.h"
+#include "vtkPVDReader.h"
+#include "vtkSmartPointer.h"
+#include "vtkXMLPolyDataReader.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace awc_cli {
+
+const char* const kEncodeHelp =
+  "usage: awc encode IN OUT.awc [options]\n"
+  "\n"
+  "Compresses the time series IN into OUT.awc.  IN is a .pvd collection of\n"
+  ".vtp files (every time step becomes a frame with its time value) or one\n"
+  ".vtp file (a one-frame file).  The mesh must keep its points and cells at\n"
+  "every step; polys are kept exactly, triangle strips become triangles,\n"
+  "vertex and line cells are left out, and every numeric point and cell\n"
+  "array is kept losslessly.\n"
+  "\n"
+  "rate (one of; default --bpv 4):\n"
+  "  --bpv B                fixed geometry bits per vertex per frame\n"
+  "  --rmse E               per frame the least bits with RMSE <= E x bounding-box\n"
+  "                         diagonal (of the first frame)\n"
+  "  --max-error E          ... with max vertex error <= E x diagonal (guaranteed)\n"
+  "  --kg E                 ... with KG error <= E percent\n"
+  "\n"
+  "frames:\n"
+  "  --iframes              I-frames only (every budget decodes without drift)\n"
+  "  --keyframe-interval N  P-frames with an I-frame every N frames (default 32)\n"
+  "  --reference-bpv B      P-frame references at B bits per vertex; readers at or\n"
+  "                         above B never drift (default 0: the full stored frame)\n"
+  "\n"
+  "codec:\n"
+  "  --isotropic            isotropic predictor weights (default anisotropic)\n"
+  "  --parametric-bits N    quantization of the first frame, bits per coordinate\n"
+  "                         (default 20)\n"
+  "\n"
+  "arrays (default: all):\n"
+  "  --point-arrays A,B,... write only these point arrays ('' for none)\n"
+  "  --cell-arrays A,B,...  write only these cell arrays ('' for none)\n"
+  "\n"
+  "  -q, --quiet            no summary line\n"
+  "  -h, --help             this text\n";
+
+namespace {
+
+void enableList(vtkDataArraySelection* selection, const std::string& list) {
+  std::stringstream s(list);
+  std::string name;
+  while (std::getline(s, name, ',')) {
+    if (!name.empty()) {
+      selection->EnableArray(name.c_str());
+    }
+  }
+}
+
+} // namespace
+
+int encodeCommand(const std::vector<std::string>& args) {
+  std::vector<std::string> positional;
+  vtkNew<vtkAWCWriter> writer;
+  bool quiet = false, rateGiven = false, chooseArrays = false;
+  std::string pointArrays, cellArrays;
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    double number = 0;
+    int integer = 0;
+    auto rate = [&](int mode) {
+      if (rateGiven) {
+        return false;
+      }
+      rateGiven = true;
+      writer->SetRateMode(mode);
+      return true;
+    };
+    if (a == "-h" || a == "--help") {
+      std::fputs(kEncodeHelp, stdout);
+      return kOk;
+    } else if (a == "--bpv" || a == "--rmse" || a == "--max-error" || a == "--kg") {
+      if (!takeNumber(args, i, number)) {
+        return kUsage;
+      }
+      const int mode = a == "--bpv" ? vtkAWCWriter::FIXED_BITS_PER_VERTEX
+        : a == "--rmse"             ? vtkAWCWriter::RELATIVE_RMSE
+        : a == "--kg"               ? vtkAWCWriter::KG_ERROR
+                                    : vtkAWCWriter::MAX_ERROR;
+      if (!rate(mode)) {
+        return usageError("encode", "give one of --bpv, --rmse, --max-error, --kg");
+      }
+      if (mode == vtkAWCWriter::FIXED_BITS_PER_VERTEX) {
+        writer->SetBitsPerVertex(number);
+      } else {
+        writer->SetTargetError(number);
+      }
+    } else if (a == "--iframes") {
+      writer->SetFrameMode(vtkAWCWriter::I_FRAMES_ONLY);
+    } else if (a == "--keyframe-interval") {
+      if (!takeInt(args, i, integer)) {
+        return kUsage;
+      }
+      writer->SetKeyframeInterval(integer);
+    } else if (a == "--reference-bpv") {
+      if (!takeNumber(args, i, number)) {
+        return kUsage;
+      }
+      writer->SetReferenceBitsPerVertex(number);
+    } else if (a == "--isotropic") {
+      writer->AnisotropicOff();
+    } else if (a == "--parametric-bits") {
+      if (!takeInt(args, i, integer)) {
+        return kUsage;
+      }
+      writer->SetParametricBits(integer);
+    } else if (a == "--point-arrays" || a == "--cell-arrays") {
+      if (!takeValue(args, i, a == "--point-arrays" ? pointArrays : cellArrays)) {
+        return kUsage;
+      }
+      chooseArrays = true;
+    } else if (a == "-q" || a == "--quiet") {
+      quiet = true;
+    } else if (!a.empty() && a[0] == '-') {
+      return usageError("encode", "unknown option " + a);
+    } else {
+      positional.push_back(a);
+    }
+  }
+  if (positional.size() != 2) {
+    return usageError("encode", "needs IN and OUT.awc");
+  }
+  const std::string& in = positional[0];
+  const std::string& out = positional[1];
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(in, ec)) {
+    std::fprintf(stderr, "awc: error: %s: no such file\n", in.c_str());
+    return kFailed;
+  }
+
+  const std::string ext = std::filesystem::path(in).extension().string();
+  vtkSmartPointer<vtkAlgorithm> reader;
+  if (ext == ".pvd") {
+    auto pvd = vtkSmartPointer<vtkPVDReader>::New();
+    pvd->SetFileName(in.c_str());
+    reader = pvd;
+  } else if (ext == ".vtp") {
+    auto vtp = vtkSmartPointer<vtkXMLPolyDataReader>::New();
+    vtp->SetFileName(in.c_str());
+    reader = vtp;
+  } else {
+    return usageError("encode", "IN must be a .pvd or .vtp file, got " + in);
+  }
+
+  if (chooseArrays) {
+    writer->ChooseArraysToWriteOn();
+    enableList(writer->GetPointDataArraySelection(), pointArrays);
+    enableList(writer->GetCellDataArraySelection(), cellArrays);
+  }
+  writer->SetInputConnection(reader->GetOutputPort());
+  writer->SetFileName(out.c_str());
+  if (!writer->Write() || vtkErrorCount() > 0) {
+    return kFailed;
+  }
+  if (!quiet) {
+    std::printf("%s: %d frames, %lld bytes\n", out.c_str(), writer->GetNumberOfWrittenFrames(),
+                static_cast<long long>(writer->GetWrittenFileBytes()));
+  }
+  return kOk;
+}
+
+} // namespace awc_cli

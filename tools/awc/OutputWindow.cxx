@@ -1,0 +1,69 @@
+// VTK messages for a command line: vtkErrorMacro's text carries the source
+// file, line and object address, which mean nothing to a user of `awc`.
+#include "Cli.h"
+
+#include "vtkLogger.h"
+#include "vtkObjectFactory.h"
+#include "vtkOutputWindow.h"
+
+#include <cstdio>
+#include <string>
+
+namespace {
+
+int errors = 0;
+
+// "ERROR: In file.cxx, line 12\nvtkAWCWriter (0x1234): AWC writer: ..." ->
+// "AWC writer: ...".
+std::string stripLocation(const char* text) {
+  std::string s = text ? text : "";
+  const size_t object = s.find("): ");
+  if (object != std::string::npos) {
+    s = s.substr(object + 3);
+  }
+  while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) {
+    s.pop_back();
+  }
+  return s;
+}
+
+class CliOutputWindow : public vtkOutputWindow {
+public:
+  static CliOutputWindow* New();
+  vtkTypeMacro(CliOutputWindow, vtkOutputWindow);
+
+  void DisplayErrorText(const char* text) override {
+    const std::string s = stripLocation(text);
+    // The executive's follow-up to an error already reported.
+    if (s.find("returned failure for request") != std::string::npos) {
+      return;
+    }
+    ++errors;
+    std::fprintf(stderr, "awc: error: %s\n", s.c_str());
+  }
+  void DisplayWarningText(const char* text) override {
+    std::fprintf(stderr, "awc: warning: %s\n", stripLocation(text).c_str());
+  }
+  void DisplayGenericWarningText(const char* text) override { this->DisplayWarningText(text); }
+  void DisplayText(const char* text) override { std::fprintf(stderr, "%s", text ? text : ""); }
+};
+
+vtkStandardNewMacro(CliOutputWindow);
+
+} // namespace
+
+namespace awc_cli {
+
+void installOutputWindow() {
+  // ParaView's VTK also logs every message to stderr through vtkLogger.
+  vtkLogger::SetStderrVerbosity(vtkLogger::VERBOSITY_OFF);
+  CliOutputWindow* window = CliOutputWindow::New();
+  vtkOutputWindow::SetInstance(window);
+  window->Delete();
+}
+
+int vtkErrorCount() {
+  return errors;
+}
+
+} // namespace awc_cli
