@@ -18,15 +18,22 @@ namespace awc {
 // the same side as the triangles' normals.
 void ringMasks(size_t ringSize, bool boundary, std::vector<double>& alpha, std::vector<double>& beta);
 
-// Orthonormal frame rows e1, e2, e3 (= normal) of one vertex from its mask
-// sums t1, t2 (overwritten) and, for the fallback, its ring in positions X.
+// Orthonormal frame rows e1, e2, e3 (= normal) of one vertex from positions X.
 // A degenerate ring falls back to a frame from the ring centroid and the ring
 // polygon's area vector, and to the world axes as the last resort; all
 // branches depend on X and the fixed threshold `tiny` only, so encoder and
 // decoder take the same one for the same positions.  Returns false when a
 // fallback was used.
-inline bool frameFromTangents(double t1[3], double t2[3], const int32_t* ring, int32_t n, const double* X,
-                              double tiny, double e[3][3]) {
+inline bool localFrame(const int32_t* ring, const double* alpha, const double* beta, int32_t n, const double* X,
+                       double tiny, double e[3][3]) {
+  double t1[3] = {0, 0, 0}, t2[3] = {0, 0, 0};
+  for (int32_t k = 0; k < n; ++k) {
+    const double* p = X + 3 * size_t(ring[k]);
+    for (int d = 0; d < 3; ++d) {
+      t1[d] += alpha[k] * p[d];
+      t2[d] += beta[k] * p[d];
+    }
+  }
   auto crossInto = [](const double* a, const double* b, double* r) {
     r[0] = a[1] * b[2] - a[2] * b[1];
     r[1] = a[2] * b[0] - a[0] * b[2];
@@ -77,21 +84,6 @@ inline bool frameFromTangents(double t1[3], double t2[3], const int32_t* ring, i
   // e2 = e3 x e1 completes an orthonormal right-handed frame.
   crossInto(e[2], e[0], e[1]);
   return primary;
-}
-
-// The frame from the ring and its masks (the construction stage; the
-// per-frame path folds the mask sums into its stencil loop).
-inline bool localFrame(const int32_t* ring, const double* alpha, const double* beta, int32_t n, const double* X,
-                       double tiny, double e[3][3]) {
-  double t1[3] = {0, 0, 0}, t2[3] = {0, 0, 0};
-  for (int32_t k = 0; k < n; ++k) {
-    const double* p = X + 3 * size_t(ring[k]);
-    for (int d = 0; d < 3; ++d) {
-      t1[d] += alpha[k] * p[d];
-      t2[d] += beta[k] * p[d];
-    }
-  }
-  return frameFromTangents(t1, t2, ring, n, X, tiny, e);
 }
 
 // The degeneracy threshold of localFrame for a ring: a tiny fraction of the

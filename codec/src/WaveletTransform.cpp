@@ -108,21 +108,12 @@ WaveletTransform WaveletTransform::build(const TriangleMesh& parametric, const P
       w.detailVertex_.push_back(e.vertex);
       w.stats_.fallbackStencils += e.fallback;
       w.scale_.push_back(e.scale);
-      ringMasks(e.ring.size(), e.boundary, alpha, beta);
-      // Stencil vertices ascending; ring vertices outside it join with weight 0.
-      std::vector<std::pair<int32_t, double>> entries = e.stencil;
-      for (int32_t x : e.ring)
-        if (std::find_if(entries.begin(), entries.end(), [&](const auto& t) { return t.first == x; }) == entries.end())
-          entries.emplace_back(x, 0.0);
-      std::sort(entries.begin(), entries.end());
-      for (const auto& [x, wt] : entries) {
-        const size_t k = size_t(std::find(e.ring.begin(), e.ring.end(), x) - e.ring.begin());
+      for (const auto& [x, wt] : e.stencil) {
         w.stencilVertex_.push_back(x);
         w.stencilWeight_.push_back(wt);
-        w.stencilAlpha_.push_back(k < e.ring.size() ? alpha[k] : 0.0);
-        w.stencilBeta_.push_back(k < e.ring.size() ? beta[k] : 0.0);
       }
       w.stencilOffsets_.push_back(int32_t(w.stencilVertex_.size()));
+      ringMasks(e.ring.size(), e.boundary, alpha, beta);
       w.ringVertex_.insert(w.ringVertex_.end(), e.ring.begin(), e.ring.end());
       w.ringAlpha_.insert(w.ringAlpha_.end(), alpha.begin(), alpha.end());
       w.ringBeta_.insert(w.ringBeta_.end(), beta.begin(), beta.end());
@@ -160,34 +151,34 @@ void WaveletTransform::analyze(const double* X, double* base, double* details) c
   // levels are analysed at once.
 #pragma omp parallel for schedule(static)
   for (int32_t i = 0; i < nd; ++i) {
-    double p[3], e[3][3];
-    predictAndFrame(i, X, p, e);
+    double p[3] = {0, 0, 0};
+    for (int32_t k = stencilOffsets_[size_t(i)]; k < stencilOffsets_[size_t(i) + 1]; ++k) {
+      const double* x = X + 3 * size_t(stencilVertex_[size_t(k)]);
+      const double wk = stencilWeight_[size_t(k)];
+      p[0] += wk * x[0], p[1] += wk * x[1], p[2] += wk * x[2];
+    }
     const double* xv = X + 3 * size_t(detailVertex_[size_t(i)]);
     const double r[3] = {xv[0] - p[0], xv[1] - p[1], xv[2] - p[2]};
+    double e[3][3];
+    const int32_t r0 = ringOffsets_[size_t(i)];
+    localFrame(&ringVertex_[size_t(r0)], &ringAlpha_[size_t(r0)], &ringBeta_[size_t(r0)],
+               ringOffsets_[size_t(i) + 1] - r0, X, frameTiny_[size_t(i)], e);
     const double s = scale_[size_t(i)];
     for (int a = 0; a < 3; ++a) details[3 * size_t(i) + a] = s * (e[a][0] * r[0] + e[a][1] * r[1] + e[a][2] * r[2]);
   }
 }
 
-inline void WaveletTransform::predictAndFrame(int32_t i, const double* X, double p[3], double e[3][3]) const {
-  double t1[3] = {0, 0, 0}, t2[3] = {0, 0, 0};
-  p[0] = p[1] = p[2] = 0;
+inline void WaveletTransform::synthesizeOne(int32_t i, const double* details, double* X) const {
+  double p[3] = {0, 0, 0};
   for (int32_t k = stencilOffsets_[size_t(i)]; k < stencilOffsets_[size_t(i) + 1]; ++k) {
     const double* x = X + 3 * size_t(stencilVertex_[size_t(k)]);
-    const double wk = stencilWeight_[size_t(k)], ak = stencilAlpha_[size_t(k)], bk = stencilBeta_[size_t(k)];
-    for (int d = 0; d < 3; ++d) {
-      p[d] += wk * x[d];
-      t1[d] += ak * x[d];
-      t2[d] += bk * x[d];
-    }
+    const double wk = stencilWeight_[size_t(k)];
+    p[0] += wk * x[0], p[1] += wk * x[1], p[2] += wk * x[2];
   }
+  double e[3][3];
   const int32_t r0 = ringOffsets_[size_t(i)];
-  frameFromTangents(t1, t2, &ringVertex_[size_t(r0)], ringOffsets_[size_t(i) + 1] - r0, X, frameTiny_[size_t(i)], e);
-}
-
-inline void WaveletTransform::synthesizeOne(int32_t i, const double* details, double* X) const {
-  double p[3], e[3][3];
-  predictAndFrame(i, X, p, e);
+  localFrame(&ringVertex_[size_t(r0)], &ringAlpha_[size_t(r0)], &ringBeta_[size_t(r0)],
+             ringOffsets_[size_t(i) + 1] - r0, X, frameTiny_[size_t(i)], e);
   const double inv = 1.0 / scale_[size_t(i)];
   const double* d = details + 3 * size_t(i);
   double* xv = X + 3 * size_t(detailVertex_[size_t(i)]);

@@ -95,7 +95,6 @@ public:
 
 private:
   void synthesizeOne(int32_t i, const double* details, double* positions) const;
-  void predictAndFrame(int32_t i, const double* positions, double p[3], double e[3][3]) const;
 
   int32_t numVertices_ = 0;
   std::vector<int32_t> baseVertex_;
@@ -107,10 +106,6 @@ private:
   std::vector<int32_t> stencilOffsets_{0};
   std::vector<int32_t> stencilVertex_;
   std::vector<double> stencilWeight_;
-  // Frame masks aligned with the stencil (0 for flap vertices; ring vertices
-  // outside the stencil enter with weight 0): one gather loop per vertex
-  // yields the prediction and both tangents.
-  std::vector<double> stencilAlpha_, stencilBeta_;
   // frame masks: t1 = sum alpha_k p_k, t2 = sum beta_k p_k over the one-ring
   std::vector<int32_t> ringOffsets_{0};
   std::vector<int32_t> ringVertex_;
