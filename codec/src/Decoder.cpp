@@ -106,6 +106,10 @@ struct Decoder::Impl {
     const FrameRecord& r = record(i);
     file->readFrame(size_t(i), payload);
     const size_t end = std::min(std::max(cut, chainCut), size_t(r.geometryBytes));
+    if (cut == chainCut) {  // the usual case: one decode serves both
+      BitplaneDecoder::decode(payload.data(), end, r.maxAbs, model.layout, values.data());
+      return;
+    }
     std::vector<double>& display = cut == end ? values : chainValues;
     std::vector<double>& other = cut == end ? chainValues : values;
     const size_t otherCut = cut == end ? chainCut : cut;
@@ -239,8 +243,10 @@ void Decoder::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
                 s.file->path() + ": section FRAM of time step " + std::to_string(i));
   out.arrays = readArrays(ar, numPoints(), numCells());
 
-  // Advance the chain to this frame (its reference cut, or the budget below it).
-  m.fromCoefficients(s.chainValues.data(), s.refBase.data(), s.refDet.data(), s.base.data(), s.det.data());
+  // Advance the chain to this frame (its reference cut, or the budget below
+  // it); at equal cuts the display coefficients are the chain's.
+  if (chainCut != cut)
+    m.fromCoefficients(s.chainValues.data(), s.refBase.data(), s.refDet.data(), s.base.data(), s.det.data());
   s.refBase.swap(s.base);
   s.refDet.swap(s.det);
   if (r.type == FrameType::I) s.chainDrift = false;
