@@ -45,6 +45,10 @@ struct Decoder::Impl {
     const auto& bytes = file->staticPart();
     try {
       StaticPart sp = decodeStaticPart(bytes.data(), bytes.size(), int64_t(h.numPoints), int64_t(h.numCells));
+      const int64_t used = countUsedVertices(sp.cells);
+      if (int64_t(h.numPoints) > maxPointsFor(used))
+        throw Error("section STAT: " + std::to_string(h.numPoints) + " points but the cells use only " +
+                    std::to_string(used) + " (file corrupted)");
       // Connectivity first (positions come from the coded parametric frame,
       // which the hierarchy orders).
       std::vector<double> zeros(3 * size_t(h.numPoints), 0.0);

@@ -80,6 +80,11 @@ void Encoder::open(const std::string& path, const double* firstFrame, int64_t nu
     throw Error(std::string("first frame: ") + e.what());
   }
   s.numCells = cells.numCells();
+  const int64_t used = countUsedVertices(cells);
+  if (numPoints > maxPointsFor(used))
+    throw Error("first frame: " + std::to_string(numPoints - used) + " of the " + std::to_string(numPoints) +
+                " points are in no cell; AWC compresses surfaces and keeps at most " +
+                std::to_string(maxPointsFor(used) - used) + " unused points");
   for (const DataArray& a : staticArrays) validateArray(a, numPoints, s.numCells, "static arrays");
   StaticPart sp;
   sp.quantizer = ParametricQuantizer::fit(firstFrame, numPoints, o.parametricBits);

@@ -36,6 +36,12 @@ struct EdgeUse {
 
 } // namespace
 
+int64_t countUsedVertices(const PolygonCells& cells) {
+  std::vector<int64_t> ids(cells.connectivity);
+  std::sort(ids.begin(), ids.end());
+  return int64_t(std::unique(ids.begin(), ids.end()) - ids.begin());
+}
+
 TriangleMesh TriangleMesh::fromPolygons(const double* points, int64_t numPoints,
                                         const PolygonCells& cells, const std::vector<uint8_t>* quadSplits) {
   if (numPoints <= 0) throw Error("mesh: no points");

@@ -21,6 +21,15 @@ namespace awc {
 
 // Polygon cells in VTK's layout: cell c uses connectivity[offsets[c] ..
 // offsets[c+1]).  offsets.size() == numCells + 1.
+struct PolygonCells;
+
+// Number of distinct vertices the cells use.  A file's point count is checked
+// against it before anything of that size is allocated: at most
+// maxUnusedPoints(used) points may be in no cell, so a forged point count
+// cannot make a reader allocate without bound.
+int64_t countUsedVertices(const PolygonCells& cells);
+inline int64_t maxPointsFor(int64_t usedVertices) { return 2 * usedVertices + 1024; }
+
 struct PolygonCells {
   std::vector<int64_t> offsets{0};
   std::vector<int64_t> connectivity;
