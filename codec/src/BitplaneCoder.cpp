@@ -29,6 +29,13 @@ const std::vector<Group>& groups() {
   return g;
 }
 
+// Every block of the super-block starting at block b is fully significant.
+bool superBlockDone(const std::vector<uint8_t>& blockDone, size_t b) {
+  for (size_t k = b; k < std::min(blockDone.size(), b + kSuper); ++k)
+    if (!blockDone[k]) return false;
+  return true;
+}
+
 int msbIndex(uint32_t q) { return q ? 31 - __builtin_clz(q) : -1; }
 
 // Adaptive binary models of one frame.  The most significant bit position
@@ -119,11 +126,6 @@ std::vector<uint8_t> BitplaneEncoder::encode(const double* c, const BitplaneLayo
   const size_t numBlocks = (n + kBlock - 1) / kBlock;
   w.blockDone.assign(numBlocks, 0);
   w.models.reset(layout.numContexts);
-  auto superDone = [&](size_t b) {
-    for (size_t k = b; k < std::min(numBlocks, b + kSuper); ++k)
-      if (!w.blockDone[k]) return false;
-    return true;
-  };
   const uint8_t* ctx = layout.context.data();
   RangeEncoder enc;
   // Work past the byte budget is wasted: the stream is cut there.
@@ -132,7 +134,7 @@ std::vector<uint8_t> BitplaneEncoder::encode(const double* c, const BitplaneLayo
     const int kind = g.kind();
     for (size_t b = 0; b < numBlocks && !full; ++b) {
       if (b % kSuper == 0) {
-        if (superDone(b)) {
+        if (superBlockDone(w.blockDone, b)) {
           b += kSuper - 1;
           continue;
         }
@@ -200,11 +202,6 @@ void BitplaneDecoder::decode(const uint8_t* data, size_t size, double maxAbs, co
   const size_t numBlocks = (n + kBlock - 1) / kBlock;
   w.blockDone.assign(numBlocks, 0);
   w.models.reset(layout.numContexts);
-  auto superDone = [&](size_t b) {
-    for (size_t k = b; k < std::min(numBlocks, b + kSuper); ++k)
-      if (!w.blockDone[k]) return false;
-    return true;
-  };
   const uint8_t* ctx = layout.context.data();
   const double unit = maxAbs / kScale;
 
@@ -245,7 +242,7 @@ void BitplaneDecoder::decode(const uint8_t* data, size_t size, double maxAbs, co
     const int kind = g.kind();
     for (size_t b = 0; b < numBlocks && !done; ++b) {
       if (b % kSuper == 0) {
-        if (superDone(b)) {
+        if (superBlockDone(w.blockDone, b)) {
           b += kSuper - 1;
           continue;
         }

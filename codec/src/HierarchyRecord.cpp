@@ -8,8 +8,8 @@
 #include "awc/Error.h"
 #include "awc/LevelMesh.h"
 #include "ByteStream.h"
+#include "Zstd.h"
 
-#include <zstd.h>
 
 #include <algorithm>
 
@@ -26,16 +26,9 @@ std::vector<uint8_t> ProgressiveHierarchy::serialize() const {
   for (int32_t v = 0; v < numVertices_; ++v) raw.varint(uint64_t(batchOf_[size_t(v)] + 1));
   for (uint32_t k : targetIndex_) raw.varint(k);
 
-  const auto& in = raw.bytes();
-  std::vector<uint8_t> out(1 + 10 + ZSTD_compressBound(in.size()));
-  ByteWriter head;
-  head.u8(kRecordVersion);
-  head.varint(in.size());
-  std::copy(head.bytes().begin(), head.bytes().end(), out.begin());
-  const size_t n = ZSTD_compress(out.data() + head.bytes().size(), out.size() - head.bytes().size(), in.data(),
-                                 in.size(), 19);
-  if (ZSTD_isError(n)) throw Error(std::string("hierarchy record: zstd: ") + ZSTD_getErrorName(n));
-  out.resize(head.bytes().size() + n);
+  std::vector<uint8_t> out{kRecordVersion};
+  const std::vector<uint8_t> packed = zstdPack(raw.bytes());
+  out.insert(out.end(), packed.begin(), packed.end());
   return out;
 }
 
@@ -45,12 +38,7 @@ ProgressiveHierarchy ProgressiveHierarchy::deserialize(const uint8_t* data, size
   if (head.u8() != kRecordVersion) throw Error(what + ": unknown version");
   const uint32_t V = uint32_t(mesh.numVertices());
   // V varints of at most 5 bytes, one target varint per collapse, the counts.
-  const uint64_t rawSize = head.varint(uint64_t(V) * 10 + 32, "decoded size");
-  std::vector<uint8_t> raw(rawSize);
-  const size_t consumed = size - head.remaining();
-  const size_t n = ZSTD_decompress(raw.data(), raw.size(), data + consumed, size - consumed);
-  if (ZSTD_isError(n) || n != rawSize) throw Error(what + ": corrupted compressed data");
-
+  const std::vector<uint8_t> raw = zstdUnpack(data + 1, size - 1, size_t(V) * 10 + 32, what);
   ByteReader r(raw.data(), raw.size(), what);
   if (r.varint() != V)
     throw Error(what + ": written for a different mesh (vertex count does not match " + std::to_string(V) + ")");
