@@ -6,6 +6,7 @@
 // needs; the static part in bits per vertex.
 //
 //   awc_codec_benchmark [--data DIR] [--out FILE] [--quick]
+#include "BenchmarkSupport.h"
 #include "PvdSeries.h"
 
 #include "awc/Decoder.h"
@@ -27,8 +28,9 @@
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+using awc_bench::Clock;
+using awc_bench::fmt;
+using awc_bench::since;
 
 struct Dataset {
   std::string name;
@@ -110,12 +112,6 @@ Run run(const Dataset& d, const awc::EncoderOptions& o, const std::string& path)
   r.maxErr = r.maxErr / diag * 1e4;
   r.kg = spread > 0 ? 100.0 * std::sqrt(sk / spread) : 0;
   return r;
-}
-
-std::string fmt(const char* f, double x) {
-  char b[64];
-  std::snprintf(b, sizeof b, f, x);
-  return b;
 }
 
 } // namespace

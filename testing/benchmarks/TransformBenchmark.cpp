@@ -4,6 +4,7 @@
 // Prints a Markdown table and writes it to the file given with --out.
 //
 //   awc_transform_benchmark [--data DIR] [--out FILE] [--repeat N]
+#include "BenchmarkSupport.h"
 #include "PvdSeries.h"
 
 #include "awc/ProgressiveHierarchy.h"
@@ -25,14 +26,10 @@
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0 : v[v.size() / 2];
-}
+using awc_bench::Clock;
+using awc_bench::fmt;
+using awc_bench::median;
+using awc_bench::seconds;
 
 // Zeroth-order entropy (bits per symbol) of integer symbols.
 struct Histogram {
@@ -222,12 +219,6 @@ Row run(const Dataset& d, int repeat) {
   r.hIMatched = matched(false);
   r.rmseIAniso /= unit, r.rmsePAniso /= unit, r.rmseRaw /= unit;
   return r;
-}
-
-std::string fmt(const char* f, double x) {
-  char b[64];
-  std::snprintf(b, sizeof b, f, x);
-  return b;
 }
 
 std::string table(const std::vector<Row>& rows, int threads) {
