@@ -1,11 +1,16 @@
 # pvpython testing/benchmarks/peers_vtk_helper.py dump IN.pvd OUT.npz [--step N]
 # pvpython testing/benchmarks/peers_vtk_helper.py xml IN.pvd OUTDIR OUT.json [--step N]
+# pvpython testing/benchmarks/peers_vtk_helper.py strip IN.pvd OUTDIR NAME
 #
 # VTK side of peers_benchmark.py (which runs under a Python with numpy but
 # without VTK).  "dump" reads every N-th frame of a .pvd series into
 # points (F x V x 3, float32) + triangles; "xml" rewrites those frames with
 # vtkXMLPolyDataWriter (appended raw binary, as ParaView writes it) with the
-# zlib, lz4 and lzma compressors, and times vtkXMLPolyDataReader per frame.
+# zlib, lz4 and lzma compressors, and times vtkXMLPolyDataReader per frame;
+# "strip" writes OUTDIR/NAME.pvd + NAME_NNNN.vtp with points and cells only
+# (zlib, inline binary), so that every method in the benchmark codes the
+# same thing: the simulated scenes' Velocity array is not part of the
+# comparison.
 import json
 import os
 import sys
@@ -53,9 +58,32 @@ def main():
     if mode == "dump":
         pds = [read(f) for _, f in frames]
         pts = np.stack([points_of(p) for p in pds])
-        np.savez(sys.argv[3], points=pts, triangles=triangles_of(pds[0]),
+        arrays = pds[0].GetPointData().GetNumberOfArrays() + pds[0].GetCellData().GetNumberOfArrays()
+        np.savez(sys.argv[3], points=pts, triangles=triangles_of(pds[0]), arrays=arrays,
                  times=np.array([t for t, _ in frames]),
                  files=np.array([f for _, f in frames]))
+        return
+    if mode == "strip":
+        outdir, name = sys.argv[3], sys.argv[4]
+        os.makedirs(outdir, exist_ok=True)
+        lines = ['<?xml version="1.0"?>', '<VTKFile type="Collection" version="0.1">', "<Collection>"]
+        for i, (t, f) in enumerate(frames):
+            pd = read(f)
+            pd.GetPointData().Initialize()
+            pd.GetCellData().Initialize()
+            pd.GetFieldData().Initialize()
+            w = vtkXMLPolyDataWriter()
+            w.SetInputData(pd)
+            fname = "%s_%04d.vtp" % (name, i)
+            w.SetFileName(os.path.join(outdir, fname))
+            w.SetDataModeToBinary()
+            w.SetCompressorTypeToZLib()
+            if not w.Write():
+                raise SystemExit("cannot write " + fname)
+            lines.append('<DataSet timestep="%r" group="" part="0" file="%s"/>' % (t, fname))
+        lines += ["</Collection>", "</VTKFile>"]
+        with open(os.path.join(outdir, name + ".pvd"), "w") as f:
+            f.write("\n".join(lines) + "\n")
         return
     if mode != "xml":
         raise SystemExit("unknown mode " + mode)

@@ -1,4 +1,5 @@
 # pvbatch testing/benchmarks/reader_speed.py <AWC plugin path> [shared data dir] [--repeat N]
+#         [--pvd NAME=PATH ...] [--json OUT]
 #
 # Reader speed: the time ParaView (pvbatch) takes to produce one time step
 # from the .awc file versus from the zlib-compressed .vtp it replaces, on
@@ -7,7 +8,10 @@
 # (random access: P-frames then replay from their keyframe).  Both readers
 # are timed warm (files in the page cache, one untimed pass first); the
 # figure is the median time per step; speed-up = .vtp time / .awc time
-# (above 1: the .awc step is faster).  Prints a Markdown table.
+# (above 1: the .awc step is faster).  Prints a Markdown table; --json also
+# writes the rows.  --pvd (repeatable) measures the given series instead of
+# the shared ones (peers_benchmark.py passes the simulated scenes).
+import json
 import os
 import random
 import statistics
@@ -26,13 +30,17 @@ data = os.environ.get("AWC_SHARED_DATA") or (
     else os.path.join(here, "..", "..", "..", "shared", "data"))
 repeat = int(sys.argv[sys.argv.index("--repeat") + 1]) if "--repeat" in sys.argv else 3
 
-SEQUENCES = [("horse-gallop", "horse-gallop"), ("chickenCrossing", "chickenCrossing")]
+SEQUENCES = [(stem, os.path.join(data, stem, stem + ".pvd")) for stem in ("horse-gallop", "chickenCrossing")]
+given = [sys.argv[i + 1].split("=", 1) for i, a in enumerate(sys.argv) if a == "--pvd"]
+if given:
+    SEQUENCES = [(name, path) for name, path in given]
+json_out = sys.argv[sys.argv.index("--json") + 1] if "--json" in sys.argv else None
 # (label, writer settings, reader settings)
 CONFIGS = [
-    ("P-frames 8 bpv, full", {"BitsPerVertex": 8}, {"BudgetMode": "Full"}),
+    ("P-frames 4 bpv, full", {"BitsPerVertex": 4}, {"BudgetMode": "Full"}),
     ("P-frames 8 bpv, read at 4 bpv", {"BitsPerVertex": 8, "ReferenceBitsPerVertex": 4},
      {"BudgetMode": "Bits per vertex", "BitsPerVertex": 4}),
-    ("I-frames 8 bpv, full", {"BitsPerVertex": 8, "FrameMode": "I-frames only"}, {"BudgetMode": "Full"}),
+    ("I-frames 4 bpv, full", {"BitsPerVertex": 4, "FrameMode": "I-frames only"}, {"BudgetMode": "Full"}),
 ]
 
 
@@ -50,8 +58,7 @@ def per_step(proxy, times):
 
 rows = []
 tmp = tempfile.mkdtemp(prefix="awc_speed_")
-for folder, stem in SEQUENCES:
-    pvd = os.path.join(data, folder, stem + ".pvd")
+for stem, pvd in SEQUENCES:
     if not os.path.isfile(pvd):
         print("skipping %s: %s not found" % (stem, pvd))
         continue
@@ -61,8 +68,8 @@ for folder, stem in SEQUENCES:
     random.Random(1).shuffle(shuffled)
     vtp_seq = per_step(vtp, times)
     vtp_rand = per_step(vtp, shuffled)
-    vtp_bytes = sum(os.path.getsize(os.path.join(data, folder, f))
-                    for f in os.listdir(os.path.join(data, folder)) if f.endswith(".vtp"))
+    folder = os.path.dirname(os.path.abspath(pvd))
+    vtp_bytes = sum(os.path.getsize(os.path.join(folder, f)) for f in os.listdir(folder) if f.endswith(".vtp"))
     for label, write, read in CONFIGS:
         path = os.path.join(tmp, stem + ".awc")
         SaveData(path, proxy=vtp, **write)
@@ -80,3 +87,8 @@ for stem, label, awc_bytes, vtp_bytes, seq, vtp_seq, rand, vtp_rand in rows:
     print("| %s | %s | %.2f / %.2f MB | %.2f / %.2f ms | %.2fx | %.2f / %.2f ms | %.2fx |"
           % (stem, label, awc_bytes / 1e6, vtp_bytes / 1e6, 1e3 * seq, 1e3 * vtp_seq, vtp_seq / seq,
              1e3 * rand, 1e3 * vtp_rand, vtp_rand / rand))
+if json_out:
+    with open(json_out, "w") as f:
+        json.dump([{"sequence": r[0], "config": r[1], "awc_bytes": r[2], "vtp_bytes": r[3],
+                    "awc_step_ms": 1e3 * r[4], "vtp_step_ms": 1e3 * r[5],
+                    "awc_random_ms": 1e3 * r[6], "vtp_random_ms": 1e3 * r[7]} for r in rows], f, indent=1)
