@@ -5,7 +5,10 @@
 #include "awc/Decoder.h"
 #include "awc/Error.h"
 
+#include <algorithm>
 #include <cerrno>
+#include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <unistd.h>
 
@@ -90,24 +93,60 @@ SequenceHeader decodeHeader(const uint8_t* data, size_t size) {
   return h;
 }
 
+namespace {
+
+// Truncation-point errors are bounds the reader promises, so the points
+// below the stored frame are kept rounded *up* to bfloat16 (the upper half
+// of the float32, 0.8 % relative step): a stored bound is never below the
+// measured error, and such a point costs 6 instead of 12 bytes.  The last
+// point (the whole stored frame, what an error-target encoder aimed at)
+// keeps its float32 errors.
+uint16_t boundUp(float x) {
+  uint32_t b;
+  std::memcpy(&b, &x, 4);
+  if (x > 0 && (b & 0xffffu) != 0 && (b >> 16) < 0x7f7fu) b += 0x10000u;
+  return uint16_t(b >> 16);
+}
+
+float fromBound(uint16_t h) {
+  const uint32_t b = uint32_t(h) << 16;
+  float x;
+  std::memcpy(&x, &b, 4);
+  return x;
+}
+
+} // namespace
+
 std::vector<uint8_t> encodeIndex(const std::vector<FrameRecord>& frames) {
+  // Sizes and offsets as varints (offsets relative to the previous frame's),
+  // truncation cuts as ascending deltas: the index is read whole at open,
+  // and on small meshes its bytes are a visible share of the file.
   ByteWriter w;
   w.varint(frames.size());
+  uint64_t previousOffset = 0;
   for (const FrameRecord& f : frames) {
     w.f64(f.time);
-    w.u64(f.offset);
-    w.u64(f.payloadSize);
-    w.u32(f.geometryBytes);
+    w.varint(f.offset - previousOffset);
+    previousOffset = f.offset;
+    w.varint(f.payloadSize);
+    w.varint(f.geometryBytes);
     w.u8(uint8_t(f.type));
     w.varint(uint64_t(f.reference + 1));
     w.f64(f.maxAbs);
     w.f32(f.spread);
-    w.u32(f.referenceBytes);
+    w.varint(f.referenceBytes);
     w.varint(f.table.size());
+    uint32_t previousCut = 0;
     for (const TruncationPoint& t : f.table) {
-      w.u32(t.bytes);
-      w.f32(t.rmse);
-      w.f32(t.maxError);
+      w.varint(t.bytes - previousCut);
+      previousCut = t.bytes;
+      if (&t == &f.table.back()) {  // the stored frame's own errors: exact
+        w.f32(t.rmse);
+        w.f32(t.maxError);
+      } else {
+        w.u16(boundUp(t.rmse));
+        w.u16(boundUp(t.maxError));
+      }
     }
   }
   return std::move(w.bytes());
@@ -115,19 +154,20 @@ std::vector<uint8_t> encodeIndex(const std::vector<FrameRecord>& frames) {
 
 std::vector<FrameRecord> decodeIndex(const uint8_t* data, size_t size, uint64_t fileSize, uint64_t numPoints) {
   ByteReader r(data, size, "section INDX");
-  // Each entry takes at least 47 bytes, which bounds the count.
-  const size_t n = size_t(r.varint(size / 47 + 1, "frame count"));
+  // Each entry takes at least 27 bytes, which bounds the count.
+  const size_t n = size_t(r.varint(size / 27 + 1, "frame count"));
   std::vector<FrameRecord> frames(n);
+  uint64_t previousOffset = 0;
   for (size_t i = 0; i < n; ++i) {
     FrameRecord& f = frames[i];
     const std::string where = "section INDX: frame " + std::to_string(i);
     f.time = r.finite("time value");
-    f.offset = r.u64();
-    f.payloadSize = r.u64();
-    if (f.offset > fileSize || f.payloadSize > fileSize - f.offset)
-      throw Error(where + ": points outside the file");
-    f.geometryBytes = r.u32();
-    if (f.geometryBytes > f.payloadSize) throw Error(where + ": geometry larger than its section");
+    const uint64_t delta = r.varint(fileSize, "frame offset");
+    if (delta > fileSize - previousOffset) throw Error(where + ": points outside the file");
+    f.offset = previousOffset + delta;
+    previousOffset = f.offset;
+    f.payloadSize = r.varint(fileSize - f.offset, "frame size");
+    f.geometryBytes = uint32_t(r.varint(std::min<uint64_t>(f.payloadSize, UINT32_MAX), "geometry size"));
     const uint8_t type = r.u8();
     if (type > 1) throw Error(where + ": unknown frame type");
     f.type = FrameType(type);
@@ -138,15 +178,18 @@ std::vector<FrameRecord> decodeIndex(const uint8_t* data, size_t size, uint64_t 
     if (f.maxAbs < 0) throw Error(where + ": negative coefficient scale");
     f.spread = r.f32();
     if (!std::isfinite(f.spread) || f.spread < 0) throw Error(where + ": bad frame spread");
-    f.referenceBytes = r.u32();
-    if (f.referenceBytes > f.geometryBytes) throw Error(where + ": reference cut beyond the stored frame");
+    f.referenceBytes = uint32_t(r.varint(f.geometryBytes, "reference cut"));
     const size_t t = size_t(r.varint(64, "truncation table size"));
     f.table.resize(t);
+    uint32_t cut = 0;
     for (auto& p : f.table) {
-      p.bytes = r.u32();
-      p.rmse = r.f32();
-      p.maxError = r.f32();
-      if (p.bytes > f.geometryBytes || !std::isfinite(p.rmse) || !std::isfinite(p.maxError))
+      const uint64_t step = r.varint(f.geometryBytes - cut, "truncation cut");
+      cut += uint32_t(step);
+      p.bytes = cut;
+      const bool last = &p == &f.table.back();
+      p.rmse = last ? r.f32() : fromBound(r.u16());
+      p.maxError = last ? r.f32() : fromBound(r.u16());
+      if (!std::isfinite(p.rmse) || !std::isfinite(p.maxError) || p.rmse < 0 || p.maxError < 0)
         throw Error(where + ": bad truncation table");
     }
     if (i > 0 && !(f.time > frames[i - 1].time)) throw Error(where + ": time values not increasing");
@@ -258,6 +301,10 @@ void AwcFileReader::openChecked() {
     throw Error(path + ": written in AWC format version " + std::to_string(major) + "." + std::to_string(minor_) +
                 ", newer than this reader (version " + std::to_string(kFormatMajor) + ")");
   if (major == 0) throw Error(path + ": not an AWC file (format version 0)");
+  if (major < kFormatMajor)
+    throw Error(path + ": written in AWC format version " + std::to_string(major) + "." + std::to_string(minor_) +
+                " by a development version of AWC, which this reader (version " + std::to_string(kFormatMajor) +
+                ") does not read; encode the series again");
   if (head[12] | head[13] | head[14] | head[15])
     throw Error(path + ": file header has unknown flags (file corrupted or written by a newer AWC)");
 

@@ -22,7 +22,7 @@
 
 namespace awc {
 
-constexpr uint16_t kFormatMajor = 1;
+constexpr uint16_t kFormatMajor = 2;  // 2: compact INDX (varints, bfloat16 bounds)
 constexpr uint16_t kFormatMinor = 0;
 
 struct SequenceHeader {

@@ -90,11 +90,19 @@ TEST(BadFile, ForeignEmptyMissingAndNewerFiles) {
   EXPECT_NE(openAndDecode(dir.file("foreign.awc")).find("not an AWC file"), std::string::npos);
   EXPECT_NE(openAndDecode(dir.file("missing.awc")).find("cannot open"), std::string::npos);
   auto newer = smallFile(dir);
-  newer[8] = 2;  // major version 2
+  newer[8] = 3;  // major version 3
   write(dir.file("newer.awc"), newer);
   const std::string m = openAndDecode(dir.file("newer.awc"));
-  EXPECT_NE(m.find("version 2"), std::string::npos) << m;
+  EXPECT_NE(m.find("version 3"), std::string::npos) << m;
   EXPECT_NE(m.find("newer"), std::string::npos) << m;
+  // Version 1 (an index layout of the development versions) is refused by
+  // name, not misread.
+  auto older = smallFile(dir);
+  older[8] = 1;
+  write(dir.file("older.awc"), older);
+  const std::string o = openAndDecode(dir.file("older.awc"));
+  EXPECT_NE(o.find("version 1"), std::string::npos) << o;
+  EXPECT_NE(o.find("encode the series again"), std::string::npos) << o;
 }
 
 TEST(BadFile, ANewerMinorVersionIsRead) {

@@ -153,6 +153,35 @@ TEST(SequenceCodec, EveryByteCutOfAFrameDecodes) {
   }
 }
 
+// The index keeps the errors of the cuts below the stored frame rounded up
+// (bfloat16): whatever cut an error target picks, the bound the reader
+// reports must not be below the error it gets.
+TEST(SequenceCodec, ReportedBoundsAreNeverBelowTheErrorAtEveryTruncationPoint) {
+  const Sequence s = awc_test::wavingCloth();
+  TempDir dir;
+  EncoderOptions o;
+  o.bitsPerVertex = 8;
+  o.keyframeInterval = 6;
+  encode(s, dir.file("bounds.awc"), o);
+  Decoder d;
+  d.open(dir.file("bounds.awc"));
+  int distinctCuts = 0;
+  for (int64_t i = 0; i < d.numFrames(); ++i) {
+    uint32_t previous = UINT32_MAX;
+    for (double target = 1e-1; target > 1e-6; target *= 0.6) {
+      const auto fr = d.frame(i, {Budget::RelativeRmse, target});
+      const auto e = awc::frameError(s.frames[size_t(i)].data(), fr.positions.data(), d.numPoints());
+      EXPECT_LE(e.rmse / d.diagonal(), fr.rmseBound * (1 + 1e-6)) << "frame " << i << " target " << target;
+      EXPECT_LE(e.maxError / d.diagonal(), fr.maxErrorBound * (1 + 1e-6)) << "frame " << i << " target " << target;
+      // ... and not far above it either (0.8 % rounding, not a loose guess).
+      EXPECT_GE(e.rmse / d.diagonal(), fr.rmseBound * 0.99) << "frame " << i << " target " << target;
+      distinctCuts += fr.bytesUsed != previous;
+      previous = fr.bytesUsed;
+    }
+  }
+  EXPECT_GT(distinctCuts, 3 * d.numFrames());  // the targets really walked the tables
+}
+
 TEST(SequenceCodec, RigidMotionCostsAlmostNothingPerPFrame) {
   // A bumpy surface, so that its details cost something.
   const Sequence s = awc_test::rigidlyMoving(awc_test::clothGrid(64, 64, false, 0.3, 0.3), 8);
