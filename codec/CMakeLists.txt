@@ -29,3 +29,6 @@ target_include_directories(awc
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(awc PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE PkgConfig::ZSTD)
 target_compile_options(awc PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
+# sqrt without the errno branch (nothing reads errno; IEEE results unchanged),
+# so the per-vertex frame code of the transform stays branch-free.
+target_compile_options(awc PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno>)

@@ -11,6 +11,8 @@
 #include "awc/BitplaneCoder.h"
 #include "awc/Error.h"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -31,6 +33,15 @@ struct Decoder::Impl {
   bool chainDrift = false;
   std::vector<double> refBase, refDet, values, chainValues, base, det;
   std::vector<uint8_t> payload;
+  // The next frame's stream, decoded while this frame is synthesized
+  // (playback asks for i + 1 after i, at the same budget); used only when
+  // the next call matches, discarded otherwise.
+  struct Prefetched {
+    int64_t frame = -1;
+    Budget budget;
+    std::vector<uint8_t> payload;
+    std::vector<double> values, chainValues;
+  } next;
 
   const SequenceHeader& header() const { return file->header(); }
   const FrameRecord& record(int64_t i) const { return file->frames()[size_t(i)]; }
@@ -106,9 +117,14 @@ struct Decoder::Impl {
 
   // Decodes frame i's stream: values at the display cut, chainValues at the
   // chain cut, in one pass over the bytes both need.
-  void decodeStream(int64_t i, size_t cut, size_t chainCut) {
+  void decodeStream(int64_t i, size_t cut, size_t chainCut) { decodeStreamInto(i, cut, chainCut, payload, values, chainValues); }
+
+  void decodeStreamInto(int64_t i, size_t cut, size_t chainCut, std::vector<uint8_t>& payload,
+                        std::vector<double>& values, std::vector<double>& chainValues) const {
     const FrameRecord& r = record(i);
     file->readFrame(size_t(i), payload);
+    values.resize(model.numCoefficients());
+    chainValues.resize(model.numCoefficients());
     const size_t end = std::min(std::max(cut, chainCut), size_t(r.geometryBytes));
     if (cut == chainCut) {  // the usual case: one decode serves both
       BitplaneDecoder::decode(payload.data(), end, r.maxAbs, model.layout, values.data());
@@ -225,14 +241,44 @@ void Decoder::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
   s.resetReference(i);
 
   const size_t cut = s.cutFor(i, budget), chainCut = s.chainCutFor(i, budget);
-  s.decodeStream(i, cut, chainCut);
+  if (s.next.frame == i && s.next.budget == budget) {
+    s.payload.swap(s.next.payload);
+    s.values.swap(s.next.values);
+    s.chainValues.swap(s.next.chainValues);
+  } else {
+    s.decodeStream(i, cut, chainCut);
+  }
+  s.next.frame = -1;
   const FrameRecord& r = s.record(i);
 
-  // Display: reference + this frame at the budget.
+  // Display: reference + this frame at the budget, while a second thread
+  // decodes the next frame's stream (it touches only s.next and the file,
+  // which nothing else here reads).  A failure there is dropped: the call
+  // for that frame decodes it again and reports it.
   SequenceModel& m = s.model;
-  m.fromCoefficients(s.values.data(), s.refBase.data(), s.refDet.data(), s.base.data(), s.det.data());
   out.positions.resize(3 * size_t(numPoints()));
-  m.transform.synthesize(s.base.data(), s.det.data(), out.positions.data());
+  const bool speculate = i + 1 < numFrames() && omp_get_max_threads() > 1;
+#pragma omp parallel sections num_threads(2) if (speculate)
+  {
+#pragma omp section
+    {
+      m.fromCoefficients(s.values.data(), s.refBase.data(), s.refDet.data(), s.base.data(), s.det.data());
+      m.transform.synthesize(s.base.data(), s.det.data(), out.positions.data());
+    }
+#pragma omp section
+    {
+      if (speculate) {
+        try {
+          s.decodeStreamInto(i + 1, s.cutFor(i + 1, budget), s.chainCutFor(i + 1, budget), s.next.payload,
+                             s.next.values, s.next.chainValues);
+          s.next.frame = i + 1;
+          s.next.budget = budget;
+        } catch (...) {
+          s.next.frame = -1;
+        }
+      }
+    }
+  }
   // Valid files cannot produce this; a corrupted one whose checksums were
   // forged could (huge scales overflow).  Never hand NaN to a viewer.
   for (double x : out.positions)

@@ -18,6 +18,11 @@ namespace awc {
 // the same side as the triangles' normals.
 void ringMasks(size_t ringSize, bool boundary, std::vector<double>& alpha, std::vector<double>& beta);
 
+// The degenerate-ring branch of localFrame (t1, t2 from the masks too short
+// or parallel): kept out of line so that the common path inlines into the
+// per-vertex loops.
+bool localFrameFallback(const int32_t* ring, int32_t n, const double* X, double tiny, double e[3][3]);
+
 // Orthonormal frame rows e1, e2, e3 (= normal) of one vertex from positions X.
 // A degenerate ring falls back to a frame from the ring centroid and the ring
 // polygon's area vector, and to the world axes as the last resort; all
@@ -34,56 +39,26 @@ inline bool localFrame(const int32_t* ring, const double* alpha, const double* b
       t2[d] += beta[k] * p[d];
     }
   }
-  auto crossInto = [](const double* a, const double* b, double* r) {
-    r[0] = a[1] * b[2] - a[2] * b[1];
-    r[1] = a[2] * b[0] - a[0] * b[2];
-    r[2] = a[0] * b[1] - a[1] * b[0];
-  };
-  auto n2 = [](const double* a) { return a[0] * a[0] + a[1] * a[1] + a[2] * a[2]; };
-  double nn[3];
-  crossInto(t1, t2, nn);
-  const double l1 = n2(t1), l2 = n2(t2), ln = n2(nn);
-  const bool primary = l1 > tiny && l2 > tiny && ln > 1e-18 * l1 * l2;
-  if (!primary) {
-    // Fallback: first ring vertex relative to the centroid, and the ring
-    // polygon's area vector as the normal.
-    double c[3] = {0, 0, 0};
-    for (int32_t k = 0; k < n; ++k)
-      for (int d = 0; d < 3; ++d) c[d] += X[3 * size_t(ring[k]) + d] / n;
-    const double* p0 = X + 3 * size_t(ring[0]);
-    for (int d = 0; d < 3; ++d) t1[d] = p0[d] - c[d];
-    nn[0] = nn[1] = nn[2] = 0;
-    for (int32_t k = 0; k + 1 < n; ++k) {
-      const double* a = X + 3 * size_t(ring[k]);
-      const double* b = X + 3 * size_t(ring[k + 1]);
-      const double ca[3] = {a[0] - c[0], a[1] - c[1], a[2] - c[2]};
-      const double cb[3] = {b[0] - c[0], b[1] - c[1], b[2] - c[2]};
-      double r[3];
-      crossInto(ca, cb, r);
-      for (int d = 0; d < 3; ++d) nn[d] += r[d];
-    }
-    const double lnn = n2(nn);
-    if (n2(t1) > tiny && lnn > tiny * tiny) {
-      // Make t1 orthogonal to the normal.
-      const double proj = (t1[0] * nn[0] + t1[1] * nn[1] + t1[2] * nn[2]) / lnn;
-      for (int d = 0; d < 3; ++d) t1[d] -= proj * nn[d];
-    }
-    if (!(n2(t1) > tiny && lnn > tiny * tiny)) {
-      for (int r = 0; r < 3; ++r)
-        for (int d = 0; d < 3; ++d) e[r][d] = r == d ? 1.0 : 0.0;
-      return false;
-    }
-  }
-  const double inv1 = 1.0 / std::sqrt(n2(t1));
-  const double invn = 1.0 / std::sqrt(n2(nn));
+  const double nn[3] = {t1[1] * t2[2] - t1[2] * t2[1], t1[2] * t2[0] - t1[0] * t2[2], t1[0] * t2[1] - t1[1] * t2[0]};
+  const double l1 = t1[0] * t1[0] + t1[1] * t1[1] + t1[2] * t1[2];
+  const double l2 = t2[0] * t2[0] + t2[1] * t2[1] + t2[2] * t2[2];
+  const double ln = nn[0] * nn[0] + nn[1] * nn[1] + nn[2] * nn[2];
+  if (!(l1 > tiny && l2 > tiny && ln > 1e-18 * l1 * l2)) return localFrameFallback(ring, n, X, tiny, e);
+  // Two independent square roots and one division (the latencies of the
+  // per-vertex path): 1/|t1| = |nn| / (|t1| |nn|) and likewise 1/|nn|.
+  const double s1 = std::sqrt(l1), sn = std::sqrt(ln);
+  const double inv = 1.0 / (s1 * sn);
+  const double inv1 = sn * inv, invn = s1 * inv;
   for (int d = 0; d < 3; ++d) {
     e[0][d] = t1[d] * inv1;
     e[2][d] = nn[d] * invn;
   }
-  // e3 is orthogonal to e1 by construction (t1 x t2, or projected), so
-  // e2 = e3 x e1 completes an orthonormal right-handed frame.
-  crossInto(e[2], e[0], e[1]);
-  return primary;
+  // e3 is orthogonal to e1 by construction (t1 x t2), so e2 = e3 x e1
+  // completes an orthonormal right-handed frame.
+  e[1][0] = e[2][1] * e[0][2] - e[2][2] * e[0][1];
+  e[1][1] = e[2][2] * e[0][0] - e[2][0] * e[0][2];
+  e[1][2] = e[2][0] * e[0][1] - e[2][1] * e[0][0];
+  return true;
 }
 
 // The degeneracy threshold of localFrame for a ring: a tiny fraction of the

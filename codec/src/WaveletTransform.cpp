@@ -108,6 +108,7 @@ WaveletTransform WaveletTransform::build(const TriangleMesh& parametric, const P
       w.detailVertex_.push_back(e.vertex);
       w.stats_.fallbackStencils += e.fallback;
       w.scale_.push_back(e.scale);
+      w.invScale_.push_back(1.0 / e.scale);
       for (const auto& [x, wt] : e.stencil) {
         w.stencilVertex_.push_back(x);
         w.stencilWeight_.push_back(wt);
@@ -179,7 +180,7 @@ inline void WaveletTransform::synthesizeOne(int32_t i, const double* details, do
   const int32_t r0 = ringOffsets_[size_t(i)];
   localFrame(&ringVertex_[size_t(r0)], &ringAlpha_[size_t(r0)], &ringBeta_[size_t(r0)],
              ringOffsets_[size_t(i) + 1] - r0, X, frameTiny_[size_t(i)], e);
-  const double inv = 1.0 / scale_[size_t(i)];
+  const double inv = invScale_[size_t(i)];
   const double* d = details + 3 * size_t(i);
   double* xv = X + 3 * size_t(detailVertex_[size_t(i)]);
   for (int c = 0; c < 3; ++c) xv[c] = p[c] + inv * (e[0][c] * d[0] + e[1][c] * d[1] + e[2][c] * d[2]);

@@ -89,17 +89,16 @@ public:
   bool decode(AdaptiveModel& m, int& symbol);
   bool decodeBit(BinaryModel& m, int& bit) {
     if (exhausted_) return false;
+    // Branch-free: significance bits are close to even odds inside active
+    // blocks, where a branch on the bit mispredicts half the time.
     const uint32_t bound = (range_ >> 12) * m.p0;
-    if (code_ < bound) {
-      range_ = bound;
-      m.p0 = uint16_t(m.p0 + ((4096 - m.p0) >> 5));
-      bit = 0;
-    } else {
-      code_ -= bound;
-      range_ -= bound;
-      m.p0 = uint16_t(m.p0 - (m.p0 >> 5));
-      bit = 1;
-    }
+    const uint32_t b = code_ >= bound;
+    const uint32_t mask = 0u - b;
+    code_ -= bound & mask;
+    range_ = (bound & ~mask) | ((range_ - bound) & mask);
+    const uint32_t p = m.p0;
+    m.p0 = uint16_t(b ? p - (p >> 5) : p + ((4096 - p) >> 5));
+    bit = int(b);
     normalize();
     return true;
   }

@@ -101,6 +101,7 @@ private:
   std::vector<int32_t> detailVertex_;
   std::vector<int32_t> levelOffsets_{0};
   std::vector<double> scale_;
+  std::vector<double> invScale_;  // 1 / scale_, so synthesis does not divide per vertex
   std::vector<double> baseScale_;
   // prediction weights
   std::vector<int32_t> stencilOffsets_{0};
