@@ -11,15 +11,24 @@ def diag0(pts):
     return float(np.linalg.norm(pts[0].max(0) - pts[0].min(0)))
 
 
-def vertex_normals(frame, tris):
-    """Area-weighted vertex normals (unit; zero where a vertex has no area)."""
-    a, b, c = frame[tris[:, 0]], frame[tris[:, 1]], frame[tris[:, 2]]
-    fn = np.cross(b - a, c - a)
-    vn = np.zeros_like(frame)
-    for k in range(3):
-        np.add.at(vn, tris[:, k], fn)
+def vertex_normals(frames, tris):
+    """Area-weighted unit vertex normals of every frame (F x V x 3) and where
+    they are defined (a vertex with no area has none)."""
+    F, V, _ = frames.shape
+    a, b, c = frames[:, tris[:, 0]], frames[:, tris[:, 1]], frames[:, tris[:, 2]]
+    fn = np.cross(b - a, c - a).reshape(-1, 3)  # (F x T) x 3
+    offset = (np.arange(F) * V)[:, None]
+    vn = np.zeros((F * V, 3))
+    for k in range(3):  # bincount: np.add.at is far slower
+        idx = (tris[None, :, k] + offset).ravel()
+        for d in range(3):
+            vn[:, d] += np.bincount(idx, weights=fn[:, d], minlength=F * V)
     length = np.linalg.norm(vn, axis=1, keepdims=True)
-    return np.divide(vn, length, out=np.zeros_like(vn), where=length > 0), length[:, 0] > 0
+    unit = np.divide(vn, length, out=np.zeros_like(vn), where=length > 0)
+    return unit.reshape(F, V, 3), (length[:, 0] > 0).reshape(F, V)
+
+
+_normals_cache = {}
 
 
 def metrics(orig, rec, diag, tris):
@@ -31,17 +40,19 @@ def metrics(orig, rec, diag, tris):
     e = np.sqrt((d ** 2).sum(-1))
     cen = orig - orig.mean(axis=1, keepdims=True)
     unit = 1e-4 * diag
-    angles, count = 0.0, 0
-    for f in range(orig.shape[0]):
-        n0, ok0 = vertex_normals(orig[f], tris)
-        n1, ok1 = vertex_normals(rec[f], tris)
-        ok = ok0 & ok1
-        cos = np.clip((n0[ok] * n1[ok]).sum(1), -1.0, 1.0)
-        angles += float(np.degrees(np.arccos(cos)).sum())
-        count += int(ok.sum())
+    # the same frames (same buffer, strides, shape) -> the same normals; the
+    # cache holds `orig`, so its buffer cannot be reused by another array
+    key = (orig.__array_interface__["data"][0], orig.strides, orig.shape)
+    if key not in _normals_cache:
+        _normals_cache.clear()
+        _normals_cache[key] = (orig, vertex_normals(orig, tris))
+    n0, ok0 = _normals_cache[key][1]
+    n1, ok1 = vertex_normals(rec, tris)
+    ok = ok0 & ok1
+    cos = np.clip((n0[ok] * n1[ok]).sum(-1), -1.0, 1.0)
+    normal = float(np.degrees(np.arccos(cos)).mean()) if cos.size else 0.0
     return {"rmse": float(np.sqrt(np.mean(e ** 2)) / unit), "max": float(e.max() / unit),
-            "kg": float(100 * np.linalg.norm(d) / np.linalg.norm(cen)),
-            "normal_deg": angles / count if count else 0.0}
+            "kg": float(100 * np.linalg.norm(d) / np.linalg.norm(cen)), "normal_deg": normal}
 
 
 def fmt(x, nd=2):
