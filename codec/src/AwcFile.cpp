@@ -75,7 +75,7 @@ SequenceHeader decodeHeader(const uint8_t* data, size_t size) {
   o.parametricBits = int32_t(r.u32());
   if (o.parametricBits < 8 || o.parametricBits > 30) throw Error("section HEAD: parametric bits out of range");
   const uint8_t ctx = r.u8();
-  if (ctx > 1) throw Error("section HEAD: unknown context model");
+  if (ctx > 2) throw Error("section HEAD: unknown context model");
   o.contexts = ContextModel(ctx);
   o.truncationPoints = int32_t(r.u32());
   o.hierarchy.baseVerticesPerComponent = int32_t(r.u32());

@@ -47,7 +47,12 @@ int msbIndex(uint32_t q) { return q ? 31 - __builtin_clz(q) : -1; }
 struct Models {
   std::vector<BinaryModel> m;
   int numContexts;
-  enum { kSig = 0, kPlaneHi = 3, kPlaneLo = 4, kPair = 6, kBlockFlag = 7, kSuperFlag = 10, kPerContext = 13 };
+  enum {
+    kSig = 0, kPlaneHi = 3, kPlaneLo = 4, kPair = 6, kBlockFlag = 7, kSuperFlag = 10,
+    kSigParentSignificant = 13,  // kSig's models for a coefficient whose parent is significant
+    kSigSibling = 16, kSigBoth = 19,
+    kPerContext = 22
+  };
   explicit Models(int n) : m(size_t(n) * kPerContext), numContexts(n) {}
   void reset(int n) {
     numContexts = n;
@@ -127,6 +132,9 @@ std::vector<uint8_t> BitplaneEncoder::encode(const double* c, const BitplaneLayo
   w.blockDone.assign(numBlocks, 0);
   w.models.reset(layout.numContexts);
   const uint8_t* ctx = layout.context.data();
+  const bool hasParent = !layout.parent.empty();
+  const int32_t* parent = layout.parent.data();
+  const int32_t* sibling = layout.sibling.data();
   RangeEncoder enc;
   // Work past the byte budget is wasted: the stream is cut there.
   bool full = false;
@@ -158,7 +166,11 @@ std::vector<uint8_t> BitplaneEncoder::encode(const double* c, const BitplaneLayo
         for (size_t i = i0; i < i1; ++i) {
           if (w.significant[i]) continue;
           const bool sig = w.msb[i] >= g.lo;
-          enc.encodeBit(w.models.at(ctx[i], Models::kSig + kind), sig);
+          const bool parentSig = hasParent && parent[i] >= 0 && w.significant[size_t(parent[i])];
+          const bool sibSig = hasParent && sibling[i] >= 0 && w.significant[size_t(sibling[i])];
+          const int which = parentSig ? (sibSig ? Models::kSigBoth : Models::kSigParentSignificant)
+                                      : (sibSig ? Models::kSigSibling : Models::kSig);
+          enc.encodeBit(w.models.at(ctx[i], which + kind), sig);
           if (sig) {
             encodeOffset(enc, w.models, ctx[i], g, w.msb[i] - g.lo + 1);
             enc.encodeBypassBit(c[i] < 0);
@@ -203,6 +215,9 @@ void BitplaneDecoder::decode(const uint8_t* data, size_t size, double maxAbs, co
   w.blockDone.assign(numBlocks, 0);
   w.models.reset(layout.numContexts);
   const uint8_t* ctx = layout.context.data();
+  const bool hasParent = !layout.parent.empty();
+  const int32_t* parent = layout.parent.data();
+  const int32_t* sibling = layout.sibling.data();
   const double unit = maxAbs / kScale;
 
   auto reconstruct = [&](double* out) {
@@ -272,7 +287,11 @@ void BitplaneDecoder::decode(const uint8_t* data, size_t size, double maxAbs, co
           uint32_t sign = 0;
           // Significance, plane and sign arrive together for reconstruction:
           // a cut inside them leaves the coefficient insignificant.
-          if (!dec.decodeBit(w.models.at(ctx[i], Models::kSig + kind), sig)) {
+          const bool parentSig = hasParent && parent[i] >= 0 && w.low[size_t(parent[i])] != 31;
+          const bool sibSig = hasParent && sibling[i] >= 0 && w.low[size_t(sibling[i])] != 31;
+          const int which = parentSig ? (sibSig ? Models::kSigBoth : Models::kSigParentSignificant)
+                                      : (sibSig ? Models::kSigSibling : Models::kSig);
+          if (!dec.decodeBit(w.models.at(ctx[i], which + kind), sig)) {
             done = true;
             break;
           }

@@ -169,16 +169,17 @@ int main(int argc, char** argv) {
         }
 
   o << "\n### Context models (I+P, anisotropic): RMSE at equal rate\n\n| dataset | rate | single model | "
-       "per axis x level |\n|---|---|---|---|\n";
+       "per axis x level | parent + sibling (default) |\n|---|---|---|---|---|\n";
   for (const auto& d : sets)
     for (double rate : {1.0, 4.0}) {
       awc::EncoderOptions eo;
       eo.bitsPerVertex = rate;
-      eo.contexts = awc::ContextModel::Single;
-      const Run a = run(d, eo, path);
-      eo.contexts = awc::ContextModel::AxisAndLevel;
-      const Run b = run(d, eo, path);
-      o << "| " << d.name << " | " << rate << " | " << fmt("%.2f", a.rmse) << " | " << fmt("%.2f", b.rmse) << " |\n";
+      o << "| " << d.name << " | " << rate;
+      for (auto model : {awc::ContextModel::Single, awc::ContextModel::AxisAndLevel, awc::ContextModel::Parent}) {
+        eo.contexts = model;
+        o << " | " << fmt("%.2f", run(d, eo, path).rmse);
+      }
+      o << " |\n";
     }
 
   o << "\n### Error target: every frame at RMSE <= 1e-4 x diagonal (I+P, anisotropic)\n\n| dataset | "

@@ -13,7 +13,7 @@
 // WORKDIR/<tag>.f32 and one JSON summary to WORKDIR/awc.json.
 //
 //   awc_series_benchmark IN.pvd WORKDIR [--rates 0.5,1,2,4,8] [--target E]
-//                        [--repeat N] [--no-positions]
+//                        [--repeat N] [--no-positions] [--contexts single|axis|parent]
 #include "BenchmarkSupport.h"
 #include "PvdSeries.h"
 
@@ -96,6 +96,7 @@ int main(int argc, char** argv) {
   double target = 1e-4;
   int repeat = 3;
   bool positions = true;
+  awc::ContextModel contexts = awc::EncoderOptions{}.contexts;
   for (int i = 3; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--rates" && i + 1 < argc) {
@@ -105,6 +106,12 @@ int main(int argc, char** argv) {
     } else if (a == "--target" && i + 1 < argc) target = std::stod(argv[++i]);
     else if (a == "--repeat" && i + 1 < argc) repeat = std::max(1, std::stoi(argv[++i]));
     else if (a == "--no-positions") positions = false;
+    else if (a == "--contexts" && i + 1 < argc) {
+      const std::string m = argv[++i];
+      contexts = m == "parent" ? awc::ContextModel::Parent
+                 : m == "axis" ? awc::ContextModel::AxisAndLevel
+                               : awc::ContextModel::Single;
+    }
     else return usage(a == "--help" ? 0 : 2);
   }
   try {
@@ -115,7 +122,8 @@ int main(int argc, char** argv) {
     js << "{\"dataset\": " << quoted(s.name) << ", \"vertices\": " << V << ", \"frames\": " << F
        << ", \"threads\": " << omp_get_max_threads() << ", \"runs\": [";
     bool first = true;
-    for (const Config& c : configs(rates, target)) {
+    for (Config c : configs(rates, target)) {
+      c.options.contexts = contexts;
       const std::string path = work + "/" + c.tag + ".awc";
       auto t0 = Clock::now();
       awc::Encoder e;

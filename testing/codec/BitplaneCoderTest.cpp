@@ -113,3 +113,46 @@ TEST(BitplaneCoder, GarbageStreamsDecodeToFiniteValues) {
     for (double x : v) ASSERT_TRUE(std::isfinite(x) && std::fabs(x) <= 3.5);
   }
 }
+
+// Parent/sibling contexts (ContextModel::Parent): on tree-structured
+// sparsity -- a coefficient is large only where its parent is -- coding the
+// significance bit under the parent's state must pay off, and the stream
+// must still decode exactly, cut anywhere, with the layout it was coded with.
+TEST(BitplaneCoder, ParentContextsPayOffOnTreeSparsityAndStillRoundTrip) {
+  const size_t n = 6000;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<int32_t> parent(n, -1), sibling(n, -1);
+  std::vector<double> c(n);
+  for (size_t i = 0; i < n; ++i) {
+    if (i >= 30) parent[i] = int32_t(i / 2);  // an earlier coefficient, like a coarser level
+    if (i % 3 != 0) sibling[i] = int32_t(i - 1);
+    const bool active = parent[i] < 0 ? true : std::fabs(c[size_t(parent[i])]) > 1e-3;
+    c[i] = active && rng() % 4 != 0 ? u(rng) * std::pow(0.9, double(i) / 600.0) : 1e-6 * u(rng);
+  }
+  BitplaneLayout plain = layout(n, 1), tree = layout(n, 1);
+  tree.parent = parent;
+  tree.sibling = sibling;
+  double maxAbs = 0, maxAbsTree = 0;
+  const auto a = BitplaneEncoder::encode(c.data(), plain, maxAbs);
+  const auto b = BitplaneEncoder::encode(c.data(), tree, maxAbsTree);
+  // At equal bytes (a cut where significance bits are most of the stream)
+  // the tree contexts reach a lower error.
+  const size_t budget = a.size() / 10;
+  std::vector<double> full(n), cut(n), plainFull(n);
+  BitplaneDecoder::decode(a.data(), budget, maxAbs, plain, plainFull.data());
+  BitplaneDecoder::decode(b.data(), budget, maxAbsTree, tree, full.data());
+  EXPECT_LT(rmse(full, c), 0.9 * rmse(plainFull, c)) << rmse(full, c) << " vs " << rmse(plainFull, c);
+  EXPECT_LT(b.size(), a.size());
+  BitplaneDecoder::decode(b.data(), b.size(), maxAbsTree, tree, full.data());
+  BitplaneDecoder::decode(a.data(), a.size(), maxAbs, plain, plainFull.data());
+  EXPECT_EQ(full, plainFull);  // the same values, only fewer bytes
+  for (size_t bytes : {size_t(0), b.size() / 7, b.size() / 2, b.size() - 1}) {
+    BitplaneDecoder::decode(b.data(), bytes, maxAbsTree, tree, cut.data());
+    const auto again = BitplaneEncoder::encode(c.data(), tree, maxAbsTree, bytes);
+    std::vector<double> viaBudget(n);
+    BitplaneDecoder::decode(again.data(), again.size(), maxAbsTree, tree, viaBudget.data());
+    EXPECT_EQ(cut, viaBudget) << bytes << " bytes";
+    for (double x : cut) ASSERT_TRUE(std::isfinite(x));
+  }
+}

@@ -24,6 +24,10 @@ namespace awc {
 struct BitplaneLayout {
   std::vector<uint8_t> context;  // per coefficient, < numContexts
   int numContexts = 1;
+  // Optional, per coefficient: an earlier coefficient whose significance so
+  // far selects the model of this one's significance bit (-1: none).
+  std::vector<int32_t> parent;
+  std::vector<int32_t> sibling;  // the same, a second one (-1: none); with parent or not at all
   size_t size() const { return context.size(); }
 };
 

@@ -21,6 +21,8 @@ enum class RateMode : uint8_t {
 enum class ContextModel : uint8_t {
   Single = 0,        // one adaptive model for every coefficient
   AxisAndLevel = 1,  // per axis (tangent 1, tangent 2, normal, base) x level class
+  Parent = 2,        // one model set; a detail's significance bit is coded under whether the
+                     // same axis of its parent (the vertex it collapsed onto) is significant yet
 };
 
 struct EncoderOptions {
@@ -38,7 +40,7 @@ struct EncoderOptions {
   // Single by default: per-axis/level models measured 0.3-4 % worse RMSE at
   // equal rate on both shared sequences (docs/BENCHMARKS.md) -- the adaptive
   // binary models learn the statistics faster than split contexts pay off.
-  ContextModel contexts = ContextModel::Single;
+  ContextModel contexts = ContextModel::Parent;
   int32_t truncationPoints = 12;  // entries of each frame's truncation table
   HierarchyOptions hierarchy;
 };

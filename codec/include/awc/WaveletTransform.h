@@ -84,6 +84,10 @@ public:
   // coordinates beside the details.
   const std::vector<double>& baseScale() const { return baseScale_; }
   const TransformStatistics& statistics() const { return stats_; }
+  // Ordered one-ring of coefficient i's vertex (CSR), starting at the vertex
+  // it collapsed onto in the hierarchy.
+  const std::vector<int32_t>& ringOffsets() const { return ringOffsets_; }
+  const std::vector<int32_t>& ringVertices() const { return ringVertex_; }
 
   // CSR prediction stencil of coefficient i: weights sum to one.
   const std::vector<int32_t>& stencilOffsets() const { return stencilOffsets_; }
