@@ -159,7 +159,7 @@ std::vector<uint8_t> BitplaneEncoder::encode(const double* c, const BitplaneLayo
       }
       if (w.blockDone[b]) continue;
       const size_t i0 = b * kBlock, i1 = std::min(n, i0 + kBlock);
-      bool any = false, allSig = true;
+      bool any = false;
       for (size_t i = i0; i < i1; ++i) any |= !w.significant[i] && w.msb[i] >= g.lo;
       enc.encodeBit(w.models.at(ctx[i0], Models::kBlockFlag + kind), any);
       if (any) {
@@ -178,9 +178,10 @@ std::vector<uint8_t> BitplaneEncoder::encode(const double* c, const BitplaneLayo
             w.sigList.push_back(uint32_t(i));
           }
         }
+        bool allSig = true;
+        for (size_t i = i0; i < i1; ++i) allSig &= w.significant[i] != 0;
+        w.blockDone[b] = allSig;
       }
-      for (size_t i = i0; i < i1; ++i) allSig &= w.significant[i] != 0;
-      w.blockDone[b] = allSig;
       full = enc.bytesNeeded() >= maxBytes;
     }
     for (int p = g.hi; p >= g.lo && !full; --p) {
@@ -196,9 +197,13 @@ std::vector<uint8_t> BitplaneEncoder::encode(const double* c, const BitplaneLayo
   return out;
 }
 
-void BitplaneDecoder::decode(const uint8_t* data, size_t size, double maxAbs, const BitplaneLayout& layout,
-                             double* values, const std::vector<size_t>& snapshots,
-                             const std::function<void(size_t, const double*)>& onSnapshot) {
+namespace {
+
+// The decoder's passes; Snapping is a template parameter so that the plain
+// decode (the reader's path) carries no snapshot checks in its loops.
+template <bool Snapping>
+void decodePasses(const uint8_t* data, size_t size, double maxAbs, const BitplaneLayout& layout, double* values,
+                  const std::vector<size_t>& snapshots, const std::function<void(size_t, const double*)>& onSnapshot) {
   const size_t n = layout.size();
   if (!(maxAbs > 0) || !std::isfinite(maxAbs)) {
     std::fill(values, values + n, 0.0);
@@ -249,8 +254,7 @@ void BitplaneDecoder::decode(const uint8_t* data, size_t size, double maxAbs, co
     }
   };
   auto takeSnapshots = [&](bool atEnd) { takeSnapshotsAt(atEnd, dec.position()); };
-  const bool snapping = !snapshots.empty();
-  if (snapping) takeSnapshots(false);
+  if constexpr (Snapping) takeSnapshots(false);
   bool done = dec.exhausted();
   for (const Group& g : groups()) {
     if (done) break;
@@ -266,7 +270,7 @@ void BitplaneDecoder::decode(const uint8_t* data, size_t size, double maxAbs, co
           done = true;
           break;
         }
-        if (snapping) takeSnapshots(false);
+        if constexpr (Snapping) takeSnapshots(false);
         if (!any) {
           b += kSuper - 1;
           continue;
@@ -279,7 +283,7 @@ void BitplaneDecoder::decode(const uint8_t* data, size_t size, double maxAbs, co
         done = true;
         break;
       }
-      if (snapping) takeSnapshots(false);
+      if constexpr (Snapping) takeSnapshots(false);
       if (any) {
         for (size_t i = i0; i < i1; ++i) {
           if (w.low[i] != 31) continue;
@@ -301,7 +305,7 @@ void BitplaneDecoder::decode(const uint8_t* data, size_t size, double maxAbs, co
               break;
             }
             // A cut that ends before the sign leaves this coefficient out.
-            if (snapping) takeSnapshotsAt(false, dec.position());
+            if constexpr (Snapping) takeSnapshotsAt(false, dec.position());
             if (!dec.decodeBypassBit(sign)) {
               done = true;
               break;
@@ -312,12 +316,14 @@ void BitplaneDecoder::decode(const uint8_t* data, size_t size, double maxAbs, co
             w.negative[i] = uint8_t(sign);
             w.sigList.push_back(uint32_t(i));
           }
-          if (snapping) takeSnapshots(false);
+          if constexpr (Snapping) takeSnapshots(false);
         }
+        // Only a flagged block can have changed: the others keep their state
+        // (this loop over every block of every group was a fifth of decoding).
+        bool allSig = true;
+        for (size_t i = i0; i < i1; ++i) allSig &= w.low[i] != 31;
+        w.blockDone[b] = allSig;
       }
-      bool allSig = true;
-      for (size_t i = i0; i < i1; ++i) allSig &= w.low[i] != 31;
-      w.blockDone[b] = allSig;
     }
     for (int p = g.hi; p >= g.lo && !done; --p)
       for (uint32_t i : w.sigList) {
@@ -329,11 +335,22 @@ void BitplaneDecoder::decode(const uint8_t* data, size_t size, double maxAbs, co
         }
         w.mag[i] |= bit << p;
         w.low[i] = int8_t(p);
-        if (snapping) takeSnapshots(false);
+        if constexpr (Snapping) takeSnapshots(false);
       }
   }
-  if (snapping) takeSnapshots(true);
+  if constexpr (Snapping) takeSnapshots(true);
   reconstruct(values);
+}
+
+} // namespace
+
+void BitplaneDecoder::decode(const uint8_t* data, size_t size, double maxAbs, const BitplaneLayout& layout,
+                             double* values, const std::vector<size_t>& snapshots,
+                             const std::function<void(size_t, const double*)>& onSnapshot) {
+  if (snapshots.empty())
+    decodePasses<false>(data, size, maxAbs, layout, values, snapshots, onSnapshot);
+  else
+    decodePasses<true>(data, size, maxAbs, layout, values, snapshots, onSnapshot);
 }
 
 } // namespace awc
