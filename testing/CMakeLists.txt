@@ -5,9 +5,9 @@ if(AWC_BUILD_PARAVIEW)
   add_subdirectory(support)  # awc_testing_vtk: .pvd loader for the shared data
 endif()
 add_subdirectory(codec)
-add_subdirectory(benchmarks)
 add_subdirectory(fuzz)
 if(AWC_BUILD_PARAVIEW)
   add_subdirectory(paraview)
   add_subdirectory(simulation)  # awc_simulate: Bullet soft-body scenes as .pvd series
+  add_subdirectory(benchmarks)  # after simulation: its smoke test simulates a scene
 endif()

@@ -12,3 +12,16 @@ if(TARGET awc_testing_vtk)
   add_executable(awc_series_benchmark SeriesBenchmark.cpp)
   target_link_libraries(awc_series_benchmark PRIVATE AWC::awc awc_testing_vtk)
 endif()
+
+# Smoke test of the benchmark command itself (a benchmark that no longer
+# runs is found here, not when someone needs its numbers): the simulated
+# ball, AWC at 1 and 4 bpv, the peers but Draco, no timing asserted;
+# check_benchmark.py checks the properties of what it wrote.
+find_program(AWC_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH
+  DOC "Debian's python3 (numpy, matplotlib) for the benchmark scripts")
+if(TARGET awc_series_benchmark AND TARGET awc_simulate AND AWC_SYSTEM_PYTHON)
+  set(_out "${CMAKE_CURRENT_BINARY_DIR}/peers-quick")
+  add_test(NAME benchmark.peers_quick
+    COMMAND sh -c "rm -rf '${_out}' && '${AWC_SYSTEM_PYTHON}' '${CMAKE_CURRENT_SOURCE_DIR}/peers_benchmark.py' '${_out}' --datasets ball --quick --no-reader --build '${CMAKE_BINARY_DIR}' > '${_out}.log' 2>&1 || { tail -20 '${_out}.log'; exit 1; }; '${AWC_SYSTEM_PYTHON}' '${CMAKE_CURRENT_SOURCE_DIR}/check_benchmark.py' '${_out}'")
+  set_tests_properties(benchmark.peers_quick PROPERTIES LABELS "benchmark" TIMEOUT 300)
+endif()
