@@ -15,6 +15,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
+#include <string>
 
 namespace awc {
 
@@ -144,23 +146,48 @@ struct Decoder::Impl {
     }
   }
 
-  // Advances the chain so that it holds frame i-1's reference.
+  // Advances the chain so that it holds frame i-1's reference: from the
+  // keyframe, or from where the chain already is when that lies on the way
+  // (skipping forward at the same budget).  The chain frames' streams are
+  // independent of each other, so they are decoded a few at a time on all
+  // threads; only the cheap accumulation into the reference is sequential.
+  static constexpr int64_t kChainBatch = 4;
+  std::vector<std::vector<uint8_t>> batchPayload = std::vector<std::vector<uint8_t>>(kChainBatch);
+  std::vector<std::vector<double>> batchValues = std::vector<std::vector<double>>(kChainBatch);
+
   void prepareReference(int64_t i, const Budget& b) {
     if (record(i).type == FrameType::I) return;
     if (chainFrame == i - 1 && chainBudget == b) return;
     int64_t k = i - 1;
     while (record(k).type != FrameType::I) --k;
+    const int64_t start = chainFrame >= k && chainFrame < i - 1 && chainBudget == b ? chainFrame + 1 : k;
     chainFrame = -1;  // stays invalid if anything below throws
-    chainDrift = false;
-    for (int64_t j = k; j < i; ++j) {
-      resetReference(j);
-      file->readFrame(size_t(j), payload);
-      const size_t chainCut = chainCutFor(j, b);
-      chainDrift |= chainCut < record(j).referenceBytes;
-      BitplaneDecoder::decode(payload.data(), chainCut, record(j).maxAbs, model.layout, chainValues.data());
-      model.fromCoefficients(chainValues.data(), refBase.data(), refDet.data(), base.data(), det.data());
-      refBase.swap(base);
-      refDet.swap(det);
+    if (start == k) chainDrift = false;
+    for (int64_t j0 = start; j0 < i; j0 += kChainBatch) {
+      const int64_t n = std::min(i - j0, kChainBatch);
+      for (int64_t t = 0; t < n; ++t) file->readFrame(size_t(j0 + t), batchPayload[size_t(t)]);
+      std::vector<std::string> errors(static_cast<size_t>(n));
+#pragma omp parallel for schedule(static, 1) if (n > 1)
+      for (int64_t t = 0; t < n; ++t) {
+        const int64_t j = j0 + t;
+        try {
+          batchValues[size_t(t)].resize(model.numCoefficients());
+          BitplaneDecoder::decode(batchPayload[size_t(t)].data(), chainCutFor(j, b), record(j).maxAbs,
+                                  model.layout, batchValues[size_t(t)].data());
+        } catch (const std::exception& e) {
+          errors[size_t(t)] = e.what();
+        }
+      }
+      for (int64_t t = 0; t < n; ++t) {
+        const int64_t j = j0 + t;
+        if (!errors[size_t(t)].empty()) throw Error(errors[size_t(t)]);
+        resetReference(j);
+        chainDrift |= chainCutFor(j, b) < record(j).referenceBytes;
+        model.fromCoefficients(batchValues[size_t(t)].data(), refBase.data(), refDet.data(), base.data(),
+                               det.data());
+        refBase.swap(base);
+        refDet.swap(det);
+      }
     }
     chainFrame = i - 1;
     chainBudget = b;

@@ -290,6 +290,32 @@ TEST(SequenceCodec, DecodingTheNextFrameAheadChangesNoResult) {
   for (size_t k = 0; k < one.size(); ++k) EXPECT_EQ(one[k], two[k]) << "call " << k;
 }
 
+// Skipping forward continues the chain from where it is (and decodes the
+// skipped streams on all threads); the result must be what a decoder that
+// starts from the keyframe gives.
+TEST(SequenceCodec, SkippingForwardEqualsAFreshDecoder) {
+  const Sequence s = awc_test::wavingCloth(24, 20, 26);
+  TempDir dir;
+  EncoderOptions o;
+  o.bitsPerVertex = 6;
+  o.referenceBitsPerVertex = 3;
+  o.keyframeInterval = 12;
+  encode(s, dir.file("skip.awc"), o);
+  Decoder d;
+  d.open(dir.file("skip.awc"));
+  const Budget full{}, low{Budget::BitsPerVertex, 2.0};
+  const std::vector<std::pair<int64_t, Budget>> calls = {
+      {0, full}, {3, full}, {4, full}, {11, full}, {13, full}, {19, low}, {20, low}, {23, low}, {5, full}, {9, full}};
+  for (const auto& [i, b] : calls) {
+    ASSERT_LT(i, d.numFrames());
+    Decoder fresh;
+    fresh.open(dir.file("skip.awc"));
+    const auto got = d.frame(i, b), want = fresh.frame(i, b);
+    EXPECT_EQ(got.positions, want.positions) << "frame " << i;
+    EXPECT_EQ(got.drift, want.drift) << "frame " << i;
+  }
+}
+
 TEST(SequenceCodec, SameInputGivesTheSameBytes) {
   const Sequence s = awc_test::wavingCloth();
   TempDir dir;
