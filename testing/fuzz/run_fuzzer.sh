@@ -5,7 +5,8 @@
 #   testing/fuzz/run_fuzzer.sh build/testing/fuzz/awc_decoder_fuzzer \
 #     build/testing/fuzz/awc_fuzz_seeds 3600 /tmp/awc-fuzz-campaign
 set -euo pipefail
-fuzzer="$1" seeds="$2" seconds="$3"
+# Absolute paths: the fuzzer runs inside the work directory.
+fuzzer="$(realpath "$1")" seeds="$(realpath "$2")" seconds="$3"
 work="${4:-$(mktemp -d /tmp/awc-fuzz-XXXXXX)}"
 mkdir -p "$work/corpus"
 "$seeds" "$work/corpus"
