@@ -61,6 +61,19 @@ struct Models {
   BinaryModel& at(int ctx, int which) { return m[size_t(ctx) * kPerContext + size_t(which)]; }
 };
 
+// The model set of coefficient i's significance bit.  With parent/sibling
+// contexts (ContextModel::Parent) it depends on whether the parent and the
+// sibling are significant so far; encoder and decoder ask this one function,
+// each with its own record of significance, so they cannot disagree.
+template <class IsSignificant>
+int significanceModel(const BitplaneLayout& layout, size_t i, IsSignificant isSignificant) {
+  if (layout.parent.empty()) return Models::kSig;
+  const bool parent = layout.parent[i] >= 0 && isSignificant(size_t(layout.parent[i]));
+  const bool sibling = layout.sibling[i] >= 0 && isSignificant(size_t(layout.sibling[i]));
+  return parent ? (sibling ? Models::kSigBoth : Models::kSigParentSignificant)
+                : (sibling ? Models::kSigSibling : Models::kSig);
+}
+
 // Encodes the plane offset s (1 .. group size) of a newly significant
 // coefficient; returns nothing to decode for a single-plane group.
 void encodeOffset(RangeEncoder& e, Models& md, int ctx, const Group& g, int s) {
@@ -132,9 +145,6 @@ std::vector<uint8_t> BitplaneEncoder::encode(const double* c, const BitplaneLayo
   w.blockDone.assign(numBlocks, 0);
   w.models.reset(layout.numContexts);
   const uint8_t* ctx = layout.context.data();
-  const bool hasParent = !layout.parent.empty();
-  const int32_t* parent = layout.parent.data();
-  const int32_t* sibling = layout.sibling.data();
   RangeEncoder enc;
   // Work past the byte budget is wasted: the stream is cut there.
   bool full = false;
@@ -166,10 +176,7 @@ std::vector<uint8_t> BitplaneEncoder::encode(const double* c, const BitplaneLayo
         for (size_t i = i0; i < i1; ++i) {
           if (w.significant[i]) continue;
           const bool sig = w.msb[i] >= g.lo;
-          const bool parentSig = hasParent && parent[i] >= 0 && w.significant[size_t(parent[i])];
-          const bool sibSig = hasParent && sibling[i] >= 0 && w.significant[size_t(sibling[i])];
-          const int which = parentSig ? (sibSig ? Models::kSigBoth : Models::kSigParentSignificant)
-                                      : (sibSig ? Models::kSigSibling : Models::kSig);
+          const int which = significanceModel(layout, i, [&](size_t j) { return w.significant[j] != 0; });
           enc.encodeBit(w.models.at(ctx[i], which + kind), sig);
           if (sig) {
             encodeOffset(enc, w.models, ctx[i], g, w.msb[i] - g.lo + 1);
@@ -220,9 +227,6 @@ void decodePasses(const uint8_t* data, size_t size, double maxAbs, const Bitplan
   w.blockDone.assign(numBlocks, 0);
   w.models.reset(layout.numContexts);
   const uint8_t* ctx = layout.context.data();
-  const bool hasParent = !layout.parent.empty();
-  const int32_t* parent = layout.parent.data();
-  const int32_t* sibling = layout.sibling.data();
   const double unit = maxAbs / kScale;
 
   auto reconstruct = [&](double* out) {
@@ -291,10 +295,7 @@ void decodePasses(const uint8_t* data, size_t size, double maxAbs, const Bitplan
           uint32_t sign = 0;
           // Significance, plane and sign arrive together for reconstruction:
           // a cut inside them leaves the coefficient insignificant.
-          const bool parentSig = hasParent && parent[i] >= 0 && w.low[size_t(parent[i])] != 31;
-          const bool sibSig = hasParent && sibling[i] >= 0 && w.low[size_t(sibling[i])] != 31;
-          const int which = parentSig ? (sibSig ? Models::kSigBoth : Models::kSigParentSignificant)
-                                      : (sibSig ? Models::kSigSibling : Models::kSig);
+          const int which = significanceModel(layout, i, [&](size_t j) { return w.low[j] != 31; });
           if (!dec.decodeBit(w.models.at(ctx[i], which + kind), sig)) {
             done = true;
             break;
