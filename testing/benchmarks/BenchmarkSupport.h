@@ -1,6 +1,11 @@
-// Small helpers the benchmark programs share: wall-clock timing, medians and
-// printf-style number formatting for the Markdown tables they print.
+// Small helpers the benchmark programs share: wall-clock timing, medians,
+// printf-style number formatting for the Markdown tables they print, and the
+// cells of the generated grids they measure when there is no shared data.
 #pragma once
+
+#include "awc/TriangleMesh.h"
+
+#include <cstdint>
 
 #include <algorithm>
 #include <chrono>
@@ -27,6 +32,18 @@ inline std::string fmt(const char* format, double x) {
   char b[64];
   std::snprintf(b, sizeof b, format, x);
   return b;
+}
+
+// Quads of an n x n vertex grid, vertex j * n + i, row by row.
+inline awc::PolygonCells gridQuads(int n) {
+  awc::PolygonCells cells;
+  for (int j = 0; j + 1 < n; ++j)
+    for (int i = 0; i + 1 < n; ++i) {
+      const int64_t a = int64_t(j) * n + i;
+      cells.connectivity.insert(cells.connectivity.end(), {a, a + 1, a + n + 1, a + n});
+      cells.offsets.push_back(int64_t(cells.connectivity.size()));
+    }
+  return cells;
 }
 
 } // namespace awc_bench

@@ -44,12 +44,7 @@ Dataset generated() {
   const int n = 96;
   auto& s = d.s;
   s.numPoints = n * n;
-  for (int j = 0; j + 1 < n; ++j)
-    for (int i = 0; i + 1 < n; ++i) {
-      const int64_t a = j * n + i;
-      s.cells.connectivity.insert(s.cells.connectivity.end(), {a, a + 1, a + n + 1, a + n});
-      s.cells.offsets.push_back(int64_t(s.cells.connectivity.size()));
-    }
+  s.cells = awc_bench::gridQuads(n);
   for (int f = 0; f < 40; ++f) {
     std::vector<double> p;
     const double t = 0.05 * f;

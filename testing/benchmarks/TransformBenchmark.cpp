@@ -81,12 +81,7 @@ Dataset generatedCloth() {
       const double jx = (i % 7 - 3) * 0.04 / n, jy = (j % 5 - 2) * 0.04 / n;
       p.insert(p.end(), {x + jx, y + jy, 0.0});
     }
-  for (int j = 0; j + 1 < n; ++j)
-    for (int i = 0; i + 1 < n; ++i) {
-      const int64_t a = j * n + i;
-      s.cells.connectivity.insert(s.cells.connectivity.end(), {a, a + 1, a + n + 1, a + n});
-      s.cells.offsets.push_back(int64_t(s.cells.connectivity.size()));
-    }
+  s.cells = awc_bench::gridQuads(n);
   for (int f = 0; f < 24; ++f) {
     std::vector<double> q = p;
     const double t = 0.05 * f;
