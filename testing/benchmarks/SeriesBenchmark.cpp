@@ -39,7 +39,7 @@ using awc_bench::since;
 struct Config {
   std::string tag;
   awc::EncoderOptions options;
-  std::string frames, weights, setting;
+  std::string mode, weights, setting;  // mode: "I" (I-frames only) or "P"
   double rate = 0;  // bits per vertex per frame; 0 for an error target
 };
 
@@ -52,18 +52,18 @@ std::vector<Config> configs(const std::vector<double>& rates, double target) {
         c.options.bitsPerVertex = rate;
         c.options.frameMode = mode;
         c.options.weights = weights;
-        c.frames = mode == awc::FrameMode::IOnly ? "I" : "P";
+        c.mode = mode == awc::FrameMode::IOnly ? "I" : "P";
         c.weights = weights == awc::PredictorWeights::Anisotropic ? "aniso" : "iso";
         c.rate = rate;
         c.setting = "--bpv " + fmt("%g", rate);
-        c.tag = c.frames + "_" + c.weights + "_bpv" + fmt("%g", rate);
+        c.tag = c.mode + "_" + c.weights + "_bpv" + fmt("%g", rate);
         out.push_back(c);
       }
   if (target > 0) {
     Config c;
     c.options.rateMode = awc::RateMode::RelativeRmse;
     c.options.targetError = target;
-    c.frames = "P";
+    c.mode = "P";
     c.weights = "aniso";
     c.setting = "--rmse " + fmt("%g", target);
     c.tag = "P_aniso_rmse";
@@ -158,7 +158,7 @@ int main(int argc, char** argv) {
       std::cerr << s.name << " " << c.tag << ": " << fmt("%.3f", bpvf) << " bpvf, encode "
                 << fmt("%.1f", double(F) / encodeS) << " fps, init " << fmt("%.2f", initMs) << " ms, decode "
                 << fmt("%.3f", decodeMs) << " ms/frame\n";
-      js << (first ? "\n" : ",\n") << " {\"tag\": " << quoted(c.tag) << ", \"frames\": " << quoted(c.frames)
+      js << (first ? "\n" : ",\n") << " {\"tag\": " << quoted(c.tag) << ", \"mode\": " << quoted(c.mode)
          << ", \"weights\": " << quoted(c.weights) << ", \"setting\": " << quoted(c.setting)
          << ", \"rate\": " << c.rate << ", \"bytes\": " << stats.fileBytes << ", \"static_bytes\": "
          << stats.staticBytes << ", \"bpvf\": " << bpvf << ", \"encode_fps\": " << double(F) / encodeS

@@ -115,7 +115,7 @@ def dataset_tables(ds):
             "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in ds["awc"]:
         out.append("| %s | %s | %s | %.3f | %.1f:1 | %s | %s | %s | %s | %.1f | %.1f | %.3f | %.1f |" % (
-            "I only" if r["frames"] == "I" else "I+P", r["weights"], r["setting"], r["bpv"], 96.0 / r["bpv"],
+            "I only" if r["mode"] == "I" else "I+P", r["weights"], r["setting"], r["bpv"], 96.0 / r["bpv"],
             fmt(r["rmse"]), fmt(r["max"]), fmt(r["kg"], 4), fmt(r["normal_deg"], 3), r["encode_fps"],
             r["decoder_init_ms"], r["decode_ms"], r["decode_mvs"]))
     if ds.get("reader"):
@@ -151,7 +151,7 @@ def plot_rd(ds, path):
               ("I", "aniso"): ("C1", "-", "o"), ("I", "iso"): ("C1", "--", "s")}
     for (fr, wt), (col, ls, mk) in styles.items():
         pts = sorted((r["bpv"], r["rmse"]) for r in ds["awc"]
-                     if r["frames"] == fr and r["weights"] == wt and r["rate"] > 0 and r["rmse"] > 0)
+                     if r["mode"] == fr and r["weights"] == wt and r["rate"] > 0 and r["rmse"] > 0)
         if pts:
             ax.plot(*zip(*pts), ls=ls, marker=mk, color=col,
                     label="AWC %s, %s" % ("I+P" if fr == "P" else "I only", wt))

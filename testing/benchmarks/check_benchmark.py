@@ -27,7 +27,7 @@ for ds in data["datasets"]:
             problems.append("%s: %s %s should be lossless" % (name, r["method"], r["setting"]))
         if not lossless and not (r["rmse"] > 0 and math.isfinite(r["rmse"]) and r["max"] >= r["rmse"]):
             problems.append("%s: %s %s has errors %s / %s" % (name, r["method"], r["setting"], r["rmse"], r["max"]))
-    runs = {(r["frames"], r["weights"], r["rate"]): r for r in ds["awc"] if r["rate"] > 0}
+    runs = {(r["mode"], r["weights"], r["rate"]): r for r in ds["awc"] if r["rate"] > 0}
     for (fr, wt, rate), r in runs.items():
         if not (r["bpv"] > 0 and r["decode_mvs"] > 0 and r["decoder_init_ms"] > 0 and 0 <= r["normal_deg"] < 90):
             problems.append("%s: AWC %s %s %g: implausible %s" % (name, fr, wt, rate, r))

@@ -17,11 +17,9 @@ import time
 
 import numpy as np
 
+from benchmark_report import diag0
+
 TARGET = 1e-4  # RMSE target, fraction of the first frame's bbox diagonal
-
-
-def diag0(pts):
-    return float(np.linalg.norm(pts[0].max(0) - pts[0].min(0)))
 
 
 def rmse_of(a, b):

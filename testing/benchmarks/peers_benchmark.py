@@ -81,12 +81,12 @@ def source_series(name, data, build, scenes_dir):
         time.perf_counter() - t0)
 
 
-def peers(ds, pts, tris, npz, pvd, work, step, draco_step, quick, skipped):
+def peers(ds, pts, tris, npz, pvd, work, draco_step, quick, skipped):
     """The peers' rows, measured."""
     rows = [{"method": "raw float32 xyz", "setting": "reference", "bytes": pts.size * 4}]
     try:
         xj = os.path.join(work, "xml.json")
-        pvpython("xml", pvd, os.path.join(work, "xml"), xj, "--step", str(step))
+        pvpython("xml", pvd, os.path.join(work, "xml"), xj)
         for comp, r in json.load(open(xj)).items():
             if r["max_abs_diff"] != 0:
                 raise RuntimeError("VTK XML %s not lossless (%g)" % (comp, r["max_abs_diff"]))
@@ -182,7 +182,7 @@ def main():
         print("## %s: %d vertices x %d frames, diagonal %.5g (%s)" % (name, V, F, diag, source), flush=True)
 
         def measure(r):
-            n = r.get("frames_measured", r.get("frames") if isinstance(r.get("frames"), int) else F)
+            n = r.get("frames", F)  # Draco may measure every k-th frame only
             sel = pts[:: r.get("frame_step", 1)]
             rec = r.pop("recon_array", None)
             if rec is None:  # lossless (checked) or the raw reference
@@ -200,7 +200,7 @@ def main():
                 report.fmt(r["rmse"]), report.fmt(r["normal_deg"], 3)), flush=True)
             return r
 
-        ds["rows"] = [measure(r) for r in peers(name, pts, tris, npz, pvd, work, 1, draco_step, quick, skipped)]
+        ds["rows"] = [measure(r) for r in peers(name, pts, tris, npz, pvd, work, draco_step, quick, skipped)]
         ds["awc"] = [measure(r) for r in awc_runs(series_bench, pvd, work, quick)]
         if with_reader:
             try:
