@@ -432,7 +432,7 @@ def _zfp_code(chunks, tol, repeats):
 
 
 def peer_zfp(data, eps, scope, ctx):
-    import zfpy  # noqa: F401  (ImportError -> peer skipped)
+    import zfpy
     F, N = data.shape
     chunks = _chunks(data, scope)
     rows = []
@@ -449,7 +449,6 @@ def peer_zfp(data, eps, scope, ctx):
     row("tol=eps", eps, blobs, decs, enc, dec, "")
     # tuned: largest power of two 2^m whose verified max error is <= eps
     def maxerr(tol):
-        import zfpy
         return max(float(np.max(np.abs(zfpy.decompress_numpy(zfpy.compress_numpy(c, tolerance=tol))
                                          .astype(np.float64) - c))) for c in chunks)
     m = math.floor(math.log2(eps))
@@ -591,7 +590,11 @@ def peer_fpzip(data, eps, scope, ctx):
     be = _fpzip_backend(ctx["work"])
     chunks = _chunks(data, scope)
     rows = []
+    key = ("fpzip lossless", scope, ctx.get("layout"))
     for lossless in (False, True):
+        if lossless and key in ctx.get("cache", {}):  # the same at every eps
+            rows.append(ctx["cache"][key])
+            continue
         if lossless:
             precs = [32] * len(chunks)
         else:
@@ -613,6 +616,8 @@ def peer_fpzip(data, eps, scope, ctx):
                      "note": "%s; %s; %s" % (setting, "1-D per frame" if scope == "per-frame"
                                              else "2-D frames x values", be.kind),
                      "lossless": lossless})
+        if lossless:
+            ctx.setdefault("cache", {})[key] = rows[-1]
     return rows
 
 
@@ -627,6 +632,9 @@ def _unshuffle(b):
 
 
 def peer_zstd(data, eps, scope, ctx, level=19):
+    key = ("zstd", scope, ctx.get("layout"))
+    if key in ctx.get("cache", {}):  # lossless: the same at every eps
+        return ctx["cache"][key]
     import zstandard
     F, N = data.shape
     chunks = _chunks(data, scope)
@@ -653,6 +661,7 @@ def peer_zstd(data, eps, scope, ctx, level=19):
                      "note": "float32 bytes%s, lossless; zstandard in-process"
                              % (" in 4 byte planes (shuffle timed)" if shuffled else ""),
                      "lossless": True})
+    ctx.setdefault("cache", {})[key] = rows
     return rows
 
 
@@ -663,11 +672,13 @@ PEERS = {"sz3": peer_sz3, "zfp": peer_zfp, "fpzip": peer_fpzip, "zstd": peer_zst
 
 def measure(data, eps, components=1, peers=("sz3", "zfp", "fpzip", "zstd"), scopes=("per-frame", "series"),
             layouts=("interleaved", "planar"), repeats=3, sz3=None, work=None, base=None, skipped=None,
-            log=print, sz3_mode="auto"):
+            log=print, sz3_mode="auto", cache=None):
     """Rows (dicts with ROW_KEYS) of every peer on data (F, N) float32 at absolute bound eps.
 
     sz3: the sz3 binary (find_sz3()); sz3_mode: 'auto' (the CLI, and
     libSZ3c.so next to it for inputs the CLI cannot take), 'cli' or 'lib'.
+    cache: a dict kept across calls on the same data (other eps): lossless
+    results are measured once and reused.
     base: dict of the identifying keys (dataset, array, association,
     components, rel) copied into every row.  A peer that cannot run is
     appended to skipped (a list of str) once per reason, not raised.
@@ -679,7 +690,8 @@ def measure(data, eps, components=1, peers=("sz3", "zfp", "fpzip", "zstd"), scop
     skipped = [] if skipped is None else skipped
     own = work is None
     work = work or tempfile.mkdtemp(prefix="fields_peers_")
-    ctx = {"repeats": repeats, "sz3": Sz3(sz3, work, sz3_mode) if sz3 else None, "work": work}
+    ctx = {"repeats": repeats, "sz3": Sz3(sz3, work, sz3_mode) if sz3 else None, "work": work,
+           "cache": {} if cache is None else cache}
     rows = []
     if not np.all(np.isfinite(data)):
         skipped.append("%s: non-finite values, not measured" % base.get("array"))
@@ -690,6 +702,7 @@ def measure(data, eps, components=1, peers=("sz3", "zfp", "fpzip", "zstd"), scop
             if layout == "planar" and components <= 1:
                 continue
             arr = to_planar(data, components) if layout == "planar" else data
+            ctx["layout"] = layout
             for name in peers:
                 if name == "sz3" and not sz3:
                     msg = "SZ3: binary not found (set SZ3_DIR or --sz3); SZ3 skipped"
@@ -715,8 +728,7 @@ def measure(data, eps, components=1, peers=("sz3", "zfp", "fpzip", "zstd"), scop
                         if layout == "planar":
                             dec = from_planar(dec, components)
                         mx, rm = _errors(data, dec)
-                        if g.get("lossless") and mx != 0:
-                            g["note"] += "; NOT LOSSLESS"
+                        note = g["note"] + ("; NOT LOSSLESS" if g.get("lossless") and mx != 0 else "")
                         nvals = F * N
                         row = dict(base)
                         row.update({
@@ -725,7 +737,7 @@ def measure(data, eps, components=1, peers=("sz3", "zfp", "fpzip", "zstd"), scop
                             "max_error": mx, "rmse": rm, "meets_bound": bool(mx <= eps),
                             "encode_mvals": nvals / g["encode_s"] / 1e6 if g.get("encode_s") else None,
                             "decode_mvals": nvals / g["decode_s"] / 1e6 if g.get("decode_s") else None,
-                            "note": g["note"]})
+                            "note": note})
                         rows.append({k: row.get(k) for k in ROW_KEYS})
                     log("    %-6s %-9s %-11s %.1f s" % (name, scope, layout, time.perf_counter() - t0))
     finally:
@@ -856,6 +868,7 @@ def main(argv=None):
                          "components": arr["components"], "tuples": arr["tuples"], "frames": d.shape[0],
                          "values": d.shape[1], "min": float(d.min()), "max": float(d.max()),
                          "source_type": arr["source_type"]})
+            cache = {}  # lossless results, shared by the rels of this array
             for rel in rels:
                 eps = eps_of(d, rel)
                 print("  %s %s rel %g eps %.6g" % (arr["association"], arr["name"], rel, eps), flush=True)
@@ -863,7 +876,7 @@ def main(argv=None):
                         "components": arr["components"], "rel": rel}
                 rows += measure(d, eps, arr["components"], peers, scopes,
                                 [x for x in a.layouts.split(",") if x], a.repeats, sz3, work, base, skipped,
-                                sz3_mode=a.sz3_mode)
+                                sz3_mode=a.sz3_mode, cache=cache)
     md = markdown(rows, info, skipped)
     print()
     print(md)
