@@ -72,7 +72,9 @@ add_executable(awc_simulate
   Scenes.cxx
   Scenes.h
   SeriesWriter.cxx
-  SeriesWriter.h)
+  SeriesWriter.h
+  SoftBodyFields.cxx
+  SoftBodyFields.h)
 target_compile_options(awc_simulate PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
 target_link_libraries(awc_simulate
   PRIVATE

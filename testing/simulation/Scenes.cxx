@@ -263,6 +263,7 @@ std::unique_ptr<Scene> buildFlag(const SceneOptions& o) {
     }
   }
   s->setSoftBody(flag);
+  s->nodeFlag = Scene::NodeFlag::Pinned;
 
   s->beforeStep = [flag, windSpeed](double t) {
     const double speed = windSpeed * (1.0 + 0.25 * std::sin(2 * kPi * 0.35 * t)
@@ -329,6 +330,8 @@ std::unique_ptr<Scene> buildBall(const SceneOptions& o) {
   ball->getCollisionShape()->setMargin(btScalar(0.01));
   ball->setTotalMass(btScalar(mass), true);
   s->setSoftBody(ball);
+  // The hull as created: the links' rest lengths (m_rl) are its edges.
+  const btScalar restVolume = ball->getVolume();
 
   // Inflation before t = 0: the pressure stretches the links until they hold
   // it, so frame 0 is the inflated ball at rest, not a ball blowing up.
@@ -355,6 +358,7 @@ std::unique_ptr<Scene> buildBall(const SceneOptions& o) {
   s->params.emplace_back("inflation_before_t0",
     "\"" + num(kInflateSeconds) + " s weightless, damping 0.05, same solver steps\"");
   s->params.emplace_back("volume_uninflated", num(4.0 / 3.0 * kPi * radius * radius * radius));
+  s->params.emplace_back("volume_rest", num(std::fabs(restVolume)));
   s->params.emplace_back("volume_at_t0", num(std::fabs(inflatedVolume)));
   s->params.emplace_back("friction", num(friction));
   s->params.emplace_back("rigid_friction", num(kRigidFriction));

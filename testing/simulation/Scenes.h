@@ -63,6 +63,11 @@ public:
   std::vector<std::pair<std::string, std::string>> params;
   // Called before every solver step with the time at its start (wind gusts).
   std::function<void(double)> beforeStep;
+  // The integer point array written with every frame: which nodes touch a
+  // rigid collider (Bullet's rigid contacts; scenes with colliders), or
+  // which are pinned (inverse mass 0; the flag, which touches nothing).
+  enum class NodeFlag { Contact, Pinned };
+  NodeFlag nodeFlag = NodeFlag::Contact;
 
   // --- used by the scene builders ---
   btSoftRigidDynamicsWorld* world() const { return world_.get(); }

@@ -1,15 +1,20 @@
 #include "SeriesWriter.h"
 
 #include <vtkCellArray.h>
+#include <vtkCellData.h>
 #include <vtkCommand.h>
 #include <vtkDataArray.h>
+#include <vtkDoubleArray.h>
+#include <vtkFieldData.h>
 #include <vtkFloatArray.h>
 #include <vtkIdTypeArray.h>
+#include <vtkIntArray.h>
 #include <vtkNew.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkSmartPointer.h>
+#include <vtkUnsignedCharArray.h>
 #include <vtkXMLPolyDataReader.h>
 #include <vtkXMLPolyDataWriter.h>
 
@@ -19,6 +24,7 @@
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
+#include <unordered_set>
 #include <utility>
 
 #include <time.h>
@@ -42,21 +48,42 @@ public:
   std::string message;
 };
 
-vtkSmartPointer<vtkFloatArray> floatArray(const char* name, const std::vector<float>& values) {
-  auto a = vtkSmartPointer<vtkFloatArray>::New();
+// The VTK array class of each element type DataArray can hold.
+template <class T> struct VtkArrayOf;
+template <> struct VtkArrayOf<float> { using type = vtkFloatArray; };
+template <> struct VtkArrayOf<double> { using type = vtkDoubleArray; };
+template <> struct VtkArrayOf<int32_t> { using type = vtkIntArray; };
+template <> struct VtkArrayOf<uint8_t> { using type = vtkUnsignedCharArray; };
+static_assert(sizeof(int) == sizeof(int32_t), "vtkIntArray must hold 32-bit integers");
+
+template <class T>
+vtkSmartPointer<vtkDataArray> makeArray(const char* name, int components,
+                                        const std::vector<T>& values) {
+  auto a = vtkSmartPointer<typename VtkArrayOf<T>::type>::New();
   a->SetName(name);
-  a->SetNumberOfComponents(3);
-  a->SetNumberOfTuples(static_cast<vtkIdType>(values.size() / 3));
-  std::memcpy(a->GetPointer(0), values.data(), values.size() * sizeof(float));
+  a->SetNumberOfComponents(components);
+  a->SetNumberOfTuples(static_cast<vtkIdType>(values.size() / static_cast<size_t>(components)));
+  std::memcpy(a->GetPointer(0), values.data(), values.size() * sizeof(T));
   return a;
 }
 
-bool sameFloats(vtkDataArray* a, const std::vector<float>& expected) {
-  if (!a || a->GetDataType() != VTK_FLOAT || a->GetNumberOfComponents() != 3 ||
-      static_cast<size_t>(a->GetNumberOfValues()) != expected.size())
-    return false;
-  auto* f = vtkFloatArray::SafeDownCast(a);
-  return f && std::memcmp(f->GetPointer(0), expected.data(), expected.size() * sizeof(float)) == 0;
+vtkSmartPointer<vtkDataArray> makeArray(const DataArray& d) {
+  return std::visit([&](const auto& v) { return makeArray(d.name.c_str(), d.components, v); },
+                    d.values);
+}
+
+// a holds exactly these values: same element type, components and count,
+// same bits.
+template <class T>
+bool sameValues(vtkDataArray* a, int components, const std::vector<T>& expected) {
+  auto* typed = VtkArrayOf<T>::type::SafeDownCast(a);
+  return typed && a->GetNumberOfComponents() == components &&
+         static_cast<size_t>(a->GetNumberOfValues()) == expected.size() &&
+         std::memcmp(typed->GetPointer(0), expected.data(), expected.size() * sizeof(T)) == 0;
+}
+
+bool sameValues(vtkDataArray* a, const DataArray& d) {
+  return std::visit([&](const auto& v) { return sameValues(a, d.components, v); }, d.values);
 }
 
 double threadCpuSeconds() {
@@ -113,15 +140,51 @@ void SeriesWriter::rethrow() {
   }
 }
 
-void SeriesWriter::writeFrame(double time, std::vector<float> xyz, std::vector<float> velocity) {
-  const size_t n3 = static_cast<size_t>(numPoints_) * 3;
-  if (xyz.size() != n3 || velocity.size() != n3)
-    throw std::runtime_error("writeFrame: wrong array sizes");
+DataArray* findArray(std::vector<DataArray>& arrays, const std::string& name) {
+  for (DataArray& a : arrays)
+    if (a.name == name) return &a;
+  return nullptr;
+}
+
+SeriesWriter::Layout SeriesWriter::layoutOf(const std::vector<DataArray>& arrays, size_t tuples,
+                                            const char* where) const {
+  Layout layout;
+  std::unordered_set<std::string> seen;
+  for (const DataArray& a : arrays) {
+    const std::string what = std::string("writeFrame: ") + where + " array '" + a.name + "'";
+    if (a.name.empty()) throw std::runtime_error(std::string("writeFrame: a ") + where + " array without a name");
+    if (!seen.insert(a.name).second) throw std::runtime_error(what + " given twice");
+    if (a.components < 1) throw std::runtime_error(what + ": no components");
+    const size_t size = std::visit([](const auto& v) { return v.size(); }, a.values);
+    if (size != tuples * static_cast<size_t>(a.components))
+      throw std::runtime_error(what + ": " + std::to_string(size) + " values, expected " +
+                               std::to_string(tuples) + " x " + std::to_string(a.components));
+    layout.names.push_back(a.name);
+    layout.kinds.emplace_back(a.values.index(), a.components);
+  }
+  return layout;
+}
+
+void SeriesWriter::writeFrame(double time, FrameData data) {
+  if (data.xyz.size() != static_cast<size_t>(numPoints_) * 3)
+    throw std::runtime_error("writeFrame: " + std::to_string(data.xyz.size()) +
+                             " coordinates, expected 3 x " + std::to_string(numPoints_));
+  const Layout points = layoutOf(data.pointArrays, static_cast<size_t>(numPoints_), "point");
+  const Layout cells = layoutOf(data.cellArrays, triangles_.size(), "cell");
+  // Every .vtp of a series carries the same arrays.
+  if (!haveLayout_) {
+    pointLayout_ = points;
+    cellLayout_ = cells;
+    haveLayout_ = true;
+  } else if (!(points == pointLayout_) || !(cells == cellLayout_)) {
+    throw std::runtime_error("writeFrame: frame " + std::to_string(queued_) +
+                             " has other arrays than frame 0 (names, types or components)");
+  }
   std::unique_lock<std::mutex> lock(mutex_);
   // A short queue: the simulation may run a few frames ahead, no more.
   changed_.wait(lock, [this] { return queue_.size() < 4 || error_; });
   rethrow();
-  queue_.push_back(Frame{queued_++, time, std::move(xyz), std::move(velocity)});
+  queue_.push_back(Frame{queued_++, time, std::move(data)});
   changed_.notify_all();
 }
 
@@ -157,8 +220,7 @@ void SeriesWriter::run() {
 std::string SeriesWriter::pvdPath() const { return (fs::path(dir_) / (name_ + ".pvd")).string(); }
 
 void SeriesWriter::writeOne(const Frame& frame) {
-  const std::vector<float>& xyz = frame.xyz;
-  const std::vector<float>& velocity = frame.velocity;
+  const FrameData& data = frame.data;
   char index[32];
   std::snprintf(index, sizeof index, "%0*d", digits_, frame.index);
   const std::string fileName = name_ + "_" + index + ".vtp";
@@ -180,11 +242,12 @@ void SeriesWriter::writeOne(const Frame& frame) {
     polys->SetData(offsets, connectivity);
   }
   vtkNew<vtkPoints> points;
-  points->SetData(floatArray("Points", xyz));
+  points->SetData(makeArray("Points", 3, data.xyz));
   vtkNew<vtkPolyData> mesh;
   mesh->SetPoints(points);
   mesh->SetPolys(polys);
-  mesh->GetPointData()->AddArray(floatArray("Velocity", velocity));
+  for (const DataArray& a : data.pointArrays) mesh->GetPointData()->AddArray(makeArray(a));
+  for (const DataArray& a : data.cellArrays) mesh->GetCellData()->AddArray(makeArray(a));
 
   vtkNew<ErrorCatcher> writeErrors;
   vtkNew<vtkXMLPolyDataWriter> writer;
@@ -202,7 +265,8 @@ void SeriesWriter::writeOne(const Frame& frame) {
   if (writer->Write() != 1 || writeErrors->failed)
     throw std::runtime_error("cannot write '" + path + "': " + writeErrors->message);
 
-  // Read back and compare with what went in.
+  // Read back and compare with what went in: the points and every array bit
+  // for bit, no array more, the triangles.
   vtkNew<ErrorCatcher> readErrors;
   vtkNew<vtkXMLPolyDataReader> reader;
   reader->AddObserver(vtkCommand::ErrorEvent, readErrors);
@@ -216,8 +280,17 @@ void SeriesWriter::writeOne(const Frame& frame) {
   };
   if (readErrors->failed || !back) fail("reader error");
   if (back->GetNumberOfPoints() != numPoints_) fail("point count");
-  if (!back->GetPoints() || !sameFloats(back->GetPoints()->GetData(), xyz)) fail("points");
-  if (!sameFloats(back->GetPointData()->GetArray("Velocity"), velocity)) fail("Velocity");
+  if (!back->GetPoints() || !sameValues(back->GetPoints()->GetData(), 3, data.xyz)) fail("points");
+  auto sameArrays = [&](vtkFieldData* got, const std::vector<DataArray>& expected,
+                        const char* where) {
+    if (got->GetNumberOfArrays() != static_cast<int>(expected.size()))
+      fail(std::string("number of ") + where + " arrays");
+    for (const DataArray& a : expected)
+      if (!sameValues(got->GetArray(a.name.c_str()), a))
+        fail(std::string(where) + " array '" + a.name + "'");
+  };
+  sameArrays(back->GetPointData(), data.pointArrays, "point");
+  sameArrays(back->GetCellData(), data.cellArrays, "cell");
   vtkCellArray* cells = back->GetPolys();
   if (!cells || cells->GetNumberOfCells() != static_cast<vtkIdType>(triangles_.size()) ||
       back->GetNumberOfVerts() != 0 || back->GetNumberOfLines() != 0 ||

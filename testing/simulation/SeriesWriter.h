@@ -1,8 +1,9 @@
 // Writes a time series of one triangle mesh with fixed connectivity as VTK
 // XML: one .vtp per frame (binary, base64 inline, zlib-compressed, Float32
-// points and a 3-component Float32 point array "Velocity") plus a .pvd
-// collection whose timesteps are the frames' simulation times.  Every .vtp is
-// read back with vtkXMLPolyDataReader and compared with what was written.
+// points, any number of named point and cell arrays) plus a .pvd collection
+// whose timesteps are the frames' simulation times.  Every .vtp is read back
+// with vtkXMLPolyDataReader and compared with what was written, every array
+// bit for bit.
 //
 // Writing and checking run on a thread of their own, so that they overlap
 // the simulation of the next frames; VTK is used on that thread only.
@@ -16,9 +17,30 @@
 #include <mutex>
 #include <string>
 #include <thread>
+#include <variant>
 #include <vector>
 
 namespace awc_sim {
+
+// One named array of a frame: tuples x components values, stored in the file
+// as Float32, Float64, Int32 or UInt8 (the element type of the vector).
+struct DataArray {
+  using Values = std::variant<std::vector<float>, std::vector<double>, std::vector<int32_t>,
+                              std::vector<uint8_t>>;
+  std::string name;
+  int components = 1;
+  Values values;
+};
+
+// What one .vtp holds besides the (fixed) triangles.
+struct FrameData {
+  std::vector<float> xyz;             // 3 * numPoints
+  std::vector<DataArray> pointArrays; // numPoints tuples each
+  std::vector<DataArray> cellArrays;  // one tuple per triangle each
+};
+
+// The array with that name, or nullptr.
+DataArray* findArray(std::vector<DataArray>& arrays, const std::string& name);
 
 class SeriesWriter {
 public:
@@ -30,10 +52,12 @@ public:
   SeriesWriter(const SeriesWriter&) = delete;
   SeriesWriter& operator=(const SeriesWriter&) = delete;
 
-  // Queues the next frame; xyz and velocity: 3 * numPoints floats each.
-  // Throws the first failure of an earlier frame (a file that could not be
+  // Queues the next frame.  Every frame must carry the same arrays (names,
+  // types, components, order) as the first; names are unique and non-empty
+  // within the point and within the cell arrays.  Throws on a wrong frame,
+  // and the first failure of an earlier frame (a file that could not be
   // written or does not read back identical).
-  void writeFrame(double time, std::vector<float> xyz, std::vector<float> velocity);
+  void writeFrame(double time, FrameData frame);
 
   // Waits for every queued frame, then writes the .pvd listing them all.
   // Throws on any failure.
@@ -49,9 +73,16 @@ private:
   struct Frame {
     int index;
     double time;
-    std::vector<float> xyz, velocity;
+    FrameData data;
   };
-  void run();                       // the writing thread
+  // Name, element type (the variant's index) and components of each array.
+  struct Layout {
+    std::vector<std::string> names;
+    std::vector<std::pair<size_t, int>> kinds;
+    bool operator==(const Layout& o) const { return names == o.names && kinds == o.kinds; }
+  };
+  Layout layoutOf(const std::vector<DataArray>& arrays, size_t tuples, const char* where) const;
+  void run();                        // the writing thread
   void writeOne(const Frame& frame); // VTK write + read-back check
   void rethrow();
 
@@ -59,6 +90,8 @@ private:
   int64_t numPoints_;
   std::vector<std::array<int64_t, 3>> triangles_;
   int digits_;
+  bool haveLayout_ = false;
+  Layout pointLayout_, cellLayout_;
   std::vector<std::pair<double, std::string>> frames_; // time, file name
   uint64_t bytes_ = 0;
   double writeSeconds_ = 0, writeCpuSeconds_ = 0;

@@ -1,13 +1,15 @@
 // awc_simulate: runs one of three Bullet soft-body scenes (cloth on a sphere,
 // flag in wind, pressurized ball) and writes the soft body's surface as a
-// .pvd series of .vtp frames with the solver's node velocities.
+// .pvd series of .vtp frames with the solver's node and face fields.
 // See README.md beside this file.
 
 #include "Scenes.h"
 #include "SeriesWriter.h"
+#include "SoftBodyFields.h"
 
 #include <BulletSoftBody/btSoftBody.h>
 
+#include <algorithm>
 #include <array>
 #include <cerrno>
 #include <chrono>
@@ -35,10 +37,15 @@ void printHelp(std::ostream& out) {
          "\n"
          "Runs a Bullet soft-body scene and writes the soft body's surface as a\n"
          "VTK series: OUTPUT/SCENE.pvd, OUTPUT/SCENE_NNNN.vtp (one per frame,\n"
-         "triangles with the same connectivity in every frame, Float32 points,\n"
-         "point array \"Velocity\" = the solver's node velocities in m/s), and\n"
-         "OUTPUT/SCENE.json (the scene parameters and counts).  Units: meters,\n"
-         "seconds, kilograms; z is up; the ground, where there is one, is z = 0.\n"
+         "triangles with the same connectivity in every frame, Float32 points),\n"
+         "and OUTPUT/SCENE.json (the scene parameters and counts).  Point arrays,\n"
+         "from the solver's state: Velocity (m/s), Acceleration (m/s^2, the\n"
+         "velocity change over the frame / dt), Stretch (mean link length / rest\n"
+         "length at each node), Pressure (Pa, ball only), Contact (UInt8, 1 where\n"
+         "a node touches a rigid body; flag: Pinned, 1 where its mass is\n"
+         "infinite); cell array AreaRatio (triangle area / its area at frame 0).\n"
+         "Units: meters, seconds, kilograms; z is up; the ground, where there is\n"
+         "one, is z = 0.\n"
          "Frame k is the state at t = k * dt (frame 0: the initial state), and\n"
          "the .pvd timesteps are these times.  Fixed steps and no randomness:\n"
          "the same command writes the same files.\n"
@@ -187,11 +194,16 @@ int main(int argc, char** argv) {
                 << " nodes are in no face\n";
 
     awc_sim::SeriesWriter writer(output, sceneName, numNodes, triangles, opt.frames);
-    std::vector<float> xyz(3 * static_cast<size_t>(numNodes)), vel(xyz.size());
+    awc_sim::SoftBodyFields fields(*body, triangles, scene->nodeFlag, opt.dt);
     double simSeconds = 0, simCpuSeconds = 0, writeSeconds = 0, writeCpuSeconds = 0;
     const double h = opt.dt / opt.substeps;
+    std::vector<std::string> pointArrays, cellArrays; // names, for the side file
 
-    for (int frame = 0; frame < opt.frames; ++frame) {
+    // Frame 0's Acceleration is frame 1's (the velocity change over the first
+    // frame), so frame 0 waits for frame 1; a one-frame run simulates frame 1
+    // for it all the same.
+    awc_sim::FrameData frame0;
+    for (int frame = 0; frame < std::max(opt.frames, 2); ++frame) {
       if (frame > 0) {
         const auto s0 = Clock::now();
         const double c0 = threadCpuSeconds();
@@ -200,17 +212,24 @@ int main(int argc, char** argv) {
         simCpuSeconds += threadCpuSeconds() - c0;
         simSeconds += std::chrono::duration<double>(Clock::now() - s0).count();
       }
-      for (int i = 0; i < numNodes; ++i) {
-        const btSoftBody::Node& n = body->m_nodes[i];
-        for (int c = 0; c < 3; ++c) {
-          xyz[3 * i + c] = static_cast<float>(n.m_x[c]);
-          vel[3 * i + c] = static_cast<float>(n.m_v[c]);
-          if (!std::isfinite(xyz[3 * i + c]) || !std::isfinite(vel[3 * i + c]))
-            throw std::runtime_error("the simulation diverged (non-finite node) at frame " +
-                                     std::to_string(frame));
-        }
+      awc_sim::FrameData data = fields.capture(*body);
+      const std::string bad = awc_sim::SoftBodyFields::nonFinite(data);
+      if (!bad.empty())
+        throw std::runtime_error("the simulation diverged (non-finite " + bad + ") at frame " +
+                                 std::to_string(frame));
+      if (frame == 0) {
+        for (const auto& a : data.pointArrays) pointArrays.push_back(a.name);
+        for (const auto& a : data.cellArrays) cellArrays.push_back(a.name);
+        frame0 = std::move(data);
+        continue;
       }
-      writer.writeFrame(frame * opt.dt, xyz, vel);
+      if (frame == 1) {
+        const auto* kAcc = awc_sim::SoftBodyFields::kAcceleration;
+        awc_sim::findArray(frame0.pointArrays, kAcc)->values =
+          awc_sim::findArray(data.pointArrays, kAcc)->values;
+        writer.writeFrame(0.0, std::move(frame0));
+      }
+      if (frame < opt.frames) writer.writeFrame(frame * opt.dt, std::move(data));
     }
     writer.finish();
     writeSeconds = writer.writeSeconds();
@@ -231,6 +250,13 @@ int main(int argc, char** argv) {
          << ",\n  \"points\": " << numNodes
          << ",\n  \"triangles\": " << triangles.size()
          << ",\n  \"end_time\": " << (opt.frames - 1) * opt.dt;
+      auto names = [&](const std::vector<std::string>& list) {
+        std::string out = "[";
+        for (size_t i = 0; i < list.size(); ++i) out += (i ? ", " : "") + jsonString(list[i]);
+        return out + "]";
+      };
+      js << ",\n  \"point_arrays\": " << names(pointArrays)
+         << ",\n  \"cell_arrays\": " << names(cellArrays);
       for (const auto& [key, value] : scene->params)
         js << ",\n  " << jsonString(key) << ": " << value;
       char timing[300];
