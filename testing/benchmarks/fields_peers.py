@@ -4,12 +4,17 @@
     /usr/bin/python3 testing/benchmarks/fields_peers.py SERIES.pvd --rel 1e-3,1e-4 --json OUT.json
         [--velocity-from-positions] [--markdown OUT.md] [--arrays A,B] [--include-points]
         [--peers sz3,zfp,fpzip,zstd] [--scopes per-frame,series] [--layouts interleaved,planar]
-        [--repeats 3] [--step N] [--dataset NAME] [--sz3 PATH]
+        [--repeats 3] [--step N] [--dataset NAME] [--sz3 PATH] [--sz3-mode auto|cli|lib]
+
+    SZ3_DIR=/path/to/sz3-install (or its build directory) enables SZ3.
+    Self-test on a generated series: testing/benchmarks/fields_selftest.py.
 
 Reads every floating-point point and cell array of a .pvd series of XML
-VTK files (with --velocity-from-positions also a central-difference velocity
-computed from the point positions), and for each array and each rel measures
-the peers at the absolute error bound
+VTK files, as float32 (float64 arrays are cast first); with
+--velocity-from-positions also a velocity point array from the positions by
+central differences over the .pvd timesteps (one-sided at the first and
+last frame).  For each array and each rel it measures the peers at the
+absolute error bound
 
     eps = rel x (max - min over all values of that array in the whole series)
 
@@ -26,8 +31,8 @@ Peers (each row's note says what its speed includes):
               from the `sz3` binary (SZ3_DIR/bin/sz3, SZ3_DIR/sz3 or
               SZ3_DIR/tools/sz3/sz3; or --sz3 PATH); skipped, with a line
               in the output, when there is none.  Run through the CLI
-              `sz3 -f -i -z -o -M ABS -A eps -1 n | -2 values frames`,
-              timed by its own timers around SZ_compress / SZ_decompress
+              `sz3 -f -i -z -o -M ABS -A eps -1 n | -2 values frames`
+              (per frame: one process per frame), timed by its own timers around SZ_compress / SZ_decompress
               (no process start-up, no file I/O).  The 3.3.2 CLI aborts on
               inputs below about 1000 floats (it allocates 2 x input bytes,
               less than SZ3's own size bound): those go through libSZ3c.so
@@ -52,7 +57,10 @@ Peers (each row's note says what its speed includes):
               the `fpzip` CLI (then speed includes process start-up and
               file I/O, and the note says so).
   zstd        float32 bytes, level 19, lossless; plain and byte-shuffled
-              (4 byte planes); zstandard in-process.
+              (4 byte planes); zstandard in-process; interleaved only.
+
+Lossless rows (zstd, fpzip lossless) are measured once per array and
+repeated for each rel (their eps and meets_bound differ).
 
 Layouts: values are tuples x components, component-interleaved as VTK
 stores them ('interleaved').  For components > 1 every lossy peer is also
