@@ -1,5 +1,6 @@
 # ctest driver: the same small cloth run twice gives byte-identical .vtp and
-# .pvd files (fixed steps, no randomness).  -D: SIMULATE, OUT.
+# .pvd files (fixed steps, no randomness), the first time with one writer
+# thread, the second with three.  -D: SIMULATE, OUT.
 foreach(v SIMULATE OUT)
   if(NOT DEFINED ${v} OR "${${v}}" STREQUAL "")
     message(FATAL_ERROR "RunDeterminismTest.cmake: -D${v}=... missing")
@@ -8,8 +9,14 @@ endforeach()
 
 file(REMOVE_RECURSE "${OUT}")
 foreach(run a b)
+  if(run STREQUAL "a")
+    set(writers 1)
+  else()
+    set(writers 3)
+  endif()
   execute_process(
-    COMMAND "${SIMULATE}" cloth --resolution 16 --frames 12 --quiet --output "${OUT}/${run}"
+    COMMAND "${SIMULATE}" cloth --resolution 16 --frames 12 --writers ${writers} --quiet
+            --output "${OUT}/${run}"
     RESULT_VARIABLE rc)
   if(NOT rc EQUAL 0)
     message(FATAL_ERROR "awc_simulate run ${run} failed (${rc})")

@@ -18,6 +18,7 @@
 #include <vtkXMLPolyDataReader.h>
 #include <vtkXMLPolyDataWriter.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -109,7 +110,8 @@ std::string pvdEscape(const std::string& s) {
 } // namespace
 
 SeriesWriter::SeriesWriter(std::string dir, std::string name, int64_t numPoints,
-                           std::vector<std::array<int64_t, 3>> triangles, int numFrames)
+                           std::vector<std::array<int64_t, 3>> triangles, int numFrames,
+                           int threads)
   : dir_(std::move(dir)), name_(std::move(name)), numPoints_(numPoints),
     triangles_(std::move(triangles)) {
   digits_ = 4;
@@ -121,7 +123,11 @@ SeriesWriter::SeriesWriter(std::string dir, std::string name, int64_t numPoints,
   // A .pvd of an earlier run would list frames this run overwrites; the new
   // one appears only once every frame is written and checked.
   fs::remove(pvdPath(), ec);
-  thread_ = std::thread([this] { run(); });
+  // Writing and checking a frame costs more than simulating it (VTK's
+  // ranges, zlib, base64 and parsing): spare cores take several at a time.
+  if (threads <= 0)
+    threads = std::clamp(static_cast<int>(std::thread::hardware_concurrency()) - 1, 1, 3);
+  for (int i = 0; i < threads; ++i) threads_.emplace_back([this] { run(); });
 }
 
 SeriesWriter::~SeriesWriter() {
@@ -130,7 +136,8 @@ SeriesWriter::~SeriesWriter() {
     closing_ = true;
   }
   changed_.notify_all();
-  if (thread_.joinable()) thread_.join();
+  for (std::thread& t : threads_)
+    if (t.joinable()) t.join();
 }
 
 void SeriesWriter::rethrow() {
@@ -182,49 +189,63 @@ void SeriesWriter::writeFrame(double time, FrameData data) {
   }
   std::unique_lock<std::mutex> lock(mutex_);
   // A short queue: the simulation may run a few frames ahead, no more.
-  changed_.wait(lock, [this] { return queue_.size() < 4 || error_; });
+  changed_.wait(lock, [this] { return pending_ < 3 + threads() || error_; });
   rethrow();
-  queue_.push_back(Frame{queued_++, time, std::move(data)});
+  frames_.emplace_back(time, fileName(queued_));
+  queue_.push_back(Frame{queued_++, std::move(data)});
+  ++pending_;
   changed_.notify_all();
 }
 
 void SeriesWriter::run() {
   for (;;) {
     Frame frame;
+    bool skip;
     {
       std::unique_lock<std::mutex> lock(mutex_);
       changed_.wait(lock, [this] { return !queue_.empty() || closing_; });
       if (queue_.empty()) return; // closing, nothing left
       frame = std::move(queue_.front());
+      queue_.pop_front();
+      skip = error_ != nullptr; // after a failure, the rest is not written
     }
-    try {
-      if (!error_) {
+    uint64_t bytes = 0;
+    double wall = 0, cpu = 0;
+    std::exception_ptr failure;
+    if (!skip) {
+      try {
         const auto t0 = std::chrono::steady_clock::now();
         const double c0 = threadCpuSeconds();
-        writeOne(frame);
-        writeCpuSeconds_ += threadCpuSeconds() - c0;
-        writeSeconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        bytes = writeOne(frame);
+        cpu = threadCpuSeconds() - c0;
+        wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      } catch (...) {
+        failure = std::current_exception();
       }
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(mutex_);
-      error_ = std::current_exception();
     }
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      queue_.pop_front();
+      if (failure && !error_) error_ = failure;
+      bytes_ += bytes;
+      writeSeconds_ += wall;
+      writeCpuSeconds_ += cpu;
+      --pending_;
     }
     changed_.notify_all();
   }
 }
 
+std::string SeriesWriter::fileName(int index) const {
+  char digits[32];
+  std::snprintf(digits, sizeof digits, "%0*d", digits_, index);
+  return name_ + "_" + digits + ".vtp";
+}
+
 std::string SeriesWriter::pvdPath() const { return (fs::path(dir_) / (name_ + ".pvd")).string(); }
 
-void SeriesWriter::writeOne(const Frame& frame) {
+uint64_t SeriesWriter::writeOne(const Frame& frame) {
   const FrameData& data = frame.data;
-  char index[32];
-  std::snprintf(index, sizeof index, "%0*d", digits_, frame.index);
-  const std::string fileName = name_ + "_" + index + ".vtp";
-  const std::string path = (fs::path(dir_) / fileName).string();
+  const std::string path = (fs::path(dir_) / fileName(frame.index)).string();
 
   // Same cells, rebuilt from the one triangle list each frame.
   vtkNew<vtkCellArray> polys;
@@ -309,14 +330,13 @@ void SeriesWriter::writeOne(const Frame& frame) {
     }
   }
 
-  bytes_ += static_cast<uint64_t>(fs::file_size(path));
-  frames_.emplace_back(frame.time, fileName);
+  return static_cast<uint64_t>(fs::file_size(path));
 }
 
 void SeriesWriter::finish() {
   {
     std::unique_lock<std::mutex> lock(mutex_);
-    changed_.wait(lock, [this] { return queue_.empty(); });
+    changed_.wait(lock, [this] { return pending_ == 0; });
     rethrow();
   }
   const std::string path = pvdPath();

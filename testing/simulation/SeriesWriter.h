@@ -5,8 +5,9 @@
 // with vtkXMLPolyDataReader and compared with what was written, every array
 // bit for bit.
 //
-// Writing and checking run on a thread of their own, so that they overlap
-// the simulation of the next frames; VTK is used on that thread only.
+// Writing and checking run on threads of their own (one per frame at a
+// time), so that they overlap the simulation of the next frames; VTK is used
+// on those threads only, each with its own writer and reader.
 #pragma once
 
 #include <array>
@@ -45,9 +46,11 @@ DataArray* findArray(std::vector<DataArray>& arrays, const std::string& name);
 class SeriesWriter {
 public:
   // Files are dir/<name>.pvd and dir/<name>_NNNN.vtp (at least 4 digits,
-  // more when numFrames needs them).  dir is created if missing.
+  // more when numFrames needs them).  dir is created if missing.  threads:
+  // frames written at the same time; 0: one per core beyond the caller's,
+  // 1 to 3.  The files do not depend on it.
   SeriesWriter(std::string dir, std::string name, int64_t numPoints,
-               std::vector<std::array<int64_t, 3>> triangles, int numFrames);
+               std::vector<std::array<int64_t, 3>> triangles, int numFrames, int threads = 0);
   ~SeriesWriter();
   SeriesWriter(const SeriesWriter&) = delete;
   SeriesWriter& operator=(const SeriesWriter&) = delete;
@@ -64,15 +67,16 @@ public:
   void finish();
 
   std::string pvdPath() const;
+  int threads() const { return static_cast<int>(threads_.size()); }
   uint64_t bytesWritten() const { return bytes_; }
-  // Seconds the writing thread spent writing and checking files.
+  // Seconds the writing threads spent writing and checking files, summed
+  // over the threads.
   double writeSeconds() const { return writeSeconds_; }
   double writeCpuSeconds() const { return writeCpuSeconds_; }
 
 private:
   struct Frame {
     int index;
-    double time;
     FrameData data;
   };
   // Name, element type (the variant's index) and components of each array.
@@ -82,8 +86,9 @@ private:
     bool operator==(const Layout& o) const { return names == o.names && kinds == o.kinds; }
   };
   Layout layoutOf(const std::vector<DataArray>& arrays, size_t tuples, const char* where) const;
-  void run();                        // the writing thread
-  void writeOne(const Frame& frame); // VTK write + read-back check
+  void run();                            // a writing thread
+  uint64_t writeOne(const Frame& frame); // VTK write + read-back check; file size
+  std::string fileName(int index) const;
   void rethrow();
 
   std::string dir_, name_;
@@ -92,17 +97,18 @@ private:
   int digits_;
   bool haveLayout_ = false;
   Layout pointLayout_, cellLayout_;
-  std::vector<std::pair<double, std::string>> frames_; // time, file name
+  std::vector<std::pair<double, std::string>> frames_; // time, file name of each queued frame
   uint64_t bytes_ = 0;
   double writeSeconds_ = 0, writeCpuSeconds_ = 0;
 
   std::mutex mutex_;
   std::condition_variable changed_;
   std::deque<Frame> queue_;
+  int pending_ = 0; // queued and not yet written
   bool closing_ = false;
   std::exception_ptr error_;
   int queued_ = 0;
-  std::thread thread_;
+  std::vector<std::thread> threads_;
 };
 
 } // namespace awc_sim

@@ -71,6 +71,9 @@ void printHelp(std::ostream& out) {
   for (const SceneDefaults& s : awc_sim::sceneDefaults()) out << " " << s.name << " " << s.iterations;
   out << ")\n"
          "  --output DIR       output folder, created if missing (default: ./SCENE)\n"
+         "  --writers N        frames written and checked at once, on threads of their\n"
+         "                     own (default: one per core beyond the simulation's, 1 to\n"
+         "                     3); the files are the same for any N\n"
          "  --quiet            print nothing but errors\n"
          "  --help             this text\n"
          "\n"
@@ -125,6 +128,7 @@ int main(int argc, char** argv) {
   std::string sceneName, output;
   SceneOptions opt;
   bool quiet = false;
+  int writers = 0;
 
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -147,6 +151,8 @@ int main(int argc, char** argv) {
       opt.substeps = static_cast<int>(parseInt(arg, value(), 1, 10000));
     } else if (arg == "--iterations") {
       opt.iterations = static_cast<int>(parseInt(arg, value(), 1, 1000));
+    } else if (arg == "--writers") {
+      writers = static_cast<int>(parseInt(arg, value(), 1, 64));
     } else if (arg == "--output") {
       output = value();
     } else if (arg == "--quiet") {
@@ -193,7 +199,7 @@ int main(int argc, char** argv) {
       std::cerr << "awc_simulate: warning: " << unused << " of " << numNodes
                 << " nodes are in no face\n";
 
-    awc_sim::SeriesWriter writer(output, sceneName, numNodes, triangles, opt.frames);
+    awc_sim::SeriesWriter writer(output, sceneName, numNodes, triangles, opt.frames, writers);
     awc_sim::SoftBodyFields fields(*body, triangles, scene->nodeFlag, opt.dt);
     double simSeconds = 0, simCpuSeconds = 0, writeSeconds = 0, writeCpuSeconds = 0;
     const double h = opt.dt / opt.substeps;
@@ -262,8 +268,10 @@ int main(int argc, char** argv) {
       char timing[300];
       std::snprintf(timing, sizeof timing,
                     ",\n  \"wall_seconds\": {\"simulate\": %.3f, \"write\": %.3f, \"total\": %.3f}"
-                    ",\n  \"cpu_seconds\": {\"simulate\": %.3f, \"write\": %.3f}\n}\n",
-                    simSeconds, writeSeconds, totalSeconds, simCpuSeconds, writeCpuSeconds);
+                    ",\n  \"cpu_seconds\": {\"simulate\": %.3f, \"write\": %.3f}"
+                    ",\n  \"writer_threads\": %d\n}\n",
+                    simSeconds, writeSeconds, totalSeconds, simCpuSeconds, writeCpuSeconds,
+                    writer.threads());
       js << timing;
       if (!js.flush()) throw std::runtime_error("cannot write '" + jsonPath + "'");
     }
@@ -276,9 +284,9 @@ int main(int argc, char** argv) {
       std::printf("%s: wrote %s (%.1f MB)\n", sceneName.c_str(), writer.pvdPath().c_str(),
                   static_cast<double>(writer.bytesWritten()) / 1e6);
       std::printf("%s: wall time %.2f s; simulate %.2f s (CPU %.2f s), write+verify %.2f s "
-                  "(CPU %.2f s, on a second thread)\n",
+                  "(CPU %.2f s, on %d thread%s of its own)\n",
                   sceneName.c_str(), totalSeconds, simSeconds, simCpuSeconds, writeSeconds,
-                  writeCpuSeconds);
+                  writeCpuSeconds, writer.threads(), writer.threads() == 1 ? "" : "s");
     }
   } catch (const std::exception& e) {
     std::cerr << "awc_simulate: " << e.what() << "\n";
