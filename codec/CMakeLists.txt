@@ -18,6 +18,10 @@ add_library(awc
   src/StaticPart.cpp
   src/ParametricGeometry.cpp
   src/SequenceModel.cpp
+  src/FieldCoding.cpp
+  src/FieldTransform.cpp
+  src/IntegerCoder.cpp
+  src/FieldCoder.cpp
   src/BaseMotion.cpp
   src/AwcFile.cpp
   src/Encoder.cpp

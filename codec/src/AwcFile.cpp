@@ -47,6 +47,15 @@ std::vector<uint8_t> encodeHeader(const SequenceHeader& h) {
   for (int k = 0; k < 3; ++k) w.f64(h.boundsMax[k]);
   w.f64(h.diagonal);
   w.u32(h.numBlocks);
+  w.varint(h.fields.size());
+  for (const FieldInfo& f : h.fields) {
+    w.string(f.name);
+    w.u8(uint8_t(f.association));
+    w.u8(uint8_t(f.type));
+    w.varint(uint64_t(f.components));
+    w.u8(uint8_t(f.coding.mode));
+    w.f64(f.coding.target);
+  }
   return std::move(w.bytes());
 }
 
@@ -90,6 +99,25 @@ SequenceHeader decodeHeader(const uint8_t* data, size_t size) {
   if (h.numBlocks != 1)
     throw Error("section HEAD: " + std::to_string(h.numBlocks) +
                 " spatial blocks; this reader decodes files with one block");
+  const size_t numFields = size_t(r.varint(4096, "array count"));
+  for (size_t k = 0; k < numFields; ++k) {
+    FieldInfo f;
+    f.name = r.string();
+    const std::string where = "section HEAD: array " + std::to_string(k) + " ('" + f.name + "')";
+    const uint8_t assoc = r.u8(), type = r.u8();
+    if (assoc > 1 || type > uint8_t(ValueType::Float64)) throw Error(where + ": unknown association or type");
+    f.association = Association(assoc);
+    f.type = ValueType(type);
+    f.components = int32_t(r.varint(1024, "array components"));
+    if (f.components < 1 || f.name.empty()) throw Error(where + ": no name or no components");
+    const uint8_t mode = r.u8();
+    if (mode > uint8_t(FieldMode::BitsPerValue)) throw Error(where + ": unknown coding mode");
+    f.coding.mode = FieldMode(mode);
+    f.coding.target = r.finite("array target");
+    for (const FieldInfo& g : h.fields)
+      if (g.name == f.name && g.association == f.association) throw Error(where + ": listed twice");
+    h.fields.push_back(std::move(f));
+  }
   return h;
 }
 
@@ -148,11 +176,24 @@ std::vector<uint8_t> encodeIndex(const std::vector<FrameRecord>& frames) {
         w.u16(boundUp(t.maxError));
       }
     }
+    w.u32(f.geometryCrc);
+    for (const FieldEntry& e : f.fields) {
+      w.u8(uint8_t(e.kind));
+      if (e.kind == FieldEntry::Unchanged) continue;
+      w.varint(e.size);
+      w.u32(e.crc);
+      if (!e.lossy()) continue;
+      w.f64(e.scale);
+      w.f32(e.range);
+      w.f32(e.bound);  // already rounded up by the encoder
+      w.u16(boundUp(e.maxError));
+      w.u16(boundUp(e.rmse));
+    }
   }
   return std::move(w.bytes());
 }
 
-std::vector<FrameRecord> decodeIndex(const uint8_t* data, size_t size, uint64_t fileSize, uint64_t numPoints) {
+std::vector<FrameRecord> decodeIndex(const uint8_t* data, size_t size, uint64_t fileSize, const SequenceHeader& h) {
   ByteReader r(data, size, "section INDX");
   // Each entry takes at least 27 bytes, which bounds the count.
   const size_t n = size_t(r.varint(size / 27 + 1, "frame count"));
@@ -192,9 +233,39 @@ std::vector<FrameRecord> decodeIndex(const uint8_t* data, size_t size, uint64_t 
       if (!std::isfinite(p.rmse) || !std::isfinite(p.maxError) || p.rmse < 0 || p.maxError < 0)
         throw Error(where + ": bad truncation table");
     }
+    f.geometryCrc = r.u32();
+    uint64_t fieldBytes = 0;
+    f.fields.resize(h.fields.size());
+    for (size_t k = 0; k < h.fields.size(); ++k) {
+      FieldEntry& e = f.fields[k];
+      const FieldInfo& info = h.fields[k];
+      const std::string at = where + ", array '" + info.name + "'";
+      const uint8_t kind = r.u8();
+      if (kind > FieldEntry::QuantizedPredicted) throw Error(at + ": unknown entry kind");
+      e.kind = FieldEntry::Kind(kind);
+      const bool predicted = e.kind == FieldEntry::Unchanged || e.kind == FieldEntry::WaveletPredicted ||
+                             e.kind == FieldEntry::QuantizedPredicted;
+      if (i == 0 && predicted) throw Error(at + ": the first frame refers to an earlier one");
+      if (e.lossy() && (!isFloatingPoint(info.type) || e.wavelet() != (info.association == Association::Point)))
+        throw Error(at + ": entry kind does not fit the array");
+      if (e.kind == FieldEntry::Unchanged) continue;
+      e.size = uint32_t(r.varint(std::min<uint64_t>(f.payloadSize, UINT32_MAX), "array size"));
+      fieldBytes += e.size;
+      e.crc = r.u32();
+      if (!e.lossy()) continue;
+      e.scale = r.finite("array scale");
+      e.range = r.f32();
+      e.bound = r.f32();
+      e.maxError = fromBound(r.u16());
+      e.rmse = fromBound(r.u16());
+      for (float v : {e.range, e.bound, e.maxError, e.rmse})
+        if (!std::isfinite(v) || v < 0) throw Error(at + ": bad error bound");
+      if (e.scale < 0 || (!e.wavelet() && !(e.scale > 0))) throw Error(at + ": bad scale");
+    }
+    if (uint64_t(f.geometryBytes) + fieldBytes != f.payloadSize)
+      throw Error(where + ": array sizes do not add up to the frame's size");
     if (i > 0 && !(f.time > frames[i - 1].time)) throw Error(where + ": time values not increasing");
   }
-  (void)numPoints;
   if (r.remaining() != 0) throw Error("section INDX: trailing bytes");
   return frames;
 }
@@ -303,7 +374,7 @@ void AwcFileReader::openChecked() {
   if (major == 0) throw Error(path + ": not an AWC file (format version 0)");
   if (major < kFormatMajor)
     throw Error(path + ": written in AWC format version " + std::to_string(major) + "." + std::to_string(minor_) +
-                " by a development version of AWC, which this reader (version " + std::to_string(kFormatMajor) +
+                " by an earlier AWC, which this reader (version " + std::to_string(kFormatMajor) +
                 ") does not read; encode the series again");
   if (head[12] | head[13] | head[14] | head[15])
     throw Error(path + ": file header has unknown flags (file corrupted or written by a newer AWC)");
@@ -340,7 +411,7 @@ void AwcFileReader::openChecked() {
   if (indexOffset >= size_) throw Error(path + ": index offset outside the file");
   readSection(indexOffset, "INDX", payload);
   try {
-    frames_ = decodeIndex(payload.data(), payload.size(), size_, header_.numPoints);
+    frames_ = decodeIndex(payload.data(), payload.size(), size_, header_);
   } catch (const Error& e) {
     throw Error(path + ": " + e.what());
   }
@@ -379,6 +450,37 @@ const std::vector<uint8_t>& AwcFileReader::staticPart() {
     staticRead_ = true;
   }
   return static_;
+}
+
+void AwcFileReader::readFramePart(size_t i, uint64_t offset, uint64_t size, uint32_t crc, std::vector<uint8_t>& out,
+                                  const std::string& what) {
+  if (i >= frames_.size()) throw Error(path_ + ": no frame " + std::to_string(i));
+  const FrameRecord& f = frames_[i];
+  // The index checked that every part lies inside the payload, and the
+  // payload inside the file; the section header is 12 bytes.
+  if (offset > f.payloadSize || size > f.payloadSize - offset)
+    throw Error(path_ + ": " + what + " lies outside its frame (file corrupted)");
+  out.resize(size_t(size));
+  if (std::fseek(file_, long(f.offset + 12 + offset), SEEK_SET) != 0 ||
+      (size && std::fread(out.data(), 1, size_t(size), file_) != size))
+    throw Error(path_ + ": " + what + " is truncated");
+  if (crc32(out.data(), out.size()) != crc) throw Error(path_ + ": " + what + ": checksum mismatch (file corrupted)");
+}
+
+void AwcFileReader::checkFrameSection(size_t i) {
+  if (i >= frames_.size()) throw Error(path_ + ": no frame " + std::to_string(i));
+  const FrameRecord& f = frames_[i];
+  const std::string name = "section FRAM of time step " + std::to_string(i);
+  uint8_t head[12], tail[4];
+  if (std::fseek(file_, long(f.offset), SEEK_SET) != 0 || std::fread(head, 1, 12, file_) != 12 ||
+      std::fseek(file_, long(f.offset + 12 + f.payloadSize), SEEK_SET) != 0 || std::fread(tail, 1, 4, file_) != 4)
+    throw Error(path_ + ": " + name + " is truncated");
+  ByteReader h(head + 4, 8, path_), t(tail, 4, path_);
+  if (std::memcmp(head, "FRAM", 4) != 0 || h.u64() != f.payloadSize)
+    throw Error(path_ + ": " + name + " does not match the index (file corrupted)");
+  uint32_t crc = f.geometryCrc;
+  for (const FieldEntry& e : f.fields) crc = crc32Combine(crc, e.crc, e.size);
+  if (t.u32() != crc) throw Error(path_ + ": " + name + ": checksum does not match the index (file corrupted)");
 }
 
 void AwcFileReader::readFrame(size_t i, std::vector<uint8_t>& payload) {

@@ -13,7 +13,9 @@
 // (newer minor version) and refuses a newer major version.
 #pragma once
 
+#include "FieldCoder.h"
 #include "awc/EncoderOptions.h"
+#include "awc/FieldCoding.h"
 
 #include <cstdint>
 #include <cstdio>
@@ -22,7 +24,10 @@
 
 namespace awc {
 
-constexpr uint16_t kFormatMajor = 2;  // 2: compact INDX (varints, bfloat16 bounds)
+// 2: compact INDX (varints, bfloat16 bounds).  3: a field table in HEAD,
+// every array coded per frame (lossy or lossless) with its own entry, size
+// and CRC in INDX, and a CRC of the geometry stream; no arrays in STAT.
+constexpr uint16_t kFormatMajor = 3;
 constexpr uint16_t kFormatMinor = 0;
 
 struct SequenceHeader {
@@ -31,6 +36,7 @@ struct SequenceHeader {
   double boundsMin[3] = {0, 0, 0}, boundsMax[3] = {0, 0, 0};
   double diagonal = 0;
   uint32_t numBlocks = 1;
+  std::vector<FieldInfo> fields;  // the arrays every frame carries, with their coding
 };
 
 struct TruncationPoint {
@@ -52,12 +58,21 @@ struct FrameRecord {
   float spread = 0;          // RMS distance of the frame's vertices to their centroid (for KG error)
   uint32_t referenceBytes = 0;  // cut that gives the next frame's reference
   std::vector<TruncationPoint> table;  // ascending bytes; last = geometryBytes
+  uint32_t geometryCrc = 0;            // CRC-32 of the geometry stream
+  // One entry per field of the header; their bytes follow the geometry
+  // stream in the FRAM payload, in field order.
+  std::vector<FieldEntry> fields;
+  uint64_t fieldOffset(size_t f) const {
+    uint64_t at = geometryBytes;
+    for (size_t k = 0; k < f; ++k) at += fields[k].size;
+    return at;
+  }
 };
 
 std::vector<uint8_t> encodeHeader(const SequenceHeader& h);
 SequenceHeader decodeHeader(const uint8_t* data, size_t size);
 std::vector<uint8_t> encodeIndex(const std::vector<FrameRecord>& frames);
-std::vector<FrameRecord> decodeIndex(const uint8_t* data, size_t size, uint64_t fileSize, uint64_t numPoints);
+std::vector<FrameRecord> decodeIndex(const uint8_t* data, size_t size, uint64_t fileSize, const SequenceHeader& h);
 
 // Streaming, atomic writer: sections go to a temporary file beside the target,
 // which replaces the target only in finish().  Destroyed unfinished, it
@@ -95,6 +110,13 @@ public:
   const std::vector<uint8_t>& staticPart();
   // A frame's payload, checked against its CRC.
   void readFrame(size_t i, std::vector<uint8_t>& payload);
+  // Part of a frame's payload (the geometry stream or one field's bytes),
+  // checked against the CRC the index holds for it; `what` names the part.
+  void readFramePart(size_t i, uint64_t offset, uint64_t size, uint32_t crc, std::vector<uint8_t>& out,
+                     const std::string& what);
+  // Checks frame i's section header and its CRC against the CRCs the index
+  // holds for its parts (reads 16 bytes, not the payload).
+  void checkFrameSection(size_t i);
   const std::string& path() const { return path_; }
 
 private:

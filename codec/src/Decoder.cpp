@@ -4,6 +4,8 @@
 
 #include "AwcFile.h"
 #include "ByteStream.h"
+#include "FieldCoder.h"
+#include "FieldTransform.h"
 #include "ParametricGeometry.h"
 #include "SequenceModel.h"
 #include "StaticCodec.h"
@@ -16,6 +18,7 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <map>
 #include <string>
 
 namespace awc {
@@ -25,8 +28,21 @@ struct Decoder::Impl {
   std::vector<double> times;
   bool staticReady = false;
   PolygonCells cells;
-  std::vector<DataArray> staticArrays;
   SequenceModel model;
+  // Fields: per declared array a decoder that holds its chain (the frame it
+  // last decoded, at which budget), the first frame of the chain each frame
+  // needs, the selection and the budgets.
+  struct FieldChain {
+    FieldDecoder decoder;
+    int64_t at = -1;
+    double budget = 0;
+    std::vector<uint8_t> bytes;
+  };
+  std::map<int, std::unique_ptr<FieldTransform>> fieldTransforms;
+  std::vector<FieldChain> fieldChains;
+  std::vector<std::vector<int32_t>> chainStart;  // [field][frame]
+  std::vector<bool> selected;
+  std::vector<double> fieldBudget;
   // Reference chain: frame `chainFrame` reconstructed (coefficient domain)
   // at the cuts `chainBudget` gives, `chainDrift` if any cut was below the
   // frame's reference cut.
@@ -73,7 +89,6 @@ struct Decoder::Impl {
       mesh.setPositions(sp.quantizer.dequantize(q).data());
       model = makeSequenceModel(std::move(mesh), std::move(hierarchy), h.options.weights, h.options.contexts);
       cells = std::move(sp.cells);
-      staticArrays = std::move(sp.arrays);
     } catch (const Error& e) {
       const std::string msg = e.what();
       throw Error(file->path() + ": " + (msg.rfind("section", 0) == 0 ? msg : "section STAT: " + msg));
@@ -84,7 +99,54 @@ struct Decoder::Impl {
     det = refDet;
     values.assign(model.numCoefficients(), 0);
     chainValues = values;
+    fieldTransforms.clear();
+    fieldChains.clear();
+    for (const FieldInfo& f : h.fields) {
+      const FieldTransform* t = nullptr;
+      if (f.association == Association::Point && f.coding.mode != FieldMode::Lossless && isFloatingPoint(f.type)) {
+        auto& slot = fieldTransforms[f.components];
+        if (!slot) slot.reset(new FieldTransform(&model.transform, f.components));
+        t = slot.get();
+      }
+      FieldChain c;
+      c.decoder = FieldDecoder(f, t, f.association == Association::Point ? int64_t(h.numPoints) : int64_t(h.numCells));
+      fieldChains.push_back(std::move(c));
+    }
     staticReady = true;
+  }
+
+  std::string fieldWhere(int64_t i, size_t k) const {
+    const FieldInfo& f = header().fields[k];
+    return file->path() + ": section FRAM of time step " + std::to_string(i) + ": " +
+           (f.association == Association::Point ? "point" : "cell") + " array '" + f.name + "'";
+  }
+
+  // Brings field k's chain to frame i: on from where it is when that lies
+  // on the way at the same budget, else from the entry that starts frame
+  // i's chain (an I-frame or lossless entry).  `read` serializes file access.
+  template <class Read>
+  void decodeField(size_t k, int64_t i, Read read) {
+    FieldChain& c = fieldChains[k];
+    const double b = fieldBudget[k];
+    const int64_t start = chainStart[k][size_t(i)];
+    int64_t from = start;
+    if (c.at >= start && c.at <= i && c.budget == b && c.decoder.ready()) from = c.at + 1;
+    else c.decoder.reset();
+    c.at = -1;  // stays invalid if anything below throws
+    const FieldInfo& f = header().fields[k];
+    const size_t count = size_t(f.association == Association::Point ? header().numPoints : header().numCells) *
+                         size_t(f.components);
+    for (int64_t j = from; j <= i; ++j) {
+      const FrameRecord& r = record(j);
+      const FieldEntry& e = r.fields[k];
+      const std::string where = fieldWhere(j, k);
+      if (e.kind != FieldEntry::Unchanged) read([&] { file->readFramePart(size_t(j), r.fieldOffset(k), e.size, e.crc, c.bytes, where); });
+      const size_t cut = e.wavelet() && b > 0 ? std::min<size_t>(e.size, size_t(std::floor(b * double(count) / 8.0)))
+                                              : size_t(e.size);
+      c.decoder.apply(e, c.bytes.data(), cut, where);
+    }
+    c.at = i;
+    c.budget = b;
   }
 
   size_t cutFor(int64_t i, const Budget& b) const {
@@ -124,7 +186,7 @@ struct Decoder::Impl {
   void decodeStreamInto(int64_t i, size_t cut, size_t chainCut, std::vector<uint8_t>& payload,
                         std::vector<double>& values, std::vector<double>& chainValues) const {
     const FrameRecord& r = record(i);
-    file->readFrame(size_t(i), payload);
+    readGeometry(i, payload);
     values.resize(model.numCoefficients());
     chainValues.resize(model.numCoefficients());
     const size_t end = std::min(std::max(cut, chainCut), size_t(r.geometryBytes));
@@ -137,6 +199,13 @@ struct Decoder::Impl {
     const size_t otherCut = cut == end ? chainCut : cut;
     BitplaneDecoder::decode(payload.data(), end, r.maxAbs, model.layout, display.data(), {otherCut},
                             [&](size_t, const double* v) { std::copy(v, v + other.size(), other.begin()); });
+  }
+
+  void readGeometry(int64_t i, std::vector<uint8_t>& payload) const {
+    const FrameRecord& r = record(i);
+    file->checkFrameSection(size_t(i));
+    file->readFramePart(size_t(i), 0, r.geometryBytes, r.geometryCrc, payload,
+                        "section FRAM of time step " + std::to_string(i) + ": geometry");
   }
 
   void resetReference(int64_t i) {
@@ -165,7 +234,7 @@ struct Decoder::Impl {
     if (start == k) chainDrift = false;
     for (int64_t j0 = start; j0 < i; j0 += kChainBatch) {
       const int64_t n = std::min(i - j0, kChainBatch);
-      for (int64_t t = 0; t < n; ++t) file->readFrame(size_t(j0 + t), batchPayload[size_t(t)]);
+      for (int64_t t = 0; t < n; ++t) readGeometry(j0 + t, batchPayload[size_t(t)]);
       std::vector<std::string> errors(static_cast<size_t>(n));
 #pragma omp parallel for schedule(static, 1) if (n > 1)
       for (int64_t t = 0; t < n; ++t) {
@@ -202,6 +271,16 @@ void Decoder::open(const std::string& path) {
   fresh.file.reset(new AwcFileReader(path));
   for (const FrameRecord& r : fresh.file->frames()) fresh.times.push_back(r.time);
   if (fresh.times.empty()) throw Error(path + ": section INDX: the file has no frames");
+  const size_t numFields = fresh.file->header().fields.size();
+  fresh.selected.assign(numFields, true);
+  fresh.fieldBudget.assign(numFields, 0.0);
+  fresh.chainStart.assign(numFields, std::vector<int32_t>(fresh.times.size(), 0));
+  for (size_t k = 0; k < numFields; ++k)
+    for (size_t i = 0; i < fresh.times.size(); ++i) {
+      const FieldEntry::Kind kind = fresh.file->frames()[i].fields[k].kind;
+      const bool starts = kind == FieldEntry::Lossless || kind == FieldEntry::WaveletIntra || kind == FieldEntry::QuantizedIntra;
+      fresh.chainStart[k][i] = starts || i == 0 ? int32_t(i) : fresh.chainStart[k][i - 1];
+    }
   *impl_ = std::move(fresh);
 }
 
@@ -240,10 +319,85 @@ const PolygonCells& Decoder::cells() {
   impl_->loadStatic();
   return impl_->cells;
 }
-const std::vector<DataArray>& Decoder::staticArrays() {
+const std::vector<FieldInfo>& Decoder::fields() const {
   impl_->requireOpen();
-  impl_->loadStatic();
-  return impl_->staticArrays;
+  return impl_->header().fields;
+}
+
+void Decoder::setFieldSelection(const std::vector<bool>& selected) {
+  impl_->requireOpen();
+  if (selected.size() != impl_->selected.size())
+    throw Error("decoder: the field selection has " + std::to_string(selected.size()) + " flags, the file " +
+                std::to_string(impl_->selected.size()) + " arrays");
+  impl_->selected = selected;
+}
+
+void Decoder::setFieldBudget(size_t k, double bitsPerValue) {
+  impl_->requireOpen();
+  if (k >= impl_->fieldBudget.size()) throw Error("decoder: no array " + std::to_string(k));
+  if (!(bitsPerValue >= 0) || !std::isfinite(bitsPerValue)) throw Error("decoder: invalid array budget");
+  impl_->fieldBudget[k] = bitsPerValue;
+}
+
+FieldReport Decoder::storedField(int64_t i, size_t k) const {
+  impl_->requireOpen();
+  if (i < 0 || i >= numFrames() || k >= impl_->fieldBudget.size()) throw Error("decoder: no such frame or array");
+  const FieldEntry& e = impl_->record(i).fields[k];
+  FieldReport r;
+  r.kind = e.kind == FieldEntry::Unchanged ? 'U' : e.kind == FieldEntry::Lossless ? 'L' : e.wavelet() ? 'W' : 'Q';
+  r.bytesStored = e.size;
+  r.range = e.range;
+  r.maxErrorBound = e.bound;
+  r.maxError = e.maxError;
+  r.rmse = e.rmse;
+  return r;
+}
+
+void Decoder::arrays(int64_t i, DecodedFrame& out) {
+  Impl& s = *impl_;
+  s.requireOpen();
+  if (i < 0 || i >= numFrames())
+    throw Error(s.file->path() + ": no time step " + std::to_string(i) + " (the file has " +
+                std::to_string(numFrames()) + ")");
+  s.loadStatic();
+  std::vector<size_t> chosen;
+  size_t work = 0;  // values to decode; a thread team costs more than small arrays do
+  for (size_t k = 0; k < s.selected.size(); ++k)
+    if (s.selected[k]) {
+      chosen.push_back(k);
+      const FieldInfo& f = s.header().fields[k];
+      work += size_t(f.association == Association::Point ? numPoints() : numCells()) * size_t(f.components);
+    }
+  std::vector<std::string> errors(chosen.size());
+#pragma omp parallel for schedule(dynamic, 1) if (chosen.size() > 1 && work >= 65536)
+  for (size_t j = 0; j < chosen.size(); ++j) {
+    try {
+      s.decodeField(chosen[j], i, [&](auto readPart) {
+        std::string failed;  // an exception must not leave the critical section
+#pragma omp critical(awc_decoder_file)
+        {
+          try {
+            readPart();
+          } catch (const std::exception& e) {
+            failed = e.what();
+          }
+        }
+        if (!failed.empty()) throw Error(failed);
+      });
+    } catch (const std::exception& e) {
+      errors[j] = e.what();
+    }
+  }
+  for (const std::string& e : errors)
+    if (!e.empty()) throw Error(e);
+  out.arrays.resize(chosen.size());
+  out.fieldReports.resize(chosen.size());
+  for (size_t j = 0; j < chosen.size(); ++j) {
+    s.fieldChains[chosen[j]].decoder.output(out.arrays[j]);
+    out.fieldReports[j] = s.fieldChains[chosen[j]].decoder.report();
+  }
+
+  out.time = s.record(i).time;
 }
 
 DecodedFrame Decoder::frame(int64_t i, const Budget& budget) {
@@ -315,10 +469,7 @@ void Decoder::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
                   ": decoded positions are not finite (file corrupted)");
     }
 
-  // Arrays travel after the geometry stream.
-  ByteReader ar(s.payload.data() + r.geometryBytes, s.payload.size() - r.geometryBytes,
-                s.file->path() + ": section FRAM of time step " + std::to_string(i));
-  out.arrays = readArrays(ar, numPoints(), numCells());
+  arrays(i, out);
 
   // Advance the chain to this frame (its reference cut, or the budget below
   // it); at equal cuts the display coefficients are the chain's.

@@ -4,6 +4,9 @@
 #include "awc/Encoder.h"
 
 #include "AwcFile.h"
+#include "Crc32.h"
+#include "FieldCoder.h"
+#include "FieldTransform.h"
 #include "ParametricGeometry.h"
 #include "SequenceModel.h"
 #include "StaticCodec.h"
@@ -15,8 +18,24 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 namespace awc {
+
+FieldCoding codingFor(const EncoderOptions& o, const FieldInfo& f) {
+  if (!isFloatingPoint(f.type)) return FieldCoding{FieldMode::Lossless, 0};
+  for (const NamedFieldCoding& n : o.arrayCodings)
+    if (n.name == f.name && (n.anyAssociation || n.association == f.association)) return n.coding;
+  return o.arrays;
+}
+
+namespace {
+
+std::string arrayWhere(const FieldInfo& f) {
+  return std::string(f.association == Association::Point ? "point" : "cell") + " array '" + f.name + "'";
+}
+
+} // namespace
 
 struct Encoder::Impl {
   EncoderOptions options;
@@ -29,6 +48,11 @@ struct Encoder::Impl {
   bool finished = false;
   // Reference (the previous frame as the decoder reconstructs it) and scratch.
   std::vector<double> refBase, refDet, base, det, coef, values, recBase, recDet, positions;
+  // Fields: one transform per component count (they share the geometry's
+  // stencils), one encoder per declared array.
+  std::map<int, std::unique_ptr<FieldTransform>> fieldTransforms;
+  std::vector<FieldEncoder> fieldEncoders;
+  std::vector<const DataArray*> frameArrays;
 
   std::string where(size_t frame, double time) const {
     return "time step " + std::to_string(frame) + " (t = " + std::to_string(time) + ")";
@@ -57,7 +81,7 @@ Encoder::Encoder() : impl_(new Impl) {}
 Encoder::~Encoder() = default;
 
 void Encoder::open(const std::string& path, const double* firstFrame, int64_t numPoints, const PolygonCells& cells,
-                   const EncoderOptions& options, const std::vector<DataArray>& staticArrays) {
+                   const EncoderOptions& options, const std::vector<FieldInfo>& fields) {
   Impl& s = *impl_;
   if (s.writer) throw Error("encoder: already open");
   const EncoderOptions& o = options;
@@ -69,6 +93,8 @@ void Encoder::open(const std::string& path, const double* firstFrame, int64_t nu
   if (!(o.referenceBitsPerVertex >= 0) || !std::isfinite(o.referenceBitsPerVertex))
     throw Error("encoder options: ReferenceBitsPerVertex must be >= 0");
   if (o.truncationPoints < 1 || o.truncationPoints > 64) throw Error("encoder options: truncation points must be 1..64");
+  validateFieldCoding(o.arrays, "encoder options: default array coding");
+  for (const NamedFieldCoding& n : o.arrayCodings) validateFieldCoding(n.coding, "encoder options: array '" + n.name + "'");
   s.options = o;
   s.V = numPoints;
 
@@ -85,7 +111,18 @@ void Encoder::open(const std::string& path, const double* firstFrame, int64_t nu
     throw Error("first frame: " + std::to_string(numPoints - used) + " of the " + std::to_string(numPoints) +
                 " points are in no cell; AWC compresses surfaces and keeps at most " +
                 std::to_string(maxPointsFor(used) - used) + " unused points");
-  for (const DataArray& a : staticArrays) validateArray(a, numPoints, s.numCells, "static arrays");
+  std::vector<FieldInfo> table;
+  for (const FieldInfo& f : fields) {
+    const std::string where = "arrays: " + arrayWhere(f);
+    if (f.name.empty()) throw Error("arrays: an array has no name");
+    if (f.components < 1 || f.components > 1024)
+      throw Error(where + " has " + std::to_string(f.components) + " components");
+    for (const FieldInfo& g : table)
+      if (g.name == f.name && g.association == f.association) throw Error(where + " is declared twice");
+    FieldInfo t = f;
+    t.coding = codingFor(o, f);
+    table.push_back(std::move(t));
+  }
   StaticPart sp;
   sp.quantizer = ParametricQuantizer::fit(firstFrame, numPoints, o.parametricBits);
   const std::vector<int64_t> q = sp.quantizer.quantize(firstFrame, numPoints);
@@ -95,7 +132,6 @@ void Encoder::open(const std::string& path, const double* firstFrame, int64_t nu
   sp.quadSplits = mesh.quadSplits();
   sp.geometry = encodeParametricGeometry(q, mesh, hierarchy, o.parametricBits);
   sp.hierarchyRecord = hierarchy.serialize();
-  sp.arrays = staticArrays;
 
   // Header: bounds of the original first frame.
   SequenceHeader& h = s.header;
@@ -111,6 +147,7 @@ void Encoder::open(const std::string& path, const double* firstFrame, int64_t nu
   double d2 = 0;
   for (int k = 0; k < 3; ++k) d2 += (h.boundsMax[k] - h.boundsMin[k]) * (h.boundsMax[k] - h.boundsMin[k]);
   h.diagonal = d2 > 0 ? std::sqrt(d2) : 1.0;
+  h.fields = table;
 
   s.model = makeSequenceModel(std::move(mesh), std::move(hierarchy), o.weights, o.contexts);
   StaticPartSizes sizes;
@@ -134,6 +171,21 @@ void Encoder::open(const std::string& path, const double* firstFrame, int64_t nu
   s.refBase.assign(nb, 0), s.refDet.assign(nd, 0), s.base.assign(nb, 0), s.det.assign(nd, 0);
   s.recBase.assign(nb, 0), s.recDet.assign(nd, 0), s.coef.assign(n, 0), s.values.assign(n, 0);
   s.positions.assign(3 * size_t(numPoints), 0);
+
+  s.fieldTransforms.clear();
+  s.fieldEncoders.clear();
+  for (const FieldInfo& f : table) {
+    const FieldTransform* t = nullptr;
+    if (f.association == Association::Point && f.coding.mode != FieldMode::Lossless) {
+      auto& slot = s.fieldTransforms[f.components];
+      if (!slot) slot.reset(new FieldTransform(&s.model.transform, f.components));
+      t = slot.get();
+    }
+    s.fieldEncoders.emplace_back(f, t, f.association == Association::Point ? numPoints : s.numCells);
+    EncodedFieldStats fs;
+    fs.info = f;
+    s.stats.fields.push_back(fs);
+  }
 }
 
 void Encoder::addFrame(double time, const double* X, const std::vector<DataArray>& arrays) {
@@ -146,7 +198,24 @@ void Encoder::addFrame(double time, const double* X, const std::vector<DataArray
     throw Error(where + ": time values must increase (previous " + std::to_string(s.records.back().time) + ")");
   for (int64_t i = 0; i < 3 * s.V; ++i)
     if (!std::isfinite(X[i])) throw Error(where + ": vertex " + std::to_string(i / 3) + " has a non-finite coordinate");
-  for (const DataArray& a : arrays) validateArray(a, s.V, s.numCells, where);
+  // Every array must be a declared field, at most once; the first frame
+  // carries them all.
+  const std::vector<FieldInfo>& table = s.header.fields;
+  s.frameArrays.assign(table.size(), nullptr);
+  for (const DataArray& a : arrays) {
+    validateArray(a, s.V, s.numCells, where);
+    size_t k = 0;
+    while (k < table.size() && !(table[k].name == a.name && table[k].association == a.association)) ++k;
+    const std::string what = where + ": " + arrayWhere(fieldInfoOf(a));
+    if (k == table.size()) throw Error(what + " was not declared when the file was opened");
+    if (s.frameArrays[k]) throw Error(what + " is given twice");
+    if (a.type != table[k].type || a.components != table[k].components)
+      throw Error(what + " changed its type or component count");
+    s.frameArrays[k] = &a;
+  }
+  if (index == 0)
+    for (size_t k = 0; k < table.size(); ++k)
+      if (!s.frameArrays[k]) throw Error(where + ": " + arrayWhere(table[k]) + " is missing from the first frame");
 
   const EncoderOptions& o = s.options;
   SequenceModel& m = s.model;
@@ -233,11 +302,19 @@ void Encoder::addFrame(double time, const double* X, const std::vector<DataArray
   s.refBase.swap(s.recBase);
   s.refDet.swap(s.recDet);
 
-  ByteWriter payload;
-  payload.raw(stream.data(), stream.size());
-  writeArrays(payload, arrays);
-  rec.payloadSize = payload.bytes().size();
-  rec.offset = s.writer->writeSection("FRAM", payload.bytes());
+  rec.geometryCrc = crc32(stream.data(), stream.size());
+  std::vector<uint8_t> payload = std::move(stream);
+  for (size_t k = 0; k < table.size(); ++k) {
+    const FieldEntry e = s.fieldEncoders[k].encode(s.frameArrays[k], intra, payload, where + ": " + arrayWhere(table[k]));
+    rec.fields.push_back(e);
+    EncodedFieldStats& fs = s.stats.fields[k];
+    fs.bytes += e.size;
+    (e.kind == FieldEntry::Unchanged ? fs.unchangedFrames : e.lossy() ? fs.lossyFrames : fs.losslessFrames) += 1;
+    fs.maxError = std::max(fs.maxError, double(e.maxError));
+    fs.maxBound = std::max(fs.maxBound, double(e.bound));
+  }
+  rec.payloadSize = payload.size();
+  rec.offset = s.writer->writeSection("FRAM", payload);
   s.records.push_back(std::move(rec));
 }
 

@@ -66,51 +66,22 @@ void validateArray(const DataArray& a, int64_t numPoints, int64_t numCells, cons
     throw Error(where + ": array '" + a.name + "' byte size does not match its shape");
 }
 
-void writeArrays(ByteWriter& w, const std::vector<DataArray>& arrays) {
-  w.varint(arrays.size());
-  for (const DataArray& a : arrays) {
-    w.string(a.name);
-    w.u8(uint8_t(a.association));
-    w.u8(uint8_t(a.type));
-    w.varint(uint64_t(a.components));
-    w.varint(uint64_t(a.tuples));
-    // Byte shuffle: byte k of every value together, so exponents and high
-    // bytes of floats line up for zstd.
-    const size_t size = size_t(valueTypeSize(a.type)), count = a.bytes.size() / size;
-    std::vector<uint8_t> shuffled(a.bytes.size());
-    for (size_t i = 0; i < count; ++i)
-      for (size_t k = 0; k < size; ++k) shuffled[k * count + i] = a.bytes[i * size + k];
-    const auto z = zstdPack(shuffled, 3);
-    w.varint(z.size());
-    w.raw(z.data(), z.size());
-  }
+std::vector<uint8_t> shuffleZstd(const std::vector<uint8_t>& values, size_t size) {
+  const size_t count = values.size() / size;
+  std::vector<uint8_t> shuffled(values.size());
+  for (size_t i = 0; i < count; ++i)
+    for (size_t k = 0; k < size; ++k) shuffled[k * count + i] = values[i * size + k];
+  return zstdPack(shuffled, 3);
 }
 
-std::vector<DataArray> readArrays(ByteReader& r, int64_t numPoints, int64_t numCells) {
-  const size_t n = size_t(r.varint(1 << 16, "array count"));
-  std::vector<DataArray> arrays;
-  for (size_t k = 0; k < n; ++k) {
-    DataArray a;
-    a.name = r.string();
-    const uint8_t assoc = r.u8(), type = r.u8();
-    if (assoc > 1 || type > uint8_t(ValueType::Float64)) throw Error(r.what() + ": array with unknown type");
-    a.association = Association(assoc);
-    a.type = ValueType(type);
-    a.components = int32_t(r.varint(1024, "array components"));
-    const int64_t limit = a.association == Association::Point ? numPoints : numCells;
-    a.tuples = int64_t(r.varint(uint64_t(limit), "array tuples"));
-    const size_t bytes = size_t(a.tuples) * size_t(a.components) * size_t(valueTypeSize(a.type));
-    const size_t zn = size_t(r.varint(r.remaining(), "array size"));
-    const auto shuffled = zstdUnpack(r.raw(zn), zn, bytes, r.what() + ": array '" + a.name + "'");
-    if (shuffled.size() != bytes) throw Error(r.what() + ": array '" + a.name + "' has the wrong size");
-    const size_t size = size_t(valueTypeSize(a.type)), count = bytes / size;
-    a.bytes.resize(bytes);
-    for (size_t i = 0; i < count; ++i)
-      for (size_t kk = 0; kk < size; ++kk) a.bytes[i * size + kk] = shuffled[kk * count + i];
-    validateArray(a, numPoints, numCells, r.what());
-    arrays.push_back(std::move(a));
-  }
-  return arrays;
+std::vector<uint8_t> unshuffleZstd(const uint8_t* data, size_t n, size_t bytes, size_t size, const std::string& what) {
+  const auto shuffled = zstdUnpack(data, n, bytes, what);
+  if (shuffled.size() != bytes) throw Error(what + ": lossless values have the wrong size (file corrupted)");
+  const size_t count = bytes / size;
+  std::vector<uint8_t> values(bytes);
+  for (size_t i = 0; i < count; ++i)
+    for (size_t k = 0; k < size; ++k) values[i * size + k] = shuffled[k * count + i];
+  return values;
 }
 
 } // namespace awc

@@ -22,9 +22,12 @@ PolygonCells readCells(ByteReader& r, int64_t numPoints, int64_t numCells);
 void writeBits(ByteWriter& w, const std::vector<uint8_t>& bits);
 std::vector<uint8_t> readBits(ByteReader& r, size_t maxCount);
 
-// Arrays: tuples must be numPoints (point data) or numCells (cell data).
-void writeArrays(ByteWriter& w, const std::vector<DataArray>& arrays);
-std::vector<DataArray> readArrays(ByteReader& r, int64_t numPoints, int64_t numCells);
+// Lossless array values: byte k of every value together (exponents and high
+// bytes of floats line up), then zstd.  unshuffleZstd refuses anything but
+// exactly `bytes` bytes of output.
+std::vector<uint8_t> shuffleZstd(const std::vector<uint8_t>& values, size_t typeSize);
+std::vector<uint8_t> unshuffleZstd(const uint8_t* data, size_t size, size_t bytes, size_t typeSize,
+                                   const std::string& what);
 
 // Checks an array the user hands in before it is written.
 void validateArray(const DataArray& a, int64_t numPoints, int64_t numCells, const std::string& where);

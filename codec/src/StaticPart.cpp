@@ -22,9 +22,6 @@ std::vector<uint8_t> encodeStaticPart(const StaticPart& s, StaticPartSizes& size
   w.raw(s.hierarchyRecord.data(), s.hierarchyRecord.size());
   sizes.geometry = s.geometry.size();
   sizes.hierarchy = s.hierarchyRecord.size();
-  const size_t before = w.bytes().size();
-  writeArrays(w, s.arrays);
-  sizes.arrays = w.bytes().size() - before;
   return std::move(w.bytes());
 }
 
@@ -49,7 +46,7 @@ StaticPart decodeStaticPart(const uint8_t* data, size_t size, int64_t numPoints,
   const size_t h = size_t(r.varint(r.remaining(), "hierarchy size"));
   const uint8_t* hp = r.raw(h);
   s.hierarchyRecord.assign(hp, hp + h);
-  s.arrays = readArrays(r, numPoints, numCells);
+  if (r.remaining() != 0) throw Error("section STAT: trailing bytes");
   return s;
 }
 

@@ -2,7 +2,6 @@
 #pragma once
 
 #include "ParametricGeometry.h"
-#include "awc/DataArray.h"
 #include "awc/TriangleMesh.h"
 
 #include <cstdint>
@@ -17,11 +16,10 @@ struct StaticPart {
   ParametricQuantizer quantizer;
   std::vector<uint8_t> geometry;         // coded parametric frame
   std::vector<uint8_t> hierarchyRecord;  // ProgressiveHierarchy::serialize()
-  std::vector<DataArray> arrays;         // static point/cell data
 };
 
 struct StaticPartSizes {
-  uint64_t connectivity = 0, geometry = 0, hierarchy = 0, arrays = 0;
+  uint64_t connectivity = 0, geometry = 0, hierarchy = 0;
 };
 
 std::vector<uint8_t> encodeStaticPart(const StaticPart& s, StaticPartSizes& sizes);

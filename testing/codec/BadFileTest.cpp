@@ -19,8 +19,24 @@ std::vector<uint8_t> smallFile(const awc_test::TempDir& dir) {
   awc::EncoderOptions o;
   o.bitsPerVertex = 3;
   const std::string path = dir.file("good.awc");
-  e.open(path, s.frames[0].data(), s.mesh.numPoints(), s.mesh.cells, o);
-  for (size_t f = 0; f < s.frames.size(); ++f) e.addFrame(s.times[f], s.frames[f].data());
+  // One array of each coding: wavelet (point), quantized (cell), lossless.
+  const int64_t V = s.mesh.numPoints(), C = s.mesh.cells.numCells();
+  awc::DataArray p{"p", awc::Association::Point, awc::ValueType::Float32, 1, V, {}};
+  awc::DataArray c{"c", awc::Association::Cell, awc::ValueType::Float64, 1, C, {}};
+  awc::DataArray n{"n", awc::Association::Point, awc::ValueType::Int16, 1, V, {}};
+  e.open(path, s.frames[0].data(), V, s.mesh.cells, o, {awc::fieldInfoOf(p), awc::fieldInfoOf(c), awc::fieldInfoOf(n)});
+  for (size_t f = 0; f < s.frames.size(); ++f) {
+    const size_t nv0 = size_t(V), nc0 = size_t(C);
+    std::vector<float> pv(nv0);
+    std::vector<double> cv(nc0);
+    std::vector<int16_t> nv(nv0);
+    for (size_t k = 0; k < pv.size(); ++k) pv[k] = float(s.frames[f][3 * k + 2]), nv[k] = int16_t(k * f);
+    for (size_t k = 0; k < cv.size(); ++k) cv[k] = std::cos(0.2 * double(k * (f + 1)));
+    p.bytes.assign(reinterpret_cast<uint8_t*>(pv.data()), reinterpret_cast<uint8_t*>(pv.data() + pv.size()));
+    c.bytes.assign(reinterpret_cast<uint8_t*>(cv.data()), reinterpret_cast<uint8_t*>(cv.data() + cv.size()));
+    n.bytes.assign(reinterpret_cast<uint8_t*>(nv.data()), reinterpret_cast<uint8_t*>(nv.data() + nv.size()));
+    e.addFrame(s.times[f], s.frames[f].data(), {p, c, n});
+  }
   e.finish();
   std::ifstream in(path, std::ios::binary);
   return std::vector<uint8_t>((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -40,6 +56,7 @@ std::string openAndDecode(const std::string& path) {
       const auto fr = d.frame(i);
       for (double x : fr.positions)
         if (!std::isfinite(x)) return "NON-FINITE OUTPUT";
+      if (fr.arrays.size() != 3) return "ARRAYS MISSING";
     }
   } catch (const awc::Error& e) {
     return e.what();
@@ -90,19 +107,21 @@ TEST(BadFile, ForeignEmptyMissingAndNewerFiles) {
   EXPECT_NE(openAndDecode(dir.file("foreign.awc")).find("not an AWC file"), std::string::npos);
   EXPECT_NE(openAndDecode(dir.file("missing.awc")).find("cannot open"), std::string::npos);
   auto newer = smallFile(dir);
-  newer[8] = 3;  // major version 3
+  newer[8] = 4;  // major version 4
   write(dir.file("newer.awc"), newer);
   const std::string m = openAndDecode(dir.file("newer.awc"));
-  EXPECT_NE(m.find("version 3"), std::string::npos) << m;
+  EXPECT_NE(m.find("version 4"), std::string::npos) << m;
   EXPECT_NE(m.find("newer"), std::string::npos) << m;
-  // Version 1 (an index layout of the development versions) is refused by
-  // name, not misread.
-  auto older = smallFile(dir);
-  older[8] = 1;
-  write(dir.file("older.awc"), older);
-  const std::string o = openAndDecode(dir.file("older.awc"));
-  EXPECT_NE(o.find("version 1"), std::string::npos) << o;
-  EXPECT_NE(o.find("encode the series again"), std::string::npos) << o;
+  // Versions 1 and 2 (earlier layouts: arrays in STAT, no array entries in
+  // INDX) are refused by name, not misread.
+  for (uint8_t version : {1, 2}) {
+    auto older = smallFile(dir);
+    older[8] = version;
+    write(dir.file("older.awc"), older);
+    const std::string o = openAndDecode(dir.file("older.awc"));
+    EXPECT_NE(o.find("version " + std::to_string(version)), std::string::npos) << o;
+    EXPECT_NE(o.find("encode the series again"), std::string::npos) << o;
+  }
 }
 
 TEST(BadFile, ANewerMinorVersionIsRead) {

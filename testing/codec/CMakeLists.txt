@@ -7,6 +7,7 @@ add_executable(awc_codec_tests
   RangeCoderTest.cpp
   BitplaneCoderTest.cpp
   SequenceCodecTest.cpp
+  FieldCodecTest.cpp
   BadFileTest.cpp
 )
 target_link_libraries(awc_codec_tests PRIVATE AWC::awc GTest::gtest GTest::gtest_main)

@@ -23,10 +23,10 @@ using awc_test::TempDir;
 namespace {
 
 awc::EncoderStats encode(const Sequence& s, const std::string& path, const EncoderOptions& o,
-                         const std::vector<awc::DataArray>& staticArrays = {},
+                         const std::vector<awc::FieldInfo>& fields = {},
                          const std::vector<std::vector<awc::DataArray>>& frameArrays = {}) {
   Encoder e;
-  e.open(path, s.frames[0].data(), s.mesh.numPoints(), s.mesh.cells, o, staticArrays);
+  e.open(path, s.frames[0].data(), s.mesh.numPoints(), s.mesh.cells, o, fields);
   for (size_t f = 0; f < s.frames.size(); ++f)
     e.addFrame(s.times[f], s.frames[f].data(), frameArrays.empty() ? std::vector<awc::DataArray>{} : frameArrays[f]);
   return e.finish();
@@ -338,24 +338,29 @@ TEST(SequenceCodec, CellsArraysAndTimesRoundTripExactly) {
   for (int32_t c = 0; c < C; ++c)
     id.bytes.insert(id.bytes.end(), reinterpret_cast<uint8_t*>(&c), reinterpret_cast<uint8_t*>(&c) + 4);
   std::vector<std::vector<awc::DataArray>> perFrame;
+  awc::DataArray vel{"Velocity", awc::Association::Point, awc::ValueType::Float64, 3, V, {}};
   for (size_t f = 0; f < s.frames.size(); ++f) {
-    awc::DataArray vel{"Velocity", awc::Association::Point, awc::ValueType::Float64, 3, V, {}};
     const auto* b = reinterpret_cast<const uint8_t*>(s.frames[f].data());
     vel.bytes.assign(b, b + 24 * V);
-    perFrame.push_back({vel});
+    // CellId only in the first frame: later frames keep its values.
+    perFrame.push_back(f == 0 ? std::vector<awc::DataArray>{id, vel} : std::vector<awc::DataArray>{vel});
   }
-  encode(s, dir.file("arrays.awc"), {}, {id}, perFrame);
+  EncoderOptions o;
+  o.arrays.mode = awc::FieldMode::Lossless;
+  encode(s, dir.file("arrays.awc"), o, {awc::fieldInfoOf(id), awc::fieldInfoOf(vel)}, perFrame);
   Decoder d;
   d.open(dir.file("arrays.awc"));
   EXPECT_EQ(d.cells().offsets, s.mesh.cells.offsets);
   EXPECT_EQ(d.cells().connectivity, s.mesh.cells.connectivity);
-  ASSERT_EQ(d.staticArrays().size(), 1u);
-  EXPECT_TRUE(d.staticArrays()[0] == id);
+  ASSERT_EQ(d.fields().size(), 2u);
+  EXPECT_EQ(d.fields()[0].coding.mode, awc::FieldMode::Lossless);
   EXPECT_EQ(d.times(), s.times);
   for (int64_t i = 0; i < d.numFrames(); ++i) {
     const auto fr = d.frame(i);
-    ASSERT_EQ(fr.arrays.size(), 1u);
-    EXPECT_TRUE(fr.arrays[0] == perFrame[size_t(i)][0]);
+    ASSERT_EQ(fr.arrays.size(), 2u);
+    EXPECT_TRUE(fr.arrays[0] == id);
+    EXPECT_TRUE(fr.arrays[1] == perFrame[size_t(i)].back());
+    EXPECT_EQ(fr.fieldReports[1].maxErrorBound, 0.0);
   }
 }
 

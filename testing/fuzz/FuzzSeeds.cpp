@@ -1,5 +1,6 @@
 // Writes small valid .awc files as the fuzzer's seed corpus: I- and P-frames,
-// quads and triangles, static and per-frame arrays.
+// quads and triangles, integer (lossless) arrays, lossy point arrays
+// (wavelet streams) and lossy cell arrays (quantized).
 #include "awc/Encoder.h"
 
 #include <cmath>
@@ -33,14 +34,19 @@ void write(const std::string& path, int nx, int ny, bool quads, awc::FrameMode m
   o.keyframeInterval = 3;
   const int64_t V = int64_t(nx) * ny;
   awc::DataArray id{"id", awc::Association::Point, awc::ValueType::Int32, 1, V, std::vector<uint8_t>(4 * V, 7)};
+  awc::DataArray t{"t", awc::Association::Cell, awc::ValueType::Float32, 1, cells.numCells(), {}};
+  awc::DataArray v{"v", awc::Association::Point, awc::ValueType::Float32, 3, V, {}};
   awc::Encoder e;
-  e.open(path, p.data(), V, cells, o, {id});
+  e.open(path, p.data(), V, cells, o, {awc::fieldInfoOf(id), awc::fieldInfoOf(t), awc::fieldInfoOf(v)});
   for (int f = 0; f < frames; ++f) {
     std::vector<double> q = p;
     for (size_t k = 2; k < q.size(); k += 3) q[k] += 0.05 * f * q[k - 2];
-    awc::DataArray t{"t", awc::Association::Cell, awc::ValueType::Float32, 1, cells.numCells(),
-                     std::vector<uint8_t>(4 * size_t(cells.numCells()), uint8_t(f))};
-    e.addFrame(0.5 * f, q.data(), {t});
+    std::vector<float> tv(size_t(cells.numCells())), vv(3 * size_t(V));
+    for (size_t c = 0; c < tv.size(); ++c) tv[c] = float(std::sin(0.3 * double(c) + f));
+    for (size_t k = 0; k < vv.size(); ++k) vv[k] = float(q[k] * q[k] + 0.1 * f);
+    t.bytes.assign(reinterpret_cast<uint8_t*>(tv.data()), reinterpret_cast<uint8_t*>(tv.data() + tv.size()));
+    v.bytes.assign(reinterpret_cast<uint8_t*>(vv.data()), reinterpret_cast<uint8_t*>(vv.data() + vv.size()));
+    e.addFrame(0.5 * f, q.data(), f == 0 ? std::vector<awc::DataArray>{id, t, v} : std::vector<awc::DataArray>{t, v});
   }
   e.finish();
 }

@@ -8,6 +8,7 @@
 
 #include "awc/DataArray.h"
 #include "awc/EncoderOptions.h"
+#include "awc/FieldCoding.h"
 #include "awc/TriangleMesh.h"
 
 #include <memory>
@@ -32,7 +33,10 @@ struct Budget {
 struct DecodedFrame {
   double time = 0;
   std::vector<double> positions;  // 3 * numPoints
-  std::vector<DataArray> arrays;  // the frame's time-varying arrays
+  // The selected arrays (all by default), in the order of fields(), and
+  // what the decoder knows of each one's error in this frame.
+  std::vector<DataArray> arrays;
+  std::vector<FieldReport> fieldReports;
   uint32_t bytesUsed = 0;
   double bitsPerVertex = 0;       // geometry bits read per vertex
   // Errors the encoder measured at the truncation point at or below the
@@ -66,11 +70,26 @@ public:
   char frameType(int64_t i) const;
   uint64_t fileBytes() const;
 
-  // The user's cells and static arrays (decodes the static part).
+  // The user's cells (decodes the static part).
   const PolygonCells& cells();
-  const std::vector<DataArray>& staticArrays();
+
+  // The point and cell arrays of the series, with their coding.
+  const std::vector<FieldInfo>& fields() const;
+  // Which arrays frame() decodes (one flag per field; default all): the
+  // bytes of the others are never read.
+  void setFieldSelection(const std::vector<bool>& selected);
+  // Bits per value read of field k's wavelet streams (point arrays); 0, the
+  // default, reads everything stored.  Below that the error bound is void
+  // (reported as infinity) and P-frames drift until the next I-frame.
+  void setFieldBudget(size_t k, double bitsPerValue);
+  // What the index says of field k in frame i, without decoding it
+  // (bytesRead = 0; an unchanged entry reports kind 'U').
+  FieldReport storedField(int64_t i, size_t k) const;
 
   void frame(int64_t i, const Budget& budget, DecodedFrame& out);
+  // Only the selected arrays of frame i (out.arrays, out.fieldReports and
+  // out.time; the geometry is neither read nor decoded).
+  void arrays(int64_t i, DecodedFrame& out);
   DecodedFrame frame(int64_t i, const Budget& budget = {});
 
 private:

@@ -2,10 +2,12 @@
 // the file's header.
 #pragma once
 
+#include "awc/FieldCoding.h"
 #include "awc/ProgressiveHierarchy.h"
 #include "awc/WaveletTransform.h"
 
 #include <cstdint>
+#include <vector>
 
 namespace awc {
 
@@ -43,6 +45,15 @@ struct EncoderOptions {
   ContextModel contexts = ContextModel::Parent;
   int32_t truncationPoints = 12;  // entries of each frame's truncation table
   HierarchyOptions hierarchy;
+  // Point and cell arrays: the coding of every floating-point array unless
+  // `arrayCodings` names it (integer arrays are always lossless).  The
+  // default guarantees |error| <= 1e-4 x the frame's range on every value
+  // (docs/DESIGN.md, "Fields", says why).
+  FieldCoding arrays;
+  std::vector<NamedFieldCoding> arrayCodings;
 };
+
+// The coding `o` gives an array (integer arrays: lossless).
+FieldCoding codingFor(const EncoderOptions& o, const FieldInfo& f);
 
 } // namespace awc

@@ -1,0 +1,387 @@
+#include "FieldCoder.h"
+
+#include "Crc32.h"
+#include "IntegerCoder.h"
+#include "StaticCodec.h"
+#include "awc/BitplaneCoder.h"
+#include "awc/Error.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+namespace awc {
+namespace {
+
+void toDoubles(const uint8_t* raw, ValueType t, size_t n, double* out) {
+  if (t == ValueType::Float32) {
+    for (size_t i = 0; i < n; ++i) {
+      float f;
+      std::memcpy(&f, raw + 4 * i, 4);
+      out[i] = f;
+    }
+  } else {
+    std::memcpy(out, raw, 8 * n);
+  }
+}
+
+void fromDoubles(const double* v, ValueType t, size_t n, uint8_t* raw) {
+  if (t == ValueType::Float32) {
+    for (size_t i = 0; i < n; ++i) {
+      const float f = float(v[i]);
+      std::memcpy(raw + 4 * i, &f, 4);
+    }
+  } else {
+    std::memcpy(raw, v, 8 * n);
+  }
+}
+
+// What a reader gets back: the value rounded to the array's type.
+inline double castTo(ValueType t, double v) { return t == ValueType::Float32 ? double(float(v)) : v; }
+
+// Stored bounds are promises: round up, never down.
+float up(double x) {
+  if (!(x > 0)) return 0.0f;
+  float f = float(x);
+  if (double(f) < x) f = std::nextafter(f, std::numeric_limits<float>::infinity());
+  return f;
+}
+
+bool allFinite(const double* v, size_t n) {
+  for (size_t i = 0; i < n; ++i)
+    if (!std::isfinite(v[i])) return false;
+  return true;
+}
+
+} // namespace
+
+double fieldRange(const double* v, int64_t tuples, int k) {
+  double range = 0;
+  for (int a = 0; a < k; ++a) {
+    double lo = INFINITY, hi = -INFINITY;
+    for (int64_t t = 0; t < tuples; ++t) {
+      const double x = v[size_t(t) * size_t(k) + size_t(a)];
+      if (std::isfinite(x)) lo = std::min(lo, x), hi = std::max(hi, x);
+    }
+    if (hi >= lo) range = std::max(range, hi - lo);
+  }
+  return range;
+}
+
+// ------------------------------------------------------------------ decoder
+
+FieldDecoder::FieldDecoder(const FieldInfo& info, const FieldTransform* transform, int64_t tuples)
+    : info_(info), transform_(transform), tuples_(tuples), count_(size_t(tuples) * size_t(info.components)) {}
+
+void FieldDecoder::reset() {
+  ready_ = false;
+  coefValid_ = false;
+  report_ = FieldReport{};
+}
+
+void FieldDecoder::setFromBytes(const uint8_t* raw) {
+  bytes_.assign(raw, raw + count_ * size_t(valueTypeSize(info_.type)));
+  if (isFloatingPoint(info_.type)) {
+    values_.resize(count_);
+    toDoubles(raw, info_.type, count_, values_.data());
+  }
+  coefValid_ = false;
+}
+
+const std::vector<double>& FieldDecoder::referenceCoefficients() {
+  if (!coefValid_) {
+    coef_.resize(transform_->numCoefficients());
+    transform_->analyze(values_.data(), coef_.data());
+    coefValid_ = true;
+  }
+  return coef_;
+}
+
+void FieldDecoder::apply(const FieldEntry& e, const uint8_t* data, size_t cut, const std::string& where) {
+  const bool predicted = e.kind == FieldEntry::WaveletPredicted || e.kind == FieldEntry::QuantizedPredicted;
+  if ((predicted || e.kind == FieldEntry::Unchanged) && !ready_)
+    throw Error(where + ": refers to an earlier frame that was not decoded (file corrupted)");
+  const bool floating = isFloatingPoint(info_.type);
+  if (e.lossy() && !floating) throw Error(where + ": lossy entry for an integer array (file corrupted)");
+  if (e.lossy() && e.wavelet() != (info_.association == Association::Point))
+    throw Error(where + ": entry kind does not match the array's association (file corrupted)");
+  const bool previousBelow = report_.drift || report_.bytesRead < report_.bytesStored;
+  FieldReport r;
+  switch (e.kind) {
+  case FieldEntry::Unchanged:
+    report_.bytesRead = 0;
+    report_.bytesStored = 0;
+    return;
+  case FieldEntry::Lossless: {
+    const size_t bytes = count_ * size_t(valueTypeSize(info_.type));
+    const std::vector<uint8_t> raw = unshuffleZstd(data, e.size, bytes, size_t(valueTypeSize(info_.type)), where);
+    setFromBytes(raw.data());
+    r.kind = 'L';
+    break;
+  }
+  case FieldEntry::WaveletIntra:
+  case FieldEntry::WaveletPredicted: {
+    const size_t n = transform_->numCoefficients();
+    scratch_.resize(n);
+    BitplaneDecoder::decode(data, std::min<size_t>(cut, e.size), e.scale, transform_->layout(), scratch_.data());
+    if (predicted) {
+      const std::vector<double>& ref = referenceCoefficients();
+      for (size_t i = 0; i < n; ++i) scratch_[i] += ref[i];
+    }
+    coef_.swap(scratch_);
+    values_.resize(count_);
+    transform_->synthesize(coef_.data(), values_.data());
+    for (double& v : values_) v = castTo(info_.type, v);
+    if (!allFinite(values_.data(), count_)) throw Error(where + ": decoded values are not finite (file corrupted)");
+    bytes_.resize(count_ * size_t(valueTypeSize(info_.type)));
+    fromDoubles(values_.data(), info_.type, count_, bytes_.data());
+    coefValid_ = true;
+    r.kind = 'W';
+    break;
+  }
+  case FieldEntry::QuantizedIntra:
+  case FieldEntry::QuantizedPredicted: {
+    ints_.resize(count_);
+    decodeIntegers(data, e.size, count_, ints_.data(), where);
+    if (!(e.scale > 0) || !std::isfinite(e.scale)) throw Error(where + ": bad quantizer step (file corrupted)");
+    const size_t k = size_t(info_.components);
+    scratch_.resize(count_);
+    for (size_t i = 0; i < count_; ++i) {
+      const double p = predicted ? values_[i] : (i >= k ? scratch_[i - k] : 0.0);
+      scratch_[i] = castTo(info_.type, p + double(ints_[i]) * e.scale);
+    }
+    if (!allFinite(scratch_.data(), count_)) throw Error(where + ": decoded values are not finite (file corrupted)");
+    values_.swap(scratch_);
+    bytes_.resize(count_ * size_t(valueTypeSize(info_.type)));
+    fromDoubles(values_.data(), info_.type, count_, bytes_.data());
+    coefValid_ = false;
+    r.kind = 'Q';
+    break;
+  }
+  default: throw Error(where + ": unknown entry kind (file corrupted)");
+  }
+  ready_ = true;
+  r.bytesStored = e.size;
+  r.bytesRead = uint32_t(e.wavelet() ? std::min<size_t>(cut, e.size) : e.size);
+  r.range = e.range;
+  r.maxError = e.maxError;
+  r.rmse = e.rmse;
+  r.drift = predicted && previousBelow;
+  r.maxErrorBound = e.kind == FieldEntry::Lossless ? 0.0 : double(e.bound);
+  if (r.drift || r.bytesRead < r.bytesStored) r.maxErrorBound = INFINITY;
+  report_ = r;
+}
+
+void FieldDecoder::output(DataArray& out) const {
+  out.name = info_.name;
+  out.association = info_.association;
+  out.type = info_.type;
+  out.components = info_.components;
+  out.tuples = tuples_;
+  out.bytes = bytes_;
+}
+
+// ------------------------------------------------------------------ encoder
+
+FieldEncoder::FieldEncoder(const FieldInfo& info, const FieldTransform* transform, int64_t tuples)
+    : info_(info), transform_(transform), tuples_(tuples), count_(size_t(tuples) * size_t(info.components)),
+      model_(info, transform, tuples) {}
+
+bool FieldEncoder::meets(const double* x, const double* y, double bound, double& maxErr, double& rmse) const {
+  double m = 0, s = 0;
+  for (size_t i = 0; i < count_; ++i) {
+    const double d = std::fabs(x[i] - y[i]);
+    m = std::max(m, d);
+    s += d * d;
+  }
+  maxErr = m;
+  rmse = count_ ? std::sqrt(s / double(count_)) : 0.0;
+  const bool rmseMode = info_.coding.mode == FieldMode::RelativeRmse;
+  return info_.coding.mode == FieldMode::BitsPerValue || (rmseMode ? rmse <= bound : m <= bound);
+}
+
+FieldEntry FieldEncoder::encodeLossless(const DataArray& a, std::vector<uint8_t>& out) {
+  FieldEntry e;
+  e.kind = FieldEntry::Lossless;
+  const std::vector<uint8_t> z = shuffleZstd(a.bytes, size_t(valueTypeSize(a.type)));
+  out.insert(out.end(), z.begin(), z.end());
+  e.size = uint32_t(z.size());
+  return e;
+}
+
+FieldEntry FieldEncoder::encodeWavelet(const double* x, double bound, bool predict, std::vector<uint8_t>& out) {
+  const size_t n = transform_->numCoefficients();
+  c_.resize(n);
+  transform_->analyze(x, c_.data());
+  const std::vector<double>* ref = predict ? &model_.referenceCoefficients() : nullptr;
+  if (ref)
+    for (size_t i = 0; i < n; ++i) c_[i] -= (*ref)[i];
+  const bool fixed = info_.coding.mode == FieldMode::BitsPerValue;
+  const size_t budget = fixed ? size_t(std::max(1.0, std::floor(info_.coding.target * double(count_) / 8.0))) : SIZE_MAX;
+  FieldEntry e;
+  e.kind = predict ? FieldEntry::WaveletPredicted : FieldEntry::WaveletIntra;
+  // Sizes change slowly from frame to frame: encode only up to twice the
+  // last stored size (the whole stream, 31 planes, costs far more), and
+  // bracket the search around it.  Only speed depends on this guess; every
+  // cut is verified.
+  const size_t cap = fixed || lastCut_ == 0 ? budget : 2 * lastCut_ + 64;
+  std::vector<uint8_t> stream = BitplaneEncoder::encode(c_.data(), transform_->layout(), e.scale, cap);
+
+  // The values a reader gets from the first `cut` bytes, as FieldDecoder::apply computes them.
+  trial_.resize(n);
+  trialValues_.resize(count_);
+  double maxErr = 0, rmse = 0;
+  auto probe = [&](size_t cut) {
+    BitplaneDecoder::decode(stream.data(), cut, e.scale, transform_->layout(), trial_.data());
+    if (ref)
+      for (size_t i = 0; i < n; ++i) trial_[i] += (*ref)[i];
+    transform_->synthesize(trial_.data(), trialValues_.data());
+    for (double& v : trialValues_) v = castTo(info_.type, v);
+    return meets(x, trialValues_.data(), bound, maxErr, rmse);
+  };
+  size_t hi = stream.size();
+  bool ok = probe(hi);
+  if (!ok && cap != budget && stream.size() >= cap) {
+    stream = BitplaneEncoder::encode(c_.data(), transform_->layout(), e.scale, budget);
+    hi = stream.size();
+    ok = probe(hi);
+  }
+  if (!ok) {
+    e.kind = FieldEntry::Lossless;  // the caller stores it losslessly
+    return e;
+  }
+  if (!fixed) {
+    // Bisection keeps `hi` a verified cut, so the stored cut meets the bound.
+    size_t lo = 0;
+    for (size_t guess : {lastCut_, lastCut_ - lastCut_ / 4, size_t(0)})
+      if (guess > lo && guess < hi) (probe(guess) ? hi : lo) = guess;
+    if (lo == 0 && hi > 0 && probe(0)) hi = 0;
+    while (hi - lo > 1) {
+      const size_t mid = lo + (hi - lo) / 2;
+      (probe(mid) ? hi : lo) = mid;
+    }
+    probe(hi);
+  }
+  lastCut_ = hi;
+  stream.resize(hi);
+  e.size = uint32_t(stream.size());
+  e.maxError = up(maxErr);
+  e.rmse = up(rmse);
+  out.insert(out.end(), stream.begin(), stream.end());
+  return e;
+}
+
+FieldEntry FieldEncoder::encodeQuantized(const double* x, double bound, bool predict, std::vector<uint8_t>& out) {
+  const FieldMode mode = info_.coding.mode;
+  const bool maxMode = mode == FieldMode::AbsoluteMax || mode == FieldMode::RelativeMax;
+  const size_t k = size_t(info_.components);
+  const std::vector<double>& previous = model_.values();
+  q_.resize(count_);
+  trialValues_.resize(count_);
+  double maxErr = 0, rmse = 0;
+  // Closed loop: each value is predicted from values as the reader has them.
+  auto quantize = [&](double step) {
+    for (size_t i = 0; i < count_; ++i) {
+      const double p = predict ? previous[i] : (i >= k ? trialValues_[i - k] : 0.0);
+      const double r = (x[i] - p) / step;
+      if (!(std::fabs(r) < 4e15)) return false;
+      int64_t q = std::llround(r);
+      double y = castTo(info_.type, p + double(q) * step);
+      if (maxMode && std::fabs(y - x[i]) > bound) {  // the cast pushed it out: try the neighbours
+        for (int64_t alt : {q - 1, q + 1}) {
+          const double ya = castTo(info_.type, p + double(alt) * step);
+          if (std::fabs(ya - x[i]) <= bound) {
+            q = alt, y = ya;
+            break;
+          }
+        }
+        if (std::fabs(y - x[i]) > bound) return false;
+      }
+      q_[i] = q;
+      trialValues_[i] = y;
+    }
+    return meets(x, trialValues_.data(), bound, maxErr, rmse);
+  };
+  FieldEntry e;
+  e.kind = predict ? FieldEntry::QuantizedPredicted : FieldEntry::QuantizedIntra;
+  std::vector<uint8_t> bytes;
+  bool ok = false;
+  if (mode == FieldMode::BitsPerValue) {
+    // The finest step (powers of two) whose stream fits the budget.
+    const double budget = info_.coding.target * double(count_) / 8.0;
+    const double range = std::max(fieldRange(x, tuples_, info_.components), 1e-300);
+    for (int p = -40; p <= 4 && !ok; ++p) {
+      const double step = range * std::ldexp(1.0, p);
+      if (!quantize(step)) continue;
+      bytes = encodeIntegers(q_.data(), count_);
+      e.scale = step;
+      ok = double(bytes.size()) <= budget || p == 4;
+    }
+  } else {
+    // Max modes: half-width just under the bound; RMSE: a uniform
+    // quantizer's RMSE is step / sqrt(12).  Halve the step until verified.
+    double step = maxMode ? 2.0 * bound * (1.0 - 1.0 / 4096.0) : std::sqrt(12.0) * bound;
+    for (int attempt = 0; attempt < 8 && !ok && step > 0; ++attempt, step *= 0.5) {
+      if (!quantize(step)) continue;
+      e.scale = step;
+      bytes = encodeIntegers(q_.data(), count_);
+      ok = true;
+    }
+  }
+  if (!ok) {
+    e.kind = FieldEntry::Lossless;
+    return e;
+  }
+  e.size = uint32_t(bytes.size());
+  e.maxError = up(maxErr);
+  e.rmse = up(rmse);
+  out.insert(out.end(), bytes.begin(), bytes.end());
+  return e;
+}
+
+FieldEntry FieldEncoder::encode(const DataArray* a, bool intra, std::vector<uint8_t>& out, const std::string& where) {
+  FieldEntry e;
+  const size_t start = out.size();
+  const FieldMode mode = info_.coding.mode;
+  const bool lossy = mode != FieldMode::Lossless && isFloatingPoint(info_.type);
+  if (!a) {
+    if (!model_.ready()) throw Error(where + ": missing from the first frame");
+    e.kind = FieldEntry::Unchanged;
+  } else if (model_.ready() && (!lossy || !intra) && a->bytes == previous_) {
+    e.kind = FieldEntry::Unchanged;  // the same values as the previous frame
+  } else if (!lossy) {
+    e = encodeLossless(*a, out);
+  } else {
+    x_.resize(count_);
+    toDoubles(a->bytes.data(), info_.type, count_, x_.data());
+    if (!allFinite(x_.data(), count_)) {
+      e = encodeLossless(*a, out);  // NaN / Inf are kept exactly
+    } else {
+      const double range = fieldRange(x_.data(), tuples_, info_.components);
+      double bound = info_.coding.target;
+      if (mode == FieldMode::RelativeMax || mode == FieldMode::RelativeRmse) bound *= range;
+      if (mode == FieldMode::BitsPerValue) bound = INFINITY;
+      // Predict from the previous frame where its reconstruction is usable.
+      const bool predict = !intra && model_.ready() && allFinite(model_.values().data(), model_.values().size());
+      e = info_.association == Association::Point ? encodeWavelet(x_.data(), bound, predict, out)
+                                                  : encodeQuantized(x_.data(), bound, predict, out);
+      if (e.kind == FieldEntry::Lossless) {
+        out.resize(start);
+        e = encodeLossless(*a, out);
+      } else {
+        e.range = float(range);
+        // The promise: the target for max modes, else the measured max error.
+        e.bound = mode == FieldMode::AbsoluteMax || mode == FieldMode::RelativeMax
+                    ? std::max(up(bound), e.maxError)
+                    : e.maxError;
+      }
+    }
+  }
+  if (a) previous_ = a->bytes;
+  e.crc = crc32(out.data() + start, out.size() - start);
+  model_.apply(e, out.data() + start, e.size, where);
+  return e;
+}
+
+} // namespace awc

@@ -1,0 +1,113 @@
+// FieldEncoder / FieldDecoder: one point or cell array across the frames of
+// a series.  Each frame's values become one entry: unchanged, lossless
+// (byte-shuffled zstd), a wavelet stream (point arrays: FieldTransform on the
+// geometry's hierarchy, then the embedded bit-plane coder; I or P against
+// the previous reconstruction) or quantized residuals (cell arrays:
+// closed-loop uniform quantization against the previous cell or the
+// previous frame, then IntegerCoder).
+//
+// The encoder holds a FieldDecoder of its own and feeds it every entry it
+// writes, so its references are exactly what a reader reconstructs; every
+// lossy entry is verified against the original values after the cast to
+// the array's type, and an entry that cannot meet its bound (or holds a
+// non-finite value) is stored losslessly instead.
+#pragma once
+
+#include "FieldTransform.h"
+#include "awc/DataArray.h"
+#include "awc/FieldCoding.h"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace awc {
+
+struct FieldEntry {
+  enum Kind : uint8_t {
+    Unchanged = 0,  // the previous frame's values
+    Lossless = 1,
+    WaveletIntra = 2,
+    WaveletPredicted = 3,  // residual to the previous frame's coefficients
+    QuantizedIntra = 4,    // residual to the previous cell of this frame
+    QuantizedPredicted = 5,  // residual to the previous frame's value
+  };
+  Kind kind = Unchanged;
+  uint32_t size = 0;  // bytes in the frame payload
+  uint32_t crc = 0;   // CRC-32 of those bytes
+  double scale = 0;   // wavelet: the bit-plane coder's max|c|; quantized: the step
+  float range = 0;    // the frame's range (max - min of its widest component)
+  float bound = 0;    // guaranteed max |error| (absolute; lossy kinds)
+  float maxError = 0, rmse = 0;  // measured at the stored cut (rounded up)
+  bool lossy() const { return kind >= WaveletIntra; }
+  bool wavelet() const { return kind == WaveletIntra || kind == WaveletPredicted; }
+};
+
+// Range of a frame's values: max - min of its widest component (finite values).
+double fieldRange(const double* values, int64_t tuples, int components);
+
+class FieldDecoder {
+public:
+  FieldDecoder() = default;
+  FieldDecoder(const FieldInfo& info, const FieldTransform* transform, int64_t tuples);
+
+  // Applies one frame's entry (`data`: its bytes, already checked against
+  // its CRC).  cut: bytes of a wavelet stream to use (its size: all).
+  void apply(const FieldEntry& e, const uint8_t* data, size_t cut, const std::string& where);
+  // No frame applied yet (the state before a series' first entry).
+  void reset();
+
+  bool ready() const { return ready_; }
+  const std::vector<double>& values() const { return values_; }  // floating arrays
+  void output(DataArray& out) const;
+  const FieldReport& report() const { return report_; }
+
+  // The wavelet reference of a P entry: the coefficients of the current state.
+  const std::vector<double>& referenceCoefficients();
+
+private:
+  friend class FieldEncoder;
+  void setFromBytes(const uint8_t* raw);
+  FieldInfo info_;
+  const FieldTransform* transform_ = nullptr;
+  int64_t tuples_ = 0;
+  size_t count_ = 0;  // tuples x components
+  bool ready_ = false;
+  std::vector<uint8_t> bytes_;   // current values in the array's type
+  std::vector<double> values_;   // the same as doubles (floating arrays)
+  std::vector<double> coef_;     // wavelet coefficients of values_ when coefValid_
+  bool coefValid_ = false;
+  std::vector<double> scratch_;
+  std::vector<int64_t> ints_;
+  FieldReport report_;
+};
+
+class FieldEncoder {
+public:
+  FieldEncoder() = default;
+  FieldEncoder(const FieldInfo& info, const FieldTransform* transform, int64_t tuples);
+
+  // Codes one frame's array (nullptr: missing from the frame, unchanged).
+  // intra: the geometry frame is an I-frame (lossy entries refer to nothing
+  // earlier, so random access stays within a keyframe interval).
+  FieldEntry encode(const DataArray* a, bool intra, std::vector<uint8_t>& out, const std::string& where);
+  const FieldReport& lastReport() const { return model_.report(); }
+
+private:
+  FieldEntry encodeWavelet(const double* x, double bound, bool predict, std::vector<uint8_t>& out);
+  FieldEntry encodeQuantized(const double* x, double bound, bool predict, std::vector<uint8_t>& out);
+  FieldEntry encodeLossless(const DataArray& a, std::vector<uint8_t>& out);
+  bool meets(const double* x, const double* y, double bound, double& maxErr, double& rmse) const;
+
+  FieldInfo info_;
+  const FieldTransform* transform_ = nullptr;
+  int64_t tuples_ = 0;
+  size_t count_ = 0;
+  FieldDecoder model_;  // what a reader has after each entry
+  std::vector<double> x_, c_, trial_, trialValues_;
+  std::vector<int64_t> q_;
+  std::vector<uint8_t> previous_;  // the last frame's original bytes
+  size_t lastCut_ = 0;              // bytes of the last wavelet entry
+};
+
+} // namespace awc
