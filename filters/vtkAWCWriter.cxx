@@ -36,8 +36,8 @@ struct vtkAWCWriter::Internals {
   std::unique_ptr<awc::Encoder> encoder;
   awc::PolygonCells cells;       // first step's kept cells
   int64_t numPoints = 0;
-  std::vector<awc::DataArray> firstArrays; // the static part
-  std::set<std::string> missingWarned;
+  std::vector<awc::FieldInfo> fields; // the first step's arrays
+  std::set<std::string> missingWarned, extraWarned;
   vtkNew<vtkDataArraySelection> pointSelection, cellSelection;
 
   void reset() {
@@ -45,8 +45,9 @@ struct vtkAWCWriter::Internals {
     next = 0;
     cells = awc::PolygonCells{};
     numPoints = 0;
-    firstArrays.clear();
+    fields.clear();
     missingWarned.clear();
+    extraWarned.clear();
   }
 };
 
@@ -72,13 +73,36 @@ int64_t firstDifferentCell(const awc::PolygonCells& a, const awc::PolygonCells& 
   return a.numCells() == b.numCells() ? -1 : n;
 }
 
-const awc::DataArray* findArray(const std::vector<awc::DataArray>& arrays, const awc::DataArray& like) {
-  for (const awc::DataArray& a : arrays) {
-    if (a.name == like.name && a.association == like.association) {
-      return &a;
+template <class A, class B>
+bool sameArray(const A& a, const B& b) {
+  return a.name == b.name && a.association == b.association;
+}
+
+std::string arrayText(const awc::FieldInfo& f) {
+  return std::string(f.association == awc::Association::Point ? "point" : "cell") + " array '" + f.name + "'";
+}
+
+// "NAME=CODING;NAME=CODING" -> per-array codings.
+std::vector<awc::NamedFieldCoding> parseArrayCodings(const char* text) {
+  std::vector<awc::NamedFieldCoding> out;
+  std::stringstream s(text ? text : "");
+  std::string entry;
+  while (std::getline(s, entry, ';')) {
+    entry.erase(0, entry.find_first_not_of(" \t"));
+    entry.erase(entry.find_last_not_of(" \t") + 1);
+    if (entry.empty()) {
+      continue;
     }
+    const size_t eq = entry.find('=');
+    if (eq == std::string::npos || eq == 0) {
+      throw awc::Error("ArrayCodings: '" + entry + "' is not NAME=CODING");
+    }
+    awc::NamedFieldCoding n;
+    n.name = entry.substr(0, eq);
+    n.coding = awc::parseFieldCoding(entry.substr(eq + 1));
+    out.push_back(n);
   }
-  return nullptr;
+  return out;
 }
 
 } // namespace
@@ -87,6 +111,7 @@ vtkAWCWriter::vtkAWCWriter() : Internal(new Internals) {}
 
 vtkAWCWriter::~vtkAWCWriter() {
   this->SetFileName(nullptr);
+  this->SetArrayCodings(nullptr);
 }
 
 vtkDataArraySelection* vtkAWCWriter::GetPointDataArraySelection() {
@@ -225,13 +250,22 @@ int vtkAWCWriter::RequestData(vtkInformation* request, vtkInformationVector** in
       options.referenceBitsPerVertex = this->ReferenceBitsPerVertex;
       options.weights = this->Anisotropic ? awc::PredictorWeights::Anisotropic : awc::PredictorWeights::Isotropic;
       options.parametricBits = this->ParametricBits;
+      if (this->LosslessArrays) {
+        options.arrays.mode = awc::FieldMode::Lossless;
+      } else {
+        options.arrays.mode = awc::FieldMode(this->ArrayErrorMode);
+        options.arrays.target = this->ArrayErrorTarget;
+        options.arrayCodings = parseArrayCodings(this->ArrayCodings);
+      }
 
+      for (const awc::DataArray& a : arrays) {
+        s.fields.push_back(awc::fieldInfoOf(a));
+      }
       s.encoder.reset(new awc::Encoder);
-      s.encoder->open(this->FileName, positions.data(), numPoints, surface.cells, options, arrays);
+      s.encoder->open(this->FileName, positions.data(), numPoints, surface.cells, options, s.fields);
       s.cells = surface.cells;
       s.numPoints = numPoints;
-      s.firstArrays = std::move(arrays);
-      s.encoder->addFrame(time, positions.data());
+      s.encoder->addFrame(time, positions.data(), arrays);
     } else {
       if (!s.encoder) {
         throw awc::Error(where + ": the write was not started at the first step");
@@ -249,21 +283,32 @@ int vtkAWCWriter::RequestData(vtkInformation* request, vtkInformationVector** in
                          " differs from the first step" + counts +
                          "; .awc files need the same cells at every step");
       }
-      // Only what differs from the static part travels with the frame.
-      std::vector<awc::DataArray> changed;
+      // The first step's arrays make the file's array list: an array that
+      // appears later has no place in it, one that goes missing keeps its
+      // last values.
+      std::vector<awc::DataArray> kept;
       for (awc::DataArray& a : arrays) {
-        const awc::DataArray* first = findArray(s.firstArrays, a);
-        if (!first || !(*first == a)) {
-          changed.push_back(std::move(a));
+        const auto f = std::find_if(s.fields.begin(), s.fields.end(), [&](const auto& g) { return sameArray(g, a); });
+        if (f == s.fields.end() || f->type != a.type || f->components != a.components) {
+          const awc::FieldInfo info = awc::fieldInfoOf(a);
+          if (s.extraWarned.insert(arrayText(info)).second) {
+            vtkWarningMacro("AWC writer: " << arrayText(info) << " at " << where
+                                           << (f == s.fields.end() ? " is not in the first step"
+                                                                   : " changed its type or components")
+                                           << "; it is not written.");
+          }
+          continue;
+        }
+        kept.push_back(std::move(a));
+      }
+      for (const awc::FieldInfo& f : s.fields) {
+        const bool present = std::any_of(kept.begin(), kept.end(), [&](const auto& a) { return sameArray(f, a); });
+        if (!present && s.missingWarned.insert(arrayText(f)).second) {
+          vtkWarningMacro("AWC writer: " << arrayText(f) << " is missing from " << where
+                                         << "; readers show its previous values there.");
         }
       }
-      for (const awc::DataArray& a : s.firstArrays) {
-        if (!findArray(arrays, a) && !findArray(changed, a) && s.missingWarned.insert(a.name).second) {
-          vtkWarningMacro("AWC writer: array '" << a.name << "' is missing from " << where
-                                                << "; readers show its first-step values there.");
-        }
-      }
-      s.encoder->addFrame(time, positions.data(), changed);
+      s.encoder->addFrame(time, positions.data(), kept);
     }
 
     s.next = step + 1;
@@ -303,5 +348,9 @@ void vtkAWCWriter::PrintSelf(ostream& os, vtkIndent indent) {
      << indent << "ReferenceBitsPerVertex: " << this->ReferenceBitsPerVertex << "\n"
      << indent << "Anisotropic: " << this->Anisotropic << "\n"
      << indent << "ParametricBits: " << this->ParametricBits << "\n"
-     << indent << "ChooseArraysToWrite: " << this->ChooseArraysToWrite << "\n";
+     << indent << "ChooseArraysToWrite: " << this->ChooseArraysToWrite << "\n"
+     << indent << "ArrayErrorMode: " << this->ArrayErrorMode << "\n"
+     << indent << "ArrayErrorTarget: " << this->ArrayErrorTarget << "\n"
+     << indent << "LosslessArrays: " << this->LosslessArrays << "\n"
+     << indent << "ArrayCodings: " << (this->ArrayCodings ? this->ArrayCodings : "") << "\n";
 }

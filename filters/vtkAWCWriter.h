@@ -12,10 +12,13 @@
 // What is kept (see docs/PARAVIEW.md):
 //  - the polys exactly (triangles, quads, polygons); triangle strips become
 //    triangles (with a warning); vertex and line cells are left out;
-//  - every numeric point and cell data array, losslessly.  Each array goes
-//    into the file's static part with its first-step values; a later step
-//    stores an array again only where it differs from those, so constant
-//    arrays cost nothing per frame and the reader shows each step's values.
+//  - every numeric point and cell data array of the first step, every
+//    step: floating-point arrays lossily within a guaranteed error
+//    (ArrayErrorMode / ArrayErrorTarget, default |error| <= 1e-4 x the
+//    step's range of the array, or per array through ArrayCodings),
+//    integer arrays and everything under LosslessArrays bit-exact.  A step
+//    whose array is bit-identical to the previous step's costs nothing; an
+//    array that first appears after the first step is not written (warning).
 // Refused, with an error and no file: non-polydata input, input without
 // polygons (lines only, ...), and a point count or connectivity that changes
 // between steps (the message names the first such step).
@@ -39,6 +42,9 @@ public:
 
   // Values of RateMode (the codec's awc::RateMode).
   enum RateModes { FIXED_BITS_PER_VERTEX = 0, RELATIVE_RMSE = 1, KG_ERROR = 2, MAX_ERROR = 3 };
+  // Values of ArrayErrorMode (the codec's awc::FieldMode).
+  enum ArrayErrorModes { ARRAYS_LOSSLESS = 0, ABSOLUTE_MAX = 1, RELATIVE_MAX = 2, RELATIVE_ARRAY_RMSE = 3,
+                         BITS_PER_VALUE = 4 };
   // Values of FrameMode (the codec's awc::FrameMode).
   enum FrameModes { I_FRAMES_ONLY = 0, P_FRAMES = 1 };
 
@@ -80,6 +86,25 @@ public:
   // Quantization of the parametric (first) frame, bits per coordinate.
   vtkSetMacro(ParametricBits, int);
   vtkGetMacro(ParametricBits, int);
+
+  // Floating-point arrays: the error every value of every step keeps
+  // (guaranteed for the max modes: the encoder verifies each stored step).
+  // Relative targets are fractions of the step's range of the array (the
+  // largest max - min of any component).
+  vtkSetClampMacro(ArrayErrorMode, int, ARRAYS_LOSSLESS, BITS_PER_VALUE);
+  vtkGetMacro(ArrayErrorMode, int);
+  vtkSetMacro(ArrayErrorTarget, double);
+  vtkGetMacro(ArrayErrorTarget, double);
+  // Every array bit-exact, whatever ArrayErrorMode and ArrayCodings say.
+  vtkSetMacro(LosslessArrays, bool);
+  vtkGetMacro(LosslessArrays, bool);
+  vtkBooleanMacro(LosslessArrays, bool);
+  // Per-array codings: "NAME=CODING;NAME=CODING", CODING one of lossless,
+  // abs-max:E, rel-max:E, rel-rmse:E, bpv:B (e.g.
+  // "Velocity=rel-max:1e-3;Contact=lossless").  A name applies to point and
+  // cell arrays alike.  An entry that does not parse fails the write.
+  vtkSetStringMacro(ArrayCodings);
+  vtkGetStringMacro(ArrayCodings);
 
   // Array selection: with ChooseArraysToWrite off (default) every numeric
   // point and cell array is written; on, only the arrays enabled in these
@@ -123,6 +148,10 @@ protected:
   bool Anisotropic = true;
   int ParametricBits = 20;
   bool ChooseArraysToWrite = false;
+  int ArrayErrorMode = RELATIVE_MAX;
+  double ArrayErrorTarget = 1e-4;
+  bool LosslessArrays = false;
+  char* ArrayCodings = nullptr;
   int NumberOfWrittenFrames = 0;
   vtkTypeInt64 WrittenFileBytes = 0;
 

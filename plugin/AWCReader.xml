@@ -128,6 +128,63 @@
         </Documentation>
       </DoubleVectorProperty>
 
+      <StringVectorProperty name="PointArrayInfo"
+                            information_only="1">
+        <ArraySelectionInformationHelper attribute_name="Point"/>
+      </StringVectorProperty>
+
+      <StringVectorProperty name="PointArrayStatus"
+                            command="SetPointArrayStatus"
+                            number_of_elements="0"
+                            repeat_command="1"
+                            number_of_elements_per_command="2"
+                            element_types="2 0"
+                            information_property="PointArrayInfo"
+                            label="Point Arrays">
+        <ArraySelectionDomain name="array_list">
+          <RequiredProperties>
+            <Property name="PointArrayInfo" function="ArrayList"/>
+          </RequiredProperties>
+        </ArraySelectionDomain>
+        <Documentation>Point arrays to read; the others are never decoded.</Documentation>
+      </StringVectorProperty>
+
+      <StringVectorProperty name="CellArrayInfo"
+                            information_only="1">
+        <ArraySelectionInformationHelper attribute_name="Cell"/>
+      </StringVectorProperty>
+
+      <StringVectorProperty name="CellArrayStatus"
+                            command="SetCellArrayStatus"
+                            number_of_elements="0"
+                            repeat_command="1"
+                            number_of_elements_per_command="2"
+                            element_types="2 0"
+                            information_property="CellArrayInfo"
+                            label="Cell Arrays">
+        <ArraySelectionDomain name="array_list">
+          <RequiredProperties>
+            <Property name="CellArrayInfo" function="ArrayList"/>
+          </RequiredProperties>
+        </ArraySelectionDomain>
+        <Documentation>Cell arrays to read; the others are never decoded.</Documentation>
+      </StringVectorProperty>
+
+      <DoubleVectorProperty name="FieldBitsPerValue"
+                            command="SetFieldBitsPerValue"
+                            number_of_elements="1"
+                            default_values="0"
+                            panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0" max="32"/>
+        <Documentation>
+          Bits per value read of each lossy point array; 0 (default) reads
+          everything stored, which keeps the writer's guaranteed error.
+          Lower values read faster and coarser: field data
+          AWCArrayMaxErrorBound then reports inf (no bound) and
+          AWCArrayDrift whether P-frames drift.
+        </Documentation>
+      </DoubleVectorProperty>
+
       <Hints>
         <ReaderFactory extensions="awc"
                        file_description="AWC Compressed Mesh Sequence"/>

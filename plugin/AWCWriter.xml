@@ -136,6 +136,69 @@
         <Documentation>Quantization of the first (parametric) frame, bits per coordinate.</Documentation>
       </IntVectorProperty>
 
+      <IntVectorProperty name="LosslessArrays"
+                         command="SetLosslessArrays"
+                         number_of_elements="1"
+                         default_values="0">
+        <BooleanDomain name="bool"/>
+        <Documentation>
+          Keep every point and cell array bit-exact (as a .vtp file would),
+          whatever ArrayErrorMode and ArrayCodings say.  Off by default:
+          floating-point arrays are then coded within a guaranteed error.
+        </Documentation>
+      </IntVectorProperty>
+
+      <IntVectorProperty name="ArrayErrorMode"
+                         command="SetArrayErrorMode"
+                         number_of_elements="1"
+                         default_values="2">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Lossless"/>
+          <Entry value="1" text="Absolute max error"/>
+          <Entry value="2" text="Relative max error"/>
+          <Entry value="3" text="Relative RMSE"/>
+          <Entry value="4" text="Bits per value"/>
+        </EnumerationDomain>
+        <Documentation>
+          How floating-point arrays are coded (integer arrays are always
+          bit-exact).  The max-error modes are guaranteed: the writer checks
+          every value of every step and stores whatever it takes to stay
+          within ArrayErrorTarget (absolute, or relative to the step's range
+          of the array: the largest max - min of any component).  Default:
+          relative max error 1e-4.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="LosslessArrays" value="0"/>
+        </Hints>
+      </IntVectorProperty>
+
+      <DoubleVectorProperty name="ArrayErrorTarget"
+                            command="SetArrayErrorTarget"
+                            number_of_elements="1"
+                            default_values="0.0001">
+        <DoubleRangeDomain name="range" min="0"/>
+        <Documentation>
+          The target of ArrayErrorMode: the max error (absolute or relative),
+          the relative RMSE, or bits per value.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="LosslessArrays" value="0"/>
+        </Hints>
+      </DoubleVectorProperty>
+
+      <StringVectorProperty name="ArrayCodings"
+                            command="SetArrayCodings"
+                            number_of_elements="1"
+                            default_values=""
+                            panel_visibility="advanced">
+        <Documentation>
+          Per-array codings that override ArrayErrorMode, as
+          NAME=CODING;NAME=CODING with CODING one of lossless, abs-max:E,
+          rel-max:E, rel-rmse:E, bpv:B, e.g.
+          "Velocity=rel-max:1e-3;Pressure=abs-max:0.5".
+        </Documentation>
+      </StringVectorProperty>
+
       <IntVectorProperty name="ChooseArraysToWrite"
                          command="SetChooseArraysToWrite"
                          number_of_elements="1"

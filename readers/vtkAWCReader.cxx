@@ -6,7 +6,9 @@
 #include "awc/Error.h"
 
 #include "vtkCellArray.h"
+#include "vtkCallbackCommand.h"
 #include "vtkCellData.h"
+#include "vtkDataArraySelection.h"
 #include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
 #include "vtkInformation.h"
@@ -35,24 +37,23 @@
 
 vtkStandardNewMacro(vtkAWCReader);
 
-// The decoder and what the output shares between steps.  Cells and static
-// arrays never change within a file, so every step's output references the
-// same VTK objects instead of copying them (downstream filters do not
-// modify their inputs).
+// The decoder and what the output shares between steps.  Cells never change
+// within a file, so every step's output references the same VTK object
+// instead of copying it (downstream filters do not modify their inputs).
 struct vtkAWCReader::Internals {
   std::unique_ptr<awc::Decoder> decoder;
   std::string path;          // file the decoder has open
   struct stat fileStat = {}; // its size and time then: a rewritten file is reopened
   vtkSmartPointer<vtkCellArray> polys;
-  std::vector<std::pair<awc::Association, vtkSmartPointer<vtkDataArray>>> staticArrays;
   awc::DecodedFrame frame;   // reused: its buffers keep their capacity
+  vtkNew<vtkDataArraySelection> pointSelection, cellSelection;
+  vtkNew<vtkCallbackCommand> selectionObserver;
   std::string warnedBudget;  // budget the drift warning was last given for
 
   void close() {
     decoder.reset();
     path.clear();
     polys = nullptr;
-    staticArrays.clear();
     warnedBudget.clear();
   }
 
@@ -92,9 +93,6 @@ struct vtkAWCReader::Internals {
     std::copy(cells.connectivity.begin(), cells.connectivity.end(), connectivity->GetPointer(0));
     auto array = vtkSmartPointer<vtkCellArray>::New();
     array->SetData(offsets, connectivity);
-    for (const awc::DataArray& a : decoder->staticArrays()) {
-      staticArrays.emplace_back(a.association, awc_vtk::toVTKArray(a));
-    }
     polys = array;
   }
 };
@@ -134,6 +132,45 @@ int64_t snapToStep(const std::vector<double>& times, double t) {
 
 vtkAWCReader::vtkAWCReader() : Internal(new Internals) {
   this->SetNumberOfInputPorts(0);
+  // Toggling an array re-executes the reader, as for VTK's XML readers.
+  Internals& s = *this->Internal;
+  s.selectionObserver->SetClientData(this);
+  s.selectionObserver->SetCallback([](vtkObject*, unsigned long, void* self, void*) {
+    static_cast<vtkAWCReader*>(self)->Modified();
+  });
+  s.pointSelection->AddObserver(vtkCommand::ModifiedEvent, s.selectionObserver);
+  s.cellSelection->AddObserver(vtkCommand::ModifiedEvent, s.selectionObserver);
+}
+
+vtkDataArraySelection* vtkAWCReader::GetPointDataArraySelection() {
+  return this->Internal->pointSelection;
+}
+vtkDataArraySelection* vtkAWCReader::GetCellDataArraySelection() {
+  return this->Internal->cellSelection;
+}
+int vtkAWCReader::GetNumberOfPointArrays() {
+  return this->Internal->pointSelection->GetNumberOfArrays();
+}
+const char* vtkAWCReader::GetPointArrayName(int index) {
+  return this->Internal->pointSelection->GetArrayName(index);
+}
+int vtkAWCReader::GetPointArrayStatus(const char* name) {
+  return this->Internal->pointSelection->ArrayIsEnabled(name);
+}
+void vtkAWCReader::SetPointArrayStatus(const char* name, int status) {
+  this->Internal->pointSelection->SetArraySetting(name, status);
+}
+int vtkAWCReader::GetNumberOfCellArrays() {
+  return this->Internal->cellSelection->GetNumberOfArrays();
+}
+const char* vtkAWCReader::GetCellArrayName(int index) {
+  return this->Internal->cellSelection->GetArrayName(index);
+}
+int vtkAWCReader::GetCellArrayStatus(const char* name) {
+  return this->Internal->cellSelection->ArrayIsEnabled(name);
+}
+void vtkAWCReader::SetCellArrayStatus(const char* name, int status) {
+  this->Internal->cellSelection->SetArraySetting(name, status);
 }
 
 vtkAWCReader::~vtkAWCReader() {
@@ -165,6 +202,15 @@ int vtkAWCReader::RequestInformation(vtkInformation*, vtkInformationVector**,
   }
 
   const awc::Decoder& d = *s.decoder;
+  // List the file's arrays, keeping the user's choices for names seen
+  // before (a new array starts enabled).
+  for (const awc::FieldInfo& f : d.fields()) {
+    vtkDataArraySelection* selection =
+      f.association == awc::Association::Point ? s.pointSelection.Get() : s.cellSelection.Get();
+    if (!selection->ArrayExists(f.name.c_str())) {
+      selection->AddArray(f.name.c_str(), true);
+    }
+  }
   const std::vector<double>& times = d.times();
   outInfo->Set(vtkStreamingDemandDrivenPipeline::TIME_STEPS(), times.data(), int(times.size()));
   const double range[2] = {times.front(), times.back()};
@@ -212,6 +258,15 @@ int vtkAWCReader::RequestData(vtkInformation*, vtkInformationVector**, vtkInform
       : this->BudgetMode == FULL                       ? 0.0
                                                        : this->TargetError;
     awc::Decoder& d = *s.decoder;
+    const std::vector<awc::FieldInfo>& fields = d.fields();
+    std::vector<bool> selected(fields.size());
+    for (size_t k = 0; k < fields.size(); ++k) {
+      const awc::FieldInfo& f = fields[k];
+      selected[k] = (f.association == awc::Association::Point ? s.pointSelection.Get() : s.cellSelection.Get())
+                      ->ArrayIsEnabled(f.name.c_str()) != 0;
+      d.setFieldBudget(k, this->FieldBitsPerValue);
+    }
+    d.setFieldSelection(selected);
     d.frame(step, budget, s.frame);
     s.loadStatic();
     const awc::DecodedFrame& f = s.frame;
@@ -225,16 +280,24 @@ int vtkAWCReader::RequestData(vtkInformation*, vtkInformationVector**, vtkInform
     output->SetPoints(points);
     output->SetPolys(s.polys);
 
-    // Static arrays, then the step's own values of the arrays that change.
-    for (const auto& [association, array] : s.staticArrays) {
-      (association == awc::Association::Point ? static_cast<vtkFieldData*>(output->GetPointData())
-                                              : output->GetCellData())
-        ->AddArray(array);
-    }
-    for (const awc::DataArray& a : f.arrays) {
+    vtkNew<vtkDoubleArray> arrayBounds;
+    vtkNew<vtkIntArray> arrayDrift;
+    arrayBounds->SetName("AWCArrayMaxErrorBound");
+    arrayDrift->SetName("AWCArrayDrift");
+    const int numArrays = int(f.arrays.size());
+    arrayBounds->SetNumberOfComponents(std::max(1, numArrays));
+    arrayDrift->SetNumberOfComponents(std::max(1, numArrays));
+    arrayBounds->SetNumberOfTuples(numArrays > 0 ? 1 : 0);
+    arrayDrift->SetNumberOfTuples(numArrays > 0 ? 1 : 0);
+    for (int k = 0; k < numArrays; ++k) {
+      const awc::DataArray& a = f.arrays[size_t(k)];
       (a.association == awc::Association::Point ? static_cast<vtkFieldData*>(output->GetPointData())
                                                 : output->GetCellData())
-        ->AddArray(awc_vtk::toVTKArray(a)); // replaces a static array of the same name
+        ->AddArray(awc_vtk::toVTKArray(a));
+      arrayBounds->SetComponentName(k, a.name.c_str());
+      arrayDrift->SetComponentName(k, a.name.c_str());
+      arrayBounds->SetComponent(0, k, f.fieldReports[size_t(k)].maxErrorBound);
+      arrayDrift->SetComponent(0, k, f.fieldReports[size_t(k)].drift ? 1 : 0);
     }
 
     const std::string budgetText = describeBudget(this->BudgetMode, this->BitsPerVertex, this->TargetError);
@@ -257,6 +320,10 @@ int vtkAWCReader::RequestData(vtkInformation*, vtkInformationVector**, vtkInform
     addValue<vtkDoubleArray>(field, "AWCRelativeMaxErrorBound", f.maxErrorBound);
     addValue<vtkDoubleArray>(field, "AWCKGErrorBound", f.kgBound);
     addValue<vtkIntArray>(field, "AWCDrift", f.drift ? 1 : 0);
+    if (numArrays > 0) {
+      field->AddArray(arrayBounds);
+      field->AddArray(arrayDrift);
+    }
 
     if (f.drift && s.warnedBudget != budgetText) {
       s.warnedBudget = budgetText;
@@ -283,6 +350,7 @@ void vtkAWCReader::PrintSelf(ostream& os, vtkIndent indent) {
      << indent << "BudgetMode: " << this->BudgetMode << "\n"
      << indent << "BitsPerVertex: " << this->BitsPerVertex << "\n"
      << indent << "TargetError: " << this->TargetError << "\n"
+     << indent << "FieldBitsPerValue: " << this->FieldBitsPerValue << "\n"
      << indent << "BitsPerVertexRange: " << this->BitsPerVertexRange[0] << " "
      << this->BitsPerVertexRange[1] << "\n"
      << indent << "ReferenceBitsPerVertex: " << this->ReferenceBitsPerVertex << "\n"

@@ -18,7 +18,14 @@
 // drift: the output then says AWCDrift = 1 and a warning is printed once per
 // budget.
 //
-// Output: the original cells (polys) and point/cell arrays, double points,
+// Arrays: the point and cell arrays the file holds are listed in
+// PointDataArraySelection / CellDataArraySelection (ParaView's
+// PointArrayStatus / CellArrayStatus); unselected arrays are never read.
+// Each comes back at its stored quality (lossless, or within the error
+// bound the writer guaranteed), or with FieldBitsPerValue > 0 at most that
+// many bits per value of each lossy point array (the bound is then void).
+//
+// Output: the original cells (polys), the selected arrays, double points,
 // and field data describing the decode (see docs/PARAVIEW.md):
 //   AWCBudget (string), AWCBudgetMode, AWCBudgetValue, AWCTimeStepIndex,
 //   AWCFrameType ('I' = 73 / 'P' = 80), AWCBitsPerVertex (read),
@@ -32,6 +39,8 @@
 #include "vtkPolyDataAlgorithm.h"
 
 #include <memory>
+
+class vtkDataArraySelection;
 
 class AWCREADERS_EXPORT vtkAWCReader : public vtkPolyDataAlgorithm {
 public:
@@ -64,6 +73,22 @@ public:
   vtkGetMacro(ReferenceBitsPerVertex, double);
   vtkGetMacro(NumberOfTimeSteps, int);
 
+  // The file's arrays, filled by UpdateInformation(); all enabled by default.
+  vtkDataArraySelection* GetPointDataArraySelection();
+  vtkDataArraySelection* GetCellDataArraySelection();
+  int GetNumberOfPointArrays();
+  const char* GetPointArrayName(int index);
+  int GetPointArrayStatus(const char* name);
+  void SetPointArrayStatus(const char* name, int status);
+  int GetNumberOfCellArrays();
+  const char* GetCellArrayName(int index);
+  int GetCellArrayStatus(const char* name);
+  void SetCellArrayStatus(const char* name, int status);
+
+  // Bits per value read of each lossy point array (0: everything stored).
+  vtkSetClampMacro(FieldBitsPerValue, double, 0.0, 64.0);
+  vtkGetMacro(FieldBitsPerValue, double);
+
 protected:
   vtkAWCReader();
   ~vtkAWCReader() override;
@@ -77,6 +102,7 @@ protected:
   int BudgetMode = FULL;
   double BitsPerVertex = 4.0;
   double TargetError = 1e-4;
+  double FieldBitsPerValue = 0.0;
   double BitsPerVertexRange[2] = {0.0, 0.0};
   double ReferenceBitsPerVertex = 0.0;
   int NumberOfTimeSteps = 0;

@@ -22,8 +22,9 @@
 # way (benchmark_report.metrics): RMSE and max in units of 1e-4 x the bbox
 # diagonal of frame 0, KG error, mean vertex-normal angle.  Writes
 # OUTDIR/benchmark.md, OUTDIR/benchmark.json and OUTDIR/rd-DATASET.png.
-# The simulated scenes' Velocity array is stripped before anything is
-# measured, so every method codes the same points and cells.
+# Every point, cell and field array of the simulated scenes (Velocity,
+# Acceleration, Stretch, ...) is stripped before anything is measured, so
+# every method codes the same points and cells.
 #
 # Needs: /usr/bin/python3 with numpy and matplotlib (scipy, zfpy, zstandard
 # optional), pvpython and pvbatch on PATH, a build with the plugin, and the

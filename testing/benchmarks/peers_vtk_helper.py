@@ -9,8 +9,9 @@
 # zlib, lz4 and lzma compressors, and times vtkXMLPolyDataReader per frame;
 # "strip" writes OUTDIR/NAME.pvd + NAME_NNNN.vtp with points and cells only
 # (zlib, inline binary), so that every method in the benchmark codes the
-# same thing: the simulated scenes' Velocity array is not part of the
-# comparison.
+# same thing: none of the simulated scenes' point, cell or field arrays
+# (Velocity, Acceleration, Stretch, Pressure, Contact/Pinned, AreaRatio) is
+# part of the comparison.
 import json
 import os
 import sys

@@ -222,9 +222,19 @@ def cells_of(mesh):
             numpy_of(polys.GetConnectivityArray()).astype("int64"))
 
 
-def same_arrays(test, where, expected, got):
+def value_range(values):
+    """The codec's range of one step's array: the largest max - min of any
+    component (finite values)."""
+    import numpy
+    v = numpy.asarray(values, dtype=numpy.float64).reshape(len(values), -1)
+    return float(max((numpy.nanmax(c) - numpy.nanmin(c)) if numpy.isfinite(c).any() else 0.0 for c in v.T))
+
+
+def same_arrays(test, where, expected, got, relative_max=1e-4):
     """Every point and cell array of `expected` is in `got` with the same
-    shape and values (exactly)."""
+    shape and type; integer arrays bit-exact, floating-point arrays with
+    every value within relative_max x the step's range of the array (the
+    writer's default guarantee; 0: bit-exact)."""
     import numpy
     for kind in ("Point", "Cell"):
         a = getattr(expected, "Get%sData" % kind)()
@@ -233,11 +243,20 @@ def same_arrays(test, where, expected, got):
             name = a.GetArrayName(i)
             x, y = a.GetArray(i), b.GetArray(name)
             test.check(y is not None, "%s: %s array %s missing" % (where, kind.lower(), name))
+            if y is None:
+                continue
             test.check(x.GetNumberOfComponents() == y.GetNumberOfComponents() and
-                       x.GetNumberOfTuples() == y.GetNumberOfTuples(),
-                       "%s: %s array %s has another shape" % (where, kind.lower(), name))
-            test.check(numpy.array_equal(numpy_of(x), numpy_of(y)),
-                       "%s: %s array %s differs" % (where, kind.lower(), name))
+                       x.GetNumberOfTuples() == y.GetNumberOfTuples() and
+                       x.GetDataType() == y.GetDataType(),
+                       "%s: %s array %s has another shape or type" % (where, kind.lower(), name))
+            xv, yv = numpy_of(x), numpy_of(y)
+            if relative_max == 0 or xv.dtype.kind not in "f":
+                test.check(numpy.array_equal(xv, yv, equal_nan=xv.dtype.kind == "f"),
+                           "%s: %s array %s differs" % (where, kind.lower(), name))
+                continue
+            bound = relative_max * value_range(xv)
+            err = float(numpy.max(numpy.abs(xv.astype(numpy.float64) - yv.astype(numpy.float64)))) if xv.size else 0.0
+            test.check(err <= bound, "%s: %s array %s off by %g, bound %g" % (where, kind.lower(), name, err, bound))
 
 
 def field_value(mesh, name):

@@ -1,5 +1,6 @@
 #include "PvdSeries.h"
 
+#include "vtkAWCArrayAdapter.h"
 #include "vtkAWCMeshAdapter.h"
 
 #include "awc/Error.h"
@@ -7,6 +8,8 @@
 #include "vtkCallbackCommand.h"
 #include "vtkCommand.h"
 #include "vtkNew.h"
+#include "vtkCellData.h"
+#include "vtkPointData.h"
 #include "vtkPolyData.h"
 #include "vtkXMLDataElement.h"
 #include "vtkXMLDataParser.h"
@@ -94,7 +97,7 @@ std::vector<Entry> readCollection(const fs::path& pvd) {
   return entries;
 }
 
-awc_vtk::PolyDataMesh readFrame(const fs::path& vtp) {
+awc_vtk::PolyDataMesh readFrame(const fs::path& vtp, std::vector<awc::DataArray>* arrays = nullptr) {
   std::error_code ec;
   if (!fs::is_regular_file(vtp, ec)) {
     throw awc::Error("pvd series: " + vtp.string() + ": no such file");
@@ -109,6 +112,21 @@ awc_vtk::PolyDataMesh readFrame(const fs::path& vtp) {
     throw awc::Error("pvd series: " + vtp.string() + ": cannot read as VTK XML PolyData " +
                      errors.text);
   }
+  if (arrays) {
+    const int64_t cells = polyData->GetNumberOfCells();
+    if (polyData->GetNumberOfPolys() != cells && polyData->GetCellData()->GetNumberOfArrays() > 0) {
+      throw awc::Error("pvd series: " + vtp.string() + ": cell arrays on a mesh with non-polygon cells");
+    }
+    for (auto [data, association] : {std::make_pair(static_cast<vtkFieldData*>(polyData->GetPointData()), awc::Association::Point),
+                                      std::make_pair(static_cast<vtkFieldData*>(polyData->GetCellData()), awc::Association::Cell)}) {
+      for (int i = 0; i < data->GetNumberOfArrays(); ++i) {
+        awc::DataArray a;
+        if (awc_vtk::toCodecArray(data->GetAbstractArray(i), association, {}, a)) {
+          arrays->push_back(std::move(a));
+        }
+      }
+    }
+  }
   try {
     return awc_vtk::meshFromPolyData(polyData);
   } catch (const awc::Error& e) {
@@ -118,7 +136,7 @@ awc_vtk::PolyDataMesh readFrame(const fs::path& vtp) {
 
 } // namespace
 
-Series loadPvdSeries(const std::string& pvdPath, int maxFrames) {
+Series loadPvdSeries(const std::string& pvdPath, int maxFrames, bool withArrays) {
   const fs::path pvd(pvdPath);
   std::vector<Entry> entries = readCollection(pvd);
   if (maxFrames >= 0 && size_t(maxFrames) < entries.size()) {
@@ -128,7 +146,11 @@ Series loadPvdSeries(const std::string& pvdPath, int maxFrames) {
   Series series;
   series.name = pvd.stem().string();
   for (const Entry& entry : entries) {
-    awc_vtk::PolyDataMesh frame = readFrame(entry.file);
+    std::vector<awc::DataArray> arrays;
+    awc_vtk::PolyDataMesh frame = readFrame(entry.file, withArrays ? &arrays : nullptr);
+    if (withArrays) {
+      series.arrays.push_back(std::move(arrays));
+    }
     if (series.frames.empty()) {
       series.numPoints = frame.numPoints;
       series.cells = std::move(frame.cells);

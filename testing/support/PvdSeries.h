@@ -3,6 +3,7 @@
 // benchmarks, so those never touch VTK themselves.
 #pragma once
 
+#include "awc/DataArray.h"
 #include "awc/TriangleMesh.h"
 
 #include <cstdint>
@@ -17,6 +18,8 @@ struct Series {
   int64_t numPoints = 0;
   awc::PolygonCells cells;                 // shared by every frame
   std::string name;                        // the .pvd file name without extension
+  // Per frame, its numeric point and cell arrays (loadPvdSeries withArrays).
+  std::vector<std::vector<awc::DataArray>> arrays;
 };
 
 // Reads a .pvd collection: every DataSet entry's timestep and file (relative
@@ -24,7 +27,9 @@ struct Series {
 // order.  Throws awc::Error naming the file on any problem (unreadable .pvd,
 // missing or unreadable .vtp, a frame whose point count or connectivity
 // differs from the first).  maxFrames < 0: all frames; else at most that many.
-Series loadPvdSeries(const std::string& pvdPath, int maxFrames = -1);
+// withArrays: also every frame's numeric point and cell arrays (cell data
+// of series whose cells are all polygons).
+Series loadPvdSeries(const std::string& pvdPath, int maxFrames = -1, bool withArrays = false);
 
 // The shared data directory: $AWC_SHARED_DATA if set, else
 // <source>/../shared/data if it exists; an empty string if neither.

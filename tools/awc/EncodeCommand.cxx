@@ -4,6 +4,9 @@
 
 #include "vtkAWCWriter.h"
 
+#include "awc/Error.h"
+#include "awc/FieldCoding.h"
+
 #include "vtkAlgorithm.h"
 #include "vtkDataArraySelection.h"
 #include "vtkNew.h"
@@ -26,8 +29,10 @@ const char* const kEncodeHelp =
   ".vtp files (every time step becomes a frame with its time value) or one\n"
   ".vtp file (a one-frame file).  The mesh must keep its points and cells at\n"
   "every step; polys are kept exactly, triangle strips become triangles,\n"
-  "vertex and line cells are left out, and every numeric point and cell\n"
-  "array is kept losslessly.\n"
+  "vertex and line cells are left out.  Every numeric point and cell array\n"
+  "of the first step is kept: floating-point arrays within a guaranteed error\n"
+  "(default rel-max:1e-4, every value within 1e-4 x the step's range of the\n"
+  "array), integer arrays bit-exact.\n"
   "\n"
   "rate (one of; default --bpv 4):\n"
   "  --bpv B                fixed geometry bits per vertex per frame\n"
@@ -46,6 +51,13 @@ const char* const kEncodeHelp =
   "  --isotropic            isotropic predictor weights (default anisotropic)\n"
   "  --parametric-bits N    quantization of the first frame, bits per coordinate\n"
   "                         (default 20)\n"
+  "\n"
+  "array coding (CODING: lossless, abs-max:E, rel-max:E, rel-rmse:E, bpv:B;\n"
+  "relative = fraction of the step's range, the largest max - min of any\n"
+  "component):\n"
+  "  --arrays CODING        every floating-point array (default rel-max:1e-4)\n"
+  "  --array NAME=CODING    this array (repeatable; overrides --arrays)\n"
+  "  --lossless-arrays      every array bit-exact\n"
   "\n"
   "arrays (default: all):\n"
   "  --point-arrays A,B,... write only these point arrays ('' for none)\n"
@@ -72,7 +84,7 @@ int encodeCommand(const std::vector<std::string>& args) {
   std::vector<std::string> positional;
   vtkNew<vtkAWCWriter> writer;
   bool quiet = false, rateGiven = false, chooseArrays = false;
-  std::string pointArrays, cellArrays;
+  std::string pointArrays, cellArrays, arrayCodings;
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     double number = 0;
@@ -123,6 +135,29 @@ int encodeCommand(const std::vector<std::string>& args) {
         return kUsage;
       }
       writer->SetParametricBits(integer);
+    } else if (a == "--arrays" || a == "--array") {
+      std::string value;
+      if (!takeValue(args, i, value)) {
+        return kUsage;
+      }
+      try {
+        if (a == "--arrays") {
+          const awc::FieldCoding c = awc::parseFieldCoding(value);
+          writer->SetArrayErrorMode(int(c.mode));
+          writer->SetArrayErrorTarget(c.target);
+        } else {
+          const size_t eq = value.find('=');
+          if (eq == std::string::npos || eq == 0) {
+            return usageError("encode", "--array needs NAME=CODING, got " + value);
+          }
+          awc::parseFieldCoding(value.substr(eq + 1));
+          arrayCodings += (arrayCodings.empty() ? "" : ";") + value;
+        }
+      } catch (const awc::Error& e) {
+        return usageError("encode", e.what());
+      }
+    } else if (a == "--lossless-arrays") {
+      writer->LosslessArraysOn();
     } else if (a == "--point-arrays" || a == "--cell-arrays") {
       if (!takeValue(args, i, a == "--point-arrays" ? pointArrays : cellArrays)) {
         return kUsage;
@@ -161,6 +196,7 @@ int encodeCommand(const std::vector<std::string>& args) {
     return usageError("encode", "IN must be a .pvd or .vtp file, got " + in);
   }
 
+  writer->SetArrayCodings(arrayCodings.c_str());
   if (chooseArrays) {
     writer->ChooseArraysToWriteOn();
     enableList(writer->GetPointDataArraySelection(), pointArrays);

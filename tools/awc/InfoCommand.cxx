@@ -8,6 +8,8 @@
 #include "awc/Decoder.h"
 #include "awc/Error.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -18,11 +20,14 @@ const char* const kInfoHelp =
   "usage: awc info IN.awc [options]\n"
   "\n"
   "Prints the point, cell and frame counts, the time values, the encoder\n"
-  "options, the static arrays, the overall rate and compression ratio (against\n"
-  "float32 xyz per vertex per frame), and a table with one row per frame: time,\n"
-  "type (I/P), stored and reference geometry bits per vertex.  Reads only the\n"
-  "header and index (and the static part for the array list).\n"
+  "options, the overall rate and compression ratio (against float32 xyz per\n"
+  "vertex per frame), the arrays (coding, bytes and bits per value over all\n"
+  "frames, frames stored lossy / lossless / unchanged, the largest guaranteed\n"
+  "max error of any frame and the largest measured one, absolute), and a table\n"
+  "with one row per frame: time, type (I/P), stored and reference geometry bits\n"
+  "per vertex.  Reads only the header and index.\n"
   "\n"
+  "  --json        the same as one JSON object on standard output\n"
   "  --bounds      also decode every frame at full budget and list the error\n"
   "                bounds the encoder recorded (relative RMSE and max error,\n"
   "                fractions of the diagonal; KG error, percent)\n"
@@ -47,17 +52,92 @@ const char* typeName(awc::ValueType t) {
   return unsigned(t) < 10 ? names[unsigned(t)] : "?";
 }
 
+// One array over the whole file, from the index alone.
+struct ArraySummary {
+  awc::FieldInfo info;
+  uint64_t bytes = 0;
+  double bitsPerValue = 0;
+  int64_t lossy = 0, lossless = 0, unchanged = 0;
+  double maxBound = 0, maxError = 0;
+};
+
+std::vector<ArraySummary> summarizeArrays(const awc::Decoder& d) {
+  std::vector<ArraySummary> out;
+  for (size_t k = 0; k < d.fields().size(); ++k) {
+    ArraySummary a;
+    a.info = d.fields()[k];
+    for (int64_t i = 0; i < d.numFrames(); ++i) {
+      const awc::FieldReport r = d.storedField(i, k);
+      a.bytes += r.bytesStored;
+      (r.kind == 'U' ? a.unchanged : r.kind == 'L' ? a.lossless : a.lossy) += 1;
+      if (r.kind != 'U') {
+        a.maxBound = std::max(a.maxBound, r.maxErrorBound);
+        a.maxError = std::max(a.maxError, r.maxError);
+      }
+    }
+    const double tuples = double(a.info.association == awc::Association::Point ? d.numPoints() : d.numCells());
+    a.bitsPerValue = 8.0 * double(a.bytes) / (tuples * a.info.components * double(d.numFrames()));
+    out.push_back(a);
+  }
+  return out;
+}
+
+std::string jsonString(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char b[8];
+      std::snprintf(b, sizeof b, "\\u%04x", c);
+      out += b;
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+void printJson(const awc::Decoder& d, const std::string& path) {
+  uint64_t arrayBytes = 0, geometryBytes = 0;
+  const std::vector<ArraySummary> arrays = summarizeArrays(d);
+  for (const ArraySummary& a : arrays) arrayBytes += a.bytes;
+  for (int64_t i = 0; i < d.numFrames(); ++i) {
+    geometryBytes += uint64_t(std::llround(d.storedBitsPerVertex(i) * double(d.numPoints()) / 8.0));
+  }
+  std::printf("{\"file\": %s, \"bytes\": %llu, \"frames\": %lld, \"points\": %lld, \"cells\": %lld,\n",
+              jsonString(path).c_str(), (unsigned long long)d.fileBytes(), (long long)d.numFrames(),
+              (long long)d.numPoints(), (long long)d.numCells());
+  std::printf(" \"geometryStreamBytes\": %llu, \"arrayBytes\": %llu, \"diagonal\": %.17g,\n \"arrays\": [",
+              (unsigned long long)geometryBytes, (unsigned long long)arrayBytes, d.diagonal());
+  for (size_t k = 0; k < arrays.size(); ++k) {
+    const ArraySummary& a = arrays[k];
+    std::printf("%s\n  {\"name\": %s, \"association\": \"%s\", \"type\": \"%s\", \"components\": %d, "
+                "\"coding\": %s, \"bytes\": %llu, \"bitsPerValue\": %.6g, \"lossyFrames\": %lld, "
+                "\"losslessFrames\": %lld, \"unchangedFrames\": %lld, \"maxBound\": %.9g, \"maxError\": %.9g}",
+                k ? "," : "", jsonString(a.info.name).c_str(),
+                a.info.association == awc::Association::Point ? "point" : "cell", typeName(a.info.type),
+                a.info.components, jsonString(awc::formatFieldCoding(a.info.coding)).c_str(),
+                (unsigned long long)a.bytes, a.bitsPerValue, (long long)a.lossy, (long long)a.lossless,
+                (long long)a.unchanged, a.maxBound, a.maxError);
+  }
+  std::printf("\n ]}\n");
+}
+
 } // namespace
 
 int infoCommand(const std::vector<std::string>& args) {
   std::vector<std::string> positional;
-  bool bounds = false, frames = true;
+  bool bounds = false, frames = true, json = false;
   for (const std::string& a : args) {
     if (a == "-h" || a == "--help") {
       std::fputs(kInfoHelp, stdout);
       return kOk;
     } else if (a == "--bounds") {
       bounds = true;
+    } else if (a == "--json") {
+      json = true;
     } else if (a == "--no-frames") {
       frames = false;
     } else if (!a.empty() && a[0] == '-') {
@@ -73,6 +153,10 @@ int infoCommand(const std::vector<std::string>& args) {
   try {
     awc::Decoder d;
     d.open(positional[0]);
+    if (json) {
+      printJson(d, positional[0]);
+      return kOk;
+    }
     const int64_t n = d.numFrames(), V = d.numPoints();
     const std::vector<double>& t = d.times();
     int64_t iFrames = 0;
@@ -96,11 +180,20 @@ int infoCommand(const std::vector<std::string>& args) {
     }
     std::printf("predictor      %s, parametric bits %d\n",
                 o.weights == awc::PredictorWeights::Anisotropic ? "anisotropic" : "isotropic", o.parametricBits);
-    const auto& arrays = d.staticArrays();
-    std::printf("static arrays  %zu\n", arrays.size());
-    for (const awc::DataArray& a : arrays) {
-      std::printf("  %-24s %s %s x %d\n", a.name.c_str(), a.association == awc::Association::Point ? "point" : "cell",
-                  typeName(a.type), a.components);
+    const std::vector<ArraySummary> arrays = summarizeArrays(d);
+    std::printf("arrays         %zu\n", arrays.size());
+    if (!arrays.empty()) {
+      std::printf("  %-20s %-5s %-9s %4s %-16s %12s %9s %13s %11s %11s\n", "name", "assoc", "type", "comp", "coding",
+                  "bytes", "bits/val", "lossy/exact/=", "max bound", "max error");
+    }
+    for (const ArraySummary& a : arrays) {
+      char counts[48];
+      std::snprintf(counts, sizeof counts, "%lld/%lld/%lld", (long long)a.lossy, (long long)a.lossless,
+                    (long long)a.unchanged);
+      std::printf("  %-20s %-5s %-9s %4d %-16s %12llu %9.3f %13s %11.4g %11.4g\n", a.info.name.c_str(),
+                  a.info.association == awc::Association::Point ? "point" : "cell", typeName(a.info.type),
+                  a.info.components, awc::formatFieldCoding(a.info.coding).c_str(), (unsigned long long)a.bytes,
+                  a.bitsPerValue, counts, a.maxBound, a.maxError);
     }
     const double raw = 12.0 * double(V) * double(n);
     std::printf("overall        %.3f bits per vertex per frame (whole file); float32 xyz: %.0f bytes, ratio %.1f:1\n",
