@@ -29,3 +29,14 @@ if(TARGET awc_testing_vtk)
   add_executable(awc_field_benchmark FieldBenchmark.cpp)
   target_link_libraries(awc_field_benchmark PRIVATE AWC::awc awc_testing_vtk)
 endif()
+
+# Smoke test of the fields benchmark (issue 9): the simulated ball at 40
+# frames, every float array at rel 1e-3, the peers (SZ3 only where SZ3_DIR is
+# set) and AWC; check_fields_benchmark.py checks what it wrote and that
+# corrupted copies of it are rejected.  No timing asserted.
+if(TARGET awc_field_benchmark AND TARGET awc_simulate AND AWC_SYSTEM_PYTHON)
+  set(_out "${CMAKE_CURRENT_BINARY_DIR}/fields-quick")
+  add_test(NAME benchmark.fields_quick
+    COMMAND sh -c "rm -rf '${_out}' && '${AWC_SYSTEM_PYTHON}' '${CMAKE_CURRENT_SOURCE_DIR}/fields_benchmark.py' '${_out}' --quick --build '${CMAKE_BINARY_DIR}' > '${_out}.log' 2>&1 || { tail -20 '${_out}.log'; exit 1; }; '${AWC_SYSTEM_PYTHON}' '${CMAKE_CURRENT_SOURCE_DIR}/check_fields_benchmark.py' '${_out}' --corruption-test")
+  set_tests_properties(benchmark.fields_quick PROPERTIES LABELS "benchmark" TIMEOUT 300)
+endif()
