@@ -14,8 +14,8 @@
 //    triangles (with a warning); vertex and line cells are left out;
 //  - every numeric point and cell data array of the first step, every
 //    step: floating-point arrays lossily within a guaranteed error
-//    (ArrayErrorMode / ArrayErrorTarget, default |error| <= 1e-4 x the
-//    step's range of the array, or per array through ArrayCodings),
+//    (ArrayErrorMode / ArrayErrorTarget, default |error| <= 1e-3 x the
+//    array's range over the steps so far, or per array through ArrayCodings),
 //    integer arrays and everything under LosslessArrays bit-exact.  A step
 //    whose array is bit-identical to the previous step's costs nothing; an
 //    array that first appears after the first step is not written (warning).
@@ -89,8 +89,8 @@ public:
 
   // Floating-point arrays: the error every value of every step keeps
   // (guaranteed for the max modes: the encoder verifies each stored step).
-  // Relative targets are fractions of the step's range of the array (the
-  // largest max - min of any component).
+  // Relative targets are fractions of the array's range so far (the largest
+  // max - min of any component over this and the earlier steps).
   vtkSetClampMacro(ArrayErrorMode, int, ARRAYS_LOSSLESS, BITS_PER_VALUE);
   vtkGetMacro(ArrayErrorMode, int);
   vtkSetMacro(ArrayErrorTarget, double);
@@ -149,7 +149,7 @@ protected:
   int ParametricBits = 20;
   bool ChooseArraysToWrite = false;
   int ArrayErrorMode = RELATIVE_MAX;
-  double ArrayErrorTarget = 1e-4;
+  double ArrayErrorTarget = 1e-3;
   bool LosslessArrays = false;
   char* ArrayCodings = nullptr;
   int NumberOfWrittenFrames = 0;

@@ -163,9 +163,10 @@
           How floating-point arrays are coded (integer arrays are always
           bit-exact).  The max-error modes are guaranteed: the writer checks
           every value of every step and stores whatever it takes to stay
-          within ArrayErrorTarget (absolute, or relative to the step's range
-          of the array: the largest max - min of any component).  Default:
-          relative max error 1e-4.
+          within ArrayErrorTarget (absolute, or relative to the array's range
+          so far: the largest max - min of any component over this and the
+          earlier steps).  Default: relative max error 1e-3, a quarter of one
+          step of a 256-colour map.
         </Documentation>
         <Hints>
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="LosslessArrays" value="0"/>
@@ -175,7 +176,7 @@
       <DoubleVectorProperty name="ArrayErrorTarget"
                             command="SetArrayErrorTarget"
                             number_of_elements="1"
-                            default_values="0.0001">
+                            default_values="0.001">
         <DoubleRangeDomain name="range" min="0"/>
         <Documentation>
           The target of ArrayErrorMode: the max error (absolute or relative),

@@ -348,8 +348,8 @@ FieldReport Decoder::storedField(int64_t i, size_t k) const {
   r.bytesStored = e.size;
   r.range = e.range;
   r.maxErrorBound = e.bound;
-  r.maxError = e.maxError;
-  r.rmse = e.rmse;
+  r.maxError = std::min(e.maxError, e.bound);
+  r.rmse = std::min(e.rmse, e.maxError);
   return r;
 }
 

@@ -165,8 +165,9 @@ void FieldDecoder::apply(const FieldEntry& e, const uint8_t* data, size_t cut, c
   r.bytesStored = e.size;
   r.bytesRead = uint32_t(e.wavelet() ? std::min<size_t>(cut, e.size) : e.size);
   r.range = e.range;
-  r.maxError = e.maxError;
-  r.rmse = e.rmse;
+  // The measured errors are stored rounded up (bfloat16); the bound caps them.
+  r.maxError = e.kind == FieldEntry::Lossless ? 0.0 : std::min(e.maxError, e.bound);
+  r.rmse = e.kind == FieldEntry::Lossless ? 0.0 : std::min(e.rmse, e.maxError);
   r.drift = predicted && previousBelow;
   r.maxErrorBound = e.kind == FieldEntry::Lossless ? 0.0 : double(e.bound);
   if (r.drift || r.bytesRead < r.bytesStored) r.maxErrorBound = INFINITY;
@@ -358,7 +359,10 @@ FieldEntry FieldEncoder::encode(const DataArray* a, bool intra, std::vector<uint
     if (!allFinite(x_.data(), count_)) {
       e = encodeLossless(*a, out);  // NaN / Inf are kept exactly
     } else {
-      const double range = fieldRange(x_.data(), tuples_, info_.components);
+      // Relative to the largest range of the run so far: a quiet frame at
+      // the end of a run keeps the same absolute bound as the busy ones.
+      runningRange_ = std::max(runningRange_, fieldRange(x_.data(), tuples_, info_.components));
+      const double range = runningRange_;
       double bound = info_.coding.target;
       if (mode == FieldMode::RelativeMax || mode == FieldMode::RelativeRmse) bound *= range;
       if (mode == FieldMode::BitsPerValue) bound = INFINITY;

@@ -36,14 +36,17 @@ struct FieldEntry {
   uint32_t size = 0;  // bytes in the frame payload
   uint32_t crc = 0;   // CRC-32 of those bytes
   double scale = 0;   // wavelet: the bit-plane coder's max|c|; quantized: the step
-  float range = 0;    // the frame's range (max - min of its widest component)
+  float range = 0;    // the run's range so far (the largest frame range up to this frame)
   float bound = 0;    // guaranteed max |error| (absolute; lossy kinds)
   float maxError = 0, rmse = 0;  // measured at the stored cut (rounded up)
   bool lossy() const { return kind >= WaveletIntra; }
   bool wavelet() const { return kind == WaveletIntra || kind == WaveletPredicted; }
 };
 
-// Range of a frame's values: max - min of its widest component (finite values).
+// Range of a frame's values: max - min of its widest component (finite
+// values).  Relative targets refer to the largest range of any frame up to
+// and including the one coded (stored per entry, so random access needs no
+// history).
 double fieldRange(const double* values, int64_t tuples, int components);
 
 class FieldDecoder {
@@ -108,6 +111,7 @@ private:
   std::vector<int64_t> q_;
   std::vector<uint8_t> previous_;  // the last frame's original bytes
   size_t lastCut_ = 0;              // bytes of the last wavelet entry
+  double runningRange_ = 0;         // the largest frame range so far
 };
 
 } // namespace awc

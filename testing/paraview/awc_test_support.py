@@ -230,11 +230,12 @@ def value_range(values):
     return float(max((numpy.nanmax(c) - numpy.nanmin(c)) if numpy.isfinite(c).any() else 0.0 for c in v.T))
 
 
-def same_arrays(test, where, expected, got, relative_max=1e-4):
+def same_arrays(test, where, expected, got, run, relative_max=1e-3):
     """Every point and cell array of `expected` is in `got` with the same
     shape and type; integer arrays bit-exact, floating-point arrays with
-    every value within relative_max x the step's range of the array (the
-    writer's default guarantee; 0: bit-exact)."""
+    every value within relative_max x the run's range so far (the largest
+    step range of the array over `run`, the original steps up to this one:
+    the writer's default guarantee; relative_max 0: bit-exact)."""
     import numpy
     for kind in ("Point", "Cell"):
         a = getattr(expected, "Get%sData" % kind)()
@@ -254,7 +255,8 @@ def same_arrays(test, where, expected, got, relative_max=1e-4):
                 test.check(numpy.array_equal(xv, yv, equal_nan=xv.dtype.kind == "f"),
                            "%s: %s array %s differs" % (where, kind.lower(), name))
                 continue
-            bound = relative_max * value_range(xv)
+            bound = relative_max * max(value_range(numpy_of(getattr(m, "Get%sData" % kind)().GetArray(name)))
+                                       for m in run)
             err = float(numpy.max(numpy.abs(xv.astype(numpy.float64) - yv.astype(numpy.float64)))) if xv.size else 0.0
             test.check(err <= bound, "%s: %s array %s off by %g, bound %g" % (where, kind.lower(), name, err, bound))
 

@@ -72,7 +72,7 @@ for k, t in enumerate(support.TIMES):
     eo, ec = support.cells_of(want)
     go, gc = support.cells_of(got)
     test.check((eo == go).all() and (ec == gc).all(), where + ": cells differ")
-    support.same_arrays(test, where, want, got)
+    support.same_arrays(test, where, want, got, [support.output_at(original, u) for u in support.TIMES[:k + 1]])
     test.check(numpy.array_equal(support.positions(got), support.positions(support.output_at(reader, t))),
                where + ": positions differ from the AWC reader's at 8 bpv")
 Delete(reader)

@@ -61,7 +61,7 @@ for label, settings, drifts in budgets:
         eo, ec = support.cells_of(expected)
         go, gc = support.cells_of(got)
         test.check((eo == go).all() and (ec == gc).all(), where + ": cells differ")
-        support.same_arrays(test, where, expected, got)
+        support.same_arrays(test, where, expected, got, originals[:k + 1])
         drift = support.field_value(got, "AWCDrift") == 1
         any_drift |= drift
         if not drift:

@@ -64,7 +64,7 @@ for label, settings, bounded in (
         eo, ec = support.cells_of(expected)
         go, gc = support.cells_of(got)
         test.check((eo == go).all() and (ec == gc).all(), where + ": cells differ")
-        support.same_arrays(test, where, expected, got)
+        support.same_arrays(test, where, expected, got, originals[:k + 1])
         test.check(support.field_value(got, "AWCDrift") == 0, where + ": drift at or above the reference budget")
         ratios = support.check_within_bounds(test, where, expected, got, slack=1e-3 if bounded else 1e9)
         worst = [max(worst[0], ratios[0]), max(worst[1], ratios[1])]

@@ -83,7 +83,7 @@ for k in reversed(range(len(support.TIMES))):
     eo, ec = support.cells_of(expected)
     go, gc = support.cells_of(got)
     test.check((eo == go).all() and (ec == gc).all(), "step %d: cells differ" % k)
-    support.same_arrays(test, "step %d" % k, expected, got)
+    support.same_arrays(test, "step %d" % k, expected, got, [support.sheet_step(u) for u in support.TIMES[:k + 1]])
     support.check_within_bounds(test, "step %d" % k, expected, got)
     rmse = compare.GetOutput().GetFieldData().GetArray("RMSE").GetValue(0)
     bound = support.field_value(got, "AWCRelativeRMSEBound") * support.field_value(got, "AWCDiagonal")

@@ -47,8 +47,9 @@ struct EncoderOptions {
   HierarchyOptions hierarchy;
   // Point and cell arrays: the coding of every floating-point array unless
   // `arrayCodings` names it (integer arrays are always lossless).  The
-  // default guarantees |error| <= 1e-4 x the frame's range on every value
-  // (docs/DESIGN.md, "Fields", says why).
+  // default guarantees |error| <= 1e-3 x the run's range so far on every
+  // value: a quarter of one step of a 256-colour map (docs/DESIGN.md,
+  // "Fields", says why and what it costs).
   FieldCoding arrays;
   std::vector<NamedFieldCoding> arrayCodings;
 };

@@ -4,10 +4,11 @@
 // Floating-point arrays are coded lossily by default, with an error the
 // encoder *verifies* on every value of every frame it stores; integer arrays
 // and arrays marked Lossless stay bit-exact.  "Relative" targets are relative
-// to the frame's own range: the largest max - min of any component over that
-// frame's values, stored per frame in the index.  A frame whose range is 0
-// (a constant array, a body at rest) therefore gets a bound of 0 and is kept
-// exactly (it costs a few bytes).  See docs/DESIGN.md, "Fields".
+// to the run's range so far: the largest range (max - min of the widest
+// component) of any frame up to and including the one coded, stored per
+// frame in the index.  Until an array first varies (a constant array, a
+// body at rest or in uniform motion) that range is 0, so those frames are
+// kept exactly (they cost a few bytes).  See docs/DESIGN.md, "Fields".
 #pragma once
 
 #include "awc/DataArray.h"
@@ -21,14 +22,14 @@ namespace awc {
 enum class FieldMode : uint8_t {
   Lossless = 0,      // bit-exact
   AbsoluteMax = 1,   // |decoded - original| <= target for every value (guaranteed)
-  RelativeMax = 2,   // ... <= target x the frame's range (guaranteed)
-  RelativeRmse = 3,  // RMSE over the frame's values <= target x the frame's range (verified)
+  RelativeMax = 2,   // ... <= target x the run's range so far (guaranteed)
+  RelativeRmse = 3,  // RMSE over the frame's values <= target x the run's range so far (verified)
   BitsPerValue = 4,  // target bits per value (point arrays; cell arrays: at most that many)
 };
 
 struct FieldCoding {
   FieldMode mode = FieldMode::RelativeMax;
-  double target = 1e-4;
+  double target = 1e-3;
   bool operator==(const FieldCoding& o) const { return mode == o.mode && target == o.target; }
 };
 
@@ -65,7 +66,7 @@ struct FieldReport {
   char kind = 'L';            // 'L' lossless, 'W' wavelet stream, 'Q' quantized, 'U' unchanged
   uint32_t bytesRead = 0;     // this frame's bytes of this array that were decoded
   uint32_t bytesStored = 0;
-  double range = 0;           // the frame's range (see above)
+  double range = 0;           // the run's range so far (see above)
   double maxErrorBound = 0;   // guaranteed max |error| (absolute); infinity: none at this budget
   double maxError = 0;        // the encoder's measured max |error| at the stored cut
   double rmse = 0;            // ... and RMSE
