@@ -140,7 +140,7 @@
                             number_of_elements_per_command="2"
                             element_types="2 0"
                             information_property="PointArrayInfo"
-                            label="Point Arrays">
+>
         <ArraySelectionDomain name="array_list">
           <RequiredProperties>
             <Property name="PointArrayInfo" function="ArrayList"/>
@@ -161,7 +161,7 @@
                             number_of_elements_per_command="2"
                             element_types="2 0"
                             information_property="CellArrayInfo"
-                            label="Cell Arrays">
+>
         <ArraySelectionDomain name="array_list">
           <RequiredProperties>
             <Property name="CellArrayInfo" function="ArrayList"/>

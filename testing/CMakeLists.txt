@@ -7,7 +7,7 @@ endif()
 add_subdirectory(codec)
 add_subdirectory(fuzz)
 if(AWC_BUILD_PARAVIEW)
-  add_subdirectory(paraview)
   add_subdirectory(simulation)  # awc_simulate: Bullet soft-body scenes as .pvd series
+  add_subdirectory(paraview)    # after simulation: a test runs the simulator
   add_subdirectory(benchmarks)  # after simulation: its smoke test simulates a scene
 endif()

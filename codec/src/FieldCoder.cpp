@@ -258,7 +258,9 @@ FieldEntry FieldEncoder::encodeWavelet(const double* x, double bound, bool predi
     for (size_t guess : {lastCut_, lastCut_ - lastCut_ / 4, size_t(0)})
       if (guess > lo && guess < hi) (probe(guess) ? hi : lo) = guess;
     if (lo == 0 && hi > 0 && probe(0)) hi = 0;
-    while (hi - lo > 1) {
+    // To within 1/256 of the cut: the last few halvings would cost a third
+    // of the probes for at most 0.4 % of the array's bytes.
+    while (hi - lo > std::max<size_t>(1, hi / 256)) {
       const size_t mid = lo + (hi - lo) / 2;
       (probe(mid) ? hi : lo) = mid;
     }

@@ -65,3 +65,8 @@ if(TARGET AWC::Python AND AWC_PYTHON_DIR)
     LABELS "paraview"
     TIMEOUT 300)
 endif()
+
+# Real solver fields from the Bullet simulator through the writer and reader.
+if(TARGET awc_simulate)
+  awc_add_pvbatch_test(fields_simulated fields_simulated.py "$<TARGET_FILE:awc_simulate>" "$<TARGET_FILE:awc_cli>")
+endif()
