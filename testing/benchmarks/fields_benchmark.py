@@ -300,6 +300,10 @@ def machine():
     return {"cpu": cpu, "cpus": os.cpu_count(), "load_start": _load(), "git": git}
 
 
+def _mtime(path):
+    return os.path.getmtime(path) if os.path.isfile(path) else None
+
+
 def _load():
     try:
         return "%.2f" % os.getloadavg()[0]
@@ -345,6 +349,7 @@ def main(argv=None):
     for s in skipped:
         print(s, flush=True)
     env = machine()
+    built = {b: _mtime(b) for b in (sim, awc_bench)}
     steps = Steps()
     peers_rows, awc_rows, arrays, peer_env = [], [], [], None
 
@@ -401,10 +406,13 @@ def main(argv=None):
     env.update({k: v for k, v in (peer_env or {}).items() if k not in env})
     if env.get("sz3") is None and os.environ.get("SZ3_DIR") and fp.find_sz3():
         env["sz3"] = {"path": fp.find_sz3(), "version": fp.sz3_version(fp.find_sz3())}
-    for b in (sim, awc_bench):
-        if os.path.isfile(b):
-            env.setdefault("binaries", {})[os.path.basename(b)] = time.strftime(
-                "%Y-%m-%d %H:%M:%S", time.localtime(os.path.getmtime(b)))
+    for b, t in built.items():
+        env.setdefault("binaries", {})[os.path.basename(b)] = t and time.strftime("%Y-%m-%d %H:%M:%S",
+                                                                                 time.localtime(t))
+        if t != _mtime(b):
+            skipped.append("%s was rebuilt during the run: its rows may come from two builds; run again"
+                           % os.path.basename(b))
+            print("warning: " + skipped[-1], flush=True)
     summary = summarize(rows, arrays)
     steps.steps.append({"step": "total", "seconds": round(time.perf_counter() - t_all, 2)})
     doc = {"command": " ".join(["fields_benchmark.py"] + (argv if argv is not None else sys.argv[1:])),
