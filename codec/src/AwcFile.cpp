@@ -184,6 +184,7 @@ std::vector<uint8_t> encodeIndex(const std::vector<FrameRecord>& frames) {
       w.u32(e.crc);
       if (!e.lossy()) continue;
       w.f64(e.scale);
+      if (e.hierarchical()) w.varint(e.maxQ);
       w.f32(e.range);
       w.f32(e.bound);  // already rounded up by the encoder
       w.u16(boundUp(e.maxError));
@@ -241,12 +242,11 @@ std::vector<FrameRecord> decodeIndex(const uint8_t* data, size_t size, uint64_t 
       const FieldInfo& info = h.fields[k];
       const std::string at = where + ", array '" + info.name + "'";
       const uint8_t kind = r.u8();
-      if (kind > FieldEntry::QuantizedPredicted) throw Error(at + ": unknown entry kind");
+      if (kind > FieldEntry::HierarchicalPredicted) throw Error(at + ": unknown entry kind");
       e.kind = FieldEntry::Kind(kind);
-      const bool predicted = e.kind == FieldEntry::Unchanged || e.kind == FieldEntry::WaveletPredicted ||
-                             e.kind == FieldEntry::QuantizedPredicted;
-      if (i == 0 && predicted) throw Error(at + ": the first frame refers to an earlier one");
-      if (e.lossy() && (!isFloatingPoint(info.type) || e.wavelet() != (info.association == Association::Point)))
+      if (i == 0 && (e.kind == FieldEntry::Unchanged || e.predicted()))
+        throw Error(at + ": the first frame refers to an earlier one");
+      if (e.lossy() && (!isFloatingPoint(info.type) || e.pointKind() != (info.association == Association::Point)))
         throw Error(at + ": entry kind does not fit the array");
       if (e.kind == FieldEntry::Unchanged) continue;
       e.size = uint32_t(r.varint(std::min<uint64_t>(f.payloadSize, UINT32_MAX), "array size"));
@@ -254,6 +254,7 @@ std::vector<FrameRecord> decodeIndex(const uint8_t* data, size_t size, uint64_t 
       e.crc = r.u32();
       if (!e.lossy()) continue;
       e.scale = r.finite("array scale");
+      if (e.hierarchical()) e.maxQ = r.varint(uint64_t(1) << 52, "array quantizer range");
       e.range = r.f32();
       e.bound = r.f32();
       e.maxError = fromBound(r.u16());

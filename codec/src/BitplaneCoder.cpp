@@ -124,7 +124,7 @@ struct DecoderWork {
 } // namespace
 
 std::vector<uint8_t> BitplaneEncoder::encode(const double* c, const BitplaneLayout& layout, double& maxAbs,
-                                             size_t maxBytes) {
+                                             size_t maxBytes, int lowestPlane) {
   const size_t n = layout.size();
   maxAbs = 0;
   for (size_t i = 0; i < n; ++i) {
@@ -196,7 +196,7 @@ std::vector<uint8_t> BitplaneEncoder::encode(const double* c, const BitplaneLayo
         if (w.msb[i] > p) enc.encodeBypassBit((w.q[i] >> p) & 1u);
       full = enc.bytesNeeded() >= maxBytes;
     }
-    if (full) break;
+    if (full || g.lo <= lowestPlane) break;
   }
   enc.finish();
   std::vector<uint8_t> out = enc.bytes();

@@ -141,7 +141,7 @@ struct Decoder::Impl {
       const FieldEntry& e = r.fields[k];
       const std::string where = fieldWhere(j, k);
       if (e.kind != FieldEntry::Unchanged) read([&] { file->readFramePart(size_t(j), r.fieldOffset(k), e.size, e.crc, c.bytes, where); });
-      const size_t cut = e.wavelet() && b > 0 ? std::min<size_t>(e.size, size_t(std::floor(b * double(count) / 8.0)))
+      const size_t cut = e.embedded() && b > 0 ? std::min<size_t>(e.size, size_t(std::floor(b * double(count) / 8.0)))
                                               : size_t(e.size);
       c.decoder.apply(e, c.bytes.data(), cut, where);
     }
@@ -278,7 +278,8 @@ void Decoder::open(const std::string& path) {
   for (size_t k = 0; k < numFields; ++k)
     for (size_t i = 0; i < fresh.times.size(); ++i) {
       const FieldEntry::Kind kind = fresh.file->frames()[i].fields[k].kind;
-      const bool starts = kind == FieldEntry::Lossless || kind == FieldEntry::WaveletIntra || kind == FieldEntry::QuantizedIntra;
+      const bool starts = kind == FieldEntry::Lossless || kind == FieldEntry::WaveletIntra || kind == FieldEntry::QuantizedIntra ||
+                          kind == FieldEntry::HierarchicalIntra;
       fresh.chainStart[k][i] = starts || i == 0 ? int32_t(i) : fresh.chainStart[k][i - 1];
     }
   *impl_ = std::move(fresh);
@@ -344,7 +345,11 @@ FieldReport Decoder::storedField(int64_t i, size_t k) const {
   if (i < 0 || i >= numFrames() || k >= impl_->fieldBudget.size()) throw Error("decoder: no such frame or array");
   const FieldEntry& e = impl_->record(i).fields[k];
   FieldReport r;
-  r.kind = e.kind == FieldEntry::Unchanged ? 'U' : e.kind == FieldEntry::Lossless ? 'L' : e.wavelet() ? 'W' : 'Q';
+  r.kind = e.kind == FieldEntry::Unchanged ? 'U'
+           : e.kind == FieldEntry::Lossless ? 'L'
+           : e.wavelet()                    ? 'W'
+           : e.hierarchical()               ? 'H'
+                                            : 'Q';
   r.bytesStored = e.size;
   r.range = e.range;
   r.maxErrorBound = e.bound;

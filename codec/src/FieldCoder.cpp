@@ -48,6 +48,18 @@ float up(double x) {
   return f;
 }
 
+// The quantizer step that keeps every value within `bound` after the
+// reconstruction p + q step is rounded to the array's type: half a step
+// plus float32's rounding of values up to max|x| + bound (2^-24 relative),
+// with 2^-12 of the bound to spare for double arithmetic.  0 where float32
+// cannot resolve the bound (the caller stores the frame exactly).
+double quantizerStep(double bound, const double* x, size_t n, ValueType t) {
+  double largest = 0;
+  for (size_t i = 0; i < n; ++i) largest = std::max(largest, std::fabs(x[i]));
+  const double rounding = t == ValueType::Float32 ? std::ldexp(largest + bound, -24) : 0.0;
+  return std::max(0.0, 2.0 * (bound * (1.0 - 1.0 / 4096.0) - rounding));
+}
+
 bool allFinite(const double* v, size_t n) {
   for (size_t i = 0; i < n; ++i)
     if (!std::isfinite(v[i])) return false;
@@ -99,12 +111,12 @@ const std::vector<double>& FieldDecoder::referenceCoefficients() {
 }
 
 void FieldDecoder::apply(const FieldEntry& e, const uint8_t* data, size_t cut, const std::string& where) {
-  const bool predicted = e.kind == FieldEntry::WaveletPredicted || e.kind == FieldEntry::QuantizedPredicted;
+  const bool predicted = e.predicted();
   if ((predicted || e.kind == FieldEntry::Unchanged) && !ready_)
     throw Error(where + ": refers to an earlier frame that was not decoded (file corrupted)");
   const bool floating = isFloatingPoint(info_.type);
   if (e.lossy() && !floating) throw Error(where + ": lossy entry for an integer array (file corrupted)");
-  if (e.lossy() && e.wavelet() != (info_.association == Association::Point))
+  if (e.lossy() && e.pointKind() != (info_.association == Association::Point))
     throw Error(where + ": entry kind does not match the array's association (file corrupted)");
   const bool previousBelow = report_.drift || report_.bytesRead < report_.bytesStored;
   FieldReport r;
@@ -159,11 +171,23 @@ void FieldDecoder::apply(const FieldEntry& e, const uint8_t* data, size_t cut, c
     r.kind = 'Q';
     break;
   }
+  case FieldEntry::HierarchicalIntra:
+  case FieldEntry::HierarchicalPredicted: {
+    scratch_.resize(count_);
+    reconstructHierarchical(e, data, cut, predicted ? values_.data() : nullptr, scratch_.data());
+    if (!allFinite(scratch_.data(), count_)) throw Error(where + ": decoded values are not finite (file corrupted)");
+    values_.swap(scratch_);
+    bytes_.resize(count_ * size_t(valueTypeSize(info_.type)));
+    fromDoubles(values_.data(), info_.type, count_, bytes_.data());
+    coefValid_ = false;
+    r.kind = 'H';
+    break;
+  }
   default: throw Error(where + ": unknown entry kind (file corrupted)");
   }
   ready_ = true;
   r.bytesStored = e.size;
-  r.bytesRead = uint32_t(e.wavelet() ? std::min<size_t>(cut, e.size) : e.size);
+  r.bytesRead = uint32_t(e.embedded() ? std::min<size_t>(cut, e.size) : e.size);
   r.range = e.range;
   // The measured errors are stored rounded up (bfloat16); the bound caps them.
   r.maxError = e.kind == FieldEntry::Lossless ? 0.0 : std::min(e.maxError, e.bound);
@@ -172,6 +196,21 @@ void FieldDecoder::apply(const FieldEntry& e, const uint8_t* data, size_t cut, c
   r.maxErrorBound = e.kind == FieldEntry::Lossless ? 0.0 : double(e.bound);
   if (r.drift || r.bytesRead < r.bytesStored) r.maxErrorBound = INFINITY;
   report_ = r;
+}
+
+void FieldDecoder::reconstructHierarchical(const FieldEntry& e, const uint8_t* data, size_t cut,
+                                           const double* previous, double* out) {
+  if (!(e.scale > 0) || !std::isfinite(e.scale) || e.maxQ > (uint64_t(1) << 52))
+    throw Error("bad quantizer of a hierarchical entry (file corrupted)");
+  const size_t n = transform_->numCoefficients();
+  coef_.resize(n);  // the residuals, as integers once the stream is whole
+  BitplaneDecoder::decode(data, std::min<size_t>(cut, e.size), double(e.maxQ), transform_->layout(), coef_.data());
+  if (cut >= e.size)
+    for (double& q : coef_) q = std::nearbyint(q);
+  const double step = e.scale;
+  const ValueType type = info_.type;
+  const double* q = coef_.data();
+  transform_->predictClosedLoop(previous, out, [=](size_t c, size_t, double p) { return castTo(type, p + q[c] * step); });
 }
 
 void FieldDecoder::output(DataArray& out) const {
@@ -324,7 +363,7 @@ FieldEntry FieldEncoder::encodeQuantized(const double* x, double bound, bool pre
   } else {
     // Max modes: half-width just under the bound; RMSE: a uniform
     // quantizer's RMSE is step / sqrt(12).  Halve the step until verified.
-    double step = maxMode ? 2.0 * bound * (1.0 - 1.0 / 4096.0) : std::sqrt(12.0) * bound;
+    double step = maxMode ? quantizerStep(bound, x, count_, info_.type) : std::sqrt(12.0) * bound;
     for (int attempt = 0; attempt < 8 && !ok && step > 0; ++attempt, step *= 0.5) {
       if (!quantize(step)) continue;
       e.scale = step;
@@ -340,6 +379,76 @@ FieldEntry FieldEncoder::encodeQuantized(const double* x, double bound, bool pre
   e.maxError = up(maxErr);
   e.rmse = up(rmse);
   out.insert(out.end(), bytes.begin(), bytes.end());
+  return e;
+}
+
+FieldEntry FieldEncoder::encodeHierarchical(const double* x, double bound, bool predict, std::vector<uint8_t>& out) {
+  FieldEntry e;
+  e.kind = predict ? FieldEntry::HierarchicalPredicted : FieldEntry::HierarchicalIntra;
+  // Half a step under the bound: every value within it by construction.
+  const double step = quantizerStep(bound, x, count_, info_.type);
+  if (!(step > 0)) {
+    e.kind = FieldEntry::Lossless;
+    return e;
+  }
+  const size_t n = transform_->numCoefficients();
+  const ValueType type = info_.type;
+  q_.assign(n, 0);
+  trialValues_.resize(count_);
+  std::vector<uint8_t> failed(n, 0);  // per coefficient: no step fits (parallel levels write their own)
+  int64_t* q = q_.data();
+  uint8_t* bad = failed.data();
+  transform_->predictClosedLoop(predict ? model_.values().data() : nullptr, trialValues_.data(),
+                                [=](size_t c, size_t v, double p) {
+                                  const double r = (x[v] - p) / step;
+                                  if (!(std::fabs(r) < 4e15)) {
+                                    bad[c] = 1;
+                                    return p;
+                                  }
+                                  int64_t k = std::llround(r);
+                                  double y = castTo(type, p + double(k) * step);
+                                  for (int64_t alt : {k - 1, k + 1}) {  // the cast pushed it out
+                                    if (std::fabs(y - x[v]) <= bound) break;
+                                    const double ya = castTo(type, p + double(alt) * step);
+                                    if (std::fabs(ya - x[v]) <= bound) k = alt, y = ya;
+                                  }
+                                  bad[c] = std::fabs(y - x[v]) > bound;
+                                  q[c] = k;
+                                  return y;
+                                });
+  uint64_t maxQ = 0;
+  for (size_t c = 0; c < n; ++c) {
+    if (failed[c]) {
+      e.kind = FieldEntry::Lossless;
+      return e;
+    }
+    maxQ = std::max<uint64_t>(maxQ, uint64_t(q_[c] < 0 ? -q_[c] : q_[c]));
+  }
+  if (maxQ > (uint64_t(1) << 52)) {
+    e.kind = FieldEntry::Lossless;
+    return e;
+  }
+  // Planes down to where a midpoint rounds to the integer: 2^lo max|q| / 2^31 <= 1/2.
+  c_.resize(n);
+  for (size_t c = 0; c < n; ++c) c_[c] = double(q_[c]);
+  const int lowest = maxQ == 0 ? 30 : std::max(0, std::min(30, int(std::floor(30.0 - std::log2(double(maxQ))))));
+  double scale = 0;
+  const std::vector<uint8_t> stream = BitplaneEncoder::encode(c_.data(), transform_->layout(), scale, SIZE_MAX, lowest);
+  e.scale = step;
+  e.maxQ = maxQ;
+  e.size = uint32_t(stream.size());
+  // Verify what a reader reconstructs from these bytes.
+  FieldDecoder check = model_;
+  check.reconstructHierarchical(e, stream.data(), stream.size(), predict ? model_.values().data() : nullptr,
+                                trialValues_.data());
+  double maxErr = 0, rmse = 0;
+  if (!meets(x, trialValues_.data(), bound, maxErr, rmse)) {
+    e.kind = FieldEntry::Lossless;
+    return e;
+  }
+  e.maxError = up(maxErr);
+  e.rmse = up(rmse);
+  out.insert(out.end(), stream.begin(), stream.end());
   return e;
 }
 
@@ -370,8 +479,13 @@ FieldEntry FieldEncoder::encode(const DataArray* a, bool intra, std::vector<uint
       if (mode == FieldMode::BitsPerValue) bound = INFINITY;
       // Predict from the previous frame where its reconstruction is usable.
       const bool predict = !intra && model_.ready() && allFinite(model_.values().data(), model_.values().size());
-      e = info_.association == Association::Point ? encodeWavelet(x_.data(), bound, predict, out)
-                                                  : encodeQuantized(x_.data(), bound, predict, out);
+      const bool maxMode = mode == FieldMode::AbsoluteMax || mode == FieldMode::RelativeMax;
+      e = info_.association == Association::Cell ? encodeQuantized(x_.data(), bound, predict, out)
+          // (a bound of 0 -- an array that has not varied yet -- is met only
+          // by an exact reconstruction: an all-zero wavelet stream or a
+          // lossless copy)
+          : maxMode && bound > 0                 ? encodeHierarchical(x_.data(), bound, predict, out)
+                                                 : encodeWavelet(x_.data(), bound, predict, out);
       if (e.kind == FieldEntry::Lossless) {
         out.resize(start);
         e = encodeLossless(*a, out);

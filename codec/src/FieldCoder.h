@@ -1,10 +1,12 @@
 // FieldEncoder / FieldDecoder: one point or cell array across the frames of
 // a series.  Each frame's values become one entry: unchanged, lossless
-// (byte-shuffled zstd), a wavelet stream (point arrays: FieldTransform on the
-// geometry's hierarchy, then the embedded bit-plane coder; I or P against
-// the previous reconstruction) or quantized residuals (cell arrays:
-// closed-loop uniform quantization against the previous cell or the
-// previous frame, then IntegerCoder).
+// (byte-shuffled zstd), hierarchical (point arrays under a max-error bound:
+// closed-loop prediction on the geometry's hierarchy, residuals quantized
+// within the bound, the integers bit-plane coded), a wavelet stream (point
+// arrays under an RMSE or rate target: FieldTransform, then the embedded
+// bit-plane coder) -- both I or P against the previous reconstruction --
+// or quantized residuals (cell arrays: closed-loop uniform quantization
+// against the previous cell or the previous frame, then IntegerCoder).
 //
 // The encoder holds a FieldDecoder of its own and feeds it every entry it
 // writes, so its references are exactly what a reader reconstructs; every
@@ -31,16 +33,27 @@ struct FieldEntry {
     WaveletPredicted = 3,  // residual to the previous frame's coefficients
     QuantizedIntra = 4,    // residual to the previous cell of this frame
     QuantizedPredicted = 5,  // residual to the previous frame's value
+    // Point arrays, max-error bounds: closed-loop prediction on the
+    // hierarchy, residuals quantized, the integers bit-plane coded.
+    HierarchicalIntra = 6,
+    HierarchicalPredicted = 7,  // ... plus the previous frame's detail
   };
   Kind kind = Unchanged;
   uint32_t size = 0;  // bytes in the frame payload
   uint32_t crc = 0;   // CRC-32 of those bytes
-  double scale = 0;   // wavelet: the bit-plane coder's max|c|; quantized: the step
+  double scale = 0;   // wavelet: the bit-plane coder's max|c|; quantized and hierarchical: the step
+  uint64_t maxQ = 0;  // hierarchical: the largest |quantized residual| (the bit-plane coder's scale)
   float range = 0;    // the run's range so far (the largest frame range up to this frame)
   float bound = 0;    // guaranteed max |error| (absolute; lossy kinds)
   float maxError = 0, rmse = 0;  // measured at the stored cut (rounded up)
   bool lossy() const { return kind >= WaveletIntra; }
   bool wavelet() const { return kind == WaveletIntra || kind == WaveletPredicted; }
+  bool hierarchical() const { return kind == HierarchicalIntra || kind == HierarchicalPredicted; }
+  bool embedded() const { return wavelet() || hierarchical(); }  // a stream any prefix of which decodes
+  bool predicted() const {
+    return kind == WaveletPredicted || kind == QuantizedPredicted || kind == HierarchicalPredicted;
+  }
+  bool pointKind() const { return wavelet() || hierarchical(); }
 };
 
 // Range of a frame's values: max - min of its widest component (finite
@@ -71,6 +84,9 @@ public:
 private:
   friend class FieldEncoder;
   void setFromBytes(const uint8_t* raw);
+  // Hierarchical entry -> out (count values); previous: nullptr for intra.
+  void reconstructHierarchical(const FieldEntry& e, const uint8_t* data, size_t cut, const double* previous,
+                               double* out);
   FieldInfo info_;
   const FieldTransform* transform_ = nullptr;
   int64_t tuples_ = 0;
@@ -99,6 +115,7 @@ public:
 private:
   FieldEntry encodeWavelet(const double* x, double bound, bool predict, std::vector<uint8_t>& out);
   FieldEntry encodeQuantized(const double* x, double bound, bool predict, std::vector<uint8_t>& out);
+  FieldEntry encodeHierarchical(const double* x, double bound, bool predict, std::vector<uint8_t>& out);
   FieldEntry encodeLossless(const DataArray& a, std::vector<uint8_t>& out);
   bool meets(const double* x, const double* y, double bound, double& maxErr, double& rmse) const;
 

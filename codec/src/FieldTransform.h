@@ -14,6 +14,7 @@
 #include "awc/BitplaneCoder.h"
 #include "awc/WaveletTransform.h"
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -33,6 +34,18 @@ public:
   void analyze(const double* values, double* c) const;
   void synthesize(const double* c, double* values) const;
 
+  // The closed-loop counterpart of analyze/synthesize, for error-bounded
+  // quantization on the hierarchy.  Values are visited in coefficient order
+  // (base values, then details coarse to fine); each is predicted from
+  // values already reconstructed -- the stencil over this frame's coarser
+  // vertices, plus, given the previous frame's reconstruction, that frame's
+  // detail at the vertex (0 for base values: the previous value itself) --
+  // and out[value] = reconstruct(coefficient, value, prediction).  Levels
+  // of at least kMinParallelLevel coefficients run in parallel, so
+  // reconstruct must be safe to call concurrently for different values.
+  template <class Reconstruct>
+  void predictClosedLoop(const double* previous, double* out, Reconstruct reconstruct) const;
+
   // Bit-plane layout: a detail's significance is coded under its parent's
   // (the vertex it collapsed onto) same component and its own previous
   // component, as the geometry does.
@@ -45,5 +58,54 @@ private:
   std::vector<double> invScale_, invBaseScale_;
   BitplaneLayout layout_;
 };
+
+template <class Reconstruct>
+void FieldTransform::predictClosedLoop(const double* previous, double* out, Reconstruct reconstruct) const {
+  const size_t k = size_t(k_), nb = size_t(w_->numBase());
+  const auto& bv = w_->baseVertex();
+  const auto& so = w_->stencilOffsets();
+  const auto& sv = w_->stencilVertices();
+  const auto& sw = w_->stencilWeights();
+  const auto& dv = w_->detailVertex();
+  const auto& lo = w_->levelOffsets();
+  for (size_t i = 0; i < nb; ++i)
+    for (size_t a = 0; a < k; ++a) {
+      const size_t value = k * size_t(bv[i]) + a;
+      out[value] = reconstruct(k * i + a, value, previous ? previous[value] : 0.0);
+    }
+  auto one = [&](int32_t i) {
+    // One walk over the stencil for every component (k <= 9: vectors and
+    // tensors), as synthesize does.
+    double p[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0}, q[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+    const size_t kk = std::min<size_t>(k, 9);
+    for (int32_t s = so[size_t(i)]; s < so[size_t(i) + 1]; ++s) {
+      const size_t at = k * size_t(sv[size_t(s)]);
+      const double w = sw[size_t(s)];
+      for (size_t a = 0; a < kk; ++a) p[a] += w * out[at + a];
+      if (previous)
+        for (size_t a = 0; a < kk; ++a) q[a] += w * previous[at + a];
+    }
+    const size_t base = k * size_t(dv[size_t(i)]);
+    for (size_t a = 0; a < k; ++a) {
+      double pa = p[a < 9 ? a : 0], qa = q[a < 9 ? a : 0];
+      if (a >= 9) {  // wide arrays: their own walk per component
+        pa = qa = 0;
+        for (int32_t s = so[size_t(i)]; s < so[size_t(i) + 1]; ++s) {
+          const size_t at = k * size_t(sv[size_t(s)]) + a;
+          pa += sw[size_t(s)] * out[at];
+          if (previous) qa += sw[size_t(s)] * previous[at];
+        }
+      }
+      const size_t value = base + a;
+      out[value] = reconstruct(k * (nb + size_t(i)) + a, value, previous ? pa + (previous[value] - qa) : pa);
+    }
+  };
+  const int32_t L = w_->numLevels();
+  for (int32_t l = 0; l < L; ++l) {
+    const int32_t b = lo[size_t(l)], e = lo[size_t(l) + 1];
+#pragma omp parallel for schedule(static) if (e - b >= WaveletTransform::kMinParallelLevel)
+    for (int32_t i = b; i < e; ++i) one(i);
+  }
+}
 
 } // namespace awc

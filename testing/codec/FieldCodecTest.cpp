@@ -162,6 +162,10 @@ TEST(FieldCodec, GuaranteedBoundsHoldOnEveryValueOfEveryFrame) {
             const double bound = mode == FieldMode::AbsoluteMax ? target : target * ranges[k][size_t(i)];
             const double err = maxAbsDiff(x, y);
             EXPECT_LE(err, bound) << original.name << " frame " << i << " target " << target;
+            // Max bounds on point arrays: closed-loop hierarchical entries
+            // (the at-rest frame and the constant: exact, other coders).
+            if (original.association == Association::Point && bound > 0 && original.name != "Constant")
+              EXPECT_EQ(fr.fieldReports[k].kind, 'H') << original.name << " frame " << i;
             EXPECT_LE(err, fr.fieldReports[k].maxErrorBound) << original.name << " frame " << i;
             // The stored bound is the target rounded up to float32.
             EXPECT_LE(fr.fieldReports[k].maxErrorBound, bound * (1 + 2.5e-7)) << original.name;
@@ -221,6 +225,7 @@ TEST(FieldCodec, RmseAndBitsPerValueModes) {
     for (size_t j = 0; j < x.size(); ++j) se += (x[j] - y[j]) * (x[j] - y[j]);
     EXPECT_LE(std::sqrt(se / double(x.size())), 1e-3 * range[size_t(i)]) << i;
     EXPECT_LE(maxAbsDiff(x, y), fr.fieldReports[0].maxErrorBound) << "the reported bound is the measured max";
+    EXPECT_EQ(fr.fieldReports[0].kind, 'W') << "an RMSE target: a wavelet stream";
   }
   o.arrays = {FieldMode::BitsPerValue, 4};
   o.frameMode = awc::FrameMode::IOnly;
@@ -383,4 +388,31 @@ TEST(FieldCodec, BadArraysAreRefusedWithTheirNames) {
   EXPECT_NE(errorOf([] { awc::parseFieldCoding("rel-max:x"); }).find("not a number"), std::string::npos);
   EXPECT_EQ(awc::parseFieldCoding("abs-max:0.5").mode, FieldMode::AbsoluteMax);
   EXPECT_EQ(awc::formatFieldCoding(awc::parseFieldCoding("bpv:3")), "bpv:3");
+}
+
+TEST(FieldCodec, ValuesFarFromZeroStayLossyWithinTheBound) {
+  // A temperature of 300 K varying by 1 K: float32's rounding of the values
+  // (about 2e-5) is a visible share of a 1e-4 x range bound.
+  FieldSequence q = fieldSequence(16, 12, 5);
+  for (size_t f = 0; f < q.arrays.size(); ++f) {
+    std::vector<float> t(size_t(q.s.mesh.numPoints()));
+    for (size_t v = 0; v < t.size(); ++v)
+      t[v] = float(300.0 + 0.5 * std::sin(3 * q.s.frames[f][3 * v] + 0.7 * double(f)) * q.s.frames[f][3 * v + 1]);
+    q.arrays[f][1] = makeArray("Temperature", Association::Point, ValueType::Float32, 1, t);
+  }
+  q.fields[1] = awc::fieldInfoOf(q.arrays[0][1]);
+  TempDir dir;
+  for (double target : {1e-3, 1e-4}) {
+    EncoderOptions o;
+    o.arrays = {FieldMode::RelativeMax, target};
+    const auto stats = encode(q, dir.file("t.awc"), o);
+    EXPECT_EQ(stats.fields[1].losslessFrames, 0) << target;
+    Decoder d;
+    d.open(dir.file("t.awc"));
+    const std::vector<double> range = runningRange(q, 1);
+    for (int64_t i = 0; i < d.numFrames(); ++i) {
+      const auto fr = d.frame(i);
+      EXPECT_LE(maxAbsDiff(asDoubles(q.arrays[size_t(i)][1]), asDoubles(fr.arrays[1])), target * range[size_t(i)]) << i;
+    }
+  }
 }

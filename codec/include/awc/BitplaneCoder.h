@@ -34,10 +34,11 @@ struct BitplaneLayout {
 class BitplaneEncoder {
 public:
   // Encodes c (layout.size() values) and returns the stream; encoding stops
-  // once the stream reaches maxBytes (the stream is then cut there).
+  // once the stream reaches maxBytes (the stream is then cut there), or
+  // after the group of planes that holds lowestPlane.
   // maxAbs receives max|c| (0 for an all-zero vector, which needs no bytes).
   static std::vector<uint8_t> encode(const double* c, const BitplaneLayout& layout, double& maxAbs,
-                                     size_t maxBytes = SIZE_MAX);
+                                     size_t maxBytes = SIZE_MAX, int lowestPlane = 0);
 };
 
 class BitplaneDecoder {

@@ -63,7 +63,7 @@ void validateFieldCoding(const FieldCoding& c, const std::string& where);
 
 // What a decoder says about one decoded array of one frame.
 struct FieldReport {
-  char kind = 'L';            // 'L' lossless, 'W' wavelet stream, 'Q' quantized, 'U' unchanged
+  char kind = 'L';  // 'L' lossless, 'W' wavelet stream, 'H' hierarchical quantized, 'Q' quantized, 'U' unchanged
   uint32_t bytesRead = 0;     // this frame's bytes of this array that were decoded
   uint32_t bytesStored = 0;
   double range = 0;           // the run's range so far (see above)
