@@ -32,7 +32,10 @@ next to the repository; skipped with a message when absent.
 --quick: the ball alone with 40 frames, the first rel only (ctest
 benchmark.fields_quick).  --repeat: timing repeats of the peers (default
 1: zstd -19 on the whole series is slow); --awc-repeat: AWC's decode
-passes (default 3).
+passes (default 3).  --reuse-peers: keep the scenes and peers-NAME.json of an
+earlier run into OUTDIR (same rels, same --quick) and run AWC again only,
+e.g. after a codec change; the report lists what was reused and the
+peers' step times from that run.
 
 Writes OUTDIR/fields.json ({"rows", "arrays", "summary", "skipped",
 "eps_mismatch", "steps", "environment", "command"}; rows in fields_peers'
@@ -133,6 +136,19 @@ def shared_pvd(data, key):
     name, pattern = SHARED[key]
     hits = sorted(glob.glob(os.path.join(data, pattern)))
     return (name, hits[0]) if hits else (name, None)
+
+
+def reusable(pj, pvd, rels):
+    """The peers' JSON pj when it measured pvd at exactly rels, else None."""
+    try:
+        with open(pj) as f:
+            doc = json.load(f)
+    except (OSError, ValueError):
+        return None
+    if os.path.abspath(doc.get("series", "")) != os.path.abspath(pvd) or \
+            sorted({r["rel"] for r in doc["rows"]}) != sorted(float(r) for r in rels):
+        return None
+    return doc
 
 
 def merge(peers_rows, awc_rows):
@@ -246,6 +262,11 @@ def markdown(doc):
         out.append("")
         out += ["- " + s for s in doc["skipped"]]
         out.append("")
+    if doc.get("notes"):
+        out.append("## Reused")
+        out.append("")
+        out += ["- " + s for s in doc["notes"]]
+        out.append("")
     if doc["eps_mismatch"]:
         out.append("## Bound differs between AWC and the peers")
         out.append("")
@@ -325,6 +346,9 @@ def main(argv=None):
     ap.add_argument("--data", default=os.environ.get("AWC_SHARED_DATA") or os.path.join(ROOT, "..", "shared", "data"))
     ap.add_argument("--repeat", type=int, default=1, help="timing repeats of the peers")
     ap.add_argument("--awc-repeat", type=int, default=3, help="AWC decode passes")
+    ap.add_argument("--reuse-peers", action="store_true",
+                    help="keep OUTDIR's scenes and peers-NAME.json from an earlier run with the same rels "
+                         "(AWC again only, e.g. after a codec change)")
     a = ap.parse_args(argv)
 
     t_all = time.perf_counter()
@@ -351,6 +375,16 @@ def main(argv=None):
     env = machine()
     built = {b: _mtime(b) for b in (sim, awc_bench)}
     steps = Steps()
+    notes = []  # what was reused, for the report
+    try:
+        with open(os.path.join(outdir, "fields.json")) as f:
+            previous = json.load(f)
+    except (OSError, ValueError):
+        previous = {}
+    # an earlier run's scenes and peers, when asked for and made in the same mode
+    reuse = a.reuse_peers and previous.get("quick") == a.quick
+    if a.reuse_peers and not reuse:
+        print("--reuse-peers: no earlier run in this mode in %s; measuring the peers" % outdir, flush=True)
     peers_rows, awc_rows, arrays, peer_env = [], [], [], None
 
     for n in names:
@@ -360,8 +394,12 @@ def main(argv=None):
             if a.quick:
                 cmd += ["--frames", str(QUICK_FRAMES)]
             try:
-                shutil.rmtree(os.path.join(scenes, n), ignore_errors=True)
-                steps.run("simulate %s" % n, lambda: run_logged(cmd, os.path.join(logs, "simulate-%s.log" % n)))
+                if reuse and os.path.isfile(pvd) and os.path.isfile(os.path.join(outdir, "peers-%s.json" % n)):
+                    notes.append("%s: scene kept from the previous run (--reuse-peers)" % n)
+                    print(notes[-1], flush=True)
+                else:
+                    shutil.rmtree(os.path.join(scenes, n), ignore_errors=True)
+                    steps.run("simulate %s" % n, lambda: run_logged(cmd, os.path.join(logs, "simulate-%s.log" % n)))
             except (RuntimeError, OSError) as e:
                 skipped.append("%s: simulation failed: %s" % (n, e))
                 print("  skipped: " + skipped[-1], flush=True)
@@ -380,8 +418,18 @@ def main(argv=None):
         cmd = [sys.executable, os.path.join(HERE, "fields_peers.py"), pvd, "--dataset", dataset,
                "--rel", ",".join(rels), "--repeats", str(a.repeat), "--json", pj] + derived
         try:
-            steps.run("peers %s" % dataset, lambda: run_logged(cmd, os.path.join(logs, "peers-%s.log" % dataset)))
-            doc = json.load(open(pj))
+            doc = reusable(pj, pvd, rels) if reuse else None
+            if doc is None:
+                steps.run("peers %s" % dataset, lambda: run_logged(cmd, os.path.join(logs, "peers-%s.log" % dataset)))
+                doc = json.load(open(pj))
+            else:
+                notes.append("%s: peers' rows reused from %s, written %s (--reuse-peers)" % (
+                    dataset, pj, time.strftime("%Y-%m-%d %H:%M:%S", time.localtime(os.path.getmtime(pj)))))
+                print(notes[-1], flush=True)
+                old = [s for s in previous.get("steps", []) if s["step"] == "peers %s" % dataset]
+                if old:
+                    steps.steps.append({"step": "peers %s (previous run, reused)" % dataset,
+                                        "seconds": old[0]["seconds"]})
             peers_rows += doc["rows"]
             arrays += doc["arrays"]
             peer_env = peer_env or doc["environment"]
@@ -417,7 +465,7 @@ def main(argv=None):
     steps.steps.append({"step": "total", "seconds": round(time.perf_counter() - t_all, 2)})
     doc = {"command": " ".join(["fields_benchmark.py"] + (argv if argv is not None else sys.argv[1:])),
            "datasets": names, "rels": [float(r) for r in rels], "quick": a.quick, "target": TARGET,
-           "rows": rows, "arrays": arrays, "summary": summary, "skipped": skipped, "eps_mismatch": mismatch,
+           "rows": rows, "arrays": arrays, "summary": summary, "skipped": skipped, "notes": notes, "eps_mismatch": mismatch,
            "steps": steps.steps, "environment": env}
     with open(os.path.join(outdir, "fields.json"), "w") as f:
         json.dump(doc, f, indent=1)
@@ -432,6 +480,8 @@ def main(argv=None):
         print("note: %s %s rel %g: AWC eps = %.4f x the peers' eps" % (m["dataset"], m["array"], m["rel"], m["ratio"]))
     print("steps: " + ", ".join("%s %.1f s" % (s["step"], s["seconds"]) for s in steps.steps))
     print("skipped: " + ("; ".join(skipped) if skipped else "nothing"))
+    for s in notes:
+        print("reused: " + s)
     print("wrote %s and %s" % (os.path.join(outdir, "fields.json"), os.path.join(outdir, "fields.md")))
     return 0 if rows else 1
 
