@@ -8,7 +8,7 @@ Properties checked (exit status 1 and one line per problem when any fails):
   - OUTDIR/fields.json parses, has rows, arrays and a summary; OUTDIR/fields.md
     exists and holds the summary table;
   - every row has exactly fields_peers' keys, a finite non-negative size and
-    errors, eps = rel x (max - min) of its array (AWC: at most that, see
+    errors, speeds (where measured) positive and below 1e4 M values/s, eps = rel x (max - min) of its array (AWC: at most that, see
     fields_benchmark's eps_mismatch), meets_bound = (max_error <= eps);
   - every bounded row (AWC, SZ3, ZFP tuned, fpzip min precision) meets its
     bound; every lossless peer (zstd, fpzip lossless) has max_error 0;
@@ -22,8 +22,8 @@ Properties checked (exit status 1 and one line per problem when any fails):
 --corruption-test: checks OUTDIR as above, then copies of it corrupted in
 one way each (a bounded row over its bound, a lossless row with an error,
 AWC rows of an array removed, AWC bits rising with rel, a summary ratio
-changed, an unreadable fields.json, fields.md missing) and fails unless
-every corrupted copy is rejected.
+changed, an absurd speed, a NaN size, an unreadable fields.json, fields.md
+missing) and fails unless every corrupted copy is rejected.
 """
 import copy
 import json
@@ -70,6 +70,9 @@ def check_doc(doc, md_text):
             p.append("%s: non-finite or negative size / error %s" % (what, [r[k] for k in (
                 "bits_per_value", "max_error", "rmse", "eps")]))
             continue
+        for k in ("encode_mvals", "decode_mvals"):
+            if r[k] is not None and not (_num(r[k]) and 0 < r[k] < fb.MAX_MVALS):
+                p.append("%s: implausible %s %s" % (what, k, r[k]))
         a = info.get((r["dataset"], r["array"], r["association"]))
         if a is None:
             p.append("%s: array not in the arrays list" % what)
@@ -170,6 +173,7 @@ def corruptions(doc):
     d = copy.deepcopy(doc)
     d["summary"][0]["ratio"] = (d["summary"][0]["ratio"] or 1.0) * 0.5
     out.append(("summary ratio changed", d))
+    out.append(("AWC encode speed of 1e9 M values/s", with_row(i, encode_mvals=1.2e9)))
     d = copy.deepcopy(doc)
     d["rows"][0]["bits_per_value"] = float("nan")
     out.append(("NaN bits per value", d))

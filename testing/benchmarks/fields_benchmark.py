@@ -67,6 +67,7 @@ SHARED = {"horse": ("horse-gallop", "horse-gallop/horse-gallop.pvd"),
           "chicken": ("chickenCrossing", "chickenCrossing/*.pvd")}
 AWC_VELOCITY = "VelocityFromPositions"  # awc_field_benchmark's name for the derived velocity
 QUICK_FRAMES = 40
+MAX_MVALS = 1e4  # M values / s: faster is a timing artefact
 TARGET = 0.5  # AWC bits <= TARGET x the best SZ3 / ZFP whole-series row
 
 
@@ -161,6 +162,13 @@ def merge(peers_rows, awc_rows):
         r = {k: r.get(k) for k in fp.ROW_KEYS}
         if r["array"] == AWC_VELOCITY:
             r["array"] = fp.VELOCITY_NAME
+        if r["encode_mvals"] is not None and not 0 < r["encode_mvals"] < MAX_MVALS:
+            # awc_field_benchmark's array encode time is the full encode less a
+            # geometry-only one; where that difference is <= 0 (timer noise on a
+            # loaded machine) it divides by its 1e-9 s floor
+            r["note"] += "; encode speed not measured (%.3g M values/s: the encode with the arrays took no " \
+                         "longer than the geometry-only one)" % r["encode_mvals"]
+            r["encode_mvals"] = None
         key = (r["dataset"], r["array"], r["association"], r["rel"])
         pe = peer_eps.get(key)
         if pe is not None and r["eps"] is not None and abs(r["eps"] - pe) > 1e-6 * max(abs(pe), 1e-300):
@@ -426,7 +434,8 @@ def main(argv=None):
                 notes.append("%s: peers' rows reused from %s, written %s (--reuse-peers)" % (
                     dataset, pj, time.strftime("%Y-%m-%d %H:%M:%S", time.localtime(os.path.getmtime(pj)))))
                 print(notes[-1], flush=True)
-                old = [s for s in previous.get("steps", []) if s["step"] == "peers %s" % dataset]
+                old = [s for s in previous.get("steps", []) if s["step"] in (
+                    "peers %s" % dataset, "peers %s (previous run, reused)" % dataset)]
                 if old:
                     steps.steps.append({"step": "peers %s (previous run, reused)" % dataset,
                                         "seconds": old[0]["seconds"]})
