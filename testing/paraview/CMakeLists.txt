@@ -53,6 +53,9 @@ awc_add_pvbatch_test(shared_roundtrip.horse shared_roundtrip.py
   "${awc_shared_data}" horse-gallop horse-gallop)
 awc_add_pvbatch_test(shared_roundtrip.chicken shared_roundtrip.py
   "${awc_shared_data}" chickenCrossing chickenCrossing)
+# 400 steps read seven times, twice backwards (every P-frame replays its
+# chain): about a minute on an idle 2-core machine, three on a busy one.
+set_tests_properties(paraview.shared_roundtrip.chicken PROPERTIES TIMEOUT 900)
 
 # Plain VTK Python (no ParaView proxies) on the wrapped package awc_vtk, with
 # the interpreter the wrapping was built for.

@@ -230,12 +230,27 @@ def value_range(values):
     return float(max((numpy.nanmax(c) - numpy.nanmin(c)) if numpy.isfinite(c).any() else 0.0 for c in v.T))
 
 
-def same_arrays(test, where, expected, got, run, relative_max=1e-3):
+def running_ranges(steps):
+    """Per step, {(kind, name): the array's range so far} -- the largest
+    value_range of the array over this and the earlier steps, the reference
+    of the writer's relative bounds."""
+    out, so_far = [], {}
+    for mesh in steps:
+        for kind in ("Point", "Cell"):
+            data = getattr(mesh, "Get%sData" % kind)()
+            for i in range(data.GetNumberOfArrays()):
+                key = (kind, data.GetArrayName(i))
+                so_far[key] = max(so_far.get(key, 0.0), value_range(numpy_of(data.GetArray(i))))
+        out.append(dict(so_far))
+    return out
+
+
+def same_arrays(test, where, expected, got, ranges, relative_max=1e-3):
     """Every point and cell array of `expected` is in `got` with the same
     shape and type; integer arrays bit-exact, floating-point arrays with
-    every value within relative_max x the run's range so far (the largest
-    step range of the array over `run`, the original steps up to this one:
-    the writer's default guarantee; relative_max 0: bit-exact)."""
+    every value within relative_max x the array's range so far (`ranges`:
+    this step's entry of running_ranges(originals); the writer's default
+    guarantee; relative_max 0: bit-exact)."""
     import numpy
     for kind in ("Point", "Cell"):
         a = getattr(expected, "Get%sData" % kind)()
@@ -255,8 +270,7 @@ def same_arrays(test, where, expected, got, run, relative_max=1e-3):
                 test.check(numpy.array_equal(xv, yv, equal_nan=xv.dtype.kind == "f"),
                            "%s: %s array %s differs" % (where, kind.lower(), name))
                 continue
-            bound = relative_max * max(value_range(numpy_of(getattr(m, "Get%sData" % kind)().GetArray(name)))
-                                       for m in run)
+            bound = relative_max * ranges[(kind, name)]
             err = float(numpy.max(numpy.abs(xv.astype(numpy.float64) - yv.astype(numpy.float64)))) if xv.size else 0.0
             test.check(err <= bound, "%s: %s array %s off by %g, bound %g" % (where, kind.lower(), name, err, bound))
 

@@ -66,13 +66,14 @@ decoded = PVDReader(FileName=os.path.join(decoded_dir, "sheet.pvd"))
 test.check(list(decoded.TimestepValues) == support.TIMES, "decoded .pvd times %s" % list(decoded.TimestepValues))
 original = PVDReader(FileName=pvd)
 reader = AWCReader(FileName=out, BudgetMode="Bits per vertex", BitsPerVertex=8)  # noqa: F821
+ranges = support.running_ranges([support.output_at(original, u) for u in support.TIMES])
 for k, t in enumerate(support.TIMES):
     where = "decoded step %d" % k
     got, want = support.output_at(decoded, t), support.output_at(original, t)
     eo, ec = support.cells_of(want)
     go, gc = support.cells_of(got)
     test.check((eo == go).all() and (ec == gc).all(), where + ": cells differ")
-    support.same_arrays(test, where, want, got, [support.output_at(original, u) for u in support.TIMES[:k + 1]])
+    support.same_arrays(test, where, want, got, ranges[k])
     test.check(numpy.array_equal(support.positions(got), support.positions(support.output_at(reader, t))),
                where + ": positions differ from the AWC reader's at 8 bpv")
 Delete(reader)

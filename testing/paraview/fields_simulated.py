@@ -40,8 +40,11 @@ def values(mesh, kind, name):
     return None if array is None else numpy.asarray(support.numpy_of(array), dtype=numpy.float64)
 
 
+ranges = support.running_ranges(originals)
+
+
 def running_range(kind, name, k):
-    return max(support.value_range(values(m, kind, name)) for m in originals[:k + 1])
+    return ranges[k][(kind, name)]
 
 
 def read_all(path, **properties):
@@ -87,7 +90,7 @@ SaveData(lossless, proxy=series, LosslessArrays=1)
 test.check(os.path.getsize(lossless) > 2 * sizes, "lossless arrays are not larger (%d vs %d bytes)"
            % (os.path.getsize(lossless), sizes))
 for k, (want, got) in enumerate(zip(originals, read_all(lossless))):
-    support.same_arrays(test, "lossless step %d" % k, want, got, originals[:k + 1], relative_max=0)
+    support.same_arrays(test, "lossless step %d" % k, want, got, ranges[k], relative_max=0)
 chosen = os.path.join(tmp, "chosen.awc")
 SaveData(chosen, proxy=series, ArrayCodings="Velocity=abs-max:0.01; Stretch=lossless")
 for k, (want, got) in enumerate(zip(originals, read_all(chosen))):

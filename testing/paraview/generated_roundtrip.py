@@ -41,6 +41,7 @@ test.check(abs(reader.BitsPerVertex - bpv_range[1]) < 1e-9,
 errors = support.Errors(reader)
 
 originals = [support.output_at(original, t) for t in support.TIMES]
+ranges = support.running_ranges(originals)
 budgets = [("Full", {"BudgetMode": "Full"}, False),
            ("12 bpv (table point)", {"BudgetMode": "Bits per vertex", "BitsPerVertex": 12}, False),
            ("6 bpv (reference)", {"BudgetMode": "Bits per vertex", "BitsPerVertex": 6}, False),
@@ -61,7 +62,7 @@ for label, settings, drifts in budgets:
         eo, ec = support.cells_of(expected)
         go, gc = support.cells_of(got)
         test.check((eo == go).all() and (ec == gc).all(), where + ": cells differ")
-        support.same_arrays(test, where, expected, got, originals[:k + 1])
+        support.same_arrays(test, where, expected, got, ranges[k])
         drift = support.field_value(got, "AWCDrift") == 1
         any_drift |= drift
         if not drift:

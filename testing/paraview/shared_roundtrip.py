@@ -38,6 +38,7 @@ errors = support.Errors(reader)
 test.check(list(reader.TimestepValues) == times, "the reader's times differ from the series'")
 
 originals = [support.output_at(area, t) for t in times]
+ranges = support.running_ranges(originals)
 test.check(originals[0].GetCellData().GetArray("Area") is not None, "no Area cell array to test with")
 # Budgets on the encoder's truncation points (full, the stored 10 bpv, the
 # reference 5 bpv, error targets) must meet the recorded bounds.  A bit
@@ -64,7 +65,7 @@ for label, settings, bounded in (
         eo, ec = support.cells_of(expected)
         go, gc = support.cells_of(got)
         test.check((eo == go).all() and (ec == gc).all(), where + ": cells differ")
-        support.same_arrays(test, where, expected, got, originals[:k + 1])
+        support.same_arrays(test, where, expected, got, ranges[k])
         test.check(support.field_value(got, "AWCDrift") == 0, where + ": drift at or above the reference budget")
         ratios = support.check_within_bounds(test, where, expected, got, slack=1e-3 if bounded else 1e9)
         worst = [max(worst[0], ratios[0]), max(worst[1], ratios[1])]

@@ -74,6 +74,7 @@ test.check(reader.GetBudgetMode() == vtkAWCReader.FULL, "the VTK class does not 
 compare = vtkAWCCompareFilter()
 compare.SetInputConnection(0, source.GetOutputPort())
 compare.SetInputConnection(1, reader.GetOutputPort())
+ranges = support.running_ranges([support.sheet_step(u) for u in support.TIMES])
 for k in reversed(range(len(support.TIMES))):
     t = support.TIMES[k]
     compare.UpdateTimeStep(t)
@@ -83,7 +84,7 @@ for k in reversed(range(len(support.TIMES))):
     eo, ec = support.cells_of(expected)
     go, gc = support.cells_of(got)
     test.check((eo == go).all() and (ec == gc).all(), "step %d: cells differ" % k)
-    support.same_arrays(test, "step %d" % k, expected, got, [support.sheet_step(u) for u in support.TIMES[:k + 1]])
+    support.same_arrays(test, "step %d" % k, expected, got, ranges[k])
     support.check_within_bounds(test, "step %d" % k, expected, got)
     rmse = compare.GetOutput().GetFieldData().GetArray("RMSE").GetValue(0)
     bound = support.field_value(got, "AWCRelativeRMSEBound") * support.field_value(got, "AWCDiagonal")
