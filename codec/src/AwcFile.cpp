@@ -185,6 +185,7 @@ std::vector<uint8_t> encodeIndex(const std::vector<FrameRecord>& frames) {
       if (!e.lossy()) continue;
       w.f64(e.scale);
       if (e.hierarchical()) w.varint(e.maxQ);
+      if (e.kind == FieldEntry::HierarchicalPredicted) w.u8(e.weight);
       w.f32(e.range);
       w.f32(e.bound);  // already rounded up by the encoder
       w.u16(boundUp(e.maxError));
@@ -255,6 +256,10 @@ std::vector<FrameRecord> decodeIndex(const uint8_t* data, size_t size, uint64_t 
       if (!e.lossy()) continue;
       e.scale = r.finite("array scale");
       if (e.hierarchical()) e.maxQ = r.varint(uint64_t(1) << 52, "array quantizer range");
+      if (e.kind == FieldEntry::HierarchicalPredicted) {
+        e.weight = r.u8();
+        if (e.weight > 16) throw Error(at + ": bad temporal weight");
+      }
       e.range = r.f32();
       e.bound = r.f32();
       e.maxError = fromBound(r.u16());

@@ -210,7 +210,9 @@ void FieldDecoder::reconstructHierarchical(const FieldEntry& e, const uint8_t* d
   const double step = e.scale;
   const ValueType type = info_.type;
   const double* q = coef_.data();
-  transform_->predictClosedLoop(previous, out, [=](size_t c, size_t, double p) { return castTo(type, p + q[c] * step); });
+  if (e.weight > 16) throw Error("bad temporal weight of a hierarchical entry (file corrupted)");
+  transform_->predictClosedLoop(
+      previous, out, [=](size_t c, size_t, double p) { return castTo(type, p + q[c] * step); }, e.weight / 16.0);
 }
 
 void FieldDecoder::output(DataArray& out) const {
@@ -385,6 +387,9 @@ FieldEntry FieldEncoder::encodeQuantized(const double* x, double bound, bool pre
 FieldEntry FieldEncoder::encodeHierarchical(const double* x, double bound, bool predict, std::vector<uint8_t>& out) {
   FieldEntry e;
   e.kind = predict ? FieldEntry::HierarchicalPredicted : FieldEntry::HierarchicalIntra;
+  // How much of the previous frame's details to trust, in sixteenths.
+  e.weight = predict ? uint8_t(std::lround(16.0 * transform_->temporalWeight(x, model_.values().data()))) : 16;
+  const double weight = e.weight / 16.0;
   // Half a step under the bound: every value within it by construction.
   const double step = quantizerStep(bound, x, count_, info_.type);
   if (!(step > 0)) {
@@ -415,7 +420,8 @@ FieldEntry FieldEncoder::encodeHierarchical(const double* x, double bound, bool 
                                   bad[c] = std::fabs(y - x[v]) > bound;
                                   q[c] = k;
                                   return y;
-                                });
+                                },
+                                weight);
   uint64_t maxQ = 0;
   for (size_t c = 0; c < n; ++c) {
     if (failed[c]) {
@@ -480,12 +486,30 @@ FieldEntry FieldEncoder::encode(const DataArray* a, bool intra, std::vector<uint
       // Predict from the previous frame where its reconstruction is usable.
       const bool predict = !intra && model_.ready() && allFinite(model_.values().data(), model_.values().size());
       const bool maxMode = mode == FieldMode::AbsoluteMax || mode == FieldMode::RelativeMax;
-      e = info_.association == Association::Cell ? encodeQuantized(x_.data(), bound, predict, out)
-          // (a bound of 0 -- an array that has not varied yet -- is met only
-          // by an exact reconstruction: an all-zero wavelet stream or a
-          // lossless copy)
-          : maxMode && bound > 0                 ? encodeHierarchical(x_.data(), bound, predict, out)
-                                                 : encodeWavelet(x_.data(), bound, predict, out);
+      const bool cell = info_.association == Association::Cell;
+      // (a bound of 0 -- an array that has not varied yet -- is met only by
+      // an exact reconstruction: an all-zero wavelet stream or a lossless
+      // copy)
+      if (cell || (maxMode && bound > 0)) {
+        // Temporal prediction adds the previous frame's noise to a noisy
+        // field's residuals: code the frame both ways, keep the smaller.
+        auto code = [&](bool p, std::vector<uint8_t>& bytes) {
+          return cell ? encodeQuantized(x_.data(), bound, p, bytes) : encodeHierarchical(x_.data(), bound, p, bytes);
+        };
+        std::vector<uint8_t> intraBytes;
+        e = code(false, intraBytes);
+        if (predict) {
+          std::vector<uint8_t> predictedBytes;
+          const FieldEntry p = code(true, predictedBytes);
+          if (p.kind != FieldEntry::Lossless && (e.kind == FieldEntry::Lossless || p.size <= e.size)) {
+            e = p;
+            intraBytes.swap(predictedBytes);
+          }
+        }
+        if (e.kind != FieldEntry::Lossless) out.insert(out.end(), intraBytes.begin(), intraBytes.end());
+      } else {
+        e = encodeWavelet(x_.data(), bound, predict, out);
+      }
       if (e.kind == FieldEntry::Lossless) {
         out.resize(start);
         e = encodeLossless(*a, out);

@@ -43,6 +43,7 @@ struct FieldEntry {
   uint32_t crc = 0;   // CRC-32 of those bytes
   double scale = 0;   // wavelet: the bit-plane coder's max|c|; quantized and hierarchical: the step
   uint64_t maxQ = 0;  // hierarchical: the largest |quantized residual| (the bit-plane coder's scale)
+  uint8_t weight = 16;  // hierarchical P: the previous frame's details count weight / 16
   float range = 0;    // the run's range so far (the largest frame range up to this frame)
   float bound = 0;    // guaranteed max |error| (absolute; lossy kinds)
   float maxError = 0, rmse = 0;  // measured at the stored cut (rounded up)

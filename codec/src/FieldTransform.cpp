@@ -34,6 +34,27 @@ FieldTransform::FieldTransform(const WaveletTransform* geometry, int components)
     for (size_t a = 1; a < k; ++a) layout_.sibling[k * i + a] = int32_t(k * i + a - 1);
 }
 
+double FieldTransform::temporalWeight(const double* x, const double* prev) const {
+  const size_t k = size_t(k_);
+  const auto& so = w_->stencilOffsets();
+  const auto& sv = w_->stencilVertices();
+  const auto& sw = w_->stencilWeights();
+  const auto& dv = w_->detailVertex();
+  double xy = 0, yy = 0;
+  for (int32_t i = 0; i < w_->numDetails(); ++i)
+    for (size_t a = 0; a < k; ++a) {
+      double dx = x[k * size_t(dv[size_t(i)]) + a], dy = prev[k * size_t(dv[size_t(i)]) + a];
+      for (int32_t s = so[size_t(i)]; s < so[size_t(i) + 1]; ++s) {
+        const size_t at = k * size_t(sv[size_t(s)]) + a;
+        dx -= sw[size_t(s)] * x[at];
+        dy -= sw[size_t(s)] * prev[at];
+      }
+      xy += dx * dy;
+      yy += dy * dy;
+    }
+  return yy > 0 ? std::min(1.0, std::max(0.0, xy / yy)) : 0.0;
+}
+
 void FieldTransform::analyze(const double* f, double* c) const {
   const size_t k = size_t(k_);
   const int32_t nb = w_->numBase(), nd = w_->numDetails();

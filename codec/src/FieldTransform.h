@@ -43,8 +43,15 @@ public:
   // and out[value] = reconstruct(coefficient, value, prediction).  Levels
   // of at least kMinParallelLevel coefficients run in parallel, so
   // reconstruct must be safe to call concurrently for different values.
+  // temporalWeight scales the previous frame's detail in the prediction of
+  // details (1: all of it; base values always predict from the previous
+  // value itself).
   template <class Reconstruct>
-  void predictClosedLoop(const double* previous, double* out, Reconstruct reconstruct) const;
+  void predictClosedLoop(const double* previous, double* out, Reconstruct reconstruct,
+                         double temporalWeight = 1.0) const;
+  // The least-squares weight of the previous frame's details in this
+  // frame's (open loop, both from the values given), clamped to [0, 1].
+  double temporalWeight(const double* values, const double* previous) const;
 
   // Bit-plane layout: a detail's significance is coded under its parent's
   // (the vertex it collapsed onto) same component and its own previous
@@ -60,7 +67,8 @@ private:
 };
 
 template <class Reconstruct>
-void FieldTransform::predictClosedLoop(const double* previous, double* out, Reconstruct reconstruct) const {
+void FieldTransform::predictClosedLoop(const double* previous, double* out, Reconstruct reconstruct,
+                                       double temporalWeight) const {
   const size_t k = size_t(k_), nb = size_t(w_->numBase());
   const auto& bv = w_->baseVertex();
   const auto& so = w_->stencilOffsets();
@@ -97,7 +105,8 @@ void FieldTransform::predictClosedLoop(const double* previous, double* out, Reco
         }
       }
       const size_t value = base + a;
-      out[value] = reconstruct(k * (nb + size_t(i)) + a, value, previous ? pa + (previous[value] - qa) : pa);
+      out[value] =
+          reconstruct(k * (nb + size_t(i)) + a, value, previous ? pa + temporalWeight * (previous[value] - qa) : pa);
     }
   };
   const int32_t L = w_->numLevels();

@@ -6,7 +6,7 @@
 // --velocity-from-positions, a velocity by central differences of the
 // positions) and every relative bound r, the absolute bound is
 // eps = r x (max - min over all values of the array in the whole series), as
-// the peers get it.  One .awc file per bound holds every array at
+// the peers get it (all components together).  One .awc file per bound holds every array at
 // abs-max:eps (geometry at 4 bits per vertex, not counted); per array:
 //   bits_per_value  its stored bytes plus its index entries, per value
 //   max_error, rmse measured here on every value of every frame, after
@@ -138,16 +138,14 @@ int main(int argc, char** argv) {
     if (fields.empty()) throw awc::Error(in + ": no floating-point arrays");
     const size_t F = s.frames.size();
 
-    // Whole-series range of each array, for the bound.
+    // Whole-series range of each array, over all its values (components
+    // together), for the bound: the peers' convention (fields_peers.py).
     std::vector<double> range(fields.size(), 0);
     for (size_t k = 0; k < fields.size(); ++k) {
-      const int c = fields[k].components;
-      std::vector<double> lo(size_t(c), INFINITY), hi(size_t(c), -INFINITY);
-      for (size_t f = 0; f < F; ++f) {
-        const std::vector<double> v = valuesOf(s.arrays[f][k]);
-        for (size_t i = 0; i < v.size(); ++i) lo[i % size_t(c)] = std::min(lo[i % size_t(c)], v[i]), hi[i % size_t(c)] = std::max(hi[i % size_t(c)], v[i]);
-      }
-      for (int a = 0; a < c; ++a) range[k] = std::max(range[k], hi[size_t(a)] - lo[size_t(a)]);
+      double lo = INFINITY, hi = -INFINITY;
+      for (size_t f = 0; f < F; ++f)
+        for (double v : valuesOf(s.arrays[f][k])) lo = std::min(lo, v), hi = std::max(hi, v);
+      range[k] = hi > lo ? hi - lo : 0.0;
     }
 
     const std::string path = "/tmp/awc-field-benchmark-" + std::to_string(::getpid()) + ".awc";
@@ -163,16 +161,19 @@ int main(int argc, char** argv) {
                                     eps[k] > 0 ? awc::FieldCoding{awc::FieldMode::AbsoluteMax, eps[k]}
                                                : awc::FieldCoding{awc::FieldMode::Lossless, 0}});
         }
-        const double geometryOnly = encodeSeconds(s, path, o, fields, false, nullptr);
+        // The faster of two runs each: the arrays' share is a difference.
+        const double geometryOnly = std::min(encodeSeconds(s, path, o, fields, false, nullptr),
+                                             encodeSeconds(s, path, o, fields, false, nullptr));
         awc::EncoderStats stats;
-        const double withArrays = encodeSeconds(s, path, o, fields, true, &stats);
+        const double withArrays = std::min(encodeSeconds(s, path, o, fields, true, &stats),
+                                           encodeSeconds(s, path, o, fields, true, &stats));
         double totalValues = 0;
         std::vector<double> values(fields.size());
         for (size_t k = 0; k < fields.size(); ++k) {
           values[k] = double(s.arrays[0][k].tuples) * fields[k].components * double(F);
           totalValues += values[k];
         }
-        const double arraySeconds = std::max(1e-9, withArrays - geometryOnly);
+        const double arraySeconds = withArrays - geometryOnly;  // <= 0: not measurable here (null)
 
         awc::Decoder d;
         d.open(path);
@@ -222,7 +223,7 @@ int main(int argc, char** argv) {
               << jsonNumber(8.0 * double(fs.bytes + indexBytes) / values[k]) << ", \"max_error\": " << jsonNumber(maxErr)
               << ", \"rmse\": " << jsonNumber(std::sqrt(se / values[k])) << ", \"meets_bound\": "
               << (maxErr <= eps[k] ? "true" : "false") << ", \"encode_mvals\": "
-              << jsonNumber(totalValues / arraySeconds / 1e6) << ", \"decode_mvals\": "
+              << jsonNumber(arraySeconds > 0 ? totalValues / arraySeconds / 1e6 : NAN) << ", \"decode_mvals\": "
               << jsonNumber(values[k] * double(F - 1) / double(F) / decodeSeconds / 1e6) << ", \"note\": \""
               << fs.lossyFrames << " lossy, " << fs.losslessFrames << " lossless, " << fs.unchangedFrames
               << " unchanged frames; index " << indexBytes << " B included; encode time shared by all arrays\"}";

@@ -320,16 +320,21 @@ TEST(FieldCodec, LowerFieldBudgetDriftsAndSaysSo) {
   d.setFieldBudget(0, 2.0);
   const std::vector<double> range = runningRange(q, 0);
   double worst = 0;
+  int drifting = 0;
   for (int64_t i = 1; i < d.numFrames(); ++i) {
     const auto fr = d.frame(i);
     EXPECT_TRUE(std::isinf(fr.fieldReports[0].maxErrorBound)) << i;
-    // Frame 1 refers to the at-rest frame 0, whose stream is empty (never cut).
-    EXPECT_EQ(fr.fieldReports[0].drift, d.frameType(i) == 'P' && i != 1) << i;
+    // Only P-frames drift (the encoder may code a frame of a P chain as an
+    // I entry where that is smaller); frame 1 refers to the at-rest frame 0,
+    // whose stream is empty, never cut.
+    EXPECT_TRUE(!fr.fieldReports[0].drift || (d.frameType(i) == 'P' && i != 1)) << i;
+    drifting += fr.fieldReports[0].drift;
     EXPECT_LE(fr.fieldReports[0].bytesRead, size_t(2.0 * double(q.s.mesh.numPoints()) * 3 / 8));
     const std::vector<double> x = asDoubles(q.arrays[size_t(i)][0]), y = asDoubles(fr.arrays[0]);
     worst = std::max(worst, maxAbsDiff(x, y) / range[size_t(i)]);
     for (double v : y) ASSERT_TRUE(std::isfinite(v));
   }
+  EXPECT_GT(drifting, 0);
   EXPECT_GT(worst, 1e-5);  // truncated: worse than the stored bound
   EXPECT_LT(worst, 0.5);   // but still the field
 }
