@@ -110,6 +110,15 @@ const std::vector<double>& FieldDecoder::referenceCoefficients() {
   return coef_;
 }
 
+void FieldDecoder::adopt(const std::string& where) {
+  // Valid files cannot decode to NaN; a forged one could: never hand it on.
+  if (!allFinite(next_.data(), count_)) throw Error(where + ": decoded values are not finite (file corrupted)");
+  values_.swap(next_);
+  bytes_.resize(count_ * size_t(valueTypeSize(info_.type)));
+  fromDoubles(values_.data(), info_.type, count_, bytes_.data());
+  coefValid_ = false;
+}
+
 void FieldDecoder::apply(const FieldEntry& e, const uint8_t* data, size_t cut, const std::string& where) {
   const bool predicted = e.predicted();
   if ((predicted || e.kind == FieldEntry::Unchanged) && !ready_)
@@ -142,12 +151,10 @@ void FieldDecoder::apply(const FieldEntry& e, const uint8_t* data, size_t cut, c
       for (size_t i = 0; i < n; ++i) scratch_[i] += ref[i];
     }
     coef_.swap(scratch_);
-    values_.resize(count_);
-    transform_->synthesize(coef_.data(), values_.data());
-    for (double& v : values_) v = castTo(info_.type, v);
-    if (!allFinite(values_.data(), count_)) throw Error(where + ": decoded values are not finite (file corrupted)");
-    bytes_.resize(count_ * size_t(valueTypeSize(info_.type)));
-    fromDoubles(values_.data(), info_.type, count_, bytes_.data());
+    next_.resize(count_);
+    transform_->synthesize(coef_.data(), next_.data());
+    for (double& v : next_) v = castTo(info_.type, v);
+    adopt(where);
     coefValid_ = true;
     r.kind = 'W';
     break;
@@ -158,28 +165,20 @@ void FieldDecoder::apply(const FieldEntry& e, const uint8_t* data, size_t cut, c
     decodeIntegers(data, e.size, count_, ints_.data(), where);
     if (!(e.scale > 0) || !std::isfinite(e.scale)) throw Error(where + ": bad quantizer step (file corrupted)");
     const size_t k = size_t(info_.components);
-    scratch_.resize(count_);
+    next_.resize(count_);
     for (size_t i = 0; i < count_; ++i) {
-      const double p = predicted ? values_[i] : (i >= k ? scratch_[i - k] : 0.0);
-      scratch_[i] = castTo(info_.type, p + double(ints_[i]) * e.scale);
+      const double p = predicted ? values_[i] : (i >= k ? next_[i - k] : 0.0);
+      next_[i] = castTo(info_.type, p + double(ints_[i]) * e.scale);
     }
-    if (!allFinite(scratch_.data(), count_)) throw Error(where + ": decoded values are not finite (file corrupted)");
-    values_.swap(scratch_);
-    bytes_.resize(count_ * size_t(valueTypeSize(info_.type)));
-    fromDoubles(values_.data(), info_.type, count_, bytes_.data());
-    coefValid_ = false;
+    adopt(where);
     r.kind = 'Q';
     break;
   }
   case FieldEntry::HierarchicalIntra:
   case FieldEntry::HierarchicalPredicted: {
-    scratch_.resize(count_);
-    reconstructHierarchical(e, data, cut, predicted ? values_.data() : nullptr, scratch_.data());
-    if (!allFinite(scratch_.data(), count_)) throw Error(where + ": decoded values are not finite (file corrupted)");
-    values_.swap(scratch_);
-    bytes_.resize(count_ * size_t(valueTypeSize(info_.type)));
-    fromDoubles(values_.data(), info_.type, count_, bytes_.data());
-    coefValid_ = false;
+    next_.resize(count_);
+    reconstructHierarchical(e, data, cut, predicted ? values_.data() : nullptr, next_.data());
+    adopt(where);
     r.kind = 'H';
     break;
   }

@@ -85,6 +85,8 @@ public:
 private:
   friend class FieldEncoder;
   void setFromBytes(const uint8_t* raw);
+  // next_ (this frame's decoded values) becomes the state.
+  void adopt(const std::string& where);
   // Hierarchical entry -> out (count values); previous: nullptr for intra.
   void reconstructHierarchical(const FieldEntry& e, const uint8_t* data, size_t cut, const double* previous,
                                double* out);
@@ -97,7 +99,7 @@ private:
   std::vector<double> values_;   // the same as doubles (floating arrays)
   std::vector<double> coef_;     // wavelet coefficients of values_ when coefValid_
   bool coefValid_ = false;
-  std::vector<double> scratch_;
+  std::vector<double> scratch_, next_;
   std::vector<int64_t> ints_;
   FieldReport report_;
 };
