@@ -249,6 +249,7 @@ std::vector<FrameRecord> decodeIndex(const uint8_t* data, size_t size, uint64_t 
         throw Error(at + ": the first frame refers to an earlier one");
       if (e.lossy() && (!isFloatingPoint(info.type) || e.pointKind() != (info.association == Association::Point)))
         throw Error(at + ": entry kind does not fit the array");
+      if (e.lossy() && info.coding.mode == FieldMode::Lossless) throw Error(at + ": lossy entry for a lossless array");
       if (e.kind == FieldEntry::Unchanged) continue;
       e.size = uint32_t(r.varint(std::min<uint64_t>(f.payloadSize, UINT32_MAX), "array size"));
       fieldBytes += e.size;

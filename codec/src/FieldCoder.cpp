@@ -127,6 +127,8 @@ void FieldDecoder::apply(const FieldEntry& e, const uint8_t* data, size_t cut, c
   if (e.lossy() && !floating) throw Error(where + ": lossy entry for an integer array (file corrupted)");
   if (e.lossy() && e.pointKind() != (info_.association == Association::Point))
     throw Error(where + ": entry kind does not match the array's association (file corrupted)");
+  if (e.pointKind() && !transform_)
+    throw Error(where + ": lossy entry for an array the file codes losslessly (file corrupted)");
   const bool previousBelow = report_.drift || report_.bytesRead < report_.bytesStored;
   FieldReport r;
   switch (e.kind) {

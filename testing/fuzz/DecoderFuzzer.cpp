@@ -51,6 +51,11 @@ void decodeFile(const std::string& path, const std::vector<uint8_t>& bytes) {
       }
     }
     (void)d.cells();
+    // The arrays again, alone, with the lossy point arrays read at one bit
+    // per value (truncated streams, drifting chains).
+    for (size_t k = 0; k < d.fields().size(); ++k) d.setFieldBudget(k, 1.0);
+    awc::DecodedFrame fr;
+    for (int64_t i = frames - 1; i >= 0; --i) d.arrays(i, fr);
   } catch (const awc::Error&) {
   }
 }
