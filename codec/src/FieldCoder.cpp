@@ -60,6 +60,16 @@ double quantizerStep(double bound, const double* x, size_t n, ValueType t) {
   return std::max(0.0, 2.0 * (bound * (1.0 - 1.0 / 4096.0) - rounding));
 }
 
+// A lossy entry's bytes and measured errors into the entry and the payload.
+FieldEntry stored(FieldEntry e, const std::vector<uint8_t>& bytes, double maxErr, double rmse,
+                  std::vector<uint8_t>& out) {
+  e.size = uint32_t(bytes.size());
+  e.maxError = up(maxErr);
+  e.rmse = up(rmse);
+  out.insert(out.end(), bytes.begin(), bytes.end());
+  return e;
+}
+
 bool allFinite(const double* v, size_t n) {
   for (size_t i = 0; i < n; ++i)
     if (!std::isfinite(v[i])) return false;
@@ -310,11 +320,7 @@ FieldEntry FieldEncoder::encodeWavelet(const double* x, double bound, bool predi
   }
   lastCut_ = hi;
   stream.resize(hi);
-  e.size = uint32_t(stream.size());
-  e.maxError = up(maxErr);
-  e.rmse = up(rmse);
-  out.insert(out.end(), stream.begin(), stream.end());
-  return e;
+  return stored(e, stream, maxErr, rmse, out);
 }
 
 FieldEntry FieldEncoder::encodeQuantized(const double* x, double bound, bool predict, std::vector<uint8_t>& out) {
@@ -378,11 +384,7 @@ FieldEntry FieldEncoder::encodeQuantized(const double* x, double bound, bool pre
     e.kind = FieldEntry::Lossless;
     return e;
   }
-  e.size = uint32_t(bytes.size());
-  e.maxError = up(maxErr);
-  e.rmse = up(rmse);
-  out.insert(out.end(), bytes.begin(), bytes.end());
-  return e;
+  return stored(e, bytes, maxErr, rmse, out);
 }
 
 FieldEntry FieldEncoder::encodeHierarchical(const double* x, double bound, bool predict, std::vector<uint8_t>& out) {
@@ -453,10 +455,7 @@ FieldEntry FieldEncoder::encodeHierarchical(const double* x, double bound, bool 
     e.kind = FieldEntry::Lossless;
     return e;
   }
-  e.maxError = up(maxErr);
-  e.rmse = up(rmse);
-  out.insert(out.end(), stream.begin(), stream.end());
-  return e;
+  return stored(e, stream, maxErr, rmse, out);
 }
 
 FieldEntry FieldEncoder::encode(const DataArray* a, bool intra, std::vector<uint8_t>& out, const std::string& where) {
