@@ -78,10 +78,6 @@ bool sameArray(const A& a, const B& b) {
   return a.name == b.name && a.association == b.association;
 }
 
-std::string arrayText(const awc::FieldInfo& f) {
-  return std::string(f.association == awc::Association::Point ? "point" : "cell") + " array '" + f.name + "'";
-}
-
 // "NAME=CODING;NAME=CODING" -> per-array codings.
 std::vector<awc::NamedFieldCoding> parseArrayCodings(const char* text) {
   std::vector<awc::NamedFieldCoding> out;
@@ -291,8 +287,8 @@ int vtkAWCWriter::RequestData(vtkInformation* request, vtkInformationVector** in
         const auto f = std::find_if(s.fields.begin(), s.fields.end(), [&](const auto& g) { return sameArray(g, a); });
         if (f == s.fields.end() || f->type != a.type || f->components != a.components) {
           const awc::FieldInfo info = awc::fieldInfoOf(a);
-          if (s.extraWarned.insert(arrayText(info)).second) {
-            vtkWarningMacro("AWC writer: " << arrayText(info) << " at " << where
+          if (s.extraWarned.insert(awc::describeArray(info)).second) {
+            vtkWarningMacro("AWC writer: " << awc::describeArray(info) << " at " << where
                                            << (f == s.fields.end() ? " is not in the first step"
                                                                    : " changed its type or components")
                                            << "; it is not written.");
@@ -303,8 +299,8 @@ int vtkAWCWriter::RequestData(vtkInformation* request, vtkInformationVector** in
       }
       for (const awc::FieldInfo& f : s.fields) {
         const bool present = std::any_of(kept.begin(), kept.end(), [&](const auto& a) { return sameArray(f, a); });
-        if (!present && s.missingWarned.insert(arrayText(f)).second) {
-          vtkWarningMacro("AWC writer: " << arrayText(f) << " is missing from " << where
+        if (!present && s.missingWarned.insert(awc::describeArray(f)).second) {
+          vtkWarningMacro("AWC writer: " << awc::describeArray(f) << " is missing from " << where
                                          << "; readers show its previous values there.");
         }
       }

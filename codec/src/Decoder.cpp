@@ -18,7 +18,6 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
-#include <map>
 #include <string>
 
 namespace awc {
@@ -38,7 +37,7 @@ struct Decoder::Impl {
     double budget = 0;
     std::vector<uint8_t> bytes;
   };
-  std::map<int, std::unique_ptr<FieldTransform>> fieldTransforms;
+  FieldTransformSet fieldTransforms;
   std::vector<FieldChain> fieldChains;
   std::vector<std::vector<int32_t>> chainStart;  // [field][frame]
   std::vector<bool> selected;
@@ -99,26 +98,20 @@ struct Decoder::Impl {
     det = refDet;
     values.assign(model.numCoefficients(), 0);
     chainValues = values;
-    fieldTransforms.clear();
+    fieldTransforms = FieldTransformSet{};
     fieldChains.clear();
     for (const FieldInfo& f : h.fields) {
-      const FieldTransform* t = nullptr;
-      if (f.association == Association::Point && f.coding.mode != FieldMode::Lossless && isFloatingPoint(f.type)) {
-        auto& slot = fieldTransforms[f.components];
-        if (!slot) slot.reset(new FieldTransform(&model.transform, f.components));
-        t = slot.get();
-      }
       FieldChain c;
-      c.decoder = FieldDecoder(f, t, f.association == Association::Point ? int64_t(h.numPoints) : int64_t(h.numCells));
+      c.decoder = FieldDecoder(f, fieldTransforms.forField(model.transform, f),
+                               f.association == Association::Point ? int64_t(h.numPoints) : int64_t(h.numCells));
       fieldChains.push_back(std::move(c));
     }
     staticReady = true;
   }
 
   std::string fieldWhere(int64_t i, size_t k) const {
-    const FieldInfo& f = header().fields[k];
     return file->path() + ": section FRAM of time step " + std::to_string(i) + ": " +
-           (f.association == Association::Point ? "point" : "cell") + " array '" + f.name + "'";
+           describeArray(header().fields[k]);
   }
 
   // Brings field k's chain to frame i: on from where it is when that lies
@@ -277,9 +270,7 @@ void Decoder::open(const std::string& path) {
   fresh.chainStart.assign(numFields, std::vector<int32_t>(fresh.times.size(), 0));
   for (size_t k = 0; k < numFields; ++k)
     for (size_t i = 0; i < fresh.times.size(); ++i) {
-      const FieldEntry::Kind kind = fresh.file->frames()[i].fields[k].kind;
-      const bool starts = kind == FieldEntry::Lossless || kind == FieldEntry::WaveletIntra || kind == FieldEntry::QuantizedIntra ||
-                          kind == FieldEntry::HierarchicalIntra;
+      const bool starts = fresh.file->frames()[i].fields[k].startsChain();
       fresh.chainStart[k][i] = starts || i == 0 ? int32_t(i) : fresh.chainStart[k][i - 1];
     }
   *impl_ = std::move(fresh);

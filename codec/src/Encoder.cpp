@@ -18,7 +18,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 
 namespace awc {
 
@@ -28,14 +27,6 @@ FieldCoding codingFor(const EncoderOptions& o, const FieldInfo& f) {
     if (n.name == f.name && (n.anyAssociation || n.association == f.association)) return n.coding;
   return o.arrays;
 }
-
-namespace {
-
-std::string arrayWhere(const FieldInfo& f) {
-  return std::string(f.association == Association::Point ? "point" : "cell") + " array '" + f.name + "'";
-}
-
-} // namespace
 
 struct Encoder::Impl {
   EncoderOptions options;
@@ -50,7 +41,7 @@ struct Encoder::Impl {
   std::vector<double> refBase, refDet, base, det, coef, values, recBase, recDet, positions;
   // Fields: one transform per component count (they share the geometry's
   // stencils), one encoder per declared array.
-  std::map<int, std::unique_ptr<FieldTransform>> fieldTransforms;
+  FieldTransformSet fieldTransforms;
   std::vector<FieldEncoder> fieldEncoders;
   std::vector<const DataArray*> frameArrays;
 
@@ -113,7 +104,7 @@ void Encoder::open(const std::string& path, const double* firstFrame, int64_t nu
                 std::to_string(maxPointsFor(used) - used) + " unused points");
   std::vector<FieldInfo> table;
   for (const FieldInfo& f : fields) {
-    const std::string where = "arrays: " + arrayWhere(f);
+    const std::string where = "arrays: " + describeArray(f);
     if (f.name.empty()) throw Error("arrays: an array has no name");
     if (f.components < 1 || f.components > 1024)
       throw Error(where + " has " + std::to_string(f.components) + " components");
@@ -172,16 +163,11 @@ void Encoder::open(const std::string& path, const double* firstFrame, int64_t nu
   s.recBase.assign(nb, 0), s.recDet.assign(nd, 0), s.coef.assign(n, 0), s.values.assign(n, 0);
   s.positions.assign(3 * size_t(numPoints), 0);
 
-  s.fieldTransforms.clear();
+  s.fieldTransforms = FieldTransformSet{};
   s.fieldEncoders.clear();
   for (const FieldInfo& f : table) {
-    const FieldTransform* t = nullptr;
-    if (f.association == Association::Point && f.coding.mode != FieldMode::Lossless) {
-      auto& slot = s.fieldTransforms[f.components];
-      if (!slot) slot.reset(new FieldTransform(&s.model.transform, f.components));
-      t = slot.get();
-    }
-    s.fieldEncoders.emplace_back(f, t, f.association == Association::Point ? numPoints : s.numCells);
+    s.fieldEncoders.emplace_back(f, s.fieldTransforms.forField(s.model.transform, f),
+                                 f.association == Association::Point ? numPoints : s.numCells);
     EncodedFieldStats fs;
     fs.info = f;
     s.stats.fields.push_back(fs);
@@ -206,7 +192,7 @@ void Encoder::addFrame(double time, const double* X, const std::vector<DataArray
     validateArray(a, s.V, s.numCells, where);
     size_t k = 0;
     while (k < table.size() && !(table[k].name == a.name && table[k].association == a.association)) ++k;
-    const std::string what = where + ": " + arrayWhere(fieldInfoOf(a));
+    const std::string what = where + ": " + describeArray(fieldInfoOf(a));
     if (k == table.size()) throw Error(what + " was not declared when the file was opened");
     if (s.frameArrays[k]) throw Error(what + " is given twice");
     if (a.type != table[k].type || a.components != table[k].components)
@@ -215,7 +201,7 @@ void Encoder::addFrame(double time, const double* X, const std::vector<DataArray
   }
   if (index == 0)
     for (size_t k = 0; k < table.size(); ++k)
-      if (!s.frameArrays[k]) throw Error(where + ": " + arrayWhere(table[k]) + " is missing from the first frame");
+      if (!s.frameArrays[k]) throw Error(where + ": " + describeArray(table[k]) + " is missing from the first frame");
 
   const EncoderOptions& o = s.options;
   SequenceModel& m = s.model;
@@ -305,7 +291,7 @@ void Encoder::addFrame(double time, const double* X, const std::vector<DataArray
   rec.geometryCrc = crc32(stream.data(), stream.size());
   std::vector<uint8_t> payload = std::move(stream);
   for (size_t k = 0; k < table.size(); ++k) {
-    const FieldEntry e = s.fieldEncoders[k].encode(s.frameArrays[k], intra, payload, where + ": " + arrayWhere(table[k]));
+    const FieldEntry e = s.fieldEncoders[k].encode(s.frameArrays[k], intra, payload, where + ": " + describeArray(table[k]));
     rec.fields.push_back(e);
     EncodedFieldStats& fs = s.stats.fields[k];
     fs.bytes += e.size;

@@ -55,6 +55,8 @@ struct FieldEntry {
     return kind == WaveletPredicted || kind == QuantizedPredicted || kind == HierarchicalPredicted;
   }
   bool pointKind() const { return wavelet() || hierarchical(); }
+  // Decodes without an earlier frame: a random access starts here.
+  bool startsChain() const { return kind != Unchanged && !predicted(); }
 };
 
 // Range of a frame's values: max - min of its widest component (finite

@@ -19,6 +19,10 @@ FieldInfo fieldInfoOf(const DataArray& a) {
   return f;
 }
 
+std::string describeArray(const FieldInfo& f) {
+  return std::string(f.association == Association::Point ? "point" : "cell") + " array '" + f.name + "'";
+}
+
 namespace {
 
 struct ModeName {

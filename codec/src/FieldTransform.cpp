@@ -13,25 +13,39 @@ FieldTransform::FieldTransform(const WaveletTransform* geometry, int components)
   for (double s : w_->detailScale()) invScale_.push_back(1.0 / s);
   for (double s : w_->baseScale()) invBaseScale_.push_back(1.0 / s);
 
-  // Parent/sibling contexts, as coefficientLayout() gives the geometry.
-  const size_t k = size_t(k_), nb = size_t(w_->numBase()), nd = size_t(w_->numDetails());
-  const size_t n = (nb + nd) * k;
-  layout_.context.assign(n, 0);
+  // The geometry's parent/sibling contexts; base values have no parent,
+  // but a sibling as details do.
+  const size_t k = size_t(k_), nb = size_t(w_->numBase());
+  layout_.context.assign(numCoefficients(), 0);
   layout_.numContexts = 1;
-  layout_.parent.assign(n, -1);
-  layout_.sibling.assign(n, -1);
-  std::vector<int32_t> detailOf(size_t(w_->numVertices()), -1);
-  for (size_t i = 0; i < nd; ++i) detailOf[size_t(w_->detailVertex()[i])] = int32_t(i);
-  const size_t first = nb * k;
-  for (size_t i = 0; i < nd; ++i) {
-    const int32_t r0 = w_->ringOffsets()[i];
-    if (r0 == w_->ringOffsets()[i + 1]) continue;
-    const int32_t j = detailOf[size_t(w_->ringVertices()[size_t(r0)])];
-    if (j < 0 || size_t(j) >= i) continue;
-    for (size_t a = 0; a < k; ++a) layout_.parent[first + k * i + a] = int32_t(first + k * size_t(j) + a);
-  }
-  for (size_t i = 0; i < nb + nd; ++i)
+  addParentContexts(*w_, nb * k, k, layout_);
+  for (size_t i = 0; i < nb; ++i)
     for (size_t a = 1; a < k; ++a) layout_.sibling[k * i + a] = int32_t(k * i + a - 1);
+}
+
+void addParentContexts(const WaveletTransform& w, size_t first, size_t k, BitplaneLayout& l) {
+  l.parent.assign(l.size(), -1);
+  l.sibling.assign(l.size(), -1);
+  const size_t nd = size_t(w.numDetails());
+  std::vector<int32_t> detailOf(size_t(w.numVertices()), -1);
+  for (size_t i = 0; i < nd; ++i) detailOf[size_t(w.detailVertex()[i])] = int32_t(i);
+  for (size_t i = 0; i < nd; ++i) {
+    const int32_t r0 = w.ringOffsets()[i];
+    if (r0 == w.ringOffsets()[i + 1]) continue;
+    const int32_t j = detailOf[size_t(w.ringVertices()[size_t(r0)])];
+    if (j < 0 || size_t(j) >= i) continue;
+    for (size_t a = 0; a < k; ++a) l.parent[first + k * i + a] = int32_t(first + k * size_t(j) + a);
+  }
+  for (size_t i = 0; i < nd; ++i)
+    for (size_t a = 1; a < k; ++a) l.sibling[first + k * i + a] = int32_t(first + k * i + a - 1);
+}
+
+const FieldTransform* FieldTransformSet::forField(const WaveletTransform& geometry, const FieldInfo& f) {
+  if (f.association != Association::Point || f.coding.mode == FieldMode::Lossless || !isFloatingPoint(f.type))
+    return nullptr;
+  auto& slot = byComponents_[f.components];
+  if (!slot) slot.reset(new FieldTransform(&geometry, f.components));
+  return slot.get();
 }
 
 double FieldTransform::temporalWeight(const double* x, const double* prev) const {

@@ -12,11 +12,14 @@
 #pragma once
 
 #include "awc/BitplaneCoder.h"
+#include "awc/FieldCoding.h"
 #include "awc/WaveletTransform.h"
 
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <map>
+#include <memory>
 #include <vector>
 
 namespace awc {
@@ -26,8 +29,6 @@ public:
   FieldTransform() = default;
   FieldTransform(const WaveletTransform* geometry, int components);
 
-  int components() const { return k_; }
-  size_t numBaseValues() const { return size_t(w_->numBase()) * size_t(k_); }
   size_t numCoefficients() const { return size_t(w_->numBase() + w_->numDetails()) * size_t(k_); }
 
   // values: numVertices x k (VTK's tuple order); c: numCoefficients().
@@ -65,6 +66,26 @@ private:
   std::vector<double> invScale_, invBaseScale_;
   BitplaneLayout layout_;
 };
+
+// The field transforms of one file, one per component count (they share the
+// geometry's stencils and differ only in their layout).
+class FieldTransformSet {
+public:
+  // The transform field f is coded with; nullptr for cell, integer and
+  // lossless arrays, which have none.
+  const FieldTransform* forField(const WaveletTransform& geometry, const FieldInfo& f);
+
+private:
+  std::map<int, std::unique_ptr<FieldTransform>> byComponents_;
+};
+
+// Parent/sibling significance contexts of the details of a coefficient
+// vector that holds k values per vertex from entry `first` on, coarse to
+// fine: a detail's parent is the same component of the detail of the vertex
+// it collapsed onto (the first of its ring, on a coarser level, so coded
+// earlier), its sibling its own previous component.  The geometry (k = 3,
+// after base motion and base residuals) and the fields share it.
+void addParentContexts(const WaveletTransform& w, size_t first, size_t k, BitplaneLayout& layout);
 
 template <class Reconstruct>
 void FieldTransform::predictClosedLoop(const double* previous, double* out, Reconstruct reconstruct,

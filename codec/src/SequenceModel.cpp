@@ -1,5 +1,7 @@
 #include "SequenceModel.h"
 
+#include "FieldTransform.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -14,24 +16,9 @@ BitplaneLayout coefficientLayout(const WaveletTransform& w, size_t motion, Conte
     return l;
   }
   if (model == ContextModel::Parent) {
-    // Parent of a detail: the same axis of the detail of the vertex it
-    // collapsed onto (its ring starts there), which a coarser level holds
-    // and the coder therefore visits first.  Base vertices have none.
+    // Base vertices (motion and residuals) have no parent or sibling.
     l.numContexts = 1;
-    l.parent.assign(n, -1);
-    l.sibling.assign(n, -1);
-    std::vector<int32_t> detailOf(size_t(w.numVertices()), -1);
-    for (int32_t i = 0; i < w.numDetails(); ++i) detailOf[size_t(w.detailVertex()[size_t(i)])] = i;
-    const size_t first = motion + 3 * size_t(w.numBase());
-    for (int32_t i = 0; i < w.numDetails(); ++i) {
-      const int32_t r0 = w.ringOffsets()[size_t(i)];
-      if (r0 == w.ringOffsets()[size_t(i) + 1]) continue;
-      const int32_t j = detailOf[size_t(w.ringVertices()[size_t(r0)])];
-      if (j < 0 || j >= i) continue;
-      for (int a = 0; a < 3; ++a) l.parent[first + 3 * size_t(i) + size_t(a)] = int32_t(first + 3 * size_t(j) + size_t(a));
-    }
-    for (int32_t i = 0; i < w.numDetails(); ++i)
-      for (int a = 1; a < 3; ++a) l.sibling[first + 3 * size_t(i) + size_t(a)] = int32_t(first + 3 * size_t(i) + size_t(a) - 1);
+    addParentContexts(w, motion + 3 * size_t(w.numBase()), 3, l);
     return l;
   }
   // 4 axes (tangent 1, tangent 2, normal, base xyz) x 6 level classes (base,

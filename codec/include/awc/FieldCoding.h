@@ -52,6 +52,8 @@ struct FieldInfo {
 };
 
 FieldInfo fieldInfoOf(const DataArray& a);
+// "point array 'Velocity'": how messages name an array.
+std::string describeArray(const FieldInfo& f);
 bool isFloatingPoint(ValueType t);
 
 // "lossless", "abs-max:1e-3", "rel-max:1e-4", "rel-rmse:1e-4", "bpv:4".
