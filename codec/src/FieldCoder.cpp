@@ -155,17 +155,10 @@ void FieldDecoder::apply(const FieldEntry& e, const uint8_t* data, size_t cut, c
   }
   case FieldEntry::WaveletIntra:
   case FieldEntry::WaveletPredicted: {
-    const size_t n = transform_->numCoefficients();
-    scratch_.resize(n);
-    BitplaneDecoder::decode(data, std::min<size_t>(cut, e.size), e.scale, transform_->layout(), scratch_.data());
-    if (predicted) {
-      const std::vector<double>& ref = referenceCoefficients();
-      for (size_t i = 0; i < n; ++i) scratch_[i] += ref[i];
-    }
-    coef_.swap(scratch_);
     next_.resize(count_);
-    transform_->synthesize(coef_.data(), next_.data());
-    for (double& v : next_) v = castTo(info_.type, v);
+    reconstructWavelet(data, std::min<size_t>(cut, e.size), e.scale,
+                       predicted ? referenceCoefficients().data() : nullptr, scratch_, next_.data());
+    coef_.swap(scratch_);
     adopt(where);
     coefValid_ = true;
     r.kind = 'W';
@@ -189,7 +182,7 @@ void FieldDecoder::apply(const FieldEntry& e, const uint8_t* data, size_t cut, c
   case FieldEntry::HierarchicalIntra:
   case FieldEntry::HierarchicalPredicted: {
     next_.resize(count_);
-    reconstructHierarchical(e, data, cut, predicted ? values_.data() : nullptr, next_.data());
+    reconstructHierarchical(e, data, cut, predicted ? values_.data() : nullptr, scratch_, next_.data());
     adopt(where);
     r.kind = 'H';
     break;
@@ -209,18 +202,29 @@ void FieldDecoder::apply(const FieldEntry& e, const uint8_t* data, size_t cut, c
   report_ = r;
 }
 
+void FieldDecoder::reconstructWavelet(const uint8_t* data, size_t cut, double scale, const double* reference,
+                                      std::vector<double>& coef, double* out) const {
+  const size_t n = transform_->numCoefficients();
+  coef.resize(n);
+  BitplaneDecoder::decode(data, cut, scale, transform_->layout(), coef.data());
+  if (reference)
+    for (size_t i = 0; i < n; ++i) coef[i] += reference[i];
+  transform_->synthesize(coef.data(), out);
+  for (size_t i = 0; i < count_; ++i) out[i] = castTo(info_.type, out[i]);
+}
+
 void FieldDecoder::reconstructHierarchical(const FieldEntry& e, const uint8_t* data, size_t cut,
-                                           const double* previous, double* out) {
+                                           const double* previous, std::vector<double>& coef, double* out) const {
   if (!(e.scale > 0) || !std::isfinite(e.scale) || e.maxQ > (uint64_t(1) << 52))
     throw Error("bad quantizer of a hierarchical entry (file corrupted)");
   const size_t n = transform_->numCoefficients();
-  coef_.resize(n);  // the residuals, as integers once the stream is whole
-  BitplaneDecoder::decode(data, std::min<size_t>(cut, e.size), double(e.maxQ), transform_->layout(), coef_.data());
+  coef.resize(n);  // the residuals, as integers once the stream is whole
+  BitplaneDecoder::decode(data, std::min<size_t>(cut, e.size), double(e.maxQ), transform_->layout(), coef.data());
   if (cut >= e.size)
-    for (double& q : coef_) q = std::nearbyint(q);
+    for (double& q : coef) q = std::nearbyint(q);
   const double step = e.scale;
   const ValueType type = info_.type;
-  const double* q = coef_.data();
+  const double* q = coef.data();
   if (e.weight > 16) throw Error("bad temporal weight of a hierarchical entry (file corrupted)");
   transform_->predictClosedLoop(
       previous, out, [=](size_t c, size_t, double p) { return castTo(type, p + q[c] * step); }, e.weight / 16.0);
@@ -257,10 +261,7 @@ bool FieldEncoder::meets(const double* x, const double* y, double bound, double&
 FieldEntry FieldEncoder::encodeLossless(const DataArray& a, std::vector<uint8_t>& out) {
   FieldEntry e;
   e.kind = FieldEntry::Lossless;
-  const std::vector<uint8_t> z = shuffleZstd(a.bytes, size_t(valueTypeSize(a.type)));
-  out.insert(out.end(), z.begin(), z.end());
-  e.size = uint32_t(z.size());
-  return e;
+  return stored(e, shuffleZstd(a.bytes, size_t(valueTypeSize(a.type))), 0, 0, out);
 }
 
 FieldEntry FieldEncoder::encodeWavelet(const double* x, double bound, bool predict, std::vector<uint8_t>& out) {
@@ -281,16 +282,11 @@ FieldEntry FieldEncoder::encodeWavelet(const double* x, double bound, bool predi
   const size_t cap = fixed || lastCut_ == 0 ? budget : 2 * lastCut_ + 64;
   std::vector<uint8_t> stream = BitplaneEncoder::encode(c_.data(), transform_->layout(), e.scale, cap);
 
-  // The values a reader gets from the first `cut` bytes, as FieldDecoder::apply computes them.
-  trial_.resize(n);
+  // The values a reader gets from the first `cut` bytes.
   trialValues_.resize(count_);
   double maxErr = 0, rmse = 0;
   auto probe = [&](size_t cut) {
-    BitplaneDecoder::decode(stream.data(), cut, e.scale, transform_->layout(), trial_.data());
-    if (ref)
-      for (size_t i = 0; i < n; ++i) trial_[i] += (*ref)[i];
-    transform_->synthesize(trial_.data(), trialValues_.data());
-    for (double& v : trialValues_) v = castTo(info_.type, v);
+    model_.reconstructWavelet(stream.data(), cut, e.scale, ref ? ref->data() : nullptr, trial_, trialValues_.data());
     return meets(x, trialValues_.data(), bound, maxErr, rmse);
   };
   size_t hi = stream.size();
@@ -307,7 +303,7 @@ FieldEntry FieldEncoder::encodeWavelet(const double* x, double bound, bool predi
   if (!fixed) {
     // Bisection keeps `hi` a verified cut, so the stored cut meets the bound.
     size_t lo = 0;
-    for (size_t guess : {lastCut_, lastCut_ - lastCut_ / 4, size_t(0)})
+    for (size_t guess : {lastCut_, lastCut_ - lastCut_ / 4})
       if (guess > lo && guess < hi) (probe(guess) ? hi : lo) = guess;
     if (lo == 0 && hi > 0 && probe(0)) hi = 0;
     // To within 1/256 of the cut: the last few halvings would cost a third
@@ -447,9 +443,8 @@ FieldEntry FieldEncoder::encodeHierarchical(const double* x, double bound, bool 
   e.maxQ = maxQ;
   e.size = uint32_t(stream.size());
   // Verify what a reader reconstructs from these bytes.
-  FieldDecoder check = model_;
-  check.reconstructHierarchical(e, stream.data(), stream.size(), predict ? model_.values().data() : nullptr,
-                                trialValues_.data());
+  model_.reconstructHierarchical(e, stream.data(), stream.size(), predict ? model_.values().data() : nullptr, trial_,
+                                 trialValues_.data());
   double maxErr = 0, rmse = 0;
   if (!meets(x, trialValues_.data(), bound, maxErr, rmse)) {
     e.kind = FieldEntry::Lossless;

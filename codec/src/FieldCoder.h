@@ -89,9 +89,15 @@ private:
   void setFromBytes(const uint8_t* raw);
   // next_ (this frame's decoded values) becomes the state.
   void adopt(const std::string& where);
-  // Hierarchical entry -> out (count values); previous: nullptr for intra.
+  // What a reader reconstructs from the first `cut` bytes of an entry's
+  // stream: the decoder's own step, and the encoder's check of a candidate
+  // (so the two cannot differ).  coef receives the coefficients (wavelet:
+  // reference + decoded; hierarchical: the residuals), out the values in
+  // the array's type.  reference / previous: nullptr for intra entries.
+  void reconstructWavelet(const uint8_t* data, size_t cut, double scale, const double* reference,
+                          std::vector<double>& coef, double* out) const;
   void reconstructHierarchical(const FieldEntry& e, const uint8_t* data, size_t cut, const double* previous,
-                               double* out);
+                               std::vector<double>& coef, double* out) const;
   FieldInfo info_;
   const FieldTransform* transform_ = nullptr;
   int64_t tuples_ = 0;
