@@ -1,33 +1,44 @@
 # libawc: the VTK-free codec.  No VTK header may be included under codec/.
+# Sources by stage, in the order data flows through them (README, "Code map"):
+#   mesh/       the user's cells as a triangle mesh, the progressive hierarchy
+#   transform/  predictor stencils, local frames, the wavelet transform, fields
+#   entropy/    range coder, bit planes, cells, integers, zstd
+#   sequence/   rate control, reference chain, encoder and decoder
+#   container/  sections, CRCs, the static part, the frame index
 add_library(awc
-  src/TriangleMesh.cpp
-  src/LevelMesh.cpp
-  src/ProgressiveHierarchy.cpp
-  src/HierarchyRecord.cpp
-  src/SecondDifference.cpp
-  src/PredictionStencil.cpp
-  src/LocalFrame.cpp
-  src/WaveletTransform.cpp
-  src/RangeCoder.cpp
-  src/BitplaneCoder.cpp
-  src/Crc32.cpp
-  src/Metrics.cpp
-  src/Zstd.cpp
-  src/StaticCodec.cpp
-  src/CellCoder.cpp
-  src/StaticPart.cpp
-  src/ParametricGeometry.cpp
-  src/SequenceModel.cpp
-  src/FieldCoding.cpp
-  src/FieldTransform.cpp
-  src/IntegerCoder.cpp
-  src/FieldCoder.cpp
-  src/BaseMotion.cpp
-  src/AwcFile.cpp
-  src/Encoder.cpp
-  src/Decoder.cpp
+  src/mesh/TriangleMesh.cpp
+  src/mesh/LevelMesh.cpp
+  src/mesh/ProgressiveHierarchy.cpp
+  src/mesh/HierarchyRecord.cpp
+  src/transform/SecondDifference.cpp
+  src/transform/PredictionStencil.cpp
+  src/transform/LocalFrame.cpp
+  src/transform/WaveletTransform.cpp
+  src/transform/ParametricGeometry.cpp
+  src/transform/BaseMotion.cpp
+  src/transform/FieldTransform.cpp
+  src/entropy/RangeCoder.cpp
+  src/entropy/BitplaneCoder.cpp
+  src/entropy/CellCoder.cpp
+  src/entropy/IntegerCoder.cpp
+  src/entropy/StaticCodec.cpp
+  src/entropy/Zstd.cpp
+  src/sequence/Metrics.cpp
+  src/sequence/SequenceModel.cpp
+  src/sequence/FieldCoding.cpp
+  src/sequence/FieldCoder.cpp
+  src/sequence/Encoder.cpp
+  src/sequence/Decoder.cpp
+  src/container/Crc32.cpp
+  src/container/StaticPart.cpp
+  src/container/AwcFile.cpp
 )
 add_library(AWC::awc ALIAS awc)
+# The codec's internal headers, for its own unit tests and benchmarks only:
+# include/awc/ is the public API, src/ is not.
+add_library(awc_internal INTERFACE)
+target_include_directories(awc_internal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(awc_internal INTERFACE awc)
 target_include_directories(awc
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -244,7 +244,7 @@ int vtkAWCWriter::RequestData(vtkInformation* request, vtkInformationVector** in
       options.frameMode = awc::FrameMode(this->FrameMode);
       options.keyframeInterval = this->KeyframeInterval;
       options.referenceBitsPerVertex = this->ReferenceBitsPerVertex;
-      options.weights = this->Anisotropic ? awc::PredictorWeights::Anisotropic : awc::PredictorWeights::Isotropic;
+      options.transform.weights = this->Anisotropic ? awc::PredictorWeights::Anisotropic : awc::PredictorWeights::Isotropic;
       options.parametricBits = this->ParametricBits;
       if (this->LosslessArrays) {
         options.arrays.mode = awc::FieldMode::Lossless;

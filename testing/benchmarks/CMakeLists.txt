@@ -2,7 +2,7 @@
 # shared sequences through VTK, so they need the ParaView side.
 if(TARGET awc_testing_vtk)
   add_executable(awc_transform_benchmark TransformBenchmark.cpp)
-  target_link_libraries(awc_transform_benchmark PRIVATE AWC::awc awc_testing_vtk)
+  target_link_libraries(awc_transform_benchmark PRIVATE AWC::awc awc_internal awc_testing_vtk)
 endif()
 if(TARGET awc_testing_vtk)
   add_executable(awc_codec_benchmark CodecBenchmark.cpp)

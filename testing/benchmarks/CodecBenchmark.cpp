@@ -153,7 +153,7 @@ int main(int argc, char** argv) {
           awc::EncoderOptions eo;
           eo.bitsPerVertex = rate;
           eo.frameMode = mode;
-          eo.weights = weights;
+          eo.transform.weights = weights;
           const Run r = run(d, eo, path);
           o << "| " << d.name << " | " << (mode == awc::FrameMode::IOnly ? "I only" : "I+P") << " | "
             << (weights == awc::PredictorWeights::Anisotropic ? "aniso" : "iso") << " | " << rate << " | "

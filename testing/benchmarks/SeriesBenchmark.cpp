@@ -51,7 +51,7 @@ std::vector<Config> configs(const std::vector<double>& rates, double target) {
         Config c;
         c.options.bitsPerVertex = rate;
         c.options.frameMode = mode;
-        c.options.weights = weights;
+        c.options.transform.weights = weights;
         c.mode = mode == awc::FrameMode::IOnly ? "I" : "P";
         c.weights = weights == awc::PredictorWeights::Anisotropic ? "aniso" : "iso";
         c.rate = rate;

@@ -8,7 +8,7 @@
 #include "PvdSeries.h"
 
 #include "awc/ProgressiveHierarchy.h"
-#include "awc/WaveletTransform.h"
+#include "transform/WaveletTransform.h"
 
 #include <omp.h>
 

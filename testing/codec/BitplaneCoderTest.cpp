@@ -1,4 +1,4 @@
-#include "awc/BitplaneCoder.h"
+#include "entropy/BitplaneCoder.h"
 
 #include <gtest/gtest.h>
 

@@ -10,7 +10,7 @@ add_executable(awc_codec_tests
   FieldCodecTest.cpp
   BadFileTest.cpp
 )
-target_link_libraries(awc_codec_tests PRIVATE AWC::awc GTest::gtest GTest::gtest_main)
+target_link_libraries(awc_codec_tests PRIVATE AWC::awc awc_internal GTest::gtest GTest::gtest_main)
 target_include_directories(awc_codec_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 if(TARGET awc_testing_vtk)
   # The shared reference sequences are read through VTK; without the ParaView

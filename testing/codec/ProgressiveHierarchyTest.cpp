@@ -1,7 +1,7 @@
 #include "MeshFixtures.h"
 
 #include "awc/Error.h"
-#include "awc/LevelMesh.h"
+#include "mesh/LevelMesh.h"
 #include "awc/ProgressiveHierarchy.h"
 
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-#include "awc/RangeCoder.h"
+#include "entropy/RangeCoder.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "awc/SecondDifference.h"
+#include "transform/SecondDifference.h"
 
 #include <gtest/gtest.h>
 

@@ -3,7 +3,7 @@
 #include "PvdSeries.h"
 
 #include "awc/ProgressiveHierarchy.h"
-#include "awc/WaveletTransform.h"
+#include "transform/WaveletTransform.h"
 
 #include <gtest/gtest.h>
 

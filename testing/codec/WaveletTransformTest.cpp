@@ -1,7 +1,7 @@
 #include "MeshFixtures.h"
 
 #include "awc/ProgressiveHierarchy.h"
-#include "awc/WaveletTransform.h"
+#include "transform/WaveletTransform.h"
 
 #include <gtest/gtest.h>
 #include <omp.h>

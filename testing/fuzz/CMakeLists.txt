@@ -10,8 +10,8 @@ endif()
 add_executable(awc_fuzz_seeds FuzzSeeds.cpp)
 target_link_libraries(awc_fuzz_seeds PRIVATE AWC::awc)
 
-file(GLOB awc_codec_sources CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/codec/src/*.cpp")
-file(GLOB awc_codec_headers CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/codec/src/*.h"
+file(GLOB_RECURSE awc_codec_sources CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/codec/src/*.cpp")
+file(GLOB_RECURSE awc_codec_headers CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/codec/src/*.h"
      "${PROJECT_SOURCE_DIR}/codec/include/awc/*.h")
 get_target_property(awc_eigen_include Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
 set(awc_fuzzer "${CMAKE_CURRENT_BINARY_DIR}/awc_decoder_fuzzer")

@@ -4,7 +4,7 @@
 #include "awc/Decoder.h"
 #include "awc/Error.h"
 
-#include "Crc32.h"
+#include "container/Crc32.h"
 
 #include <cmath>
 #include <cstdio>

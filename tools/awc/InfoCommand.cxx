@@ -179,7 +179,7 @@ int infoCommand(const std::vector<std::string>& args) {
                                                : "full stored frame");
     }
     std::printf("predictor      %s, parametric bits %d\n",
-                o.weights == awc::PredictorWeights::Anisotropic ? "anisotropic" : "isotropic", o.parametricBits);
+                o.transform.weights == awc::PredictorWeights::Anisotropic ? "anisotropic" : "isotropic", o.parametricBits);
     const std::vector<ArraySummary> arrays = summarizeArrays(d);
     std::printf("arrays         %zu\n", arrays.size());
     if (!arrays.empty()) {

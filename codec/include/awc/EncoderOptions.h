@@ -4,7 +4,7 @@
 
 #include "awc/FieldCoding.h"
 #include "awc/ProgressiveHierarchy.h"
-#include "awc/WaveletTransform.h"
+#include "awc/TransformOptions.h"
 
 #include <cstdint>
 #include <vector>
@@ -37,7 +37,7 @@ struct EncoderOptions {
   // 0 means the full stored frame (closed loop at the encoded rate).  Readers
   // at or above it decode without drift.
   double referenceBitsPerVertex = 0;
-  PredictorWeights weights = PredictorWeights::Anisotropic;
+  TransformOptions transform;  // the predictor (stored in HEAD)
   int32_t parametricBits = 20;  // quantization of the parametric frame, per coordinate
   // Single by default: per-axis/level models measured 0.3-4 % worse RMSE at
   // equal rate on both shared sequences (docs/BENCHMARKS.md) -- the adaptive

@@ -1,0 +1,137 @@
+// The .awc container (DESIGN 3): a 16-byte file header (magic, major and
+// minor version), then sections -- tag, length, payload, CRC-32 of the
+// payload -- and a 16-byte trailer pointing at the frame index.
+//
+//   header | HEAD | STAT | FRAM ... FRAM | INDX | trailer
+//
+// HEAD: counts, frame-0 bounds and every encoder option.  STAT: the static
+// part (cells, quad diagonals, per spatial block its coded parametric frame
+// and hierarchy record, static arrays).  FRAM: one frame's geometry stream
+// and its lossless arrays.  INDX: per frame time, offset, sizes, type,
+// reference, scale and truncation table, so a reader needs header and index
+// only to know the whole sequence.  A reader skips sections it does not know
+// (newer minor version) and refuses a newer major version.
+#pragma once
+
+#include "sequence/FieldCoder.h"
+#include "awc/EncoderOptions.h"
+#include "awc/FieldCoding.h"
+
+#include <cstdint>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+namespace awc {
+
+// 2: compact INDX (varints, bfloat16 bounds).  3: a field table in HEAD,
+// every array coded per frame (lossy or lossless) with its own entry, size
+// and CRC in INDX, and a CRC of the geometry stream; no arrays in STAT.
+constexpr uint16_t kFormatMajor = 3;
+constexpr uint16_t kFormatMinor = 0;
+
+struct SequenceHeader {
+  uint64_t numPoints = 0, numCells = 0;
+  EncoderOptions options;
+  double boundsMin[3] = {0, 0, 0}, boundsMax[3] = {0, 0, 0};
+  double diagonal = 0;
+  uint32_t numBlocks = 1;
+  std::vector<FieldInfo> fields;  // the arrays every frame carries, with their coding
+};
+
+struct TruncationPoint {
+  uint32_t bytes = 0;
+  float rmse = 0;      // absolute, drift-free reference
+  float maxError = 0;  // absolute
+};
+
+enum class FrameType : uint8_t { I = 0, P = 1 };
+
+struct FrameRecord {
+  double time = 0;
+  uint64_t offset = 0;       // of the FRAM section in the file
+  uint64_t payloadSize = 0;  // geometry stream + arrays
+  uint32_t geometryBytes = 0;
+  FrameType type = FrameType::I;
+  int64_t reference = -1;    // frame this P-frame refers to
+  double maxAbs = 0;         // the bit-plane coder's scale
+  float spread = 0;          // RMS distance of the frame's vertices to their centroid (for KG error)
+  uint32_t referenceBytes = 0;  // cut that gives the next frame's reference
+  std::vector<TruncationPoint> table;  // ascending bytes; last = geometryBytes
+  uint32_t geometryCrc = 0;            // CRC-32 of the geometry stream
+  // One entry per field of the header; their bytes follow the geometry
+  // stream in the FRAM payload, in field order.
+  std::vector<FieldEntry> fields;
+  uint64_t fieldOffset(size_t f) const {
+    uint64_t at = geometryBytes;
+    for (size_t k = 0; k < f; ++k) at += fields[k].size;
+    return at;
+  }
+};
+
+std::vector<uint8_t> encodeHeader(const SequenceHeader& h);
+SequenceHeader decodeHeader(const uint8_t* data, size_t size);
+std::vector<uint8_t> encodeIndex(const std::vector<FrameRecord>& frames);
+std::vector<FrameRecord> decodeIndex(const uint8_t* data, size_t size, uint64_t fileSize, const SequenceHeader& h);
+
+// Streaming, atomic writer: sections go to a temporary file beside the target,
+// which replaces the target only in finish().  Destroyed unfinished, it
+// removes the temporary file; the target is never half-written.
+class AwcFileWriter {
+public:
+  explicit AwcFileWriter(const std::string& path);
+  ~AwcFileWriter();
+  AwcFileWriter(const AwcFileWriter&) = delete;
+  AwcFileWriter& operator=(const AwcFileWriter&) = delete;
+  // Returns the offset of the section in the file.
+  uint64_t writeSection(const char tag[4], const std::vector<uint8_t>& payload);
+  void finish(const std::vector<uint8_t>& indexPayload);
+  uint64_t bytesWritten() const { return offset_; }
+
+private:
+  void write(const uint8_t* p, size_t n);
+  std::string path_, temp_;
+  FILE* file_ = nullptr;
+  uint64_t offset_ = 0;
+};
+
+class AwcFileReader {
+public:
+  explicit AwcFileReader(const std::string& path);
+  ~AwcFileReader();
+  AwcFileReader(const AwcFileReader&) = delete;
+  AwcFileReader& operator=(const AwcFileReader&) = delete;
+
+  const SequenceHeader& header() const { return header_; }
+  const std::vector<FrameRecord>& frames() const { return frames_; }
+  uint16_t minorVersion() const { return minor_; }
+  uint64_t fileSize() const { return size_; }
+  // The static part's payload (read and checked on first use).
+  const std::vector<uint8_t>& staticPart();
+  // A frame's payload, checked against its CRC.
+  void readFrame(size_t i, std::vector<uint8_t>& payload);
+  // Part of a frame's payload (the geometry stream or one field's bytes),
+  // checked against the CRC the index holds for it; `what` names the part.
+  void readFramePart(size_t i, uint64_t offset, uint64_t size, uint32_t crc, std::vector<uint8_t>& out,
+                     const std::string& what);
+  // Checks frame i's section header and its CRC against the CRCs the index
+  // holds for its parts (reads 16 bytes, not the payload).
+  void checkFrameSection(size_t i);
+  const std::string& path() const { return path_; }
+
+private:
+  void openChecked();
+  // Reads the section at offset; tag must match.  Returns the payload.
+  void readSection(uint64_t offset, const char tag[4], std::vector<uint8_t>& payload, uint64_t* next = nullptr);
+  std::string path_;
+  FILE* file_ = nullptr;
+  uint64_t size_ = 0;
+  uint16_t minor_ = 0;
+  SequenceHeader header_;
+  std::vector<FrameRecord> frames_;
+  uint64_t staticOffset_ = 0;
+  std::vector<uint8_t> static_;
+  bool staticRead_ = false;
+};
+
+} // namespace awc

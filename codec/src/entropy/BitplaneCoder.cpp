@@ -1,0 +1,357 @@
+#include "entropy/BitplaneCoder.h"
+
+#include "awc/Error.h"
+#include "entropy/RangeCoder.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace awc {
+namespace {
+
+constexpr int kBlock = 16;
+constexpr size_t kSuper = 16;            // blocks per super-block
+constexpr double kScale = 2147483648.0;  // 2^31: magnitudes are < 2^31
+
+// Groups of planes [hi .. lo]: 30..27, then pairs, then plane 0.
+struct Group {
+  int hi, lo;
+  int kind() const { return hi - lo == 3 ? 0 : (hi - lo == 1 ? 1 : 2); }
+};
+
+const std::vector<Group>& groups() {
+  static const std::vector<Group> g = [] {
+    std::vector<Group> v{{30, 27}};
+    for (int hi = 26; hi >= 1; hi -= 2) v.push_back({hi, hi - 1});
+    v.push_back({0, 0});
+    return v;
+  }();
+  return g;
+}
+
+// Every block of the super-block starting at block b is fully significant.
+bool superBlockDone(const std::vector<uint8_t>& blockDone, size_t b) {
+  for (size_t k = b; k < std::min(blockDone.size(), b + kSuper); ++k)
+    if (!blockDone[k]) return false;
+  return true;
+}
+
+int msbIndex(uint32_t q) { return q ? 31 - __builtin_clz(q) : -1; }
+
+// Adaptive binary models of one frame.  The most significant bit position
+// of a coefficient inside a group is sent as binary decisions -- "significant
+// in this group?", then which plane (two decisions for the first group of
+// four planes, one for a pair) -- each with its own model per context and
+// group kind: cheaper to code and faster to decode than one multi-symbol
+// model.
+struct Models {
+  std::vector<BinaryModel> m;
+  int numContexts;
+  enum {
+    kSig = 0, kPlaneHi = 3, kPlaneLo = 4, kPair = 6, kBlockFlag = 7, kSuperFlag = 10,
+    kSigParentSignificant = 13,  // kSig's models for a coefficient whose parent is significant
+    kSigSibling = 16, kSigBoth = 19,
+    kPerContext = 22
+  };
+  explicit Models(int n) : m(size_t(n) * kPerContext), numContexts(n) {}
+  void reset(int n) {
+    numContexts = n;
+    m.assign(size_t(n) * kPerContext, BinaryModel{});
+  }
+  BinaryModel& at(int ctx, int which) { return m[size_t(ctx) * kPerContext + size_t(which)]; }
+};
+
+// The model set of coefficient i's significance bit.  With parent/sibling
+// contexts (ContextModel::Parent) it depends on whether the parent and the
+// sibling are significant so far; encoder and decoder ask this one function,
+// each with its own record of significance, so they cannot disagree.
+template <class IsSignificant>
+int significanceModel(const BitplaneLayout& layout, size_t i, IsSignificant isSignificant) {
+  if (layout.parent.empty()) return Models::kSig;
+  const bool parent = layout.parent[i] >= 0 && isSignificant(size_t(layout.parent[i]));
+  const bool sibling = layout.sibling[i] >= 0 && isSignificant(size_t(layout.sibling[i]));
+  return parent ? (sibling ? Models::kSigBoth : Models::kSigParentSignificant)
+                : (sibling ? Models::kSigSibling : Models::kSig);
+}
+
+// Encodes the plane offset s (1 .. group size) of a newly significant
+// coefficient; returns nothing to decode for a single-plane group.
+void encodeOffset(RangeEncoder& e, Models& md, int ctx, const Group& g, int s) {
+  const int k = g.kind();
+  if (k == 0) {
+    const int v = s - 1;  // 0..3
+    e.encodeBit(md.at(ctx, Models::kPlaneHi), v >> 1);
+    e.encodeBit(md.at(ctx, Models::kPlaneLo + (v >> 1)), v & 1);
+  } else if (k == 1) {
+    e.encodeBit(md.at(ctx, Models::kPair), s - 1);
+  }
+}
+
+bool decodeOffset(RangeDecoder& d, Models& md, int ctx, const Group& g, int& s) {
+  const int k = g.kind();
+  if (k == 0) {
+    int hi = 0, lo = 0;
+    if (!d.decodeBit(md.at(ctx, Models::kPlaneHi), hi) || !d.decodeBit(md.at(ctx, Models::kPlaneLo + hi), lo))
+      return false;
+    s = 1 + (hi << 1) + lo;
+  } else if (k == 1) {
+    int b = 0;
+    if (!d.decodeBit(md.at(ctx, Models::kPair), b)) return false;
+    s = 1 + b;
+  } else {
+    s = 1;
+  }
+  return true;
+}
+
+// Buffers reused from call to call (one set per thread): the per-frame path
+// allocates nothing once they have grown to the mesh's size.
+struct EncoderWork {
+  std::vector<uint32_t> q, sigList;
+  std::vector<int8_t> msb;
+  std::vector<uint8_t> significant, blockDone;
+  Models models{1};
+};
+
+struct DecoderWork {
+  std::vector<uint32_t> mag, sigList;
+  std::vector<int8_t> low;
+  std::vector<uint8_t> negative, blockDone;
+  std::vector<double> snap;
+  Models models{1};
+};
+
+} // namespace
+
+std::vector<uint8_t> BitplaneEncoder::encode(const double* c, const BitplaneLayout& layout, double& maxAbs,
+                                             size_t maxBytes, int lowestPlane) {
+  const size_t n = layout.size();
+  maxAbs = 0;
+  for (size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(c[i])) throw Error("bitplane encoder: non-finite coefficient " + std::to_string(i));
+    maxAbs = std::max(maxAbs, std::fabs(c[i]));
+  }
+  if (maxAbs == 0 || maxBytes == 0) return {};
+  thread_local EncoderWork w;
+  w.q.resize(n);
+  w.msb.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    w.q[i] = uint32_t(std::min(kScale - 1, std::floor(std::fabs(c[i]) / maxAbs * kScale)));
+    w.msb[i] = int8_t(msbIndex(w.q[i]));
+  }
+  w.significant.assign(n, 0);
+  w.sigList.clear();
+  const size_t numBlocks = (n + kBlock - 1) / kBlock;
+  w.blockDone.assign(numBlocks, 0);
+  w.models.reset(layout.numContexts);
+  const uint8_t* ctx = layout.context.data();
+  RangeEncoder enc;
+  // Work past the byte budget is wasted: the stream is cut there.
+  bool full = false;
+  for (const Group& g : groups()) {
+    const int kind = g.kind();
+    for (size_t b = 0; b < numBlocks && !full; ++b) {
+      if (b % kSuper == 0) {
+        if (superBlockDone(w.blockDone, b)) {
+          b += kSuper - 1;
+          continue;
+        }
+        // Super-block flag: does anything in these blocks become significant
+        // in this group?  Spares the block flags of quiet regions.
+        bool any = false;
+        for (size_t i = b * kBlock; i < std::min(n, (b + kSuper) * kBlock); ++i)
+          any |= !w.significant[i] && w.msb[i] >= g.lo;
+        enc.encodeBit(w.models.at(ctx[b * kBlock], Models::kSuperFlag + kind), any);
+        if (!any) {
+          b += kSuper - 1;
+          continue;
+        }
+      }
+      if (w.blockDone[b]) continue;
+      const size_t i0 = b * kBlock, i1 = std::min(n, i0 + kBlock);
+      bool any = false;
+      for (size_t i = i0; i < i1; ++i) any |= !w.significant[i] && w.msb[i] >= g.lo;
+      enc.encodeBit(w.models.at(ctx[i0], Models::kBlockFlag + kind), any);
+      if (any) {
+        for (size_t i = i0; i < i1; ++i) {
+          if (w.significant[i]) continue;
+          const bool sig = w.msb[i] >= g.lo;
+          const int which = significanceModel(layout, i, [&](size_t j) { return w.significant[j] != 0; });
+          enc.encodeBit(w.models.at(ctx[i], which + kind), sig);
+          if (sig) {
+            encodeOffset(enc, w.models, ctx[i], g, w.msb[i] - g.lo + 1);
+            enc.encodeBypassBit(c[i] < 0);
+            w.significant[i] = 1;
+            w.sigList.push_back(uint32_t(i));
+          }
+        }
+        bool allSig = true;
+        for (size_t i = i0; i < i1; ++i) allSig &= w.significant[i] != 0;
+        w.blockDone[b] = allSig;
+      }
+      full = enc.bytesNeeded() >= maxBytes;
+    }
+    for (int p = g.hi; p >= g.lo && !full; --p) {
+      for (uint32_t i : w.sigList)
+        if (w.msb[i] > p) enc.encodeBypassBit((w.q[i] >> p) & 1u);
+      full = enc.bytesNeeded() >= maxBytes;
+    }
+    if (full || g.lo <= lowestPlane) break;
+  }
+  enc.finish();
+  std::vector<uint8_t> out = enc.bytes();
+  if (out.size() > maxBytes) out.resize(maxBytes);
+  return out;
+}
+
+namespace {
+
+// The decoder's passes; Snapping is a template parameter so that the plain
+// decode (the reader's path) carries no snapshot checks in its loops.
+template <bool Snapping>
+void decodePasses(const uint8_t* data, size_t size, double maxAbs, const BitplaneLayout& layout, double* values,
+                  const std::vector<size_t>& snapshots, const std::function<void(size_t, const double*)>& onSnapshot) {
+  const size_t n = layout.size();
+  if (!(maxAbs > 0) || !std::isfinite(maxAbs)) {
+    std::fill(values, values + n, 0.0);
+    for (size_t k = 0; k < snapshots.size(); ++k)
+      if (onSnapshot) onSnapshot(k, values);
+    return;
+  }
+  thread_local DecoderWork w;
+  w.mag.assign(n, 0);
+  w.low.assign(n, 31);  // lowest plane known; 31: not significant
+  w.negative.assign(n, 0);
+  w.sigList.clear();
+  const size_t numBlocks = (n + kBlock - 1) / kBlock;
+  w.blockDone.assign(numBlocks, 0);
+  w.models.reset(layout.numContexts);
+  const uint8_t* ctx = layout.context.data();
+  const double unit = maxAbs / kScale;
+
+  auto reconstruct = [&](double* out) {
+    for (size_t i = 0; i < n; ++i) {
+      const int lo = w.low[i];
+      if (lo == 31) {
+        out[i] = 0;
+        continue;
+      }
+      // Middle of the interval the received bits leave open.
+      const double half = lo > 0 ? double(1u << (lo - 1)) : 0.5;
+      const double v = (double(w.mag[i]) + half) * unit;
+      out[i] = w.negative[i] ? -v : v;
+    }
+  };
+
+  // A cut at s bytes decodes exactly the symbols decoded before the decoder
+  // first needs byte s: snapshot then.
+  size_t nextSnap = 0;
+  RangeDecoder dec(data, size);
+  auto takeSnapshotsAt = [&](bool atEnd, size_t position) {
+    while (nextSnap < snapshots.size() && (atEnd || position > snapshots[nextSnap])) {
+      if (onSnapshot) {
+        w.snap.resize(n);
+        reconstruct(w.snap.data());
+        onSnapshot(nextSnap, w.snap.data());
+      }
+      ++nextSnap;
+    }
+  };
+  auto takeSnapshots = [&](bool atEnd) { takeSnapshotsAt(atEnd, dec.position()); };
+  if constexpr (Snapping) takeSnapshots(false);
+  bool done = dec.exhausted();
+  for (const Group& g : groups()) {
+    if (done) break;
+    const int kind = g.kind();
+    for (size_t b = 0; b < numBlocks && !done; ++b) {
+      if (b % kSuper == 0) {
+        if (superBlockDone(w.blockDone, b)) {
+          b += kSuper - 1;
+          continue;
+        }
+        int any = 0;
+        if (!dec.decodeBit(w.models.at(ctx[b * kBlock], Models::kSuperFlag + kind), any)) {
+          done = true;
+          break;
+        }
+        if constexpr (Snapping) takeSnapshots(false);
+        if (!any) {
+          b += kSuper - 1;
+          continue;
+        }
+      }
+      if (w.blockDone[b]) continue;
+      const size_t i0 = b * kBlock, i1 = std::min(n, i0 + kBlock);
+      int any = 0;
+      if (!dec.decodeBit(w.models.at(ctx[i0], Models::kBlockFlag + kind), any)) {
+        done = true;
+        break;
+      }
+      if constexpr (Snapping) takeSnapshots(false);
+      if (any) {
+        for (size_t i = i0; i < i1; ++i) {
+          if (w.low[i] != 31) continue;
+          int sig = 0, s = 0;
+          uint32_t sign = 0;
+          // Significance, plane and sign arrive together for reconstruction:
+          // a cut inside them leaves the coefficient insignificant.
+          const int which = significanceModel(layout, i, [&](size_t j) { return w.low[j] != 31; });
+          if (!dec.decodeBit(w.models.at(ctx[i], which + kind), sig)) {
+            done = true;
+            break;
+          }
+          if (sig) {
+            if (!decodeOffset(dec, w.models, ctx[i], g, s)) {
+              done = true;
+              break;
+            }
+            // A cut that ends before the sign leaves this coefficient out.
+            if constexpr (Snapping) takeSnapshotsAt(false, dec.position());
+            if (!dec.decodeBypassBit(sign)) {
+              done = true;
+              break;
+            }
+            const int m = g.lo + s - 1;
+            w.mag[i] = 1u << m;
+            w.low[i] = int8_t(m);
+            w.negative[i] = uint8_t(sign);
+            w.sigList.push_back(uint32_t(i));
+          }
+          if constexpr (Snapping) takeSnapshots(false);
+        }
+        // Only a flagged block can have changed: the others keep their state
+        // (this loop over every block of every group was a fifth of decoding).
+        bool allSig = true;
+        for (size_t i = i0; i < i1; ++i) allSig &= w.low[i] != 31;
+        w.blockDone[b] = allSig;
+      }
+    }
+    for (int p = g.hi; p >= g.lo && !done; --p)
+      for (uint32_t i : w.sigList) {
+        if (w.low[i] <= p) continue;  // msb at or below p: nothing to refine
+        uint32_t bit = 0;
+        if (!dec.decodeBypassBit(bit)) {
+          done = true;
+          break;
+        }
+        w.mag[i] |= bit << p;
+        w.low[i] = int8_t(p);
+        if constexpr (Snapping) takeSnapshots(false);
+      }
+  }
+  if constexpr (Snapping) takeSnapshots(true);
+  reconstruct(values);
+}
+
+} // namespace
+
+void BitplaneDecoder::decode(const uint8_t* data, size_t size, double maxAbs, const BitplaneLayout& layout,
+                             double* values, const std::vector<size_t>& snapshots,
+                             const std::function<void(size_t, const double*)>& onSnapshot) {
+  if (snapshots.empty())
+    decodePasses<false>(data, size, maxAbs, layout, values, snapshots, onSnapshot);
+  else
+    decodePasses<true>(data, size, maxAbs, layout, values, snapshots, onSnapshot);
+}
+
+} // namespace awc

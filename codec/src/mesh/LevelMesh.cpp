@@ -1,0 +1,183 @@
+#include "mesh/LevelMesh.h"
+
+#include <algorithm>
+
+namespace awc {
+
+LevelMesh::LevelMesh(const TriangleMesh& mesh) {
+  const int32_t V = mesh.numVertices(), T = mesh.numTriangles();
+  const auto& tri = mesh.triangles();
+  triangles_.resize(size_t(T));
+  triangleAlive_.assign(size_t(T), 1);
+  vertexTriangles_.resize(size_t(V));
+  for (int32_t t = 0; t < T; ++t) {
+    triangles_[size_t(t)] = {tri[3 * t], tri[3 * t + 1], tri[3 * t + 2]};
+    for (int s = 0; s < 3; ++s) vertexTriangles_[size_t(tri[3 * t + s])].push_back(t);
+  }
+  alive_.assign(size_t(V), 1);
+  aliveCount_ = V;
+}
+
+bool LevelMesh::orderedRing(int32_t v, std::vector<int32_t>& ring, bool& boundary) const {
+  const auto& ts = vertexTriangles_[size_t(v)];
+  const size_t n = ts.size();
+  ring.clear();
+  if (n == 0) return false;
+  // For triangle (v, a, b) in its orientation, b follows a around v.
+  thread_local std::vector<std::array<int32_t, 2>> link;
+  link.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    const auto& t = triangles_[size_t(ts[i])];
+    const int s = t[0] == v ? 0 : (t[1] == v ? 1 : 2);
+    link[i] = {t[size_t((s + 1) % 3)], t[size_t((s + 2) % 3)]};
+  }
+  auto findFrom = [&](int32_t a) -> int32_t {
+    for (size_t i = 0; i < n; ++i)
+      if (link[i][0] == a) return int32_t(i);
+    return -1;
+  };
+  // A chain start is a vertex that never follows another one.
+  int32_t start = -1;
+  for (size_t i = 0; i < n && start < 0; ++i) {
+    bool isFollower = false;
+    for (size_t k = 0; k < n; ++k) isFollower |= link[k][1] == link[i][0];
+    if (!isFollower) start = int32_t(i);
+  }
+  boundary = start >= 0;
+  int32_t cur = boundary ? start : 0;
+  ring.push_back(link[size_t(cur)][0]);
+  for (size_t steps = 0; steps < n; ++steps) {
+    const int32_t next = link[size_t(cur)][1];
+    if (!boundary && steps + 1 == n) {
+      if (next != ring.front()) return false;
+      break;
+    }
+    ring.push_back(next);
+    if (boundary && steps + 1 == n) break;
+    cur = findFrom(next);
+    if (cur < 0) return false;
+  }
+  // One fan: every triangle visited, no neighbour repeated.
+  const size_t expect = boundary ? n + 1 : n;
+  if (ring.size() != expect) return false;
+  thread_local std::vector<int32_t> sorted;
+  sorted.assign(ring.begin(), ring.end());
+  std::sort(sorted.begin(), sorted.end());
+  return std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end();
+}
+
+void LevelMesh::sortedNeighbours(int32_t v, std::vector<int32_t>& out) const {
+  out.clear();
+  for (int32_t t : vertexTriangles_[size_t(v)])
+    for (int32_t x : triangles_[size_t(t)])
+      if (x != v) out.push_back(x);
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+}
+
+int32_t LevelMesh::opposite(int32_t a, int32_t b, int32_t out[2]) const {
+  int32_t count = 0;
+  for (int32_t t : vertexTriangles_[size_t(a)]) {
+    const auto& tr = triangles_[size_t(t)];
+    if (tr[0] != b && tr[1] != b && tr[2] != b) continue;
+    const int32_t o = tr[0] != a && tr[0] != b ? tr[0] : (tr[1] != a && tr[1] != b ? tr[1] : tr[2]);
+    if (count < 2) out[count] = o;
+    ++count;
+  }
+  return count;
+}
+
+bool LevelMesh::isBoundaryVertex(int32_t v) const {
+  // v is on the boundary iff some edge at v has a single triangle.
+  for (int32_t t : vertexTriangles_[size_t(v)])
+    for (int32_t x : triangles_[size_t(t)]) {
+      if (x == v) continue;
+      int32_t o[2];
+      if (opposite(v, x, o) == 1) return true;
+    }
+  return false;
+}
+
+void LevelMesh::collapse(int32_t v, int32_t u) {
+  auto& vt = vertexTriangles_[size_t(v)];
+  for (int32_t t : vt) {
+    auto& tr = triangles_[size_t(t)];
+    if (tr[0] == u || tr[1] == u || tr[2] == u) {
+      triangleAlive_[size_t(t)] = 0;
+      for (int32_t x : tr) {
+        if (x == v) continue;
+        auto& xt = vertexTriangles_[size_t(x)];
+        xt.erase(std::find(xt.begin(), xt.end(), t));
+      }
+    } else {
+      for (auto& x : tr)
+        if (x == v) x = u;
+      vertexTriangles_[size_t(u)].push_back(t);
+    }
+  }
+  vt.clear();
+  vt.shrink_to_fit();
+  alive_[size_t(v)] = 0;
+  --aliveCount_;
+}
+
+bool LevelMesh::isManifold() const {
+  std::vector<int32_t> ring;
+  for (int32_t v = 0; v < numVertices(); ++v) {
+    if (!alive(v) || vertexTriangles_[size_t(v)].empty()) continue;
+    bool boundary = false;
+    if (!orderedRing(v, ring, boundary)) return false;
+    // Edge (v, x) used by at most two triangles, in opposite directions.
+    for (int32_t x : ring) {
+      int32_t forward = 0, backward = 0;
+      for (int32_t t : vertexTriangles_[size_t(v)]) {
+        const auto& tr = triangles_[size_t(t)];
+        for (int s = 0; s < 3; ++s) {
+          forward += tr[size_t(s)] == v && tr[size_t((s + 1) % 3)] == x;
+          backward += tr[size_t(s)] == x && tr[size_t((s + 1) % 3)] == v;
+        }
+      }
+      if (forward > 1 || backward > 1) return false;
+    }
+  }
+  return true;
+}
+
+} // namespace awc
+
+namespace awc {
+
+bool LevelMesh::canCollapse(int32_t v, int32_t u, const char** reason) const {
+  auto fail = [&](const char* why) {
+    if (reason) *reason = why;
+    return false;
+  };
+  if (v == u || !alive(v) || !alive(u)) return fail("vertex not in the mesh");
+  int32_t opp[2];
+  const int32_t nOpp = opposite(v, u, opp);
+  if (nOpp == 0) return fail("target is not a neighbour");
+  if (nOpp > 2) return fail("non-manifold edge");
+  const bool vBoundary = isBoundaryVertex(v);
+  if (vBoundary && nOpp != 1) return fail("boundary vertex must collapse along the boundary");
+  if (!vBoundary && nOpp != 2) return fail("interior vertex on a boundary edge");
+  if (vBoundary && vertexTriangles_[size_t(v)].size() < 2) return fail("boundary ear is kept");
+  // Link condition: the common neighbours of v and u are exactly the vertices
+  // opposite to the edge (plus the virtual boundary vertex, which both have
+  // only when the edge itself is a boundary edge: handled by the rules above).
+  thread_local std::vector<int32_t> nv, nu;
+  sortedNeighbours(v, nv);
+  sortedNeighbours(u, nu);
+  int32_t common = 0;
+  for (size_t i = 0, j = 0; i < nv.size() && j < nu.size();) {
+    if (nv[i] < nu[j]) ++i;
+    else if (nu[j] < nv[i]) ++j;
+    else {
+      if (nv[i] != opp[0] && (nOpp < 2 || nv[i] != opp[1])) return fail("link condition");
+      ++common, ++i, ++j;
+    }
+  }
+  if (common != nOpp) return fail("link condition");
+  return true;
+}
+
+} // namespace awc

@@ -1,0 +1,498 @@
+// Decoder: lazy static part, budget -> byte cut per frame, and the reference
+// chain cached between calls.
+#include "awc/Decoder.h"
+
+#include "container/AwcFile.h"
+#include "container/ByteStream.h"
+#include "sequence/FieldCoder.h"
+#include "transform/FieldTransform.h"
+#include "transform/ParametricGeometry.h"
+#include "sequence/SequenceModel.h"
+#include "entropy/StaticCodec.h"
+#include "container/StaticPart.h"
+#include "entropy/BitplaneCoder.h"
+#include "awc/Error.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <string>
+
+namespace awc {
+
+struct Decoder::Impl {
+  std::unique_ptr<AwcFileReader> file;
+  std::vector<double> times;
+  bool staticReady = false;
+  PolygonCells cells;
+  SequenceModel model;
+  // Fields: per declared array a decoder that holds its chain (the frame it
+  // last decoded, at which budget), the first frame of the chain each frame
+  // needs, the selection and the budgets.
+  struct FieldChain {
+    FieldDecoder decoder;
+    int64_t at = -1;
+    double budget = 0;
+    std::vector<uint8_t> bytes;
+  };
+  FieldTransformSet fieldTransforms;
+  std::vector<FieldChain> fieldChains;
+  std::vector<std::vector<int32_t>> chainStart;  // [field][frame]
+  std::vector<bool> selected;
+  std::vector<double> fieldBudget;
+  // Reference chain: frame `chainFrame` reconstructed (coefficient domain)
+  // at the cuts `chainBudget` gives, `chainDrift` if any cut was below the
+  // frame's reference cut.
+  int64_t chainFrame = -1;
+  Budget chainBudget;
+  bool chainDrift = false;
+  std::vector<double> refBase, refDet, values, chainValues, base, det;
+  std::vector<uint8_t> payload;
+  // The next frame's stream, decoded while this frame is synthesized
+  // (playback asks for i + 1 after i, at the same budget); used only when
+  // the next call matches, discarded otherwise.
+  struct Prefetched {
+    int64_t frame = -1;
+    Budget budget;
+    std::vector<uint8_t> payload;
+    std::vector<double> values, chainValues;
+  } next;
+
+  const SequenceHeader& header() const { return file->header(); }
+  const FrameRecord& record(int64_t i) const { return file->frames()[size_t(i)]; }
+
+  void requireOpen() const {
+    if (!file) throw Error("decoder: no file open");
+  }
+
+  void loadStatic() {
+    if (staticReady) return;
+    const SequenceHeader& h = header();
+    const auto& bytes = file->staticPart();
+    try {
+      StaticPart sp = decodeStaticPart(bytes.data(), bytes.size(), int64_t(h.numPoints), int64_t(h.numCells));
+      const int64_t used = countUsedVertices(sp.cells);
+      if (int64_t(h.numPoints) > maxPointsFor(used))
+        throw Error("section STAT: " + std::to_string(h.numPoints) + " points but the cells use only " +
+                    std::to_string(used) + " (file corrupted)");
+      // Connectivity first (positions come from the coded parametric frame,
+      // which the hierarchy orders).
+      std::vector<double> zeros(3 * size_t(h.numPoints), 0.0);
+      TriangleMesh mesh = TriangleMesh::fromPolygons(zeros.data(), int64_t(h.numPoints), sp.cells, &sp.quadSplits);
+      ProgressiveHierarchy hierarchy =
+          ProgressiveHierarchy::deserialize(sp.hierarchyRecord.data(), sp.hierarchyRecord.size(), mesh);
+      const std::vector<int64_t> q =
+          decodeParametricGeometry(sp.geometry.data(), sp.geometry.size(), mesh, hierarchy, sp.quantizer.bits);
+      mesh.setPositions(sp.quantizer.dequantize(q).data());
+      model = makeSequenceModel(std::move(mesh), std::move(hierarchy), h.options.transform, h.options.contexts);
+      cells = std::move(sp.cells);
+    } catch (const Error& e) {
+      const std::string msg = e.what();
+      throw Error(file->path() + ": " + (msg.rfind("section", 0) == 0 ? msg : "section STAT: " + msg));
+    }
+    refBase.assign(model.numBase3(), 0);
+    refDet.assign(model.numDetail3(), 0);
+    base = refBase;
+    det = refDet;
+    values.assign(model.numCoefficients(), 0);
+    chainValues = values;
+    fieldTransforms = FieldTransformSet{};
+    fieldChains.clear();
+    for (const FieldInfo& f : h.fields) {
+      FieldChain c;
+      c.decoder = FieldDecoder(f, fieldTransforms.forField(model.transform, f),
+                               f.association == Association::Point ? int64_t(h.numPoints) : int64_t(h.numCells));
+      fieldChains.push_back(std::move(c));
+    }
+    staticReady = true;
+  }
+
+  std::string fieldWhere(int64_t i, size_t k) const {
+    return file->path() + ": section FRAM of time step " + std::to_string(i) + ": " +
+           describeArray(header().fields[k]);
+  }
+
+  // Brings field k's chain to frame i: on from where it is when that lies
+  // on the way at the same budget, else from the entry that starts frame
+  // i's chain (an I-frame or lossless entry).  `read` serializes file access.
+  template <class Read>
+  void decodeField(size_t k, int64_t i, Read read) {
+    FieldChain& c = fieldChains[k];
+    const double b = fieldBudget[k];
+    const int64_t start = chainStart[k][size_t(i)];
+    int64_t from = start;
+    if (c.at >= start && c.at <= i && c.budget == b && c.decoder.ready()) from = c.at + 1;
+    else c.decoder.reset();
+    c.at = -1;  // stays invalid if anything below throws
+    const FieldInfo& f = header().fields[k];
+    const size_t count = size_t(f.association == Association::Point ? header().numPoints : header().numCells) *
+                         size_t(f.components);
+    for (int64_t j = from; j <= i; ++j) {
+      const FrameRecord& r = record(j);
+      const FieldEntry& e = r.fields[k];
+      const std::string where = fieldWhere(j, k);
+      if (e.kind != FieldEntry::Unchanged) read([&] { file->readFramePart(size_t(j), r.fieldOffset(k), e.size, e.crc, c.bytes, where); });
+      const size_t cut = e.embedded() && b > 0 ? std::min<size_t>(e.size, size_t(std::floor(b * double(count) / 8.0)))
+                                              : size_t(e.size);
+      c.decoder.apply(e, c.bytes.data(), cut, where);
+    }
+    c.at = i;
+    c.budget = b;
+  }
+
+  size_t cutFor(int64_t i, const Budget& b) const {
+    const FrameRecord& r = record(i);
+    const double d = header().diagonal;
+    auto firstMeeting = [&](auto ok) -> size_t {
+      for (const TruncationPoint& t : r.table)
+        if (ok(t)) return t.bytes;
+      return r.geometryBytes;
+    };
+    switch (b.kind) {
+    case Budget::Full: return r.geometryBytes;
+    case Budget::BitsPerVertex:
+      return std::min<size_t>(r.geometryBytes, size_t(std::max(0.0, std::floor(b.value * double(header().numPoints) / 8.0))));
+    case Budget::RelativeRmse: return firstMeeting([&](const TruncationPoint& t) { return t.rmse <= b.value * d; });
+    case Budget::MaxError: return firstMeeting([&](const TruncationPoint& t) { return t.maxError <= b.value * d; });
+    case Budget::KGError:
+      return firstMeeting([&](const TruncationPoint& t) { return r.spread > 0 && 100.0 * t.rmse / r.spread <= b.value; });
+    }
+    return r.geometryBytes;
+  }
+
+  // The cut of frame j that the next frame's reference is built from.  A
+  // bit budget reads at most that many bits of every frame, so below the
+  // reference budget the chain drifts (DESIGN 2.4).  An error target is
+  // answered from the truncation tables, which the encoder measured against
+  // the full reference, so its chain always uses the reference cut.
+  size_t chainCutFor(int64_t j, const Budget& b) const {
+    const size_t ref = record(j).referenceBytes;
+    return b.kind == Budget::Full || b.kind == Budget::BitsPerVertex ? std::min(cutFor(j, b), ref) : ref;
+  }
+
+  // Decodes frame i's stream: values at the display cut, chainValues at the
+  // chain cut, in one pass over the bytes both need.
+  void decodeStream(int64_t i, size_t cut, size_t chainCut) { decodeStreamInto(i, cut, chainCut, payload, values, chainValues); }
+
+  void decodeStreamInto(int64_t i, size_t cut, size_t chainCut, std::vector<uint8_t>& payload,
+                        std::vector<double>& values, std::vector<double>& chainValues) const {
+    const FrameRecord& r = record(i);
+    readGeometry(i, payload);
+    values.resize(model.numCoefficients());
+    chainValues.resize(model.numCoefficients());
+    const size_t end = std::min(std::max(cut, chainCut), size_t(r.geometryBytes));
+    if (cut == chainCut) {  // the usual case: one decode serves both
+      BitplaneDecoder::decode(payload.data(), end, r.maxAbs, model.layout, values.data());
+      return;
+    }
+    std::vector<double>& display = cut == end ? values : chainValues;
+    std::vector<double>& other = cut == end ? chainValues : values;
+    const size_t otherCut = cut == end ? chainCut : cut;
+    BitplaneDecoder::decode(payload.data(), end, r.maxAbs, model.layout, display.data(), {otherCut},
+                            [&](size_t, const double* v) { std::copy(v, v + other.size(), other.begin()); });
+  }
+
+  void readGeometry(int64_t i, std::vector<uint8_t>& payload) const {
+    const FrameRecord& r = record(i);
+    file->checkFrameSection(size_t(i));
+    file->readFramePart(size_t(i), 0, r.geometryBytes, r.geometryCrc, payload,
+                        "section FRAM of time step " + std::to_string(i) + ": geometry");
+  }
+
+  void resetReference(int64_t i) {
+    if (record(i).type == FrameType::I) {
+      refBase = model.parametricBase;
+      std::fill(refDet.begin(), refDet.end(), 0.0);
+    }
+  }
+
+  // Advances the chain so that it holds frame i-1's reference: from the
+  // keyframe, or from where the chain already is when that lies on the way
+  // (skipping forward at the same budget).  The chain frames' streams are
+  // independent of each other, so they are decoded a few at a time on all
+  // threads; only the cheap accumulation into the reference is sequential.
+  static constexpr int64_t kChainBatch = 4;
+  std::vector<std::vector<uint8_t>> batchPayload = std::vector<std::vector<uint8_t>>(kChainBatch);
+  std::vector<std::vector<double>> batchValues = std::vector<std::vector<double>>(kChainBatch);
+
+  void prepareReference(int64_t i, const Budget& b) {
+    if (record(i).type == FrameType::I) return;
+    if (chainFrame == i - 1 && chainBudget == b) return;
+    int64_t k = i - 1;
+    while (record(k).type != FrameType::I) --k;
+    const int64_t start = chainFrame >= k && chainFrame < i - 1 && chainBudget == b ? chainFrame + 1 : k;
+    chainFrame = -1;  // stays invalid if anything below throws
+    if (start == k) chainDrift = false;
+    for (int64_t j0 = start; j0 < i; j0 += kChainBatch) {
+      const int64_t n = std::min(i - j0, kChainBatch);
+      for (int64_t t = 0; t < n; ++t) readGeometry(j0 + t, batchPayload[size_t(t)]);
+      std::vector<std::string> errors(static_cast<size_t>(n));
+#pragma omp parallel for schedule(static, 1) if (n > 1)
+      for (int64_t t = 0; t < n; ++t) {
+        const int64_t j = j0 + t;
+        try {
+          batchValues[size_t(t)].resize(model.numCoefficients());
+          BitplaneDecoder::decode(batchPayload[size_t(t)].data(), chainCutFor(j, b), record(j).maxAbs,
+                                  model.layout, batchValues[size_t(t)].data());
+        } catch (const std::exception& e) {
+          errors[size_t(t)] = e.what();
+        }
+      }
+      for (int64_t t = 0; t < n; ++t) {
+        const int64_t j = j0 + t;
+        if (!errors[size_t(t)].empty()) throw Error(errors[size_t(t)]);
+        resetReference(j);
+        chainDrift |= chainCutFor(j, b) < record(j).referenceBytes;
+        model.fromCoefficients(batchValues[size_t(t)].data(), refBase.data(), refDet.data(), base.data(),
+                               det.data());
+        refBase.swap(base);
+        refDet.swap(det);
+      }
+    }
+    chainFrame = i - 1;
+    chainBudget = b;
+  }
+};
+
+Decoder::Decoder() : impl_(new Impl) {}
+Decoder::~Decoder() = default;
+
+void Decoder::open(const std::string& path) {
+  Impl fresh;
+  fresh.file.reset(new AwcFileReader(path));
+  for (const FrameRecord& r : fresh.file->frames()) fresh.times.push_back(r.time);
+  if (fresh.times.empty()) throw Error(path + ": section INDX: the file has no frames");
+  const size_t numFields = fresh.file->header().fields.size();
+  fresh.selected.assign(numFields, true);
+  fresh.fieldBudget.assign(numFields, 0.0);
+  fresh.chainStart.assign(numFields, std::vector<int32_t>(fresh.times.size(), 0));
+  for (size_t k = 0; k < numFields; ++k)
+    for (size_t i = 0; i < fresh.times.size(); ++i) {
+      const bool starts = fresh.file->frames()[i].fields[k].startsChain();
+      fresh.chainStart[k][i] = starts || i == 0 ? int32_t(i) : fresh.chainStart[k][i - 1];
+    }
+  *impl_ = std::move(fresh);
+}
+
+int64_t Decoder::numFrames() const { return int64_t(impl_->times.size()); }
+int64_t Decoder::numPoints() const {
+  impl_->requireOpen();
+  return int64_t(impl_->header().numPoints);
+}
+int64_t Decoder::numCells() const {
+  impl_->requireOpen();
+  return int64_t(impl_->header().numCells);
+}
+const std::vector<double>& Decoder::times() const { return impl_->times; }
+const EncoderOptions& Decoder::options() const {
+  impl_->requireOpen();
+  return impl_->header().options;
+}
+double Decoder::diagonal() const {
+  impl_->requireOpen();
+  return impl_->header().diagonal;
+}
+uint64_t Decoder::fileBytes() const {
+  impl_->requireOpen();
+  return impl_->file->fileSize();
+}
+double Decoder::storedBitsPerVertex(int64_t i) const {
+  return 8.0 * impl_->record(i).geometryBytes / double(numPoints());
+}
+double Decoder::referenceBitsPerVertex(int64_t i) const {
+  return 8.0 * impl_->record(i).referenceBytes / double(numPoints());
+}
+char Decoder::frameType(int64_t i) const { return impl_->record(i).type == FrameType::I ? 'I' : 'P'; }
+
+const PolygonCells& Decoder::cells() {
+  impl_->requireOpen();
+  impl_->loadStatic();
+  return impl_->cells;
+}
+const std::vector<FieldInfo>& Decoder::fields() const {
+  impl_->requireOpen();
+  return impl_->header().fields;
+}
+
+void Decoder::setFieldSelection(const std::vector<bool>& selected) {
+  impl_->requireOpen();
+  if (selected.size() != impl_->selected.size())
+    throw Error("decoder: the field selection has " + std::to_string(selected.size()) + " flags, the file " +
+                std::to_string(impl_->selected.size()) + " arrays");
+  impl_->selected = selected;
+}
+
+void Decoder::setFieldBudget(size_t k, double bitsPerValue) {
+  impl_->requireOpen();
+  if (k >= impl_->fieldBudget.size()) throw Error("decoder: no array " + std::to_string(k));
+  if (!(bitsPerValue >= 0) || !std::isfinite(bitsPerValue)) throw Error("decoder: invalid array budget");
+  impl_->fieldBudget[k] = bitsPerValue;
+}
+
+FieldReport Decoder::storedField(int64_t i, size_t k) const {
+  impl_->requireOpen();
+  if (i < 0 || i >= numFrames() || k >= impl_->fieldBudget.size()) throw Error("decoder: no such frame or array");
+  const FieldEntry& e = impl_->record(i).fields[k];
+  FieldReport r;
+  r.kind = e.kind == FieldEntry::Unchanged ? 'U'
+           : e.kind == FieldEntry::Lossless ? 'L'
+           : e.wavelet()                    ? 'W'
+           : e.hierarchical()               ? 'H'
+                                            : 'Q';
+  r.bytesStored = e.size;
+  r.range = e.range;
+  r.maxErrorBound = e.bound;
+  r.maxError = std::min(e.maxError, e.bound);
+  r.rmse = std::min(e.rmse, e.maxError);
+  return r;
+}
+
+void Decoder::arrays(int64_t i, DecodedFrame& out) {
+  Impl& s = *impl_;
+  s.requireOpen();
+  if (i < 0 || i >= numFrames())
+    throw Error(s.file->path() + ": no time step " + std::to_string(i) + " (the file has " +
+                std::to_string(numFrames()) + ")");
+  s.loadStatic();
+  std::vector<size_t> chosen;
+  size_t work = 0;  // values to decode; a thread team costs more than small arrays do
+  for (size_t k = 0; k < s.selected.size(); ++k)
+    if (s.selected[k]) {
+      chosen.push_back(k);
+      const FieldInfo& f = s.header().fields[k];
+      work += size_t(f.association == Association::Point ? numPoints() : numCells()) * size_t(f.components);
+    }
+  std::vector<std::string> errors(chosen.size());
+#pragma omp parallel for schedule(dynamic, 1) if (chosen.size() > 1 && work >= 65536)
+  for (size_t j = 0; j < chosen.size(); ++j) {
+    try {
+      s.decodeField(chosen[j], i, [&](auto readPart) {
+        std::string failed;  // an exception must not leave the critical section
+#pragma omp critical(awc_decoder_file)
+        {
+          try {
+            readPart();
+          } catch (const std::exception& e) {
+            failed = e.what();
+          }
+        }
+        if (!failed.empty()) throw Error(failed);
+      });
+    } catch (const std::exception& e) {
+      errors[j] = e.what();
+    }
+  }
+  for (const std::string& e : errors)
+    if (!e.empty()) throw Error(e);
+  out.arrays.resize(chosen.size());
+  out.fieldReports.resize(chosen.size());
+  for (size_t j = 0; j < chosen.size(); ++j) {
+    s.fieldChains[chosen[j]].decoder.output(out.arrays[j]);
+    out.fieldReports[j] = s.fieldChains[chosen[j]].decoder.report();
+  }
+
+  out.time = s.record(i).time;
+}
+
+DecodedFrame Decoder::frame(int64_t i, const Budget& budget) {
+  DecodedFrame out;
+  frame(i, budget, out);
+  return out;
+}
+
+void Decoder::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
+  Impl& s = *impl_;
+  s.requireOpen();
+  if (i < 0 || i >= numFrames())
+    throw Error(s.file->path() + ": no time step " + std::to_string(i) + " (the file has " +
+                std::to_string(numFrames()) + ")");
+  if (budget.kind > Budget::MaxError || !std::isfinite(budget.value) || budget.value < 0)
+    throw Error("decoder: invalid budget");
+  s.loadStatic();
+  s.prepareReference(i, budget);
+  // The chain is invalid until this frame has been decoded without error.
+  s.chainFrame = -1;
+  bool drift = s.record(i).type == FrameType::P && s.chainDrift;
+  s.resetReference(i);
+
+  const size_t cut = s.cutFor(i, budget), chainCut = s.chainCutFor(i, budget);
+  if (s.next.frame == i && s.next.budget == budget) {
+    s.payload.swap(s.next.payload);
+    s.values.swap(s.next.values);
+    s.chainValues.swap(s.next.chainValues);
+  } else {
+    s.decodeStream(i, cut, chainCut);
+  }
+  s.next.frame = -1;
+  const FrameRecord& r = s.record(i);
+
+  // Display: reference + this frame at the budget, while a second thread
+  // decodes the next frame's stream (it touches only s.next and the file,
+  // which nothing else here reads).  A failure there is dropped: the call
+  // for that frame decodes it again and reports it.
+  SequenceModel& m = s.model;
+  out.positions.resize(3 * size_t(numPoints()));
+  const bool speculate = i + 1 < numFrames() && omp_get_max_threads() > 1;
+#pragma omp parallel sections num_threads(2) if (speculate)
+  {
+#pragma omp section
+    {
+      m.fromCoefficients(s.values.data(), s.refBase.data(), s.refDet.data(), s.base.data(), s.det.data());
+      m.transform.synthesize(s.base.data(), s.det.data(), out.positions.data());
+    }
+#pragma omp section
+    {
+      if (speculate) {
+        try {
+          s.decodeStreamInto(i + 1, s.cutFor(i + 1, budget), s.chainCutFor(i + 1, budget), s.next.payload,
+                             s.next.values, s.next.chainValues);
+          s.next.frame = i + 1;
+          s.next.budget = budget;
+        } catch (...) {
+          s.next.frame = -1;
+        }
+      }
+    }
+  }
+  // Valid files cannot produce this; a corrupted one whose checksums were
+  // forged could (huge scales overflow).  Never hand NaN to a viewer.
+  for (double x : out.positions)
+    if (!std::isfinite(x)) {
+      s.chainFrame = -1;
+      throw Error(s.file->path() + ": section FRAM of time step " + std::to_string(i) +
+                  ": decoded positions are not finite (file corrupted)");
+    }
+
+  arrays(i, out);
+
+  // Advance the chain to this frame (its reference cut, or the budget below
+  // it); at equal cuts the display coefficients are the chain's.
+  if (chainCut != cut)
+    m.fromCoefficients(s.chainValues.data(), s.refBase.data(), s.refDet.data(), s.base.data(), s.det.data());
+  s.refBase.swap(s.base);
+  s.refDet.swap(s.det);
+  if (r.type == FrameType::I) s.chainDrift = false;
+  s.chainDrift |= chainCut < r.referenceBytes;
+  s.chainFrame = i;
+  s.chainBudget = budget;
+
+  out.time = r.time;
+  out.bytesUsed = uint32_t(cut);
+  out.bitsPerVertex = 8.0 * double(cut) / double(numPoints());
+  out.drift = drift;
+  const TruncationPoint* bound = nullptr;
+  for (const TruncationPoint& t : r.table)
+    if (t.bytes <= cut) bound = &t;
+  const double d = s.header().diagonal;
+  if (bound) {
+    out.rmseBound = bound->rmse / d;
+    out.maxErrorBound = bound->maxError / d;
+    out.kgBound = r.spread > 0 ? 100.0 * bound->rmse / r.spread : 0;
+  } else {
+    out.rmseBound = out.maxErrorBound = out.kgBound = INFINITY;
+  }
+}
+
+} // namespace awc

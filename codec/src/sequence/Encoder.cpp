@@ -1,0 +1,320 @@
+// Encoder: parametric frame -> static part; each frame -> analysis, I/P
+// residual, embedded bit-plane stream cut by rate control, truncation table,
+// closed-loop reference at the reference budget.
+#include "awc/Encoder.h"
+
+#include "container/AwcFile.h"
+#include "container/Crc32.h"
+#include "sequence/FieldCoder.h"
+#include "transform/FieldTransform.h"
+#include "transform/ParametricGeometry.h"
+#include "sequence/SequenceModel.h"
+#include "entropy/StaticCodec.h"
+#include "container/StaticPart.h"
+#include "container/ByteStream.h"
+#include "entropy/BitplaneCoder.h"
+#include "awc/Error.h"
+#include "awc/Metrics.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace awc {
+
+FieldCoding codingFor(const EncoderOptions& o, const FieldInfo& f) {
+  if (!isFloatingPoint(f.type)) return FieldCoding{FieldMode::Lossless, 0};
+  for (const NamedFieldCoding& n : o.arrayCodings)
+    if (n.name == f.name && (n.anyAssociation || n.association == f.association)) return n.coding;
+  return o.arrays;
+}
+
+struct Encoder::Impl {
+  EncoderOptions options;
+  SequenceHeader header;
+  std::unique_ptr<AwcFileWriter> writer;
+  SequenceModel model;
+  std::vector<FrameRecord> records;
+  EncoderStats stats;
+  int64_t V = 0, numCells = 0;
+  bool finished = false;
+  // Reference (the previous frame as the decoder reconstructs it) and scratch.
+  std::vector<double> refBase, refDet, base, det, coef, values, recBase, recDet, positions;
+  // Fields: one transform per component count (they share the geometry's
+  // stencils), one encoder per declared array.
+  FieldTransformSet fieldTransforms;
+  std::vector<FieldEncoder> fieldEncoders;
+  std::vector<const DataArray*> frameArrays;
+
+  std::string where(size_t frame, double time) const {
+    return "time step " + std::to_string(frame) + " (t = " + std::to_string(time) + ")";
+  }
+  size_t bytesFor(double bitsPerVertex) const {
+    return size_t(std::max(1.0, std::floor(bitsPerVertex * double(V) / 8.0)));
+  }
+  // Reconstructed positions from decoded coefficient values.
+  const std::vector<double>& reconstruct(const double* v, const double* rb, const double* rd) {
+    model.fromCoefficients(v, rb, rd, recBase.data(), recDet.data());
+    model.transform.synthesize(recBase.data(), recDet.data(), positions.data());
+    return positions;
+  }
+  bool meets(const FrameError& e, double spread) const {
+    const double t = options.targetError, d = header.diagonal;
+    switch (options.rateMode) {
+    case RateMode::RelativeRmse: return e.rmse <= t * d;
+    case RateMode::KGError: return spread > 0 ? 100.0 * e.rmse / spread <= t : e.rmse == 0;
+    case RateMode::MaxError: return e.maxError <= t * d;
+    default: return true;
+    }
+  }
+};
+
+Encoder::Encoder() : impl_(new Impl) {}
+Encoder::~Encoder() = default;
+
+void Encoder::open(const std::string& path, const double* firstFrame, int64_t numPoints, const PolygonCells& cells,
+                   const EncoderOptions& options, const std::vector<FieldInfo>& fields) {
+  Impl& s = *impl_;
+  if (s.writer) throw Error("encoder: already open");
+  const EncoderOptions& o = options;
+  if (o.rateMode == RateMode::FixedBitsPerVertex && !(o.bitsPerVertex > 0 && o.bitsPerVertex <= 1024))
+    throw Error("encoder options: BitsPerVertex must be in (0, 1024], got " + std::to_string(o.bitsPerVertex));
+  if (o.rateMode != RateMode::FixedBitsPerVertex && !(o.targetError > 0 && std::isfinite(o.targetError)))
+    throw Error("encoder options: the target error must be positive");
+  if (o.keyframeInterval < 1) throw Error("encoder options: KeyframeInterval must be at least 1");
+  if (!(o.referenceBitsPerVertex >= 0) || !std::isfinite(o.referenceBitsPerVertex))
+    throw Error("encoder options: ReferenceBitsPerVertex must be >= 0");
+  if (o.truncationPoints < 1 || o.truncationPoints > 64) throw Error("encoder options: truncation points must be 1..64");
+  validateFieldCoding(o.arrays, "encoder options: default array coding");
+  for (const NamedFieldCoding& n : o.arrayCodings) validateFieldCoding(n.coding, "encoder options: array '" + n.name + "'");
+  s.options = o;
+  s.V = numPoints;
+
+  // The parametric frame, quantized: both sides build everything from it.
+  TriangleMesh mesh;
+  try {
+    mesh = TriangleMesh::fromPolygons(firstFrame, numPoints, cells);
+  } catch (const Error& e) {
+    throw Error(std::string("first frame: ") + e.what());
+  }
+  s.numCells = cells.numCells();
+  const int64_t used = countUsedVertices(cells);
+  if (numPoints > maxPointsFor(used))
+    throw Error("first frame: " + std::to_string(numPoints - used) + " of the " + std::to_string(numPoints) +
+                " points are in no cell; AWC compresses surfaces and keeps at most " +
+                std::to_string(maxPointsFor(used) - used) + " unused points");
+  std::vector<FieldInfo> table;
+  for (const FieldInfo& f : fields) {
+    const std::string where = "arrays: " + describeArray(f);
+    if (f.name.empty()) throw Error("arrays: an array has no name");
+    if (f.components < 1 || f.components > 1024)
+      throw Error(where + " has " + std::to_string(f.components) + " components");
+    for (const FieldInfo& g : table)
+      if (g.name == f.name && g.association == f.association) throw Error(where + " is declared twice");
+    FieldInfo t = f;
+    t.coding = codingFor(o, f);
+    table.push_back(std::move(t));
+  }
+  StaticPart sp;
+  sp.quantizer = ParametricQuantizer::fit(firstFrame, numPoints, o.parametricBits);
+  const std::vector<int64_t> q = sp.quantizer.quantize(firstFrame, numPoints);
+  mesh.setPositions(sp.quantizer.dequantize(q).data());
+  ProgressiveHierarchy hierarchy = ProgressiveHierarchy::build(mesh, o.hierarchy);
+  sp.cells = cells;
+  sp.quadSplits = mesh.quadSplits();
+  sp.geometry = encodeParametricGeometry(q, mesh, hierarchy, o.parametricBits);
+  sp.hierarchyRecord = hierarchy.serialize();
+
+  // Header: bounds of the original first frame.
+  SequenceHeader& h = s.header;
+  h.numPoints = uint64_t(numPoints);
+  h.numCells = uint64_t(s.numCells);
+  h.options = o;
+  for (int k = 0; k < 3; ++k) h.boundsMin[k] = INFINITY, h.boundsMax[k] = -INFINITY;
+  for (int64_t v = 0; v < numPoints; ++v)
+    for (int k = 0; k < 3; ++k) {
+      h.boundsMin[k] = std::min(h.boundsMin[k], firstFrame[3 * v + k]);
+      h.boundsMax[k] = std::max(h.boundsMax[k], firstFrame[3 * v + k]);
+    }
+  double d2 = 0;
+  for (int k = 0; k < 3; ++k) d2 += (h.boundsMax[k] - h.boundsMin[k]) * (h.boundsMax[k] - h.boundsMin[k]);
+  h.diagonal = d2 > 0 ? std::sqrt(d2) : 1.0;
+  h.fields = table;
+
+  s.model = makeSequenceModel(std::move(mesh), std::move(hierarchy), o.transform, o.contexts);
+  StaticPartSizes sizes;
+  const std::vector<uint8_t> stat = encodeStaticPart(sp, sizes);
+
+  s.writer.reset(new AwcFileWriter(path));
+  s.writer->writeSection("HEAD", encodeHeader(h));
+  s.writer->writeSection("STAT", stat);
+
+  s.stats = EncoderStats{};
+  s.stats.staticBytes = stat.size();
+  s.stats.connectivityBytes = sizes.connectivity;
+  s.stats.parametricGeometryBytes = sizes.geometry;
+  s.stats.hierarchyBytes = sizes.hierarchy;
+  s.stats.numPoints = numPoints;
+  s.stats.baseVertices = s.model.transform.numBase();
+  s.stats.levels = s.model.transform.numLevels();
+  s.stats.diagonal = h.diagonal;
+
+  const size_t nb = s.model.numBase3(), nd = s.model.numDetail3(), n = s.model.numCoefficients();
+  s.refBase.assign(nb, 0), s.refDet.assign(nd, 0), s.base.assign(nb, 0), s.det.assign(nd, 0);
+  s.recBase.assign(nb, 0), s.recDet.assign(nd, 0), s.coef.assign(n, 0), s.values.assign(n, 0);
+  s.positions.assign(3 * size_t(numPoints), 0);
+
+  s.fieldTransforms = FieldTransformSet{};
+  s.fieldEncoders.clear();
+  for (const FieldInfo& f : table) {
+    s.fieldEncoders.emplace_back(f, s.fieldTransforms.forField(s.model.transform, f),
+                                 f.association == Association::Point ? numPoints : s.numCells);
+    EncodedFieldStats fs;
+    fs.info = f;
+    s.stats.fields.push_back(fs);
+  }
+}
+
+void Encoder::addFrame(double time, const double* X, const std::vector<DataArray>& arrays) {
+  Impl& s = *impl_;
+  if (!s.writer || s.finished) throw Error("encoder: addFrame() needs an open encoder");
+  const size_t index = s.records.size();
+  const std::string where = s.where(index, time);
+  if (!std::isfinite(time)) throw Error(where + ": time value is not finite");
+  if (index > 0 && !(time > s.records.back().time))
+    throw Error(where + ": time values must increase (previous " + std::to_string(s.records.back().time) + ")");
+  for (int64_t i = 0; i < 3 * s.V; ++i)
+    if (!std::isfinite(X[i])) throw Error(where + ": vertex " + std::to_string(i / 3) + " has a non-finite coordinate");
+  // Every array must be a declared field, at most once; the first frame
+  // carries them all.
+  const std::vector<FieldInfo>& table = s.header.fields;
+  s.frameArrays.assign(table.size(), nullptr);
+  for (const DataArray& a : arrays) {
+    validateArray(a, s.V, s.numCells, where);
+    size_t k = 0;
+    while (k < table.size() && !(table[k].name == a.name && table[k].association == a.association)) ++k;
+    const std::string what = where + ": " + describeArray(fieldInfoOf(a));
+    if (k == table.size()) throw Error(what + " was not declared when the file was opened");
+    if (s.frameArrays[k]) throw Error(what + " is given twice");
+    if (a.type != table[k].type || a.components != table[k].components)
+      throw Error(what + " changed its type or component count");
+    s.frameArrays[k] = &a;
+  }
+  if (index == 0)
+    for (size_t k = 0; k < table.size(); ++k)
+      if (!s.frameArrays[k]) throw Error(where + ": " + describeArray(table[k]) + " is missing from the first frame");
+
+  const EncoderOptions& o = s.options;
+  SequenceModel& m = s.model;
+  m.transform.analyze(X, s.base.data(), s.det.data());
+  const bool intra = o.frameMode == FrameMode::IOnly || index % size_t(o.keyframeInterval) == 0;
+  if (intra) {
+    s.refBase = m.parametricBase;
+    std::fill(s.refDet.begin(), s.refDet.end(), 0.0);
+  }
+  m.toCoefficients(s.base.data(), s.det.data(), s.refBase.data(), s.refDet.data(), s.coef.data());
+
+  FrameRecord rec;
+  rec.time = time;
+  rec.type = intra ? FrameType::I : FrameType::P;
+  rec.reference = intra ? -1 : int64_t(index) - 1;
+  {
+    // RMS distance to the centroid, for KG targets and the reader.
+    double c[3] = {0, 0, 0}, sp = 0;
+    for (int64_t v = 0; v < s.V; ++v)
+      for (int k = 0; k < 3; ++k) c[k] += X[3 * v + k] / double(s.V);
+    for (int64_t v = 0; v < s.V; ++v)
+      for (int k = 0; k < 3; ++k) sp += (X[3 * v + k] - c[k]) * (X[3 * v + k] - c[k]);
+    rec.spread = float(std::sqrt(sp / double(s.V)));
+  }
+
+  const bool fixed = o.rateMode == RateMode::FixedBitsPerVertex;
+  std::vector<uint8_t> stream =
+      BitplaneEncoder::encode(s.coef.data(), m.layout, rec.maxAbs, fixed ? s.bytesFor(o.bitsPerVertex) : SIZE_MAX);
+
+  auto errorAt = [&](size_t cut) {
+    BitplaneDecoder::decode(stream.data(), cut, rec.maxAbs, m.layout, s.values.data());
+    return frameError(X, s.reconstruct(s.values.data(), s.refBase.data(), s.refDet.data()).data(), s.V);
+  };
+  if (!fixed) {
+    // The least bytes that meet the target: the full stream must; then
+    // bisection keeps `hi` a verified cut, so the result always meets it.
+    size_t hi = stream.size(), lo = 0;
+    if (!s.meets(errorAt(hi), rec.spread))
+      throw Error(where + ": the target error " + std::to_string(o.targetError) +
+                  " is below what 31-bit coefficients can reach");
+    while (hi - lo > 1) {
+      const size_t mid = lo + (hi - lo) / 2;
+      if (s.meets(errorAt(mid), rec.spread)) hi = mid;
+      else lo = mid;
+    }
+    if (s.meets(errorAt(lo), rec.spread)) hi = lo;
+    stream.resize(hi);
+  }
+  rec.geometryBytes = uint32_t(stream.size());
+  const size_t refCut =
+      o.referenceBitsPerVertex > 0 ? std::min(stream.size(), s.bytesFor(o.referenceBitsPerVertex)) : stream.size();
+  rec.referenceBytes = uint32_t(refCut);
+
+  // Truncation table: stored size, then down by sqrt(2) per point.
+  std::vector<size_t> cuts;
+  for (int k = 0; k < o.truncationPoints; ++k) {
+    const size_t c = size_t(std::llround(double(stream.size()) * std::pow(0.5, 0.5 * k)));
+    if (c < 8 && k > 0) break;
+    cuts.push_back(c);
+  }
+  cuts.push_back(refCut);
+  std::sort(cuts.begin(), cuts.end());
+  cuts.erase(std::unique(cuts.begin(), cuts.end()), cuts.end());
+  std::vector<double> refValues(m.numCoefficients());
+  BitplaneDecoder::decode(stream.data(), stream.size(), rec.maxAbs, m.layout, s.values.data(), cuts,
+                          [&](size_t k, const double* v) {
+                            if (cuts[k] == refCut) std::copy(v, v + m.numCoefficients(), refValues.begin());
+                            const FrameError e =
+                                frameError(X, s.reconstruct(v, s.refBase.data(), s.refDet.data()).data(), s.V);
+                            rec.table.push_back({uint32_t(cuts[k]), float(e.rmse), float(e.maxError)});
+                          });
+  const TruncationPoint& full = rec.table.back();
+  EncodedFrameStats fs;
+  fs.time = time;
+  fs.type = intra ? 'I' : 'P';
+  fs.geometryBytes = rec.geometryBytes;
+  fs.rmse = full.rmse / s.header.diagonal;
+  fs.maxError = full.maxError / s.header.diagonal;
+  fs.kg = rec.spread > 0 ? 100.0 * full.rmse / rec.spread : 0;
+  s.stats.frames.push_back(fs);
+
+  // Closed loop: the next P-frame refers to this frame at the reference cut.
+  m.fromCoefficients(refValues.data(), s.refBase.data(), s.refDet.data(), s.recBase.data(), s.recDet.data());
+  s.refBase.swap(s.recBase);
+  s.refDet.swap(s.recDet);
+
+  rec.geometryCrc = crc32(stream.data(), stream.size());
+  std::vector<uint8_t> payload = std::move(stream);
+  for (size_t k = 0; k < table.size(); ++k) {
+    const FieldEntry e = s.fieldEncoders[k].encode(s.frameArrays[k], intra, payload, where + ": " + describeArray(table[k]));
+    rec.fields.push_back(e);
+    EncodedFieldStats& fs = s.stats.fields[k];
+    fs.bytes += e.size;
+    (e.kind == FieldEntry::Unchanged ? fs.unchangedFrames : e.lossy() ? fs.lossyFrames : fs.losslessFrames) += 1;
+    fs.maxError = std::max(fs.maxError, double(e.maxError));
+    fs.maxBound = std::max(fs.maxBound, double(e.bound));
+  }
+  rec.payloadSize = payload.size();
+  rec.offset = s.writer->writeSection("FRAM", payload);
+  s.records.push_back(std::move(rec));
+}
+
+const EncoderStats& Encoder::finish() {
+  Impl& s = *impl_;
+  if (!s.writer || s.finished) throw Error("encoder: finish() needs an open encoder");
+  if (s.records.empty()) throw Error("encoder: no frames were added");
+  s.writer->finish(encodeIndex(s.records));
+  s.stats.fileBytes = s.writer->bytesWritten();
+  s.finished = true;
+  s.writer.reset();
+  return s.stats;
+}
+
+const EncoderStats& Encoder::stats() const { return impl_->stats; }
+
+} // namespace awc

@@ -1,0 +1,526 @@
+#include "sequence/FieldCoder.h"
+
+#include "container/Crc32.h"
+#include "entropy/IntegerCoder.h"
+#include "entropy/StaticCodec.h"
+#include "entropy/BitplaneCoder.h"
+#include "awc/Error.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+namespace awc {
+namespace {
+
+void toDoubles(const uint8_t* raw, ValueType t, size_t n, double* out) {
+  if (t == ValueType::Float32) {
+    for (size_t i = 0; i < n; ++i) {
+      float f;
+      std::memcpy(&f, raw + 4 * i, 4);
+      out[i] = f;
+    }
+  } else {
+    std::memcpy(out, raw, 8 * n);
+  }
+}
+
+void fromDoubles(const double* v, ValueType t, size_t n, uint8_t* raw) {
+  if (t == ValueType::Float32) {
+    for (size_t i = 0; i < n; ++i) {
+      const float f = float(v[i]);
+      std::memcpy(raw + 4 * i, &f, 4);
+    }
+  } else {
+    std::memcpy(raw, v, 8 * n);
+  }
+}
+
+// What a reader gets back: the value rounded to the array's type.
+inline double castTo(ValueType t, double v) { return t == ValueType::Float32 ? double(float(v)) : v; }
+
+// Stored bounds are promises: round up, never down.
+float up(double x) {
+  if (!(x > 0)) return 0.0f;
+  float f = float(x);
+  if (double(f) < x) f = std::nextafter(f, std::numeric_limits<float>::infinity());
+  return f;
+}
+
+// The quantizer step that keeps every value within `bound` after the
+// reconstruction p + q step is rounded to the array's type: half a step
+// plus float32's rounding of values up to max|x| + bound (2^-24 relative),
+// with 2^-12 of the bound to spare for double arithmetic.  0 where float32
+// cannot resolve the bound (the caller stores the frame exactly).
+double quantizerStep(double bound, const double* x, size_t n, ValueType t) {
+  double largest = 0;
+  for (size_t i = 0; i < n; ++i) largest = std::max(largest, std::fabs(x[i]));
+  const double rounding = t == ValueType::Float32 ? std::ldexp(largest + bound, -24) : 0.0;
+  return std::max(0.0, 2.0 * (bound * (1.0 - 1.0 / 4096.0) - rounding));
+}
+
+// A lossy entry's bytes and measured errors into the entry and the payload.
+FieldEntry stored(FieldEntry e, const std::vector<uint8_t>& bytes, double maxErr, double rmse,
+                  std::vector<uint8_t>& out) {
+  e.size = uint32_t(bytes.size());
+  e.maxError = up(maxErr);
+  e.rmse = up(rmse);
+  out.insert(out.end(), bytes.begin(), bytes.end());
+  return e;
+}
+
+bool allFinite(const double* v, size_t n) {
+  for (size_t i = 0; i < n; ++i)
+    if (!std::isfinite(v[i])) return false;
+  return true;
+}
+
+} // namespace
+
+double fieldRange(const double* v, int64_t tuples, int k) {
+  double range = 0;
+  for (int a = 0; a < k; ++a) {
+    double lo = INFINITY, hi = -INFINITY;
+    for (int64_t t = 0; t < tuples; ++t) {
+      const double x = v[size_t(t) * size_t(k) + size_t(a)];
+      if (std::isfinite(x)) lo = std::min(lo, x), hi = std::max(hi, x);
+    }
+    if (hi >= lo) range = std::max(range, hi - lo);
+  }
+  return range;
+}
+
+// ------------------------------------------------------------------ decoder
+
+FieldDecoder::FieldDecoder(const FieldInfo& info, const FieldTransform* transform, int64_t tuples)
+    : info_(info), transform_(transform), tuples_(tuples), count_(size_t(tuples) * size_t(info.components)) {}
+
+void FieldDecoder::reset() {
+  ready_ = false;
+  coefValid_ = false;
+  report_ = FieldReport{};
+}
+
+void FieldDecoder::setFromBytes(const uint8_t* raw) {
+  bytes_.assign(raw, raw + count_ * size_t(valueTypeSize(info_.type)));
+  if (isFloatingPoint(info_.type)) {
+    values_.resize(count_);
+    toDoubles(raw, info_.type, count_, values_.data());
+  }
+  coefValid_ = false;
+}
+
+const std::vector<double>& FieldDecoder::referenceCoefficients() {
+  if (!coefValid_) {
+    coef_.resize(transform_->numCoefficients());
+    transform_->analyze(values_.data(), coef_.data());
+    coefValid_ = true;
+  }
+  return coef_;
+}
+
+void FieldDecoder::adopt(const std::string& where) {
+  // Valid files cannot decode to NaN; a forged one could: never hand it on.
+  if (!allFinite(next_.data(), count_)) throw Error(where + ": decoded values are not finite (file corrupted)");
+  values_.swap(next_);
+  bytes_.resize(count_ * size_t(valueTypeSize(info_.type)));
+  fromDoubles(values_.data(), info_.type, count_, bytes_.data());
+  coefValid_ = false;
+}
+
+void FieldDecoder::apply(const FieldEntry& e, const uint8_t* data, size_t cut, const std::string& where) {
+  const bool predicted = e.predicted();
+  if ((predicted || e.kind == FieldEntry::Unchanged) && !ready_)
+    throw Error(where + ": refers to an earlier frame that was not decoded (file corrupted)");
+  const bool floating = isFloatingPoint(info_.type);
+  if (e.lossy() && !floating) throw Error(where + ": lossy entry for an integer array (file corrupted)");
+  if (e.lossy() && e.pointKind() != (info_.association == Association::Point))
+    throw Error(where + ": entry kind does not match the array's association (file corrupted)");
+  if (e.pointKind() && !transform_)
+    throw Error(where + ": lossy entry for an array the file codes losslessly (file corrupted)");
+  const bool previousBelow = report_.drift || report_.bytesRead < report_.bytesStored;
+  FieldReport r;
+  switch (e.kind) {
+  case FieldEntry::Unchanged:
+    report_.bytesRead = 0;
+    report_.bytesStored = 0;
+    return;
+  case FieldEntry::Lossless: {
+    const size_t bytes = count_ * size_t(valueTypeSize(info_.type));
+    const std::vector<uint8_t> raw = unshuffleZstd(data, e.size, bytes, size_t(valueTypeSize(info_.type)), where);
+    setFromBytes(raw.data());
+    r.kind = 'L';
+    break;
+  }
+  case FieldEntry::WaveletIntra:
+  case FieldEntry::WaveletPredicted: {
+    next_.resize(count_);
+    reconstructWavelet(data, std::min<size_t>(cut, e.size), e.scale,
+                       predicted ? referenceCoefficients().data() : nullptr, scratch_, next_.data());
+    coef_.swap(scratch_);
+    adopt(where);
+    coefValid_ = true;
+    r.kind = 'W';
+    break;
+  }
+  case FieldEntry::QuantizedIntra:
+  case FieldEntry::QuantizedPredicted: {
+    ints_.resize(count_);
+    decodeIntegers(data, e.size, count_, ints_.data(), where);
+    if (!(e.scale > 0) || !std::isfinite(e.scale)) throw Error(where + ": bad quantizer step (file corrupted)");
+    const size_t k = size_t(info_.components);
+    next_.resize(count_);
+    for (size_t i = 0; i < count_; ++i) {
+      const double p = predicted ? values_[i] : (i >= k ? next_[i - k] : 0.0);
+      next_[i] = castTo(info_.type, p + double(ints_[i]) * e.scale);
+    }
+    adopt(where);
+    r.kind = 'Q';
+    break;
+  }
+  case FieldEntry::HierarchicalIntra:
+  case FieldEntry::HierarchicalPredicted: {
+    next_.resize(count_);
+    reconstructHierarchical(e, data, cut, predicted ? values_.data() : nullptr, scratch_, next_.data());
+    adopt(where);
+    r.kind = 'H';
+    break;
+  }
+  default: throw Error(where + ": unknown entry kind (file corrupted)");
+  }
+  ready_ = true;
+  r.bytesStored = e.size;
+  r.bytesRead = uint32_t(e.embedded() ? std::min<size_t>(cut, e.size) : e.size);
+  r.range = e.range;
+  // The measured errors are stored rounded up (bfloat16); the bound caps them.
+  r.maxError = e.kind == FieldEntry::Lossless ? 0.0 : std::min(e.maxError, e.bound);
+  r.rmse = e.kind == FieldEntry::Lossless ? 0.0 : std::min(e.rmse, e.maxError);
+  r.drift = predicted && previousBelow;
+  r.maxErrorBound = e.kind == FieldEntry::Lossless ? 0.0 : double(e.bound);
+  if (r.drift || r.bytesRead < r.bytesStored) r.maxErrorBound = INFINITY;
+  report_ = r;
+}
+
+void FieldDecoder::reconstructWavelet(const uint8_t* data, size_t cut, double scale, const double* reference,
+                                      std::vector<double>& coef, double* out) const {
+  const size_t n = transform_->numCoefficients();
+  coef.resize(n);
+  BitplaneDecoder::decode(data, cut, scale, transform_->layout(), coef.data());
+  if (reference)
+    for (size_t i = 0; i < n; ++i) coef[i] += reference[i];
+  transform_->synthesize(coef.data(), out);
+  for (size_t i = 0; i < count_; ++i) out[i] = castTo(info_.type, out[i]);
+}
+
+void FieldDecoder::reconstructHierarchical(const FieldEntry& e, const uint8_t* data, size_t cut,
+                                           const double* previous, std::vector<double>& coef, double* out) const {
+  if (!(e.scale > 0) || !std::isfinite(e.scale) || e.maxQ > (uint64_t(1) << 52))
+    throw Error("bad quantizer of a hierarchical entry (file corrupted)");
+  const size_t n = transform_->numCoefficients();
+  coef.resize(n);  // the residuals, as integers once the stream is whole
+  BitplaneDecoder::decode(data, std::min<size_t>(cut, e.size), double(e.maxQ), transform_->layout(), coef.data());
+  if (cut >= e.size)
+    for (double& q : coef) q = std::nearbyint(q);
+  const double step = e.scale;
+  const ValueType type = info_.type;
+  const double* q = coef.data();
+  if (e.weight > 16) throw Error("bad temporal weight of a hierarchical entry (file corrupted)");
+  transform_->predictClosedLoop(
+      previous, out, [=](size_t c, size_t, double p) { return castTo(type, p + q[c] * step); }, e.weight / 16.0);
+}
+
+void FieldDecoder::output(DataArray& out) const {
+  out.name = info_.name;
+  out.association = info_.association;
+  out.type = info_.type;
+  out.components = info_.components;
+  out.tuples = tuples_;
+  out.bytes = bytes_;
+}
+
+// ------------------------------------------------------------------ encoder
+
+FieldEncoder::FieldEncoder(const FieldInfo& info, const FieldTransform* transform, int64_t tuples)
+    : info_(info), transform_(transform), tuples_(tuples), count_(size_t(tuples) * size_t(info.components)),
+      model_(info, transform, tuples) {}
+
+bool FieldEncoder::meets(const double* x, const double* y, double bound, double& maxErr, double& rmse) const {
+  double m = 0, s = 0;
+  for (size_t i = 0; i < count_; ++i) {
+    const double d = std::fabs(x[i] - y[i]);
+    m = std::max(m, d);
+    s += d * d;
+  }
+  maxErr = m;
+  rmse = count_ ? std::sqrt(s / double(count_)) : 0.0;
+  const bool rmseMode = info_.coding.mode == FieldMode::RelativeRmse;
+  return info_.coding.mode == FieldMode::BitsPerValue || (rmseMode ? rmse <= bound : m <= bound);
+}
+
+FieldEntry FieldEncoder::encodeLossless(const DataArray& a, std::vector<uint8_t>& out) {
+  FieldEntry e;
+  e.kind = FieldEntry::Lossless;
+  return stored(e, shuffleZstd(a.bytes, size_t(valueTypeSize(a.type))), 0, 0, out);
+}
+
+FieldEntry FieldEncoder::encodeWavelet(const double* x, double bound, bool predict, std::vector<uint8_t>& out) {
+  const size_t n = transform_->numCoefficients();
+  c_.resize(n);
+  transform_->analyze(x, c_.data());
+  const std::vector<double>* ref = predict ? &model_.referenceCoefficients() : nullptr;
+  if (ref)
+    for (size_t i = 0; i < n; ++i) c_[i] -= (*ref)[i];
+  const bool fixed = info_.coding.mode == FieldMode::BitsPerValue;
+  const size_t budget = fixed ? size_t(std::max(1.0, std::floor(info_.coding.target * double(count_) / 8.0))) : SIZE_MAX;
+  FieldEntry e;
+  e.kind = predict ? FieldEntry::WaveletPredicted : FieldEntry::WaveletIntra;
+  // Sizes change slowly from frame to frame: encode only up to twice the
+  // last stored size (the whole stream, 31 planes, costs far more), and
+  // bracket the search around it.  Only speed depends on this guess; every
+  // cut is verified.
+  const size_t cap = fixed || lastCut_ == 0 ? budget : 2 * lastCut_ + 64;
+  std::vector<uint8_t> stream = BitplaneEncoder::encode(c_.data(), transform_->layout(), e.scale, cap);
+
+  // The values a reader gets from the first `cut` bytes.
+  trialValues_.resize(count_);
+  double maxErr = 0, rmse = 0;
+  auto probe = [&](size_t cut) {
+    model_.reconstructWavelet(stream.data(), cut, e.scale, ref ? ref->data() : nullptr, trial_, trialValues_.data());
+    return meets(x, trialValues_.data(), bound, maxErr, rmse);
+  };
+  size_t hi = stream.size();
+  bool ok = probe(hi);
+  if (!ok && cap != budget && stream.size() >= cap) {
+    stream = BitplaneEncoder::encode(c_.data(), transform_->layout(), e.scale, budget);
+    hi = stream.size();
+    ok = probe(hi);
+  }
+  if (!ok) {
+    e.kind = FieldEntry::Lossless;  // the caller stores it losslessly
+    return e;
+  }
+  if (!fixed) {
+    // Bisection keeps `hi` a verified cut, so the stored cut meets the bound.
+    size_t lo = 0;
+    for (size_t guess : {lastCut_, lastCut_ - lastCut_ / 4})
+      if (guess > lo && guess < hi) (probe(guess) ? hi : lo) = guess;
+    if (lo == 0 && hi > 0 && probe(0)) hi = 0;
+    // To within 1/256 of the cut: the last few halvings would cost a third
+    // of the probes for at most 0.4 % of the array's bytes.
+    while (hi - lo > std::max<size_t>(1, hi / 256)) {
+      const size_t mid = lo + (hi - lo) / 2;
+      (probe(mid) ? hi : lo) = mid;
+    }
+    probe(hi);
+  }
+  lastCut_ = hi;
+  stream.resize(hi);
+  return stored(e, stream, maxErr, rmse, out);
+}
+
+FieldEntry FieldEncoder::encodeQuantized(const double* x, double bound, bool predict, std::vector<uint8_t>& out) {
+  const FieldMode mode = info_.coding.mode;
+  const bool maxMode = mode == FieldMode::AbsoluteMax || mode == FieldMode::RelativeMax;
+  const size_t k = size_t(info_.components);
+  const std::vector<double>& previous = model_.values();
+  q_.resize(count_);
+  trialValues_.resize(count_);
+  double maxErr = 0, rmse = 0;
+  // Closed loop: each value is predicted from values as the reader has them.
+  auto quantize = [&](double step) {
+    for (size_t i = 0; i < count_; ++i) {
+      const double p = predict ? previous[i] : (i >= k ? trialValues_[i - k] : 0.0);
+      const double r = (x[i] - p) / step;
+      if (!(std::fabs(r) < 4e15)) return false;
+      int64_t q = std::llround(r);
+      double y = castTo(info_.type, p + double(q) * step);
+      if (maxMode && std::fabs(y - x[i]) > bound) {  // the cast pushed it out: try the neighbours
+        for (int64_t alt : {q - 1, q + 1}) {
+          const double ya = castTo(info_.type, p + double(alt) * step);
+          if (std::fabs(ya - x[i]) <= bound) {
+            q = alt, y = ya;
+            break;
+          }
+        }
+        if (std::fabs(y - x[i]) > bound) return false;
+      }
+      q_[i] = q;
+      trialValues_[i] = y;
+    }
+    return meets(x, trialValues_.data(), bound, maxErr, rmse);
+  };
+  FieldEntry e;
+  e.kind = predict ? FieldEntry::QuantizedPredicted : FieldEntry::QuantizedIntra;
+  std::vector<uint8_t> bytes;
+  bool ok = false;
+  if (mode == FieldMode::BitsPerValue) {
+    // The finest step (powers of two) whose stream fits the budget.
+    const double budget = info_.coding.target * double(count_) / 8.0;
+    const double range = std::max(fieldRange(x, tuples_, info_.components), 1e-300);
+    for (int p = -40; p <= 4 && !ok; ++p) {
+      const double step = range * std::ldexp(1.0, p);
+      if (!quantize(step)) continue;
+      bytes = encodeIntegers(q_.data(), count_);
+      e.scale = step;
+      ok = double(bytes.size()) <= budget || p == 4;
+    }
+  } else {
+    // Max modes: half-width just under the bound; RMSE: a uniform
+    // quantizer's RMSE is step / sqrt(12).  Halve the step until verified.
+    double step = maxMode ? quantizerStep(bound, x, count_, info_.type) : std::sqrt(12.0) * bound;
+    for (int attempt = 0; attempt < 8 && !ok && step > 0; ++attempt, step *= 0.5) {
+      if (!quantize(step)) continue;
+      e.scale = step;
+      bytes = encodeIntegers(q_.data(), count_);
+      ok = true;
+    }
+  }
+  if (!ok) {
+    e.kind = FieldEntry::Lossless;
+    return e;
+  }
+  return stored(e, bytes, maxErr, rmse, out);
+}
+
+FieldEntry FieldEncoder::encodeHierarchical(const double* x, double bound, bool predict, std::vector<uint8_t>& out) {
+  FieldEntry e;
+  e.kind = predict ? FieldEntry::HierarchicalPredicted : FieldEntry::HierarchicalIntra;
+  // How much of the previous frame's details to trust, in sixteenths.
+  e.weight = predict ? uint8_t(std::lround(16.0 * transform_->temporalWeight(x, model_.values().data()))) : 16;
+  const double weight = e.weight / 16.0;
+  // Half a step under the bound: every value within it by construction.
+  const double step = quantizerStep(bound, x, count_, info_.type);
+  if (!(step > 0)) {
+    e.kind = FieldEntry::Lossless;
+    return e;
+  }
+  const size_t n = transform_->numCoefficients();
+  const ValueType type = info_.type;
+  q_.assign(n, 0);
+  trialValues_.resize(count_);
+  std::vector<uint8_t> failed(n, 0);  // per coefficient: no step fits (parallel levels write their own)
+  int64_t* q = q_.data();
+  uint8_t* bad = failed.data();
+  transform_->predictClosedLoop(predict ? model_.values().data() : nullptr, trialValues_.data(),
+                                [=](size_t c, size_t v, double p) {
+                                  const double r = (x[v] - p) / step;
+                                  if (!(std::fabs(r) < 4e15)) {
+                                    bad[c] = 1;
+                                    return p;
+                                  }
+                                  int64_t k = std::llround(r);
+                                  double y = castTo(type, p + double(k) * step);
+                                  for (int64_t alt : {k - 1, k + 1}) {  // the cast pushed it out
+                                    if (std::fabs(y - x[v]) <= bound) break;
+                                    const double ya = castTo(type, p + double(alt) * step);
+                                    if (std::fabs(ya - x[v]) <= bound) k = alt, y = ya;
+                                  }
+                                  bad[c] = std::fabs(y - x[v]) > bound;
+                                  q[c] = k;
+                                  return y;
+                                },
+                                weight);
+  uint64_t maxQ = 0;
+  for (size_t c = 0; c < n; ++c) {
+    if (failed[c]) {
+      e.kind = FieldEntry::Lossless;
+      return e;
+    }
+    maxQ = std::max<uint64_t>(maxQ, uint64_t(q_[c] < 0 ? -q_[c] : q_[c]));
+  }
+  if (maxQ > (uint64_t(1) << 52)) {
+    e.kind = FieldEntry::Lossless;
+    return e;
+  }
+  // Planes down to where a midpoint rounds to the integer: 2^lo max|q| / 2^31 <= 1/2.
+  c_.resize(n);
+  for (size_t c = 0; c < n; ++c) c_[c] = double(q_[c]);
+  const int lowest = maxQ == 0 ? 30 : std::max(0, std::min(30, int(std::floor(30.0 - std::log2(double(maxQ))))));
+  double scale = 0;
+  const std::vector<uint8_t> stream = BitplaneEncoder::encode(c_.data(), transform_->layout(), scale, SIZE_MAX, lowest);
+  e.scale = step;
+  e.maxQ = maxQ;
+  e.size = uint32_t(stream.size());
+  // Verify what a reader reconstructs from these bytes.
+  model_.reconstructHierarchical(e, stream.data(), stream.size(), predict ? model_.values().data() : nullptr, trial_,
+                                 trialValues_.data());
+  double maxErr = 0, rmse = 0;
+  if (!meets(x, trialValues_.data(), bound, maxErr, rmse)) {
+    e.kind = FieldEntry::Lossless;
+    return e;
+  }
+  return stored(e, stream, maxErr, rmse, out);
+}
+
+FieldEntry FieldEncoder::encode(const DataArray* a, bool intra, std::vector<uint8_t>& out, const std::string& where) {
+  FieldEntry e;
+  const size_t start = out.size();
+  const FieldMode mode = info_.coding.mode;
+  const bool lossy = mode != FieldMode::Lossless && isFloatingPoint(info_.type);
+  if (!a) {
+    if (!model_.ready()) throw Error(where + ": missing from the first frame");
+    e.kind = FieldEntry::Unchanged;
+  } else if (model_.ready() && (!lossy || !intra) && a->bytes == previous_) {
+    e.kind = FieldEntry::Unchanged;  // the same values as the previous frame
+  } else if (!lossy) {
+    e = encodeLossless(*a, out);
+  } else {
+    x_.resize(count_);
+    toDoubles(a->bytes.data(), info_.type, count_, x_.data());
+    if (!allFinite(x_.data(), count_)) {
+      e = encodeLossless(*a, out);  // NaN / Inf are kept exactly
+    } else {
+      // Relative to the largest range of the run so far: a quiet frame at
+      // the end of a run keeps the same absolute bound as the busy ones.
+      runningRange_ = std::max(runningRange_, fieldRange(x_.data(), tuples_, info_.components));
+      const double range = runningRange_;
+      double bound = info_.coding.target;
+      if (mode == FieldMode::RelativeMax || mode == FieldMode::RelativeRmse) bound *= range;
+      if (mode == FieldMode::BitsPerValue) bound = INFINITY;
+      // Predict from the previous frame where its reconstruction is usable.
+      const bool predict = !intra && model_.ready() && allFinite(model_.values().data(), model_.values().size());
+      const bool maxMode = mode == FieldMode::AbsoluteMax || mode == FieldMode::RelativeMax;
+      const bool cell = info_.association == Association::Cell;
+      // (a bound of 0 -- an array that has not varied yet -- is met only by
+      // an exact reconstruction: an all-zero wavelet stream or a lossless
+      // copy)
+      if (cell || (maxMode && bound > 0)) {
+        // Temporal prediction adds the previous frame's noise to a noisy
+        // field's residuals: code the frame both ways, keep the smaller.
+        auto code = [&](bool p, std::vector<uint8_t>& bytes) {
+          return cell ? encodeQuantized(x_.data(), bound, p, bytes) : encodeHierarchical(x_.data(), bound, p, bytes);
+        };
+        std::vector<uint8_t> intraBytes;
+        e = code(false, intraBytes);
+        if (predict) {
+          std::vector<uint8_t> predictedBytes;
+          const FieldEntry p = code(true, predictedBytes);
+          if (p.kind != FieldEntry::Lossless && (e.kind == FieldEntry::Lossless || p.size <= e.size)) {
+            e = p;
+            intraBytes.swap(predictedBytes);
+          }
+        }
+        if (e.kind != FieldEntry::Lossless) out.insert(out.end(), intraBytes.begin(), intraBytes.end());
+      } else {
+        e = encodeWavelet(x_.data(), bound, predict, out);
+      }
+      if (e.kind == FieldEntry::Lossless) {
+        out.resize(start);
+        e = encodeLossless(*a, out);
+      } else {
+        e.range = float(range);
+        // The promise: the target for max modes, else the measured max error.
+        e.bound = mode == FieldMode::AbsoluteMax || mode == FieldMode::RelativeMax
+                    ? std::max(up(bound), e.maxError)
+                    : e.maxError;
+      }
+    }
+  }
+  if (a) previous_ = a->bytes;
+  e.crc = crc32(out.data() + start, out.size() - start);
+  model_.apply(e, out.data() + start, e.size, where);
+  return e;
+}
+
+} // namespace awc

@@ -1,0 +1,145 @@
+// FieldEncoder / FieldDecoder: one point or cell array across the frames of
+// a series.  Each frame's values become one entry: unchanged, lossless
+// (byte-shuffled zstd), hierarchical (point arrays under a max-error bound:
+// closed-loop prediction on the geometry's hierarchy, residuals quantized
+// within the bound, the integers bit-plane coded), a wavelet stream (point
+// arrays under an RMSE or rate target: FieldTransform, then the embedded
+// bit-plane coder) -- both I or P against the previous reconstruction --
+// or quantized residuals (cell arrays: closed-loop uniform quantization
+// against the previous cell or the previous frame, then IntegerCoder).
+//
+// The encoder holds a FieldDecoder of its own and feeds it every entry it
+// writes, so its references are exactly what a reader reconstructs; every
+// lossy entry is verified against the original values after the cast to
+// the array's type, and an entry that cannot meet its bound (or holds a
+// non-finite value) is stored losslessly instead.
+#pragma once
+
+#include "transform/FieldTransform.h"
+#include "awc/DataArray.h"
+#include "awc/FieldCoding.h"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace awc {
+
+struct FieldEntry {
+  enum Kind : uint8_t {
+    Unchanged = 0,  // the previous frame's values
+    Lossless = 1,
+    WaveletIntra = 2,
+    WaveletPredicted = 3,  // residual to the previous frame's coefficients
+    QuantizedIntra = 4,    // residual to the previous cell of this frame
+    QuantizedPredicted = 5,  // residual to the previous frame's value
+    // Point arrays, max-error bounds: closed-loop prediction on the
+    // hierarchy, residuals quantized, the integers bit-plane coded.
+    HierarchicalIntra = 6,
+    HierarchicalPredicted = 7,  // ... plus the previous frame's detail
+  };
+  Kind kind = Unchanged;
+  uint32_t size = 0;  // bytes in the frame payload
+  uint32_t crc = 0;   // CRC-32 of those bytes
+  double scale = 0;   // wavelet: the bit-plane coder's max|c|; quantized and hierarchical: the step
+  uint64_t maxQ = 0;  // hierarchical: the largest |quantized residual| (the bit-plane coder's scale)
+  uint8_t weight = 16;  // hierarchical P: the previous frame's details count weight / 16
+  float range = 0;    // the run's range so far (the largest frame range up to this frame)
+  float bound = 0;    // guaranteed max |error| (absolute; lossy kinds)
+  float maxError = 0, rmse = 0;  // measured at the stored cut (rounded up)
+  bool lossy() const { return kind >= WaveletIntra; }
+  bool wavelet() const { return kind == WaveletIntra || kind == WaveletPredicted; }
+  bool hierarchical() const { return kind == HierarchicalIntra || kind == HierarchicalPredicted; }
+  bool embedded() const { return wavelet() || hierarchical(); }  // a stream any prefix of which decodes
+  bool predicted() const {
+    return kind == WaveletPredicted || kind == QuantizedPredicted || kind == HierarchicalPredicted;
+  }
+  bool pointKind() const { return wavelet() || hierarchical(); }
+  // Decodes without an earlier frame: a random access starts here.
+  bool startsChain() const { return kind != Unchanged && !predicted(); }
+};
+
+// Range of a frame's values: max - min of its widest component (finite
+// values).  Relative targets refer to the largest range of any frame up to
+// and including the one coded (stored per entry, so random access needs no
+// history).
+double fieldRange(const double* values, int64_t tuples, int components);
+
+class FieldDecoder {
+public:
+  FieldDecoder() = default;
+  FieldDecoder(const FieldInfo& info, const FieldTransform* transform, int64_t tuples);
+
+  // Applies one frame's entry (`data`: its bytes, already checked against
+  // its CRC).  cut: bytes of a wavelet stream to use (its size: all).
+  void apply(const FieldEntry& e, const uint8_t* data, size_t cut, const std::string& where);
+  // No frame applied yet (the state before a series' first entry).
+  void reset();
+
+  bool ready() const { return ready_; }
+  const std::vector<double>& values() const { return values_; }  // floating arrays
+  void output(DataArray& out) const;
+  const FieldReport& report() const { return report_; }
+
+  // The wavelet reference of a P entry: the coefficients of the current state.
+  const std::vector<double>& referenceCoefficients();
+
+private:
+  friend class FieldEncoder;
+  void setFromBytes(const uint8_t* raw);
+  // next_ (this frame's decoded values) becomes the state.
+  void adopt(const std::string& where);
+  // What a reader reconstructs from the first `cut` bytes of an entry's
+  // stream: the decoder's own step, and the encoder's check of a candidate
+  // (so the two cannot differ).  coef receives the coefficients (wavelet:
+  // reference + decoded; hierarchical: the residuals), out the values in
+  // the array's type.  reference / previous: nullptr for intra entries.
+  void reconstructWavelet(const uint8_t* data, size_t cut, double scale, const double* reference,
+                          std::vector<double>& coef, double* out) const;
+  void reconstructHierarchical(const FieldEntry& e, const uint8_t* data, size_t cut, const double* previous,
+                               std::vector<double>& coef, double* out) const;
+  FieldInfo info_;
+  const FieldTransform* transform_ = nullptr;
+  int64_t tuples_ = 0;
+  size_t count_ = 0;  // tuples x components
+  bool ready_ = false;
+  std::vector<uint8_t> bytes_;   // current values in the array's type
+  std::vector<double> values_;   // the same as doubles (floating arrays)
+  std::vector<double> coef_;     // wavelet coefficients of values_ when coefValid_
+  bool coefValid_ = false;
+  std::vector<double> scratch_, next_;
+  std::vector<int64_t> ints_;
+  FieldReport report_;
+};
+
+class FieldEncoder {
+public:
+  FieldEncoder() = default;
+  FieldEncoder(const FieldInfo& info, const FieldTransform* transform, int64_t tuples);
+
+  // Codes one frame's array (nullptr: missing from the frame, unchanged).
+  // intra: the geometry frame is an I-frame (lossy entries refer to nothing
+  // earlier, so random access stays within a keyframe interval).
+  FieldEntry encode(const DataArray* a, bool intra, std::vector<uint8_t>& out, const std::string& where);
+  const FieldReport& lastReport() const { return model_.report(); }
+
+private:
+  FieldEntry encodeWavelet(const double* x, double bound, bool predict, std::vector<uint8_t>& out);
+  FieldEntry encodeQuantized(const double* x, double bound, bool predict, std::vector<uint8_t>& out);
+  FieldEntry encodeHierarchical(const double* x, double bound, bool predict, std::vector<uint8_t>& out);
+  FieldEntry encodeLossless(const DataArray& a, std::vector<uint8_t>& out);
+  bool meets(const double* x, const double* y, double bound, double& maxErr, double& rmse) const;
+
+  FieldInfo info_;
+  const FieldTransform* transform_ = nullptr;
+  int64_t tuples_ = 0;
+  size_t count_ = 0;
+  FieldDecoder model_;  // what a reader has after each entry
+  std::vector<double> x_, c_, trial_, trialValues_;
+  std::vector<int64_t> q_;
+  std::vector<uint8_t> previous_;  // the last frame's original bytes
+  size_t lastCut_ = 0;              // bytes of the last wavelet entry
+  double runningRange_ = 0;         // the largest frame range so far
+};
+
+} // namespace awc

@@ -1,0 +1,160 @@
+#include "transform/FieldTransform.h"
+
+#include "awc/Error.h"
+
+#include <algorithm>
+
+namespace awc {
+
+FieldTransform::FieldTransform(const WaveletTransform* geometry, int components) : w_(geometry), k_(components) {
+  if (k_ < 1) throw Error("field transform: an array needs at least one component");
+  if (w_->numBase() + w_->numDetails() != w_->numVertices())
+    throw Error("field transform: the hierarchy does not cover every vertex");
+  for (double s : w_->detailScale()) invScale_.push_back(1.0 / s);
+  for (double s : w_->baseScale()) invBaseScale_.push_back(1.0 / s);
+
+  // The geometry's parent/sibling contexts; base values have no parent,
+  // but a sibling as details do.
+  const size_t k = size_t(k_), nb = size_t(w_->numBase());
+  layout_.context.assign(numCoefficients(), 0);
+  layout_.numContexts = 1;
+  addParentContexts(*w_, nb * k, k, layout_);
+  for (size_t i = 0; i < nb; ++i)
+    for (size_t a = 1; a < k; ++a) layout_.sibling[k * i + a] = int32_t(k * i + a - 1);
+}
+
+void addParentContexts(const WaveletTransform& w, size_t first, size_t k, BitplaneLayout& l) {
+  l.parent.assign(l.size(), -1);
+  l.sibling.assign(l.size(), -1);
+  const size_t nd = size_t(w.numDetails());
+  std::vector<int32_t> detailOf(size_t(w.numVertices()), -1);
+  for (size_t i = 0; i < nd; ++i) detailOf[size_t(w.detailVertex()[i])] = int32_t(i);
+  for (size_t i = 0; i < nd; ++i) {
+    const int32_t r0 = w.ringOffsets()[i];
+    if (r0 == w.ringOffsets()[i + 1]) continue;
+    const int32_t j = detailOf[size_t(w.ringVertices()[size_t(r0)])];
+    if (j < 0 || size_t(j) >= i) continue;
+    for (size_t a = 0; a < k; ++a) l.parent[first + k * i + a] = int32_t(first + k * size_t(j) + a);
+  }
+  for (size_t i = 0; i < nd; ++i)
+    for (size_t a = 1; a < k; ++a) l.sibling[first + k * i + a] = int32_t(first + k * i + a - 1);
+}
+
+const FieldTransform* FieldTransformSet::forField(const WaveletTransform& geometry, const FieldInfo& f) {
+  if (f.association != Association::Point || f.coding.mode == FieldMode::Lossless || !isFloatingPoint(f.type))
+    return nullptr;
+  auto& slot = byComponents_[f.components];
+  if (!slot) slot.reset(new FieldTransform(&geometry, f.components));
+  return slot.get();
+}
+
+double FieldTransform::temporalWeight(const double* x, const double* prev) const {
+  const size_t k = size_t(k_);
+  const auto& so = w_->stencilOffsets();
+  const auto& sv = w_->stencilVertices();
+  const auto& sw = w_->stencilWeights();
+  const auto& dv = w_->detailVertex();
+  double xy = 0, yy = 0;
+  for (int32_t i = 0; i < w_->numDetails(); ++i)
+    for (size_t a = 0; a < k; ++a) {
+      double dx = x[k * size_t(dv[size_t(i)]) + a], dy = prev[k * size_t(dv[size_t(i)]) + a];
+      for (int32_t s = so[size_t(i)]; s < so[size_t(i) + 1]; ++s) {
+        const size_t at = k * size_t(sv[size_t(s)]) + a;
+        dx -= sw[size_t(s)] * x[at];
+        dy -= sw[size_t(s)] * prev[at];
+      }
+      xy += dx * dy;
+      yy += dy * dy;
+    }
+  return yy > 0 ? std::min(1.0, std::max(0.0, xy / yy)) : 0.0;
+}
+
+void FieldTransform::analyze(const double* f, double* c) const {
+  const size_t k = size_t(k_);
+  const int32_t nb = w_->numBase(), nd = w_->numDetails();
+  const auto& bv = w_->baseVertex();
+  const auto& so = w_->stencilOffsets();
+  const auto& sv = w_->stencilVertices();
+  const auto& sw = w_->stencilWeights();
+  const auto& dv = w_->detailVertex();
+  const auto& scale = w_->detailScale();
+  const auto& baseScale = w_->baseScale();
+  for (int32_t i = 0; i < nb; ++i)
+    for (size_t a = 0; a < k; ++a) c[k * size_t(i) + a] = baseScale[size_t(i)] * f[k * size_t(bv[size_t(i)]) + a];
+  double* det = c + k * size_t(nb);
+  // No update step: each detail depends on the original values only.
+#pragma omp parallel for schedule(static) if (nd >= WaveletTransform::kMinParallelLevel)
+  for (int32_t i = 0; i < nd; ++i) {
+    double p[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+    double* out = det + k * size_t(i);
+    const double* own = f + k * size_t(dv[size_t(i)]);
+    if (k <= 9) {
+      for (int32_t s = so[size_t(i)]; s < so[size_t(i) + 1]; ++s) {
+        const double* x = f + k * size_t(sv[size_t(s)]);
+        const double wt = sw[size_t(s)];
+        for (size_t a = 0; a < k; ++a) p[a] += wt * x[a];
+      }
+      for (size_t a = 0; a < k; ++a) out[a] = scale[size_t(i)] * (own[a] - p[a]);
+    } else {
+      for (size_t a = 0; a < k; ++a) {
+        double q = 0;
+        for (int32_t s = so[size_t(i)]; s < so[size_t(i) + 1]; ++s) q += sw[size_t(s)] * f[k * size_t(sv[size_t(s)]) + a];
+        out[a] = scale[size_t(i)] * (own[a] - q);
+      }
+    }
+  }
+}
+
+inline void FieldTransform::synthesizeOne(int32_t i, const double* det, double* f) const {
+  const size_t k = size_t(k_);
+  const auto& so = w_->stencilOffsets();
+  const auto& sv = w_->stencilVertices();
+  const auto& sw = w_->stencilWeights();
+  double* own = f + k * size_t(w_->detailVertex()[size_t(i)]);
+  const double* d = det + k * size_t(i);
+  const double inv = invScale_[size_t(i)];
+  if (k == 1) {
+    double p = 0;
+    for (int32_t s = so[size_t(i)]; s < so[size_t(i) + 1]; ++s) p += sw[size_t(s)] * f[sv[size_t(s)]];
+    own[0] = p + inv * d[0];
+    return;
+  }
+  if (k == 3) {
+    double p0 = 0, p1 = 0, p2 = 0;
+    for (int32_t s = so[size_t(i)]; s < so[size_t(i) + 1]; ++s) {
+      const double* x = f + 3 * size_t(sv[size_t(s)]);
+      const double wt = sw[size_t(s)];
+      p0 += wt * x[0], p1 += wt * x[1], p2 += wt * x[2];
+    }
+    own[0] = p0 + inv * d[0], own[1] = p1 + inv * d[1], own[2] = p2 + inv * d[2];
+    return;
+  }
+  for (size_t a = 0; a < k; ++a) {
+    double p = 0;
+    for (int32_t s = so[size_t(i)]; s < so[size_t(i) + 1]; ++s) p += sw[size_t(s)] * f[k * size_t(sv[size_t(s)]) + a];
+    own[a] = p + inv * d[a];
+  }
+}
+
+void FieldTransform::synthesize(const double* c, double* f) const {
+  const size_t k = size_t(k_);
+  const int32_t nb = w_->numBase(), L = w_->numLevels();
+  const auto& bv = w_->baseVertex();
+  const auto& lo = w_->levelOffsets();
+  for (int32_t i = 0; i < nb; ++i)
+    for (size_t a = 0; a < k; ++a) f[k * size_t(bv[size_t(i)]) + a] = invBaseScale_[size_t(i)] * c[k * size_t(i) + a];
+  const double* det = c + k * size_t(nb);
+  // As WaveletTransform::synthesize: small coarse levels on this thread,
+  // then one parallel region with a barrier per level.
+  int32_t l = 0;
+  for (; l < L && lo[size_t(l) + 1] - lo[size_t(l)] < WaveletTransform::kMinParallelLevel; ++l)
+    for (int32_t i = lo[size_t(l)]; i < lo[size_t(l) + 1]; ++i) synthesizeOne(i, det, f);
+  if (l == L) return;
+#pragma omp parallel
+  for (int32_t m = l; m < L; ++m) {
+#pragma omp for schedule(static)
+    for (int32_t i = lo[size_t(m)]; i < lo[size_t(m) + 1]; ++i) synthesizeOne(i, det, f);
+  }
+}
+
+} // namespace awc

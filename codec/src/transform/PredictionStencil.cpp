@@ -1,0 +1,127 @@
+#include "transform/PredictionStencil.h"
+
+#include "transform/SecondDifference.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace awc {
+namespace {
+
+// Boundary-curve differences are left out across corners of the boundary
+// sharper than this: a corner is a feature, as a crease is for hinges.
+constexpr double kMaxCurveTurn = 0.9;  // radians, 3 sigma_w
+
+struct Accumulator {
+  std::vector<std::pair<int32_t, double>>& terms;  // (vertex, a_vj)
+  double Av = 0;
+  int32_t v;
+  // A term sum_i c_i g(i) with weight w that contains v with coefficient cv.
+  void add(double w, double cv, const int32_t* ids, const double* cs, int n) {
+    Av += w * cv * cv;
+    for (int i = 0; i < n; ++i) {
+      if (ids[i] == v) continue;
+      const double a = -w * cv * cs[i];
+      auto it = std::find_if(terms.begin(), terms.end(), [&](const auto& t) { return t.first == ids[i]; });
+      if (it == terms.end()) terms.emplace_back(ids[i], a);
+      else it->second += a;
+    }
+  }
+};
+
+const double* P(const double* positions, int32_t v) { return positions + 3 * size_t(v); }
+
+// The two triangles of interior edge (a, b): l1 opposite in the triangle that
+// runs a -> b, l2 in the one that runs b -> a.  False if not interior.
+bool hinge(const LevelMesh& level, int32_t a, int32_t b, int32_t& l1, int32_t& l2) {
+  l1 = l2 = -1;
+  int count = 0;
+  for (int32_t t : level.trianglesOf(a)) {
+    const auto& tr = level.triangle(t);
+    for (int s = 0; s < 3; ++s) {
+      if (tr[size_t(s)] != a) continue;
+      if (tr[size_t((s + 1) % 3)] == b) l1 = tr[size_t((s + 2) % 3)], ++count;
+      if (tr[size_t((s + 2) % 3)] == b) l2 = tr[size_t((s + 1) % 3)], ++count;
+    }
+  }
+  return count == 2 && l1 >= 0 && l2 >= 0;
+}
+
+// The boundary neighbour of boundary vertex c other than `not`.
+int32_t otherBoundaryNeighbour(const LevelMesh& level, int32_t c, int32_t notThis) {
+  thread_local std::vector<int32_t> nb;
+  level.sortedNeighbours(c, nb);
+  int32_t found = -1, count = 0;
+  for (int32_t x : nb) {
+    int32_t o[2];
+    if (x != notThis && level.opposite(c, x, o) == 1) found = x, ++count;
+  }
+  return count == 1 ? found : -1;
+}
+
+} // namespace
+
+void buildPredictionStencil(const LevelMesh& level, const double* positions, int32_t v,
+                            const std::vector<int32_t>& ring, bool boundary, const TransformOptions& options,
+                            StencilResult& out) {
+  out.weights.clear();
+  out.fallback = false;
+  const bool aniso = options.weights == PredictorWeights::Anisotropic;
+  Accumulator acc{out.weights, 0.0, v};
+
+  auto addHinge = [&](int32_t a, int32_t b) {
+    int32_t l1, l2;
+    if (!hinge(level, a, b, l1, l2)) return;
+    const HingeCoefficients c = hingeCoefficients(P(positions, a), P(positions, b), P(positions, l1), P(positions, l2));
+    if (!c.valid) return;
+    const double w = aniso ? anisotropicWeight(hingeDihedralAngle(P(positions, a), P(positions, b), P(positions, l1),
+                                                                  P(positions, l2)),
+                                               options.epsilonW, options.sigmaW)
+                           : 1.0;
+    const int32_t ids[4] = {a, b, l1, l2};
+    const double cs[4] = {c.j, c.k, c.l1, c.l2};
+    const double cv = a == v ? c.j : b == v ? c.k : l1 == v ? c.l1 : c.l2;
+    acc.add(w, cv, ids, cs, 4);
+  };
+  // E2(v): the spokes and the edges opposite v in its triangles.
+  const size_t n = ring.size();
+  for (size_t k = 0; k < n; ++k) addHinge(v, ring[k]);
+  for (size_t k = 0; k + (boundary ? 1 : 0) < n; ++k) addHinge(ring[k], ring[(k + 1) % n]);
+
+  if (boundary && n >= 2) {
+    // Second differences along the boundary curve that involve v: centred at
+    // v and at its two boundary neighbours.
+    auto addCurve = [&](int32_t a, int32_t c, int32_t b) {
+      if (a < 0 || b < 0) return;
+      const CurveCoefficients cc = curveCoefficients(P(positions, a), P(positions, c), P(positions, b));
+      if (!cc.valid || cc.turnAngle > kMaxCurveTurn) return;
+      const double w = aniso ? anisotropicWeight(cc.turnAngle, options.epsilonW, options.sigmaW) : 1.0;
+      const int32_t ids[3] = {a, c, b};
+      const double cs[3] = {cc.a, cc.c, cc.b};
+      const double cv = a == v ? cc.a : c == v ? cc.c : cc.b;
+      acc.add(w, cv, ids, cs, 3);
+    };
+    const int32_t b0 = ring.front(), b1 = ring.back();
+    addCurve(b0, v, b1);
+    addCurve(otherBoundaryNeighbour(level, b0, v), b0, v);
+    addCurve(v, b1, otherBoundaryNeighbour(level, b1, v));
+  }
+
+  bool ok = acc.Av > 0 && std::isfinite(acc.Av) && !out.weights.empty();
+  double mass = 0;
+  if (ok) {
+    for (auto& t : out.weights) {
+      t.second /= acc.Av;
+      mass += std::fabs(t.second);
+    }
+    ok = std::isfinite(mass) && mass <= options.maxStencilMass;
+  }
+  if (!ok) {
+    out.fallback = true;
+    out.weights.clear();
+    for (int32_t x : ring) out.weights.emplace_back(x, 1.0 / double(n));
+  }
+  std::sort(out.weights.begin(), out.weights.end());
+}
+
+} // namespace awc
