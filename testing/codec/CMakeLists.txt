@@ -9,9 +9,11 @@ add_executable(awc_codec_tests
   SequenceCodecTest.cpp
   FieldCodecTest.cpp
   BadFileTest.cpp
+  ${PROJECT_SOURCE_DIR}/testing/golden/GoldenFileTest.cpp
 )
 target_link_libraries(awc_codec_tests PRIVATE AWC::awc awc_internal GTest::gtest GTest::gtest_main)
-target_include_directories(awc_codec_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(awc_codec_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/testing/golden)
+target_compile_definitions(awc_codec_tests PRIVATE AWC_GOLDEN_DIR="${PROJECT_SOURCE_DIR}/testing/golden")
 if(TARGET awc_testing_vtk)
   # The shared reference sequences are read through VTK; without the ParaView
   # side these tests are not built.

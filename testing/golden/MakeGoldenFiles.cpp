@@ -1,0 +1,142 @@
+// Writes the golden .awc files of the current format version into a folder
+// and prints their manifest lines (file, budget, checksum of the decoded
+// output).  Run it only for a deliberate format change:
+//
+//   build/testing/golden/awc_make_golden testing/golden/v4.0 >> testing/golden/MANIFEST
+//
+// then commit the files beside the older versions' (docs/FORMAT.md,
+// "Versioning").  Older golden files are never regenerated: they pin what
+// the reader must keep decoding.
+#include "GoldenChecksum.h"
+#include "SequenceFixtures.h"
+
+#include "awc/Encoder.h"
+#include "awc/Error.h"
+
+#include <cmath>
+#include <iostream>
+#include <vector>
+
+namespace {
+
+using awc::Association;
+using awc::DataArray;
+using awc::EncoderOptions;
+using awc::ValueType;
+using awc_test::Sequence;
+
+template <class T>
+DataArray makeArray(const std::string& name, Association a, ValueType t, int components, const std::vector<T>& v) {
+  DataArray d{name, a, t, components, int64_t(v.size()) / components, {}};
+  d.bytes.assign(reinterpret_cast<const uint8_t*>(v.data()), reinterpret_cast<const uint8_t*>(v.data() + v.size()));
+  return d;
+}
+
+void encode(const std::string& path, const Sequence& s, const EncoderOptions& o,
+            const std::vector<std::vector<DataArray>>& arrays = {}) {
+  std::vector<awc::FieldInfo> fields;
+  if (!arrays.empty())
+    for (const DataArray& a : arrays[0]) fields.push_back(awc::fieldInfoOf(a));
+  awc::Encoder e;
+  e.open(path, s.frames[0].data(), s.mesh.numPoints(), s.mesh.cells, o, fields);
+  for (size_t f = 0; f < s.frames.size(); ++f)
+    e.addFrame(s.times[f], s.frames[f].data(), arrays.empty() ? std::vector<DataArray>{} : arrays[f]);
+  e.finish();
+}
+
+// A cloth that bends, with what a solver writes: a velocity (zero at rest
+// in frame 0), a height in double, a temperature and a speed under the other
+// lossy codings, an integer flag and a per-cell stretch.
+std::vector<std::vector<DataArray>> clothArrays(const Sequence& s) {
+  std::vector<std::vector<DataArray>> out;
+  const size_t V = size_t(s.mesh.numPoints()), C = size_t(s.mesh.cells.numCells());
+  for (size_t f = 0; f < s.frames.size(); ++f) {
+    const auto& p = s.frames[f];
+    std::vector<float> vel(3 * V, 0.0f), temp(V), speed(V), stretch(C);
+    std::vector<double> height(V);
+    std::vector<uint8_t> flag(V);
+    for (size_t v = 0; v < V; ++v) {
+      if (f > 0)
+        for (size_t k = 0; k < 3; ++k) vel[3 * v + k] = float((p[3 * v + k] - s.frames[f - 1][3 * v + k]) / 0.04);
+      height[v] = p[3 * v + 2];
+      temp[v] = float(300.0 + 20.0 * std::sin(5 * p[3 * v] + 0.3 * double(f)) * p[3 * v + 1]);
+      speed[v] = float(std::sqrt(vel[3 * v] * vel[3 * v] + vel[3 * v + 1] * vel[3 * v + 1] + vel[3 * v + 2] * vel[3 * v + 2]));
+      flag[v] = p[3 * v + 2] > 0.02 ? 1 : 0;
+    }
+    for (size_t c = 0; c < C; ++c) {
+      const size_t a = size_t(s.mesh.cells.connectivity[size_t(s.mesh.cells.offsets[c])]);
+      stretch[c] = float(1.0 + 0.1 * std::sin(3 * p[3 * a] + 0.5 * double(f)) * p[3 * a + 1]);
+    }
+    out.push_back({makeArray("Velocity", Association::Point, ValueType::Float32, 3, vel),
+                   makeArray("Height", Association::Point, ValueType::Float64, 1, height),
+                   makeArray("Temperature", Association::Point, ValueType::Float32, 1, temp),
+                   makeArray("Speed", Association::Point, ValueType::Float32, 1, speed),
+                   makeArray("Flag", Association::Point, ValueType::UInt8, 1, flag),
+                   makeArray("Stretch", Association::Cell, ValueType::Float32, 1, stretch)});
+  }
+  return out;
+}
+
+void line(const std::string& dir, const std::string& name, const std::string& budget) {
+  const std::string path = dir + "/" + name;
+  const std::string version = dir.substr(dir.find_last_of('/') + 1);
+  std::cout << version << "/" << name << " " << budget << " "
+            << awc_golden::hex(awc_golden::decodedChecksum(path, awc_golden::parseBudget(budget))) << "\n";
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    std::cerr << "usage: awc_make_golden DIR  (DIR named after the format version, e.g. v4.0)\n";
+    return 2;
+  }
+  const std::string dir = argv[1];
+  try {
+    // I- and P-frames at a fixed rate, quads, an open boundary.
+    {
+      EncoderOptions o;
+      o.bitsPerVertex = 6;
+      o.keyframeInterval = 4;
+      encode(dir + "/ip_fixed.awc", awc_test::wavingCloth(12, 10, 8), o);
+      line(dir, "ip_fixed.awc", "full");
+      line(dir, "ip_fixed.awc", "bpv:2");  // below the reference cut: drift
+    }
+    // A closed sphere in rigid motion under a per-frame RMSE target.
+    {
+      EncoderOptions o;
+      o.rateMode = awc::RateMode::RelativeRmse;
+      o.targetError = 1e-3;
+      encode(dir + "/error_target.awc", awc_test::rigidlyMoving(awc_test::icosphere(2), 6), o);
+      line(dir, "error_target.awc", "full");
+      line(dir, "error_target.awc", "rmse:0.01");
+    }
+    // Point and cell arrays under every coding.
+    {
+      Sequence s = awc_test::wavingCloth(10, 8, 6);
+      EncoderOptions o;
+      o.arrayCodings = {{"Height", Association::Point, false, {awc::FieldMode::AbsoluteMax, 1e-4}},
+                        {"Temperature", Association::Point, false, {awc::FieldMode::RelativeRmse, 1e-3}},
+                        {"Speed", Association::Point, false, {awc::FieldMode::BitsPerValue, 6}}};
+      encode(dir + "/arrays.awc", s, o, clothArrays(s));
+      line(dir, "arrays.awc", "full");
+      line(dir, "arrays.awc", "bpv:3");
+    }
+    // Several components (quads with a boundary, a closed sphere, triangles),
+    // I-frames only, under a guaranteed max-error target.
+    {
+      Sequence s = awc_test::rigidlyMoving(awc_test::multiComponentMesh(), 5);
+      EncoderOptions o;
+      o.frameMode = awc::FrameMode::IOnly;
+      o.rateMode = awc::RateMode::MaxError;
+      o.targetError = 1e-3;
+      encode(dir + "/multi_component.awc", s, o);
+      line(dir, "multi_component.awc", "full");
+      line(dir, "multi_component.awc", "max:0.01");
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "awc_make_golden: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
