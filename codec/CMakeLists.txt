@@ -29,6 +29,7 @@ add_library(awc
   src/sequence/FieldCoder.cpp
   src/sequence/Encoder.cpp
   src/sequence/Decoder.cpp
+  src/container/Error.cpp
   src/container/Crc32.cpp
   src/container/StaticPart.cpp
   src/container/AwcFile.cpp
@@ -47,3 +48,7 @@ target_compile_options(awc PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>
 # sqrt without the errno branch (nothing reads errno; IEEE results unchanged),
 # so the per-vertex frame code of the transform stays branch-free.
 target_compile_options(awc PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno>)
+# No fused multiply-add contraction: the decoded values (and the checksums
+# the index holds of them, and the golden files' checksums) must be the same
+# bits on every IEEE platform, not only on x86-64 without FMA.
+target_compile_options(awc PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>)

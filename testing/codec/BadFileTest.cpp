@@ -107,10 +107,10 @@ TEST(BadFile, ForeignEmptyMissingAndNewerFiles) {
   EXPECT_NE(openAndDecode(dir.file("foreign.awc")).find("not an AWC file"), std::string::npos);
   EXPECT_NE(openAndDecode(dir.file("missing.awc")).find("cannot open"), std::string::npos);
   auto newer = smallFile(dir);
-  newer[8] = 4;  // major version 4
+  newer[8] = 5;  // major version 5
   write(dir.file("newer.awc"), newer);
   const std::string m = openAndDecode(dir.file("newer.awc"));
-  EXPECT_NE(m.find("version 4"), std::string::npos) << m;
+  EXPECT_NE(m.find("version 5"), std::string::npos) << m;
   EXPECT_NE(m.find("newer"), std::string::npos) << m;
   // Versions 1 and 2 (earlier layouts: arrays in STAT, no array entries in
   // INDX) are refused by name, not misread.
@@ -130,4 +130,30 @@ TEST(BadFile, ANewerMinorVersionIsRead) {
   file[10] = 7;  // minor version 7: sections it adds would be skipped
   write(dir.file("minor.awc"), file);
   EXPECT_EQ(openAndDecode(dir.file("minor.awc")), "");
+}
+
+// The first frame is the parametric frame: one whose points coincide or lie
+// on a line has no shape to build the hierarchy on, and is refused by name
+// instead of coding every later frame on a meaningless one.
+TEST(BadFile, ADegenerateFirstFrameIsRefused) {
+  awc_test::TempDir dir;
+  const auto s = awc_test::wavingCloth(8, 7, 2);
+  const size_t n = s.frames[0].size();
+  std::vector<double> collapsed(n), line(n);
+  for (size_t k = 0; k < n; k += 3) {
+    collapsed[k] = 1, collapsed[k + 1] = 2, collapsed[k + 2] = 3;
+    line[k] = double(k), line[k + 1] = 2.0 * double(k), line[k + 2] = 0;
+  }
+  for (const auto& [frame0, expected] : {std::pair{&collapsed, "coincide"}, std::pair{&line, "no area"}}) {
+    awc::Encoder e;
+    try {
+      e.open(dir.file("x.awc"), frame0->data(), s.mesh.numPoints(), s.mesh.cells);
+      FAIL() << "a degenerate first frame was accepted";
+    } catch (const awc::Error& err) {
+      const std::string m = err.what();
+      EXPECT_NE(m.find("first frame"), std::string::npos) << m;
+      EXPECT_NE(m.find(expected), std::string::npos) << m;
+    }
+  }
+  EXPECT_FALSE(std::ifstream(dir.file("x.awc")).good()) << "a refused encode left a file";
 }

@@ -2,6 +2,7 @@
 // wrong and where (vertex, cell, section, time step) so a user can act on them.
 #pragma once
 
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 
@@ -11,5 +12,11 @@ class Error : public std::runtime_error {
 public:
   explicit Error(const std::string& message) : std::runtime_error(message) {}
 };
+
+// How every message shows a number: the shortest text that reads back as
+// the same double ("0.1", "1e-05", "inf", "nan").
+std::string formatNumber(double value);
+// How every message names a time step: "time step 3 (t = 0.12)".
+std::string describeStep(int64_t index, double time);
 
 } // namespace awc

@@ -19,7 +19,16 @@ const uint8_t kMagic[8] = {0x89, 'A', 'W', 'C', '\r', '\n', 0x1a, '\n'};
 const char kTrailerMagic[4] = {'A', 'W', 'C', 'E'};
 constexpr size_t kSectionOverhead = 4 + 8 + 4;  // tag, length, crc
 
-std::string tagText(const uint8_t* t) { return std::string(reinterpret_cast<const char*>(t), 4); }
+// A section tag as messages show it: the four letters when they are
+// printable, else hex (a corrupted tag must not put raw bytes on a terminal).
+std::string tagText(const uint8_t* t) {
+  bool printable = true;
+  for (int k = 0; k < 4; ++k) printable = printable && t[k] >= 0x20 && t[k] < 0x7f && t[k] != '\'';
+  if (printable) return "'" + std::string(reinterpret_cast<const char*>(t), 4) + "'";
+  char hex[16];
+  std::snprintf(hex, sizeof hex, "0x%02x%02x%02x%02x", t[0], t[1], t[2], t[3]);
+  return hex;
+}
 
 } // namespace
 
@@ -35,6 +44,10 @@ std::vector<uint8_t> encodeHeader(const SequenceHeader& h) {
   w.u32(uint32_t(o.keyframeInterval));
   w.f64(o.referenceBitsPerVertex);
   w.u8(uint8_t(o.transform.weights));
+  w.f64(o.transform.epsilonW);
+  w.f64(o.transform.sigmaW);
+  w.f64(o.transform.maxStencilMass);
+  w.u8(uint8_t(o.transform.normalization));
   w.u32(uint32_t(o.parametricBits));
   w.u8(uint8_t(o.contexts));
   w.u32(uint32_t(o.truncationPoints));
@@ -59,10 +72,11 @@ std::vector<uint8_t> encodeHeader(const SequenceHeader& h) {
   return std::move(w.bytes());
 }
 
-SequenceHeader decodeHeader(const uint8_t* data, size_t size) {
+SequenceHeader decodeHeader(const uint8_t* data, size_t size, uint16_t major) {
   // Fields a newer minor version appends after these are ignored.
   ByteReader r(data, size, "section HEAD");
   SequenceHeader h;
+  h.major = major;
   EncoderOptions& o = h.options;
   h.numPoints = r.u64();
   h.numCells = r.u64();
@@ -80,7 +94,21 @@ SequenceHeader decodeHeader(const uint8_t* data, size_t size) {
   o.referenceBitsPerVertex = r.finite("reference bits per vertex");
   const uint8_t weights = r.u8();
   if (weights > 1) throw Error("section HEAD: unknown predictor weights");
-  o.transform.weights = PredictorWeights(weights);
+  if (major < 4) {
+    o.transform = format3TransformOptions(PredictorWeights(weights));
+  } else {
+    o.transform.weights = PredictorWeights(weights);
+    o.transform.epsilonW = r.finite("predictor epsilon");
+    o.transform.sigmaW = r.finite("predictor sigma");
+    o.transform.maxStencilMass = r.finite("stencil mass cap");
+    const uint8_t norm = r.u8();
+    if (!(o.transform.epsilonW > 0) || !(o.transform.sigmaW > 0) || !(o.transform.maxStencilMass >= 1))
+      throw Error("section HEAD: predictor options out of range (epsilon " + std::to_string(o.transform.epsilonW) +
+                  ", sigma " + std::to_string(o.transform.sigmaW) + ", stencil mass cap " +
+                  std::to_string(o.transform.maxStencilMass) + ")");
+    if (norm > 2) throw Error("section HEAD: unknown detail normalization " + std::to_string(norm));
+    o.transform.normalization = TransformOptions::Normalization(norm);
+  }
   o.parametricBits = int32_t(r.u32());
   if (o.parametricBits < 8 || o.parametricBits > 30) throw Error("section HEAD: parametric bits out of range");
   const uint8_t ctx = r.u8();
@@ -145,12 +173,13 @@ float fromBound(uint16_t h) {
 
 } // namespace
 
-std::vector<uint8_t> encodeIndex(const std::vector<FrameRecord>& frames) {
+std::vector<uint8_t> encodeIndex(const std::vector<FrameRecord>& frames, uint32_t staticChecksum) {
   // Sizes and offsets as varints (offsets relative to the previous frame's),
   // truncation cuts as ascending deltas: the index is read whole at open,
   // and on small meshes its bytes are a visible share of the file.
   ByteWriter w;
   w.varint(frames.size());
+  w.u32(staticChecksum);
   uint64_t previousOffset = 0;
   for (const FrameRecord& f : frames) {
     w.f64(f.time);
@@ -177,6 +206,7 @@ std::vector<uint8_t> encodeIndex(const std::vector<FrameRecord>& frames) {
       }
     }
     w.u32(f.geometryCrc);
+    w.u32(f.coefficientChecksum);
     for (const FieldEntry& e : f.fields) {
       w.u8(uint8_t(e.kind));
       if (e.kind == FieldEntry::Unchanged) continue;
@@ -195,11 +225,14 @@ std::vector<uint8_t> encodeIndex(const std::vector<FrameRecord>& frames) {
   return std::move(w.bytes());
 }
 
-std::vector<FrameRecord> decodeIndex(const uint8_t* data, size_t size, uint64_t fileSize, const SequenceHeader& h) {
+std::vector<FrameRecord> decodeIndex(const uint8_t* data, size_t size, uint64_t fileSize, const SequenceHeader& h,
+                                     uint32_t& staticChecksum) {
   ByteReader r(data, size, "section INDX");
   // Each entry takes at least 27 bytes, which bounds the count.
   const size_t n = size_t(r.varint(size / 27 + 1, "frame count"));
   std::vector<FrameRecord> frames(n);
+  const bool checksums = h.major >= 4;
+  staticChecksum = checksums ? r.u32() : 0;
   uint64_t previousOffset = 0;
   for (size_t i = 0; i < n; ++i) {
     FrameRecord& f = frames[i];
@@ -236,6 +269,7 @@ std::vector<FrameRecord> decodeIndex(const uint8_t* data, size_t size, uint64_t 
         throw Error(where + ": bad truncation table");
     }
     f.geometryCrc = r.u32();
+    if (checksums) f.coefficientChecksum = r.u32();
     uint64_t fieldBytes = 0;
     f.fields.resize(h.fields.size());
     for (size_t k = 0; k < h.fields.size(); ++k) {
@@ -375,13 +409,14 @@ void AwcFileReader::openChecked() {
     throw Error(path + ": not an AWC file");
   const uint16_t major = uint16_t(head[8] | (head[9] << 8));
   minor_ = uint16_t(head[10] | (head[11] << 8));
+  const std::string version = std::to_string(major) + "." + std::to_string(minor_);
   if (major > kFormatMajor)
-    throw Error(path + ": written in AWC format version " + std::to_string(major) + "." + std::to_string(minor_) +
-                ", newer than this reader (version " + std::to_string(kFormatMajor) + ")");
+    throw Error(path + ": written in AWC format version " + version + ", newer than this reader (version " +
+                std::to_string(kFormatMajor) + "." + std::to_string(kFormatMinor) + "); update AWC to read it");
   if (major == 0) throw Error(path + ": not an AWC file (format version 0)");
-  if (major < kFormatMajor)
-    throw Error(path + ": written in AWC format version " + std::to_string(major) + "." + std::to_string(minor_) +
-                " by an earlier AWC, which this reader (version " + std::to_string(kFormatMajor) +
+  if (major < kOldestReadableMajor)
+    throw Error(path + ": written in AWC format version " + version + " by an earlier AWC, which this reader (version " +
+                std::to_string(kFormatMajor) + "." + std::to_string(kFormatMinor) +
                 ") does not read; encode the series again");
   if (head[12] | head[13] | head[14] | head[15])
     throw Error(path + ": file header has unknown flags (file corrupted or written by a newer AWC)");
@@ -400,7 +435,11 @@ void AwcFileReader::openChecked() {
   std::vector<uint8_t> payload;
   uint64_t at = 16, next = 0;
   readSection(at, "HEAD", payload, &next);
-  header_ = decodeHeader(payload.data(), payload.size());
+  try {
+    header_ = decodeHeader(payload.data(), payload.size(), major);
+  } catch (const Error& e) {
+    throw Error(path + ": " + e.what());
+  }
   for (at = next;;) {
     if (at + 12 > size_) throw Error(path + ": truncated file (no STAT section)");
     uint8_t sh[12];
@@ -418,7 +457,7 @@ void AwcFileReader::openChecked() {
   if (indexOffset >= size_) throw Error(path + ": index offset outside the file");
   readSection(indexOffset, "INDX", payload);
   try {
-    frames_ = decodeIndex(payload.data(), payload.size(), size_, header_);
+    frames_ = decodeIndex(payload.data(), payload.size(), size_, header_, staticChecksum_);
   } catch (const Error& e) {
     throw Error(path + ": " + e.what());
   }
@@ -436,8 +475,8 @@ void AwcFileReader::readSection(uint64_t offset, const char tag[4], std::vector<
   std::fseek(file_, long(offset), SEEK_SET);
   if (std::fread(sh, 1, 12, file_) != 12) throw Error(path_ + ": section " + name + " is truncated");
   if (std::memcmp(sh, tag, 4) != 0)
-    throw Error(path_ + ": expected section " + name + " at offset " + std::to_string(offset) + ", found '" +
-                tagText(sh) + "' (file corrupted)");
+    throw Error(path_ + ": expected section " + name + " at offset " + std::to_string(offset) + ", found " +
+                tagText(sh) + " (file corrupted)");
   ByteReader hr(sh + 4, 8, path_);
   const uint64_t len = hr.u64();
   if (len > size_ - offset - kSectionOverhead) throw Error(path_ + ": section " + name + " is truncated");
@@ -477,7 +516,7 @@ void AwcFileReader::readFramePart(size_t i, uint64_t offset, uint64_t size, uint
 void AwcFileReader::checkFrameSection(size_t i) {
   if (i >= frames_.size()) throw Error(path_ + ": no frame " + std::to_string(i));
   const FrameRecord& f = frames_[i];
-  const std::string name = "section FRAM of time step " + std::to_string(i);
+  const std::string name = "section FRAM of " + describeStep(int64_t(i), f.time);
   uint8_t head[12], tail[4];
   if (std::fseek(file_, long(f.offset), SEEK_SET) != 0 || std::fread(head, 1, 12, file_) != 12 ||
       std::fseek(file_, long(f.offset + 12 + f.payloadSize), SEEK_SET) != 0 || std::fread(tail, 1, 4, file_) != 4)
@@ -494,7 +533,8 @@ void AwcFileReader::readFrame(size_t i, std::vector<uint8_t>& payload) {
   if (i >= frames_.size()) throw Error(path_ + ": no frame " + std::to_string(i));
   readSection(frames_[i].offset, "FRAM", payload);
   if (payload.size() != frames_[i].payloadSize)
-    throw Error(path_ + ": section FRAM of frame " + std::to_string(i) + " does not match the index");
+    throw Error(path_ + ": section FRAM of " + describeStep(int64_t(i), frames_[i].time) +
+                " does not match the index (file corrupted)");
 }
 
 } // namespace awc

@@ -16,6 +16,7 @@
 #include "sequence/FieldCoder.h"
 #include "awc/EncoderOptions.h"
 #include "awc/FieldCoding.h"
+#include "awc/TransformOptions.h"
 
 #include <cstdint>
 #include <cstdio>
@@ -27,10 +28,27 @@ namespace awc {
 // 2: compact INDX (varints, bfloat16 bounds).  3: a field table in HEAD,
 // every array coded per frame (lossy or lossless) with its own entry, size
 // and CRC in INDX, and a CRC of the geometry stream; no arrays in STAT.
-constexpr uint16_t kFormatMajor = 3;
+// 4: the predictor's options (TransformOptions) in HEAD; checksums of the
+// decoded coefficients per frame and of the parametric frame in INDX.
+// docs/FORMAT.md is the normative description; the reader also accepts 3.
+constexpr uint16_t kFormatMajor = 4;
 constexpr uint16_t kFormatMinor = 0;
+constexpr uint16_t kOldestReadableMajor = 3;
+
+// What format 3 files decode with: their HEAD does not store the
+// predictor's options, so these are constants of that version.
+inline TransformOptions format3TransformOptions(PredictorWeights weights) {
+  TransformOptions t;
+  t.weights = weights;
+  t.epsilonW = 0.1;
+  t.sigmaW = 0.3;
+  t.maxStencilMass = 8.0;
+  t.normalization = TransformOptions::Normalization::LocalArea;
+  return t;
+}
 
 struct SequenceHeader {
+  uint16_t major = kFormatMajor;  // the file's format version (what it stores)
   uint64_t numPoints = 0, numCells = 0;
   EncoderOptions options;
   double boundsMin[3] = {0, 0, 0}, boundsMax[3] = {0, 0, 0};
@@ -59,6 +77,9 @@ struct FrameRecord {
   uint32_t referenceBytes = 0;  // cut that gives the next frame's reference
   std::vector<TruncationPoint> table;  // ascending bytes; last = geometryBytes
   uint32_t geometryCrc = 0;            // CRC-32 of the geometry stream
+  // valueChecksum of the coefficients the whole stored stream decodes to
+  // (format 4; checked whenever a frame is decoded at its stored size).
+  uint32_t coefficientChecksum = 0;
   // One entry per field of the header; their bytes follow the geometry
   // stream in the FRAM payload, in field order.
   std::vector<FieldEntry> fields;
@@ -70,9 +91,12 @@ struct FrameRecord {
 };
 
 std::vector<uint8_t> encodeHeader(const SequenceHeader& h);
-SequenceHeader decodeHeader(const uint8_t* data, size_t size);
-std::vector<uint8_t> encodeIndex(const std::vector<FrameRecord>& frames);
-std::vector<FrameRecord> decodeIndex(const uint8_t* data, size_t size, uint64_t fileSize, const SequenceHeader& h);
+// major: the file's format version (3 or 4).
+SequenceHeader decodeHeader(const uint8_t* data, size_t size, uint16_t major);
+// staticChecksum: valueChecksum of the dequantized parametric frame.
+std::vector<uint8_t> encodeIndex(const std::vector<FrameRecord>& frames, uint32_t staticChecksum);
+std::vector<FrameRecord> decodeIndex(const uint8_t* data, size_t size, uint64_t fileSize, const SequenceHeader& h,
+                                     uint32_t& staticChecksum);
 
 // Streaming, atomic writer: sections go to a temporary file beside the target,
 // which replaces the target only in finish().  Destroyed unfinished, it
@@ -104,7 +128,11 @@ public:
 
   const SequenceHeader& header() const { return header_; }
   const std::vector<FrameRecord>& frames() const { return frames_; }
+  uint16_t majorVersion() const { return header_.major; }
   uint16_t minorVersion() const { return minor_; }
+  // Format 4 and later: the index holds checksums of decoded values.
+  bool hasValueChecksums() const { return header_.major >= 4; }
+  uint32_t staticChecksum() const { return staticChecksum_; }
   uint64_t fileSize() const { return size_; }
   // The static part's payload (read and checked on first use).
   const std::vector<uint8_t>& staticPart();
@@ -132,6 +160,7 @@ private:
   uint64_t staticOffset_ = 0;
   std::vector<uint8_t> static_;
   bool staticRead_ = false;
+  uint32_t staticChecksum_ = 0;
 };
 
 } // namespace awc

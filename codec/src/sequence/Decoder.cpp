@@ -11,6 +11,7 @@
 #include "entropy/StaticCodec.h"
 #include "container/StaticPart.h"
 #include "entropy/BitplaneCoder.h"
+#include "container/ValueChecksum.h"
 #include "awc/Error.h"
 
 #include <omp.h>
@@ -86,6 +87,9 @@ struct Decoder::Impl {
       const std::vector<int64_t> q =
           decodeParametricGeometry(sp.geometry.data(), sp.geometry.size(), mesh, hierarchy, sp.quantizer.bits);
       mesh.setPositions(sp.quantizer.dequantize(q).data());
+      if (file->hasValueChecksums() &&
+          valueChecksum(mesh.positions().data(), mesh.positions().size()) != file->staticChecksum())
+        throw Error("section STAT: the decoded parametric frame does not match the index checksum (file corrupted)");
       model = makeSequenceModel(std::move(mesh), std::move(hierarchy), h.options.transform, h.options.contexts);
       cells = std::move(sp.cells);
     } catch (const Error& e) {
@@ -110,8 +114,7 @@ struct Decoder::Impl {
   }
 
   std::string fieldWhere(int64_t i, size_t k) const {
-    return file->path() + ": section FRAM of time step " + std::to_string(i) + ": " +
-           describeArray(header().fields[k]);
+    return frameWhere(i) + ": " + describeArray(header().fields[k]);
   }
 
   // Brings field k's chain to frame i: on from where it is when that lies
@@ -172,6 +175,20 @@ struct Decoder::Impl {
     return b.kind == Budget::Full || b.kind == Budget::BitsPerVertex ? std::min(cutFor(j, b), ref) : ref;
   }
 
+  std::string frameWhere(int64_t i) const {
+    return file->path() + ": section FRAM of " + describeStep(i, record(i).time);
+  }
+
+  // Values decoded from frame j's whole stored stream must hash to the
+  // index's checksum (format 4): this catches a payload altered together
+  // with its CRCs, and any disagreement of encoder and decoder.
+  void checkCoefficients(int64_t j, size_t cut, const double* v) const {
+    const FrameRecord& r = record(j);
+    if (!file->hasValueChecksums() || cut < r.geometryBytes) return;
+    if (valueChecksum(v, model.numCoefficients()) != r.coefficientChecksum)
+      throw Error(frameWhere(j) + ": decoded coefficients do not match the index checksum (file corrupted)");
+  }
+
   // Decodes frame i's stream: values at the display cut, chainValues at the
   // chain cut, in one pass over the bytes both need.
   void decodeStream(int64_t i, size_t cut, size_t chainCut) { decodeStreamInto(i, cut, chainCut, payload, values, chainValues); }
@@ -185,6 +202,7 @@ struct Decoder::Impl {
     const size_t end = std::min(std::max(cut, chainCut), size_t(r.geometryBytes));
     if (cut == chainCut) {  // the usual case: one decode serves both
       BitplaneDecoder::decode(payload.data(), end, r.maxAbs, model.layout, values.data());
+      checkCoefficients(i, end, values.data());
       return;
     }
     std::vector<double>& display = cut == end ? values : chainValues;
@@ -192,13 +210,14 @@ struct Decoder::Impl {
     const size_t otherCut = cut == end ? chainCut : cut;
     BitplaneDecoder::decode(payload.data(), end, r.maxAbs, model.layout, display.data(), {otherCut},
                             [&](size_t, const double* v) { std::copy(v, v + other.size(), other.begin()); });
+    checkCoefficients(i, end, display.data());
   }
 
   void readGeometry(int64_t i, std::vector<uint8_t>& payload) const {
     const FrameRecord& r = record(i);
     file->checkFrameSection(size_t(i));
     file->readFramePart(size_t(i), 0, r.geometryBytes, r.geometryCrc, payload,
-                        "section FRAM of time step " + std::to_string(i) + ": geometry");
+                        "section FRAM of " + describeStep(i, r.time) + ": geometry");
   }
 
   void resetReference(int64_t i) {
@@ -236,6 +255,7 @@ struct Decoder::Impl {
           batchValues[size_t(t)].resize(model.numCoefficients());
           BitplaneDecoder::decode(batchPayload[size_t(t)].data(), chainCutFor(j, b), record(j).maxAbs,
                                   model.layout, batchValues[size_t(t)].data());
+          checkCoefficients(j, chainCutFor(j, b), batchValues[size_t(t)].data());
         } catch (const std::exception& e) {
           errors[size_t(t)] = e.what();
         }
@@ -461,8 +481,7 @@ void Decoder::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
   for (double x : out.positions)
     if (!std::isfinite(x)) {
       s.chainFrame = -1;
-      throw Error(s.file->path() + ": section FRAM of time step " + std::to_string(i) +
-                  ": decoded positions are not finite (file corrupted)");
+      throw Error(s.frameWhere(i) + ": decoded positions are not finite (file corrupted)");
     }
 
   arrays(i, out);

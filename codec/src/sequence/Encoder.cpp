@@ -5,6 +5,7 @@
 
 #include "container/AwcFile.h"
 #include "container/Crc32.h"
+#include "container/ValueChecksum.h"
 #include "sequence/FieldCoder.h"
 #include "transform/FieldTransform.h"
 #include "transform/ParametricGeometry.h"
@@ -20,6 +21,34 @@
 #include <cmath>
 
 namespace awc {
+namespace {
+
+// The first frame is the parametric frame: the hierarchy, the predictor's
+// weights and the local frames of every later frame come from its shape.
+// A frame whose points coincide (or lie on a line) has none, and every later
+// frame would be coded on a meaningless hierarchy, so it is refused.
+void refuseDegenerateFirstFrame(const TriangleMesh& mesh, const double* X, double diagonal) {
+  const std::string advice = "; the first frame is the parametric frame every later one is coded on, so it must "
+                             "have the mesh's shape: start the series at a step where it has";
+  if (!(diagonal > 0))
+    throw Error("first frame: all " + std::to_string(mesh.numVertices()) + " points coincide (bounding-box diagonal 0)" +
+                advice);
+  double area = 0;
+  const auto& t = mesh.triangles();
+  for (size_t k = 0; k < t.size(); k += 3) {
+    const double* a = X + 3 * t[k];
+    const double* b = X + 3 * t[k + 1];
+    const double* c = X + 3 * t[k + 2];
+    const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    const double n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+    area += 0.5 * std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  }
+  if (!(area > 1e-12 * diagonal * diagonal))
+    throw Error("first frame: its " + std::to_string(mesh.numTriangles()) +
+                " triangles have no area (the points lie on a line or coincide)" + advice);
+}
+
+} // namespace
 
 FieldCoding codingFor(const EncoderOptions& o, const FieldInfo& f) {
   if (!isFloatingPoint(f.type)) return FieldCoding{FieldMode::Lossless, 0};
@@ -44,9 +73,10 @@ struct Encoder::Impl {
   FieldTransformSet fieldTransforms;
   std::vector<FieldEncoder> fieldEncoders;
   std::vector<const DataArray*> frameArrays;
+  uint32_t staticChecksum = 0;  // of the dequantized parametric frame (INDX)
 
   std::string where(size_t frame, double time) const {
-    return "time step " + std::to_string(frame) + " (t = " + std::to_string(time) + ")";
+    return describeStep(int64_t(frame), time);
   }
   size_t bytesFor(double bitsPerVertex) const {
     return size_t(std::max(1.0, std::floor(bitsPerVertex * double(V) / 8.0)));
@@ -79,11 +109,19 @@ void Encoder::open(const std::string& path, const double* firstFrame, int64_t nu
   if (o.rateMode == RateMode::FixedBitsPerVertex && !(o.bitsPerVertex > 0 && o.bitsPerVertex <= 1024))
     throw Error("encoder options: BitsPerVertex must be in (0, 1024], got " + std::to_string(o.bitsPerVertex));
   if (o.rateMode != RateMode::FixedBitsPerVertex && !(o.targetError > 0 && std::isfinite(o.targetError)))
-    throw Error("encoder options: the target error must be positive");
-  if (o.keyframeInterval < 1) throw Error("encoder options: KeyframeInterval must be at least 1");
+    throw Error("encoder options: the target error must be positive and finite, got " + formatNumber(o.targetError));
+  if (o.keyframeInterval < 1)
+    throw Error("encoder options: KeyframeInterval must be at least 1, got " + std::to_string(o.keyframeInterval));
   if (!(o.referenceBitsPerVertex >= 0) || !std::isfinite(o.referenceBitsPerVertex))
-    throw Error("encoder options: ReferenceBitsPerVertex must be >= 0");
-  if (o.truncationPoints < 1 || o.truncationPoints > 64) throw Error("encoder options: truncation points must be 1..64");
+    throw Error("encoder options: ReferenceBitsPerVertex must be >= 0, got " + formatNumber(o.referenceBitsPerVertex));
+  if (o.truncationPoints < 1 || o.truncationPoints > 64)
+    throw Error("encoder options: truncation points must be 1..64, got " + std::to_string(o.truncationPoints));
+  const TransformOptions& t = o.transform;
+  if (!(t.epsilonW > 0 && std::isfinite(t.epsilonW)) || !(t.sigmaW > 0 && std::isfinite(t.sigmaW)) ||
+      !(t.maxStencilMass >= 1 && std::isfinite(t.maxStencilMass)) || uint8_t(t.normalization) > 2 ||
+      uint8_t(t.weights) > 1)
+    throw Error("encoder options: predictor options out of range (epsilon " + formatNumber(t.epsilonW) + ", sigma " +
+                formatNumber(t.sigmaW) + ", stencil mass cap " + formatNumber(t.maxStencilMass) + ")");
   validateFieldCoding(o.arrays, "encoder options: default array coding");
   for (const NamedFieldCoding& n : o.arrayCodings) validateFieldCoding(n.coding, "encoder options: array '" + n.name + "'");
   s.options = o;
@@ -137,10 +175,12 @@ void Encoder::open(const std::string& path, const double* firstFrame, int64_t nu
     }
   double d2 = 0;
   for (int k = 0; k < 3; ++k) d2 += (h.boundsMax[k] - h.boundsMin[k]) * (h.boundsMax[k] - h.boundsMin[k]);
-  h.diagonal = d2 > 0 ? std::sqrt(d2) : 1.0;
+  h.diagonal = std::sqrt(d2);
+  refuseDegenerateFirstFrame(mesh, firstFrame, h.diagonal);
   h.fields = table;
 
   s.model = makeSequenceModel(std::move(mesh), std::move(hierarchy), o.transform, o.contexts);
+  s.staticChecksum = valueChecksum(s.model.mesh.positions().data(), s.model.mesh.positions().size());
   StaticPartSizes sizes;
   const std::vector<uint8_t> stat = encodeStaticPart(sp, sizes);
 
@@ -181,7 +221,7 @@ void Encoder::addFrame(double time, const double* X, const std::vector<DataArray
   const std::string where = s.where(index, time);
   if (!std::isfinite(time)) throw Error(where + ": time value is not finite");
   if (index > 0 && !(time > s.records.back().time))
-    throw Error(where + ": time values must increase (previous " + std::to_string(s.records.back().time) + ")");
+    throw Error(where + ": time values must increase (previous " + formatNumber(s.records.back().time) + ")");
   for (int64_t i = 0; i < 3 * s.V; ++i)
     if (!std::isfinite(X[i])) throw Error(where + ": vertex " + std::to_string(i / 3) + " has a non-finite coordinate");
   // Every array must be a declared field, at most once; the first frame
@@ -273,6 +313,8 @@ void Encoder::addFrame(double time, const double* X, const std::vector<DataArray
                                 frameError(X, s.reconstruct(v, s.refBase.data(), s.refDet.data()).data(), s.V);
                             rec.table.push_back({uint32_t(cuts[k]), float(e.rmse), float(e.maxError)});
                           });
+  // s.values now holds what the whole stored stream decodes to.
+  rec.coefficientChecksum = valueChecksum(s.values.data(), m.numCoefficients());
   const TruncationPoint& full = rec.table.back();
   EncodedFrameStats fs;
   fs.time = time;
@@ -308,7 +350,7 @@ const EncoderStats& Encoder::finish() {
   Impl& s = *impl_;
   if (!s.writer || s.finished) throw Error("encoder: finish() needs an open encoder");
   if (s.records.empty()) throw Error("encoder: no frames were added");
-  s.writer->finish(encodeIndex(s.records));
+  s.writer->finish(encodeIndex(s.records, s.staticChecksum));
   s.stats.fileBytes = s.writer->bytesWritten();
   s.finished = true;
   s.writer.reset();

@@ -1,0 +1,228 @@
+// Files altered *with their checksums recomputed*, and sections moved: the
+// cases where a CRC alone would let a file decode wrong without an error.
+// Format 4 ties each frame to its index entry (per-part CRCs) and stores
+// checksums of the decoded coefficients and parametric frame; these tests
+// forge files the way a buggy tool or an attacker would and expect a named
+// error (docs/FORMAT.md, "What the checks detect").
+#include "SequenceFixtures.h"
+
+#include "awc/Decoder.h"
+#include "awc/Encoder.h"
+#include "awc/Error.h"
+#include "container/AwcFile.h"
+#include "container/ByteStream.h"
+#include "container/Crc32.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <fstream>
+
+namespace {
+
+using Bytes = std::vector<uint8_t>;
+
+Bytes readAll(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return Bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+void writeAll(const std::string& path, const Bytes& b) {
+  std::ofstream f(path, std::ios::binary);
+  f.write(reinterpret_cast<const char*>(b.data()), std::streamsize(b.size()));
+}
+
+uint64_t u64At(const Bytes& b, size_t at) {
+  uint64_t v = 0;
+  for (int k = 7; k >= 0; --k) v = (v << 8) | b[at + size_t(k)];
+  return v;
+}
+
+void putU32(Bytes& b, size_t at, uint32_t v) {
+  for (int k = 0; k < 4; ++k) b[at + size_t(k)] = uint8_t(v >> (8 * k));
+}
+
+struct Section {
+  std::string tag;
+  size_t offset = 0, length = 0;  // of the section; payload at offset + 12
+};
+
+std::vector<Section> sections(const Bytes& b) {
+  std::vector<Section> out;
+  for (size_t at = 16; at + 16 <= b.size() - 16;) {
+    Section s{std::string(reinterpret_cast<const char*>(&b[at]), 4), at, size_t(u64At(b, at + 4))};
+    out.push_back(s);
+    at += 16 + s.length;
+  }
+  return out;
+}
+
+const Section& find(const std::vector<Section>& all, const std::string& tag, size_t nth = 0) {
+  for (const Section& s : all)
+    if (s.tag == tag && nth-- == 0) return s;
+  throw std::runtime_error("no section " + tag);
+}
+
+void fixSectionCrc(Bytes& b, const Section& s) {
+  putU32(b, s.offset + 12 + s.length, awc::crc32(&b[s.offset + 12], s.length));
+}
+
+// Rewrites the index through the codec's own index coder after `edit`
+// changed its records (same size: only fixed-width fields may change).
+template <class Edit>
+void editIndex(Bytes& b, Edit edit) {
+  const auto all = sections(b);
+  const Section& head = find(all, "HEAD");
+  const Section& index = find(all, "INDX");
+  const uint16_t major = uint16_t(b[8] | (b[9] << 8));
+  const awc::SequenceHeader h = awc::decodeHeader(&b[head.offset + 12], head.length, major);
+  uint32_t staticChecksum = 0;
+  auto frames = awc::decodeIndex(&b[index.offset + 12], index.length, b.size(), h, staticChecksum);
+  edit(frames);
+  const Bytes payload = awc::encodeIndex(frames, staticChecksum);
+  ASSERT_EQ(payload.size(), index.length);
+  std::memcpy(&b[index.offset + 12], payload.data(), payload.size());
+  fixSectionCrc(b, index);
+}
+
+// Decodes every frame at the full stored budget; the error message or "".
+std::string decodeAll(const std::string& path) {
+  try {
+    awc::Decoder d;
+    d.open(path);
+    for (int64_t i = 0; i < d.numFrames(); ++i) d.frame(i);
+  } catch (const awc::Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string clothFile(const awc_test::TempDir& dir, int frames) {
+  const auto s = awc_test::wavingCloth(10, 9, frames);
+  awc::Encoder e;
+  awc::EncoderOptions o;
+  o.bitsPerVertex = 4;
+  const std::string path = dir.file("cloth.awc");
+  e.open(path, s.frames[0].data(), s.mesh.numPoints(), s.mesh.cells, o);
+  for (size_t f = 0; f < s.frames.size(); ++f) e.addFrame(s.times[f], s.frames[f].data());
+  e.finish();
+  return path;
+}
+
+} // namespace
+
+// A byte of a frame's geometry stream changed, with the frame's CRC in the
+// index and both section CRCs recomputed: the coefficient checksum names it.
+TEST(ForgedFile, AlteredGeometryWithRecomputedCrcsIsDetected) {
+  awc_test::TempDir dir;
+  const std::string path = clothFile(dir, 4);
+  const Bytes good = readAll(path);
+  ASSERT_EQ(decodeAll(path), "");
+  for (size_t frame = 0; frame < 4; ++frame) {
+    Bytes bad = good;
+    const Section fram = find(sections(bad), "FRAM", frame);
+    bad[fram.offset + 12 + fram.length / 2] ^= 0x10;
+    fixSectionCrc(bad, fram);
+    editIndex(bad, [&](std::vector<awc::FrameRecord>& f) {
+      f[frame].geometryCrc = awc::crc32(&bad[fram.offset + 12], f[frame].geometryBytes);
+    });
+    const std::string forged = dir.file("forged.awc");
+    writeAll(forged, bad);
+    const std::string m = decodeAll(forged);
+    EXPECT_NE(m.find("time step " + std::to_string(frame)), std::string::npos) << "frame " << frame << ": " << m;
+    EXPECT_NE(m.find("decoded coefficients do not match"), std::string::npos) << m;
+  }
+}
+
+// At a fixed rate every P-frame has the same size: a FRAM section copied
+// over another one is still a valid section, and the index's per-part
+// CRCs are what tie it to its position.
+TEST(ForgedFile, AFrameSectionCopiedOverAnotherIsDetected) {
+  awc_test::TempDir dir;
+  const std::string path = clothFile(dir, 4);
+  Bytes bad = readAll(path);
+  const auto all = sections(bad);
+  const Section a = find(all, "FRAM", 1), b = find(all, "FRAM", 2);
+  ASSERT_EQ(a.length, b.length) << "the fixture should give P-frames of equal size";
+  std::memcpy(&bad[a.offset], &bad[b.offset], 16 + b.length);
+  const std::string forged = dir.file("copied.awc");
+  writeAll(forged, bad);
+  const std::string m = decodeAll(forged);
+  EXPECT_NE(m.find("time step 1"), std::string::npos) << m;
+}
+
+// The static part altered with its CRC recomputed: a named error, never a
+// silently different mesh.
+TEST(ForgedFile, AlteredStaticPartWithRecomputedCrcIsDetected) {
+  awc_test::TempDir dir;
+  const std::string path = clothFile(dir, 2);
+  const Bytes good = readAll(path);
+  const Section stat = find(sections(good), "STAT");
+  int detected = 0, tried = 0;
+  for (size_t at = 0; at < stat.length; at += 1 + stat.length / 40) {
+    Bytes bad = good;
+    bad[stat.offset + 12 + at] ^= 0x04;
+    fixSectionCrc(bad, stat);
+    const std::string forged = dir.file("stat.awc");
+    writeAll(forged, bad);
+    const std::string m = decodeAll(forged);
+    ++tried;
+    if (m.empty()) continue;  // a byte that does not change what decodes (none expected)
+    ++detected;
+    EXPECT_NE(m.find(forged), std::string::npos) << m;
+    EXPECT_NE(m.find("STAT"), std::string::npos) << "byte " << at << ": " << m;
+  }
+  EXPECT_EQ(detected, tried);
+}
+
+// The predictor's options travel in HEAD: a file written with other values
+// decodes with them (a decoder using its defaults would misdecode it).
+TEST(ForgedFile, PredictorOptionsAreStoredAndUsed) {
+  awc_test::TempDir dir;
+  const auto s = awc_test::wavingCloth(12, 10, 3);
+  awc::EncoderOptions o;
+  o.rateMode = awc::RateMode::MaxError;
+  o.targetError = 1e-3;
+  o.transform.epsilonW = 0.4;
+  o.transform.sigmaW = 0.7;
+  o.transform.maxStencilMass = 3.0;
+  o.transform.normalization = awc::TransformOptions::Normalization::GlobalArea;
+  for (const bool custom : {false, true}) {
+    const std::string path = dir.file(custom ? "custom.awc" : "default.awc");
+    awc::Encoder e;
+    e.open(path, s.frames[0].data(), s.mesh.numPoints(), s.mesh.cells, custom ? o : awc::EncoderOptions{});
+    for (size_t f = 0; f < s.frames.size(); ++f) e.addFrame(s.times[f], s.frames[f].data());
+    e.finish();
+  }
+  EXPECT_NE(readAll(dir.file("custom.awc")), readAll(dir.file("default.awc")));
+  awc::Decoder d;
+  d.open(dir.file("custom.awc"));
+  EXPECT_EQ(d.options().transform.epsilonW, 0.4);
+  EXPECT_EQ(d.options().transform.sigmaW, 0.7);
+  EXPECT_EQ(d.options().transform.maxStencilMass, 3.0);
+  EXPECT_EQ(d.options().transform.normalization, awc::TransformOptions::Normalization::GlobalArea);
+  for (int64_t i = 0; i < d.numFrames(); ++i) {
+    const auto fr = d.frame(i);
+    double worst = 0;
+    for (size_t k = 0; k < fr.positions.size(); k += 3) {
+      double e2 = 0;
+      for (int a = 0; a < 3; ++a) e2 += std::pow(fr.positions[k + size_t(a)] - s.frames[size_t(i)][k + size_t(a)], 2);
+      worst = std::max(worst, std::sqrt(e2));
+    }
+    EXPECT_LE(worst, 1e-3 * d.diagonal() * (1 + 1e-9)) << "frame " << i;
+  }
+}
+
+TEST(ForgedFile, PredictorOptionsOutOfRangeAreRefusedWithTheValue) {
+  awc_test::TempDir dir;
+  const auto s = awc_test::wavingCloth(6, 5, 1);
+  awc::EncoderOptions o;
+  o.transform.sigmaW = -1;
+  awc::Encoder e;
+  try {
+    e.open(dir.file("x.awc"), s.frames[0].data(), s.mesh.numPoints(), s.mesh.cells, o);
+    FAIL() << "accepted sigma -1";
+  } catch (const awc::Error& err) {
+    EXPECT_NE(std::string(err.what()).find("sigma -1"), std::string::npos) << err.what();
+  }
+}
