@@ -10,7 +10,9 @@
 #include "vtkCellData.h"
 #include "vtkDataArraySelection.h"
 #include "vtkDataObject.h"
+#include "vtkCommand.h"
 #include "vtkErrorCode.h"
+#include "vtkOutputWindow.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
 #include "vtkNew.h"
@@ -55,7 +57,7 @@ namespace {
 
 std::string stepName(size_t step, double time) {
   std::ostringstream s;
-  s << "time step " << step << " (t = " << time << ")";
+  s << awc::describeStep(int64_t(step), time);
   return s.str();
 }
 
@@ -168,6 +170,9 @@ int vtkAWCWriter::RequestData(vtkInformation* request, vtkInformationVector** in
                               vtkInformationVector*) {
   Internals& s = *this->Internal;
   this->SetErrorCode(vtkErrorCode::NoError);
+  if (s.next == 0) {
+    this->ErrorMessage.clear();
+  }
   const size_t total = std::max<size_t>(1, s.timeSteps.size());
   const size_t step = s.next;
   vtkDataObject* input = vtkDataObject::GetData(inputVector[0], 0);
@@ -268,7 +273,8 @@ int vtkAWCWriter::RequestData(vtkInformation* request, vtkInformationVector** in
       }
       if (numPoints != s.numPoints) {
         throw awc::Error(where + " has " + std::to_string(numPoints) + " points, the first step " +
-                         std::to_string(s.numPoints) + "; .awc files need the same mesh at every step");
+                         std::to_string(s.numPoints) + "; .awc files need the same mesh at every step" +
+                         (numPoints == 0 ? " (an empty step: is a file of the series missing?)" : ""));
       }
       if (const int64_t c = firstDifferentCell(s.cells, surface.cells); c >= 0) {
         const std::string counts = surface.cells.numCells() == s.cells.numCells()
@@ -322,13 +328,27 @@ int vtkAWCWriter::RequestData(vtkInformation* request, vtkInformationVector** in
   } catch (const std::exception& e) {
     // awc::Error names the file, section or step; anything else (out of
     // memory, ...) must not unwind through the pipeline either.
-    vtkErrorMacro("AWC writer: " << (this->FileName ? this->FileName : "") << ": " << e.what());
     request->Remove(vtkStreamingDemandDrivenPipeline::CONTINUE_EXECUTING());
     this->SetErrorCode(vtkErrorCode::UserError);
     this->NumberOfWrittenFrames = 0;
     this->WrittenFileBytes = 0;
     s.reset();
-    return 0;
+    this->ReportWriteError(std::string(this->FileName ? this->FileName : "") + ": " + e.what());
+    // 1, not 0: a failed RequestData makes the executive print the whole
+    // request (a vtkInformation dump) after the message.  The failure is in
+    // GetErrorCode(), Write()'s result and ErrorMessage.
+    return 1;
+  }
+}
+
+void vtkAWCWriter::ReportWriteError(const std::string& message) {
+  this->ErrorMessage = message;
+  // As vtkErrorMacro does, observers (ParaView's, a test's) get the text;
+  // without one it is printed as one line, not with a source file and line.
+  if (this->HasObserver(vtkCommand::ErrorEvent)) {
+    this->InvokeEvent(vtkCommand::ErrorEvent, const_cast<char*>(message.c_str()));
+  } else if (vtkObject::GetGlobalWarningDisplay()) {
+    vtkOutputWindowDisplayErrorText(("AWC writer: " + message + "\n").c_str());
   }
 }
 

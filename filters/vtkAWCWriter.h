@@ -118,6 +118,11 @@ public:
   // After a successful write: frames written and file size in bytes.
   vtkGetMacro(NumberOfWrittenFrames, int);
   vtkGetMacro(WrittenFileBytes, vtkTypeInt64);
+  // After a failed write: why, in one line naming the file and time step
+  // ("" after a successful one).  ParaView shows it as the ErrorMessage
+  // information property, so a pvbatch script can stop on it
+  // (docs/PARAVIEW.md, "Knowing that a write failed").
+  const char* GetErrorMessage() const { return this->ErrorMessage.c_str(); }
 
 protected:
   vtkAWCWriter();
@@ -137,7 +142,10 @@ protected:
   // rather than the pipeline's generic type error.
   int FillInputPortInformation(int port, vtkInformation* info) override;
 
+  void ReportWriteError(const std::string& message);
+
   char* FileName = nullptr;
+  std::string ErrorMessage;
   bool WriteAllTimeSteps = true;
   int RateMode = FIXED_BITS_PER_VERTEX;
   double BitsPerVertex = 4.0;

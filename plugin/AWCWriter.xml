@@ -244,6 +244,18 @@
         </Hints>
       </StringVectorProperty>
 
+      <StringVectorProperty name="ErrorMessage"
+                            command="GetErrorMessage"
+                            information_only="1">
+        <SimpleStringInformationHelper/>
+        <Documentation>
+          After a failed write: why, in one line naming the file and the time
+          step; empty after a successful write.  A pvbatch script checks it
+          after UpdatePipeline() and UpdatePropertyInformation() to stop on a
+          failed write (docs/PARAVIEW.md).
+        </Documentation>
+      </StringVectorProperty>
+
       <Hints>
         <Property name="Input" show="0"/>
         <Property name="FileName" show="0"/>

@@ -122,7 +122,11 @@ std::string describeBudget(int mode, double bitsPerVertex, double target) {
 
 // Step index for a requested time: the last step at or before it (within
 // rounding), the first step for earlier times.
+// The step at or before t (times outside the run clamp to its ends, as
+// ParaView's own readers do); t must not be NaN.
 int64_t snapToStep(const std::vector<double>& times, double t) {
+  if (t <= times.front()) return 0;
+  if (t >= times.back()) return int64_t(times.size()) - 1;
   const double tolerance = 1e-9 * std::max(1.0, std::fabs(t));
   const auto after = std::upper_bound(times.begin(), times.end(), t + tolerance);
   return after == times.begin() ? 0 : int64_t(after - times.begin()) - 1;
@@ -239,9 +243,14 @@ int vtkAWCReader::RequestData(vtkInformation*, vtkInformationVector**, vtkInform
   try {
     s.open(this->FileName); // no-op unless an error closed it or the file changed
     const std::vector<double>& times = s.decoder->times();
-    const int64_t step = outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP())
-      ? snapToStep(times, outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()))
-      : 0;
+    const bool timed = outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()) != 0;
+    const double requested = timed ? outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()) : 0.0;
+    if (timed && std::isnan(requested)) {
+      vtkErrorMacro(<< this->FileName << ": time NaN requested; the file's time steps run from t = "
+                    << awc::formatNumber(times.front()) << " to " << awc::formatNumber(times.back()));
+      return 0;
+    }
+    const int64_t step = timed ? snapToStep(times, requested) : 0;
     output->GetInformation()->Set(vtkDataObject::DATA_TIME_STEP(), times[size_t(step)]);
 
     // Every rank gets the same request; one block means one piece holds it all.

@@ -89,6 +89,51 @@ text = run("encode", bad, os.path.join(tmp, "bad.awc"), status=1)
 test.check("connectivity changes at time step 3" in text, "encode of a changing mesh said: " + text)
 test.check(not os.path.exists(os.path.join(tmp, "bad.awc")), "a refused encode left a file")
 
+# Inputs that are not regular files are refused by name at once (a FIFO
+# used to block info and decode forever), as is a directory.
+fifo = os.path.join(tmp, "pipe.awc")
+os.mkfifo(fifo)
+for command in (["info", fifo], ["decode", fifo, os.path.join(tmp, "from_fifo")]):
+    try:
+        done = subprocess.run([awc] + command, capture_output=True, text=True, timeout=60)
+    except subprocess.TimeoutExpired:
+        test.fail("awc %s blocked on a FIFO" % command[0])
+    test.check(done.returncode == 1 and "a FIFO" in done.stderr, "awc %s on a FIFO said: %s" % (command[0], done.stderr))
+text = run("info", tmp, status=1)
+test.check("a directory" in text, "awc info on a directory said: " + text)
+
+# Numbers out of range are refused with the value, never wrapped.
+text = run("encode", pvd, os.path.join(tmp, "wrap.awc"), "--keyframe-interval", "4294967297", status=2)
+test.check("4294967297" in text and "out of range" in text, "--keyframe-interval 4294967297 said: " + text)
+test.check(not os.path.exists(os.path.join(tmp, "wrap.awc")), "a refused encode left a file")
+# A huge budget reads everything (it used to overflow to 0 bits per vertex).
+huge_dir = os.path.join(tmp, "huge")
+run("decode", out, huge_dir, "--bpv", "2e16", "-q")
+full_dir = os.path.join(tmp, "full")
+run("decode", out, full_dir, "-q")
+
+
+def points_of(path):
+    import vtk
+    from vtk.util.numpy_support import vtk_to_numpy
+    r = vtk.vtkXMLPolyDataReader()
+    r.SetFileName(path)
+    r.Update()
+    return vtk_to_numpy(r.GetOutput().GetPoints().GetData())
+
+
+frames = [n for n in sorted(os.listdir(full_dir)) if n.endswith(".vtp")]
+test.check(frames, "no frames decoded")
+for name in frames:
+    test.check((points_of(os.path.join(full_dir, name)) == points_of(os.path.join(huge_dir, name))).all(),
+               name + ": --bpv 2e16 does not decode everything")
+
+# A series whose .pvd names a missing .vtp: reported as missing.
+gappy = support.write_pvd(tmp, "gappy", [support.sheet_step(t, cells) for t in times], times)
+os.remove(os.path.join(tmp, "gappy_0002.vtp"))
+text = run("encode", gappy, os.path.join(tmp, "gappy.awc"), status=1)
+test.check("gappy_0002.vtp is missing" in text and "data set 2" in text, "a missing .vtp was reported as: " + text)
+
 # Writer properties through SaveData, read back by awc info.
 iso = os.path.join(tmp, "iso.awc")
 SaveData(iso, proxy=original, Anisotropic=0, ParametricBits=12, FrameMode="I-frames only")

@@ -90,6 +90,18 @@ for k in reversed(range(len(support.TIMES))):
     bound = support.field_value(got, "AWCRelativeRMSEBound") * support.field_value(got, "AWCDiagonal")
     test.check(rmse <= bound * 1.001, "step %d: compare RMSE %g above the bound %g" % (k, rmse, bound))
 
+# Times outside the run clamp to its ends (-inf used to give the last
+# step); NaN is an error that names the file, never a step.
+for requested, k in ((float("-inf"), 0), (-1e300, 0), (float("inf"), -1), (1e300, -1)):
+    reader.UpdateTimeStep(requested)
+    got = reader.GetOutput().GetInformation().Get(vtkPolyData.DATA_TIME_STEP())
+    test.check(got == support.TIMES[k], "time %r gave step time %r, expected %r" % (requested, got, support.TIMES[k]))
+nan_errors = []
+observer = reader.AddObserver("ErrorEvent", lambda obj, event: nan_errors.append(event))
+test.check(not reader.UpdateTimeStep(float("nan")), "a NaN time was accepted")
+test.check(nan_errors, "a NaN time gave no error")
+reader.RemoveObserver(observer)
+
 reader.SetBudgetMode(vtkAWCReader.BITS_PER_VERTEX)
 reader.SetBitsPerVertex(5)
 reader.UpdateTimeStep(support.TIMES[7])

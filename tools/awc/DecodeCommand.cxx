@@ -18,16 +18,62 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 namespace fs = std::filesystem;
 
 namespace awc_cli {
+namespace {
+
+// The staging directory of one decode: removed unless commit() moved its
+// files into place.  Into an existing directory the .pvd moves last; a new
+// output directory is the staging directory renamed.
+struct StagingDirectory {
+  fs::path path;
+  bool committed = false;
+  ~StagingDirectory() {
+    if (!committed) {
+      std::error_code ec;
+      fs::remove_all(path, ec);
+    }
+  }
+  bool commit(const fs::path& into, const std::string& pvdName) {
+    std::error_code ec;
+    if (into.empty()) {  // OUTDIR did not exist: it becomes the stage
+      const std::string stage = path.string();
+      const fs::path out = fs::path(stage.substr(0, stage.rfind(".partial.")));
+      fs::rename(path, out, ec);
+      committed = !ec;
+      return committed;
+    }
+    for (const auto& entry : fs::directory_iterator(path, ec)) {
+      if (entry.path().filename() != pvdName) {
+        fs::rename(entry.path(), into / entry.path().filename(), ec);
+        if (ec) {
+          return false;
+        }
+      }
+    }
+    fs::rename(path / pvdName, into / pvdName, ec);
+    if (ec) {
+      return false;
+    }
+    fs::remove(path, ec);
+    committed = true;
+    return true;
+  }
+};
+
+} // namespace
 
 const char* const kDecodeHelp =
   "usage: awc decode IN.awc OUTDIR [options]\n"
   "\n"
   "Decodes every frame of IN.awc into OUTDIR/NAME_0000.vtp, ... (zlib-compressed,\n"
   "inline binary) and the collection OUTDIR/NAME.pvd with each frame's time\n"
-  "value, which ParaView opens as a time series.  OUTDIR is created if needed.\n"
+  "value, which ParaView opens as a time series.  OUTDIR is created if needed;\n"
+  "the frames appear there only when all of them are decoded (a failed decode\n"
+  "leaves no output).\n"
   "Each .vtp carries the original cells and arrays and the reader's AWC* field\n"
   "arrays (budget used, error bounds, drift).\n"
   "\n"
@@ -94,12 +140,27 @@ int decodeCommand(const std::vector<std::string>& args) {
   if (vtkErrorCount() > 0) {
     return kFailed;
   }
+  // Frames go to a staging directory and move into OUTDIR only when every
+  // one is written: a decode that fails midway leaves nothing that looks
+  // like a result (no .vtp files without their .pvd).
   std::error_code ec;
-  fs::create_directories(outDir, ec);
-  if (ec) {
-    std::fprintf(stderr, "awc: error: cannot create %s: %s\n", outDir.string().c_str(), ec.message().c_str());
+  const bool outExists = fs::exists(outDir, ec);
+  if (outExists && !fs::is_directory(outDir, ec)) {
+    std::fprintf(stderr, "awc: error: %s exists and is not a directory\n", outDir.string().c_str());
     return kFailed;
   }
+  if (!outExists && !outDir.parent_path().empty()) {
+    fs::create_directories(outDir.parent_path(), ec);
+  }
+  const std::string pid = std::to_string(::getpid());
+  const fs::path stage = outExists ? outDir / ("." + name + ".partial." + pid)
+                                   : fs::path(outDir.string() + ".partial." + pid);
+  fs::create_directory(stage, ec);
+  if (ec) {
+    std::fprintf(stderr, "awc: error: cannot create %s: %s\n", stage.string().c_str(), ec.message().c_str());
+    return kFailed;
+  }
+  StagingDirectory staging{stage};
 
   // Time values as the file has them (TIME_STEPS through the pipeline).
   std::vector<double> times;
@@ -121,7 +182,7 @@ int decodeCommand(const std::vector<std::string>& args) {
   for (size_t i = 0; i < times.size(); ++i) {
     std::ostringstream file;
     file << name << "_" << std::setw(4) << std::setfill('0') << i << ".vtp";
-    writer->SetFileName((outDir / file.str()).string().c_str());
+    writer->SetFileName((stage / file.str()).string().c_str());
     // A copy rather than a pipeline connection: the XML writer must not
     // send time requests of its own to the reader.
     if (!reader->UpdateTimeStep(times[i]) || vtkErrorCount() > 0) {
@@ -138,10 +199,17 @@ int decodeCommand(const std::vector<std::string>& args) {
   }
   collection << "  </Collection>\n</VTKFile>\n";
 
+  {
+    std::ofstream pvdFile(stage / (name + ".pvd"));
+    pvdFile << collection.str();
+    if (!pvdFile.flush()) {
+      std::fprintf(stderr, "awc: error: cannot write %s\n", (outDir / (name + ".pvd")).string().c_str());
+      return kFailed;
+    }
+  }
   const fs::path pvd = outDir / (name + ".pvd");
-  std::ofstream(pvd) << collection.str();
-  if (!fs::is_regular_file(pvd, ec)) {
-    std::fprintf(stderr, "awc: error: cannot write %s\n", pvd.string().c_str());
+  if (!staging.commit(outExists ? outDir : fs::path(), name + ".pvd")) {
+    std::fprintf(stderr, "awc: error: cannot move the decoded frames into %s\n", outDir.string().c_str());
     return kFailed;
   }
   if (!quiet) {

@@ -12,6 +12,8 @@
 #include "vtkNew.h"
 #include "vtkPVDReader.h"
 #include "vtkSmartPointer.h"
+#include "vtkXMLDataElement.h"
+#include "vtkXMLDataParser.h"
 #include "vtkXMLPolyDataReader.h"
 
 #include <cstdio>
@@ -21,6 +23,44 @@
 #include <vector>
 
 namespace awc_cli {
+namespace {
+
+// Every data set a .pvd names must exist before the series is read: the
+// PVD reader turns a missing file into an empty step, which the writer
+// could only report as "0 points".  Returns "" or the error.
+std::string missingSeriesFile(const std::string& pvd) {
+  vtkNew<vtkXMLDataParser> parser;
+  parser->SetFileName(pvd.c_str());
+  if (!parser->Parse()) {
+    return pvd + ": not a readable .pvd collection (XML parse error)";
+  }
+  vtkXMLDataElement* root = parser->GetRootElement();
+  vtkXMLDataElement* collection = root ? root->FindNestedElementWithName("Collection") : nullptr;
+  if (!collection) {
+    return pvd + ": not a .pvd collection (no Collection element)";
+  }
+  const std::filesystem::path dir = std::filesystem::path(pvd).parent_path();
+  int step = 0;
+  for (int k = 0; k < collection->GetNumberOfNestedElements(); ++k) {
+    vtkXMLDataElement* e = collection->GetNestedElement(k);
+    if (std::string(e->GetName()) != "DataSet") {
+      continue;
+    }
+    const char* file = e->GetAttribute("file");
+    const char* time = e->GetAttribute("timestep");
+    const std::filesystem::path path = file ? std::filesystem::path(file) : std::filesystem::path();
+    const std::filesystem::path full = path.is_absolute() ? path : dir / path;
+    std::error_code ec;
+    if (!file || !std::filesystem::is_regular_file(full, ec)) {
+      return pvd + ": data set " + std::to_string(step) + (time ? std::string(" (t = ") + time + ")" : "") +
+        ": " + (file ? full.string() + " is missing" : "no file attribute");
+    }
+    ++step;
+  }
+  return "";
+}
+
+} // namespace
 
 const char* const kEncodeHelp =
   "usage: awc encode IN OUT.awc [options]\n"
@@ -185,6 +225,10 @@ int encodeCommand(const std::vector<std::string>& args) {
   const std::string ext = std::filesystem::path(in).extension().string();
   vtkSmartPointer<vtkAlgorithm> reader;
   if (ext == ".pvd") {
+    if (const std::string missing = missingSeriesFile(in); !missing.empty()) {
+      std::fprintf(stderr, "awc: error: %s\n", missing.c_str());
+      return kFailed;
+    }
     auto pvd = vtkSmartPointer<vtkPVDReader>::New();
     pvd->SetFileName(in.c_str());
     reader = pvd;

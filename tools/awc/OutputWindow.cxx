@@ -14,12 +14,21 @@ namespace {
 int errors = 0;
 
 // "ERROR: In file.cxx, line 12\nvtkAWCWriter (0x1234): AWC writer: ..." ->
-// "AWC writer: ...".
+// "AWC writer: ...".  Text without that location (the writer's own one-line
+// errors) passes unchanged: its "): " may be part of the message.
 std::string stripLocation(const char* text) {
   std::string s = text ? text : "";
-  const size_t object = s.find("): ");
-  if (object != std::string::npos) {
-    s = s.substr(object + 3);
+  if (s.rfind("ERROR: In ", 0) == 0 || s.rfind("Warning: In ", 0) == 0 || s.rfind("Generic Warning: In ", 0) == 0) {
+    const size_t line = s.find('\n');
+    s = line == std::string::npos ? std::string() : s.substr(line + 1);
+    if (s.rfind("vtk", 0) == 0) {
+      const size_t object = s.find("): ");
+      const size_t space = s.find(' ');
+      if (object != std::string::npos && space != std::string::npos && space < object &&
+          s.compare(space, 4, " (0x") == 0) {
+        s = s.substr(object + 3);
+      }
+    }
   }
   while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) {
     s.pop_back();

@@ -2,6 +2,9 @@
 // a .pvd series, or describe a file.  See kUsage below or `awc --help`.
 #include "Cli.h"
 
+#include <cerrno>
+#include <climits>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -53,6 +56,10 @@ bool takeNumber(const std::vector<std::string>& args, size_t& i, double& out) {
     std::fprintf(stderr, "awc: option %s: '%s' is not a number\n", args[i - 1].c_str(), text.c_str());
     return false;
   }
+  if (!std::isfinite(out)) {
+    std::fprintf(stderr, "awc: option %s: '%s' is not a finite number\n", args[i - 1].c_str(), text.c_str());
+    return false;
+  }
   return true;
 }
 
@@ -62,9 +69,17 @@ bool takeInt(const std::vector<std::string>& args, size_t& i, int& out) {
     return false;
   }
   char* end = nullptr;
-  const long value = std::strtol(text.c_str(), &end, 10);
+  errno = 0;
+  const long long value = std::strtoll(text.c_str(), &end, 10);
   if (end == text.c_str() || *end != '\0') {
     std::fprintf(stderr, "awc: option %s: '%s' is not an integer\n", args[i - 1].c_str(), text.c_str());
+    return false;
+  }
+  // Out of int's range: refused with the value, never wrapped (4294967297
+  // used to become 1).
+  if (errno == ERANGE || value < INT_MIN || value > INT_MAX) {
+    std::fprintf(stderr, "awc: option %s: %s is out of range (at most %d)\n", args[i - 1].c_str(), text.c_str(),
+                 INT_MAX);
     return false;
   }
   out = int(value);

@@ -10,6 +10,9 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <dirent.h>
+#include <signal.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 namespace awc {
@@ -90,7 +93,10 @@ SequenceHeader decodeHeader(const uint8_t* data, size_t size, uint16_t major) {
   const uint8_t mode = r.u8();
   if (mode > 1) throw Error("section HEAD: unknown frame mode");
   o.frameMode = FrameMode(mode);
-  o.keyframeInterval = int32_t(r.u32());
+  const uint32_t keyframeInterval = r.u32();
+  if (keyframeInterval < 1 || keyframeInterval > uint32_t(INT32_MAX))
+    throw Error("section HEAD: keyframe interval " + std::to_string(keyframeInterval) + " out of range");
+  o.keyframeInterval = int32_t(keyframeInterval);
   o.referenceBitsPerVertex = r.finite("reference bits per vertex");
   const uint8_t weights = r.u8();
   if (weights > 1) throw Error("section HEAD: unknown predictor weights");
@@ -114,7 +120,10 @@ SequenceHeader decodeHeader(const uint8_t* data, size_t size, uint16_t major) {
   const uint8_t ctx = r.u8();
   if (ctx > 2) throw Error("section HEAD: unknown context model");
   o.contexts = ContextModel(ctx);
-  o.truncationPoints = int32_t(r.u32());
+  const uint32_t truncationPoints = r.u32();
+  if (truncationPoints < 1 || truncationPoints > 64)
+    throw Error("section HEAD: " + std::to_string(truncationPoints) + " truncation points (1..64)");
+  o.truncationPoints = int32_t(truncationPoints);
   o.hierarchy.baseVerticesPerComponent = int32_t(r.u32());
   o.hierarchy.edgeLengthCapFactor = r.finite("hierarchy option");
   o.hierarchy.maxNormalTurn = r.finite("hierarchy option");
@@ -255,11 +264,15 @@ std::vector<FrameRecord> decodeIndex(const uint8_t* data, size_t size, uint64_t 
     f.spread = r.f32();
     if (!std::isfinite(f.spread) || f.spread < 0) throw Error(where + ": bad frame spread");
     f.referenceBytes = uint32_t(r.varint(f.geometryBytes, "reference cut"));
-    const size_t t = size_t(r.varint(64, "truncation table size"));
+    // Ascending cuts, the last one the whole stored stream: the encoder
+    // writes exactly that, and the budget search relies on it.
+    const size_t t = size_t(r.varint(65, "truncation table size"));
+    if (t == 0) throw Error(where + ": empty truncation table");
     f.table.resize(t);
     uint32_t cut = 0;
     for (auto& p : f.table) {
       const uint64_t step = r.varint(f.geometryBytes - cut, "truncation cut");
+      if (step == 0 && &p != &f.table.front()) throw Error(where + ": truncation cuts not ascending");
       cut += uint32_t(step);
       p.bytes = cut;
       const bool last = &p == &f.table.back();
@@ -268,6 +281,7 @@ std::vector<FrameRecord> decodeIndex(const uint8_t* data, size_t size, uint64_t 
       if (!std::isfinite(p.rmse) || !std::isfinite(p.maxError) || p.rmse < 0 || p.maxError < 0)
         throw Error(where + ": bad truncation table");
     }
+    if (f.table.back().bytes != f.geometryBytes) throw Error(where + ": truncation table does not end at the stored size");
     f.geometryCrc = r.u32();
     if (checksums) f.coefficientChecksum = r.u32();
     uint64_t fieldBytes = 0;
@@ -311,7 +325,68 @@ std::vector<FrameRecord> decodeIndex(const uint8_t* data, size_t size, uint64_t 
   return frames;
 }
 
+namespace {
+
+// "a directory", "a FIFO", ...: what a non-regular path is, for messages.
+const char* kindOf(mode_t m) {
+  if (S_ISDIR(m)) return "a directory";
+  if (S_ISFIFO(m)) return "a FIFO";
+  if (S_ISSOCK(m)) return "a socket";
+  if (S_ISCHR(m) || S_ISBLK(m)) return "a device";
+  return "not a regular file";
+}
+
+// Opening a FIFO for reading blocks until someone writes to it, so paths
+// are checked before they are opened; only regular files are read.
+void requireRegularFile(const std::string& path) {
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0) throw Error(path + ": cannot open (" + std::strerror(errno) + ")");
+  if (!S_ISREG(st.st_mode))
+    throw Error(path + ": is " + std::string(kindOf(st.st_mode)) + ", not an AWC file (AWC reads regular files only)");
+}
+
+// Where a write to `path` goes: through a symlink to its target, so the
+// link stays a link.
+std::string resolveTarget(const std::string& path) {
+  std::string target = path;
+  for (int hops = 0; hops < 40; ++hops) {
+    struct stat st;
+    if (::lstat(target.c_str(), &st) != 0 || !S_ISLNK(st.st_mode)) return target;
+    std::vector<char> buffer(size_t(st.st_size > 0 ? st.st_size : 4096) + 1);
+    const ssize_t n = ::readlink(target.c_str(), buffer.data(), buffer.size() - 1);
+    if (n < 0) throw Error(path + ": cannot follow the symbolic link (" + std::strerror(errno) + ")");
+    const std::string link(buffer.data(), size_t(n));
+    const size_t slash = target.find_last_of('/');
+    target = link[0] == '/' || slash == std::string::npos ? link : target.substr(0, slash + 1) + link;
+  }
+  throw Error(path + ": too many levels of symbolic links");
+}
+
+// Temporary files of writers that were killed (their process is gone):
+// "NAME.tmp.PID" beside the target.
+void removeStaleTemporaries(const std::string& target) {
+  const size_t slash = target.find_last_of('/');
+  const std::string dir = slash == std::string::npos ? "." : target.substr(0, slash == 0 ? 1 : slash);
+  const std::string prefix = (slash == std::string::npos ? target : target.substr(slash + 1)) + ".tmp.";
+  DIR* d = ::opendir(dir.c_str());
+  if (!d) return;
+  while (const dirent* e = ::readdir(d)) {
+    const std::string name = e->d_name;
+    if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
+    const std::string digits = name.substr(prefix.size());
+    if (digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    const pid_t pid = pid_t(std::stol(digits));
+    if (pid == ::getpid() || ::kill(pid, 0) == 0 || errno != ESRCH) continue;
+    std::remove((dir + "/" + name).c_str());
+  }
+  ::closedir(d);
+}
+
+} // namespace
+
 bool looksLikeAwcFile(const std::string& path) {
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) return false;
   FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) return false;
   uint8_t head[8];
@@ -323,7 +398,18 @@ bool looksLikeAwcFile(const std::string& path) {
 // ---------------------------------------------------------------- writer
 
 AwcFileWriter::AwcFileWriter(const std::string& path) : path_(path) {
-  temp_ = path + ".tmp." + std::to_string(::getpid());
+  // Overwriting keeps what the user made of the file: a symlink stays a
+  // link (the write goes to its target) and the target keeps its mode.
+  target_ = resolveTarget(path);
+  struct stat st;
+  if (::stat(target_.c_str(), &st) == 0) {
+    if (!S_ISREG(st.st_mode))
+      throw Error(path + ": is " + std::string(kindOf(st.st_mode)) + "; an .awc file can only replace a regular file");
+    keepMode_ = true;
+    mode_ = st.st_mode & 07777;
+  }
+  removeStaleTemporaries(target_);
+  temp_ = target_ + ".tmp." + std::to_string(::getpid());
   file_ = std::fopen(temp_.c_str(), "wb");
   if (!file_) throw Error(path + ": cannot create (" + std::strerror(errno) + ")");
   uint8_t head[16] = {};
@@ -373,10 +459,11 @@ void AwcFileWriter::finish(const std::vector<uint8_t>& indexPayload) {
   t.u32(crc32(t.bytes().data(), 8));
   t.raw(reinterpret_cast<const uint8_t*>(kTrailerMagic), 4);
   write(t.bytes().data(), t.bytes().size());
-  const bool ok = std::fflush(file_) == 0 && ::fsync(::fileno(file_)) == 0;
+  const bool ok = std::fflush(file_) == 0 && ::fsync(::fileno(file_)) == 0 &&
+                  (!keepMode_ || ::fchmod(::fileno(file_), mode_) == 0);
   const bool closed = std::fclose(file_) == 0;
   file_ = nullptr;
-  if (!ok || !closed || std::rename(temp_.c_str(), path_.c_str()) != 0) {
+  if (!ok || !closed || std::rename(temp_.c_str(), target_.c_str()) != 0) {
     const std::string why = std::strerror(errno);
     std::remove(temp_.c_str());
     throw Error(path_ + ": cannot finish writing (" + why + ")");
@@ -386,6 +473,7 @@ void AwcFileWriter::finish(const std::vector<uint8_t>& indexPayload) {
 // ---------------------------------------------------------------- reader
 
 AwcFileReader::AwcFileReader(const std::string& path) : path_(path) {
+  requireRegularFile(path);
   file_ = std::fopen(path.c_str(), "rb");
   if (!file_) throw Error(path + ": cannot open (" + std::strerror(errno) + ")");
   // A constructor that throws runs no destructor: close the file here.
@@ -502,15 +590,17 @@ void AwcFileReader::readFramePart(size_t i, uint64_t offset, uint64_t size, uint
                                   const std::string& what) {
   if (i >= frames_.size()) throw Error(path_ + ": no frame " + std::to_string(i));
   const FrameRecord& f = frames_[i];
+  // `what` may already name the file (the decoder's messages for arrays do).
+  const std::string at = what.rfind(path_ + ": ", 0) == 0 ? what : path_ + ": " + what;
   // The index checked that every part lies inside the payload, and the
   // payload inside the file; the section header is 12 bytes.
   if (offset > f.payloadSize || size > f.payloadSize - offset)
-    throw Error(path_ + ": " + what + " lies outside its frame (file corrupted)");
+    throw Error(at + " lies outside its frame (file corrupted)");
   out.resize(size_t(size));
   if (std::fseek(file_, long(f.offset + 12 + offset), SEEK_SET) != 0 ||
       (size && std::fread(out.data(), 1, size_t(size), file_) != size))
-    throw Error(path_ + ": " + what + " is truncated");
-  if (crc32(out.data(), out.size()) != crc) throw Error(path_ + ": " + what + ": checksum mismatch (file corrupted)");
+    throw Error(at + " is truncated");
+  if (crc32(out.data(), out.size()) != crc) throw Error(at + ": checksum mismatch (file corrupted)");
 }
 
 void AwcFileReader::checkFrameSection(size_t i) {

@@ -98,9 +98,12 @@ std::vector<uint8_t> encodeIndex(const std::vector<FrameRecord>& frames, uint32_
 std::vector<FrameRecord> decodeIndex(const uint8_t* data, size_t size, uint64_t fileSize, const SequenceHeader& h,
                                      uint32_t& staticChecksum);
 
-// Streaming, atomic writer: sections go to a temporary file beside the target,
-// which replaces the target only in finish().  Destroyed unfinished, it
-// removes the temporary file; the target is never half-written.
+// Streaming, atomic writer: sections go to a temporary file beside the target
+// (NAME.tmp.PID), which replaces the target only in finish().  Destroyed
+// unfinished, it removes the temporary file; the target is never
+// half-written.  Temporaries of killed writers (no such process) are removed
+// when the next writer opens; a symlink is written through, and an existing
+// target keeps its permission bits.
 class AwcFileWriter {
 public:
   explicit AwcFileWriter(const std::string& path);
@@ -114,9 +117,11 @@ public:
 
 private:
   void write(const uint8_t* p, size_t n);
-  std::string path_, temp_;
+  std::string path_, target_, temp_;  // target_: path_ with symlinks followed
   FILE* file_ = nullptr;
   uint64_t offset_ = 0;
+  bool keepMode_ = false;  // the target exists: the new file takes its mode
+  unsigned mode_ = 0;
 };
 
 class AwcFileReader {

@@ -74,6 +74,9 @@ struct Decoder::Impl {
     const auto& bytes = file->staticPart();
     try {
       StaticPart sp = decodeStaticPart(bytes.data(), bytes.size(), int64_t(h.numPoints), int64_t(h.numCells));
+      if (sp.quantizer.bits != h.options.parametricBits)
+        throw Error("section STAT: parametric frame quantized to " + std::to_string(sp.quantizer.bits) +
+                    " bits, HEAD says " + std::to_string(h.options.parametricBits) + " (file corrupted)");
       const int64_t used = countUsedVertices(sp.cells);
       if (int64_t(h.numPoints) > maxPointsFor(used))
         throw Error("section STAT: " + std::to_string(h.numPoints) + " points but the cells use only " +
@@ -137,8 +140,8 @@ struct Decoder::Impl {
       const FieldEntry& e = r.fields[k];
       const std::string where = fieldWhere(j, k);
       if (e.kind != FieldEntry::Unchanged) read([&] { file->readFramePart(size_t(j), r.fieldOffset(k), e.size, e.crc, c.bytes, where); });
-      const size_t cut = e.embedded() && b > 0 ? std::min<size_t>(e.size, size_t(std::floor(b * double(count) / 8.0)))
-                                              : size_t(e.size);
+      const double want = std::floor(b * double(count) / 8.0);  // compared as a double: no overflow
+      const size_t cut = e.embedded() && b > 0 && want < double(e.size) ? size_t(want) : size_t(e.size);
       c.decoder.apply(e, c.bytes.data(), cut, where);
     }
     c.at = i;
@@ -155,8 +158,12 @@ struct Decoder::Impl {
     };
     switch (b.kind) {
     case Budget::Full: return r.geometryBytes;
-    case Budget::BitsPerVertex:
-      return std::min<size_t>(r.geometryBytes, size_t(std::max(0.0, std::floor(b.value * double(header().numPoints) / 8.0))));
+    case Budget::BitsPerVertex: {
+      // Compared as doubles: a huge budget (2e16 bits per vertex) must mean
+      // "everything", not overflow the cast to 0.
+      const double bytes = std::floor(b.value * double(header().numPoints) / 8.0);
+      return bytes >= double(r.geometryBytes) ? size_t(r.geometryBytes) : size_t(std::max(0.0, bytes));
+    }
     case Budget::RelativeRmse: return firstMeeting([&](const TruncationPoint& t) { return t.rmse <= b.value * d; });
     case Budget::MaxError: return firstMeeting([&](const TruncationPoint& t) { return t.maxError <= b.value * d; });
     case Budget::KGError:
