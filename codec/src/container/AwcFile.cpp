@@ -132,6 +132,7 @@ SequenceHeader decodeHeader(const uint8_t* data, size_t size, uint16_t major) {
   for (int k = 0; k < 3; ++k) h.boundsMin[k] = r.finite("bounds");
   for (int k = 0; k < 3; ++k) h.boundsMax[k] = r.finite("bounds");
   h.diagonal = r.finite("diagonal");
+  if (!(h.diagonal > 0)) throw Error("section HEAD: diagonal " + formatNumber(h.diagonal) + " is not positive");
   h.numBlocks = r.u32();
   if (h.numBlocks != 1)
     throw Error("section HEAD: " + std::to_string(h.numBlocks) +
