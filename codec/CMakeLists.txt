@@ -25,6 +25,8 @@ add_library(awc
   src/entropy/Zstd.cpp
   src/sequence/Metrics.cpp
   src/sequence/SequenceModel.cpp
+  src/sequence/RateControl.cpp
+  src/sequence/ReferenceChain.cpp
   src/sequence/FieldCoding.cpp
   src/sequence/FieldCoder.cpp
   src/sequence/Encoder.cpp

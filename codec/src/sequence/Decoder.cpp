@@ -7,6 +7,8 @@
 #include "sequence/FieldCoder.h"
 #include "transform/FieldTransform.h"
 #include "transform/ParametricGeometry.h"
+#include "sequence/RateControl.h"
+#include "sequence/ReferenceChain.h"
 #include "sequence/SequenceModel.h"
 #include "entropy/StaticCodec.h"
 #include "container/StaticPart.h"
@@ -49,7 +51,8 @@ struct Decoder::Impl {
   int64_t chainFrame = -1;
   Budget chainBudget;
   bool chainDrift = false;
-  std::vector<double> refBase, refDet, values, chainValues, base, det;
+  ReferenceChain chain;
+  std::vector<double> values, chainValues, base, det;  // base, det: a reconstruction (scratch)
   std::vector<uint8_t> payload;
   // The next frame's stream, decoded while this frame is synthesized
   // (playback asks for i + 1 after i, at the same budget); used only when
@@ -99,10 +102,9 @@ struct Decoder::Impl {
       const std::string msg = e.what();
       throw Error(file->path() + ": " + (msg.rfind("section", 0) == 0 ? msg : "section STAT: " + msg));
     }
-    refBase.assign(model.numBase3(), 0);
-    refDet.assign(model.numDetail3(), 0);
-    base = refBase;
-    det = refDet;
+    chain.init(model);
+    base.assign(model.numBase3(), 0);
+    det.assign(model.numDetail3(), 0);
     values.assign(model.numCoefficients(), 0);
     chainValues = values;
     fieldTransforms = FieldTransformSet{};
@@ -140,8 +142,7 @@ struct Decoder::Impl {
       const FieldEntry& e = r.fields[k];
       const std::string where = fieldWhere(j, k);
       if (e.kind != FieldEntry::Unchanged) read([&] { file->readFramePart(size_t(j), r.fieldOffset(k), e.size, e.crc, c.bytes, where); });
-      const double want = std::floor(b * double(count) / 8.0);  // compared as a double: no overflow
-      const size_t cut = e.embedded() && b > 0 && want < double(e.size) ? size_t(want) : size_t(e.size);
+      const size_t cut = e.embedded() && b > 0 ? std::min<size_t>(e.size, budgetBytes(b, count)) : size_t(e.size);
       c.decoder.apply(e, c.bytes.data(), cut, where);
     }
     c.at = i;
@@ -158,16 +159,10 @@ struct Decoder::Impl {
     };
     switch (b.kind) {
     case Budget::Full: return r.geometryBytes;
-    case Budget::BitsPerVertex: {
-      // Compared as doubles: a huge budget (2e16 bits per vertex) must mean
-      // "everything", not overflow the cast to 0.
-      const double bytes = std::floor(b.value * double(header().numPoints) / 8.0);
-      return bytes >= double(r.geometryBytes) ? size_t(r.geometryBytes) : size_t(std::max(0.0, bytes));
-    }
+    case Budget::BitsPerVertex: return std::min<size_t>(r.geometryBytes, budgetBytes(b.value, header().numPoints));
     case Budget::RelativeRmse: return firstMeeting([&](const TruncationPoint& t) { return t.rmse <= b.value * d; });
     case Budget::MaxError: return firstMeeting([&](const TruncationPoint& t) { return t.maxError <= b.value * d; });
-    case Budget::KGError:
-      return firstMeeting([&](const TruncationPoint& t) { return r.spread > 0 && 100.0 * t.rmse / r.spread <= b.value; });
+    case Budget::KGError: return firstMeeting([&](const TruncationPoint& t) { return kgPercent(t.rmse, r.spread) <= b.value; });
     }
     return r.geometryBytes;
   }
@@ -229,8 +224,7 @@ struct Decoder::Impl {
 
   void resetReference(int64_t i) {
     if (record(i).type == FrameType::I) {
-      refBase = model.parametricBase;
-      std::fill(refDet.begin(), refDet.end(), 0.0);
+      chain.restart(model);
     }
   }
 
@@ -272,10 +266,7 @@ struct Decoder::Impl {
         if (!errors[size_t(t)].empty()) throw Error(errors[size_t(t)]);
         resetReference(j);
         chainDrift |= chainCutFor(j, b) < record(j).referenceBytes;
-        model.fromCoefficients(batchValues[size_t(t)].data(), refBase.data(), refDet.data(), base.data(),
-                               det.data());
-        refBase.swap(base);
-        refDet.swap(det);
+        chain.advance(model, batchValues[size_t(t)].data());
       }
     }
     chainFrame = i - 1;
@@ -466,7 +457,7 @@ void Decoder::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
   {
 #pragma omp section
     {
-      m.fromCoefficients(s.values.data(), s.refBase.data(), s.refDet.data(), s.base.data(), s.det.data());
+      s.chain.reconstruct(m, s.values.data(), s.base.data(), s.det.data());
       m.transform.synthesize(s.base.data(), s.det.data(), out.positions.data());
     }
 #pragma omp section
@@ -496,9 +487,8 @@ void Decoder::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
   // Advance the chain to this frame (its reference cut, or the budget below
   // it); at equal cuts the display coefficients are the chain's.
   if (chainCut != cut)
-    m.fromCoefficients(s.chainValues.data(), s.refBase.data(), s.refDet.data(), s.base.data(), s.det.data());
-  s.refBase.swap(s.base);
-  s.refDet.swap(s.det);
+    s.chain.reconstruct(m, s.chainValues.data(), s.base.data(), s.det.data());
+  s.chain.adopt(s.base, s.det);
   if (r.type == FrameType::I) s.chainDrift = false;
   s.chainDrift |= chainCut < r.referenceBytes;
   s.chainFrame = i;
@@ -515,7 +505,7 @@ void Decoder::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
   if (bound) {
     out.rmseBound = bound->rmse / d;
     out.maxErrorBound = bound->maxError / d;
-    out.kgBound = r.spread > 0 ? 100.0 * bound->rmse / r.spread : 0;
+    out.kgBound = kgPercent(bound->rmse, r.spread);
   } else {
     out.rmseBound = out.maxErrorBound = out.kgBound = INFINITY;
   }

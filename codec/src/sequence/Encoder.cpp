@@ -9,6 +9,8 @@
 #include "sequence/FieldCoder.h"
 #include "transform/FieldTransform.h"
 #include "transform/ParametricGeometry.h"
+#include "sequence/RateControl.h"
+#include "sequence/ReferenceChain.h"
 #include "sequence/SequenceModel.h"
 #include "entropy/StaticCodec.h"
 #include "container/StaticPart.h"
@@ -67,7 +69,8 @@ struct Encoder::Impl {
   int64_t V = 0, numCells = 0;
   bool finished = false;
   // Reference (the previous frame as the decoder reconstructs it) and scratch.
-  std::vector<double> refBase, refDet, base, det, coef, values, recBase, recDet, positions;
+  ReferenceChain chain;
+  std::vector<double> base, det, coef, values, recBase, recDet, positions;
   // Fields: one transform per component count (they share the geometry's
   // stencils), one encoder per declared array.
   FieldTransformSet fieldTransforms;
@@ -78,23 +81,16 @@ struct Encoder::Impl {
   std::string where(size_t frame, double time) const {
     return describeStep(int64_t(frame), time);
   }
-  size_t bytesFor(double bitsPerVertex) const {
-    return size_t(std::max(1.0, std::floor(bitsPerVertex * double(V) / 8.0)));
-  }
-  // Reconstructed positions from decoded coefficient values.
-  const std::vector<double>& reconstruct(const double* v, const double* rb, const double* rd) {
-    model.fromCoefficients(v, rb, rd, recBase.data(), recDet.data());
+  size_t bytesFor(double bitsPerVertex) const { return std::max<size_t>(1, budgetBytes(bitsPerVertex, uint64_t(V))); }
+  // Reconstructed positions from decoded coefficient values, on the chain's
+  // current reference.
+  const std::vector<double>& reconstruct(const double* v) {
+    chain.reconstruct(model, v, recBase.data(), recDet.data());
     model.transform.synthesize(recBase.data(), recDet.data(), positions.data());
     return positions;
   }
   bool meets(const FrameError& e, double spread) const {
-    const double t = options.targetError, d = header.diagonal;
-    switch (options.rateMode) {
-    case RateMode::RelativeRmse: return e.rmse <= t * d;
-    case RateMode::KGError: return spread > 0 ? 100.0 * e.rmse / spread <= t : e.rmse == 0;
-    case RateMode::MaxError: return e.maxError <= t * d;
-    default: return true;
-    }
+    return meetsTarget(options.rateMode, options.targetError, e.rmse, e.maxError, spread, header.diagonal);
   }
 };
 
@@ -199,7 +195,8 @@ void Encoder::open(const std::string& path, const double* firstFrame, int64_t nu
   s.stats.diagonal = h.diagonal;
 
   const size_t nb = s.model.numBase3(), nd = s.model.numDetail3(), n = s.model.numCoefficients();
-  s.refBase.assign(nb, 0), s.refDet.assign(nd, 0), s.base.assign(nb, 0), s.det.assign(nd, 0);
+  s.chain.init(s.model);
+  s.base.assign(nb, 0), s.det.assign(nd, 0);
   s.recBase.assign(nb, 0), s.recDet.assign(nd, 0), s.coef.assign(n, 0), s.values.assign(n, 0);
   s.positions.assign(3 * size_t(numPoints), 0);
 
@@ -248,10 +245,9 @@ void Encoder::addFrame(double time, const double* X, const std::vector<DataArray
   m.transform.analyze(X, s.base.data(), s.det.data());
   const bool intra = o.frameMode == FrameMode::IOnly || index % size_t(o.keyframeInterval) == 0;
   if (intra) {
-    s.refBase = m.parametricBase;
-    std::fill(s.refDet.begin(), s.refDet.end(), 0.0);
+    s.chain.restart(m);
   }
-  m.toCoefficients(s.base.data(), s.det.data(), s.refBase.data(), s.refDet.data(), s.coef.data());
+  m.toCoefficients(s.base.data(), s.det.data(), s.chain.base(), s.chain.detail(), s.coef.data());
 
   FrameRecord rec;
   rec.time = time;
@@ -273,7 +269,7 @@ void Encoder::addFrame(double time, const double* X, const std::vector<DataArray
 
   auto errorAt = [&](size_t cut) {
     BitplaneDecoder::decode(stream.data(), cut, rec.maxAbs, m.layout, s.values.data());
-    return frameError(X, s.reconstruct(s.values.data(), s.refBase.data(), s.refDet.data()).data(), s.V);
+    return frameError(X, s.reconstruct(s.values.data()).data(), s.V);
   };
   if (!fixed) {
     // The least bytes that meet the target: the full stream must; then
@@ -310,7 +306,7 @@ void Encoder::addFrame(double time, const double* X, const std::vector<DataArray
                           [&](size_t k, const double* v) {
                             if (cuts[k] == refCut) std::copy(v, v + m.numCoefficients(), refValues.begin());
                             const FrameError e =
-                                frameError(X, s.reconstruct(v, s.refBase.data(), s.refDet.data()).data(), s.V);
+                                frameError(X, s.reconstruct(v).data(), s.V);
                             rec.table.push_back({uint32_t(cuts[k]), float(e.rmse), float(e.maxError)});
                           });
   // s.values now holds what the whole stored stream decodes to.
@@ -326,9 +322,7 @@ void Encoder::addFrame(double time, const double* X, const std::vector<DataArray
   s.stats.frames.push_back(fs);
 
   // Closed loop: the next P-frame refers to this frame at the reference cut.
-  m.fromCoefficients(refValues.data(), s.refBase.data(), s.refDet.data(), s.recBase.data(), s.recDet.data());
-  s.refBase.swap(s.recBase);
-  s.refDet.swap(s.recDet);
+  s.chain.advance(m, refValues.data());
 
   rec.geometryCrc = crc32(stream.data(), stream.size());
   std::vector<uint8_t> payload = std::move(stream);

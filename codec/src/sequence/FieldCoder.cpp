@@ -1,4 +1,5 @@
 #include "sequence/FieldCoder.h"
+#include "sequence/RateControl.h"
 
 #include "container/Crc32.h"
 #include "entropy/IntegerCoder.h"
@@ -272,7 +273,7 @@ FieldEntry FieldEncoder::encodeWavelet(const double* x, double bound, bool predi
   if (ref)
     for (size_t i = 0; i < n; ++i) c_[i] -= (*ref)[i];
   const bool fixed = info_.coding.mode == FieldMode::BitsPerValue;
-  const size_t budget = fixed ? size_t(std::max(1.0, std::floor(info_.coding.target * double(count_) / 8.0))) : SIZE_MAX;
+  const size_t budget = fixed ? std::max<size_t>(1, budgetBytes(info_.coding.target, uint64_t(count_))) : SIZE_MAX;
   FieldEntry e;
   e.kind = predict ? FieldEntry::WaveletPredicted : FieldEntry::WaveletIntra;
   // Sizes change slowly from frame to frame: encode only up to twice the

@@ -1,0 +1,29 @@
+#include "sequence/RateControl.h"
+
+#include <cmath>
+#include <cstdint>
+
+namespace awc {
+
+size_t budgetBytes(double bitsPerValue, uint64_t count) {
+  const double bytes = std::floor(bitsPerValue * double(count) / 8.0);
+  if (!(bytes > 0)) return 0;
+  return bytes >= double(SIZE_MAX) ? SIZE_MAX : size_t(bytes);
+}
+
+double kgPercent(double rmse, double spread) {
+  if (spread > 0) return 100.0 * rmse / spread;
+  return rmse == 0 ? 0.0 : INFINITY;
+}
+
+bool meetsTarget(RateMode mode, double target, double rmse, double maxError, double spread, double diagonal) {
+  switch (mode) {
+  case RateMode::RelativeRmse: return rmse <= target * diagonal;
+  case RateMode::KGError: return kgPercent(rmse, spread) <= target;
+  case RateMode::MaxError: return maxError <= target * diagonal;
+  case RateMode::FixedBitsPerVertex: return true;
+  }
+  return true;
+}
+
+} // namespace awc
