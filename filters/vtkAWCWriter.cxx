@@ -5,6 +5,7 @@
 #include "vtkAWCSurfaceCells.h"
 
 #include "awc/Encoder.h"
+#include "awc/EncoderOptions.h"
 #include "awc/Error.h"
 
 #include "vtkCellData.h"
@@ -105,7 +106,35 @@ std::vector<awc::NamedFieldCoding> parseArrayCodings(const char* text) {
 
 } // namespace
 
-vtkAWCWriter::vtkAWCWriter() : Internal(new Internals) {}
+// The VTK layer's enums are the codec's values: they are copied by value.
+static_assert(vtkAWCWriter::FIXED_BITS_PER_VERTEX == int(awc::RateMode::FixedBitsPerVertex) &&
+                vtkAWCWriter::RELATIVE_RMSE == int(awc::RateMode::RelativeRmse) &&
+                vtkAWCWriter::KG_ERROR == int(awc::RateMode::KGError) &&
+                vtkAWCWriter::MAX_ERROR == int(awc::RateMode::MaxError),
+              "vtkAWCWriter::RateModes must match awc::RateMode");
+static_assert(vtkAWCWriter::I_FRAMES_ONLY == int(awc::FrameMode::IOnly) &&
+                vtkAWCWriter::P_FRAMES == int(awc::FrameMode::PFrames),
+              "vtkAWCWriter::FrameModes must match awc::FrameMode");
+static_assert(vtkAWCWriter::ARRAYS_LOSSLESS == int(awc::FieldMode::Lossless) &&
+                vtkAWCWriter::ABSOLUTE_MAX == int(awc::FieldMode::AbsoluteMax) &&
+                vtkAWCWriter::RELATIVE_MAX == int(awc::FieldMode::RelativeMax) &&
+                vtkAWCWriter::RELATIVE_ARRAY_RMSE == int(awc::FieldMode::RelativeRmse) &&
+                vtkAWCWriter::BITS_PER_VALUE == int(awc::FieldMode::BitsPerValue),
+              "vtkAWCWriter::ArrayErrorModes must match awc::FieldMode");
+
+vtkAWCWriter::vtkAWCWriter() : Internal(new Internals) {
+  const awc::EncoderOptions defaults;
+  this->RateMode = int(defaults.rateMode);
+  this->BitsPerVertex = defaults.bitsPerVertex;
+  this->TargetError = defaults.targetError;
+  this->FrameMode = int(defaults.frameMode);
+  this->KeyframeInterval = defaults.keyframeInterval;
+  this->ReferenceBitsPerVertex = defaults.referenceBitsPerVertex;
+  this->Anisotropic = defaults.transform.weights == awc::PredictorWeights::Anisotropic;
+  this->ParametricBits = defaults.parametricBits;
+  this->ArrayErrorMode = int(defaults.arrays.mode);
+  this->ArrayErrorTarget = defaults.arrays.target;
+}
 
 vtkAWCWriter::~vtkAWCWriter() {
   this->SetFileName(nullptr);
@@ -166,6 +195,138 @@ int vtkAWCWriter::RequestUpdateExtent(vtkInformation*, vtkInformationVector** in
   return 1;
 }
 
+awc::EncoderOptions vtkAWCWriter::CodecOptions() const {
+  awc::EncoderOptions options;
+  options.rateMode = awc::RateMode(this->RateMode);
+  options.bitsPerVertex = this->BitsPerVertex;
+  options.targetError = this->TargetError;
+  options.frameMode = awc::FrameMode(this->FrameMode);
+  options.keyframeInterval = this->KeyframeInterval;
+  options.referenceBitsPerVertex = this->ReferenceBitsPerVertex;
+  options.transform.weights = this->Anisotropic ? awc::PredictorWeights::Anisotropic : awc::PredictorWeights::Isotropic;
+  options.parametricBits = this->ParametricBits;
+  if (this->LosslessArrays) {
+    options.arrays.mode = awc::FieldMode::Lossless;
+  } else {
+    options.arrays.mode = awc::FieldMode(this->ArrayErrorMode);
+    options.arrays.target = this->ArrayErrorTarget;
+    options.arrayCodings = parseArrayCodings(this->ArrayCodings);
+  }
+  return options;
+}
+
+// The arrays of one step the writer keeps (the selection, numeric arrays
+// only), cell data following the kept cells; `skipped` names the others.
+std::vector<awc::DataArray> vtkAWCWriter::CollectArrays(vtkPolyData* mesh, const awc_vtk::SurfaceCells& surface,
+                                                       std::vector<std::string>& skipped) {
+  Internals& s = *this->Internal;
+  std::vector<awc::DataArray> arrays;
+  auto collect = [&](vtkFieldData* data, awc::Association association, vtkDataArraySelection* selection,
+                     const std::vector<int64_t>& tupleIds) {
+    for (int i = 0; i < data->GetNumberOfArrays(); ++i) {
+      vtkAbstractArray* array = data->GetAbstractArray(i);
+      const char* name = array->GetName();
+      if (this->ChooseArraysToWrite && (!name || !selection->ArrayIsEnabled(name))) {
+        continue;
+      }
+      awc::DataArray converted;
+      if (awc_vtk::toCodecArray(array, association, tupleIds, converted)) {
+        arrays.push_back(std::move(converted));
+      } else {
+        skipped.push_back(name ? name : "(unnamed)");
+      }
+    }
+  };
+  collect(mesh->GetPointData(), awc::Association::Point, s.pointSelection, {});
+  collect(mesh->GetCellData(), awc::Association::Cell, s.cellSelection, surface.sourceCell);
+  return arrays;
+}
+
+// The first step: what is dropped is said once, the encoder opens on this
+// step's mesh (the parametric frame) and arrays, and codes it.
+void vtkAWCWriter::StartSeries(const std::string& where, double time, const awc_vtk::SurfaceCells& surface,
+                               const std::vector<double>& positions, std::vector<awc::DataArray>& arrays,
+                               const std::vector<std::string>& skipped) {
+  Internals& s = *this->Internal;
+  if (surface.cells.numCells() == 0) {
+    std::ostringstream m;
+    m << where << " has no polygons (" << surface.droppedVertexCells << " vertex and " << surface.droppedLineCells
+      << " line cells); .awc files store surfaces";
+    throw awc::Error(m.str());
+  }
+  if (surface.numStrips > 0) {
+    vtkWarningMacro("AWC writer: " << surface.numStrips << " triangle strip(s) written as " << surface.stripTriangles
+                                   << " triangles.");
+  }
+  if (surface.droppedVertexCells + surface.droppedLineCells > 0) {
+    vtkWarningMacro("AWC writer: " << surface.droppedVertexCells << " vertex and " << surface.droppedLineCells
+                                   << " line cells are not part of a surface and are not written.");
+  }
+  if (!skipped.empty()) {
+    std::string names;
+    for (const std::string& n : skipped) {
+      names += (names.empty() ? "" : ", ") + n;
+    }
+    vtkWarningMacro("AWC writer: arrays that are not numeric or have no name are not written: " << names);
+  }
+  for (const awc::DataArray& a : arrays) {
+    s.fields.push_back(awc::fieldInfoOf(a));
+  }
+  const int64_t numPoints = int64_t(positions.size() / 3);
+  s.encoder.reset(new awc::Encoder);
+  s.encoder->open(this->FileName, positions.data(), numPoints, surface.cells, this->CodecOptions(), s.fields);
+  s.cells = surface.cells;
+  s.numPoints = numPoints;
+  s.encoder->addFrame(time, positions.data(), arrays);
+}
+
+// A later step: the same mesh as the first, the first step's arrays (a new
+// one is dropped, a missing one keeps its values), each said once.
+void vtkAWCWriter::ContinueSeries(const std::string& where, double time, const awc_vtk::SurfaceCells& surface,
+                                  const std::vector<double>& positions, std::vector<awc::DataArray>& arrays) {
+  Internals& s = *this->Internal;
+  const int64_t numPoints = int64_t(positions.size() / 3);
+  if (!s.encoder) {
+    throw awc::Error(where + ": the write was not started at the first step");
+  }
+  if (numPoints != s.numPoints) {
+    throw awc::Error(where + " has " + std::to_string(numPoints) + " points, the first step " +
+                     std::to_string(s.numPoints) + "; .awc files need the same mesh at every step" +
+                     (numPoints == 0 ? " (an empty step: is a file of the series missing?)" : ""));
+  }
+  if (const int64_t c = firstDifferentCell(s.cells, surface.cells); c >= 0) {
+    const std::string counts = surface.cells.numCells() == s.cells.numCells()
+      ? ""
+      : " (" + std::to_string(surface.cells.numCells()) + " cells, the first step " +
+        std::to_string(s.cells.numCells()) + ")";
+    throw awc::Error("connectivity changes at " + where + ": cell " + std::to_string(c) +
+                     " differs from the first step" + counts + "; .awc files need the same cells at every step");
+  }
+  std::vector<awc::DataArray> kept;
+  for (awc::DataArray& a : arrays) {
+    const auto f = std::find_if(s.fields.begin(), s.fields.end(), [&](const auto& g) { return sameArray(g, a); });
+    if (f == s.fields.end() || f->type != a.type || f->components != a.components) {
+      const awc::FieldInfo info = awc::fieldInfoOf(a);
+      if (s.extraWarned.insert(awc::describeArray(info)).second) {
+        vtkWarningMacro("AWC writer: " << awc::describeArray(info) << " at " << where
+                                       << (f == s.fields.end() ? " is not in the first step"
+                                                               : " changed its type or components")
+                                       << "; it is not written.");
+      }
+      continue;
+    }
+    kept.push_back(std::move(a));
+  }
+  for (const awc::FieldInfo& f : s.fields) {
+    const bool present = std::any_of(kept.begin(), kept.end(), [&](const auto& a) { return sameArray(f, a); });
+    if (!present && s.missingWarned.insert(awc::describeArray(f)).second) {
+      vtkWarningMacro("AWC writer: " << awc::describeArray(f) << " is missing from " << where
+                                     << "; readers show its previous values there.");
+    }
+  }
+  s.encoder->addFrame(time, positions.data(), kept);
+}
+
 int vtkAWCWriter::RequestData(vtkInformation* request, vtkInformationVector** inputVector,
                               vtkInformationVector*) {
   Internals& s = *this->Internal;
@@ -194,123 +355,12 @@ int vtkAWCWriter::RequestData(vtkInformation* request, vtkInformationVector** in
     }
     const awc_vtk::SurfaceCells surface = awc_vtk::surfaceCells(mesh);
     const std::vector<double> positions = awc_vtk::pointsAsDoubles(mesh->GetPoints());
-    const int64_t numPoints = int64_t(positions.size() / 3);
-
-    // The arrays to keep, with cell data following the kept cells.
-    std::vector<awc::DataArray> arrays;
     std::vector<std::string> skipped;
-    auto collect = [&](vtkFieldData* data, awc::Association association,
-                       vtkDataArraySelection* selection, const std::vector<int64_t>& tupleIds) {
-      for (int i = 0; i < data->GetNumberOfArrays(); ++i) {
-        vtkAbstractArray* array = data->GetAbstractArray(i);
-        const char* name = array->GetName();
-        if (this->ChooseArraysToWrite && (!name || !selection->ArrayIsEnabled(name))) {
-          continue;
-        }
-        awc::DataArray converted;
-        if (awc_vtk::toCodecArray(array, association, tupleIds, converted)) {
-          arrays.push_back(std::move(converted));
-        } else {
-          skipped.push_back(name ? name : "(unnamed)");
-        }
-      }
-    };
-    collect(mesh->GetPointData(), awc::Association::Point, s.pointSelection, {});
-    collect(mesh->GetCellData(), awc::Association::Cell, s.cellSelection, surface.sourceCell);
-
+    std::vector<awc::DataArray> arrays = this->CollectArrays(mesh, surface, skipped);
     if (step == 0) {
-      if (surface.cells.numCells() == 0) {
-        std::ostringstream m;
-        m << where << " has no polygons (" << surface.droppedVertexCells << " vertex and "
-          << surface.droppedLineCells << " line cells); .awc files store surfaces";
-        throw awc::Error(m.str());
-      }
-      if (surface.numStrips > 0) {
-        vtkWarningMacro("AWC writer: " << surface.numStrips << " triangle strip(s) written as "
-                                       << surface.stripTriangles << " triangles.");
-      }
-      if (surface.droppedVertexCells + surface.droppedLineCells > 0) {
-        vtkWarningMacro("AWC writer: " << surface.droppedVertexCells << " vertex and "
-                                       << surface.droppedLineCells
-                                       << " line cells are not part of a surface and are not written.");
-      }
-      if (!skipped.empty()) {
-        std::string names;
-        for (const std::string& n : skipped) {
-          names += (names.empty() ? "" : ", ") + n;
-        }
-        vtkWarningMacro("AWC writer: arrays that are not numeric or have no name are not written: " << names);
-      }
-
-      awc::EncoderOptions options;
-      options.rateMode = awc::RateMode(this->RateMode);
-      options.bitsPerVertex = this->BitsPerVertex;
-      options.targetError = this->TargetError;
-      options.frameMode = awc::FrameMode(this->FrameMode);
-      options.keyframeInterval = this->KeyframeInterval;
-      options.referenceBitsPerVertex = this->ReferenceBitsPerVertex;
-      options.transform.weights = this->Anisotropic ? awc::PredictorWeights::Anisotropic : awc::PredictorWeights::Isotropic;
-      options.parametricBits = this->ParametricBits;
-      if (this->LosslessArrays) {
-        options.arrays.mode = awc::FieldMode::Lossless;
-      } else {
-        options.arrays.mode = awc::FieldMode(this->ArrayErrorMode);
-        options.arrays.target = this->ArrayErrorTarget;
-        options.arrayCodings = parseArrayCodings(this->ArrayCodings);
-      }
-
-      for (const awc::DataArray& a : arrays) {
-        s.fields.push_back(awc::fieldInfoOf(a));
-      }
-      s.encoder.reset(new awc::Encoder);
-      s.encoder->open(this->FileName, positions.data(), numPoints, surface.cells, options, s.fields);
-      s.cells = surface.cells;
-      s.numPoints = numPoints;
-      s.encoder->addFrame(time, positions.data(), arrays);
+      this->StartSeries(where, time, surface, positions, arrays, skipped);
     } else {
-      if (!s.encoder) {
-        throw awc::Error(where + ": the write was not started at the first step");
-      }
-      if (numPoints != s.numPoints) {
-        throw awc::Error(where + " has " + std::to_string(numPoints) + " points, the first step " +
-                         std::to_string(s.numPoints) + "; .awc files need the same mesh at every step" +
-                         (numPoints == 0 ? " (an empty step: is a file of the series missing?)" : ""));
-      }
-      if (const int64_t c = firstDifferentCell(s.cells, surface.cells); c >= 0) {
-        const std::string counts = surface.cells.numCells() == s.cells.numCells()
-          ? ""
-          : " (" + std::to_string(surface.cells.numCells()) + " cells, the first step " +
-            std::to_string(s.cells.numCells()) + ")";
-        throw awc::Error("connectivity changes at " + where + ": cell " + std::to_string(c) +
-                         " differs from the first step" + counts +
-                         "; .awc files need the same cells at every step");
-      }
-      // The first step's arrays make the file's array list: an array that
-      // appears later has no place in it, one that goes missing keeps its
-      // last values.
-      std::vector<awc::DataArray> kept;
-      for (awc::DataArray& a : arrays) {
-        const auto f = std::find_if(s.fields.begin(), s.fields.end(), [&](const auto& g) { return sameArray(g, a); });
-        if (f == s.fields.end() || f->type != a.type || f->components != a.components) {
-          const awc::FieldInfo info = awc::fieldInfoOf(a);
-          if (s.extraWarned.insert(awc::describeArray(info)).second) {
-            vtkWarningMacro("AWC writer: " << awc::describeArray(info) << " at " << where
-                                           << (f == s.fields.end() ? " is not in the first step"
-                                                                   : " changed its type or components")
-                                           << "; it is not written.");
-          }
-          continue;
-        }
-        kept.push_back(std::move(a));
-      }
-      for (const awc::FieldInfo& f : s.fields) {
-        const bool present = std::any_of(kept.begin(), kept.end(), [&](const auto& a) { return sameArray(f, a); });
-        if (!present && s.missingWarned.insert(awc::describeArray(f)).second) {
-          vtkWarningMacro("AWC writer: " << awc::describeArray(f) << " is missing from " << where
-                                         << "; readers show its previous values there.");
-        }
-      }
-      s.encoder->addFrame(time, positions.data(), kept);
+      this->ContinueSeries(where, time, surface, positions, arrays);
     }
 
     s.next = step + 1;

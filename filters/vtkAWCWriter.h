@@ -31,8 +31,18 @@
 #include "vtkWriter.h"
 
 #include <memory>
+#include <string>
+#include <vector>
 
 class vtkDataArraySelection;
+class vtkPolyData;
+namespace awc {
+struct DataArray;
+struct EncoderOptions;
+}
+namespace awc_vtk {
+struct SurfaceCells;
+}
 
 class AWCFILTERS_EXPORT vtkAWCWriter : public vtkWriter {
 public:
@@ -143,21 +153,32 @@ protected:
   int FillInputPortInformation(int port, vtkInformation* info) override;
 
   void ReportWriteError(const std::string& message);
+  // RequestData's passes (vtkAWCWriter.cxx).
+  awc::EncoderOptions CodecOptions() const;
+  std::vector<awc::DataArray> CollectArrays(vtkPolyData* mesh, const awc_vtk::SurfaceCells& surface,
+                                            std::vector<std::string>& skipped);
+  void StartSeries(const std::string& where, double time, const awc_vtk::SurfaceCells& surface,
+                   const std::vector<double>& positions, std::vector<awc::DataArray>& arrays,
+                   const std::vector<std::string>& skipped);
+  void ContinueSeries(const std::string& where, double time, const awc_vtk::SurfaceCells& surface,
+                      const std::vector<double>& positions, std::vector<awc::DataArray>& arrays);
 
   char* FileName = nullptr;
   std::string ErrorMessage;
   bool WriteAllTimeSteps = true;
-  int RateMode = FIXED_BITS_PER_VERTEX;
-  double BitsPerVertex = 4.0;
-  double TargetError = 1e-4;
-  int FrameMode = P_FRAMES;
-  int KeyframeInterval = 32;
-  double ReferenceBitsPerVertex = 0.0;
-  bool Anisotropic = true;
-  int ParametricBits = 20;
+  // The codec's options; the constructor sets them from awc::EncoderOptions{}
+  // so the VTK class and the codec have one set of defaults.
+  int RateMode;
+  double BitsPerVertex;
+  double TargetError;
+  int FrameMode;
+  int KeyframeInterval;
+  double ReferenceBitsPerVertex;
+  bool Anisotropic;
+  int ParametricBits;
   bool ChooseArraysToWrite = false;
-  int ArrayErrorMode = RELATIVE_MAX;
-  double ArrayErrorTarget = 1e-3;
+  int ArrayErrorMode;
+  double ArrayErrorTarget;
   bool LosslessArrays = false;
   char* ArrayCodings = nullptr;
   int NumberOfWrittenFrames = 0;

@@ -134,6 +134,13 @@ int64_t snapToStep(const std::vector<double>& times, double t) {
 
 } // namespace
 
+static_assert(vtkAWCReader::FULL == int(awc::Budget::Full) &&
+                vtkAWCReader::BITS_PER_VERTEX == int(awc::Budget::BitsPerVertex) &&
+                vtkAWCReader::RELATIVE_RMSE == int(awc::Budget::RelativeRmse) &&
+                vtkAWCReader::KG_ERROR == int(awc::Budget::KGError) &&
+                vtkAWCReader::MAX_ERROR == int(awc::Budget::MaxError),
+              "vtkAWCReader::BudgetModes must match awc::Budget::Kind");
+
 vtkAWCReader::vtkAWCReader() : Internal(new Internals) {
   this->SetNumberOfInputPorts(0);
   // Toggling an array re-executes the reader, as for VTK's XML readers.

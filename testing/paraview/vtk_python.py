@@ -22,6 +22,27 @@ except ImportError as e:
     test.fail("cannot import awc_vtk (is build/python on PYTHONPATH?): %s" % e)
 
 
+# The writer proxy's XML defaults are the VTK class's, which come from the
+# codec's awc::EncoderOptions{}: one set of defaults, whichever layer a user
+# starts from (ParaView pushes the XML values onto the object).
+import xml.etree.ElementTree as ET  # noqa: E402
+xml_path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "plugin", "AWCWriter.xml")
+fresh = vtkAWCWriter()
+checked = 0
+for prop in ET.parse(xml_path).getroot().iter():
+    command, default = prop.get("command"), prop.get("default_values")
+    if default is None or command is None or not command.startswith("Set") or prop.get("information_only"):
+        continue
+    getter = getattr(fresh, "Get" + command[3:], None)
+    if getter is None or isinstance(getter(), str) or getter() is None:
+        continue
+    test.check(float(default) == float(getter()), "writer property %s: XML default %s, vtkAWCWriter default %r"
+               % (prop.get("name"), default, getter()))
+    checked += 1
+test.check(checked >= 10, "only %d writer defaults compared" % checked)
+del fresh
+
+
 class SheetSource(VTKPythonAlgorithmBase):
     """The generated sheet, one step per requested time."""
 

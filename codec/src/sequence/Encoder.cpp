@@ -50,6 +50,44 @@ void refuseDegenerateFirstFrame(const TriangleMesh& mesh, const double* X, doubl
                 " triangles have no area (the points lie on a line or coincide)" + advice);
 }
 
+// Options the codec cannot honour are refused with the value, before
+// anything is built or written.
+void validateOptions(const EncoderOptions& o) {
+  if (uint8_t(o.rateMode) > 3 || uint8_t(o.frameMode) > 1 || uint8_t(o.contexts) > 2)
+    throw Error("encoder options: unknown rate mode, frame mode or context model");
+  if (o.rateMode == RateMode::FixedBitsPerVertex && !(o.bitsPerVertex > 0 && o.bitsPerVertex <= 1024))
+    throw Error("encoder options: BitsPerVertex must be in (0, 1024], got " + std::to_string(o.bitsPerVertex));
+  if (o.rateMode != RateMode::FixedBitsPerVertex && !(o.targetError > 0 && std::isfinite(o.targetError)))
+    throw Error("encoder options: the target error must be positive and finite, got " + formatNumber(o.targetError));
+  if (o.keyframeInterval < 1)
+    throw Error("encoder options: KeyframeInterval must be at least 1, got " + std::to_string(o.keyframeInterval));
+  if (!(o.referenceBitsPerVertex >= 0) || !std::isfinite(o.referenceBitsPerVertex))
+    throw Error("encoder options: ReferenceBitsPerVertex must be >= 0, got " + formatNumber(o.referenceBitsPerVertex));
+  if (o.truncationPoints < 1 || o.truncationPoints > 64)
+    throw Error("encoder options: truncation points must be 1..64, got " + std::to_string(o.truncationPoints));
+  const TransformOptions& t = o.transform;
+  if (!(t.epsilonW > 0 && std::isfinite(t.epsilonW)) || !(t.sigmaW > 0 && std::isfinite(t.sigmaW)) ||
+      !(t.maxStencilMass >= 1 && std::isfinite(t.maxStencilMass)) || uint8_t(t.normalization) > 2 ||
+      uint8_t(t.weights) > 1)
+    throw Error("encoder options: predictor options out of range (epsilon " + formatNumber(t.epsilonW) + ", sigma " +
+                formatNumber(t.sigmaW) + ", stencil mass cap " + formatNumber(t.maxStencilMass) + ")");
+  validateFieldCoding(o.arrays, "encoder options: default array coding");
+  for (const NamedFieldCoding& n : o.arrayCodings) validateFieldCoding(n.coding, "encoder options: array '" + n.name + "'");
+  if (o.parametricBits < 8 || o.parametricBits > 30)
+    throw Error("encoder options: ParametricBits must be 8..30, got " + std::to_string(o.parametricBits));
+}
+
+// RMS distance of the vertices to their centroid: the unit of KG errors,
+// stored per frame for the reader.
+double frameSpread(const double* X, int64_t V) {
+  double c[3] = {0, 0, 0}, sp = 0;
+  for (int64_t v = 0; v < V; ++v)
+    for (int k = 0; k < 3; ++k) c[k] += X[3 * v + k] / double(V);
+  for (int64_t v = 0; v < V; ++v)
+    for (int k = 0; k < 3; ++k) sp += (X[3 * v + k] - c[k]) * (X[3 * v + k] - c[k]);
+  return std::sqrt(sp / double(V));
+}
+
 } // namespace
 
 FieldCoding codingFor(const EncoderOptions& o, const FieldInfo& f) {
@@ -92,6 +130,13 @@ struct Encoder::Impl {
   bool meets(const FrameError& e, double spread) const {
     return meetsTarget(options.rateMode, options.targetError, e.rmse, e.maxError, spread, header.diagonal);
   }
+  void checkFrame(size_t index, double time, const double* X, const std::vector<DataArray>& arrays,
+                  const std::string& where);
+  std::vector<uint8_t> chooseStream(const double* X, FrameRecord& rec, const std::string& where);
+  void measureCuts(const double* X, const std::vector<uint8_t>& stream, FrameRecord& rec,
+                   std::vector<double>& refValues);
+  void recordStats(const FrameRecord& rec);
+  void encodeFields(bool intra, FrameRecord& rec, std::vector<uint8_t>& payload, const std::string& where);
 };
 
 Encoder::Encoder() : impl_(new Impl) {}
@@ -101,25 +146,8 @@ void Encoder::open(const std::string& path, const double* firstFrame, int64_t nu
                    const EncoderOptions& options, const std::vector<FieldInfo>& fields) {
   Impl& s = *impl_;
   if (s.writer) throw Error("encoder: already open");
+  validateOptions(options);
   const EncoderOptions& o = options;
-  if (o.rateMode == RateMode::FixedBitsPerVertex && !(o.bitsPerVertex > 0 && o.bitsPerVertex <= 1024))
-    throw Error("encoder options: BitsPerVertex must be in (0, 1024], got " + std::to_string(o.bitsPerVertex));
-  if (o.rateMode != RateMode::FixedBitsPerVertex && !(o.targetError > 0 && std::isfinite(o.targetError)))
-    throw Error("encoder options: the target error must be positive and finite, got " + formatNumber(o.targetError));
-  if (o.keyframeInterval < 1)
-    throw Error("encoder options: KeyframeInterval must be at least 1, got " + std::to_string(o.keyframeInterval));
-  if (!(o.referenceBitsPerVertex >= 0) || !std::isfinite(o.referenceBitsPerVertex))
-    throw Error("encoder options: ReferenceBitsPerVertex must be >= 0, got " + formatNumber(o.referenceBitsPerVertex));
-  if (o.truncationPoints < 1 || o.truncationPoints > 64)
-    throw Error("encoder options: truncation points must be 1..64, got " + std::to_string(o.truncationPoints));
-  const TransformOptions& t = o.transform;
-  if (!(t.epsilonW > 0 && std::isfinite(t.epsilonW)) || !(t.sigmaW > 0 && std::isfinite(t.sigmaW)) ||
-      !(t.maxStencilMass >= 1 && std::isfinite(t.maxStencilMass)) || uint8_t(t.normalization) > 2 ||
-      uint8_t(t.weights) > 1)
-    throw Error("encoder options: predictor options out of range (epsilon " + formatNumber(t.epsilonW) + ", sigma " +
-                formatNumber(t.sigmaW) + ", stencil mass cap " + formatNumber(t.maxStencilMass) + ")");
-  validateFieldCoding(o.arrays, "encoder options: default array coding");
-  for (const NamedFieldCoding& n : o.arrayCodings) validateFieldCoding(n.coding, "encoder options: array '" + n.name + "'");
   s.options = o;
   s.V = numPoints;
 
@@ -211,89 +239,78 @@ void Encoder::open(const std::string& path, const double* firstFrame, int64_t nu
   }
 }
 
-void Encoder::addFrame(double time, const double* X, const std::vector<DataArray>& arrays) {
-  Impl& s = *impl_;
-  if (!s.writer || s.finished) throw Error("encoder: addFrame() needs an open encoder");
-  const size_t index = s.records.size();
-  const std::string where = s.where(index, time);
+// addFrame's passes, in order: checkFrame, (analysis), chooseStream,
+// measureCuts, recordStats, (reference), encodeFields.
+
+void Encoder::Impl::checkFrame(size_t index, double time, const double* X, const std::vector<DataArray>& arrays,
+                               const std::string& where) {
   if (!std::isfinite(time)) throw Error(where + ": time value is not finite");
-  if (index > 0 && !(time > s.records.back().time))
-    throw Error(where + ": time values must increase (previous " + formatNumber(s.records.back().time) + ")");
-  for (int64_t i = 0; i < 3 * s.V; ++i)
+  if (index > 0 && !(time > records.back().time))
+    throw Error(where + ": time values must increase (previous " + formatNumber(records.back().time) + ")");
+  for (int64_t i = 0; i < 3 * V; ++i)
     if (!std::isfinite(X[i])) throw Error(where + ": vertex " + std::to_string(i / 3) + " has a non-finite coordinate");
   // Every array must be a declared field, at most once; the first frame
   // carries them all.
-  const std::vector<FieldInfo>& table = s.header.fields;
-  s.frameArrays.assign(table.size(), nullptr);
+  const std::vector<FieldInfo>& table = header.fields;
+  frameArrays.assign(table.size(), nullptr);
   for (const DataArray& a : arrays) {
-    validateArray(a, s.V, s.numCells, where);
+    validateArray(a, V, numCells, where);
     size_t k = 0;
     while (k < table.size() && !(table[k].name == a.name && table[k].association == a.association)) ++k;
     const std::string what = where + ": " + describeArray(fieldInfoOf(a));
     if (k == table.size()) throw Error(what + " was not declared when the file was opened");
-    if (s.frameArrays[k]) throw Error(what + " is given twice");
+    if (frameArrays[k]) throw Error(what + " is given twice");
     if (a.type != table[k].type || a.components != table[k].components)
       throw Error(what + " changed its type or component count");
-    s.frameArrays[k] = &a;
+    frameArrays[k] = &a;
   }
   if (index == 0)
     for (size_t k = 0; k < table.size(); ++k)
-      if (!s.frameArrays[k]) throw Error(where + ": " + describeArray(table[k]) + " is missing from the first frame");
+      if (!frameArrays[k]) throw Error(where + ": " + describeArray(table[k]) + " is missing from the first frame");
+}
 
-  const EncoderOptions& o = s.options;
-  SequenceModel& m = s.model;
-  m.transform.analyze(X, s.base.data(), s.det.data());
-  const bool intra = o.frameMode == FrameMode::IOnly || index % size_t(o.keyframeInterval) == 0;
-  if (intra) {
-    s.chain.restart(m);
-  }
-  m.toCoefficients(s.base.data(), s.det.data(), s.chain.base(), s.chain.detail(), s.coef.data());
-
-  FrameRecord rec;
-  rec.time = time;
-  rec.type = intra ? FrameType::I : FrameType::P;
-  rec.reference = intra ? -1 : int64_t(index) - 1;
-  {
-    // RMS distance to the centroid, for KG targets and the reader.
-    double c[3] = {0, 0, 0}, sp = 0;
-    for (int64_t v = 0; v < s.V; ++v)
-      for (int k = 0; k < 3; ++k) c[k] += X[3 * v + k] / double(s.V);
-    for (int64_t v = 0; v < s.V; ++v)
-      for (int k = 0; k < 3; ++k) sp += (X[3 * v + k] - c[k]) * (X[3 * v + k] - c[k]);
-    rec.spread = float(std::sqrt(sp / double(s.V)));
-  }
-
+// The frame's coefficients (coef) coded and cut to the rate: at a fixed
+// rate the coder stops at the budget; under a target, the least bytes that
+// meet it, by bisection over cuts of the whole stream.
+std::vector<uint8_t> Encoder::Impl::chooseStream(const double* X, FrameRecord& rec, const std::string& where) {
+  const EncoderOptions& o = options;
   const bool fixed = o.rateMode == RateMode::FixedBitsPerVertex;
   std::vector<uint8_t> stream =
-      BitplaneEncoder::encode(s.coef.data(), m.layout, rec.maxAbs, fixed ? s.bytesFor(o.bitsPerVertex) : SIZE_MAX);
-
+      BitplaneEncoder::encode(coef.data(), model.layout, rec.maxAbs, fixed ? bytesFor(o.bitsPerVertex) : SIZE_MAX);
+  if (fixed) return stream;
   auto errorAt = [&](size_t cut) {
-    BitplaneDecoder::decode(stream.data(), cut, rec.maxAbs, m.layout, s.values.data());
-    return frameError(X, s.reconstruct(s.values.data()).data(), s.V);
+    BitplaneDecoder::decode(stream.data(), cut, rec.maxAbs, model.layout, values.data());
+    return frameError(X, reconstruct(values.data()).data(), V);
   };
-  if (!fixed) {
-    // The least bytes that meet the target: the full stream must; then
-    // bisection keeps `hi` a verified cut, so the result always meets it.
-    size_t hi = stream.size(), lo = 0;
-    if (!s.meets(errorAt(hi), rec.spread))
-      throw Error(where + ": the target error " + std::to_string(o.targetError) +
-                  " is below what 31-bit coefficients can reach");
-    while (hi - lo > 1) {
-      const size_t mid = lo + (hi - lo) / 2;
-      if (s.meets(errorAt(mid), rec.spread)) hi = mid;
-      else lo = mid;
-    }
-    if (s.meets(errorAt(lo), rec.spread)) hi = lo;
-    stream.resize(hi);
+  // The full stream must meet the target; bisection keeps `hi` a verified
+  // cut, so the result always meets it.
+  size_t hi = stream.size(), lo = 0;
+  if (!meets(errorAt(hi), rec.spread))
+    throw Error(where + ": the target error " + formatNumber(o.targetError) +
+                " is below what 31-bit coefficients can reach");
+  while (hi - lo > 1) {
+    const size_t mid = lo + (hi - lo) / 2;
+    if (meets(errorAt(mid), rec.spread)) hi = mid;
+    else lo = mid;
   }
-  rec.geometryBytes = uint32_t(stream.size());
-  const size_t refCut =
-      o.referenceBitsPerVertex > 0 ? std::min(stream.size(), s.bytesFor(o.referenceBitsPerVertex)) : stream.size();
-  rec.referenceBytes = uint32_t(refCut);
+  if (meets(errorAt(lo), rec.spread)) hi = lo;
+  stream.resize(hi);
+  return stream;
+}
 
-  // Truncation table: stored size, then down by sqrt(2) per point.
+// The truncation table (stored size, then down by sqrt(2) per point, and
+// the reference cut) with the errors measured at each cut, in one decoding
+// pass; refValues receives the coefficients at the reference cut, values
+// those of the whole stream.
+void Encoder::Impl::measureCuts(const double* X, const std::vector<uint8_t>& stream, FrameRecord& rec,
+                                std::vector<double>& refValues) {
+  const size_t refCut = options.referenceBitsPerVertex > 0
+                          ? std::min(stream.size(), bytesFor(options.referenceBitsPerVertex))
+                          : stream.size();
+  rec.geometryBytes = uint32_t(stream.size());
+  rec.referenceBytes = uint32_t(refCut);
   std::vector<size_t> cuts;
-  for (int k = 0; k < o.truncationPoints; ++k) {
+  for (int k = 0; k < options.truncationPoints; ++k) {
     const size_t c = size_t(std::llround(double(stream.size()) * std::pow(0.5, 0.5 * k)));
     if (c < 8 && k > 0) break;
     cuts.push_back(c);
@@ -301,40 +318,73 @@ void Encoder::addFrame(double time, const double* X, const std::vector<DataArray
   cuts.push_back(refCut);
   std::sort(cuts.begin(), cuts.end());
   cuts.erase(std::unique(cuts.begin(), cuts.end()), cuts.end());
-  std::vector<double> refValues(m.numCoefficients());
-  BitplaneDecoder::decode(stream.data(), stream.size(), rec.maxAbs, m.layout, s.values.data(), cuts,
+  const size_t n = model.numCoefficients();
+  refValues.assign(n, 0.0);
+  BitplaneDecoder::decode(stream.data(), stream.size(), rec.maxAbs, model.layout, values.data(), cuts,
                           [&](size_t k, const double* v) {
-                            if (cuts[k] == refCut) std::copy(v, v + m.numCoefficients(), refValues.begin());
-                            const FrameError e =
-                                frameError(X, s.reconstruct(v).data(), s.V);
+                            if (cuts[k] == refCut) std::copy(v, v + n, refValues.begin());
+                            const FrameError e = frameError(X, reconstruct(v).data(), V);
                             rec.table.push_back({uint32_t(cuts[k]), float(e.rmse), float(e.maxError)});
                           });
-  // s.values now holds what the whole stored stream decodes to.
-  rec.coefficientChecksum = valueChecksum(s.values.data(), m.numCoefficients());
+  rec.coefficientChecksum = valueChecksum(values.data(), n);
+}
+
+void Encoder::Impl::recordStats(const FrameRecord& rec) {
   const TruncationPoint& full = rec.table.back();
   EncodedFrameStats fs;
-  fs.time = time;
-  fs.type = intra ? 'I' : 'P';
+  fs.time = rec.time;
+  fs.type = rec.type == FrameType::I ? 'I' : 'P';
   fs.geometryBytes = rec.geometryBytes;
-  fs.rmse = full.rmse / s.header.diagonal;
-  fs.maxError = full.maxError / s.header.diagonal;
+  fs.rmse = full.rmse / header.diagonal;
+  fs.maxError = full.maxError / header.diagonal;
   fs.kg = rec.spread > 0 ? 100.0 * full.rmse / rec.spread : 0;
-  s.stats.frames.push_back(fs);
+  stats.frames.push_back(fs);
+}
 
-  // Closed loop: the next P-frame refers to this frame at the reference cut.
-  s.chain.advance(m, refValues.data());
-
-  rec.geometryCrc = crc32(stream.data(), stream.size());
-  std::vector<uint8_t> payload = std::move(stream);
+// Each declared array's entry, appended to the payload in field order.
+void Encoder::Impl::encodeFields(bool intra, FrameRecord& rec, std::vector<uint8_t>& payload,
+                                 const std::string& where) {
+  const std::vector<FieldInfo>& table = header.fields;
   for (size_t k = 0; k < table.size(); ++k) {
-    const FieldEntry e = s.fieldEncoders[k].encode(s.frameArrays[k], intra, payload, where + ": " + describeArray(table[k]));
+    const FieldEntry e = fieldEncoders[k].encode(frameArrays[k], intra, payload, where + ": " + describeArray(table[k]));
     rec.fields.push_back(e);
-    EncodedFieldStats& fs = s.stats.fields[k];
+    EncodedFieldStats& fs = stats.fields[k];
     fs.bytes += e.size;
     (e.kind == FieldEntry::Unchanged ? fs.unchangedFrames : e.lossy() ? fs.lossyFrames : fs.losslessFrames) += 1;
     fs.maxError = std::max(fs.maxError, double(e.maxError));
     fs.maxBound = std::max(fs.maxBound, double(e.bound));
   }
+}
+
+void Encoder::addFrame(double time, const double* X, const std::vector<DataArray>& arrays) {
+  Impl& s = *impl_;
+  if (!s.writer || s.finished) throw Error("encoder: addFrame() needs an open encoder");
+  const size_t index = s.records.size();
+  const std::string where = s.where(index, time);
+  s.checkFrame(index, time, X, arrays, where);
+
+  // Analysis, and the coefficients as differences to the reference.
+  SequenceModel& m = s.model;
+  m.transform.analyze(X, s.base.data(), s.det.data());
+  const bool intra = s.options.frameMode == FrameMode::IOnly || index % size_t(s.options.keyframeInterval) == 0;
+  if (intra) s.chain.restart(m);
+  m.toCoefficients(s.base.data(), s.det.data(), s.chain.base(), s.chain.detail(), s.coef.data());
+
+  FrameRecord rec;
+  rec.time = time;
+  rec.type = intra ? FrameType::I : FrameType::P;
+  rec.reference = intra ? -1 : int64_t(index) - 1;
+  rec.spread = float(frameSpread(X, s.V));
+  std::vector<uint8_t> stream = s.chooseStream(X, rec, where);
+  std::vector<double> refValues;
+  s.measureCuts(X, stream, rec, refValues);
+  s.recordStats(rec);
+  // Closed loop: the next P-frame refers to this frame at the reference cut.
+  s.chain.advance(m, refValues.data());
+
+  rec.geometryCrc = crc32(stream.data(), stream.size());
+  std::vector<uint8_t> payload = std::move(stream);
+  s.encodeFields(intra, rec, payload, where);
   rec.payloadSize = payload.size();
   rec.offset = s.writer->writeSection("FRAM", payload);
   s.records.push_back(std::move(rec));
