@@ -13,6 +13,11 @@ if(TARGET awc_testing_vtk)
   target_link_libraries(awc_series_benchmark PRIVATE AWC::awc awc_testing_vtk)
 endif()
 
+# The cost of the index's value checksums (no VTK needed).
+add_executable(awc_integrity_benchmark IntegrityBenchmark.cpp ${PROJECT_SOURCE_DIR}/testing/codec/MeshFixtures.cpp)
+target_include_directories(awc_integrity_benchmark PRIVATE ${PROJECT_SOURCE_DIR}/testing/codec)
+target_link_libraries(awc_integrity_benchmark PRIVATE AWC::awc awc_internal)
+
 # Smoke test of the benchmark command itself (a benchmark that no longer
 # runs is found here, not when someone needs its numbers): the simulated
 # ball, AWC at 1 and 4 bpv, the peers but Draco, no timing asserted;
