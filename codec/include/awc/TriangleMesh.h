@@ -84,7 +84,10 @@ public:
   double boundingBoxDiagonal() const;
 
 private:
-  void finalize();  // adjacency checks, orientation, flags, components
+  void finalize();  // adjacency checks, orientation, flags, components: the passes below
+  std::vector<int32_t> edgeAdjacency();
+  std::vector<int32_t> orientComponents(std::vector<int32_t>& across);
+  void classifyVertices(const std::vector<int32_t>& across, const std::vector<int32_t>& triComponent);
 
   std::vector<double> positions_;
   std::vector<int32_t> triangles_;

@@ -1,16 +1,18 @@
-// The .awc container (DESIGN 3): a 16-byte file header (magic, major and
-// minor version), then sections -- tag, length, payload, CRC-32 of the
-// payload -- and a 16-byte trailer pointing at the frame index.
+// The .awc container (docs/FORMAT.md is normative): a 16-byte file header
+// (magic, major and minor version), then sections -- tag, length, payload,
+// CRC-32 of the payload -- and a 16-byte trailer pointing at the frame index.
 //
 //   header | HEAD | STAT | FRAM ... FRAM | INDX | trailer
 //
-// HEAD: counts, frame-0 bounds and every encoder option.  STAT: the static
-// part (cells, quad diagonals, per spatial block its coded parametric frame
-// and hierarchy record, static arrays).  FRAM: one frame's geometry stream
-// and its lossless arrays.  INDX: per frame time, offset, sizes, type,
-// reference, scale and truncation table, so a reader needs header and index
-// only to know the whole sequence.  A reader skips sections it does not know
-// (newer minor version) and refuses a newer major version.
+// HEAD: counts, frame-0 bounds, every encoder option (the predictor's too)
+// and the field table.  STAT: the static part (cells, quad diagonals, the
+// coded parametric frame and hierarchy record).  FRAM: one frame's geometry
+// stream, then each array's entry (lossy or lossless) in field order.
+// INDX: per frame time, offset, sizes, type, reference, scale, truncation
+// table, CRCs of the parts and the checksum of the decoded coefficients, so
+// a reader needs header and index only to know the whole sequence.  A
+// reader skips sections it does not know (newer minor version) and refuses
+// a newer major version.
 #pragma once
 
 #include "sequence/FieldCoder.h"

@@ -162,9 +162,16 @@ double TriangleMesh::boundingBoxDiagonal() const {
 }
 
 void TriangleMesh::finalize() {
+  std::vector<int32_t> across = edgeAdjacency();
+  const std::vector<int32_t> triComponent = orientComponents(across);
+  classifyVertices(across, triComponent);
+}
+
+// Triangle adjacency across each slot (-1: boundary), boundary vertices
+// flagged; a non-manifold edge is refused.
+std::vector<int32_t> TriangleMesh::edgeAdjacency() {
   const int32_t V = numVertices();
   const int32_t T = numTriangles();
-
   // Sorting edge uses by key groups the (at most two) triangles of each edge.
   std::vector<EdgeUse> uses(size_t(T) * 3);
   for (int32_t t = 0; t < T; ++t)
@@ -197,10 +204,15 @@ void TriangleMesh::finalize() {
     }
     i = j;
   }
+  return across;
+}
 
-  // Orient every component consistently by a breadth-first walk from its
-  // lowest triangle; an edge used twice in one direction after the walk means
-  // the component is not orientable.
+// Orients every component consistently by a breadth-first walk from its
+// lowest triangle (across follows the swapped slots); an edge used twice in
+// one direction after the walk means the component is not orientable.
+// Returns each triangle's component.
+std::vector<int32_t> TriangleMesh::orientComponents(std::vector<int32_t>& across) {
+  const int32_t T = numTriangles();
   std::vector<int32_t> triComponent(static_cast<size_t>(T), -1);
   std::vector<int32_t> queue;
   queue.reserve(size_t(T));
@@ -241,9 +253,16 @@ void TriangleMesh::finalize() {
     }
   }
   diagnostics_.components = numComponents;
+  return triComponent;
+}
 
-  // Vertex fans: a manifold vertex's triangles are connected through edges
-  // at that vertex.  Count the fans with a union-find over its triangles.
+// Per vertex: its component, and whether it is isolated (in no triangle)
+// or non-manifold (its triangles form more than one fan: a manifold
+// vertex's triangles are connected through edges at that vertex; fans are
+// counted with a union-find over its triangles).
+void TriangleMesh::classifyVertices(const std::vector<int32_t>& across, const std::vector<int32_t>& triComponent) {
+  const int32_t V = numVertices();
+  const int32_t T = numTriangles();
   std::vector<int32_t> vtOffsets(size_t(V) + 1, 0), vtList(size_t(T) * 3);
   for (int32_t x : triangles_) ++vtOffsets[size_t(x) + 1];
   std::partial_sum(vtOffsets.begin(), vtOffsets.end(), vtOffsets.begin());
