@@ -258,11 +258,61 @@ void decodePasses(const uint8_t* data, size_t size, double maxAbs, const Bitplan
     }
   };
   auto takeSnapshots = [&](bool atEnd) { takeSnapshotsAt(atEnd, dec.position()); };
+
+  // Significance pass over one flagged block of group g: each coefficient
+  // not yet significant sends whether it becomes so, its plane and its sign.
+  // False when the stream ends.
+  auto significancePass = [&](const Group& g, int kind, size_t i0, size_t i1) {
+    for (size_t i = i0; i < i1; ++i) {
+      if (w.low[i] != 31) continue;
+      int sig = 0, s = 0;
+      uint32_t sign = 0;
+      // Significance, plane and sign arrive together for reconstruction:
+      // a cut inside them leaves the coefficient insignificant.
+      const int which = significanceModel(layout, i, [&](size_t j) { return w.low[j] != 31; });
+      if (!dec.decodeBit(w.models.at(ctx[i], which + kind), sig)) return false;
+      if (sig) {
+        if (!decodeOffset(dec, w.models, ctx[i], g, s)) return false;
+        // A cut that ends before the sign leaves this coefficient out.
+        if constexpr (Snapping) takeSnapshotsAt(false, dec.position());
+        if (!dec.decodeBypassBit(sign)) return false;
+        const int m = g.lo + s - 1;
+        w.mag[i] = 1u << m;
+        w.low[i] = int8_t(m);
+        w.negative[i] = uint8_t(sign);
+        w.sigList.push_back(uint32_t(i));
+      }
+      if constexpr (Snapping) takeSnapshots(false);
+    }
+    // Only a flagged block can have changed: the others keep their state
+    // (this loop over every block of every group was a fifth of decoding).
+    bool allSig = true;
+    for (size_t i = i0; i < i1; ++i) allSig &= w.low[i] != 31;
+    w.blockDone[i0 / kBlock] = allSig;
+    return true;
+  };
+
+  // Refinement pass of group g: one raw bit per plane for every coefficient
+  // significant above it.  False when the stream ends.
+  auto refinementPass = [&](const Group& g) {
+    for (int p = g.hi; p >= g.lo; --p)
+      for (uint32_t i : w.sigList) {
+        if (w.low[i] <= p) continue;  // msb at or below p: nothing to refine
+        uint32_t bit = 0;
+        if (!dec.decodeBypassBit(bit)) return false;
+        w.mag[i] |= bit << p;
+        w.low[i] = int8_t(p);
+        if constexpr (Snapping) takeSnapshots(false);
+      }
+    return true;
+  };
+
   if constexpr (Snapping) takeSnapshots(false);
   bool done = dec.exhausted();
   for (const Group& g : groups()) {
     if (done) break;
     const int kind = g.kind();
+    // Block flags (in super-blocks of kSuper), then the flagged blocks.
     for (size_t b = 0; b < numBlocks && !done; ++b) {
       if (b % kSuper == 0) {
         if (superBlockDone(w.blockDone, b)) {
@@ -288,56 +338,9 @@ void decodePasses(const uint8_t* data, size_t size, double maxAbs, const Bitplan
         break;
       }
       if constexpr (Snapping) takeSnapshots(false);
-      if (any) {
-        for (size_t i = i0; i < i1; ++i) {
-          if (w.low[i] != 31) continue;
-          int sig = 0, s = 0;
-          uint32_t sign = 0;
-          // Significance, plane and sign arrive together for reconstruction:
-          // a cut inside them leaves the coefficient insignificant.
-          const int which = significanceModel(layout, i, [&](size_t j) { return w.low[j] != 31; });
-          if (!dec.decodeBit(w.models.at(ctx[i], which + kind), sig)) {
-            done = true;
-            break;
-          }
-          if (sig) {
-            if (!decodeOffset(dec, w.models, ctx[i], g, s)) {
-              done = true;
-              break;
-            }
-            // A cut that ends before the sign leaves this coefficient out.
-            if constexpr (Snapping) takeSnapshotsAt(false, dec.position());
-            if (!dec.decodeBypassBit(sign)) {
-              done = true;
-              break;
-            }
-            const int m = g.lo + s - 1;
-            w.mag[i] = 1u << m;
-            w.low[i] = int8_t(m);
-            w.negative[i] = uint8_t(sign);
-            w.sigList.push_back(uint32_t(i));
-          }
-          if constexpr (Snapping) takeSnapshots(false);
-        }
-        // Only a flagged block can have changed: the others keep their state
-        // (this loop over every block of every group was a fifth of decoding).
-        bool allSig = true;
-        for (size_t i = i0; i < i1; ++i) allSig &= w.low[i] != 31;
-        w.blockDone[b] = allSig;
-      }
+      if (any && !significancePass(g, kind, i0, i1)) done = true;
     }
-    for (int p = g.hi; p >= g.lo && !done; --p)
-      for (uint32_t i : w.sigList) {
-        if (w.low[i] <= p) continue;  // msb at or below p: nothing to refine
-        uint32_t bit = 0;
-        if (!dec.decodeBypassBit(bit)) {
-          done = true;
-          break;
-        }
-        w.mag[i] |= bit << p;
-        w.low[i] = int8_t(p);
-        if constexpr (Snapping) takeSnapshots(false);
-      }
+    if (!done && !refinementPass(g)) done = true;
   }
   if constexpr (Snapping) takeSnapshots(true);
   reconstruct(values);
