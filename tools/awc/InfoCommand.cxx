@@ -166,7 +166,8 @@ int infoCommand(const std::vector<std::string>& args) {
     const awc::EncoderOptions& o = d.options();
     char rate[128];
     std::printf("file           %s (%llu bytes)\n", positional[0].c_str(), (unsigned long long)d.fileBytes());
-    std::printf("frames         %lld (t = %g .. %g), %lld I + %lld P\n", (long long)n, t.front(), t.back(),
+    std::printf("frames         %lld (t = %s .. %s), %lld I + %lld P\n", (long long)n,
+                awc::formatNumber(t.front()).c_str(), awc::formatNumber(t.back()).c_str(),
                 (long long)iFrames, (long long)(n - iFrames));
     std::printf("points         %lld\ncells          %lld\n", (long long)V, (long long)d.numCells());
     std::printf("diagonal       %g (of the first frame's bounding box)\n", d.diagonal());
@@ -208,7 +209,8 @@ int infoCommand(const std::vector<std::string>& args) {
     std::printf("\n");
     awc::DecodedFrame f;
     for (int64_t i = 0; i < n; ++i) {
-      std::printf("%6lld %14.6g %4c %11.3f %14.3f", (long long)i, t[size_t(i)], d.frameType(i),
+      // Times as every message shows them (awc::formatNumber: exact, shortest).
+      std::printf("%6lld %14s %4c %11.3f %14.3f", (long long)i, awc::formatNumber(t[size_t(i)]).c_str(), d.frameType(i),
                   d.storedBitsPerVertex(i), d.referenceBitsPerVertex(i));
       if (bounds) {
         d.frame(i, awc::Budget{}, f);
