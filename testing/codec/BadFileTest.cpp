@@ -157,3 +157,71 @@ TEST(BadFile, ADegenerateFirstFrameIsRefused) {
   }
   EXPECT_FALSE(std::ifstream(dir.file("x.awc")).good()) << "a refused encode left a file";
 }
+
+// What the encoder accepts, a reader must read back: options and values the
+// file cannot store are refused at open/addFrame with the value, never
+// written into a file the reader then refuses (found by the encoder fuzzer,
+// testing/fuzz/corpus/encoder/).
+TEST(BadFile, TheEncoderRefusesWhatTheFileCannotHold) {
+  awc_test::TempDir dir;
+  const auto s = awc_test::wavingCloth(6, 5, 2);
+  auto refused = [&](const awc::EncoderOptions& o, const std::vector<awc::FieldInfo>& fields, const char* expected) {
+    awc::Encoder e;
+    try {
+      e.open(dir.file("x.awc"), s.frames[0].data(), s.mesh.numPoints(), s.mesh.cells, o, fields);
+      ADD_FAILURE() << "accepted; expected an error with '" << expected << "'";
+    } catch (const awc::Error& err) {
+      EXPECT_NE(std::string(err.what()).find(expected), std::string::npos) << err.what();
+    }
+  };
+  awc::EncoderOptions o;
+  o.rateMode = awc::RateMode::RelativeRmse;
+  o.bitsPerVertex = NAN;  // unused by the mode, stored all the same
+  refused(o, {}, "nan");
+  o = {};
+  o.hierarchy.edgeLengthCapFactor = NAN;
+  refused(o, {}, "hierarchy option");
+  o = {};
+  o.arrays = {awc::FieldMode::Lossless, NAN};
+  refused(o, {}, "finite");
+  o = {};
+  o.arrays = {awc::FieldMode::RelativeMax, 2.0};
+  refused(o, {}, "at most 1, got 2");
+  o = {};
+  o.arrays = {awc::FieldMode::AbsoluteMax, 1e300};
+  refused(o, {}, "1e+300");
+  awc::FieldInfo bad{"b", awc::Association(7), awc::ValueType::Float32, 1, {}};
+  refused({}, {bad}, "unknown association or value type");
+  bad = {"b", awc::Association::Point, awc::ValueType(42), 1, {}};
+  refused({}, {bad}, "unknown association or value type");
+
+  // Coordinates whose errors float32 cannot hold.
+  awc::Encoder e;
+  std::vector<double> far = s.frames[0];
+  far[5] = 1e300;
+  e.open(dir.file("far.awc"), s.frames[0].data(), s.mesh.numPoints(), s.mesh.cells);
+  try {
+    e.addFrame(0.0, far.data());
+    ADD_FAILURE() << "a coordinate of 1e300 was accepted";
+  } catch (const awc::Error& err) {
+    EXPECT_NE(std::string(err.what()).find("1e+300"), std::string::npos) << err.what();
+  }
+}
+
+// A float array whose range float32 cannot store is kept exactly instead.
+TEST(BadFile, AnArrayBeyondFloat32RangeIsStoredExactly) {
+  awc_test::TempDir dir;
+  const auto s = awc_test::wavingCloth(6, 5, 2);
+  const int64_t V = s.mesh.numPoints();
+  std::vector<double> values(static_cast<size_t>(V), 0.0);
+  for (size_t k = 0; k < values.size(); ++k) values[k] = (k % 2 ? 1e308 : -1e308) * double(k) / double(V);
+  awc::DataArray a{"huge", awc::Association::Point, awc::ValueType::Float64, 1, V, {}};
+  a.bytes.assign(reinterpret_cast<uint8_t*>(values.data()), reinterpret_cast<uint8_t*>(values.data() + values.size()));
+  awc::Encoder e;
+  e.open(dir.file("huge.awc"), s.frames[0].data(), V, s.mesh.cells, {}, {awc::fieldInfoOf(a)});
+  for (size_t f = 0; f < s.frames.size(); ++f) e.addFrame(s.times[f], s.frames[f].data(), {a});
+  e.finish();
+  awc::Decoder d;
+  d.open(dir.file("huge.awc"));
+  for (int64_t i = 0; i < d.numFrames(); ++i) EXPECT_EQ(d.frame(i).arrays.at(0).bytes, a.bytes) << "frame " << i;
+}

@@ -55,6 +55,8 @@ std::vector<uint8_t> readBits(ByteReader& r, size_t maxCount) {
 }
 
 void validateArray(const DataArray& a, int64_t numPoints, int64_t numCells, const std::string& where) {
+  if (uint8_t(a.association) > uint8_t(Association::Cell) || uint8_t(a.type) > uint8_t(ValueType::Float64))
+    throw Error(where + ": array '" + a.name + "' has an unknown association or value type");
   const int64_t expect = a.association == Association::Point ? numPoints : numCells;
   if (a.name.empty()) throw Error(where + ": an array has no name");
   if (a.components < 1 || a.components > 1024)

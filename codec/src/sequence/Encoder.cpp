@@ -25,6 +25,8 @@
 namespace awc {
 namespace {
 
+constexpr double kMaxCoordinate = 1e36;
+
 // The first frame is the parametric frame: the hierarchy, the predictor's
 // weights and the local frames of every later frame come from its shape.
 // A frame whose points coincide (or lie on a line) has none, and every later
@@ -55,6 +57,17 @@ void refuseDegenerateFirstFrame(const TriangleMesh& mesh, const double* X, doubl
 void validateOptions(const EncoderOptions& o) {
   if (uint8_t(o.rateMode) > 3 || uint8_t(o.frameMode) > 1 || uint8_t(o.contexts) > 2)
     throw Error("encoder options: unknown rate mode, frame mode or context model");
+  // Every option is stored in HEAD, and a reader refuses a non-finite one,
+  // whether or not the rate mode uses it.
+  if (!std::isfinite(o.bitsPerVertex) || !std::isfinite(o.targetError))
+    throw Error("encoder options: BitsPerVertex and the target error must be finite, got " +
+                formatNumber(o.bitsPerVertex) + " and " + formatNumber(o.targetError));
+  const HierarchyOptions& ho = o.hierarchy;
+  for (const double x : {ho.edgeLengthCapFactor, ho.maxNormalTurn, ho.minTriangleQuality, ho.boundaryCornerAngle})
+    if (!std::isfinite(x)) throw Error("encoder options: hierarchy option not finite (" + formatNumber(x) + ")");
+  if (ho.baseVerticesPerComponent < 1)
+    throw Error("encoder options: base vertices per component must be at least 1, got " +
+                std::to_string(ho.baseVerticesPerComponent));
   if (o.rateMode == RateMode::FixedBitsPerVertex && !(o.bitsPerVertex > 0 && o.bitsPerVertex <= 1024))
     throw Error("encoder options: BitsPerVertex must be in (0, 1024], got " + std::to_string(o.bitsPerVertex));
   if (o.rateMode != RateMode::FixedBitsPerVertex && !(o.targetError > 0 && std::isfinite(o.targetError)))
@@ -170,6 +183,8 @@ void Encoder::open(const std::string& path, const double* firstFrame, int64_t nu
     if (f.name.empty()) throw Error("arrays: an array has no name");
     if (f.components < 1 || f.components > 1024)
       throw Error(where + " has " + std::to_string(f.components) + " components");
+    if (uint8_t(f.association) > uint8_t(Association::Cell) || uint8_t(f.type) > uint8_t(ValueType::Float64))
+      throw Error("arrays: array '" + f.name + "' has an unknown association or value type");
     for (const FieldInfo& g : table)
       if (g.name == f.name && g.association == f.association) throw Error(where + " is declared twice");
     FieldInfo t = f;
@@ -247,8 +262,14 @@ void Encoder::Impl::checkFrame(size_t index, double time, const double* X, const
   if (!std::isfinite(time)) throw Error(where + ": time value is not finite");
   if (index > 0 && !(time > records.back().time))
     throw Error(where + ": time values must increase (previous " + formatNumber(records.back().time) + ")");
-  for (int64_t i = 0; i < 3 * V; ++i)
+  // The index stores errors and spreads as float32: coordinates must keep
+  // them finite (1e36 leaves room for differences and sums).
+  for (int64_t i = 0; i < 3 * V; ++i) {
     if (!std::isfinite(X[i])) throw Error(where + ": vertex " + std::to_string(i / 3) + " has a non-finite coordinate");
+    if (std::fabs(X[i]) > kMaxCoordinate)
+      throw Error(where + ": vertex " + std::to_string(i / 3) + " has the coordinate " + formatNumber(X[i]) +
+                  ", beyond the +-1e36 AWC can store errors for");
+  }
   // Every array must be a declared field, at most once; the first frame
   // carries them all.
   const std::vector<FieldInfo>& table = header.fields;

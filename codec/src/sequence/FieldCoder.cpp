@@ -469,12 +469,15 @@ FieldEntry FieldEncoder::encode(const DataArray* a, bool intra, std::vector<uint
   } else {
     x_.resize(count_);
     toDoubles(a->bytes.data(), info_.type, count_, x_.data());
-    if (!allFinite(x_.data(), count_)) {
-      e = encodeLossless(*a, out);  // NaN / Inf are kept exactly
+    const bool finite = allFinite(x_.data(), count_);
+    if (finite) runningRange_ = std::max(runningRange_, fieldRange(x_.data(), tuples_, info_.components));
+    // NaN / Inf are kept exactly; so is an array whose range the index
+    // cannot store (float32: beyond 3.4e38).
+    if (!finite || !(runningRange_ <= double(std::numeric_limits<float>::max()))) {
+      e = encodeLossless(*a, out);
     } else {
       // Relative to the largest range of the run so far: a quiet frame at
       // the end of a run keeps the same absolute bound as the busy ones.
-      runningRange_ = std::max(runningRange_, fieldRange(x_.data(), tuples_, info_.components));
       const double range = runningRange_;
       double bound = info_.coding.target;
       if (mode == FieldMode::RelativeMax || mode == FieldMode::RelativeRmse) bound *= range;

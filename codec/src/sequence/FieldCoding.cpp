@@ -38,12 +38,21 @@ const ModeName kModes[] = {{FieldMode::Lossless, "lossless"},
 } // namespace
 
 void validateFieldCoding(const FieldCoding& c, const std::string& where) {
-  if (c.mode == FieldMode::Lossless) return;
   if (unsigned(c.mode) > unsigned(FieldMode::BitsPerValue)) throw Error(where + ": unknown array coding mode");
-  if (!(c.target > 0) || !std::isfinite(c.target))
-    throw Error(where + ": the array error target must be a positive number, got " + std::to_string(c.target));
+  // The header stores the target of every mode (a lossless one too), and a
+  // reader refuses a non-finite one: refuse it here, not in the reader.
+  if (!std::isfinite(c.target)) throw Error(where + ": the array error target must be finite, got " + formatNumber(c.target));
+  if (c.mode == FieldMode::Lossless) return;
+  if (!(c.target > 0))
+    throw Error(where + ": the array error target must be a positive number, got " + formatNumber(c.target));
   if (c.mode == FieldMode::BitsPerValue && c.target > 64)
-    throw Error(where + ": bits per value must be at most 64, got " + std::to_string(c.target));
+    throw Error(where + ": bits per value must be at most 64, got " + formatNumber(c.target));
+  // Bounds are stored as float32 in the index; relative targets above 1
+  // promise nothing a user wants.
+  if (c.mode == FieldMode::AbsoluteMax && c.target > 1e37)
+    throw Error(where + ": an absolute bound must be at most 1e37, got " + formatNumber(c.target));
+  if ((c.mode == FieldMode::RelativeMax || c.mode == FieldMode::RelativeRmse) && c.target > 1)
+    throw Error(where + ": a relative bound must be at most 1, got " + formatNumber(c.target));
 }
 
 FieldCoding parseFieldCoding(const std::string& text) {
