@@ -1,7 +1,11 @@
-// Writes small valid .awc files as the fuzzer's seed corpus: I- and P-frames,
-// quads and triangles, integer (lossless) arrays, lossy point arrays
-// (wavelet streams) and lossy cell arrays (quantized).
+// Writes small valid .awc files as the decoder fuzzer's seed corpus: I- and
+// P-frames, quads and triangles, integer (lossless) arrays, lossy point
+// arrays (wavelet streams) and lossy cell arrays (quantized).
+// With --encoder: the encoder fuzzer's seeds instead, valid series in its
+// input encoding (EncoderInput.h).
 #include "awc/Encoder.h"
+
+#include "EncoderInput.h"
 
 #include <cmath>
 #include <cstdio>
@@ -51,11 +55,91 @@ void write(const std::string& path, int nx, int ny, bool quads, awc::FrameMode m
   e.finish();
 }
 
+awc_fuzz::ArraySpec array(uint8_t assoc, uint8_t type, uint8_t comps, uint8_t where, uint8_t mode, uint8_t target,
+                          uint8_t pattern) {
+  awc_fuzz::ArraySpec a;
+  a.assoc = assoc, a.type = type, a.comps = comps, a.codingWhere = where, a.codingMode = mode;
+  a.codingTarget = target, a.pattern = pattern;
+  return a;
+}
+
+awc_fuzz::FrameSpec frame(uint8_t motion, uint8_t amp) {
+  awc_fuzz::FrameSpec f;
+  f.motion = motion, f.amp = amp;
+  return f;
+}
+
+// Choices are indices into EncoderInput.h's tables (0: the default); grid
+// sizes as dim() reads them (2 + b % 6, or 2 + b % 16 from 192 on).
+void writeEncoderSeeds(const std::string& dir) {
+  using awc_fuzz::Spec;
+  std::vector<std::pair<std::string, Spec>> seeds;
+  std::vector<uint8_t> noise;
+  for (int k = 0; k < 32; ++k) noise.push_back(uint8_t((k * 97 + 13) % 256));
+  {  // triangles, defaults, a point and an integer cell array
+    Spec s;
+    s.meshKind = 0, s.nx = 5, s.ny = 5, s.noise = noise;
+    s.frames = {frame(0, 0), frame(5, 1), frame(8, 0)};
+    s.arrays = {array(0, 0, 0, 0, 0, 0, 0), array(4, 7, 0, 0, 0, 0, 2)};
+    seeds.push_back({"tris-default", s});
+  }
+  {  // quads, max error 1e-3, I-frames, float64 vectors and a lossy cell array
+    Spec s;
+    s.meshKind = 2, s.nx = 5, s.ny = 2, s.rateMode = 3, s.target = 1, s.frameMode = 2, s.noise = noise;
+    s.frames = {frame(5, 1), frame(2, 1), frame(4, 0), frame(5, 1)};
+    s.arrays = {array(0, 1, 1, 1, 1, 1, 0), array(4, 0, 0, 1, 2, 0, 3)};
+    seeds.push_back({"quads-maxerror", s});
+  }
+  {  // torus, RMSE target, keyframes every 2, per-axis contexts, lossless and bpv arrays
+    Spec s;
+    s.meshKind = 5, s.nx = 206, s.ny = 6, s.rateMode = 1, s.keyframe = 2, s.contexts = 2, s.noise = noise;
+    s.frames = {frame(0, 0), frame(3, 1), frame(8, 1)};
+    s.arrays = {array(0, 0, 2, 1, 4, 0, 0), array(1, 0, 0, 1, 3, 0, 5)};
+    seeds.push_back({"torus-rmse", s});
+  }
+  {  // lat-long sphere (equal pole vertices), KG target, reference budget
+    Spec s;
+    s.meshKind = 7, s.nx = 5, s.ny = 4, s.rateMode = 2, s.target = 2, s.refBpv = 4, s.noise = noise;
+    s.frames = {frame(1, 0), frame(4, 0), frame(4, 1)};
+    seeds.push_back({"sphere-kg", s});
+  }
+  {  // mixed quads and triangles, 8 bpv, three arrays, one left out later
+    Spec s;
+    s.meshKind = 3, s.nx = 205, s.ny = 205, s.bpv = 1, s.contexts = 1, s.noise = noise;
+    s.frames = {frame(0, 0), frame(5, 0), frame(5, 1), frame(2, 0)};
+    s.frames[2].omit = 2;
+    s.arrays = {array(0, 0, 1, 0, 0, 0, 7), array(4, 3, 0, 0, 0, 0, 6), array(0, 1, 0, 1, 0, 1, 4)};
+    seeds.push_back({"mixed-bpv", s});
+  }
+  {  // cells straight from bytes: a tetrahedron
+    Spec s;
+    s.meshKind = 6, s.nx = 1, s.ny = 0, s.noise = noise;
+    const int tetra[4][3] = {{0, 1, 2}, {0, 3, 1}, {1, 3, 2}, {0, 2, 3}};
+    for (const auto& t : tetra) {
+      s.rawCells.push_back(3);
+      for (int k = 0; k < 3; ++k) s.rawCells.push_back(0), s.rawCells.push_back(uint8_t(t[k]));
+    }
+    s.frames = {frame(0, 0), frame(1, 1)};
+    seeds.push_back({"raw-tetra", s});
+  }
+  for (const auto& [name, spec] : seeds) {
+    const std::vector<uint8_t> bytes = awc_fuzz::serialize(spec);
+    FILE* f = std::fopen((dir + "/" + name).c_str(), "wb");
+    if (!f) continue;
+    std::fwrite(bytes.data(), 1, bytes.size(), f);
+    std::fclose(f);
+  }
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
+  if (argc == 3 && std::string(argv[1]) == "--encoder") {
+    writeEncoderSeeds(argv[2]);
+    return 0;
+  }
   if (argc != 2) {
-    std::fprintf(stderr, "usage: awc_fuzz_seeds DIR\n");
+    std::fprintf(stderr, "usage: awc_fuzz_seeds [--encoder] DIR\n");
     return 2;
   }
   const std::string dir = argv[1];

@@ -453,7 +453,10 @@ void Decoder::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
   SequenceModel& m = s.model;
   out.positions.resize(3 * size_t(numPoints()));
   const bool speculate = i + 1 < numFrames() && omp_get_max_threads() > 1;
-#pragma omp parallel sections num_threads(2) if (speculate)
+  // num_threads(1) rather than if(): libomp (clang) keeps a 2-thread request
+  // from an if(false) region and the next parallel region then spins a
+  // second thread even under OMP_NUM_THREADS=1.
+#pragma omp parallel sections num_threads(speculate ? 2 : 1)
   {
 #pragma omp section
     {
