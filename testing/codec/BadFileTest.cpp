@@ -225,3 +225,13 @@ TEST(BadFile, AnArrayBeyondFloat32RangeIsStoredExactly) {
   d.open(dir.file("huge.awc"));
   for (int64_t i = 0; i < d.numFrames(); ++i) EXPECT_EQ(d.frame(i).arrays.at(0).bytes, a.bytes) << "frame " << i;
 }
+
+// Names come from files and users: a hostile one must not put terminal
+// escapes into a message.
+TEST(BadFile, NamesInMessagesShowControlCharactersEscaped) {
+  awc::FieldInfo f;
+  f.name = "Vel\x1b[31mocity\n";
+  EXPECT_EQ(awc::describeArray(f), "point array 'Vel\\x1b[31mocity\\x0a'");
+  f.name = "Température";
+  EXPECT_EQ(awc::describeArray(f), "point array 'Température'");
+}

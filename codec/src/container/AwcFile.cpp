@@ -141,7 +141,7 @@ SequenceHeader decodeHeader(const uint8_t* data, size_t size, uint16_t major) {
   for (size_t k = 0; k < numFields; ++k) {
     FieldInfo f;
     f.name = r.string();
-    const std::string where = "section HEAD: array " + std::to_string(k) + " ('" + f.name + "')";
+    const std::string where = "section HEAD: array " + std::to_string(k) + " (" + quoteName(f.name) + ")";
     const uint8_t assoc = r.u8(), type = r.u8();
     if (assoc > 1 || type > uint8_t(ValueType::Float64)) throw Error(where + ": unknown association or type");
     f.association = Association(assoc);
@@ -290,7 +290,7 @@ std::vector<FrameRecord> decodeIndex(const uint8_t* data, size_t size, uint64_t 
     for (size_t k = 0; k < h.fields.size(); ++k) {
       FieldEntry& e = f.fields[k];
       const FieldInfo& info = h.fields[k];
-      const std::string at = where + ", array '" + info.name + "'";
+      const std::string at = where + ", array " + quoteName(info.name);
       const uint8_t kind = r.u8();
       if (kind > FieldEntry::HierarchicalPredicted) throw Error(at + ": unknown entry kind");
       e.kind = FieldEntry::Kind(kind);

@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 
 namespace awc {
 
@@ -11,6 +12,21 @@ std::string formatNumber(double value) {
   char text[32];
   const auto r = std::to_chars(text, text + sizeof text, value);
   return std::string(text, r.ptr);
+}
+
+std::string quoteName(const std::string& name) {
+  std::string out = "'";
+  for (const char c : name) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u < 0x20 || u == 0x7f || c == '\\') {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "\\x%02x", u);
+      out += hex;
+    } else {
+      out += c;
+    }
+  }
+  return out + "'";
 }
 
 std::string describeStep(int64_t index, double time) {

@@ -56,16 +56,16 @@ std::vector<uint8_t> readBits(ByteReader& r, size_t maxCount) {
 
 void validateArray(const DataArray& a, int64_t numPoints, int64_t numCells, const std::string& where) {
   if (uint8_t(a.association) > uint8_t(Association::Cell) || uint8_t(a.type) > uint8_t(ValueType::Float64))
-    throw Error(where + ": array '" + a.name + "' has an unknown association or value type");
+    throw Error(where + ": array " + quoteName(a.name) + " has an unknown association or value type");
   const int64_t expect = a.association == Association::Point ? numPoints : numCells;
   if (a.name.empty()) throw Error(where + ": an array has no name");
   if (a.components < 1 || a.components > 1024)
-    throw Error(where + ": array '" + a.name + "' has " + std::to_string(a.components) + " components");
+    throw Error(where + ": array " + quoteName(a.name) + " has " + std::to_string(a.components) + " components");
   if (a.tuples != expect)
-    throw Error(where + ": array '" + a.name + "' has " + std::to_string(a.tuples) + " tuples, expected " +
+    throw Error(where + ": array " + quoteName(a.name) + " has " + std::to_string(a.tuples) + " tuples, expected " +
                 std::to_string(expect));
   if (int64_t(a.bytes.size()) != a.tuples * a.components * valueTypeSize(a.type))
-    throw Error(where + ": array '" + a.name + "' byte size does not match its shape");
+    throw Error(where + ": array " + quoteName(a.name) + " byte size does not match its shape");
 }
 
 std::vector<uint8_t> shuffleZstd(const std::vector<uint8_t>& values, size_t size) {

@@ -85,7 +85,7 @@ void validateOptions(const EncoderOptions& o) {
     throw Error("encoder options: predictor options out of range (epsilon " + formatNumber(t.epsilonW) + ", sigma " +
                 formatNumber(t.sigmaW) + ", stencil mass cap " + formatNumber(t.maxStencilMass) + ")");
   validateFieldCoding(o.arrays, "encoder options: default array coding");
-  for (const NamedFieldCoding& n : o.arrayCodings) validateFieldCoding(n.coding, "encoder options: array '" + n.name + "'");
+  for (const NamedFieldCoding& n : o.arrayCodings) validateFieldCoding(n.coding, "encoder options: array " + quoteName(n.name));
   if (o.parametricBits < 8 || o.parametricBits > 30)
     throw Error("encoder options: ParametricBits must be 8..30, got " + std::to_string(o.parametricBits));
 }
@@ -184,7 +184,7 @@ void Encoder::open(const std::string& path, const double* firstFrame, int64_t nu
     if (f.components < 1 || f.components > 1024)
       throw Error(where + " has " + std::to_string(f.components) + " components");
     if (uint8_t(f.association) > uint8_t(Association::Cell) || uint8_t(f.type) > uint8_t(ValueType::Float64))
-      throw Error("arrays: array '" + f.name + "' has an unknown association or value type");
+      throw Error("arrays: array " + quoteName(f.name) + " has an unknown association or value type");
     for (const FieldInfo& g : table)
       if (g.name == f.name && g.association == f.association) throw Error(where + " is declared twice");
     FieldInfo t = f;

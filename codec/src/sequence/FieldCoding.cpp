@@ -20,7 +20,7 @@ FieldInfo fieldInfoOf(const DataArray& a) {
 }
 
 std::string describeArray(const FieldInfo& f) {
-  return std::string(f.association == Association::Point ? "point" : "cell") + " array '" + f.name + "'";
+  return std::string(f.association == Association::Point ? "point" : "cell") + " array " + quoteName(f.name);
 }
 
 namespace {
