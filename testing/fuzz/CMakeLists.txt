@@ -55,7 +55,7 @@ add_custom_command(
           -I "${awc_eigen_include}" ${awc_codec_sources}
           "${CMAKE_CURRENT_SOURCE_DIR}/EncoderFuzzer.cpp" -lzstd -o "${awc_encoder_fuzzer}"
   DEPENDS ${awc_codec_sources} ${awc_codec_headers} "${CMAKE_CURRENT_SOURCE_DIR}/EncoderFuzzer.cpp"
-          "${CMAKE_CURRENT_SOURCE_DIR}/EncoderInput.h"
+          "${CMAKE_CURRENT_SOURCE_DIR}/EncoderInput.h" "${CMAKE_CURRENT_SOURCE_DIR}/EncoderSpec.h"
   COMMENT "Building the encoder fuzzer with clang (libFuzzer, ASan, UBSan)"
   VERBATIM)
 add_custom_target(awc_encoder_fuzzer ALL DEPENDS "${awc_encoder_fuzzer}")
