@@ -124,6 +124,23 @@ TEST(BadFile, ForeignEmptyMissingAndNewerFiles) {
   }
 }
 
+// The file header has no CRC: a major version changed to another readable
+// one must be refused, not select another layout (HEAD repeats it).
+TEST(BadFile, AChangedMajorVersionIsRefused) {
+  awc_test::TempDir dir;
+  auto file = smallFile(dir);
+  file[8] = 3;  // a 4.0 file labelled 3
+  write(dir.file("relabelled.awc"), file);
+  EXPECT_NE(openAndDecode(dir.file("relabelled.awc")), "");
+  std::ifstream in(std::string(AWC_GOLDEN_DIR) + "/v3.0/ip_fixed.awc", std::ios::binary);
+  std::vector<uint8_t> old((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_GT(old.size(), 16u);
+  old[8] = 4;  // a 3.0 file labelled 4
+  write(dir.file("old.awc"), old);
+  const std::string m = openAndDecode(dir.file("old.awc"));
+  EXPECT_NE(m.find("does not match the format version 4"), std::string::npos) << m;
+}
+
 TEST(BadFile, ANewerMinorVersionIsRead) {
   awc_test::TempDir dir;
   auto file = smallFile(dir);

@@ -38,6 +38,10 @@ std::string tagText(const uint8_t* t) {
 std::vector<uint8_t> encodeHeader(const SequenceHeader& h) {
   ByteWriter w;
   const EncoderOptions& o = h.options;
+  // Format 4: the major version again, under HEAD's CRC (the file header
+  // has none): a version byte changed in the file header is refused
+  // instead of selecting another layout.
+  w.u16(kFormatMajor);
   w.u64(h.numPoints);
   w.u64(h.numCells);
   w.u8(uint8_t(o.rateMode));
@@ -81,6 +85,12 @@ SequenceHeader decodeHeader(const uint8_t* data, size_t size, uint16_t major) {
   SequenceHeader h;
   h.major = major;
   EncoderOptions& o = h.options;
+  if (major >= 4) {
+    const uint16_t inHead = r.u16();
+    if (inHead != major)
+      throw Error("section HEAD does not match the format version " + std::to_string(major) +
+                  " of the file header (file corrupted)");
+  }
   h.numPoints = r.u64();
   h.numCells = r.u64();
   if (h.numPoints == 0 || h.numPoints > (1ull << 30) || h.numCells > (1ull << 32))
