@@ -2,6 +2,7 @@
 
 #include "container/ByteStream.h"
 #include "container/Crc32.h"
+#include "container/FormatConstants.h"
 #include "awc/Decoder.h"
 #include "awc/Error.h"
 
@@ -318,7 +319,7 @@ std::vector<FrameRecord> decodeIndex(const uint8_t* data, size_t size, uint64_t 
       if (e.hierarchical()) e.maxQ = r.varint(uint64_t(1) << 52, "array quantizer range");
       if (e.kind == FieldEntry::HierarchicalPredicted) {
         e.weight = r.u8();
-        if (e.weight > 16) throw Error(at + ": bad temporal weight");
+        if (e.weight > format::kTemporalWeightOne) throw Error(at + ": bad temporal weight");
       }
       e.range = r.f32();
       e.bound = r.f32();

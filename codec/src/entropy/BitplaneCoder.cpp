@@ -1,4 +1,5 @@
 #include "entropy/BitplaneCoder.h"
+#include "container/FormatConstants.h"
 
 #include "awc/Error.h"
 #include "entropy/RangeCoder.h"
@@ -9,9 +10,9 @@
 namespace awc {
 namespace {
 
-constexpr int kBlock = 16;
-constexpr size_t kSuper = 16;            // blocks per super-block
-constexpr double kScale = 2147483648.0;  // 2^31: magnitudes are < 2^31
+constexpr int kBlock = format::kBitplaneBlock;
+constexpr size_t kSuper = format::kBitplaneSuperBlock;  // blocks per super-block
+constexpr double kScale = format::kBitplaneScale;       // 2^31: magnitudes are < 2^31
 
 // Groups of planes [hi .. lo]: 30..27, then pairs, then plane 0.
 struct Group {

@@ -1,4 +1,5 @@
 #include "entropy/CellCoder.h"
+#include "container/FormatConstants.h"
 
 #include "awc/Error.h"
 #include "entropy/RangeCoder.h"
@@ -8,10 +9,10 @@
 namespace awc {
 namespace {
 
-constexpr int kCache = 32;
+constexpr int kCache = format::kCellCache;
 constexpr int kNew = kCache;         // the next vertex never seen
 constexpr int kExplicit = kCache + 1;
-constexpr int64_t kMaxCellSize = 1024;
+constexpr int64_t kMaxCellSize = format::kMaxCellSize;
 
 int bitLength(uint64_t x) { return x ? 64 - __builtin_clzll(x) : 0; }
 

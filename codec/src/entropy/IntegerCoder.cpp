@@ -1,4 +1,5 @@
 #include "entropy/IntegerCoder.h"
+#include "container/FormatConstants.h"
 
 #include "awc/Error.h"
 #include "entropy/RangeCoder.h"
@@ -8,8 +9,8 @@
 namespace awc {
 namespace {
 
-constexpr int kMaxLength = 62;  // |v| < 2^62
-constexpr int kClasses = 3;
+constexpr int kMaxLength = format::kIntegerMaxLength;  // |v| < 2^62
+constexpr int kClasses = format::kIntegerClasses;
 
 struct Models {
   std::array<BinaryModel, kClasses> zero, sign;

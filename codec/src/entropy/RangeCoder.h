@@ -12,6 +12,7 @@
 #pragma once
 
 #include <cstddef>
+#include "container/FormatConstants.h"
 #include <cstdint>
 #include <vector>
 
@@ -20,7 +21,7 @@ namespace awc {
 // Adaptive frequency model over symbols 0 .. size-1 (size <= 64).
 class AdaptiveModel {
 public:
-  explicit AdaptiveModel(int size = 2, int increment = 24, int limit = 1 << 13);
+  explicit AdaptiveModel(int size = 2, int increment = format::kModelIncrement, int limit = format::kModelLimit);
   int size() const { return int(freq_.size()); }
   void update(int symbol);
   uint32_t total() const { return total_; }
@@ -36,21 +37,21 @@ private:
 
 // Adaptive probability of a binary event, 12-bit, shift-5 update.
 struct BinaryModel {
-  uint16_t p0 = 2048;  // probability of 0, out of 4096
+  uint16_t p0 = format::kProbabilityOne / 2;  // probability of 0, out of 4096
 };
 
 class RangeEncoder {
 public:
   void encode(AdaptiveModel& m, int symbol);
   void encodeBit(BinaryModel& m, int bit) {
-    const uint32_t bound = (range_ >> 12) * m.p0;
+    const uint32_t bound = (range_ >> format::kProbabilityBits) * m.p0;
     if (!bit) {
       range_ = bound;
-      m.p0 = uint16_t(m.p0 + ((4096 - m.p0) >> 5));
+      m.p0 = uint16_t(m.p0 + ((format::kProbabilityOne - m.p0) >> format::kAdaptShift));
     } else {
       low_ += bound;
       range_ -= bound;
-      m.p0 = uint16_t(m.p0 - (m.p0 >> 5));
+      m.p0 = uint16_t(m.p0 - (m.p0 >> format::kAdaptShift));
     }
     normalize();
   }
@@ -69,7 +70,7 @@ public:
 private:
   void shiftLow();
   void normalize() {
-    while (range_ < (1u << 24)) {
+    while (range_ < format::kRangeTop) {
       range_ <<= 8;
       shiftLow();
     }
@@ -91,13 +92,13 @@ public:
     if (exhausted_) return false;
     // Branch-free: significance bits are close to even odds inside active
     // blocks, where a branch on the bit mispredicts half the time.
-    const uint32_t bound = (range_ >> 12) * m.p0;
+    const uint32_t bound = (range_ >> format::kProbabilityBits) * m.p0;
     const uint32_t b = code_ >= bound;
     const uint32_t mask = 0u - b;
     code_ -= bound & mask;
     range_ = (bound & ~mask) | ((range_ - bound) & mask);
     const uint32_t p = m.p0;
-    m.p0 = uint16_t(b ? p - (p >> 5) : p + ((4096 - p) >> 5));
+    m.p0 = uint16_t(b ? p - (p >> format::kAdaptShift) : p + ((format::kProbabilityOne - p) >> format::kAdaptShift));
     bit = int(b);
     normalize();
     return true;
@@ -117,7 +118,7 @@ public:
 
 private:
   void normalize() {
-    while (range_ < (1u << 24)) {
+    while (range_ < format::kRangeTop) {
       if (pos_ >= size_) {
         exhausted_ = true;
         return;

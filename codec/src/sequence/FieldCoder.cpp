@@ -1,5 +1,6 @@
 #include "sequence/FieldCoder.h"
 #include "sequence/RateControl.h"
+#include "container/FormatConstants.h"
 
 #include "container/Crc32.h"
 #include "entropy/IntegerCoder.h"
@@ -226,9 +227,9 @@ void FieldDecoder::reconstructHierarchical(const FieldEntry& e, const uint8_t* d
   const double step = e.scale;
   const ValueType type = info_.type;
   const double* q = coef.data();
-  if (e.weight > 16) throw Error("bad temporal weight of a hierarchical entry (file corrupted)");
+  if (e.weight > format::kTemporalWeightOne) throw Error("bad temporal weight of a hierarchical entry (file corrupted)");
   transform_->predictClosedLoop(
-      previous, out, [=](size_t c, size_t, double p) { return castTo(type, p + q[c] * step); }, e.weight / 16.0);
+      previous, out, [=](size_t c, size_t, double p) { return castTo(type, p + q[c] * step); }, e.weight / double(format::kTemporalWeightOne));
 }
 
 void FieldDecoder::output(DataArray& out) const {
@@ -388,8 +389,9 @@ FieldEntry FieldEncoder::encodeHierarchical(const double* x, double bound, bool 
   FieldEntry e;
   e.kind = predict ? FieldEntry::HierarchicalPredicted : FieldEntry::HierarchicalIntra;
   // How much of the previous frame's details to trust, in sixteenths.
-  e.weight = predict ? uint8_t(std::lround(16.0 * transform_->temporalWeight(x, model_.values().data()))) : 16;
-  const double weight = e.weight / 16.0;
+  e.weight = predict ? uint8_t(std::lround(double(format::kTemporalWeightOne) * transform_->temporalWeight(x, model_.values().data())))
+                     : uint8_t(format::kTemporalWeightOne);
+  const double weight = e.weight / double(format::kTemporalWeightOne);
   // Half a step under the bound: every value within it by construction.
   const double step = quantizerStep(bound, x, count_, info_.type);
   if (!(step > 0)) {

@@ -1,6 +1,7 @@
 #include "sequence/SequenceModel.h"
 
 #include "transform/FieldTransform.h"
+#include "container/FormatConstants.h"
 
 #include <algorithm>
 #include <cmath>
@@ -24,12 +25,12 @@ BitplaneLayout coefficientLayout(const WaveletTransform& w, size_t motion, Conte
   // 4 axes (tangent 1, tangent 2, normal, base xyz) x 6 level classes (base,
   // coarse, and the four finest levels one by one: they hold most details
   // and their statistics differ most).
-  l.numContexts = 24;
+  l.numContexts = format::kAxisLevelContexts;
   for (size_t i = 0; i < motion + 3 * size_t(w.numBase()); ++i) l.context[i] = 3;
   const int32_t L = w.numLevels();
   for (int32_t lev = 0; lev < L; ++lev) {
     const int32_t fromFinest = L - 1 - lev;
-    const int levelClass = fromFinest < 4 ? 5 - fromFinest : 1;
+    const int levelClass = fromFinest < format::kFinestLevelClasses ? 5 - fromFinest : 1;
     for (int32_t i = w.levelOffsets()[size_t(lev)]; i < w.levelOffsets()[size_t(lev) + 1]; ++i)
       for (int a = 0; a < 3; ++a) l.context[motion + 3 * size_t(w.numBase() + i) + size_t(a)] = uint8_t(a + 4 * levelClass);
   }

@@ -1,4 +1,5 @@
 #include "transform/BaseMotion.h"
+#include "container/FormatConstants.h"
 
 #include <Eigen/Dense>
 
@@ -75,7 +76,7 @@ void BaseMotion::analyze(const double* base, const double* ref, const double* ba
       Matrix3d V = svd.matrixV();
       const Matrix3d U = svd.matrixU();
       // A rank-deficient fit (collinear points) gives no reliable rotation.
-      if (svd.singularValues()[1] > 1e-12 * svd.singularValues()[0]) {
+      if (svd.singularValues()[1] > format::kBaseMotionRank * svd.singularValues()[0]) {
         if ((V * U.transpose()).determinant() < 0) V.col(2) *= -1;
         Q[g] = V * U.transpose();
       }

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cmath>
+#include "container/FormatConstants.h"
 #include <cstdint>
 #include <vector>
 
@@ -43,7 +44,7 @@ inline bool localFrame(const int32_t* ring, const double* alpha, const double* b
   const double l1 = t1[0] * t1[0] + t1[1] * t1[1] + t1[2] * t1[2];
   const double l2 = t2[0] * t2[0] + t2[1] * t2[1] + t2[2] * t2[2];
   const double ln = nn[0] * nn[0] + nn[1] * nn[1] + nn[2] * nn[2];
-  if (!(l1 > tiny && l2 > tiny && ln > 1e-18 * l1 * l2)) return localFrameFallback(ring, n, X, tiny, e);
+  if (!(l1 > tiny && l2 > tiny && ln > format::kLocalFrameNormal * l1 * l2)) return localFrameFallback(ring, n, X, tiny, e);
   // Two independent square roots and one division (the latencies of the
   // per-vertex path): 1/|t1| = |nn| / (|t1| |nn|) and likewise 1/|nn|.
   const double s1 = std::sqrt(l1), sn = std::sqrt(ln);
@@ -73,7 +74,7 @@ inline double frameThreshold(const int32_t* ring, int32_t n, const double* X) {
       const double q = X[3 * size_t(ring[k]) + d] - c[d];
       s += q * q;
     }
-  return 1e-24 * (s > 0 ? s : 1.0);
+  return format::kLocalFrameTiny * (s > 0 ? s : 1.0);
 }
 
 } // namespace awc

@@ -1,4 +1,5 @@
 #include "transform/ParametricGeometry.h"
+#include "container/FormatConstants.h"
 
 #include "awc/Error.h"
 #include "mesh/LevelMesh.h"
@@ -122,7 +123,7 @@ std::vector<uint8_t> encodeParametricGeometry(const std::vector<int64_t>& q, con
                                               const ProgressiveHierarchy& h, int32_t bits) {
   const PredictionPlan p = plan(mesh, h);
   RangeEncoder enc;
-  std::vector<AdaptiveModel> models(3, AdaptiveModel(bits + 2, 24, 1 << 13));
+  std::vector<AdaptiveModel> models(3, AdaptiveModel(bits + 2, format::kModelIncrement, format::kModelLimit));
   int32_t prevBase = -1;
   const size_t nb = h.baseVertices().size();
   for (size_t i = 0; i < p.order.size(); ++i) {
@@ -150,7 +151,7 @@ std::vector<int64_t> decodeParametricGeometry(const uint8_t* data, size_t size, 
   const PredictionPlan p = plan(mesh, h);
   std::vector<int64_t> q(3 * size_t(mesh.numVertices()), 0);
   RangeDecoder dec(data, size);
-  std::vector<AdaptiveModel> models(3, AdaptiveModel(bits + 2, 24, 1 << 13));
+  std::vector<AdaptiveModel> models(3, AdaptiveModel(bits + 2, format::kModelIncrement, format::kModelLimit));
   const int64_t top = (int64_t(1) << bits) - 1;
   int32_t prevBase = -1;
   const size_t nb = h.baseVertices().size();

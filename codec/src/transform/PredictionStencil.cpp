@@ -1,4 +1,5 @@
 #include "transform/PredictionStencil.h"
+#include "container/FormatConstants.h"
 
 #include "transform/SecondDifference.h"
 
@@ -10,7 +11,7 @@ namespace {
 
 // Boundary-curve differences are left out across corners of the boundary
 // sharper than this: a corner is a feature, as a crease is for hinges.
-constexpr double kMaxCurveTurn = 0.9;  // radians, 3 sigma_w
+constexpr double kMaxCurveTurn = format::kMaxCurveTurn;  // radians, 3 sigma_w
 
 struct Accumulator {
   std::vector<std::pair<int32_t, double>>& terms;  // (vertex, a_vj)

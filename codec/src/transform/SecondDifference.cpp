@@ -1,4 +1,5 @@
 #include "transform/SecondDifference.h"
+#include "container/FormatConstants.h"
 
 #include "mesh/Vec3.h"
 
@@ -10,7 +11,7 @@ namespace {
 
 // A hinge triangle whose height is below this fraction of its base edge makes
 // the coefficients (~ 1/height) meaningless; such hinges are left out.
-constexpr double kMinRelativeHeight = 1e-4;
+constexpr double kMinRelativeHeight = format::kMinHingeHeight;
 
 Vec3 v3(const double* p) { return {p[0], p[1], p[2]}; }
 
