@@ -128,6 +128,19 @@ for name in frames:
     test.check((points_of(os.path.join(full_dir, name)) == points_of(os.path.join(huge_dir, name))).all(),
                name + ": --bpv 2e16 does not decode everything")
 
+# A killed decode's staging folder (its process is gone) is removed by the
+# next decode; a live one's is left alone.
+child = subprocess.Popen(["true"])
+child.wait()
+stale = os.path.join(tmp, "staged.partial.%d" % child.pid)
+live = os.path.join(tmp, "staged.partial.1")
+for folder in (stale, live):
+    os.makedirs(folder)
+    open(os.path.join(folder, "x_0000.vtp"), "w").close()
+run("decode", out, os.path.join(tmp, "staged"), "-q")
+test.check(not os.path.exists(stale), "a killed decode's staging folder was left")
+test.check(os.path.exists(live), "a live decode's staging folder was removed")
+
 # A series whose .pvd names a missing .vtp: reported as missing.
 gappy = support.write_pvd(tmp, "gappy", [support.sheet_step(t, cells) for t in times], times)
 os.remove(os.path.join(tmp, "gappy_0002.vtp"))

@@ -18,6 +18,8 @@
 #include <string>
 #include <vector>
 
+#include <cerrno>
+#include <signal.h>
 #include <unistd.h>
 
 namespace fs = std::filesystem;
@@ -63,6 +65,28 @@ struct StagingDirectory {
     return true;
   }
 };
+
+// Staging directories of decodes that were killed (no such process any
+// more): the same name as `stage` with another process id.
+void removeStaleStages(const fs::path& stage) {
+  const std::string name = stage.filename().string();
+  const std::string prefix = name.substr(0, name.rfind('.') + 1);
+  std::error_code ec;
+  const fs::path dir = stage.parent_path().empty() ? fs::path(".") : stage.parent_path();
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    const std::string other = entry.path().filename().string();
+    if (other.size() <= prefix.size() || other.compare(0, prefix.size(), prefix) != 0) {
+      continue;
+    }
+    const std::string digits = other.substr(prefix.size());
+    if (digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) {
+      continue;
+    }
+    if (::kill(pid_t(std::stol(digits)), 0) != 0 && errno == ESRCH) {
+      fs::remove_all(entry.path(), ec);
+    }
+  }
+}
 
 } // namespace
 
@@ -155,6 +179,7 @@ int decodeCommand(const std::vector<std::string>& args) {
   const std::string pid = std::to_string(::getpid());
   const fs::path stage = outExists ? outDir / ("." + name + ".partial." + pid)
                                    : fs::path(outDir.string() + ".partial." + pid);
+  removeStaleStages(stage);
   fs::create_directory(stage, ec);
   if (ec) {
     std::fprintf(stderr, "awc: error: cannot create %s: %s\n", stage.string().c_str(), ec.message().c_str());
