@@ -34,6 +34,8 @@ add_library(awc
   src/container/Error.cpp
   src/container/Crc32.cpp
   src/container/StaticPart.cpp
+  src/container/FileSystem.cpp
+  src/container/SequenceIndex.cpp
   src/container/AwcFile.cpp
 )
 add_library(AWC::awc ALIAS awc)
