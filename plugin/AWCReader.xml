@@ -39,6 +39,10 @@
       <DoubleVectorProperty name="TimeRange"
                             information_only="1">
         <TimeRangeInformationHelper/>
+        <Documentation>
+          The first and last time value of the file's frames (read-only;
+          ParaView's time toolbar uses it).
+        </Documentation>
       </DoubleVectorProperty>
 
       <IntVectorProperty name="BudgetMode"
@@ -66,6 +70,11 @@
                             default_values="0 0"
                             information_only="1">
         <SimpleDoubleInformationHelper/>
+        <Documentation>
+          The range of BitsPerVertex (read-only): 0 to the largest geometry
+          bits per vertex any frame of the file stores.  A script reads it
+          with reader.GetProperty('BitsPerVertexRangeInfo')[:].
+        </Documentation>
       </DoubleVectorProperty>
 
       <!-- The slider starts at the file's largest rate (default_mode "max").
