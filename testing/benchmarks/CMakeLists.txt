@@ -33,6 +33,7 @@ endif()
 if(TARGET awc_testing_vtk)
   add_executable(awc_field_benchmark FieldBenchmark.cpp)
   target_link_libraries(awc_field_benchmark PRIVATE AWC::awc awc_testing_vtk)
+  target_include_directories(awc_field_benchmark PRIVATE ${PROJECT_SOURCE_DIR}/testing/codec)
 endif()
 
 # Smoke test of the fields benchmark (issue 9): the simulated ball at 40

@@ -21,6 +21,7 @@
 //
 //   awc_field_benchmark IN.pvd --dataset NAME [--rel 1e-3,1e-4]
 //                       [--velocity-from-positions] [--repeat N] [--frames F]
+#include "ArrayFixtures.h"
 #include "BenchmarkSupport.h"
 #include "PvdSeries.h"
 
@@ -43,20 +44,7 @@ namespace {
 using awc_bench::Clock;
 using awc_bench::since;
 
-std::vector<double> valuesOf(const awc::DataArray& a) {
-  const size_t n = size_t(a.tuples) * size_t(a.components);
-  std::vector<double> v(n);
-  for (size_t i = 0; i < n; ++i) {
-    if (a.type == awc::ValueType::Float32) {
-      float f;
-      std::memcpy(&f, a.bytes.data() + 4 * i, 4);
-      v[i] = f;
-    } else {
-      std::memcpy(&v[i], a.bytes.data() + 8 * i, 8);
-    }
-  }
-  return v;
-}
+using awc_test::asDoubles;
 
 // Central differences of the positions (one-sided at the ends), float32.
 std::vector<awc::DataArray> velocityFromPositions(const awc_testing::Series& s) {
@@ -144,7 +132,7 @@ int main(int argc, char** argv) {
     for (size_t k = 0; k < fields.size(); ++k) {
       double lo = INFINITY, hi = -INFINITY;
       for (size_t f = 0; f < F; ++f)
-        for (double v : valuesOf(s.arrays[f][k])) lo = std::min(lo, v), hi = std::max(hi, v);
+        for (double v : asDoubles(s.arrays[f][k])) lo = std::min(lo, v), hi = std::max(hi, v);
       range[k] = hi > lo ? hi - lo : 0.0;
     }
 
@@ -186,7 +174,7 @@ int main(int argc, char** argv) {
           awc::DecodedFrame out;
           for (size_t f = 0; f < F; ++f) {
             d.arrays(int64_t(f), out);
-            const std::vector<double> x = valuesOf(s.arrays[f][k]), y = valuesOf(out.arrays[0]);
+            const std::vector<double> x = asDoubles(s.arrays[f][k]), y = asDoubles(out.arrays[0]);
             for (size_t i = 0; i < x.size(); ++i) {
               const double e = std::fabs(x[i] - y[i]);
               maxErr = std::max(maxErr, e);

@@ -1,6 +1,7 @@
 // Point and cell arrays through Encoder and Decoder: the guaranteed bounds on
 // every value of every frame, lossless arrays bit-exact, non-finite values
 // kept, selective and budgeted decoding, random access, determinism.
+#include "ArrayFixtures.h"
 #include "SequenceFixtures.h"
 
 #include "awc/Decoder.h"
@@ -21,31 +22,11 @@ using awc::EncoderOptions;
 using awc::FieldMode;
 using awc::ValueType;
 using awc_test::Sequence;
+using awc_test::asDoubles;
+using awc_test::makeArray;
 using awc_test::TempDir;
 
 namespace {
-
-template <class T>
-DataArray makeArray(const std::string& name, Association a, ValueType t, int components, const std::vector<T>& v) {
-  DataArray d{name, a, t, components, int64_t(v.size()) / components, {}};
-  d.bytes.assign(reinterpret_cast<const uint8_t*>(v.data()), reinterpret_cast<const uint8_t*>(v.data() + v.size()));
-  return d;
-}
-
-std::vector<double> asDoubles(const DataArray& a) {
-  const size_t n = size_t(a.tuples) * size_t(a.components);
-  std::vector<double> out(n);
-  for (size_t i = 0; i < n; ++i) {
-    if (a.type == ValueType::Float32) {
-      float f;
-      std::memcpy(&f, a.bytes.data() + 4 * i, 4);
-      out[i] = f;
-    } else {
-      std::memcpy(&out[i], a.bytes.data() + 8 * i, 8);
-    }
-  }
-  return out;
-}
 
 // A bending, drifting cloth with the arrays a solver writes: a velocity
 // that is exactly 0 in the first frame (at rest), a height (double), a

@@ -26,39 +26,40 @@ file(GLOB_RECURSE awc_codec_sources CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/cod
 file(GLOB_RECURSE awc_codec_headers CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/codec/src/*.h"
      "${PROJECT_SOURCE_DIR}/codec/include/awc/*.h")
 get_target_property(awc_eigen_include Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
-set(awc_fuzzer "${CMAKE_CURRENT_BINARY_DIR}/awc_decoder_fuzzer")
-add_custom_command(
-  OUTPUT "${awc_fuzzer}"
-  COMMAND "${AWC_CLANGXX}" -std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined
-          -fno-sanitize-recover=undefined -fopenmp
-          -I "${PROJECT_SOURCE_DIR}/codec/include" -I "${PROJECT_SOURCE_DIR}/codec/src"
-          -I "${awc_eigen_include}" ${awc_codec_sources}
-          "${CMAKE_CURRENT_SOURCE_DIR}/DecoderFuzzer.cpp" -lzstd -o "${awc_fuzzer}"
-  DEPENDS ${awc_codec_sources} ${awc_codec_headers} "${CMAKE_CURRENT_SOURCE_DIR}/DecoderFuzzer.cpp"
-  COMMENT "Building the decoder fuzzer with clang (libFuzzer, ASan, UBSan)"
-  VERBATIM)
-add_custom_target(awc_decoder_fuzzer ALL DEPENDS "${awc_fuzzer}")
+
+# awc_add_fuzzer(NAME SOURCE [HEADERS...]): NAME built from SOURCE and every
+# codec source by one clang++ command (libFuzzer, ASan, UBSan); its path in
+# the variable NAME.
+function(awc_add_fuzzer name source)
+  set(out "${CMAKE_CURRENT_BINARY_DIR}/${name}")
+  set(extra)
+  foreach(h IN LISTS ARGN)
+    list(APPEND extra "${CMAKE_CURRENT_SOURCE_DIR}/${h}")
+  endforeach()
+  add_custom_command(
+    OUTPUT "${out}"
+    COMMAND "${AWC_CLANGXX}" -std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined
+            -fno-sanitize-recover=undefined -fopenmp
+            -I "${PROJECT_SOURCE_DIR}/codec/include" -I "${PROJECT_SOURCE_DIR}/codec/src"
+            -I "${PROJECT_SOURCE_DIR}/testing/codec" -I "${awc_eigen_include}" ${awc_codec_sources}
+            "${CMAKE_CURRENT_SOURCE_DIR}/${source}" -lzstd -o "${out}"
+    DEPENDS ${awc_codec_sources} ${awc_codec_headers} "${CMAKE_CURRENT_SOURCE_DIR}/${source}" ${extra}
+    COMMENT "Building ${name} with clang (libFuzzer, ASan, UBSan)"
+    VERBATIM)
+  add_custom_target(${name} ALL DEPENDS "${out}")
+  set(${name} "${out}" PARENT_SCOPE)
+endfunction()
+
+awc_add_fuzzer(awc_decoder_fuzzer DecoderFuzzer.cpp)
 
 add_test(NAME fuzz.decoder_short
-  COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/run_fuzzer.sh" "${awc_fuzzer}" $<TARGET_FILE:awc_fuzz_seeds> 30)
+  COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/run_fuzzer.sh" "${awc_decoder_fuzzer}" $<TARGET_FILE:awc_fuzz_seeds> 30)
 set_tests_properties(fuzz.decoder_short PROPERTIES TIMEOUT 180 LABELS "fuzz")
 
 # libFuzzer target on the encoder's mesh input (EncoderInput.h expands the
 # fuzz bytes into a series), built the same way.  Seeds: a few valid series
 # in that byte encoding (awc_fuzz_seeds --encoder).
-set(awc_encoder_fuzzer "${CMAKE_CURRENT_BINARY_DIR}/awc_encoder_fuzzer")
-add_custom_command(
-  OUTPUT "${awc_encoder_fuzzer}"
-  COMMAND "${AWC_CLANGXX}" -std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined
-          -fno-sanitize-recover=undefined -fopenmp
-          -I "${PROJECT_SOURCE_DIR}/codec/include" -I "${PROJECT_SOURCE_DIR}/codec/src"
-          -I "${awc_eigen_include}" ${awc_codec_sources}
-          "${CMAKE_CURRENT_SOURCE_DIR}/EncoderFuzzer.cpp" -lzstd -o "${awc_encoder_fuzzer}"
-  DEPENDS ${awc_codec_sources} ${awc_codec_headers} "${CMAKE_CURRENT_SOURCE_DIR}/EncoderFuzzer.cpp"
-          "${CMAKE_CURRENT_SOURCE_DIR}/EncoderInput.h" "${CMAKE_CURRENT_SOURCE_DIR}/EncoderSpec.h"
-  COMMENT "Building the encoder fuzzer with clang (libFuzzer, ASan, UBSan)"
-  VERBATIM)
-add_custom_target(awc_encoder_fuzzer ALL DEPENDS "${awc_encoder_fuzzer}")
+awc_add_fuzzer(awc_encoder_fuzzer EncoderFuzzer.cpp EncoderInput.h EncoderSpec.h ../codec/ArrayFixtures.h)
 target_include_directories(awc_fuzz_seeds PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
 
 add_test(NAME fuzz.encoder_short

@@ -12,6 +12,7 @@
 //    within their coding's bound.
 // Anything else -- another exception, a sanitizer report, a broken bound --
 // aborts with a message that says what failed.
+#include "ArrayFixtures.h"
 #include "EncoderInput.h"
 
 #include "awc/Decoder.h"
@@ -91,21 +92,6 @@ double spreadOf(const double* X, int64_t V) {
 constexpr double kRel = 1e-6, kAbs = 1e-44;
 bool within(double measured, double bound) { return measured <= bound * (1 + kRel) + kAbs; }
 
-std::vector<double> asDoubles(const awc::DataArray& a) {
-  const size_t n = a.bytes.size() / size_t(awc::valueTypeSize(a.type));
-  std::vector<double> v(n);
-  for (size_t i = 0; i < n; ++i) {
-    if (a.type == awc::ValueType::Float32) {
-      float f;
-      std::memcpy(&f, a.bytes.data() + 4 * i, 4);
-      v[i] = f;
-    } else {
-      std::memcpy(&v[i], a.bytes.data() + 8 * i, 8);
-    }
-  }
-  return v;
-}
-
 double frameRange(const std::vector<double>& v, int k) {
   double r = 0;
   for (int a = 0; a < k; ++a) {
@@ -137,7 +123,7 @@ void checkArray(const awc::FieldInfo& info, const awc::DataArray& orig, const aw
     CHECK(dec.bytes == orig.bytes, "frame %zu, array '%s' (kind 'L', type %d): not bit-exact", f, name, int(info.type));
     return;
   }
-  const std::vector<double> x = asDoubles(orig), y = asDoubles(dec);
+  const std::vector<double> x = awc_test::asDoubles(orig), y = awc_test::asDoubles(dec);
   CHECK(allFinite(x), "frame %zu, array '%s': values not all finite but coded lossily ('%c')", f, name, rep.kind);
   CHECK(std::isfinite(rep.maxErrorBound) && rep.maxErrorBound >= 0,
         "frame %zu, array '%s': no finite error bound at the full budget (%g)", f, name, rep.maxErrorBound);
@@ -272,7 +258,7 @@ void verify(const std::string& path, const Series& q) {
     for (size_t k = 0; k < q.fields.size(); ++k) {
       const awc::DataArray& orig = q.arrays[f][k];
       if (awc::isFloatingPoint(orig.type)) {
-        const std::vector<double> x = asDoubles(orig);
+        const std::vector<double> x = awc_test::asDoubles(orig);
         if (allFinite(x)) range[k] = std::max(range[k], frameRange(x, orig.components));
       }
       checkArray(d.fields()[k], orig, fr.arrays[k], fr.fieldReports[k], range[k], f);

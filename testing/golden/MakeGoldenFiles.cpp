@@ -8,6 +8,7 @@
 // "Versioning").  Older golden files are never regenerated: they pin what
 // the reader must keep decoding.
 #include "GoldenChecksum.h"
+#include "ArrayFixtures.h"
 #include "SequenceFixtures.h"
 
 #include "awc/Encoder.h"
@@ -24,13 +25,7 @@ using awc::DataArray;
 using awc::EncoderOptions;
 using awc::ValueType;
 using awc_test::Sequence;
-
-template <class T>
-DataArray makeArray(const std::string& name, Association a, ValueType t, int components, const std::vector<T>& v) {
-  DataArray d{name, a, t, components, int64_t(v.size()) / components, {}};
-  d.bytes.assign(reinterpret_cast<const uint8_t*>(v.data()), reinterpret_cast<const uint8_t*>(v.data() + v.size()));
-  return d;
-}
+using awc_test::makeArray;
 
 void encode(const std::string& path, const Sequence& s, const EncoderOptions& o,
             const std::vector<std::vector<DataArray>>& arrays = {}) {
