@@ -56,12 +56,6 @@ struct vtkAWCWriter::Internals {
 
 namespace {
 
-std::string stepName(size_t step, double time) {
-  std::ostringstream s;
-  s << awc::describeStep(int64_t(step), time);
-  return s.str();
-}
-
 // Index of the first cell that differs between two cell sets, or -1.
 int64_t firstDifferentCell(const awc::PolygonCells& a, const awc::PolygonCells& b) {
   const int64_t n = std::min(a.numCells(), b.numCells());
@@ -342,7 +336,7 @@ int vtkAWCWriter::RequestData(vtkInformation* request, vtkInformationVector** in
   if (input && input->GetInformation()->Has(vtkDataObject::DATA_TIME_STEP())) {
     time = input->GetInformation()->Get(vtkDataObject::DATA_TIME_STEP());
   }
-  const std::string where = stepName(step, time);
+  const std::string where = awc::describeStep(int64_t(step), time);
 
   try {
     if (!this->FileName || !*this->FileName) {

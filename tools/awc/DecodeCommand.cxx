@@ -31,7 +31,9 @@ namespace {
 // files into place.  Into an existing directory the .pvd moves last; a new
 // output directory is the staging directory renamed.
 struct StagingDirectory {
-  fs::path path;
+  fs::path path;            // the stage
+  fs::path outDir;          // where its files go
+  bool intoExisting;        // outDir existed: move the files, else rename the stage
   bool committed = false;
   ~StagingDirectory() {
     if (!committed) {
@@ -39,24 +41,22 @@ struct StagingDirectory {
       fs::remove_all(path, ec);
     }
   }
-  bool commit(const fs::path& into, const std::string& pvdName) {
+  bool commit(const std::string& pvdName) {
     std::error_code ec;
-    if (into.empty()) {  // OUTDIR did not exist: it becomes the stage
-      const std::string stage = path.string();
-      const fs::path out = fs::path(stage.substr(0, stage.rfind(".partial.")));
-      fs::rename(path, out, ec);
+    if (!intoExisting) {
+      fs::rename(path, outDir, ec);
       committed = !ec;
       return committed;
     }
     for (const auto& entry : fs::directory_iterator(path, ec)) {
       if (entry.path().filename() != pvdName) {
-        fs::rename(entry.path(), into / entry.path().filename(), ec);
+        fs::rename(entry.path(), outDir / entry.path().filename(), ec);
         if (ec) {
           return false;
         }
       }
     }
-    fs::rename(path / pvdName, into / pvdName, ec);
+    fs::rename(path / pvdName, outDir / pvdName, ec);
     if (ec) {
       return false;
     }
@@ -185,7 +185,7 @@ int decodeCommand(const std::vector<std::string>& args) {
     std::fprintf(stderr, "awc: error: cannot create %s: %s\n", stage.string().c_str(), ec.message().c_str());
     return kFailed;
   }
-  StagingDirectory staging{stage};
+  StagingDirectory staging{stage, outDir, outExists};
 
   // Time values as the file has them (TIME_STEPS through the pipeline).
   std::vector<double> times;
@@ -233,7 +233,7 @@ int decodeCommand(const std::vector<std::string>& args) {
     }
   }
   const fs::path pvd = outDir / (name + ".pvd");
-  if (!staging.commit(outExists ? outDir : fs::path(), name + ".pvd")) {
+  if (!staging.commit(name + ".pvd")) {
     std::fprintf(stderr, "awc: error: cannot move the decoded frames into %s\n", outDir.string().c_str());
     return kFailed;
   }

@@ -242,8 +242,7 @@ void AwcFileReader::readFramePart(size_t i, uint64_t offset, uint64_t size, uint
                                   const std::string& what) {
   if (i >= frames_.size()) throw Error(path_ + ": no frame " + std::to_string(i));
   const FrameRecord& f = frames_[i];
-  // `what` may already name the file (the decoder's messages for arrays do).
-  const std::string at = what.rfind(path_ + ": ", 0) == 0 ? what : path_ + ": " + what;
+  const std::string at = path_ + ": " + what;
   // The index checked that every part lies inside the payload, and the
   // payload inside the file; the section header is 12 bytes.
   if (offset > f.payloadSize || size > f.payloadSize - offset)

@@ -118,8 +118,10 @@ struct Decoder::Impl {
     staticReady = true;
   }
 
-  std::string fieldWhere(int64_t i, size_t k) const {
-    return frameWhere(i) + ": " + describeArray(header().fields[k]);
+  // "section FRAM of time step i (t = ...): point array 'v'": the part of a
+  // message after the file name (AwcFileReader adds the name to its own).
+  std::string fieldPart(int64_t i, size_t k) const {
+    return sectionOf(i) + ": " + describeArray(header().fields[k]);
   }
 
   // Brings field k's chain to frame i: on from where it is when that lies
@@ -140,10 +142,10 @@ struct Decoder::Impl {
     for (int64_t j = from; j <= i; ++j) {
       const FrameRecord& r = record(j);
       const FieldEntry& e = r.fields[k];
-      const std::string where = fieldWhere(j, k);
-      if (e.kind != FieldEntry::Unchanged) read([&] { file->readFramePart(size_t(j), r.fieldOffset(k), e.size, e.crc, c.bytes, where); });
+      const std::string part = fieldPart(j, k);
+      if (e.kind != FieldEntry::Unchanged) read([&] { file->readFramePart(size_t(j), r.fieldOffset(k), e.size, e.crc, c.bytes, part); });
       const size_t cut = e.embedded() && b > 0 ? std::min<size_t>(e.size, budgetBytes(b, count)) : size_t(e.size);
-      c.decoder.apply(e, c.bytes.data(), cut, where);
+      c.decoder.apply(e, c.bytes.data(), cut, file->path() + ": " + part);
     }
     c.at = i;
     c.budget = b;
@@ -177,9 +179,8 @@ struct Decoder::Impl {
     return b.kind == Budget::Full || b.kind == Budget::BitsPerVertex ? std::min(cutFor(j, b), ref) : ref;
   }
 
-  std::string frameWhere(int64_t i) const {
-    return file->path() + ": section FRAM of " + describeStep(i, record(i).time);
-  }
+  std::string sectionOf(int64_t i) const { return "section FRAM of " + describeStep(i, record(i).time); }
+  std::string frameWhere(int64_t i) const { return file->path() + ": " + sectionOf(i); }
 
   // Values decoded from frame j's whole stored stream must hash to the
   // index's checksum (format 4): this catches a payload altered together
@@ -218,8 +219,7 @@ struct Decoder::Impl {
   void readGeometry(int64_t i, std::vector<uint8_t>& payload) const {
     const FrameRecord& r = record(i);
     file->checkFrameSection(size_t(i));
-    file->readFramePart(size_t(i), 0, r.geometryBytes, r.geometryCrc, payload,
-                        "section FRAM of " + describeStep(i, r.time) + ": geometry");
+    file->readFramePart(size_t(i), 0, r.geometryBytes, r.geometryCrc, payload, sectionOf(i) + ": geometry");
   }
 
   void resetReference(int64_t i) {
