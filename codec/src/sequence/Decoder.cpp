@@ -254,9 +254,10 @@ struct Decoder::Impl {
         const int64_t j = j0 + t;
         try {
           batchValues[size_t(t)].resize(model.numCoefficients());
-          BitplaneDecoder::decode(batchPayload[size_t(t)].data(), chainCutFor(j, b), record(j).maxAbs,
-                                  model.layout, batchValues[size_t(t)].data());
-          checkCoefficients(j, chainCutFor(j, b), batchValues[size_t(t)].data());
+          const size_t cut = chainCutFor(j, b);
+          BitplaneDecoder::decode(batchPayload[size_t(t)].data(), cut, record(j).maxAbs, model.layout,
+                                  batchValues[size_t(t)].data());
+          checkCoefficients(j, cut, batchValues[size_t(t)].data());
         } catch (const std::exception& e) {
           errors[size_t(t)] = e.what();
         }

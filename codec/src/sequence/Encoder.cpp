@@ -129,9 +129,6 @@ struct Encoder::Impl {
   std::vector<const DataArray*> frameArrays;
   uint32_t staticChecksum = 0;  // of the dequantized parametric frame (INDX)
 
-  std::string where(size_t frame, double time) const {
-    return describeStep(int64_t(frame), time);
-  }
   size_t bytesFor(double bitsPerVertex) const { return std::max<size_t>(1, budgetBytes(bitsPerVertex, uint64_t(V))); }
   // Reconstructed positions from decoded coefficient values, on the chain's
   // current reference.
@@ -381,7 +378,7 @@ void Encoder::addFrame(double time, const double* X, const std::vector<DataArray
   Impl& s = *impl_;
   if (!s.writer || s.finished) throw Error("encoder: addFrame() needs an open encoder");
   const size_t index = s.records.size();
-  const std::string where = s.where(index, time);
+  const std::string where = describeStep(int64_t(index), time);
   s.checkFrame(index, time, X, arrays, where);
 
   // Analysis, and the coefficients as differences to the reference.
