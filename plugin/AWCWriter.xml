@@ -246,7 +246,8 @@
 
       <StringVectorProperty name="ErrorMessage"
                             command="GetErrorMessage"
-                            information_only="1">
+                            information_only="1"
+                            panel_visibility="never">
         <SimpleStringInformationHelper/>
         <Documentation>
           After a failed write: why, in one line naming the file and the time
