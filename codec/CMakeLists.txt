@@ -30,6 +30,7 @@ add_library(awc
   src/sequence/FieldCoding.cpp
   src/sequence/FieldCoder.cpp
   src/sequence/Encoder.cpp
+  src/sequence/DecoderSegment.cpp
   src/sequence/Decoder.cpp
   src/container/Error.cpp
   src/container/Crc32.cpp

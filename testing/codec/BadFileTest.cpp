@@ -5,6 +5,7 @@
 #include "awc/Decoder.h"
 #include "awc/Encoder.h"
 #include "awc/Error.h"
+#include "container/AwcFile.h"
 
 #include <gtest/gtest.h>
 
@@ -13,29 +14,43 @@
 
 namespace {
 
-std::vector<uint8_t> smallFile(const awc_test::TempDir& dir) {
+// segmented: two segments (the mesh changes at frame 2), so the segment
+// table and a second STAT are in the file.
+std::vector<uint8_t> smallFile(const awc_test::TempDir& dir, bool segmented = false) {
   const auto s = awc_test::wavingCloth(8, 7, 3);
+  const auto t = awc_test::wavingCloth(6, 9, 4);
   awc::Encoder e;
   awc::EncoderOptions o;
   o.bitsPerVertex = 3;
   const std::string path = dir.file("good.awc");
   // One array of each coding: wavelet (point), quantized (cell), lossless.
-  const int64_t V = s.mesh.numPoints(), C = s.mesh.cells.numCells();
-  awc::DataArray p{"p", awc::Association::Point, awc::ValueType::Float32, 1, V, {}};
-  awc::DataArray c{"c", awc::Association::Cell, awc::ValueType::Float64, 1, C, {}};
-  awc::DataArray n{"n", awc::Association::Point, awc::ValueType::Int16, 1, V, {}};
-  e.open(path, s.frames[0].data(), V, s.mesh.cells, o, {awc::fieldInfoOf(p), awc::fieldInfoOf(c), awc::fieldInfoOf(n)});
-  for (size_t f = 0; f < s.frames.size(); ++f) {
-    const size_t nv0 = size_t(V), nc0 = size_t(C);
+  auto fieldsFor = [](int64_t V, int64_t C) {
+    return std::vector<awc::DataArray>{{"p", awc::Association::Point, awc::ValueType::Float32, 1, V, {}},
+                                       {"c", awc::Association::Cell, awc::ValueType::Float64, 1, C, {}},
+                                       {"n", awc::Association::Point, awc::ValueType::Int16, 1, V, {}}};
+  };
+  std::vector<awc::DataArray> a = fieldsFor(s.mesh.numPoints(), s.mesh.cells.numCells());
+  e.open(path, s.frames[0].data(), s.mesh.numPoints(), s.mesh.cells, o,
+         {awc::fieldInfoOf(a[0]), awc::fieldInfoOf(a[1]), awc::fieldInfoOf(a[2])});
+  const size_t frames = segmented ? 4 : s.frames.size();
+  for (size_t f = 0; f < frames; ++f) {
+    const bool second = segmented && f >= 2;
+    const awc_test::Sequence& q = second ? t : s;
+    const std::vector<double>& X = q.frames[f];
+    if (segmented && f == 2) {
+      e.startSegment(X.data(), q.mesh.numPoints(), q.mesh.cells);
+      a = fieldsFor(q.mesh.numPoints(), q.mesh.cells.numCells());
+    }
+    const size_t nv0 = size_t(q.mesh.numPoints()), nc0 = size_t(q.mesh.cells.numCells());
     std::vector<float> pv(nv0);
     std::vector<double> cv(nc0);
     std::vector<int16_t> nv(nv0);
-    for (size_t k = 0; k < pv.size(); ++k) pv[k] = float(s.frames[f][3 * k + 2]), nv[k] = int16_t(k * f);
+    for (size_t k = 0; k < pv.size(); ++k) pv[k] = float(X[3 * k + 2]), nv[k] = int16_t(k * f);
     for (size_t k = 0; k < cv.size(); ++k) cv[k] = std::cos(0.2 * double(k * (f + 1)));
-    p.bytes.assign(reinterpret_cast<uint8_t*>(pv.data()), reinterpret_cast<uint8_t*>(pv.data() + pv.size()));
-    c.bytes.assign(reinterpret_cast<uint8_t*>(cv.data()), reinterpret_cast<uint8_t*>(cv.data() + cv.size()));
-    n.bytes.assign(reinterpret_cast<uint8_t*>(nv.data()), reinterpret_cast<uint8_t*>(nv.data() + nv.size()));
-    e.addFrame(s.times[f], s.frames[f].data(), {p, c, n});
+    a[0].bytes.assign(reinterpret_cast<uint8_t*>(pv.data()), reinterpret_cast<uint8_t*>(pv.data() + pv.size()));
+    a[1].bytes.assign(reinterpret_cast<uint8_t*>(cv.data()), reinterpret_cast<uint8_t*>(cv.data() + cv.size()));
+    a[2].bytes.assign(reinterpret_cast<uint8_t*>(nv.data()), reinterpret_cast<uint8_t*>(nv.data() + nv.size()));
+    e.addFrame(s.times[0] + 0.1 * double(f), X.data(), a);
   }
   e.finish();
   std::ifstream in(path, std::ios::binary);
@@ -67,8 +82,9 @@ std::string openAndDecode(const std::string& path) {
 } // namespace
 
 TEST(BadFile, EveryTruncationIsRefused) {
+  for (const bool segmented : {false, true}) {
   awc_test::TempDir dir;
-  const auto good = smallFile(dir);
+  const auto good = smallFile(dir, segmented);
   ASSERT_EQ(openAndDecode(dir.file("good.awc")), "");
   const std::string path = dir.file("cut.awc");
   for (size_t n = 0; n < good.size(); n += 1 + n / 64) {
@@ -77,11 +93,14 @@ TEST(BadFile, EveryTruncationIsRefused) {
     EXPECT_NE(m, "") << "a " << n << "-byte prefix was accepted";
     EXPECT_NE(m.find(path), std::string::npos) << m;
   }
+  }
 }
 
 TEST(BadFile, EveryCorruptedByteIsDetectedAndNamed) {
+  for (const bool segmented : {false, true}) {
   awc_test::TempDir dir;
-  const auto good = smallFile(dir);
+  const auto good = smallFile(dir, segmented);
+  ASSERT_EQ(openAndDecode(dir.file("good.awc")), "") << (segmented ? "two segments" : "one segment");
   const std::string path = dir.file("flip.awc");
   for (size_t i = 0; i < good.size(); ++i) {
     if (i == 10 || i == 11) continue;  // the minor version: a newer one is readable by design
@@ -96,6 +115,7 @@ TEST(BadFile, EveryCorruptedByteIsDetectedAndNamed) {
                        m.find("truncated") != std::string::npos || m.find("header") != std::string::npos;
     EXPECT_TRUE(named) << "byte " << i << ": " << m;
   }
+  }
 }
 
 TEST(BadFile, ForeignEmptyMissingAndNewerFiles) {
@@ -107,10 +127,10 @@ TEST(BadFile, ForeignEmptyMissingAndNewerFiles) {
   EXPECT_NE(openAndDecode(dir.file("foreign.awc")).find("not an AWC file"), std::string::npos);
   EXPECT_NE(openAndDecode(dir.file("missing.awc")).find("cannot open"), std::string::npos);
   auto newer = smallFile(dir);
-  newer[8] = 5;  // major version 5
+  newer[8] = uint8_t(awc::kFormatMajor + 1);  // the next major version
   write(dir.file("newer.awc"), newer);
   const std::string m = openAndDecode(dir.file("newer.awc"));
-  EXPECT_NE(m.find("version 5"), std::string::npos) << m;
+  EXPECT_NE(m.find("version " + std::to_string(awc::kFormatMajor + 1)), std::string::npos) << m;
   EXPECT_NE(m.find("newer"), std::string::npos) << m;
   // Versions 1 and 2 (earlier layouts: arrays in STAT, no array entries in
   // INDX) are refused by name, not misread.

@@ -7,6 +7,7 @@ add_executable(awc_codec_tests
   RangeCoderTest.cpp
   BitplaneCoderTest.cpp
   SequenceCodecTest.cpp
+  SegmentTest.cpp
   FieldCodecTest.cpp
   BadFileTest.cpp
   ForgedFileTest.cpp

@@ -68,21 +68,27 @@ void fixSectionCrc(Bytes& b, const Section& s) {
 }
 
 // Rewrites the index through the codec's own index coder after `edit`
-// changed its records (same size: only fixed-width fields may change).
+// changed its frame and segment records (same size: only fixed-width fields
+// may change).
 template <class Edit>
-void editIndex(Bytes& b, Edit edit) {
+void editIndexRecords(Bytes& b, Edit edit) {
   const auto all = sections(b);
   const Section& head = find(all, "HEAD");
   const Section& index = find(all, "INDX");
   const uint16_t major = uint16_t(b[8] | (b[9] << 8));
   const awc::SequenceHeader h = awc::decodeHeader(&b[head.offset + 12], head.length, major);
-  uint32_t staticChecksum = 0;
-  auto frames = awc::decodeIndex(&b[index.offset + 12], index.length, b.size(), h, staticChecksum);
-  edit(frames);
-  const Bytes payload = awc::encodeIndex(frames, staticChecksum);
+  std::vector<awc::SegmentRecord> segments;
+  auto frames = awc::decodeIndex(&b[index.offset + 12], index.length, b.size(), h, segments);
+  edit(frames, segments);
+  const Bytes payload = awc::encodeIndex(frames, segments);
   ASSERT_EQ(payload.size(), index.length);
   std::memcpy(&b[index.offset + 12], payload.data(), payload.size());
   fixSectionCrc(b, index);
+}
+
+template <class Edit>
+void editIndex(Bytes& b, Edit edit) {
+  editIndexRecords(b, [&](std::vector<awc::FrameRecord>& frames, std::vector<awc::SegmentRecord>&) { edit(frames); });
 }
 
 // Decodes every frame at the full stored budget; the error message or "".
@@ -225,4 +231,64 @@ TEST(ForgedFile, PredictorOptionsOutOfRangeAreRefusedWithTheValue) {
   } catch (const awc::Error& err) {
     EXPECT_NE(std::string(err.what()).find("sigma -1"), std::string::npos) << err.what();
   }
+}
+
+namespace {
+
+// The changing-mesh fixture (three segments) at 4 bits per vertex.
+std::string segmentedFile(const awc_test::TempDir& dir) {
+  const awc_test::ChangingSequence s = awc_test::changingMesh();
+  awc::Encoder e;
+  awc::EncoderOptions o;
+  o.bitsPerVertex = 4;
+  const std::string path = dir.file("segments.awc");
+  e.open(path, s.frames[0].data(), s.pointsAt(0), s.meshAt(0).cells, o);
+  for (size_t f = 0; f < s.frames.size(); ++f) {
+    if (f > 0 && s.meshOf[f] != s.meshOf[f - 1]) e.startSegment(s.frames[f].data(), s.pointsAt(f), s.meshAt(f).cells);
+    e.addFrame(s.times[f], s.frames[f].data());
+  }
+  e.finish();
+  return path;
+}
+
+} // namespace
+
+// The segment table forged with the index CRC recomputed: each change is a
+// named error, never a frame decoded on the wrong mesh.
+TEST(ForgedFile, ForgedSegmentTablesAreRefused) {
+  awc_test::TempDir dir;
+  const std::string path = segmentedFile(dir);
+  const Bytes good = readAll(path);
+  ASSERT_EQ(decodeAll(path), "");
+  const std::string forged = dir.file("forged.awc");
+  using Frames = std::vector<awc::FrameRecord>;
+  using Segments = std::vector<awc::SegmentRecord>;
+  auto forge = [&](auto edit) {
+    Bytes bad = good;
+    editIndexRecords(bad, edit);
+    writeAll(forged, bad);
+    return decodeAll(forged);
+  };
+  // A point count one off (the varint keeps its length).
+  std::string m = forge([](Frames&, Segments& s) { s[1].numPoints += 1; });
+  EXPECT_NE(m.find("segment 1"), std::string::npos) << m;
+  // Segment 0 must be what HEAD says.
+  m = forge([](Frames&, Segments& s) { s[0].diagonal *= 1.5; });
+  EXPECT_NE(m.find("segment 0 does not match HEAD"), std::string::npos) << m;
+  // Segment 2 pointed at segment 1's static part.
+  m = forge([](Frames&, Segments& s) { s[2].staticOffset = s[1].staticOffset; });
+  EXPECT_NE(m.find("STAT offset"), std::string::npos) << m;
+  // Segment 2 moved to start a frame later: its frame 10 would be decoded
+  // on segment 1's mesh.
+  m = forge([](Frames&, Segments& s) { s[2].firstFrame += 1; });
+  EXPECT_NE(m.find("a segment starts with a P-frame"), std::string::npos) << m;
+  // The parametric frame's checksum of segment 2.
+  m = forge([](Frames&, Segments& s) { s[2].staticChecksum ^= 1; });
+  EXPECT_NE(m.find("section STAT of segment 2: the decoded parametric frame does not match"), std::string::npos) << m;
+  // A segment that starts with a P-frame would decode on another mesh's reference.
+  m = forge([](Frames& f, Segments&) {
+    f[5].type = awc::FrameType::P;
+    f[5].reference = 4;
+  });
+  EXPECT_NE(m.find("a segment starts with a P-frame"), std::string::npos) << m;
 }

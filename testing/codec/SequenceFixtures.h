@@ -47,6 +47,46 @@ inline Sequence rigidlyMoving(const PolyMesh& mesh, int frames) {
   return s;
 }
 
+// A series whose mesh changes twice, as a simulation's does when bodies
+// appear or a sheet is remeshed: a waving cloth (frames 0-4), the cloth
+// with a sphere dropped beside it (5-9), then the cloth remeshed finer
+// with the sphere (10-13).  meshOf[f] is frame f's mesh.
+struct ChangingSequence {
+  std::vector<PolyMesh> meshes;
+  std::vector<int> meshOf;
+  std::vector<std::vector<double>> frames;
+  std::vector<double> times;
+  const PolyMesh& meshAt(size_t f) const { return meshes[size_t(meshOf[f])]; }
+  int64_t pointsAt(size_t f) const { return meshAt(f).numPoints(); }
+};
+
+inline ChangingSequence changingMesh() {
+  ChangingSequence s;
+  s.meshes.push_back(clothGrid(16, 12, true, 0.2, 0.05));
+  PolyMesh withBody = s.meshes[0];
+  append(withBody, icosphere(2, 0.2, 0.5, 0.5, 0.6));
+  s.meshes.push_back(withBody);
+  PolyMesh finer = clothGrid(24, 18, false, 0.1, 0.05, 7);
+  append(finer, icosphere(2, 0.2, 0.5, 0.5, 0.6));
+  s.meshes.push_back(finer);
+  const int clothPoints[3] = {16 * 12, 16 * 12, 24 * 18};
+  for (int f = 0; f < 14; ++f) {
+    const int m = f < 5 ? 0 : f < 10 ? 1 : 2;
+    const double t = 0.1 * f;
+    std::vector<double> p = s.meshes[size_t(m)].points;
+    for (size_t i = 0; i < p.size(); i += 3) {
+      const bool cloth = int(i / 3) < clothPoints[m];
+      const double x = p[i], y = p[i + 1];
+      if (cloth) p[i + 2] += 0.15 * std::sin(4 * x - 6 * t) * y + 0.2 * t * x * x;
+      else p[i + 2] -= 0.02 * (f - 5) * (f - 5);  // the sphere falls
+    }
+    s.meshOf.push_back(m);
+    s.frames.push_back(std::move(p));
+    s.times.push_back(0.5 + 0.04 * f);
+  }
+  return s;
+}
+
 // A temporary directory removed with the object.
 struct TempDir {
   std::string path;

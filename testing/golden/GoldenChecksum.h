@@ -1,6 +1,6 @@
 // The checksum that pins a golden file's decoded output: FNV-1a (64 bit) over
 // every frame's time, positions and arrays, decoded in order at one budget,
-// and the cells.  Exact bits: any change of a decoded value changes it.
+// and the cells (of each segment, where it starts).  Exact bits: any change of a decoded value changes it.
 #pragma once
 
 #include "awc/Decoder.h"
@@ -46,6 +46,11 @@ inline uint64_t decodedChecksum(const std::string& path, const awc::Budget& budg
   f.add(cells.connectivity.data(), cells.connectivity.size() * sizeof cells.connectivity[0]);
   awc::DecodedFrame out;
   for (int64_t i = 0; i < d.numFrames(); ++i) {
+    if (i > 0 && d.segmentOf(i) != d.segmentOf(i - 1)) {  // a new segment's cells (format 5)
+      const awc::PolygonCells& c = d.cells(i);
+      f.add(c.offsets.data(), c.offsets.size() * sizeof c.offsets[0]);
+      f.add(c.connectivity.data(), c.connectivity.size() * sizeof c.connectivity[0]);
+    }
     d.frame(i, budget, out);
     f.value(out.time);
     f.add(out.positions.data(), out.positions.size() * sizeof(double));

@@ -53,9 +53,12 @@ TEST(GoldenFiles, EachVersionCoversEveryKind) {
     kinds[l.file.substr(0, slash)].insert(l.file.substr(slash + 1));
   }
   ASSERT_FALSE(kinds.empty());
-  for (const auto& [version, files] : kinds)
+  for (const auto& [version, files] : kinds) {
     for (const char* f : {"ip_fixed.awc", "error_target.awc", "arrays.awc", "multi_component.awc"})
       EXPECT_TRUE(files.count(f)) << version << " has no " << f;
+    // From format 5 on, a file whose mesh changes (segments).
+    if (std::stod(version.substr(1)) >= 5) EXPECT_TRUE(files.count("segments.awc")) << version << " has no segments.awc";
+  }
 }
 
 } // namespace

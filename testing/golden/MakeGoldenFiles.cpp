@@ -2,7 +2,7 @@
 // and prints their manifest lines (file, budget, checksum of the decoded
 // output).  Run it only for a deliberate format change:
 //
-//   build/testing/golden/awc_make_golden testing/golden/v4.0 >> testing/golden/MANIFEST
+//   build/testing/golden/awc_make_golden testing/golden/v5.0 >> testing/golden/MANIFEST
 //
 // then commit the files beside the older versions' (docs/FORMAT.md,
 // "Versioning").  Older golden files are never regenerated: they pin what
@@ -83,7 +83,7 @@ void line(const std::string& dir, const std::string& name, const std::string& bu
 
 int main(int argc, char** argv) {
   if (argc != 2) {
-    std::cerr << "usage: awc_make_golden DIR  (DIR named after the format version, e.g. v4.0)\n";
+    std::cerr << "usage: awc_make_golden DIR  (DIR named after the format version, e.g. v5.0)\n";
     return 2;
   }
   const std::string dir = argv[1];
@@ -128,6 +128,34 @@ int main(int argc, char** argv) {
       encode(dir + "/multi_component.awc", s, o);
       line(dir, "multi_component.awc", "full");
       line(dir, "multi_component.awc", "max:0.01");
+    }
+    // Format 5: a mesh that changes twice (segments), I/P at a fixed
+    // rate, with a float and an integer point array sized to each mesh.
+    {
+      const awc_test::ChangingSequence s = awc_test::changingMesh();
+      EncoderOptions o;
+      o.bitsPerVertex = 5;
+      o.keyframeInterval = 4;
+      awc::Encoder e;
+      const auto arraysAt = [&](size_t f) {
+        const size_t V = size_t(s.pointsAt(f));
+        std::vector<float> height(V);
+        std::vector<int32_t> id(V);
+        for (size_t v = 0; v < V; ++v) height[v] = float(s.frames[f][3 * v + 2]), id[v] = int32_t(v % 11 + f);
+        return std::vector<DataArray>{makeArray("Height", Association::Point, ValueType::Float32, 1, height),
+                                      makeArray("Id", Association::Point, ValueType::Int32, 1, id)};
+      };
+      const auto first = arraysAt(0);
+      e.open(dir + "/segments.awc", s.frames[0].data(), s.pointsAt(0), s.meshAt(0).cells, o,
+             {awc::fieldInfoOf(first[0]), awc::fieldInfoOf(first[1])});
+      for (size_t f = 0; f < s.frames.size(); ++f) {
+        if (f > 0 && s.meshOf[f] != s.meshOf[f - 1])
+          e.startSegment(s.frames[f].data(), s.pointsAt(f), s.meshAt(f).cells);
+        e.addFrame(s.times[f], s.frames[f].data(), arraysAt(f));
+      }
+      e.finish();
+      line(dir, "segments.awc", "full");
+      line(dir, "segments.awc", "bpv:2");
     }
   } catch (const std::exception& e) {
     std::cerr << "awc_make_golden: " << e.what() << "\n";

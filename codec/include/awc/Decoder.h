@@ -4,6 +4,12 @@
 // stencils), which then serves every later call.  The decoder keeps the
 // reference chain, so sequential playback costs one frame per call and
 // random access at most one keyframe interval.
+//
+// A file whose mesh changes holds segments (one per stretch of frames on
+// one mesh, each with its own static part, starting with an I-frame): the
+// point and cell counts, the cells and the diagonal are then per frame
+// (numPoints(i), cells(i), diagonal(i)); the decoder loads a segment's
+// static part on first use and keeps the last two segments.
 #pragma once
 
 #include "awc/DataArray.h"
@@ -44,6 +50,14 @@ struct DecodedFrame {
   // is an error target; valid only without drift.
   double rmseBound = 0, maxErrorBound = 0, kgBound = 0;
   bool drift = false;  // a reference in the chain was read below its reference budget
+  int64_t segment = 0;  // the segment the frame belongs to
+};
+
+struct SegmentInfo {
+  int64_t firstFrame = 0, numFrames = 0;
+  int64_t numPoints = 0, numCells = 0;
+  double diagonal = 0;       // of its first frame: the unit of its relative errors and budgets
+  uint64_t staticBytes = 0;  // its STAT section (static part)
 };
 
 // True if the file starts with the .awc signature (cheap: reads 8 bytes).
@@ -58,11 +72,19 @@ public:
 
   void open(const std::string& path);
   int64_t numFrames() const;
+  // Of the first segment: the whole file's unless its mesh changes.
   int64_t numPoints() const;
   int64_t numCells() const;
+  double diagonal() const;
+  // Of frame i's segment.
+  int64_t numPoints(int64_t i) const;
+  int64_t numCells(int64_t i) const;
+  double diagonal(int64_t i) const;
+  int64_t numSegments() const;
+  int64_t segmentOf(int64_t i) const;
+  SegmentInfo segment(int64_t k) const;
   const std::vector<double>& times() const;
   const EncoderOptions& options() const;
-  double diagonal() const;
   // Stored geometry bits per vertex of frame i, and the smallest budget that
   // decodes frame i without drift.
   double storedBitsPerVertex(int64_t i) const;
@@ -70,8 +92,10 @@ public:
   char frameType(int64_t i) const;
   uint64_t fileBytes() const;
 
-  // The user's cells (decodes the static part).
+  // The user's cells of the first segment, and of frame i's (decodes the
+  // segment's static part).
   const PolygonCells& cells();
+  const PolygonCells& cells(int64_t i);
 
   // The point and cell arrays of the series, with their coding.
   const std::vector<FieldInfo>& fields() const;

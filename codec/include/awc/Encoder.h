@@ -11,8 +11,13 @@
 // value; integer arrays and arrays marked lossless stay bit-exact.
 //   e.finish();
 //
+// A mesh that changes (a torn cloth, bodies that appear): startSegment()
+// before the first frame on the new mesh.  The file then holds segments,
+// each with its own static part, parametric frame and hierarchy, starting
+// with an I-frame; the decoder crosses them transparently.
+//
 // Memory stays independent of the frame count (apart from the index, about
-// 100 bytes per frame); the file appears only when finish() succeeds.
+// 100 bytes per frame, and about 100 bytes per segment); the file appears only when finish() succeeds.
 #pragma once
 
 #include "awc/DataArray.h"
@@ -41,14 +46,25 @@ struct EncodedFieldStats {
   int64_t lossyFrames = 0, losslessFrames = 0, unchangedFrames = 0;
 };
 
+// One segment: a stretch of frames on one mesh.
+struct EncodedSegmentStats {
+  int64_t firstFrame = 0;
+  int64_t numPoints = 0, numCells = 0, baseVertices = 0, levels = 0;
+  uint64_t staticBytes = 0, connectivityBytes = 0, parametricGeometryBytes = 0, hierarchyBytes = 0;
+  double diagonal = 0;  // of its first frame: the unit of its frames' relative errors
+};
+
 struct EncoderStats {
   uint64_t fileBytes = 0;
-  uint64_t staticBytes = 0;          // STAT section payload
+  // The static parts (STAT payloads) of all segments, and their parts.
+  uint64_t staticBytes = 0;
   uint64_t connectivityBytes = 0;    // cells + quad diagonals
   uint64_t parametricGeometryBytes = 0;
   uint64_t hierarchyBytes = 0;
+  // Of the first segment (the whole file unless the mesh changes).
   int64_t numPoints = 0, baseVertices = 0, levels = 0;
   double diagonal = 0;
+  std::vector<EncodedSegmentStats> segments;
   std::vector<EncodedFrameStats> frames;
   std::vector<EncodedFieldStats> fields;
 };
@@ -68,6 +84,11 @@ public:
   // must carry every one; a later frame that leaves one out keeps its
   // previous values).
   void addFrame(double time, const double* positions, const std::vector<DataArray>& arrays = {});
+  // The frames added from now on are on a new mesh (numPoints points,
+  // cells), coded on firstFrame as their parametric frame (usually the next
+  // frame's positions).  Needs at least one frame in the current segment;
+  // the next frame must carry every declared array.
+  void startSegment(const double* firstFrame, int64_t numPoints, const PolygonCells& cells);
   // Writes the index and moves the file into place.
   const EncoderStats& finish();
   const EncoderStats& stats() const;

@@ -173,7 +173,7 @@ void AwcFileReader::openChecked() {
 
   // Sections from the start: HEAD, then unknown ones skipped, until STAT.
   std::vector<uint8_t> payload;
-  uint64_t at = 16, next = 0;
+  uint64_t at = 16, next = 0, staticOffset = 0;
   readSection(at, "HEAD", payload, &next);
   try {
     header_ = decodeHeader(payload.data(), payload.size(), major);
@@ -188,7 +188,7 @@ void AwcFileReader::openChecked() {
     ByteReader hr(sh + 4, 8, path);
     const uint64_t len = hr.u64();
     if (std::memcmp(sh, "STAT", 4) == 0) {
-      staticOffset_ = at;
+      staticOffset = at;
       break;
     }
     if (len > size_ - at - kSectionOverhead) throw Error(path + ": section " + tagText(sh) + " runs past the end");
@@ -197,10 +197,22 @@ void AwcFileReader::openChecked() {
   if (indexOffset >= size_) throw Error(path + ": index offset outside the file");
   readSection(indexOffset, "INDX", payload);
   try {
-    frames_ = decodeIndex(payload.data(), payload.size(), size_, header_, staticChecksum_);
+    frames_ = decodeIndex(payload.data(), payload.size(), size_, header_, segments_);
   } catch (const Error& e) {
     throw Error(path + ": " + e.what());
   }
+  // The first STAT follows HEAD (and sections a newer minor version adds);
+  // format 5 also names its offset, which must be the same.
+  if (major < 5) segments_[0].staticOffset = staticOffset;
+  else if (segments_[0].staticOffset != staticOffset)
+    throw Error(path + ": section INDX: segment 0's STAT offset does not match the file (file corrupted)");
+}
+
+size_t AwcFileReader::segmentOf(size_t frame) const {
+  // The first segment starts at frame 0: upper_bound finds one past it.
+  const auto after = std::upper_bound(segments_.begin(), segments_.end(), int64_t(frame),
+                                      [](int64_t f, const SegmentRecord& s) { return f < s.firstFrame; });
+  return size_t(after - segments_.begin()) - 1;
 }
 
 AwcFileReader::~AwcFileReader() {
@@ -230,12 +242,9 @@ void AwcFileReader::readSection(uint64_t offset, const char tag[4], std::vector<
   if (next) *next = offset + kSectionOverhead + len;
 }
 
-const std::vector<uint8_t>& AwcFileReader::staticPart() {
-  if (!staticRead_) {
-    readSection(staticOffset_, "STAT", static_);
-    staticRead_ = true;
-  }
-  return static_;
+void AwcFileReader::readStaticPart(size_t segment, std::vector<uint8_t>& payload) {
+  if (segment >= segments_.size()) throw Error(path_ + ": no segment " + std::to_string(segment));
+  readSection(segments_[segment].staticOffset, "STAT", payload);
 }
 
 void AwcFileReader::readFramePart(size_t i, uint64_t offset, uint64_t size, uint32_t crc, std::vector<uint8_t>& out,

@@ -2,11 +2,13 @@
 // (magic, major and minor version), then sections -- tag, length, payload,
 // CRC-32 of the payload -- and a 16-byte trailer pointing at the frame index.
 //
-//   header | HEAD | STAT | FRAM ... FRAM | INDX | trailer
+//   header | HEAD | STAT | FRAM ... FRAM | [STAT | FRAM ... FRAM]... | INDX | trailer
 //
-// HEAD: counts, frame-0 bounds, every encoder option (the predictor's too)
-// and the field table.  STAT: the static part (cells, quad diagonals, the
-// coded parametric frame and hierarchy record).  FRAM: one frame's geometry
+// HEAD: counts and frame-0 bounds of the first segment, every encoder
+// option (the predictor's too) and the field table.  STAT: a segment's
+// static part (cells, quad diagonals, the coded parametric frame and
+// hierarchy record); format 5 starts a new segment, with its own STAT and
+// an I-frame, wherever the mesh changes.  FRAM: one frame's geometry
 // stream, then each array's entry (lossy or lossless) in field order.
 // INDX: per frame time, offset, sizes, type, reference, scale, truncation
 // table, CRCs of the parts and the checksum of the decoded coefficients, so
@@ -32,8 +34,11 @@ namespace awc {
 // and CRC in INDX, and a CRC of the geometry stream; no arrays in STAT.
 // 4: the predictor's options (TransformOptions) in HEAD; checksums of the
 // decoded coefficients per frame and of the parametric frame in INDX.
-// docs/FORMAT.md is the normative description; the reader also accepts 3.
-constexpr uint16_t kFormatMajor = 4;
+// 5: segments -- a segment table in INDX (first frame, counts, bounds,
+// diagonal, STAT offset and checksum of each), one STAT per segment.
+// docs/FORMAT.md is the normative description; the reader also accepts 3
+// and 4 (one segment, described by HEAD).
+constexpr uint16_t kFormatMajor = 5;
 constexpr uint16_t kFormatMinor = 0;
 constexpr uint16_t kOldestReadableMajor = 3;
 
@@ -51,6 +56,7 @@ inline TransformOptions format3TransformOptions(PredictorWeights weights) {
 
 struct SequenceHeader {
   uint16_t major = kFormatMajor;  // the file's format version (what it stores)
+  // Of the first segment (format 5: repeated in the segment table).
   uint64_t numPoints = 0, numCells = 0;
   EncoderOptions options;
   double boundsMin[3] = {0, 0, 0}, boundsMax[3] = {0, 0, 0};
@@ -63,6 +69,18 @@ struct TruncationPoint {
   uint32_t bytes = 0;
   float rmse = 0;      // absolute, drift-free reference
   float maxError = 0;  // absolute
+};
+
+// One stretch of frames on one mesh: its own static part, parametric frame
+// and hierarchy; its first frame is an I-frame.  Format 3 and 4 files have
+// one, described by HEAD.
+struct SegmentRecord {
+  int64_t firstFrame = 0;
+  uint64_t numPoints = 0, numCells = 0;
+  double boundsMin[3] = {0, 0, 0}, boundsMax[3] = {0, 0, 0};  // of its first frame
+  double diagonal = 0;                 // the unit of its relative errors
+  uint64_t staticOffset = 0;           // of its STAT section in the file
+  uint32_t staticChecksum = 0;         // valueChecksum of its dequantized parametric frame
 };
 
 enum class FrameType : uint8_t { I = 0, P = 1 };
@@ -95,10 +113,12 @@ struct FrameRecord {
 std::vector<uint8_t> encodeHeader(const SequenceHeader& h);
 // major: the file's format version (3 or 4).
 SequenceHeader decodeHeader(const uint8_t* data, size_t size, uint16_t major);
-// staticChecksum: valueChecksum of the dequantized parametric frame.
-std::vector<uint8_t> encodeIndex(const std::vector<FrameRecord>& frames, uint32_t staticChecksum);
+// The index of the current format: the segment table, then the frames.
+std::vector<uint8_t> encodeIndex(const std::vector<FrameRecord>& frames, const std::vector<SegmentRecord>& segments);
+// Reads an index of format h.major.  For 3 and 4 `segments` receives the
+// one segment HEAD describes (staticOffset left 0 for the caller to fill).
 std::vector<FrameRecord> decodeIndex(const uint8_t* data, size_t size, uint64_t fileSize, const SequenceHeader& h,
-                                     uint32_t& staticChecksum);
+                                     std::vector<SegmentRecord>& segments);
 
 // Streaming, atomic writer: sections go to a temporary file beside the target
 // (NAME.tmp.PID), which replaces the target only in finish().  Destroyed
@@ -139,10 +159,12 @@ public:
   uint16_t minorVersion() const { return minor_; }
   // Format 4 and later: the index holds checksums of decoded values.
   bool hasValueChecksums() const { return header_.major >= 4; }
-  uint32_t staticChecksum() const { return staticChecksum_; }
+  const std::vector<SegmentRecord>& segments() const { return segments_; }
+  // The segment frame i belongs to.
+  size_t segmentOf(size_t frame) const;
   uint64_t fileSize() const { return size_; }
-  // The static part's payload (read and checked on first use).
-  const std::vector<uint8_t>& staticPart();
+  // Segment s's static part (STAT payload), read and checked against its CRC.
+  void readStaticPart(size_t segment, std::vector<uint8_t>& payload);
   // A frame's payload, checked against its CRC.
   void readFrame(size_t i, std::vector<uint8_t>& payload);
   // Part of a frame's payload (the geometry stream or one field's bytes),
@@ -164,10 +186,7 @@ private:
   uint16_t minor_ = 0;
   SequenceHeader header_;
   std::vector<FrameRecord> frames_;
-  uint64_t staticOffset_ = 0;
-  std::vector<uint8_t> static_;
-  bool staticRead_ = false;
-  uint32_t staticChecksum_ = 0;
+  std::vector<SegmentRecord> segments_;
 };
 
 } // namespace awc

@@ -171,15 +171,74 @@ float fromBound(uint16_t h) {
   return x;
 }
 
+// The one segment of a format 3 or 4 file: what HEAD says.
+SegmentRecord headSegment(const SequenceHeader& h) {
+  SegmentRecord s;
+  s.numPoints = h.numPoints;
+  s.numCells = h.numCells;
+  for (int k = 0; k < 3; ++k) s.boundsMin[k] = h.boundsMin[k], s.boundsMax[k] = h.boundsMax[k];
+  s.diagonal = h.diagonal;
+  return s;
+}
+
+std::vector<SegmentRecord> decodeSegmentTable(ByteReader& r, size_t numFrames, uint64_t fileSize,
+                                              const SequenceHeader& h) {
+  // An entry takes at least 64 bytes; a segment holds at least one frame.
+  const size_t count = size_t(r.varint(std::min<uint64_t>(numFrames, std::max<size_t>(1, r.remaining() / 64)), "segment count"));
+  if (count == 0) throw Error("section INDX: no segments");
+  std::vector<SegmentRecord> segments(count);
+  int64_t first = 0;
+  for (size_t k = 0; k < count; ++k) {
+    SegmentRecord& s = segments[k];
+    const std::string where = "section INDX: segment " + std::to_string(k);
+    const uint64_t step = r.varint(numFrames, "segment start");
+    if ((k == 0) != (step == 0) || uint64_t(first) + step >= numFrames)
+      throw Error(where + ": first frame " + std::to_string(uint64_t(first) + step) +
+                  (k == 0 ? " (the first segment starts at frame 0)" : " out of order or past the last frame"));
+    first += int64_t(step);
+    s.firstFrame = first;
+    s.numPoints = r.varint(uint64_t(1) << 30, "segment point count");
+    s.numCells = r.varint(uint64_t(1) << 32, "segment cell count");
+    if (s.numPoints == 0) throw Error(where + ": no points");
+    for (int c = 0; c < 3; ++c) s.boundsMin[c] = r.finite("segment bounds");
+    for (int c = 0; c < 3; ++c) s.boundsMax[c] = r.finite("segment bounds");
+    s.diagonal = r.finite("segment diagonal");
+    if (!(s.diagonal > 0)) throw Error(where + ": diagonal " + formatNumber(s.diagonal) + " is not positive");
+    s.staticOffset = r.varint(fileSize, "STAT offset");
+    s.staticChecksum = r.u32();
+  }
+  // HEAD describes the first segment too (it is the whole file for a
+  // reader of the counts alone): the two must agree.
+  const SegmentRecord& s0 = segments[0];
+  bool same = s0.numPoints == h.numPoints && s0.numCells == h.numCells && s0.diagonal == h.diagonal;
+  for (int c = 0; c < 3; ++c) same = same && s0.boundsMin[c] == h.boundsMin[c] && s0.boundsMax[c] == h.boundsMax[c];
+  if (!same) throw Error("section INDX: segment 0 does not match HEAD (file corrupted)");
+  return segments;
+}
+
 } // namespace
 
-std::vector<uint8_t> encodeIndex(const std::vector<FrameRecord>& frames, uint32_t staticChecksum) {
+std::vector<uint8_t> encodeIndex(const std::vector<FrameRecord>& frames, const std::vector<SegmentRecord>& segments) {
   // Sizes and offsets as varints (offsets relative to the previous frame's),
   // truncation cuts as ascending deltas: the index is read whole at open,
   // and on small meshes its bytes are a visible share of the file.
   ByteWriter w;
   w.varint(frames.size());
-  w.u32(staticChecksum);
+  // The segment table (format 5): a reader knows every segment's counts and
+  // where its static part is without reading any STAT.
+  w.varint(segments.size());
+  int64_t previousFirst = 0;
+  for (const SegmentRecord& s : segments) {
+    w.varint(uint64_t(s.firstFrame - previousFirst));
+    previousFirst = s.firstFrame;
+    w.varint(s.numPoints);
+    w.varint(s.numCells);
+    for (int k = 0; k < 3; ++k) w.f64(s.boundsMin[k]);
+    for (int k = 0; k < 3; ++k) w.f64(s.boundsMax[k]);
+    w.f64(s.diagonal);
+    w.varint(s.staticOffset);
+    w.u32(s.staticChecksum);
+  }
   uint64_t previousOffset = 0;
   for (const FrameRecord& f : frames) {
     w.f64(f.time);
@@ -226,13 +285,19 @@ std::vector<uint8_t> encodeIndex(const std::vector<FrameRecord>& frames, uint32_
 }
 
 std::vector<FrameRecord> decodeIndex(const uint8_t* data, size_t size, uint64_t fileSize, const SequenceHeader& h,
-                                     uint32_t& staticChecksum) {
+                                     std::vector<SegmentRecord>& segments) {
   ByteReader r(data, size, "section INDX");
   // Each entry takes at least 27 bytes, which bounds the count.
   const size_t n = size_t(r.varint(size / 27 + 1, "frame count"));
   std::vector<FrameRecord> frames(n);
   const bool checksums = h.major >= 4;
-  staticChecksum = checksums ? r.u32() : 0;
+  segments = h.major >= 5 ? decodeSegmentTable(r, n, fileSize, h) : std::vector<SegmentRecord>{headSegment(h)};
+  if (h.major == 4) segments[0].staticChecksum = r.u32();
+  // segmentStart[i]: frame i is the first of a segment (an I-frame whose
+  // arrays refer to nothing earlier).
+  std::vector<bool> segmentStart(n, false);
+  for (const SegmentRecord& s : segments)
+    if (size_t(s.firstFrame) < n) segmentStart[size_t(s.firstFrame)] = true;
   uint64_t previousOffset = 0;
   for (size_t i = 0; i < n; ++i) {
     FrameRecord& f = frames[i];
@@ -250,6 +315,7 @@ std::vector<FrameRecord> decodeIndex(const uint8_t* data, size_t size, uint64_t 
     f.reference = int64_t(r.varint(i, "reference")) - 1;
     if ((f.type == FrameType::P) != (f.reference >= 0) || (f.reference >= 0 && size_t(f.reference) != i - 1))
       throw Error(where + ": inconsistent reference");
+    if (segmentStart[i] && f.type != FrameType::I) throw Error(where + ": a segment starts with a P-frame");
     f.maxAbs = r.finite("coefficient scale");
     if (f.maxAbs < 0) throw Error(where + ": negative coefficient scale");
     f.spread = r.f32();
@@ -284,8 +350,8 @@ std::vector<FrameRecord> decodeIndex(const uint8_t* data, size_t size, uint64_t 
       const uint8_t kind = r.u8();
       if (kind > FieldEntry::HierarchicalPredicted) throw Error(at + ": unknown entry kind");
       e.kind = FieldEntry::Kind(kind);
-      if (i == 0 && (e.kind == FieldEntry::Unchanged || e.predicted()))
-        throw Error(at + ": the first frame refers to an earlier one");
+      if (segmentStart[i] && (e.kind == FieldEntry::Unchanged || e.predicted()))
+        throw Error(at + ": the first frame of a segment refers to an earlier one");
       if (e.lossy() && (!isFloatingPoint(info.type) || e.pointKind() != (info.association == Association::Point)))
         throw Error(at + ": entry kind does not fit the array");
       if (e.lossy() && info.coding.mode == FieldMode::Lossless) throw Error(at + ": lossy entry for a lossless array");
@@ -313,6 +379,16 @@ std::vector<FrameRecord> decodeIndex(const uint8_t* data, size_t size, uint64_t 
     if (i > 0 && !(f.time > frames[i - 1].time)) throw Error(where + ": time values not increasing");
   }
   if (r.remaining() != 0) throw Error("section INDX: trailing bytes");
+  // Each STAT lies before its segment's first frame and after the previous
+  // segment's last one (the writer streams them in that order).
+  for (size_t k = 1; k < segments.size(); ++k) {
+    const SegmentRecord& s = segments[k];
+    const FrameRecord& first = frames[size_t(s.firstFrame)];
+    const FrameRecord& last = frames[size_t(s.firstFrame) - 1];
+    if (!(s.staticOffset > last.offset + last.payloadSize && s.staticOffset < first.offset))
+      throw Error("section INDX: segment " + std::to_string(k) + ": its STAT offset " + std::to_string(s.staticOffset) +
+                  " does not lie between its frames and the previous segment's");
+  }
   return frames;
 }
 

@@ -7,6 +7,7 @@
 #include "sequence/FieldCoder.h"
 #include "transform/FieldTransform.h"
 #include "transform/ParametricGeometry.h"
+#include "sequence/DecoderSegment.h"
 #include "sequence/RateControl.h"
 #include "sequence/ReferenceChain.h"
 #include "sequence/SequenceModel.h"
@@ -28,31 +29,14 @@ namespace awc {
 struct Decoder::Impl {
   std::unique_ptr<AwcFileReader> file;
   std::vector<double> times;
-  bool staticReady = false;
-  PolygonCells cells;
-  SequenceModel model;
-  // Fields: per declared array a decoder that holds its chain (the frame it
-  // last decoded, at which budget), the first frame of the chain each frame
-  // needs, the selection and the budgets.
-  struct FieldChain {
-    FieldDecoder decoder;
-    int64_t at = -1;
-    double budget = 0;
-    std::vector<uint8_t> bytes;
-  };
-  FieldTransformSet fieldTransforms;
-  std::vector<FieldChain> fieldChains;
+  // The segment being decoded, and the one before it (kept so that going
+  // back and forth across a mesh change decodes no static part twice).
+  std::unique_ptr<DecoderSegment> seg, spare;
+  // Per field the first frame of the chain each frame needs; the selection
+  // and the budgets.
   std::vector<std::vector<int32_t>> chainStart;  // [field][frame]
   std::vector<bool> selected;
   std::vector<double> fieldBudget;
-  // Reference chain: frame `chainFrame` reconstructed (coefficient domain)
-  // at the cuts `chainBudget` gives, `chainDrift` if any cut was below the
-  // frame's reference cut.
-  int64_t chainFrame = -1;
-  Budget chainBudget;
-  bool chainDrift = false;
-  ReferenceChain chain;
-  std::vector<double> values, chainValues, base, det;  // base, det: a reconstruction (scratch)
   std::vector<uint8_t> payload;
   // The next frame's stream, decoded while this frame is synthesized
   // (playback asks for i + 1 after i, at the same budget); used only when
@@ -66,56 +50,27 @@ struct Decoder::Impl {
 
   const SequenceHeader& header() const { return file->header(); }
   const FrameRecord& record(int64_t i) const { return file->frames()[size_t(i)]; }
+  const SegmentRecord& segmentRecord(int64_t i) const { return file->segments()[file->segmentOf(size_t(i))]; }
+  bool sameSegment(int64_t i, int64_t j) const { return file->segmentOf(size_t(i)) == file->segmentOf(size_t(j)); }
 
   void requireOpen() const {
     if (!file) throw Error("decoder: no file open");
   }
 
-  void loadStatic() {
-    if (staticReady) return;
-    const SequenceHeader& h = header();
-    const auto& bytes = file->staticPart();
-    try {
-      StaticPart sp = decodeStaticPart(bytes.data(), bytes.size(), int64_t(h.numPoints), int64_t(h.numCells));
-      if (sp.quantizer.bits != h.options.parametricBits)
-        throw Error("section STAT: parametric frame quantized to " + std::to_string(sp.quantizer.bits) +
-                    " bits, HEAD says " + std::to_string(h.options.parametricBits) + " (file corrupted)");
-      const int64_t used = countUsedVertices(sp.cells);
-      if (int64_t(h.numPoints) > maxPointsFor(used))
-        throw Error("section STAT: " + std::to_string(h.numPoints) + " points but the cells use only " +
-                    std::to_string(used) + " (file corrupted)");
-      // Connectivity first (positions come from the coded parametric frame,
-      // which the hierarchy orders).
-      std::vector<double> zeros(3 * size_t(h.numPoints), 0.0);
-      TriangleMesh mesh = TriangleMesh::fromPolygons(zeros.data(), int64_t(h.numPoints), sp.cells, &sp.quadSplits);
-      ProgressiveHierarchy hierarchy =
-          ProgressiveHierarchy::deserialize(sp.hierarchyRecord.data(), sp.hierarchyRecord.size(), mesh);
-      const std::vector<int64_t> q =
-          decodeParametricGeometry(sp.geometry.data(), sp.geometry.size(), mesh, hierarchy, sp.quantizer.bits);
-      mesh.setPositions(sp.quantizer.dequantize(q).data());
-      if (file->hasValueChecksums() &&
-          valueChecksum(mesh.positions().data(), mesh.positions().size()) != file->staticChecksum())
-        throw Error("section STAT: the decoded parametric frame does not match the index checksum (file corrupted)");
-      model = makeSequenceModel(std::move(mesh), std::move(hierarchy), h.options.transform, h.options.contexts);
-      cells = std::move(sp.cells);
-    } catch (const Error& e) {
-      const std::string msg = e.what();
-      throw Error(file->path() + ": " + (msg.rfind("section", 0) == 0 ? msg : "section STAT: " + msg));
+  // Makes frame i's segment the current one (decoding its static part on
+  // first use).
+  DecoderSegment& segmentFor(int64_t i) {
+    const size_t k = file->segmentOf(size_t(i));
+    if (seg && seg->index == k) return *seg;
+    next.frame = -1;
+    if (spare && spare->index == k) {
+      seg.swap(spare);
+    } else {
+      std::unique_ptr<DecoderSegment> loaded = DecoderSegment::load(*file, k);
+      spare = std::move(seg);
+      seg = std::move(loaded);
     }
-    chain.init(model);
-    base.assign(model.numBase3(), 0);
-    det.assign(model.numDetail3(), 0);
-    values.assign(model.numCoefficients(), 0);
-    chainValues = values;
-    fieldTransforms = FieldTransformSet{};
-    fieldChains.clear();
-    for (const FieldInfo& f : h.fields) {
-      FieldChain c;
-      c.decoder = FieldDecoder(f, fieldTransforms.forField(model.transform, f),
-                               f.association == Association::Point ? int64_t(h.numPoints) : int64_t(h.numCells));
-      fieldChains.push_back(std::move(c));
-    }
-    staticReady = true;
+    return *seg;
   }
 
   // "section FRAM of time step i (t = ...): point array 'v'": the part of a
@@ -124,12 +79,13 @@ struct Decoder::Impl {
     return sectionOf(i) + ": " + describeArray(header().fields[k]);
   }
 
-  // Brings field k's chain to frame i: on from where it is when that lies
-  // on the way at the same budget, else from the entry that starts frame
-  // i's chain (an I-frame or lossless entry).  `read` serializes file access.
+  // Brings field k's chain to frame i (in the current segment): on from
+  // where it is when that lies on the way at the same budget, else from the
+  // entry that starts frame i's chain (an I-frame or lossless entry; every
+  // segment's first frame is one).  `read` serializes file access.
   template <class Read>
   void decodeField(size_t k, int64_t i, Read read) {
-    FieldChain& c = fieldChains[k];
+    DecoderSegment::FieldChain& c = seg->fieldChains[k];
     const double b = fieldBudget[k];
     const int64_t start = chainStart[k][size_t(i)];
     int64_t from = start;
@@ -137,8 +93,8 @@ struct Decoder::Impl {
     else c.decoder.reset();
     c.at = -1;  // stays invalid if anything below throws
     const FieldInfo& f = header().fields[k];
-    const size_t count = size_t(f.association == Association::Point ? header().numPoints : header().numCells) *
-                         size_t(f.components);
+    const SegmentRecord& sr = segmentRecord(i);
+    const size_t count = size_t(f.association == Association::Point ? sr.numPoints : sr.numCells) * size_t(f.components);
     for (int64_t j = from; j <= i; ++j) {
       const FrameRecord& r = record(j);
       const FieldEntry& e = r.fields[k];
@@ -153,7 +109,8 @@ struct Decoder::Impl {
 
   size_t cutFor(int64_t i, const Budget& b) const {
     const FrameRecord& r = record(i);
-    const double d = header().diagonal;
+    const SegmentRecord& sr = segmentRecord(i);
+    const double d = sr.diagonal;
     auto firstMeeting = [&](auto ok) -> size_t {
       for (const TruncationPoint& t : r.table)
         if (ok(t)) return t.bytes;
@@ -161,7 +118,7 @@ struct Decoder::Impl {
     };
     switch (b.kind) {
     case Budget::Full: return r.geometryBytes;
-    case Budget::BitsPerVertex: return std::min<size_t>(r.geometryBytes, budgetBytes(b.value, header().numPoints));
+    case Budget::BitsPerVertex: return std::min<size_t>(r.geometryBytes, budgetBytes(b.value, sr.numPoints));
     case Budget::RelativeRmse: return firstMeeting([&](const TruncationPoint& t) { return t.rmse <= b.value * d; });
     case Budget::MaxError: return firstMeeting([&](const TruncationPoint& t) { return t.maxError <= b.value * d; });
     case Budget::KGError: return firstMeeting([&](const TruncationPoint& t) { return kgPercent(t.rmse, r.spread) <= b.value; });
@@ -188,17 +145,17 @@ struct Decoder::Impl {
   void checkCoefficients(int64_t j, size_t cut, const double* v) const {
     const FrameRecord& r = record(j);
     if (!file->hasValueChecksums() || cut < r.geometryBytes) return;
-    if (valueChecksum(v, model.numCoefficients()) != r.coefficientChecksum)
+    if (valueChecksum(v, seg->model.numCoefficients()) != r.coefficientChecksum)
       throw Error(frameWhere(j) + ": decoded coefficients do not match the index checksum (file corrupted)");
   }
 
-  // Decodes frame i's stream: values at the display cut, chainValues at the
-  // chain cut, in one pass over the bytes both need.
-  void decodeStream(int64_t i, size_t cut, size_t chainCut) { decodeStreamInto(i, cut, chainCut, payload, values, chainValues); }
-
+  // Decodes frame i's stream (in the current segment): values at the
+  // display cut, chainValues at the chain cut, in one pass over the bytes
+  // both need.
   void decodeStreamInto(int64_t i, size_t cut, size_t chainCut, std::vector<uint8_t>& payload,
                         std::vector<double>& values, std::vector<double>& chainValues) const {
     const FrameRecord& r = record(i);
+    const SequenceModel& model = seg->model;
     readGeometry(i, payload);
     values.resize(model.numCoefficients());
     chainValues.resize(model.numCoefficients());
@@ -223,28 +180,29 @@ struct Decoder::Impl {
   }
 
   void resetReference(int64_t i) {
-    if (record(i).type == FrameType::I) {
-      chain.restart(model);
-    }
+    if (record(i).type == FrameType::I) seg->chain.restart(seg->model);
   }
 
-  // Advances the chain so that it holds frame i-1's reference: from the
-  // keyframe, or from where the chain already is when that lies on the way
-  // (skipping forward at the same budget).  The chain frames' streams are
-  // independent of each other, so they are decoded a few at a time on all
-  // threads; only the cheap accumulation into the reference is sequential.
+  // Advances the current segment's chain so that it holds frame i-1's
+  // reference: from the keyframe, or from where the chain already is when
+  // that lies on the way (skipping forward at the same budget).  The chain
+  // frames' streams are independent of each other, so they are decoded a
+  // few at a time on all threads; only the cheap accumulation into the
+  // reference is sequential.  A segment starts with an I-frame, so the
+  // chain never leaves it.
   static constexpr int64_t kChainBatch = 4;
   std::vector<std::vector<uint8_t>> batchPayload = std::vector<std::vector<uint8_t>>(kChainBatch);
   std::vector<std::vector<double>> batchValues = std::vector<std::vector<double>>(kChainBatch);
 
   void prepareReference(int64_t i, const Budget& b) {
+    DecoderSegment& g = *seg;
     if (record(i).type == FrameType::I) return;
-    if (chainFrame == i - 1 && chainBudget == b) return;
+    if (g.chainFrame == i - 1 && g.chainBudget == b) return;
     int64_t k = i - 1;
     while (record(k).type != FrameType::I) --k;
-    const int64_t start = chainFrame >= k && chainFrame < i - 1 && chainBudget == b ? chainFrame + 1 : k;
-    chainFrame = -1;  // stays invalid if anything below throws
-    if (start == k) chainDrift = false;
+    const int64_t start = g.chainFrame >= k && g.chainFrame < i - 1 && g.chainBudget == b ? g.chainFrame + 1 : k;
+    g.chainFrame = -1;  // stays invalid if anything below throws
+    if (start == k) g.chainDrift = false;
     for (int64_t j0 = start; j0 < i; j0 += kChainBatch) {
       const int64_t n = std::min(i - j0, kChainBatch);
       for (int64_t t = 0; t < n; ++t) readGeometry(j0 + t, batchPayload[size_t(t)]);
@@ -253,9 +211,9 @@ struct Decoder::Impl {
       for (int64_t t = 0; t < n; ++t) {
         const int64_t j = j0 + t;
         try {
-          batchValues[size_t(t)].resize(model.numCoefficients());
+          batchValues[size_t(t)].resize(g.model.numCoefficients());
           const size_t cut = chainCutFor(j, b);
-          BitplaneDecoder::decode(batchPayload[size_t(t)].data(), cut, record(j).maxAbs, model.layout,
+          BitplaneDecoder::decode(batchPayload[size_t(t)].data(), cut, record(j).maxAbs, g.model.layout,
                                   batchValues[size_t(t)].data());
           checkCoefficients(j, cut, batchValues[size_t(t)].data());
         } catch (const std::exception& e) {
@@ -266,12 +224,17 @@ struct Decoder::Impl {
         const int64_t j = j0 + t;
         if (!errors[size_t(t)].empty()) throw Error(errors[size_t(t)]);
         resetReference(j);
-        chainDrift |= chainCutFor(j, b) < record(j).referenceBytes;
-        chain.advance(model, batchValues[size_t(t)].data());
+        g.chainDrift |= chainCutFor(j, b) < record(j).referenceBytes;
+        g.chain.advance(g.model, batchValues[size_t(t)].data());
       }
     }
-    chainFrame = i - 1;
-    chainBudget = b;
+    g.chainFrame = i - 1;
+    g.chainBudget = b;
+  }
+
+  void requireFrame(int64_t i, int64_t n) const {
+    if (i < 0 || i >= n)
+      throw Error(file->path() + ": no time step " + std::to_string(i) + " (the file has " + std::to_string(n) + ")");
   }
 };
 
@@ -287,10 +250,12 @@ void Decoder::open(const std::string& path) {
   fresh.selected.assign(numFields, true);
   fresh.fieldBudget.assign(numFields, 0.0);
   fresh.chainStart.assign(numFields, std::vector<int32_t>(fresh.times.size(), 0));
+  std::vector<bool> segmentStart(fresh.times.size(), false);
+  for (const SegmentRecord& sr : fresh.file->segments()) segmentStart[size_t(sr.firstFrame)] = true;
   for (size_t k = 0; k < numFields; ++k)
     for (size_t i = 0; i < fresh.times.size(); ++i) {
-      const bool starts = fresh.file->frames()[i].fields[k].startsChain();
-      fresh.chainStart[k][i] = starts || i == 0 ? int32_t(i) : fresh.chainStart[k][i - 1];
+      const bool starts = fresh.file->frames()[i].fields[k].startsChain() || segmentStart[i];
+      fresh.chainStart[k][i] = starts ? int32_t(i) : fresh.chainStart[k][i - 1];
     }
   *impl_ = std::move(fresh);
 }
@@ -298,37 +263,78 @@ void Decoder::open(const std::string& path) {
 int64_t Decoder::numFrames() const { return int64_t(impl_->times.size()); }
 int64_t Decoder::numPoints() const {
   impl_->requireOpen();
-  return int64_t(impl_->header().numPoints);
+  return int64_t(impl_->file->segments()[0].numPoints);
 }
 int64_t Decoder::numCells() const {
   impl_->requireOpen();
-  return int64_t(impl_->header().numCells);
+  return int64_t(impl_->file->segments()[0].numCells);
+}
+double Decoder::diagonal() const {
+  impl_->requireOpen();
+  return impl_->file->segments()[0].diagonal;
+}
+int64_t Decoder::numSegments() const {
+  impl_->requireOpen();
+  return int64_t(impl_->file->segments().size());
+}
+int64_t Decoder::segmentOf(int64_t i) const {
+  impl_->requireOpen();
+  impl_->requireFrame(i, numFrames());
+  return int64_t(impl_->file->segmentOf(size_t(i)));
+}
+SegmentInfo Decoder::segment(int64_t k) const {
+  impl_->requireOpen();
+  const auto& table = impl_->file->segments();
+  if (k < 0 || size_t(k) >= table.size()) throw Error("decoder: no segment " + std::to_string(k));
+  const SegmentRecord& sr = table[size_t(k)];
+  SegmentInfo info;
+  info.firstFrame = sr.firstFrame;
+  info.numFrames = (size_t(k) + 1 < table.size() ? table[size_t(k) + 1].firstFrame : numFrames()) - sr.firstFrame;
+  info.numPoints = int64_t(sr.numPoints);
+  info.numCells = int64_t(sr.numCells);
+  info.diagonal = sr.diagonal;
+  // The STAT section runs from its offset to the segment's first frame
+  // (tag, length and CRC are 16 bytes).
+  info.staticBytes = impl_->record(sr.firstFrame).offset - sr.staticOffset - 16;
+  return info;
+}
+int64_t Decoder::numPoints(int64_t i) const {
+  impl_->requireOpen();
+  impl_->requireFrame(i, numFrames());
+  return int64_t(impl_->segmentRecord(i).numPoints);
+}
+int64_t Decoder::numCells(int64_t i) const {
+  impl_->requireOpen();
+  impl_->requireFrame(i, numFrames());
+  return int64_t(impl_->segmentRecord(i).numCells);
+}
+double Decoder::diagonal(int64_t i) const {
+  impl_->requireOpen();
+  impl_->requireFrame(i, numFrames());
+  return impl_->segmentRecord(i).diagonal;
 }
 const std::vector<double>& Decoder::times() const { return impl_->times; }
 const EncoderOptions& Decoder::options() const {
   impl_->requireOpen();
   return impl_->header().options;
 }
-double Decoder::diagonal() const {
-  impl_->requireOpen();
-  return impl_->header().diagonal;
-}
 uint64_t Decoder::fileBytes() const {
   impl_->requireOpen();
   return impl_->file->fileSize();
 }
 double Decoder::storedBitsPerVertex(int64_t i) const {
-  return 8.0 * impl_->record(i).geometryBytes / double(numPoints());
+  return 8.0 * impl_->record(i).geometryBytes / double(numPoints(i));
 }
 double Decoder::referenceBitsPerVertex(int64_t i) const {
-  return 8.0 * impl_->record(i).referenceBytes / double(numPoints());
+  return 8.0 * impl_->record(i).referenceBytes / double(numPoints(i));
 }
 char Decoder::frameType(int64_t i) const { return impl_->record(i).type == FrameType::I ? 'I' : 'P'; }
 
-const PolygonCells& Decoder::cells() {
+const PolygonCells& Decoder::cells() { return cells(0); }
+const PolygonCells& Decoder::cells(int64_t i) {
   impl_->requireOpen();
-  impl_->loadStatic();
-  return impl_->cells;
+  impl_->requireFrame(i, numFrames());
+  return impl_->segmentFor(i).cells;
 }
 const std::vector<FieldInfo>& Decoder::fields() const {
   impl_->requireOpen();
@@ -371,17 +377,15 @@ FieldReport Decoder::storedField(int64_t i, size_t k) const {
 void Decoder::arrays(int64_t i, DecodedFrame& out) {
   Impl& s = *impl_;
   s.requireOpen();
-  if (i < 0 || i >= numFrames())
-    throw Error(s.file->path() + ": no time step " + std::to_string(i) + " (the file has " +
-                std::to_string(numFrames()) + ")");
-  s.loadStatic();
+  s.requireFrame(i, numFrames());
+  DecoderSegment& g = s.segmentFor(i);
   std::vector<size_t> chosen;
   size_t work = 0;  // values to decode; a thread team costs more than small arrays do
   for (size_t k = 0; k < s.selected.size(); ++k)
     if (s.selected[k]) {
       chosen.push_back(k);
       const FieldInfo& f = s.header().fields[k];
-      work += size_t(f.association == Association::Point ? numPoints() : numCells()) * size_t(f.components);
+      work += size_t(f.association == Association::Point ? numPoints(i) : numCells(i)) * size_t(f.components);
     }
   std::vector<std::string> errors(chosen.size());
 #pragma omp parallel for schedule(dynamic, 1) if (chosen.size() > 1 && work >= 65536)
@@ -408,8 +412,8 @@ void Decoder::arrays(int64_t i, DecodedFrame& out) {
   out.arrays.resize(chosen.size());
   out.fieldReports.resize(chosen.size());
   for (size_t j = 0; j < chosen.size(); ++j) {
-    s.fieldChains[chosen[j]].decoder.output(out.arrays[j]);
-    out.fieldReports[j] = s.fieldChains[chosen[j]].decoder.report();
+    g.fieldChains[chosen[j]].decoder.output(out.arrays[j]);
+    out.fieldReports[j] = g.fieldChains[chosen[j]].decoder.report();
   }
 
   out.time = s.record(i).time;
@@ -424,36 +428,36 @@ DecodedFrame Decoder::frame(int64_t i, const Budget& budget) {
 void Decoder::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
   Impl& s = *impl_;
   s.requireOpen();
-  if (i < 0 || i >= numFrames())
-    throw Error(s.file->path() + ": no time step " + std::to_string(i) + " (the file has " +
-                std::to_string(numFrames()) + ")");
+  s.requireFrame(i, numFrames());
   if (budget.kind > Budget::MaxError || !std::isfinite(budget.value) || budget.value < 0)
     throw Error("decoder: invalid budget");
-  s.loadStatic();
+  DecoderSegment& g = s.segmentFor(i);
   s.prepareReference(i, budget);
   // The chain is invalid until this frame has been decoded without error.
-  s.chainFrame = -1;
-  bool drift = s.record(i).type == FrameType::P && s.chainDrift;
+  g.chainFrame = -1;
+  bool drift = s.record(i).type == FrameType::P && g.chainDrift;
   s.resetReference(i);
 
   const size_t cut = s.cutFor(i, budget), chainCut = s.chainCutFor(i, budget);
   if (s.next.frame == i && s.next.budget == budget) {
     s.payload.swap(s.next.payload);
-    s.values.swap(s.next.values);
-    s.chainValues.swap(s.next.chainValues);
+    g.values.swap(s.next.values);
+    g.chainValues.swap(s.next.chainValues);
   } else {
-    s.decodeStream(i, cut, chainCut);
+    s.decodeStreamInto(i, cut, chainCut, s.payload, g.values, g.chainValues);
   }
   s.next.frame = -1;
   const FrameRecord& r = s.record(i);
+  const int64_t V = numPoints(i);
 
   // Display: reference + this frame at the budget, while a second thread
   // decodes the next frame's stream (it touches only s.next and the file,
   // which nothing else here reads).  A failure there is dropped: the call
-  // for that frame decodes it again and reports it.
-  SequenceModel& m = s.model;
-  out.positions.resize(3 * size_t(numPoints()));
-  const bool speculate = i + 1 < numFrames() && omp_get_max_threads() > 1;
+  // for that frame decodes it again and reports it.  The next frame of
+  // another segment needs that segment's model: it is not prefetched.
+  SequenceModel& m = g.model;
+  out.positions.resize(3 * size_t(V));
+  const bool speculate = i + 1 < numFrames() && s.sameSegment(i, i + 1) && omp_get_max_threads() > 1;
   // num_threads(1) rather than if(): libomp (clang) keeps a 2-thread request
   // from an if(false) region and the next parallel region then spins a
   // second thread even under OMP_NUM_THREADS=1.
@@ -461,8 +465,8 @@ void Decoder::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
   {
 #pragma omp section
     {
-      s.chain.reconstruct(m, s.values.data(), s.base.data(), s.det.data());
-      m.transform.synthesize(s.base.data(), s.det.data(), out.positions.data());
+      g.chain.reconstruct(m, g.values.data(), g.base.data(), g.det.data());
+      m.transform.synthesize(g.base.data(), g.det.data(), out.positions.data());
     }
 #pragma omp section
     {
@@ -482,7 +486,7 @@ void Decoder::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
   // forged could (huge scales overflow).  Never hand NaN to a viewer.
   for (double x : out.positions)
     if (!std::isfinite(x)) {
-      s.chainFrame = -1;
+      g.chainFrame = -1;
       throw Error(s.frameWhere(i) + ": decoded positions are not finite (file corrupted)");
     }
 
@@ -491,21 +495,22 @@ void Decoder::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
   // Advance the chain to this frame (its reference cut, or the budget below
   // it); at equal cuts the display coefficients are the chain's.
   if (chainCut != cut)
-    s.chain.reconstruct(m, s.chainValues.data(), s.base.data(), s.det.data());
-  s.chain.adopt(s.base, s.det);
-  if (r.type == FrameType::I) s.chainDrift = false;
-  s.chainDrift |= chainCut < r.referenceBytes;
-  s.chainFrame = i;
-  s.chainBudget = budget;
+    g.chain.reconstruct(m, g.chainValues.data(), g.base.data(), g.det.data());
+  g.chain.adopt(g.base, g.det);
+  if (r.type == FrameType::I) g.chainDrift = false;
+  g.chainDrift |= chainCut < r.referenceBytes;
+  g.chainFrame = i;
+  g.chainBudget = budget;
 
   out.time = r.time;
+  out.segment = int64_t(g.index);
   out.bytesUsed = uint32_t(cut);
-  out.bitsPerVertex = 8.0 * double(cut) / double(numPoints());
+  out.bitsPerVertex = 8.0 * double(cut) / double(V);
   out.drift = drift;
   const TruncationPoint* bound = nullptr;
   for (const TruncationPoint& t : r.table)
     if (t.bytes <= cut) bound = &t;
-  const double d = s.header().diagonal;
+  const double d = s.segmentRecord(i).diagonal;
   if (bound) {
     out.rmseBound = bound->rmse / d;
     out.maxErrorBound = bound->maxError / d;

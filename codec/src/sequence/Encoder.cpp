@@ -114,11 +114,13 @@ struct Encoder::Impl {
   EncoderOptions options;
   SequenceHeader header;
   std::unique_ptr<AwcFileWriter> writer;
-  SequenceModel model;
   std::vector<FrameRecord> records;
+  std::vector<SegmentRecord> segments;
   EncoderStats stats;
-  int64_t V = 0, numCells = 0;
   bool finished = false;
+  // The current segment: its model, counts and first frame.
+  SequenceModel model;
+  int64_t V = 0, numCells = 0, segmentFirst = 0;
   // Reference (the previous frame as the decoder reconstructs it) and scratch.
   ReferenceChain chain;
   std::vector<double> base, det, coef, values, recBase, recDet, positions;
@@ -127,8 +129,9 @@ struct Encoder::Impl {
   FieldTransformSet fieldTransforms;
   std::vector<FieldEncoder> fieldEncoders;
   std::vector<const DataArray*> frameArrays;
-  uint32_t staticChecksum = 0;  // of the dequantized parametric frame (INDX)
 
+  const SegmentRecord& segment() const { return segments.back(); }
+  double diagonal() const { return segment().diagonal; }
   size_t bytesFor(double bitsPerVertex) const { return std::max<size_t>(1, budgetBytes(bitsPerVertex, uint64_t(V))); }
   // Reconstructed positions from decoded coefficient values, on the chain's
   // current reference.
@@ -138,8 +141,10 @@ struct Encoder::Impl {
     return positions;
   }
   bool meets(const FrameError& e, double spread) const {
-    return meetsTarget(options.rateMode, options.targetError, e.rmse, e.maxError, spread, header.diagonal);
+    return meetsTarget(options.rateMode, options.targetError, e.rmse, e.maxError, spread, diagonal());
   }
+  std::vector<uint8_t> buildSegment(const double* firstFrame, int64_t numPoints, const PolygonCells& cells,
+                                    const std::string& where);
   void checkFrame(size_t index, double time, const double* X, const std::vector<DataArray>& arrays,
                   const std::string& where);
   std::vector<uint8_t> chooseStream(const double* X, FrameRecord& rec, const std::string& where);
@@ -152,6 +157,90 @@ struct Encoder::Impl {
 Encoder::Encoder() : impl_(new Impl) {}
 Encoder::~Encoder() = default;
 
+// A segment's static part from its parametric frame, quantized (both sides
+// build everything from the quantized frame), and the encoder's state for
+// it: model, reference chain, array encoders.  Appends the segment's record
+// (without its STAT offset) and statistics; returns the STAT payload.
+// `where` starts messages about the mesh ("first frame", "segment 2 ...").
+std::vector<uint8_t> Encoder::Impl::buildSegment(const double* firstFrame, int64_t numPoints,
+                                                 const PolygonCells& cells, const std::string& where) {
+  const EncoderOptions& o = options;
+  TriangleMesh mesh;
+  try {
+    mesh = TriangleMesh::fromPolygons(firstFrame, numPoints, cells);
+  } catch (const Error& e) {
+    throw Error(where + ": " + e.what());
+  }
+  const int64_t used = countUsedVertices(cells);
+  if (numPoints > maxPointsFor(used))
+    throw Error(where + ": " + std::to_string(numPoints - used) + " of the " + std::to_string(numPoints) +
+                " points are in no cell; AWC compresses surfaces and keeps at most " +
+                std::to_string(maxPointsFor(used) - used) + " unused points");
+  SegmentRecord seg;
+  seg.firstFrame = int64_t(records.size());
+  seg.numPoints = uint64_t(numPoints);
+  seg.numCells = uint64_t(cells.numCells());
+  for (int k = 0; k < 3; ++k) seg.boundsMin[k] = INFINITY, seg.boundsMax[k] = -INFINITY;
+  for (int64_t v = 0; v < numPoints; ++v)
+    for (int k = 0; k < 3; ++k) {
+      seg.boundsMin[k] = std::min(seg.boundsMin[k], firstFrame[3 * v + k]);
+      seg.boundsMax[k] = std::max(seg.boundsMax[k], firstFrame[3 * v + k]);
+    }
+  double d2 = 0;
+  for (int k = 0; k < 3; ++k) d2 += (seg.boundsMax[k] - seg.boundsMin[k]) * (seg.boundsMax[k] - seg.boundsMin[k]);
+  seg.diagonal = std::sqrt(d2);
+  refuseDegenerateFirstFrame(mesh, firstFrame, seg.diagonal);
+
+  StaticPart sp;
+  sp.quantizer = ParametricQuantizer::fit(firstFrame, numPoints, o.parametricBits);
+  const std::vector<int64_t> q = sp.quantizer.quantize(firstFrame, numPoints);
+  mesh.setPositions(sp.quantizer.dequantize(q).data());
+  ProgressiveHierarchy hierarchy = ProgressiveHierarchy::build(mesh, o.hierarchy);
+  sp.cells = cells;
+  sp.quadSplits = mesh.quadSplits();
+  sp.geometry = encodeParametricGeometry(q, mesh, hierarchy, o.parametricBits);
+  sp.hierarchyRecord = hierarchy.serialize();
+  StaticPartSizes sizes;
+  std::vector<uint8_t> stat = encodeStaticPart(sp, sizes);
+
+  model = makeSequenceModel(std::move(mesh), std::move(hierarchy), o.transform, o.contexts);
+  seg.staticChecksum = valueChecksum(model.mesh.positions().data(), model.mesh.positions().size());
+  V = numPoints;
+  numCells = cells.numCells();
+  segmentFirst = seg.firstFrame;
+  const size_t nb = model.numBase3(), nd = model.numDetail3(), n = model.numCoefficients();
+  chain.init(model);
+  base.assign(nb, 0), det.assign(nd, 0);
+  recBase.assign(nb, 0), recDet.assign(nd, 0), coef.assign(n, 0), values.assign(n, 0);
+  positions.assign(3 * size_t(numPoints), 0);
+  // The arrays start over on the new mesh: nothing refers to the previous
+  // segment's values.
+  fieldTransforms = FieldTransformSet{};
+  fieldEncoders.clear();
+  for (const FieldInfo& f : header.fields)
+    fieldEncoders.emplace_back(f, fieldTransforms.forField(model.transform, f),
+                               f.association == Association::Point ? numPoints : numCells);
+
+  EncodedSegmentStats ss;
+  ss.firstFrame = seg.firstFrame;
+  ss.numPoints = numPoints;
+  ss.numCells = numCells;
+  ss.baseVertices = model.transform.numBase();
+  ss.levels = model.transform.numLevels();
+  ss.staticBytes = stat.size();
+  ss.connectivityBytes = sizes.connectivity;
+  ss.parametricGeometryBytes = sizes.geometry;
+  ss.hierarchyBytes = sizes.hierarchy;
+  ss.diagonal = seg.diagonal;
+  stats.segments.push_back(ss);
+  stats.staticBytes += ss.staticBytes;
+  stats.connectivityBytes += ss.connectivityBytes;
+  stats.parametricGeometryBytes += ss.parametricGeometryBytes;
+  stats.hierarchyBytes += ss.hierarchyBytes;
+  segments.push_back(seg);
+  return stat;
+}
+
 void Encoder::open(const std::string& path, const double* firstFrame, int64_t numPoints, const PolygonCells& cells,
                    const EncoderOptions& options, const std::vector<FieldInfo>& fields) {
   Impl& s = *impl_;
@@ -159,21 +248,6 @@ void Encoder::open(const std::string& path, const double* firstFrame, int64_t nu
   validateOptions(options);
   const EncoderOptions& o = options;
   s.options = o;
-  s.V = numPoints;
-
-  // The parametric frame, quantized: both sides build everything from it.
-  TriangleMesh mesh;
-  try {
-    mesh = TriangleMesh::fromPolygons(firstFrame, numPoints, cells);
-  } catch (const Error& e) {
-    throw Error(std::string("first frame: ") + e.what());
-  }
-  s.numCells = cells.numCells();
-  const int64_t used = countUsedVertices(cells);
-  if (numPoints > maxPointsFor(used))
-    throw Error("first frame: " + std::to_string(numPoints - used) + " of the " + std::to_string(numPoints) +
-                " points are in no cell; AWC compresses surfaces and keeps at most " +
-                std::to_string(maxPointsFor(used) - used) + " unused points");
   std::vector<FieldInfo> table;
   for (const FieldInfo& f : fields) {
     const std::string where = "arrays: " + describeArray(f);
@@ -188,67 +262,50 @@ void Encoder::open(const std::string& path, const double* firstFrame, int64_t nu
     t.coding = codingFor(o, f);
     table.push_back(std::move(t));
   }
-  StaticPart sp;
-  sp.quantizer = ParametricQuantizer::fit(firstFrame, numPoints, o.parametricBits);
-  const std::vector<int64_t> q = sp.quantizer.quantize(firstFrame, numPoints);
-  mesh.setPositions(sp.quantizer.dequantize(q).data());
-  ProgressiveHierarchy hierarchy = ProgressiveHierarchy::build(mesh, o.hierarchy);
-  sp.cells = cells;
-  sp.quadSplits = mesh.quadSplits();
-  sp.geometry = encodeParametricGeometry(q, mesh, hierarchy, o.parametricBits);
-  sp.hierarchyRecord = hierarchy.serialize();
+  s.records.clear();
+  s.segments.clear();
+  s.stats = EncoderStats{};
+  s.header = SequenceHeader{};
+  s.header.options = o;
+  s.header.fields = table;
+  const std::vector<uint8_t> stat = s.buildSegment(firstFrame, numPoints, cells, "first frame");
 
-  // Header: bounds of the original first frame.
+  // HEAD: the first segment's counts and bounds (format 5 repeats them in
+  // the segment table, with every later segment's).
   SequenceHeader& h = s.header;
-  h.numPoints = uint64_t(numPoints);
-  h.numCells = uint64_t(s.numCells);
-  h.options = o;
-  for (int k = 0; k < 3; ++k) h.boundsMin[k] = INFINITY, h.boundsMax[k] = -INFINITY;
-  for (int64_t v = 0; v < numPoints; ++v)
-    for (int k = 0; k < 3; ++k) {
-      h.boundsMin[k] = std::min(h.boundsMin[k], firstFrame[3 * v + k]);
-      h.boundsMax[k] = std::max(h.boundsMax[k], firstFrame[3 * v + k]);
-    }
-  double d2 = 0;
-  for (int k = 0; k < 3; ++k) d2 += (h.boundsMax[k] - h.boundsMin[k]) * (h.boundsMax[k] - h.boundsMin[k]);
-  h.diagonal = std::sqrt(d2);
-  refuseDegenerateFirstFrame(mesh, firstFrame, h.diagonal);
-  h.fields = table;
-
-  s.model = makeSequenceModel(std::move(mesh), std::move(hierarchy), o.transform, o.contexts);
-  s.staticChecksum = valueChecksum(s.model.mesh.positions().data(), s.model.mesh.positions().size());
-  StaticPartSizes sizes;
-  const std::vector<uint8_t> stat = encodeStaticPart(sp, sizes);
+  const SegmentRecord& seg = s.segment();
+  h.numPoints = seg.numPoints;
+  h.numCells = seg.numCells;
+  for (int k = 0; k < 3; ++k) h.boundsMin[k] = seg.boundsMin[k], h.boundsMax[k] = seg.boundsMax[k];
+  h.diagonal = seg.diagonal;
 
   s.writer.reset(new AwcFileWriter(path));
   s.writer->writeSection("HEAD", encodeHeader(h));
-  s.writer->writeSection("STAT", stat);
+  s.segments.back().staticOffset = s.writer->writeSection("STAT", stat);
 
-  s.stats = EncoderStats{};
-  s.stats.staticBytes = stat.size();
-  s.stats.connectivityBytes = sizes.connectivity;
-  s.stats.parametricGeometryBytes = sizes.geometry;
-  s.stats.hierarchyBytes = sizes.hierarchy;
-  s.stats.numPoints = numPoints;
-  s.stats.baseVertices = s.model.transform.numBase();
-  s.stats.levels = s.model.transform.numLevels();
-  s.stats.diagonal = h.diagonal;
-
-  const size_t nb = s.model.numBase3(), nd = s.model.numDetail3(), n = s.model.numCoefficients();
-  s.chain.init(s.model);
-  s.base.assign(nb, 0), s.det.assign(nd, 0);
-  s.recBase.assign(nb, 0), s.recDet.assign(nd, 0), s.coef.assign(n, 0), s.values.assign(n, 0);
-  s.positions.assign(3 * size_t(numPoints), 0);
-
-  s.fieldTransforms = FieldTransformSet{};
-  s.fieldEncoders.clear();
+  const EncodedSegmentStats& ss = s.stats.segments.back();
+  s.stats.numPoints = ss.numPoints;
+  s.stats.baseVertices = ss.baseVertices;
+  s.stats.levels = ss.levels;
+  s.stats.diagonal = ss.diagonal;
   for (const FieldInfo& f : table) {
-    s.fieldEncoders.emplace_back(f, s.fieldTransforms.forField(s.model.transform, f),
-                                 f.association == Association::Point ? numPoints : s.numCells);
     EncodedFieldStats fs;
     fs.info = f;
     s.stats.fields.push_back(fs);
   }
+}
+
+void Encoder::startSegment(const double* firstFrame, int64_t numPoints, const PolygonCells& cells) {
+  Impl& s = *impl_;
+  if (!s.writer || s.finished) throw Error("encoder: startSegment() needs an open encoder");
+  const int64_t next = int64_t(s.records.size());
+  if (next == s.segmentFirst)
+    throw Error("encoder: startSegment() at time step " + std::to_string(next) +
+                ": the current segment has no frame yet (a segment holds at least one)");
+  const std::string where = "segment " + std::to_string(s.segments.size()) + " (from time step " +
+                            std::to_string(next) + ")";
+  const std::vector<uint8_t> stat = s.buildSegment(firstFrame, numPoints, cells, where);
+  s.segments.back().staticOffset = s.writer->writeSection("STAT", stat);
 }
 
 // addFrame's passes, in order: checkFrame, (analysis), chooseStream,
@@ -282,9 +339,11 @@ void Encoder::Impl::checkFrame(size_t index, double time, const double* X, const
       throw Error(what + " changed its type or component count");
     frameArrays[k] = &a;
   }
-  if (index == 0)
+  if (int64_t(index) == segmentFirst)
     for (size_t k = 0; k < table.size(); ++k)
-      if (!frameArrays[k]) throw Error(where + ": " + describeArray(table[k]) + " is missing from the first frame");
+      if (!frameArrays[k])
+        throw Error(where + ": " + describeArray(table[k]) + " is missing from the first frame" +
+                    (index == 0 ? "" : " of a segment"));
 }
 
 // The frame's coefficients (coef) coded and cut to the rate: at a fixed
@@ -353,8 +412,8 @@ void Encoder::Impl::recordStats(const FrameRecord& rec) {
   fs.time = rec.time;
   fs.type = rec.type == FrameType::I ? 'I' : 'P';
   fs.geometryBytes = rec.geometryBytes;
-  fs.rmse = full.rmse / header.diagonal;
-  fs.maxError = full.maxError / header.diagonal;
+  fs.rmse = full.rmse / diagonal();
+  fs.maxError = full.maxError / diagonal();
   fs.kg = rec.spread > 0 ? 100.0 * full.rmse / rec.spread : 0;
   stats.frames.push_back(fs);
 }
@@ -384,7 +443,8 @@ void Encoder::addFrame(double time, const double* X, const std::vector<DataArray
   // Analysis, and the coefficients as differences to the reference.
   SequenceModel& m = s.model;
   m.transform.analyze(X, s.base.data(), s.det.data());
-  const bool intra = s.options.frameMode == FrameMode::IOnly || index % size_t(s.options.keyframeInterval) == 0;
+  const bool intra = s.options.frameMode == FrameMode::IOnly ||
+                     (int64_t(index) - s.segmentFirst) % int64_t(s.options.keyframeInterval) == 0;
   if (intra) s.chain.restart(m);
   m.toCoefficients(s.base.data(), s.det.data(), s.chain.base(), s.chain.detail(), s.coef.data());
 
@@ -412,7 +472,7 @@ const EncoderStats& Encoder::finish() {
   Impl& s = *impl_;
   if (!s.writer || s.finished) throw Error("encoder: finish() needs an open encoder");
   if (s.records.empty()) throw Error("encoder: no frames were added");
-  s.writer->finish(encodeIndex(s.records, s.staticChecksum));
+  s.writer->finish(encodeIndex(s.records, s.segments));
   s.stats.fileBytes = s.writer->bytesWritten();
   s.finished = true;
   s.writer.reset();

@@ -1,0 +1,50 @@
+// DecoderSegment: what the decoder holds for one segment of a file (a
+// stretch of frames on one mesh): its static part decoded (cells, the
+// sequence model on its parametric frame), the geometry's reference chain
+// and the array decoders with their chains.  The decoder keeps the segment
+// it is in and the one it came from, so playback and scrubbing across a
+// mesh change do not decode a static part twice.
+#pragma once
+
+#include "container/AwcFile.h"
+#include "sequence/FieldCoder.h"
+#include "sequence/ReferenceChain.h"
+#include "sequence/SequenceModel.h"
+#include "transform/FieldTransform.h"
+#include "awc/Decoder.h"
+
+#include <memory>
+#include <vector>
+
+namespace awc {
+
+struct DecoderSegment {
+  // Field k's chain: the frame it last decoded, at which budget.
+  struct FieldChain {
+    FieldDecoder decoder;
+    int64_t at = -1;
+    double budget = 0;
+    std::vector<uint8_t> bytes;
+  };
+
+  size_t index = 0;  // in the file's segment table
+  PolygonCells cells;
+  SequenceModel model;
+  FieldTransformSet fieldTransforms;  // the field decoders point into these
+  std::vector<FieldChain> fieldChains;
+  // Reference chain: frame `chainFrame` reconstructed (coefficient domain)
+  // at the cuts `chainBudget` gives, `chainDrift` if any cut was below the
+  // frame's reference cut.
+  int64_t chainFrame = -1;
+  Budget chainBudget;
+  bool chainDrift = false;
+  ReferenceChain chain;
+  std::vector<double> values, chainValues, base, det;  // base, det: a reconstruction (scratch)
+
+  // Reads and decodes segment `index`'s static part (STAT), checked against
+  // the counts and checksum of its segment record.  Not movable once built:
+  // the field decoders refer to its transforms.
+  static std::unique_ptr<DecoderSegment> load(AwcFileReader& file, size_t index);
+};
+
+} // namespace awc

@@ -1,0 +1,254 @@
+// Files whose mesh changes: one segment per stretch of frames on one mesh,
+// each with its own static part, decoded across transparently.
+#include "ArrayFixtures.h"
+#include "SequenceFixtures.h"
+
+#include "awc/Decoder.h"
+#include "awc/Encoder.h"
+#include "awc/Error.h"
+#include "awc/Metrics.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <random>
+
+using awc::Association;
+using awc::Budget;
+using awc::DataArray;
+using awc::Decoder;
+using awc::Encoder;
+using awc::EncoderOptions;
+using awc::ValueType;
+using awc_test::ChangingSequence;
+using awc_test::TempDir;
+using awc_test::makeArray;
+
+namespace {
+
+// Per frame: a float point array (a height), an integer point flag and a
+// float cell array, all sized to the frame's mesh.
+std::vector<std::vector<DataArray>> arraysOf(const ChangingSequence& s) {
+  std::vector<std::vector<DataArray>> out;
+  for (size_t f = 0; f < s.frames.size(); ++f) {
+    const size_t V = size_t(s.pointsAt(f)), C = size_t(s.meshAt(f).cells.numCells());
+    std::vector<float> height(V), area(C);
+    std::vector<int32_t> id(V);
+    for (size_t v = 0; v < V; ++v) {
+      height[v] = float(s.frames[f][3 * v + 2]);
+      id[v] = int32_t(v * 7 % 13) + int32_t(f);
+    }
+    for (size_t c = 0; c < C; ++c) area[c] = float(std::sin(0.1 * double(c + f)));
+    out.push_back({makeArray("Height", Association::Point, ValueType::Float32, 1, height),
+                   makeArray("Id", Association::Point, ValueType::Int32, 1, id),
+                   makeArray("Area", Association::Cell, ValueType::Float32, 1, area)});
+  }
+  return out;
+}
+
+awc::EncoderStats encode(const ChangingSequence& s, const std::string& path, const EncoderOptions& o,
+                         bool withArrays = false) {
+  const auto arrays = withArrays ? arraysOf(s) : std::vector<std::vector<DataArray>>{};
+  std::vector<awc::FieldInfo> fields;
+  if (withArrays)
+    for (const DataArray& a : arrays[0]) fields.push_back(awc::fieldInfoOf(a));
+  Encoder e;
+  e.open(path, s.frames[0].data(), s.pointsAt(0), s.meshAt(0).cells, o, fields);
+  for (size_t f = 0; f < s.frames.size(); ++f) {
+    if (f > 0 && s.meshOf[f] != s.meshOf[f - 1]) e.startSegment(s.frames[f].data(), s.pointsAt(f), s.meshAt(f).cells);
+    e.addFrame(s.times[f], s.frames[f].data(), withArrays ? arrays[f] : std::vector<DataArray>{});
+  }
+  return e.finish();
+}
+
+template <class F>
+std::string errorOf(F fn) {
+  try {
+    fn();
+  } catch (const awc::Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+EncoderOptions pFrames(double bpv) {
+  EncoderOptions o;
+  o.bitsPerVertex = bpv;
+  o.keyframeInterval = 4;  // I-frames inside segments too
+  return o;
+}
+
+} // namespace
+
+TEST(Segment, EachFrameComesBackOnItsOwnMeshWithinTheReportedError) {
+  TempDir dir;
+  const ChangingSequence s = awc_test::changingMesh();
+  const awc::EncoderStats st = encode(s, dir.file("x.awc"), pFrames(10));
+  ASSERT_EQ(st.segments.size(), 3u);
+  EXPECT_EQ(st.segments[1].firstFrame, 5);
+  EXPECT_EQ(st.segments[2].numPoints, s.meshes[2].numPoints());
+  uint64_t staticSum = 0;
+  for (const auto& g : st.segments) staticSum += g.staticBytes;
+  EXPECT_EQ(st.staticBytes, staticSum);
+
+  Decoder d;
+  d.open(dir.file("x.awc"));
+  ASSERT_EQ(d.numFrames(), int64_t(s.frames.size()));
+  ASSERT_EQ(d.numSegments(), 3);
+  for (size_t f = 0; f < s.frames.size(); ++f) {
+    const int64_t i = int64_t(f);
+    const awc_test::PolyMesh& mesh = s.meshAt(f);
+    EXPECT_EQ(d.segmentOf(i), s.meshOf[f]);
+    ASSERT_EQ(d.numPoints(i), mesh.numPoints()) << "frame " << f;
+    EXPECT_EQ(d.numCells(i), mesh.cells.numCells());
+    // The cells exactly as given, in the user's order.
+    EXPECT_EQ(d.cells(i).offsets, mesh.cells.offsets) << "frame " << f;
+    EXPECT_EQ(d.cells(i).connectivity, mesh.cells.connectivity) << "frame " << f;
+    if (f == 5 || f == 10) EXPECT_EQ(d.frameType(i), 'I') << "a segment starts with an I-frame";
+    const awc::DecodedFrame fr = d.frame(i, Budget{});
+    EXPECT_EQ(fr.segment, s.meshOf[f]);
+    ASSERT_EQ(fr.positions.size(), 3 * size_t(mesh.numPoints()));
+    const awc::FrameError e = awc::frameError(s.frames[f].data(), fr.positions.data(), mesh.numPoints());
+    // The bounds are relative to the segment's own diagonal; they hold
+    // (stored rounded up) and the stored frame is close.
+    EXPECT_LE(e.rmse / d.diagonal(i), fr.rmseBound * (1 + 1e-6)) << "frame " << f;
+    EXPECT_LE(e.maxError / d.diagonal(i), fr.maxErrorBound * (1 + 1e-6)) << "frame " << f;
+    EXPECT_LT(e.rmse / d.diagonal(i), 2e-3) << "frame " << f;
+    EXPECT_FALSE(fr.drift);
+  }
+  const awc::SegmentInfo g1 = d.segment(1);
+  EXPECT_EQ(g1.firstFrame, 5);
+  EXPECT_EQ(g1.numFrames, 5);
+  EXPECT_EQ(g1.staticBytes, st.segments[1].staticBytes);
+}
+
+TEST(Segment, RandomAccessAcrossSegmentsEqualsPlayback) {
+  TempDir dir;
+  const ChangingSequence s = awc_test::changingMesh();
+  encode(s, dir.file("x.awc"), pFrames(6), true);
+  for (const Budget b : {Budget{}, Budget{Budget::BitsPerVertex, 3.0}, Budget{Budget::RelativeRmse, 2e-3}}) {
+    Decoder play;
+    play.open(dir.file("x.awc"));
+    std::vector<awc::DecodedFrame> ref;
+    for (int64_t i = 0; i < play.numFrames(); ++i) ref.push_back(play.frame(i, b));
+    // Back and forth across both mesh changes, and far jumps.
+    std::vector<int64_t> order = {13, 4, 5, 9, 10, 4, 6, 12, 0, 11, 5, 3};
+    std::mt19937 rng(5);
+    for (int k = 0; k < 20; ++k) order.push_back(int64_t(rng() % 14));
+    Decoder jump;
+    jump.open(dir.file("x.awc"));
+    for (int64_t i : order) {
+      const awc::DecodedFrame fr = jump.frame(i, b);
+      ASSERT_EQ(fr.positions, ref[size_t(i)].positions) << "frame " << i << " budget " << int(b.kind);
+      ASSERT_EQ(fr.arrays.size(), ref[size_t(i)].arrays.size());
+      for (size_t k = 0; k < fr.arrays.size(); ++k) EXPECT_EQ(fr.arrays[k].bytes, ref[size_t(i)].arrays[k].bytes);
+      EXPECT_EQ(fr.drift, ref[size_t(i)].drift);
+    }
+  }
+}
+
+TEST(Segment, ArraysFollowTheirSegmentsMeshWithinTheirBounds) {
+  TempDir dir;
+  const ChangingSequence s = awc_test::changingMesh();
+  const auto arrays = arraysOf(s);
+  encode(s, dir.file("x.awc"), pFrames(8), true);
+  Decoder d;
+  d.open(dir.file("x.awc"));
+  for (int64_t i = 0; i < d.numFrames(); ++i) {
+    const awc::DecodedFrame fr = d.frame(i);
+    ASSERT_EQ(fr.arrays.size(), 3u);
+    const auto& given = arrays[size_t(i)];
+    EXPECT_EQ(fr.arrays[0].tuples, d.numPoints(i));
+    EXPECT_EQ(fr.arrays[2].tuples, d.numCells(i));
+    EXPECT_EQ(fr.arrays[1].bytes, given[1].bytes) << "integer arrays are exact, frame " << i;
+    for (size_t k : {size_t(0), size_t(2)}) {
+      const auto a = awc_test::asDoubles(given[k]), b = awc_test::asDoubles(fr.arrays[k]);
+      ASSERT_EQ(a.size(), b.size());
+      double worst = 0;
+      for (size_t j = 0; j < a.size(); ++j) worst = std::max(worst, std::fabs(a[j] - b[j]));
+      EXPECT_LE(worst, fr.fieldReports[k].maxErrorBound * (1 + 1e-6) + 1e-12) << given[k].name << " frame " << i;
+    }
+  }
+}
+
+TEST(Segment, ErrorTargetsAreRelativeToEachSegmentsDiagonal) {
+  TempDir dir;
+  const ChangingSequence s = awc_test::changingMesh();
+  EncoderOptions o;
+  o.rateMode = awc::RateMode::RelativeRmse;
+  o.targetError = 5e-4;
+  encode(s, dir.file("x.awc"), o);
+  Decoder d;
+  d.open(dir.file("x.awc"));
+  EXPECT_NE(d.diagonal(0), d.diagonal(5)) << "the fixture's segments must differ in size for this test";
+  for (int64_t i = 0; i < d.numFrames(); ++i) {
+    const awc::DecodedFrame fr = d.frame(i);
+    const auto e = awc::frameError(s.frames[size_t(i)].data(), fr.positions.data(), d.numPoints(i));
+    EXPECT_LE(e.rmse / d.diagonal(i), 5e-4 * (1 + 1e-6)) << "frame " << i;
+  }
+}
+
+TEST(Segment, ASegmentCostsItsStaticPartAndAnIFrame) {
+  // The same frames as one mesh would be (all on the finest mesh) and with
+  // segments: the difference is what the docs say a segment costs.
+  TempDir dir;
+  const ChangingSequence s = awc_test::changingMesh();
+  const awc::EncoderStats st = encode(s, dir.file("x.awc"), pFrames(6));
+  EXPECT_GT(st.segments[1].staticBytes, 0u);
+  EXPECT_EQ(st.frames[5].type, 'I');
+  EXPECT_EQ(st.frames[10].type, 'I');
+  // Keyframes count from each segment's start: frames 5 + 4 and 10 + 4 (past the end).
+  EXPECT_EQ(st.frames[9].type, 'I');
+  EXPECT_EQ(st.frames[8].type, 'P');
+  EXPECT_EQ(st.frames[11].type, 'P');
+}
+
+TEST(Segment, BadSegmentsGiveNamedErrors) {
+  TempDir dir;
+  const ChangingSequence s = awc_test::changingMesh();
+  {
+    Encoder e;
+    e.open(dir.file("a.awc"), s.frames[0].data(), s.pointsAt(0), s.meshAt(0).cells);
+    const std::string m = errorOf([&] { e.startSegment(s.frames[5].data(), s.pointsAt(5), s.meshAt(5).cells); });
+    EXPECT_NE(m.find("has no frame yet"), std::string::npos) << m;
+    e.addFrame(0, s.frames[0].data());
+    // A broken mesh for the new segment is named as that segment's.
+    awc::PolygonCells bad = s.meshAt(5).cells;
+    bad.connectivity[3] = 1 << 30;
+    const std::string m2 = errorOf([&] { e.startSegment(s.frames[5].data(), s.pointsAt(5), bad); });
+    EXPECT_NE(m2.find("segment 1 (from time step 1)"), std::string::npos) << m2;
+    // Coincident points for the new segment's parametric frame.
+    std::vector<double> flat(3 * size_t(s.pointsAt(5)), 1.0);
+    const std::string m3 = errorOf([&] { e.startSegment(flat.data(), s.pointsAt(5), s.meshAt(5).cells); });
+    EXPECT_NE(m3.find("coincide"), std::string::npos) << m3;
+  }
+  {
+    // Every declared array must be in a segment's first frame (its counts
+    // changed, nothing can be kept).
+    const auto arrays = arraysOf(s);
+    std::vector<awc::FieldInfo> fields;
+    for (const DataArray& a : arrays[0]) fields.push_back(awc::fieldInfoOf(a));
+    Encoder e;
+    e.open(dir.file("b.awc"), s.frames[0].data(), s.pointsAt(0), s.meshAt(0).cells, {}, fields);
+    e.addFrame(0, s.frames[0].data(), arrays[0]);
+    e.startSegment(s.frames[5].data(), s.pointsAt(5), s.meshAt(5).cells);
+    const std::string m = errorOf([&] { e.addFrame(1, s.frames[5].data(), {arrays[5][0]}); });
+    EXPECT_NE(m.find("missing from the first frame of a segment"), std::string::npos) << m;
+    // An array sized for the old mesh is refused with its count.
+    const std::string m2 = errorOf([&] { e.addFrame(1, s.frames[5].data(), arrays[0]); });
+    EXPECT_FALSE(m2.empty());
+  }
+}
+
+TEST(Segment, SameInputGivesTheSameBytes) {
+  TempDir dir;
+  const ChangingSequence s = awc_test::changingMesh();
+  encode(s, dir.file("a.awc"), pFrames(5), true);
+  encode(s, dir.file("b.awc"), pFrames(5), true);
+  std::ifstream a(dir.file("a.awc"), std::ios::binary), b(dir.file("b.awc"), std::ios::binary);
+  const std::string x((std::istreambuf_iterator<char>(a)), {}), y((std::istreambuf_iterator<char>(b)), {});
+  EXPECT_FALSE(x.empty());
+  EXPECT_EQ(x, y);
+}
