@@ -130,6 +130,18 @@ vtkAWCWriter::vtkAWCWriter() : Internal(new Internals) {
   this->ArrayErrorTarget = defaults.arrays.target;
 }
 
+void vtkAWCWriter::AddSegmentStep(int step) {
+  this->SegmentSteps.push_back(step);
+  this->Modified();
+}
+
+void vtkAWCWriter::RemoveAllSegmentSteps() {
+  if (!this->SegmentSteps.empty()) {
+    this->SegmentSteps.clear();
+    this->Modified();
+  }
+}
+
 vtkAWCWriter::~vtkAWCWriter() {
   this->SetFileName(nullptr);
   this->SetArrayCodings(nullptr);
@@ -274,7 +286,8 @@ void vtkAWCWriter::StartSeries(const std::string& where, double time, const awc_
   s.encoder->addFrame(time, positions.data(), arrays);
 }
 
-// A later step: the same mesh as the first, the first step's arrays (a new
+// A later step: on the previous step's mesh, or a new segment where the
+// mesh changes (or the user asked for one); the first step's arrays (a new
 // one is dropped, a missing one keeps its values), each said once.
 void vtkAWCWriter::ContinueSeries(const std::string& where, double time, const awc_vtk::SurfaceCells& surface,
                                   const std::vector<double>& positions, std::vector<awc::DataArray>& arrays) {
@@ -283,18 +296,36 @@ void vtkAWCWriter::ContinueSeries(const std::string& where, double time, const a
   if (!s.encoder) {
     throw awc::Error(where + ": the write was not started at the first step");
   }
-  if (numPoints != s.numPoints) {
-    throw awc::Error(where + " has " + std::to_string(numPoints) + " points, the first step " +
-                     std::to_string(s.numPoints) + "; .awc files need the same mesh at every step" +
-                     (numPoints == 0 ? " (an empty step: is a file of the series missing?)" : ""));
+  if (numPoints == 0) {
+    throw awc::Error(where + " has no points (an empty step: is a file of the series missing?)");
   }
-  if (const int64_t c = firstDifferentCell(s.cells, surface.cells); c >= 0) {
-    const std::string counts = surface.cells.numCells() == s.cells.numCells()
-      ? ""
-      : " (" + std::to_string(surface.cells.numCells()) + " cells, the first step " +
-        std::to_string(s.cells.numCells()) + ")";
-    throw awc::Error("connectivity changes at " + where + ": cell " + std::to_string(c) +
-                     " differs from the first step" + counts + "; .awc files need the same cells at every step");
+  const bool refuse = this->ChangingMesh == REFUSE_CHANGING_MESH;
+  const std::string advice = "; set ChangingMesh to 'New segment' to write a series whose mesh changes";
+  bool changed = numPoints != s.numPoints;
+  if (changed && refuse) {
+    throw awc::Error(where + " has " + std::to_string(numPoints) + " points, the previous step " +
+                     std::to_string(s.numPoints) + advice);
+  }
+  if (const int64_t c = changed ? -1 : firstDifferentCell(s.cells, surface.cells); c >= 0) {
+    changed = true;
+    if (refuse) {
+      const std::string counts = surface.cells.numCells() == s.cells.numCells()
+        ? ""
+        : " (" + std::to_string(surface.cells.numCells()) + " cells, the previous step " +
+          std::to_string(s.cells.numCells()) + ")";
+      throw awc::Error("connectivity changes at " + where + ": cell " + std::to_string(c) +
+                       " differs from the previous step" + counts + advice);
+    }
+  }
+  const int step = int(s.next);
+  const bool asked = std::find(this->SegmentSteps.begin(), this->SegmentSteps.end(), step) != this->SegmentSteps.end();
+  if (changed || asked) {
+    if (surface.cells.numCells() == 0) {
+      throw awc::Error(where + " has no polygons; .awc files store surfaces");
+    }
+    s.encoder->startSegment(positions.data(), numPoints, surface.cells);
+    s.cells = surface.cells;
+    s.numPoints = numPoints;
   }
   std::vector<awc::DataArray> kept;
   for (awc::DataArray& a : arrays) {
@@ -365,6 +396,7 @@ int vtkAWCWriter::RequestData(vtkInformation* request, vtkInformationVector** in
       request->Remove(vtkStreamingDemandDrivenPipeline::CONTINUE_EXECUTING());
       const awc::EncoderStats& stats = s.encoder->finish();
       this->NumberOfWrittenFrames = int(stats.frames.size());
+      this->NumberOfWrittenSegments = int(stats.segments.size());
       this->WrittenFileBytes = vtkTypeInt64(stats.fileBytes);
       s.reset();
     }
@@ -375,6 +407,7 @@ int vtkAWCWriter::RequestData(vtkInformation* request, vtkInformationVector** in
     request->Remove(vtkStreamingDemandDrivenPipeline::CONTINUE_EXECUTING());
     this->SetErrorCode(vtkErrorCode::UserError);
     this->NumberOfWrittenFrames = 0;
+    this->NumberOfWrittenSegments = 0;
     this->WrittenFileBytes = 0;
     s.reset();
     this->ReportWriteError(std::string(this->FileName ? this->FileName : "") + ": " + e.what());
@@ -405,6 +438,8 @@ void vtkAWCWriter::PrintSelf(ostream& os, vtkIndent indent) {
      << indent << "TargetError: " << this->TargetError << "\n"
      << indent << "FrameMode: " << this->FrameMode << "\n"
      << indent << "KeyframeInterval: " << this->KeyframeInterval << "\n"
+     << indent << "ChangingMesh: " << this->ChangingMesh << "\n"
+     << indent << "SegmentSteps: " << this->SegmentSteps.size() << "\n"
      << indent << "ReferenceBitsPerVertex: " << this->ReferenceBitsPerVertex << "\n"
      << indent << "Anisotropic: " << this->Anisotropic << "\n"
      << indent << "ParametricBits: " << this->ParametricBits << "\n"

@@ -57,6 +57,9 @@ public:
                          BITS_PER_VALUE = 4 };
   // Values of FrameMode (the codec's awc::FrameMode).
   enum FrameModes { I_FRAMES_ONLY = 0, P_FRAMES = 1 };
+  // Values of ChangingMesh: what a step whose points or cells differ from
+  // the previous step's does.
+  enum ChangingMeshModes { NEW_SEGMENT = 0, REFUSE_CHANGING_MESH = 1 };
 
   vtkSetStringMacro(FileName);
   vtkGetStringMacro(FileName);
@@ -82,6 +85,18 @@ public:
   vtkGetMacro(FrameMode, int);
   vtkSetMacro(KeyframeInterval, int);
   vtkGetMacro(KeyframeInterval, int);
+
+  // A step whose point count or cells differ from the previous step's
+  // starts a new segment (default: its own static part and hierarchy, an
+  // I-frame; readers cross segments transparently), or fails the write
+  // (REFUSE_CHANGING_MESH, the behaviour before format 5).
+  vtkSetClampMacro(ChangingMesh, int, NEW_SEGMENT, REFUSE_CHANGING_MESH);
+  vtkGetMacro(ChangingMesh, int);
+  // Steps (0-based indices into the written steps) that start a new
+  // segment even though the mesh is the same: e.g. where the shape has
+  // moved far from the first step's, which every later step is coded on.
+  void AddSegmentStep(int step);
+  void RemoveAllSegmentSteps();
 
   // Budget at which a P-frame's reference is reconstructed; readers at or
   // above it decode without drift.  0: the full stored frame.
@@ -125,8 +140,9 @@ public:
   vtkDataArraySelection* GetPointDataArraySelection();
   vtkDataArraySelection* GetCellDataArraySelection();
 
-  // After a successful write: frames written and file size in bytes.
+  // After a successful write: frames and segments written, file size in bytes.
   vtkGetMacro(NumberOfWrittenFrames, int);
+  vtkGetMacro(NumberOfWrittenSegments, int);
   vtkGetMacro(WrittenFileBytes, vtkTypeInt64);
   // After a failed write: why, in one line naming the file and time step
   // ("" after a successful one).  ParaView shows it as the ErrorMessage
@@ -181,7 +197,10 @@ protected:
   double ArrayErrorTarget;
   bool LosslessArrays = false;
   char* ArrayCodings = nullptr;
+  int ChangingMesh = NEW_SEGMENT;
+  std::vector<int> SegmentSteps;
   int NumberOfWrittenFrames = 0;
+  int NumberOfWrittenSegments = 0;
   vtkTypeInt64 WrittenFileBytes = 0;
 
 private:

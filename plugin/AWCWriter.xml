@@ -109,6 +109,41 @@
         <Documentation>An I-frame every this many frames (P-frames mode).</Documentation>
       </IntVectorProperty>
 
+      <IntVectorProperty name="ChangingMesh"
+                         command="SetChangingMesh"
+                         number_of_elements="1"
+                         default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="New segment"/>
+          <Entry value="1" text="Refuse"/>
+        </EnumerationDomain>
+        <Documentation>
+          What a time step whose point count or cells differ from the
+          previous step's does (a torn cloth, a fracture, remeshing, bodies
+          that appear). New segment: the file starts a segment there, with
+          its own static part and hierarchy and an I-frame; the reader
+          crosses segments transparently. A segment costs its static part
+          (about 80-90 bits per vertex) and one I-frame. Refuse: the write
+          fails at that step, naming it.
+        </Documentation>
+      </IntVectorProperty>
+
+      <IntVectorProperty name="SegmentSteps"
+                         command="AddSegmentStep"
+                         clean_command="RemoveAllSegmentSteps"
+                         repeat_command="1"
+                         number_of_elements_per_command="1"
+                         use_index_for_xml="0"
+                         panel_visibility="advanced">
+        <IntRangeDomain name="range" min="1"/>
+        <Documentation>
+          Time steps (0-based indices of the written steps) that start a new
+          segment although the mesh is unchanged: every frame of a segment is
+          coded on the segment's first frame, so a new segment helps where the
+          shape has moved far from it.
+        </Documentation>
+      </IntVectorProperty>
+
       <DoubleVectorProperty name="ReferenceBitsPerVertex"
                             command="SetReferenceBitsPerVertex"
                             number_of_elements="1"

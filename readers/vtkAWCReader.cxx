@@ -38,13 +38,16 @@
 vtkStandardNewMacro(vtkAWCReader);
 
 // The decoder and what the output shares between steps.  Cells never change
-// within a file, so every step's output references the same VTK object
-// instead of copying it (downstream filters do not modify their inputs).
+// within a segment, so every step of a segment references the same VTK
+// object instead of copying it (downstream filters do not modify their
+// inputs); the cells of the last two segments are kept, as the decoder
+// keeps their static parts.
 struct vtkAWCReader::Internals {
   std::unique_ptr<awc::Decoder> decoder;
   std::string path;          // file the decoder has open
   struct stat fileStat = {}; // its size and time then: a rewritten file is reopened
-  vtkSmartPointer<vtkCellArray> polys;
+  vtkSmartPointer<vtkCellArray> polys, sparePolys;
+  int64_t polysSegment = -1, spareSegment = -1;
   awc::DecodedFrame frame;   // reused: its buffers keep their capacity
   vtkNew<vtkDataArraySelection> pointSelection, cellSelection;
   vtkNew<vtkCallbackCommand> selectionObserver;
@@ -53,7 +56,8 @@ struct vtkAWCReader::Internals {
   void close() {
     decoder.reset();
     path.clear();
-    polys = nullptr;
+    polys = sparePolys = nullptr;
+    polysSegment = spareSegment = -1;
     warnedBudget.clear();
   }
 
@@ -80,12 +84,20 @@ struct vtkAWCReader::Internals {
     fileStat = now;
   }
 
-  // Decodes the static part on first use and wraps it for VTK.
-  void loadStatic() {
-    if (polys) {
+  // The cells of step's segment, wrapped for VTK on first use (the
+  // decoder decodes the segment's static part).
+  void loadStatic(int64_t step) {
+    const int64_t segment = decoder->segmentOf(step);
+    if (polys && polysSegment == segment) {
       return;
     }
-    const awc::PolygonCells& cells = decoder->cells();
+    std::swap(polys, sparePolys);
+    std::swap(polysSegment, spareSegment);
+    if (polys && polysSegment == segment) {
+      return;
+    }
+    polysSegment = segment;
+    const awc::PolygonCells& cells = decoder->cells(step);
     vtkNew<vtkTypeInt64Array> offsets, connectivity;
     offsets->SetNumberOfValues(vtkIdType(cells.offsets.size()));
     std::copy(cells.offsets.begin(), cells.offsets.end(), offsets->GetPointer(0));
@@ -284,12 +296,12 @@ int vtkAWCReader::RequestData(vtkInformation*, vtkInformationVector**, vtkInform
     }
     d.setFieldSelection(selected);
     d.frame(step, budget, s.frame);
-    s.loadStatic();
+    s.loadStatic(step);
     const awc::DecodedFrame& f = s.frame;
 
     vtkNew<vtkDoubleArray> coordinates;
     coordinates->SetNumberOfComponents(3);
-    coordinates->SetNumberOfTuples(d.numPoints());
+    coordinates->SetNumberOfTuples(d.numPoints(step));
     std::copy(f.positions.begin(), f.positions.end(), coordinates->GetPointer(0));
     vtkNew<vtkPoints> points;
     points->SetData(coordinates);
@@ -331,7 +343,7 @@ int vtkAWCReader::RequestData(vtkInformation*, vtkInformationVector**, vtkInform
     addValue<vtkDoubleArray>(field, "AWCBitsPerVertex", f.bitsPerVertex);
     addValue<vtkDoubleArray>(field, "AWCStoredBitsPerVertex", d.storedBitsPerVertex(step));
     addValue<vtkDoubleArray>(field, "AWCReferenceBitsPerVertex", d.referenceBitsPerVertex(step));
-    addValue<vtkDoubleArray>(field, "AWCDiagonal", d.diagonal());
+    addValue<vtkDoubleArray>(field, "AWCDiagonal", d.diagonal(step));
     addValue<vtkDoubleArray>(field, "AWCRelativeRMSEBound", f.rmseBound);
     addValue<vtkDoubleArray>(field, "AWCRelativeMaxErrorBound", f.maxErrorBound);
     addValue<vtkDoubleArray>(field, "AWCKGErrorBound", f.kgBound);

@@ -78,14 +78,15 @@ for k, t in enumerate(support.TIMES):
                where + ": positions differ from the AWC reader's at 8 bpv")
 Delete(reader)
 
-# Failures: a missing file, a changing mesh.
+# Failures: a missing file, a changing mesh with --refuse-changing-mesh
+# (by default it starts a segment: changing_mesh.py).
 text = run("info", os.path.join(tmp, "missing.awc"), status=1)
 test.check("missing.awc" in text, "no file name in: " + text)
 times = support.TIMES[:5]
 cells = support.sheet_cells()
 bad = support.write_pvd(tmp, "bad", [support.sheet_step(t, cells if k < 3 else cells[2:])
                                      for k, t in enumerate(times)], times)
-text = run("encode", bad, os.path.join(tmp, "bad.awc"), status=1)
+text = run("encode", bad, os.path.join(tmp, "bad.awc"), "--refuse-changing-mesh", status=1)
 test.check("connectivity changes at time step 3" in text, "encode of a changing mesh said: " + text)
 test.check(not os.path.exists(os.path.join(tmp, "bad.awc")), "a refused encode left a file")
 

@@ -2,8 +2,10 @@
 #
 # What the AWC writer cannot keep it must refuse with an error that says
 # why, and leave no file behind:
-#  1. connectivity that changes between steps: the error names the step;
-#  2. a point count that changes: likewise;
+#  1. connectivity that changes between steps, with ChangingMesh = Refuse
+#     (the default starts a new segment: changing_mesh.py): the error names
+#     the step;
+#  2. a point count that changes (Refuse): likewise;
 #  3. an input with lines only (no surface);
 #  4. an input that is not vtkPolyData.
 # Afterwards the same writer proxy type still writes a good series.
@@ -21,18 +23,18 @@ support.load_plugin(test, globals())
 tmp = support.temp_dir("awc_refuses_")
 
 
-def write(name, source):
+def write(name, source, **properties):
     """Writes source through an AWCWriter proxy; returns (errors, path)."""
     path = os.path.join(tmp, name + ".awc")
-    writer = servermanager.writers.AWCWriter(Input=source, FileName=path)
+    writer = servermanager.writers.AWCWriter(Input=source, FileName=path, **properties)
     errors = support.Errors(writer)
     writer.UpdatePipeline()
     Delete(writer)
     return errors, path
 
 
-def expect_refusal(case, source, *fragments):
-    errors, path = write(case.replace(" ", "_"), source)
+def expect_refusal(case, source, *fragments, **properties):
+    errors, path = write(case.replace(" ", "_"), source, **properties)
     text = errors.text()
     test.log("%s: %s" % (case, text.strip()))
     test.check(errors.errors, "%s: no error reported" % case)
@@ -46,12 +48,13 @@ times = support.TIMES[:6]
 cells = support.sheet_cells()
 meshes = [support.sheet_step(t, cells if k != 3 else cells[1:]) for k, t in enumerate(times)]
 changing = PVDReader(FileName=support.write_pvd(tmp, "changing", meshes, times))
-expect_refusal("connectivity change", changing, "connectivity changes at time step 3", "t = 1.1")
+expect_refusal("connectivity change", changing, "connectivity changes at time step 3", "t = 1.1",
+               "ChangingMesh", ChangingMesh="Refuse")
 
 # 2. Step 2 (t = 0.6) has one more point.
 meshes = [support.sheet_step(t, cells, extra_point=(k == 2)) for k, t in enumerate(times)]
 growing = PVDReader(FileName=support.write_pvd(tmp, "growing", meshes, times))
-expect_refusal("point count change", growing, "time step 2", "points")
+expect_refusal("point count change", growing, "time step 2", "points", ChangingMesh="Refuse")
 
 # 3. Lines only.
 LINES = """

@@ -16,7 +16,10 @@
 #include "vtkXMLDataParser.h"
 #include "vtkXMLPolyDataReader.h"
 
+#include <cerrno>
+#include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <sstream>
 #include <string>
@@ -67,8 +70,9 @@ const char* const kEncodeHelp =
   "\n"
   "Compresses the time series IN into OUT.awc.  IN is a .pvd collection of\n"
   ".vtp files (every time step becomes a frame with its time value) or one\n"
-  ".vtp file (a one-frame file).  The mesh must keep its points and cells at\n"
-  "every step; polys are kept exactly, triangle strips become triangles,\n"
+  ".vtp file (a one-frame file).  Where the points or cells change from one\n"
+  "step to the next, the file starts a new segment (its own static part and\n"
+  "an I-frame); polys are kept exactly, triangle strips become triangles,\n"
   "vertex and line cells are left out.  Every numeric point and cell array\n"
   "of the first step is kept: floating-point arrays within a guaranteed error\n"
   "(default rel-max:1e-3, every value within 1e-3 x the array's range over\n"
@@ -84,6 +88,9 @@ const char* const kEncodeHelp =
   "frames:\n"
   "  --iframes              I-frames only (every budget decodes without drift)\n"
   "  --keyframe-interval N  P-frames with an I-frame every N frames (default 32)\n"
+  "  --refuse-changing-mesh fail at a step whose points or cells differ from the\n"
+  "                         previous step's, instead of starting a new segment\n"
+  "  --segment-at S,S,...   also start a new segment at these steps (0-based)\n"
   "  --reference-bpv B      P-frame references at B bits per vertex; readers at or\n"
   "                         above B never drift (default 0: the full stored frame)\n"
   "\n"
@@ -163,6 +170,24 @@ int encodeCommand(const std::vector<std::string>& args) {
         return kUsage;
       }
       writer->SetKeyframeInterval(integer);
+    } else if (a == "--refuse-changing-mesh") {
+      writer->SetChangingMesh(vtkAWCWriter::REFUSE_CHANGING_MESH);
+    } else if (a == "--segment-at") {
+      std::string list;
+      if (!takeValue(args, i, list)) {
+        return kUsage;
+      }
+      std::stringstream items(list);
+      std::string item;
+      while (std::getline(items, item, ',')) {
+        char* end = nullptr;
+        errno = 0;
+        const long step = std::strtol(item.c_str(), &end, 10);
+        if (item.empty() || *end != '\0' || errno != 0 || step < 1 || step > INT32_MAX) {
+          return usageError("encode", "--segment-at needs step indices >= 1 separated by commas, got " + list);
+        }
+        writer->AddSegmentStep(int(step));
+      }
     } else if (a == "--reference-bpv") {
       if (!takeNumber(args, i, number)) {
         return kUsage;
@@ -252,7 +277,9 @@ int encodeCommand(const std::vector<std::string>& args) {
     return kFailed;
   }
   if (!quiet) {
-    std::printf("%s: %d frames, %lld bytes\n", out.c_str(), writer->GetNumberOfWrittenFrames(),
+    const int segments = writer->GetNumberOfWrittenSegments();
+    std::printf("%s: %d frames%s, %lld bytes\n", out.c_str(), writer->GetNumberOfWrittenFrames(),
+                segments > 1 ? (" in " + std::to_string(segments) + " segments").c_str() : "",
                 static_cast<long long>(writer->GetWrittenFileBytes()));
   }
   return kOk;

@@ -19,7 +19,9 @@ namespace awc_cli {
 const char* const kInfoHelp =
   "usage: awc info IN.awc [options]\n"
   "\n"
-  "Prints the point, cell and frame counts, the time values, the encoder\n"
+  "Prints the point, cell and frame counts (per segment where the mesh\n"
+  "changes: first frame, frames, points, cells, diagonal, static bytes), the\n"
+  "time values, the encoder\n"
   "options, the overall rate and compression ratio (against float32 xyz per\n"
   "vertex per frame), the arrays (coding, bytes and bits per value over all\n"
   "frames, frames stored lossy / lossless / unchanged, the largest guaranteed\n"
@@ -75,8 +77,10 @@ std::vector<ArraySummary> summarizeArrays(const awc::Decoder& d) {
         a.maxError = std::max(a.maxError, r.maxError);
       }
     }
-    const double tuples = double(a.info.association == awc::Association::Point ? d.numPoints() : d.numCells());
-    a.bitsPerValue = 8.0 * double(a.bytes) / (tuples * a.info.components * double(d.numFrames()));
+    double tuples = 0;  // over all frames: a segment has its own counts
+    for (int64_t i = 0; i < d.numFrames(); ++i)
+      tuples += double(a.info.association == awc::Association::Point ? d.numPoints(i) : d.numCells(i));
+    a.bitsPerValue = 8.0 * double(a.bytes) / (tuples * a.info.components);
     out.push_back(a);
   }
   return out;
@@ -104,13 +108,22 @@ void printJson(const awc::Decoder& d, const std::string& path) {
   const std::vector<ArraySummary> arrays = summarizeArrays(d);
   for (const ArraySummary& a : arrays) arrayBytes += a.bytes;
   for (int64_t i = 0; i < d.numFrames(); ++i) {
-    geometryBytes += uint64_t(std::llround(d.storedBitsPerVertex(i) * double(d.numPoints()) / 8.0));
+    geometryBytes += uint64_t(std::llround(d.storedBitsPerVertex(i) * double(d.numPoints(i)) / 8.0));
   }
   std::printf("{\"file\": %s, \"bytes\": %llu, \"frames\": %lld, \"points\": %lld, \"cells\": %lld,\n",
               jsonString(path).c_str(), (unsigned long long)d.fileBytes(), (long long)d.numFrames(),
               (long long)d.numPoints(), (long long)d.numCells());
-  std::printf(" \"geometryStreamBytes\": %llu, \"arrayBytes\": %llu, \"diagonal\": %.17g,\n \"arrays\": [",
+  std::printf(" \"geometryStreamBytes\": %llu, \"arrayBytes\": %llu, \"diagonal\": %.17g,\n \"segments\": [",
               (unsigned long long)geometryBytes, (unsigned long long)arrayBytes, d.diagonal());
+  // points, cells and diagonal above are the first segment's.
+  for (int64_t k = 0; k < d.numSegments(); ++k) {
+    const awc::SegmentInfo g = d.segment(k);
+    std::printf("%s\n  {\"firstFrame\": %lld, \"frames\": %lld, \"points\": %lld, \"cells\": %lld, "
+                "\"diagonal\": %.17g, \"staticBytes\": %llu}",
+                k ? "," : "", (long long)g.firstFrame, (long long)g.numFrames, (long long)g.numPoints,
+                (long long)g.numCells, g.diagonal, (unsigned long long)g.staticBytes);
+  }
+  std::printf("\n ],\n \"arrays\": [");
   for (size_t k = 0; k < arrays.size(); ++k) {
     const ArraySummary& a = arrays[k];
     std::printf("%s\n  {\"name\": %s, \"association\": \"%s\", \"type\": \"%s\", \"components\": %d, "
@@ -169,8 +182,23 @@ int infoCommand(const std::vector<std::string>& args) {
     std::printf("frames         %lld (t = %s .. %s), %lld I + %lld P\n", (long long)n,
                 awc::formatNumber(t.front()).c_str(), awc::formatNumber(t.back()).c_str(),
                 (long long)iFrames, (long long)(n - iFrames));
-    std::printf("points         %lld\ncells          %lld\n", (long long)V, (long long)d.numCells());
-    std::printf("diagonal       %g (of the first frame's bounding box)\n", d.diagonal());
+    double vertexFrames = 0;
+    for (int64_t i = 0; i < n; ++i) {
+      vertexFrames += double(d.numPoints(i));
+    }
+    if (d.numSegments() == 1) {
+      std::printf("points         %lld\ncells          %lld\n", (long long)V, (long long)d.numCells());
+      std::printf("diagonal       %g (of the first frame's bounding box)\n", d.diagonal());
+    } else {
+      // One line per stretch of frames on one mesh (docs/FORMAT.md, "Segments").
+      std::printf("segments       %lld (the mesh changes; each has its own static part)\n", (long long)d.numSegments());
+      std::printf("  %7s %7s %10s %10s %12s %12s\n", "first", "frames", "points", "cells", "diagonal", "static bytes");
+      for (int64_t k = 0; k < d.numSegments(); ++k) {
+        const awc::SegmentInfo g = d.segment(k);
+        std::printf("  %7lld %7lld %10lld %10lld %12g %12llu\n", (long long)g.firstFrame, (long long)g.numFrames,
+                    (long long)g.numPoints, (long long)g.numCells, g.diagonal, (unsigned long long)g.staticBytes);
+      }
+    }
     std::printf("rate           %s\n", rateText(o, rate, sizeof rate));
     if (o.frameMode == awc::FrameMode::IOnly) {
       std::printf("frames mode    I-frames only\n");
@@ -196,13 +224,15 @@ int infoCommand(const std::vector<std::string>& args) {
                   a.info.components, awc::formatFieldCoding(a.info.coding).c_str(), (unsigned long long)a.bytes,
                   a.bitsPerValue, counts, a.maxBound, a.maxError);
     }
-    const double raw = 12.0 * double(V) * double(n);
+    const double raw = 12.0 * vertexFrames;
     std::printf("overall        %.3f bits per vertex per frame (whole file); float32 xyz: %.0f bytes, ratio %.1f:1\n",
-                8.0 * double(d.fileBytes()) / (double(V) * double(n)), raw, raw / double(d.fileBytes()));
+                8.0 * double(d.fileBytes()) / vertexFrames, raw, raw / double(d.fileBytes()));
     if (!frames) {
       return kOk;
     }
-    std::printf("\n%6s %14s %4s %11s %14s", "frame", "time", "type", "stored bpv", "reference bpv");
+    const bool segmented = d.numSegments() > 1;
+    std::printf("\n%6s %14s %4s %11s %14s%s", "frame", "time", "type", "stored bpv", "reference bpv",
+                segmented ? " segment" : "");
     if (bounds) {
       std::printf(" %12s %12s %10s %7s", "rmse bound", "max bound", "KG %", "arrays");
     }
@@ -212,6 +242,9 @@ int infoCommand(const std::vector<std::string>& args) {
       // Times as every message shows them (awc::formatNumber: exact, shortest).
       std::printf("%6lld %14s %4c %11.3f %14.3f", (long long)i, awc::formatNumber(t[size_t(i)]).c_str(), d.frameType(i),
                   d.storedBitsPerVertex(i), d.referenceBitsPerVertex(i));
+      if (segmented) {
+        std::printf(" %7lld", (long long)d.segmentOf(i));
+      }
       if (bounds) {
         d.frame(i, awc::Budget{}, f);
         std::printf(" %12.4e %12.4e %10.4f %7zu", f.rmseBound, f.maxErrorBound, f.kgBound, f.arrays.size());
