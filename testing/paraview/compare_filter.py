@@ -5,7 +5,9 @@
 # arrays agree with an independent numpy computation, and the plot-over-time
 # filters give one row per time step with those figures ("Plot Global
 # Variables Over Time": the field arrays; "Plot Data Over Time": statistics
-# of ErrorMagnitude), so error against time can be plotted.
+# of ErrorMagnitude), so error against time can be plotted.  The GUI's way
+# (both sources selected: both on Input, in either order) gives the same
+# figures; one input, or the same data twice, is an error that says so.
 import math
 import os
 import sys
@@ -51,6 +53,32 @@ for k, t in enumerate(support.TIMES):
     rmse_by_step.append(rmse)
     max_by_step.append(float(d.max()))
 test.check(max(rmse_by_step) > 0, "no error at 6 bpv: the test compares nothing")
+
+# Both sources on Input, as ParaView connects two selected sources: the AWC
+# reader's output is the decoded one whatever the order.
+for order in ((source, reader), (reader, source)):
+    both = AWCCompare(Input=list(order))  # noqa: F821
+    both_errors = support.Errors(both)
+    names = "Input=[%s]" % ", ".join(p.GetXMLName() for p in order)
+    for k in (0, 5):
+        out = support.output_at(both, support.TIMES[k])
+        test.check(numpy.array_equal(support.positions(out), support.positions(support.output_at(reader, support.TIMES[k]))),
+                   names + ": the output is not the decoded mesh")
+        got = support.field_value(out, "RMSE")
+        test.check(got is not None and abs(got - rmse_by_step[k]) <= 1e-12 * rmse_by_step[k],
+                   "%s step %d: RMSE %s, with Input and Decoded %s" % (names, k, got, rmse_by_step[k]))
+    test.check(not both_errors.errors, names + ": " + both_errors.text())
+    Delete(both)
+
+# What cannot be compared says why (and gives no figures).
+for what, proxy in (("one input", AWCCompare(Input=source)),  # noqa: F821
+                    ("the reader with itself", AWCCompare(Input=reader, Decoded=reader))):  # noqa: F821
+    caught = support.Errors(proxy)
+    out = support.output_at(proxy, support.TIMES[1])
+    test.check(caught.errors and ("same data" in caught.text() or "needs the original and the decoded" in caught.text()),
+               "%s: no error saying so (%s)" % (what, caught.text()))
+    test.check(support.field_value(out, "RMSE") is None, what + ": figures computed anyway")
+    Delete(proxy)
 
 
 
