@@ -66,6 +66,10 @@ int vtkAWCHierarchyFilter::RequestData(vtkInformation*, vtkInformationVector** i
 
     output->ShallowCopy(input);
     output->GetPointData()->AddArray(batch);
+    // Active scalars: ParaView colours a new representation by them, so the
+    // filter's output shows the batches on Apply (its purpose) instead of a
+    // solid colour or the input's own scalars.
+    output->GetPointData()->SetActiveScalars("AWCBatch");
     output->GetFieldData()->AddArray(singleValue("AWCNumBatches", hierarchy.numBatches()));
     output->GetFieldData()->AddArray(
       singleValue("AWCNumBase", int(hierarchy.baseVertices().size())));

@@ -4,6 +4,7 @@
 // Output: a shallow copy of the input plus
 //   point data  AWCBatch      (Int32) batch in which the vertex is removed,
 //                             0 = removed first from the full mesh, -1 = base;
+//                             the active scalars (ParaView colours by it);
 //   field data  AWCNumBatches (Int32, 1 value) number of batches;
 //               AWCNumBase    (Int32, 1 value) number of base vertices.
 // The hierarchy is built by awc::ProgressiveHierarchy with default options,

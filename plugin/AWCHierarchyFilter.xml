@@ -13,8 +13,9 @@
         polygonal surface mesh and adds the point array AWCBatch: the batch
         (level) in which each vertex is removed, 0 being removed first from
         the full mesh, and -1 for the vertices of the base mesh that are
-        never removed.  The field arrays AWCNumBatches and AWCNumBase give the
-        number of batches and of base vertices.  Meshes the codec refuses
+        never removed.  AWCBatch is the output's active scalars, so the mesh
+        is coloured by it on Apply.  The field arrays AWCNumBatches and
+        AWCNumBase give the number of batches and of base vertices.  Meshes the codec refuses
         (for example with an edge shared by more than two triangles) produce
         an error naming the offending element.  Triangle strips are not
         accepted; apply Triangulate first.

@@ -1,7 +1,8 @@
 # pvbatch plugin_loads.py <path of AWC plugin>
 #
 # The plugin loads into pvbatch, its "AWC Hierarchy Levels" proxy runs on a
-# closed sphere and annotates every point with a plausible hierarchy batch.
+# closed sphere and annotates every point with a plausible hierarchy batch,
+# the active scalars (what ParaView colours a new representation by).
 import sys
 
 from paraview.simple import LoadPlugin, Sphere
@@ -35,6 +36,10 @@ if batch is None:
 if batch.GetNumberOfComponents() != 1 or batch.GetNumberOfTuples() != points:
     fail("AWCBatch has %d x %d values for %d points"
          % (batch.GetNumberOfTuples(), batch.GetNumberOfComponents(), points))
+
+scalars = result.GetPointData().GetScalars()
+if scalars is None or scalars.GetName() != "AWCBatch":
+    fail("AWCBatch is not the active scalars (they are %s)" % (scalars.GetName() if scalars else None))
 
 values = [int(batch.GetValue(i)) for i in range(points)]
 base = values.count(-1)
