@@ -1,6 +1,7 @@
 // Writes small valid .awc files as the decoder fuzzer's seed corpus: I- and
 // P-frames, quads and triangles, integer (lossless) arrays, lossy point
-// arrays (wavelet streams) and lossy cell arrays (quantized).
+// arrays (wavelet streams), lossy cell arrays (quantized) and a mesh that
+// changes (two segments).
 // With --encoder: the encoder fuzzer's seeds instead, valid series in its
 // input encoding (EncoderInput.h).
 #include "awc/Encoder.h"
@@ -14,11 +15,17 @@
 
 namespace {
 
-void write(const std::string& path, int nx, int ny, bool quads, awc::FrameMode mode, int frames) {
+struct Grid {
   std::vector<double> p;
-  for (int j = 0; j < ny; ++j)
-    for (int i = 0; i < nx; ++i) p.insert(p.end(), {double(i) / nx, double(j) / ny, 0.1 * std::sin(i + 2.0 * j)});
   awc::PolygonCells cells;
+  int64_t V = 0;
+};
+
+Grid grid(int nx, int ny, bool quads) {
+  Grid g;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) g.p.insert(g.p.end(), {double(i) / nx, double(j) / ny, 0.1 * std::sin(i + 2.0 * j)});
+  awc::PolygonCells& cells = g.cells;
   for (int j = 0; j + 1 < ny; ++j)
     for (int i = 0; i + 1 < nx; ++i) {
       const int64_t a = j * nx + i;
@@ -32,25 +39,42 @@ void write(const std::string& path, int nx, int ny, bool quads, awc::FrameMode m
         cells.offsets.push_back(int64_t(cells.connectivity.size()));
       }
     }
+  g.V = int64_t(nx) * ny;
+  return g;
+}
+
+// segmentAt >= 1: from that frame on the grid has two more columns (a new
+// segment, format 5).
+void write(const std::string& path, int nx, int ny, bool quads, awc::FrameMode mode, int frames, int segmentAt = -1) {
+  Grid g = grid(nx, ny, quads);
   awc::EncoderOptions o;
   o.frameMode = mode;
   o.bitsPerVertex = 6;
   o.keyframeInterval = 3;
-  const int64_t V = int64_t(nx) * ny;
-  awc::DataArray id{"id", awc::Association::Point, awc::ValueType::Int32, 1, V, std::vector<uint8_t>(4 * V, 7)};
-  awc::DataArray t{"t", awc::Association::Cell, awc::ValueType::Float32, 1, cells.numCells(), {}};
-  awc::DataArray v{"v", awc::Association::Point, awc::ValueType::Float32, 3, V, {}};
+  auto arraysFor = [](const Grid& g) {
+    return std::vector<awc::DataArray>{
+        {"id", awc::Association::Point, awc::ValueType::Int32, 1, g.V, std::vector<uint8_t>(4 * g.V, 7)},
+        {"t", awc::Association::Cell, awc::ValueType::Float32, 1, g.cells.numCells(), {}},
+        {"v", awc::Association::Point, awc::ValueType::Float32, 3, g.V, {}}};
+  };
+  std::vector<awc::DataArray> a = arraysFor(g);
   awc::Encoder e;
-  e.open(path, p.data(), V, cells, o, {awc::fieldInfoOf(id), awc::fieldInfoOf(t), awc::fieldInfoOf(v)});
+  e.open(path, g.p.data(), g.V, g.cells, o, {awc::fieldInfoOf(a[0]), awc::fieldInfoOf(a[1]), awc::fieldInfoOf(a[2])});
   for (int f = 0; f < frames; ++f) {
-    std::vector<double> q = p;
+    const bool starts = f == segmentAt;
+    if (starts) {
+      g = grid(nx + 2, ny, quads);
+      a = arraysFor(g);
+    }
+    std::vector<double> q = g.p;
     for (size_t k = 2; k < q.size(); k += 3) q[k] += 0.05 * f * q[k - 2];
-    std::vector<float> tv(size_t(cells.numCells())), vv(3 * size_t(V));
+    if (starts) e.startSegment(q.data(), g.V, g.cells);
+    std::vector<float> tv(size_t(g.cells.numCells())), vv(3 * size_t(g.V));
     for (size_t c = 0; c < tv.size(); ++c) tv[c] = float(std::sin(0.3 * double(c) + f));
     for (size_t k = 0; k < vv.size(); ++k) vv[k] = float(q[k] * q[k] + 0.1 * f);
-    t.bytes.assign(reinterpret_cast<uint8_t*>(tv.data()), reinterpret_cast<uint8_t*>(tv.data() + tv.size()));
-    v.bytes.assign(reinterpret_cast<uint8_t*>(vv.data()), reinterpret_cast<uint8_t*>(vv.data() + vv.size()));
-    e.addFrame(0.5 * f, q.data(), f == 0 ? std::vector<awc::DataArray>{id, t, v} : std::vector<awc::DataArray>{t, v});
+    a[1].bytes.assign(reinterpret_cast<uint8_t*>(tv.data()), reinterpret_cast<uint8_t*>(tv.data() + tv.size()));
+    a[2].bytes.assign(reinterpret_cast<uint8_t*>(vv.data()), reinterpret_cast<uint8_t*>(vv.data() + vv.size()));
+    e.addFrame(0.5 * f, q.data(), f == 0 || starts ? a : std::vector<awc::DataArray>{a[1], a[2]});
   }
   e.finish();
 }
@@ -146,5 +170,6 @@ int main(int argc, char** argv) {
   write(dir + "/quads-p.awc", 6, 5, true, awc::FrameMode::PFrames, 5);
   write(dir + "/tris-i.awc", 5, 5, false, awc::FrameMode::IOnly, 3);
   write(dir + "/one-frame.awc", 4, 4, true, awc::FrameMode::PFrames, 1);
+  write(dir + "/segments.awc", 4, 4, true, awc::FrameMode::PFrames, 5, 2);
   return 0;
 }
