@@ -1,6 +1,7 @@
 # awc_simulate: time-series surface meshes from a real physics engine (Bullet's
 # soft-body solver), written as .pvd series for codec tests and benchmarks.
-# Scenes: cloth on a sphere, flag in wind, pressurized ball; see README.md.
+# Scenes: cloth on a sphere, flag in wind, pressurized ball, cloth tearing;
+# see README.md.
 #
 # Built only when Bullet is found (Debian: libbullet-dev) and VTK from
 # ParaView is available.  Also configurable on its own, for work on the
@@ -74,7 +75,10 @@ add_executable(awc_simulate
   SeriesWriter.cxx
   SeriesWriter.h
   SoftBodyFields.cxx
-  SoftBodyFields.h)
+  SoftBodyFields.h
+  Tearing.cxx
+  Tearing.h
+  TearScene.cxx)
 target_compile_options(awc_simulate PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
 target_link_libraries(awc_simulate
   PRIVATE
@@ -124,13 +128,25 @@ endfunction()
 awc_add_simulation_test(cloth_small cloth 24 40 0.02)
 awc_add_simulation_test(flag_small  flag  24 50 0.02)
 awc_add_simulation_test(ball_small  ball  300 50 0.02)
+# The tear's mesh changes: 1.6 s, long enough for three cuts at 24 x 24.
+awc_add_simulation_test(tear_small  tear  24 80 0.02)
 
-# Same scene twice: byte-identical output (fixed steps, no randomness).
-add_test(NAME simulation.deterministic
-  COMMAND "${CMAKE_COMMAND}"
-    "-DSIMULATE=$<TARGET_FILE:awc_simulate>"
-    "-DOUT=${CMAKE_CURRENT_BINARY_DIR}/test-output/deterministic"
-    -P "${CMAKE_CURRENT_SOURCE_DIR}/RunDeterminismTest.cmake")
-set_tests_properties(simulation.deterministic PROPERTIES
-  LABELS "simulation"
-  TIMEOUT 120)
+# awc_add_determinism_test(NAME SCENE RESOLUTION FRAMES DT): the same scene
+# twice, byte-identical output (fixed steps, no randomness).
+function(awc_add_determinism_test name scene resolution frames dt)
+  add_test(NAME "simulation.${name}"
+    COMMAND "${CMAKE_COMMAND}"
+      "-DSIMULATE=$<TARGET_FILE:awc_simulate>"
+      "-DOUT=${CMAKE_CURRENT_BINARY_DIR}/test-output/${name}"
+      "-DSCENE=${scene}"
+      "-DRESOLUTION=${resolution}"
+      "-DFRAMES=${frames}"
+      "-DDT=${dt}"
+      -P "${CMAKE_CURRENT_SOURCE_DIR}/RunDeterminismTest.cmake")
+  set_tests_properties("simulation.${name}" PROPERTIES
+    LABELS "simulation"
+    TIMEOUT 120)
+endfunction()
+awc_add_determinism_test(deterministic cloth 16 12 default)
+# A tear run whose mesh changes (at frame 34): the cuts are deterministic too.
+awc_add_determinism_test(deterministic_tear tear 24 40 0.02)

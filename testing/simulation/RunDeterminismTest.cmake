@@ -1,11 +1,16 @@
-# ctest driver: the same small cloth run twice gives byte-identical .vtp and
+# ctest driver: the same small scene run twice gives byte-identical .vtp and
 # .pvd files (fixed steps, no randomness), the first time with one writer
-# thread, the second with three.  -D: SIMULATE, OUT.
-foreach(v SIMULATE OUT)
+# thread, the second with three.  -D: SIMULATE, OUT, SCENE, RESOLUTION,
+# FRAMES, and DT (seconds between frames, or "default").
+foreach(v SIMULATE OUT SCENE RESOLUTION FRAMES DT)
   if(NOT DEFINED ${v} OR "${${v}}" STREQUAL "")
     message(FATAL_ERROR "RunDeterminismTest.cmake: -D${v}=... missing")
   endif()
 endforeach()
+set(options --resolution "${RESOLUTION}" --frames "${FRAMES}")
+if(NOT DT STREQUAL "default")
+  list(APPEND options --dt "${DT}")
+endif()
 
 file(REMOVE_RECURSE "${OUT}")
 foreach(run a b)
@@ -15,7 +20,7 @@ foreach(run a b)
     set(writers 3)
   endif()
   execute_process(
-    COMMAND "${SIMULATE}" cloth --resolution 16 --frames 12 --writers ${writers} --quiet
+    COMMAND "${SIMULATE}" "${SCENE}" ${options} --writers ${writers} --quiet
             --output "${OUT}/${run}"
     RESULT_VARIABLE rc)
   if(NOT rc EQUAL 0)
@@ -25,8 +30,9 @@ endforeach()
 
 file(GLOB files RELATIVE "${OUT}/a" "${OUT}/a/*.vtp" "${OUT}/a/*.pvd")
 list(LENGTH files count)
-if(NOT count EQUAL 13)
-  message(FATAL_ERROR "expected 12 .vtp and 1 .pvd, found ${count} files")
+math(EXPR expected "${FRAMES} + 1")
+if(NOT count EQUAL expected)
+  message(FATAL_ERROR "expected ${FRAMES} .vtp and 1 .pvd, found ${count} files")
 endif()
 foreach(f IN LISTS files)
   file(SHA256 "${OUT}/a/${f}" ha)

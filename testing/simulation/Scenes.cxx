@@ -1,5 +1,7 @@
 #include "Scenes.h"
 
+#include "Tearing.h"
+
 #include <btBulletDynamicsCommon.h>
 #include <BulletSoftBody/btSoftBody.h>
 #include <BulletSoftBody/btSoftBodyHelpers.h>
@@ -18,23 +20,22 @@ namespace awc_sim {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kGravity = 9.81; // m/s^2, along -z (z is up)
 // Friction of the static colliders; Bullet's soft-rigid contacts use the
 // product of this and the soft body's kDF.
 constexpr double kRigidFriction = 0.8;
 
-std::string num(double v) {
+} // namespace
+
+std::string jsonNumber(double v) {
   std::ostringstream s;
   s.precision(9);
   s << v;
   return s.str();
 }
 
-std::string vec3(double x, double y, double z) {
-  return "[" + num(x) + ", " + num(y) + ", " + num(z) + "]";
+std::string jsonVector(double x, double y, double z) {
+  return "[" + jsonNumber(x) + ", " + jsonNumber(y) + ", " + jsonNumber(z) + "]";
 }
-
-} // namespace
 
 const std::vector<SceneDefaults>& sceneDefaults() {
   static const std::vector<SceneDefaults> scenes = {
@@ -44,6 +45,8 @@ const std::vector<SceneDefaults>& sceneDefaults() {
      "N nodes along the flag, round(2N/3) up the pole", 64, 6, 180, 1.0 / 60.0, 8, 6},
     {"ball", "a pressurized soft ball (r = 0.4 m) dropped onto the ground, bouncing",
      "N surface nodes (Bullet's CreateEllipsoid)", 1024, 20, 150, 1.0 / 60.0, 4, 6},
+    {"tear", "a 1 m x 1 m cloth hung from a rod, its two slit legs pulled apart: it tears",
+     "N x N cloth nodes before the tear", 48, 8, 100, 1.0 / 60.0, 4, 8},
   };
   return scenes;
 }
@@ -149,14 +152,18 @@ void addGridBendingLinks(btSoftBody* body, int nx, int ny, double stiffness) {
   }
 }
 
-void commonParams(Scene& s, const SceneOptions& o) {
-  s.params.emplace_back("gravity", vec3(0, 0, -kGravity));
-  s.params.emplace_back("air_density", num(1.2));
-  s.params.emplace_back("dt", num(o.dt));
+} // namespace
+
+void addCommonParams(Scene& s, const SceneOptions& o) {
+  s.params.emplace_back("gravity", jsonVector(0, 0, -kGravity));
+  s.params.emplace_back("air_density", jsonNumber(1.2));
+  s.params.emplace_back("dt", jsonNumber(o.dt));
   s.params.emplace_back("substeps", std::to_string(o.substeps));
-  s.params.emplace_back("solver_step", num(o.dt / o.substeps));
+  s.params.emplace_back("solver_step", jsonNumber(o.dt / o.substeps));
   s.params.emplace_back("position_iterations", std::to_string(o.iterations));
 }
+
+namespace {
 
 // Cloth patch, 2 m x 2 m, N x N nodes, held horizontally 0.25 m above a
 // static sphere (radius 0.5 m, resting on the ground) and slightly off its
@@ -196,19 +203,19 @@ std::unique_ptr<Scene> buildCloth(const SceneOptions& o) {
 
   s->params.emplace_back("size", "[2.0, 2.0]");
   s->params.emplace_back("nodes", "[" + std::to_string(n) + ", " + std::to_string(n) + "]");
-  s->params.emplace_back("initial_height", num(height));
-  s->params.emplace_back("initial_center", vec3(offset[0], offset[1], height));
-  s->params.emplace_back("mass", num(mass));
-  s->params.emplace_back("stretch_stiffness", num(0.9));
-  s->params.emplace_back("bending_stiffness", num(0.25));
-  s->params.emplace_back("damping", num(0.005));
-  s->params.emplace_back("friction", num(friction));
-  s->params.emplace_back("rigid_friction", num(kRigidFriction));
-  s->params.emplace_back("collision_margin", num(0.01));
-  s->params.emplace_back("sphere_center", vec3(sphereC[0], sphereC[1], sphereC[2]));
-  s->params.emplace_back("sphere_radius", num(sphereR));
-  s->params.emplace_back("ground_z", num(0));
-  commonParams(*s, o);
+  s->params.emplace_back("initial_height", jsonNumber(height));
+  s->params.emplace_back("initial_center", jsonVector(offset[0], offset[1], height));
+  s->params.emplace_back("mass", jsonNumber(mass));
+  s->params.emplace_back("stretch_stiffness", jsonNumber(0.9));
+  s->params.emplace_back("bending_stiffness", jsonNumber(0.25));
+  s->params.emplace_back("damping", jsonNumber(0.005));
+  s->params.emplace_back("friction", jsonNumber(friction));
+  s->params.emplace_back("rigid_friction", jsonNumber(kRigidFriction));
+  s->params.emplace_back("collision_margin", jsonNumber(0.01));
+  s->params.emplace_back("sphere_center", jsonVector(sphereC[0], sphereC[1], sphereC[2]));
+  s->params.emplace_back("sphere_radius", jsonNumber(sphereR));
+  s->params.emplace_back("ground_z", jsonNumber(0));
+  addCommonParams(*s, o);
   return s;
 }
 
@@ -276,25 +283,25 @@ std::unique_ptr<Scene> buildFlag(const SceneOptions& o) {
                                     btScalar(speed * up)));
   };
 
-  s->params.emplace_back("size", "[" + num(length) + ", " + num(heightSpan) + "]");
+  s->params.emplace_back("size", "[" + jsonNumber(length) + ", " + jsonNumber(heightSpan) + "]");
   s->params.emplace_back("nodes", "[" + std::to_string(nx) + ", " + std::to_string(nz) + "]");
-  s->params.emplace_back("pole_x", num(0));
-  s->params.emplace_back("pole_z", "[" + num(bottom) + ", " + num(bottom + heightSpan) + "]");
+  s->params.emplace_back("pole_x", jsonNumber(0));
+  s->params.emplace_back("pole_z", "[" + jsonNumber(bottom) + ", " + jsonNumber(bottom + heightSpan) + "]");
   std::string pinnedList;
   for (int id : pinned) pinnedList += (pinnedList.empty() ? "" : ", ") + std::to_string(id);
-  s->params.emplace_back("pinned_radius", num(grommet));
+  s->params.emplace_back("pinned_radius", jsonNumber(grommet));
   s->params.emplace_back("pinned_nodes", "[" + pinnedList + "]");
-  s->params.emplace_back("mass", num(mass));
-  s->params.emplace_back("stretch_stiffness", num(0.9));
-  s->params.emplace_back("bending_stiffness", num(0.1));
-  s->params.emplace_back("damping", num(0.002));
+  s->params.emplace_back("mass", jsonNumber(mass));
+  s->params.emplace_back("stretch_stiffness", jsonNumber(0.9));
+  s->params.emplace_back("bending_stiffness", jsonNumber(0.1));
+  s->params.emplace_back("damping", jsonNumber(0.002));
   s->params.emplace_back("aero_model", "\"V_TwoSidedLiftDrag\"");
-  s->params.emplace_back("lift_coefficient", num(kLift));
-  s->params.emplace_back("drag_coefficient", num(kDrag));
+  s->params.emplace_back("lift_coefficient", jsonNumber(kLift));
+  s->params.emplace_back("drag_coefficient", jsonNumber(kDrag));
   s->params.emplace_back("wind",
-    "\"speed = " + num(windSpeed) + " * (1 + 0.25 sin(2 pi 0.35 t) + 0.10 sin(2 pi 1.7 t + 0.5)) m/s; "
+    "\"speed = " + jsonNumber(windSpeed) + " * (1 + 0.25 sin(2 pi 0.35 t) + 0.10 sin(2 pi 1.7 t + 0.5)) m/s; "
     "yaw = 12 deg * sin(2 pi 0.21 t + 0.3) + 4 deg about z from +x; vertical = 0.05 * speed * sin(2 pi 0.9 t)\"");
-  commonParams(*s, o);
+  addCommonParams(*s, o);
   return s;
 }
 
@@ -347,24 +354,24 @@ std::unique_ptr<Scene> buildBall(const SceneOptions& o) {
   ball->setVelocity(btVector3(btScalar(v0[0]), btScalar(v0[1]), btScalar(v0[2])));
   const btScalar inflatedVolume = ball->getVolume();
 
-  s->params.emplace_back("radius", num(radius));
-  s->params.emplace_back("initial_center", vec3(0, 0, centerZ));
-  s->params.emplace_back("initial_velocity", vec3(v0[0], v0[1], v0[2]));
+  s->params.emplace_back("radius", jsonNumber(radius));
+  s->params.emplace_back("initial_center", jsonVector(0, 0, centerZ));
+  s->params.emplace_back("initial_velocity", jsonVector(v0[0], v0[1], v0[2]));
   s->params.emplace_back("surface_nodes_requested", std::to_string(o.resolution));
-  s->params.emplace_back("mass", num(mass));
-  s->params.emplace_back("pressure_coefficient", num(kPressure));
-  s->params.emplace_back("stretch_stiffness", num(kStretch));
-  s->params.emplace_back("damping", num(kDamping));
+  s->params.emplace_back("mass", jsonNumber(mass));
+  s->params.emplace_back("pressure_coefficient", jsonNumber(kPressure));
+  s->params.emplace_back("stretch_stiffness", jsonNumber(kStretch));
+  s->params.emplace_back("damping", jsonNumber(kDamping));
   s->params.emplace_back("inflation_before_t0",
-    "\"" + num(kInflateSeconds) + " s weightless, damping 0.05, same solver steps\"");
-  s->params.emplace_back("volume_uninflated", num(4.0 / 3.0 * kPi * radius * radius * radius));
-  s->params.emplace_back("volume_rest", num(std::fabs(restVolume)));
-  s->params.emplace_back("volume_at_t0", num(std::fabs(inflatedVolume)));
-  s->params.emplace_back("friction", num(friction));
-  s->params.emplace_back("rigid_friction", num(kRigidFriction));
-  s->params.emplace_back("collision_margin", num(0.01));
-  s->params.emplace_back("ground_z", num(0));
-  commonParams(*s, o);
+    "\"" + jsonNumber(kInflateSeconds) + " s weightless, damping 0.05, same solver steps\"");
+  s->params.emplace_back("volume_uninflated", jsonNumber(4.0 / 3.0 * kPi * radius * radius * radius));
+  s->params.emplace_back("volume_rest", jsonNumber(std::fabs(restVolume)));
+  s->params.emplace_back("volume_at_t0", jsonNumber(std::fabs(inflatedVolume)));
+  s->params.emplace_back("friction", jsonNumber(friction));
+  s->params.emplace_back("rigid_friction", jsonNumber(kRigidFriction));
+  s->params.emplace_back("collision_margin", jsonNumber(0.01));
+  s->params.emplace_back("ground_z", jsonNumber(0));
+  addCommonParams(*s, o);
   return s;
 }
 
@@ -374,6 +381,7 @@ std::unique_ptr<Scene> buildScene(const std::string& name, const SceneOptions& o
   if (name == "cloth") return buildCloth(options);
   if (name == "flag") return buildFlag(options);
   if (name == "ball") return buildBall(options);
+  if (name == "tear") return buildTear(options);
   throw std::runtime_error("unknown scene '" + name + "'");
 }
 

@@ -1,5 +1,6 @@
-// The three scenes of awc_simulate, each a Bullet soft-rigid world holding
-// one soft body whose nodes and faces become the output mesh.
+// The scenes of awc_simulate, each a Bullet soft-rigid world holding one
+// soft body whose nodes and faces become the output mesh (in the tear
+// scene a mesh that changes as the cloth tears).
 #pragma once
 
 #include <functional>
@@ -19,6 +20,8 @@ class btSoftBodyRigidBodyCollisionConfiguration;
 class btSoftRigidDynamicsWorld;
 
 namespace awc_sim {
+
+class Tearing;
 
 // What the command line sets; a value < 0 means "the scene's default".
 struct SceneOptions {
@@ -68,6 +71,9 @@ public:
   // which are pinned (inverse mass 0; the flag, which touches nothing).
   enum class NodeFlag { Contact, Pinned };
   NodeFlag nodeFlag = NodeFlag::Contact;
+  // The tear scene's tearing (it cuts the body's links before each solver
+  // step, in beforeStep); nullptr where the mesh never changes.
+  std::unique_ptr<Tearing> tearing;
 
   // --- used by the scene builders ---
   btSoftRigidDynamicsWorld* world() const { return world_.get(); }
@@ -91,5 +97,14 @@ private:
 
 // Builds the named scene with the options' values (all filled in).
 std::unique_ptr<Scene> buildScene(const std::string& name, const SceneOptions& options);
+
+// --- for the scene builders (Scenes.cxx, TearScene.cxx) ---
+std::unique_ptr<Scene> buildTear(const SceneOptions& options);
+// A number or a vector (x, y, z) as JSON, 9 significant digits.
+std::string jsonNumber(double v);
+std::string jsonVector(double x, double y, double z);
+// The parameters every scene has: gravity, air density, the time steps.
+void addCommonParams(Scene& scene, const SceneOptions& options);
+constexpr double kGravity = 9.81; // m/s^2, along -z (z is up)
 
 } // namespace awc_sim

@@ -109,11 +109,8 @@ std::string pvdEscape(const std::string& s) {
 
 } // namespace
 
-SeriesWriter::SeriesWriter(std::string dir, std::string name, int64_t numPoints,
-                           std::vector<std::array<int64_t, 3>> triangles, int numFrames,
-                           int threads)
-  : dir_(std::move(dir)), name_(std::move(name)), numPoints_(numPoints),
-    triangles_(std::move(triangles)) {
+SeriesWriter::SeriesWriter(std::string dir, std::string name, int numFrames, int threads)
+  : dir_(std::move(dir)), name_(std::move(name)) {
   digits_ = 4;
   for (int n = numFrames - 1; n >= 10000; n /= 10) ++digits_;
   std::error_code ec;
@@ -173,11 +170,20 @@ SeriesWriter::Layout SeriesWriter::layoutOf(const std::vector<DataArray>& arrays
 }
 
 void SeriesWriter::writeFrame(double time, FrameData data) {
-  if (data.xyz.size() != static_cast<size_t>(numPoints_) * 3)
-    throw std::runtime_error("writeFrame: " + std::to_string(data.xyz.size()) +
-                             " coordinates, expected 3 x " + std::to_string(numPoints_));
-  const Layout points = layoutOf(data.pointArrays, static_cast<size_t>(numPoints_), "point");
-  const Layout cells = layoutOf(data.cellArrays, triangles_.size(), "cell");
+  const std::string frameName = "writeFrame: frame " + std::to_string(queued_);
+  if (data.xyz.size() % 3 != 0 || data.xyz.empty())
+    throw std::runtime_error(frameName + ": " + std::to_string(data.xyz.size()) +
+                             " coordinates, not 3 per point");
+  const size_t numPoints = data.xyz.size() / 3;
+  if (!data.triangles || data.triangles->empty())
+    throw std::runtime_error(frameName + ": no triangles");
+  for (const auto& t : *data.triangles)
+    for (int64_t id : t)
+      if (id < 0 || static_cast<size_t>(id) >= numPoints)
+        throw std::runtime_error(frameName + ": point id " + std::to_string(id) +
+                                 " out of range (" + std::to_string(numPoints) + " points)");
+  const Layout points = layoutOf(data.pointArrays, numPoints, "point");
+  const Layout cells = layoutOf(data.cellArrays, data.triangles->size(), "cell");
   // Every .vtp of a series carries the same arrays.
   if (!haveLayout_) {
     pointLayout_ = points;
@@ -245,21 +251,22 @@ std::string SeriesWriter::pvdPath() const { return (fs::path(dir_) / (name_ + ".
 
 uint64_t SeriesWriter::writeOne(const Frame& frame) {
   const FrameData& data = frame.data;
+  const Triangles& triangles = *data.triangles;
+  const vtkIdType numPoints = static_cast<vtkIdType>(data.xyz.size() / 3);
   const std::string path = (fs::path(dir_) / fileName(frame.index)).string();
 
-  // Same cells, rebuilt from the one triangle list each frame.
   vtkNew<vtkCellArray> polys;
   {
     vtkNew<vtkIdTypeArray> offsets, connectivity;
-    offsets->SetNumberOfValues(static_cast<vtkIdType>(triangles_.size() + 1));
-    connectivity->SetNumberOfValues(static_cast<vtkIdType>(triangles_.size() * 3));
-    for (size_t i = 0; i < triangles_.size(); ++i) {
+    offsets->SetNumberOfValues(static_cast<vtkIdType>(triangles.size() + 1));
+    connectivity->SetNumberOfValues(static_cast<vtkIdType>(triangles.size() * 3));
+    for (size_t i = 0; i < triangles.size(); ++i) {
       offsets->SetValue(static_cast<vtkIdType>(i), static_cast<vtkIdType>(3 * i));
       for (int k = 0; k < 3; ++k)
-        connectivity->SetValue(static_cast<vtkIdType>(3 * i + k), triangles_[i][k]);
+        connectivity->SetValue(static_cast<vtkIdType>(3 * i + k), triangles[i][k]);
     }
-    offsets->SetValue(static_cast<vtkIdType>(triangles_.size()),
-                      static_cast<vtkIdType>(3 * triangles_.size()));
+    offsets->SetValue(static_cast<vtkIdType>(triangles.size()),
+                      static_cast<vtkIdType>(3 * triangles.size()));
     polys->SetData(offsets, connectivity);
   }
   vtkNew<vtkPoints> points;
@@ -300,7 +307,7 @@ uint64_t SeriesWriter::writeOne(const Frame& frame) {
                              readErrors->message);
   };
   if (readErrors->failed || !back) fail("reader error");
-  if (back->GetNumberOfPoints() != numPoints_) fail("point count");
+  if (back->GetNumberOfPoints() != numPoints) fail("point count");
   if (!back->GetPoints() || !sameValues(back->GetPoints()->GetData(), 3, data.xyz)) fail("points");
   auto sameArrays = [&](vtkFieldData* got, const std::vector<DataArray>& expected,
                         const char* where) {
@@ -313,19 +320,19 @@ uint64_t SeriesWriter::writeOne(const Frame& frame) {
   sameArrays(back->GetPointData(), data.pointArrays, "point");
   sameArrays(back->GetCellData(), data.cellArrays, "cell");
   vtkCellArray* cells = back->GetPolys();
-  if (!cells || cells->GetNumberOfCells() != static_cast<vtkIdType>(triangles_.size()) ||
+  if (!cells || cells->GetNumberOfCells() != static_cast<vtkIdType>(triangles.size()) ||
       back->GetNumberOfVerts() != 0 || back->GetNumberOfLines() != 0 ||
       back->GetNumberOfStrips() != 0)
     fail("cell count");
   {
     vtkNew<vtkIdTypeArray> conn;
     cells->ExportLegacyFormat(conn);
-    if (conn->GetNumberOfValues() != static_cast<vtkIdType>(4 * triangles_.size()))
+    if (conn->GetNumberOfValues() != static_cast<vtkIdType>(4 * triangles.size()))
       fail("cell sizes");
-    for (size_t i = 0; i < triangles_.size(); ++i) {
+    for (size_t i = 0; i < triangles.size(); ++i) {
       const vtkIdType* c = conn->GetPointer(static_cast<vtkIdType>(4 * i));
-      if (c[0] != 3 || c[1] != triangles_[i][0] || c[2] != triangles_[i][1] ||
-          c[3] != triangles_[i][2])
+      if (c[0] != 3 || c[1] != triangles[i][0] || c[2] != triangles[i][1] ||
+          c[3] != triangles[i][2])
         fail("connectivity");
     }
   }

@@ -1,9 +1,11 @@
-// Writes a time series of one triangle mesh with fixed connectivity as VTK
-// XML: one .vtp per frame (binary, base64 inline, zlib-compressed, Float32
-// points, any number of named point and cell arrays) plus a .pvd collection
-// whose timesteps are the frames' simulation times.  Every .vtp is read back
-// with vtkXMLPolyDataReader and compared with what was written, every array
-// bit for bit.
+// Writes a time series of triangle meshes as VTK XML: one .vtp per frame
+// (binary, base64 inline, zlib-compressed, Float32 points, triangles, any
+// number of named point and cell arrays) plus a .pvd collection whose
+// timesteps are the frames' simulation times.  Each frame has a mesh of its
+// own (point count and triangles; frames of an unchanged mesh share one
+// triangle list), and the same arrays.  Every .vtp is read back with
+// vtkXMLPolyDataReader and compared with what was written, every array bit
+// for bit.
 //
 // Writing and checking run on threads of their own (one per frame at a
 // time), so that they overlap the simulation of the next frames; VTK is used
@@ -12,6 +14,7 @@
 
 #include <array>
 #include <condition_variable>
+#include <memory>
 #include <cstdint>
 #include <deque>
 #include <exception>
@@ -33,11 +36,14 @@ struct DataArray {
   Values values;
 };
 
-// What one .vtp holds besides the (fixed) triangles.
+using Triangles = std::vector<std::array<int64_t, 3>>;
+
+// What one .vtp holds.
 struct FrameData {
-  std::vector<float> xyz;             // 3 * numPoints
-  std::vector<DataArray> pointArrays; // numPoints tuples each
-  std::vector<DataArray> cellArrays;  // one tuple per triangle each
+  std::vector<float> xyz;                     // 3 * numPoints
+  std::shared_ptr<const Triangles> triangles; // point ids, each in [0, numPoints)
+  std::vector<DataArray> pointArrays;         // numPoints tuples each
+  std::vector<DataArray> cellArrays;          // one tuple per triangle each
 };
 
 // The array with that name, or nullptr.
@@ -49,15 +55,15 @@ public:
   // more when numFrames needs them).  dir is created if missing.  threads:
   // frames written at the same time; 0: one per core beyond the caller's,
   // 1 to 3.  The files do not depend on it.
-  SeriesWriter(std::string dir, std::string name, int64_t numPoints,
-               std::vector<std::array<int64_t, 3>> triangles, int numFrames, int threads = 0);
+  SeriesWriter(std::string dir, std::string name, int numFrames, int threads = 0);
   ~SeriesWriter();
   SeriesWriter(const SeriesWriter&) = delete;
   SeriesWriter& operator=(const SeriesWriter&) = delete;
 
   // Queues the next frame.  Every frame must carry the same arrays (names,
   // types, components, order) as the first; names are unique and non-empty
-  // within the point and within the cell arrays.  Throws on a wrong frame,
+  // within the point and within the cell arrays; there is at least one
+  // triangle, and every point id is in range.  Throws on a wrong frame,
   // and the first failure of an earlier frame (a file that could not be
   // written or does not read back identical).
   void writeFrame(double time, FrameData frame);
@@ -92,8 +98,6 @@ private:
   void rethrow();
 
   std::string dir_, name_;
-  int64_t numPoints_;
-  std::vector<std::array<int64_t, 3>> triangles_;
   int digits_;
   bool haveLayout_ = false;
   Layout pointLayout_, cellLayout_;

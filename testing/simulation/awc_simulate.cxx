@@ -1,11 +1,13 @@
-// awc_simulate: runs one of three Bullet soft-body scenes (cloth on a sphere,
-// flag in wind, pressurized ball) and writes the soft body's surface as a
-// .pvd series of .vtp frames with the solver's node and face fields.
+// awc_simulate: runs one of four Bullet soft-body scenes (cloth on a sphere,
+// flag in wind, pressurized ball, cloth tearing) and writes the soft body's
+// surface as a .pvd series of .vtp frames with the solver's node and face
+// fields.
 // See README.md beside this file.
 
 #include "Scenes.h"
 #include "SeriesWriter.h"
 #include "SoftBodyFields.h"
+#include "Tearing.h"
 
 #include <BulletSoftBody/btSoftBody.h>
 
@@ -37,13 +39,15 @@ void printHelp(std::ostream& out) {
          "\n"
          "Runs a Bullet soft-body scene and writes the soft body's surface as a\n"
          "VTK series: OUTPUT/SCENE.pvd, OUTPUT/SCENE_NNNN.vtp (one per frame,\n"
-         "triangles with the same connectivity in every frame, Float32 points),\n"
-         "and OUTPUT/SCENE.json (the scene parameters and counts).  Point arrays,\n"
-         "from the solver's state: Velocity (m/s), Acceleration (m/s^2, the\n"
-         "velocity change over the frame / dt), Stretch (mean link length / rest\n"
-         "length at each node), Pressure (Pa, ball only), Contact (UInt8, 1 where\n"
-         "a node touches a rigid body; flag: Pinned, 1 where its mass is\n"
-         "infinite); cell array AreaRatio (triangle area / its area at frame 0).\n"
+         "triangles, Float32 points; the same connectivity in every frame except\n"
+         "in tear, whose mesh changes as it tears), and OUTPUT/SCENE.json (the\n"
+         "scene parameters, counts and the frames where the mesh changes).\n"
+         "Point arrays, from the solver's state: Velocity (m/s), Acceleration\n"
+         "(m/s^2, the velocity change over the frame / dt), Stretch (mean link\n"
+         "length / rest length at each node), Pressure (Pa, ball only), Contact\n"
+         "(UInt8, 1 where a node touches a rigid body; flag and tear: Pinned, 1\n"
+         "where its mass is infinite); cell array AreaRatio (triangle area / its\n"
+         "rest area: at frame 0, for tear that of the uncut cloth's part).\n"
          "Units: meters, seconds, kilograms; z is up; the ground, where there is\n"
          "one, is z = 0.\n"
          "Frame k is the state at t = k * dt (frame 0: the initial state), and\n"
@@ -163,9 +167,9 @@ int main(int argc, char** argv) {
       usageError("unknown argument '" + arg + "'");
     }
   }
-  if (sceneName.empty()) usageError("no scene given (cloth, flag or ball)");
+  if (sceneName.empty()) usageError("no scene given (cloth, flag, ball or tear)");
   const SceneDefaults* defaults = awc_sim::findScene(sceneName);
-  if (!defaults) usageError("unknown scene '" + sceneName + "' (cloth, flag or ball)");
+  if (!defaults) usageError("unknown scene '" + sceneName + "' (cloth, flag, ball or tear)");
   if (opt.resolution < 0) opt.resolution = defaults->resolution;
   if (opt.resolution < defaults->minResolution)
     usageError("--resolution for " + sceneName + " must be at least " +
@@ -182,25 +186,8 @@ int main(int argc, char** argv) {
     std::unique_ptr<awc_sim::Scene> scene = awc_sim::buildScene(sceneName, opt);
     btSoftBody* body = scene->body();
 
-    const int numNodes = body->m_nodes.size();
-    std::vector<std::array<int64_t, 3>> triangles(body->m_faces.size());
-    std::vector<char> used(numNodes, 0);
-    for (int f = 0; f < body->m_faces.size(); ++f) {
-      for (int k = 0; k < 3; ++k) {
-        const int64_t id = body->m_faces[f].m_n[k] - &body->m_nodes[0];
-        if (id < 0 || id >= numNodes) throw std::runtime_error("face node out of range");
-        triangles[f][k] = id;
-        used[id] = 1;
-      }
-    }
-    int unused = 0;
-    for (char u : used) unused += !u;
-    if (unused)
-      std::cerr << "awc_simulate: warning: " << unused << " of " << numNodes
-                << " nodes are in no face\n";
-
-    awc_sim::SeriesWriter writer(output, sceneName, numNodes, triangles, opt.frames, writers);
-    awc_sim::SoftBodyFields fields(*body, triangles, scene->nodeFlag, opt.dt);
+    awc_sim::SeriesWriter writer(output, sceneName, opt.frames, writers);
+    awc_sim::SoftBodyFields fields(*body, scene->nodeFlag, opt.dt, scene->tearing.get());
     double simSeconds = 0, simCpuSeconds = 0, writeSeconds = 0, writeCpuSeconds = 0;
     const double h = opt.dt / opt.substeps;
     std::vector<std::string> pointArrays, cellArrays; // names, for the side file
@@ -209,6 +196,11 @@ int main(int argc, char** argv) {
     // frame), so frame 0 waits for frame 1; a one-frame run simulates frame 1
     // for it all the same.
     awc_sim::FrameData frame0;
+    // The mesh of frame 0, then of each frame whose mesh differs from the
+    // frame before (the tear scene): frame, points, triangles.
+    std::vector<std::array<size_t, 3>> meshes;
+    // Held, not just its address: a new list could reuse a freed one's.
+    std::shared_ptr<const awc_sim::Triangles> lastMesh;
     for (int frame = 0; frame < std::max(opt.frames, 2); ++frame) {
       if (frame > 0) {
         const auto s0 = Clock::now();
@@ -223,6 +215,9 @@ int main(int argc, char** argv) {
       if (!bad.empty())
         throw std::runtime_error("the simulation diverged (non-finite " + bad + ") at frame " +
                                  std::to_string(frame));
+      if (data.triangles != lastMesh && frame < opt.frames)
+        meshes.push_back({static_cast<size_t>(frame), data.xyz.size() / 3, data.triangles->size()});
+      lastMesh = data.triangles;
       if (frame == 0) {
         for (const auto& a : data.pointArrays) pointArrays.push_back(a.name);
         for (const auto& a : data.cellArrays) cellArrays.push_back(a.name);
@@ -230,9 +225,7 @@ int main(int argc, char** argv) {
         continue;
       }
       if (frame == 1) {
-        const auto* kAcc = awc_sim::SoftBodyFields::kAcceleration;
-        awc_sim::findArray(frame0.pointArrays, kAcc)->values =
-          awc_sim::findArray(data.pointArrays, kAcc)->values;
+        fields.copyAcceleration(frame0);
         writer.writeFrame(0.0, std::move(frame0));
       }
       if (frame < opt.frames) writer.writeFrame(frame * opt.dt, std::move(data));
@@ -253,18 +246,27 @@ int main(int argc, char** argv) {
          << " soft body (btSoftRigidDynamicsWorld)\""
          << ",\n  \"resolution\": " << opt.resolution
          << ",\n  \"frames\": " << opt.frames
-         << ",\n  \"points\": " << numNodes
-         << ",\n  \"triangles\": " << triangles.size()
+         << ",\n  \"points\": " << meshes.front()[1]
+         << ",\n  \"triangles\": " << meshes.front()[2]
          << ",\n  \"end_time\": " << (opt.frames - 1) * opt.dt;
       auto names = [&](const std::vector<std::string>& list) {
         std::string out = "[";
         for (size_t i = 0; i < list.size(); ++i) out += (i ? ", " : "") + jsonString(list[i]);
         return out + "]";
       };
+      // Where the mesh changes: [frame, points, triangles] of frame 0 and of
+      // every frame whose mesh is not the one of the frame before.
+      js << ",\n  \"meshes\": [";
+      for (size_t i = 0; i < meshes.size(); ++i)
+        js << (i ? ", " : "") << "[" << meshes[i][0] << ", " << meshes[i][1] << ", " << meshes[i][2] << "]";
+      js << "]";
       js << ",\n  \"point_arrays\": " << names(pointArrays)
          << ",\n  \"cell_arrays\": " << names(cellArrays);
       for (const auto& [key, value] : scene->params)
         js << ",\n  " << jsonString(key) << ": " << value;
+      if (scene->tearing)
+        js << ",\n  \"cuts\": " << scene->tearing->cuts()
+           << ",\n  \"node_splits\": " << scene->tearing->splits();
       char timing[300];
       std::snprintf(timing, sizeof timing,
                     ",\n  \"wall_seconds\": {\"simulate\": %.3f, \"write\": %.3f, \"total\": %.3f}"
@@ -277,10 +279,17 @@ int main(int argc, char** argv) {
     }
 
     if (!quiet) {
-      std::printf("%s: %d points, %zu triangles, %d frames (t = 0 .. %.4g s, dt %.6g s, "
+      std::printf("%s: %zu points, %zu triangles, %d frames (t = 0 .. %.4g s, dt %.6g s, "
                   "%d substeps, %d iterations)\n",
-                  sceneName.c_str(), numNodes, triangles.size(), opt.frames,
+                  sceneName.c_str(), meshes.front()[1], meshes.front()[2], opt.frames,
                   (opt.frames - 1) * opt.dt, opt.dt, opt.substeps, opt.iterations);
+      if (meshes.size() > 1) {
+        std::printf("%s: the mesh changes at %zu frames:", sceneName.c_str(), meshes.size() - 1);
+        for (size_t i = 1; i < meshes.size(); ++i)
+          std::printf("%s %zu (%zu points, %zu triangles)", i > 1 ? "," : "", meshes[i][0],
+                      meshes[i][1], meshes[i][2]);
+        std::printf("\n");
+      }
       std::printf("%s: wrote %s (%.1f MB)\n", sceneName.c_str(), writer.pvdPath().c_str(),
                   static_cast<double>(writer.bytesWritten()) / 1e6);
       std::printf("%s: wall time %.2f s; simulate %.2f s (CPU %.2f s), write+verify %.2f s "

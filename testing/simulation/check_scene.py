@@ -45,6 +45,7 @@ flag: frame 0 is the flat flag; the pinned corners (the nodes within 3 cm of
   frame) and swings it sideways, and it keeps fluttering through the run's
   second half; no link stretched past 1.6 times its rest length; "Stretch"
   as for the cloth.
+tear: its mesh changes; check_tear.py lists its checks.
 ball: a closed surface with its triangles facing out; the pressure inflated
   it before t = 0 and holds its volume within -25 % / +10 % of that in every
   frame; it falls, touches the ground without going through it, squashes on
@@ -190,7 +191,7 @@ def grid_stretch(p, nx, ny, rest_x, rest_y):
 
 def main(argv):
     ap = argparse.ArgumentParser()
-    ap.add_argument("scene", choices=["cloth", "flag", "ball"])
+    ap.add_argument("scene", choices=["cloth", "flag", "ball", "tear"])
     ap.add_argument("pvd")
     ap.add_argument("--resolution", type=int, required=True)
     ap.add_argument("--frames", type=int, required=True)
@@ -220,6 +221,21 @@ def main(argv):
     check(True, "all %d .vtp files read back without an error" % len(frames))
     if len(frames) < 3:
         check(False, "at least 3 frames to check the physics")
+        return report()
+    if scene == "tear":
+        # Its own checks: a mesh per frame, none of the fixed-mesh ones below.
+        meta_path = os.path.splitext(os.path.abspath(args.pvd))[0] + ".json"
+        meta = {}
+        if check(os.path.exists(meta_path), "side file %s exists" % os.path.basename(meta_path)):
+            with open(meta_path) as fh:
+                meta = json.load(fh)
+            check(meta.get("frames") == nframes and meta.get("resolution") == n and
+                  meta.get("points") == frames[0].points.shape[0], "side file counts agree")
+            check(meta.get("point_arrays") == list(frames[0].point_arrays) and
+                  meta.get("cell_arrays") == list(frames[0].cell_arrays), "side file lists the same arrays")
+        sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+        import check_tear
+        check_tear.run(frames, times, n, dt, meta, check)
         return report()
 
     counts = sorted(set(f.points.shape[0] for f in frames))

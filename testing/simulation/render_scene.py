@@ -1,13 +1,13 @@
 """Renders one frame of an awc_simulate series to a PNG.
 
     pvbatch --force-offscreen-rendering render_scene.py SERIES.pvd OUT.png
-            [--frame K] [--size W H] [--velocity]
+            [--frame K] [--size W H] [--velocity] [--edges]
 
 --frame K picks frame K (negative counts from the end; default: the last
 frame).  --velocity colours the surface by the magnitude of the "Velocity"
-array instead of a plain cloth colour.  When the SCENE.json side file that
+array instead of a plain cloth colour; --edges draws the triangles' edges.  When the SCENE.json side file that
 awc_simulate writes next to the .pvd is there, the scene's rigid parts are
-drawn too (ground, sphere, flag pole) and the camera is set for the scene.
+drawn too (ground, sphere, flag pole, the tear scene's rod) and the camera is set for the scene.
 
 Debian's ParaView renders through GLX even offscreen, so it needs an X
 server; on a machine without a display run it under Xvfb:
@@ -32,6 +32,7 @@ def parse_args(argv):
     p.add_argument("--frame", type=int, default=-1)
     p.add_argument("--size", type=int, nargs=2, default=[800, 600], metavar=("W", "H"))
     p.add_argument("--velocity", action="store_true")
+    p.add_argument("--edges", action="store_true")
     return p.parse_args(argv)
 
 
@@ -70,10 +71,11 @@ def main(argv):
     normals.Splitting = 0
     normals.UpdatePipeline(t)
     disp = pv.Show(normals, view)
-    disp.Representation = "Surface"
+    disp.Representation = "Surface With Edges" if args.edges else "Surface"
     disp.Interpolation = "Gouraud"
     disp.Specular = 0.15
-    colours = {"cloth": [0.80, 0.25, 0.20], "flag": [0.15, 0.35, 0.80], "ball": [0.95, 0.70, 0.15]}
+    colours = {"cloth": [0.80, 0.25, 0.20], "flag": [0.15, 0.35, 0.80], "ball": [0.95, 0.70, 0.15],
+               "tear": [0.20, 0.55, 0.35]}
     if args.velocity:
         pv.ColorBy(disp, ("POINTS", "Velocity", "Magnitude"))
         disp.RescaleTransferFunctionToDataRange(False, True)
@@ -117,6 +119,18 @@ def main(argv):
         pld = pv.Show(tr, view)
         pld.ColorArrayName = ["POINTS", ""]
         pld.DiffuseColor = [0.45, 0.35, 0.25]
+    if scene == "tear":
+        # The rod the cloth hangs from, along its top edge (along x).
+        w, h = meta["size"]
+        z = meta["bottom_z"] + h + 0.015
+        rod = pv.Cylinder(Center=[0, 0, 0], Height=w + 0.2, Radius=0.015, Resolution=24)
+        tr = pv.Transform(Input=rod)
+        tr.Transform = "Transform"
+        tr.Transform.Rotate = [0, 0, 90]
+        tr.Transform.Translate = [w / 2.0, 0, z]
+        rd = pv.Show(tr, view)
+        rd.ColorArrayName = ["POINTS", ""]
+        rd.DiffuseColor = [0.45, 0.35, 0.25]
 
     # A first render (paraview.simple resets the camera on it), then the
     # scene's own camera.
@@ -134,6 +148,9 @@ def main(argv):
         cy = 0.5 * (bounds[2] + bounds[3])
         view.CameraFocalPoint = [cx, cy, 0.5]
         view.CameraPosition = [cx + 1.8, cy - 3.6, 1.6]
+    elif scene == "tear":
+        view.CameraFocalPoint = [0.5, 0, 0.95]
+        view.CameraPosition = [1.6, -4.4, 1.7]
     pv.Render(view)
     pv.SaveScreenshot(os.path.abspath(args.png), view, ImageResolution=args.size,
                       TransparentBackground=0)
