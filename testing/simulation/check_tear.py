@@ -24,7 +24,7 @@ The series:
     nodes never move (bit for bit), with zero velocity and acceleration;
     the grips move apart at their speed (positions), their "Velocity" that
     speed less Bullet's damping (kDP), their "Acceleration" zero after frame
-    1; the free nodes move (all more than 0.1 m below the rod);
+    1; the free nodes move (all of the lower half by 1 cm or more);
   - "Velocity" matches the points' motion (finite differences, over the
     points two frames share, not at a change and the frame after, where a
     cut's recoil is faster than a frame), "Acceleration" is the change of "Velocity"
@@ -189,12 +189,13 @@ def run(frames, times, n, dt, meta, check):
           "the grips (%d + %d nodes) move apart at %s m/s (off by %.1g m), \"Velocity\" that less "
           "the damping (off by %.1g m/s), no acceleration after frame 1 (%.2g m/s^2)"
           % (len(grips[0]), len(grips[1]), gv[1][0], off, vel, acc))
-    # Next to the rod the cloth hardly moves (0.1 mm a row below it).
+    # Near the rod the cloth hardly moves (0.1 mm a row below it), the legs
+    # go with the grips.
     free = np.setdiff1d(np.arange(npts[0]), pinned)
     travel = np.linalg.norm(P[-1][free] - P[0][free], axis=1)
-    low = P[0][free, 2] < bottom + 0.9
-    check(travel[low].min() > 0.001 and np.median(travel) > 0.02,
-          "the free nodes move: all more than 0.1 m below the rod by %.4f m or more, the median by %.3f m"
+    low = P[0][free, 2] < bottom + 0.5
+    check(travel[low].min() > 0.01 and np.median(travel) > 0.02,
+          "the free nodes move: all in the lower half by %.3f m or more, the median by %.3f m"
           % (travel[low].min(), np.median(travel)))
 
     # --- Velocity, Acceleration over the points two frames share --------------------

@@ -84,6 +84,8 @@ def main(argv):
         disp.ColorArrayName = ["POINTS", ""]
         disp.DiffuseColor = colours.get(scene, [0.7, 0.7, 0.7])
         disp.AmbientColor = disp.DiffuseColor
+    if args.edges:
+        disp.EdgeColor = [0.5 * c for c in colours.get(scene, [0.7, 0.7, 0.7])]
     disp.Ambient = 0.15
     disp.Diffuse = 0.85
 
@@ -150,7 +152,7 @@ def main(argv):
         view.CameraPosition = [cx + 1.8, cy - 3.6, 1.6]
     elif scene == "tear":
         view.CameraFocalPoint = [0.5, 0, 0.95]
-        view.CameraPosition = [1.6, -4.4, 1.7]
+        view.CameraPosition = [1.2, -3.0, 1.45]
     pv.Render(view)
     pv.SaveScreenshot(os.path.abspath(args.png), view, ImageResolution=args.size,
                       TransparentBackground=0)
