@@ -67,8 +67,15 @@
                             command="SetBitsPerVertex"
                             number_of_elements="1"
                             default_values="4">
-        <DoubleRangeDomain name="range" min="0" max="1024"/>
-        <Documentation>Geometry bits per vertex per frame (RateMode "Bits per vertex").</Documentation>
+        <!-- The domain sets the slider's span: 0.5-32 covers coarse to
+             near-lossless geometry; the codec takes any value in (0, 1024],
+             typed into the box (over 0-1024, 4 sat at the far left). -->
+        <DoubleRangeDomain name="range" min="0.5" max="32"/>
+        <Documentation>
+          Geometry bits per vertex per frame (RateMode "Bits per vertex"),
+          typically 2 (coarse) to 8 (fine).  The slider spans 0.5-32; any
+          value above 0 and up to 1024 can be typed.
+        </Documentation>
         <Hints>
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="RateMode" value="0"/>
         </Hints>
