@@ -15,10 +15,12 @@
         connectivity, compressed with the AWC wavelet codec.  Only the
         requested time step is decoded.  The budget is everything stored
         (Full), a number of geometry bits per vertex (the slider's range is
-        the file's largest stored rate), or an error target.  Field data
-        AWCBudget, AWCBitsPerVertex, AWCRelativeRMSEBound,
-        AWCRelativeMaxErrorBound, AWCKGErrorBound and AWCDrift say how the
-        step was decoded.
+        the file's largest stored rate), or an error target.  The field
+        arrays AWCBitsPerVertex (bits read), AWCRelativeRMSEBound,
+        AWCRelativeMaxErrorBound, AWCKGErrorBound (NaN where there is no
+        bound), AWCDiagonal (their unit) and AWCDrift give each step's
+        figures, to plot with Plot Global Variables Over Time; Drift says
+        whether the step shown drifts.
       </Documentation>
 
       <StringVectorProperty name="FileName"
@@ -72,19 +74,23 @@
         <SimpleDoubleInformationHelper/>
         <Documentation>
           The range of BitsPerVertex (read-only): 0 to the largest geometry
-          bits per vertex any frame of the file stores.  A script reads it
-          with reader.GetProperty('BitsPerVertexRangeInfo')[:].
+          bits per vertex any frame of the file stores, rounded up to two
+          significant digits (a file written at 4 bits per vertex stores
+          3.9996: the slider's top reads 4 and everything).  A script reads
+          it with reader.GetProperty('BitsPerVertexRangeInfo')[:].
         </Documentation>
       </DoubleVectorProperty>
 
       <!-- The slider starts at the file's largest rate (default_mode "max").
-           ParaView keeps a value given when the proxy is created only if it
-           differs from default_values, hence 1024 (the codec's ceiling), a
-           value no one asks for, rather than a plausible rate such as 4. -->
+           ParaView replaces a value given when the proxy is created by the
+           domain's default when it equals default_values, so the default
+           is 0, which no one asks for at creation (a plausible rate such
+           as 4 would be lost), rather than a placeholder shown in the help
+           and on a file that cannot be read. -->
       <DoubleVectorProperty name="BitsPerVertex"
                             command="SetBitsPerVertex"
                             number_of_elements="1"
-                            default_values="1024"
+                            default_values="0"
                             animateable="0"
                             information_property="BitsPerVertexRangeInfo">
         <DoubleRangeDomain name="range" default_mode="max">
@@ -94,8 +100,11 @@
         </DoubleRangeDomain>
         <Documentation>
           Geometry bits read per vertex of each frame (BudgetMode "Bits per
-          vertex").  Starts at the file's largest stored rate, i.e. full
-          quality.  Below the file's reference budget P-frames drift.
+          vertex").  Starts at the top of the slider, the file's largest
+          stored rate: full quality.  Below the file's reference budget
+          P-frames drift (see Drift).  In Python, BitsPerVertex=0 given when
+          the reader is created means that start; set 0 afterwards to read
+          no geometry bits.
         </Documentation>
         <Hints>
           <PropertyWidgetDecorator type="GenericDecorator"
@@ -136,6 +145,41 @@
           P-frames decode without drift.
         </Documentation>
       </DoubleVectorProperty>
+
+      <!-- Shown read-only in the panel (information properties are shown
+           when they have a panel_visibility): whether the budget drifts,
+           instead of a warning at every budget below the reference.  It
+           follows the budget, not the step: ParaView reads information
+           properties before it updates the data. -->
+      <StringVectorProperty name="DriftInfo"
+                            label="Drift"
+                            command="GetDriftStatus"
+                            number_of_elements="1"
+                            information_only="1"
+                            panel_visibility="default">
+        <SimpleStringInformationHelper/>
+        <Documentation>
+          Whether the budget makes P-frames drift (read-only): "yes (below B
+          bpv)" when BitsPerVertex is below the file's reference budget B
+          bits per vertex, so that the P-frames read from such references
+          drift and their error bounds do not hold; "no (drifts below B
+          bpv)", "no (full budget)", "no (I-frames only)" for a file without
+          P-frames, or "per step (AWCDrift)" for an error target, which picks
+          each frame's bits as it is read.  The field array AWCDrift says
+          which steps drift.
+        </Documentation>
+      </StringVectorProperty>
+
+      <StringVectorProperty name="FrameTypeInfo"
+                            command="GetFrameType"
+                            number_of_elements="1"
+                            information_only="1">
+        <SimpleStringInformationHelper/>
+        <Documentation>
+          The frame type of the step last read, "I" or "P" (read-only; a
+          script reads it with reader.GetProperty('FrameTypeInfo')[0]).
+        </Documentation>
+      </StringVectorProperty>
 
       <StringVectorProperty name="PointArrayInfo"
                             information_only="1">

@@ -21,7 +21,6 @@
 #include "vtkPolyData.h"
 #include "vtkSmartPointer.h"
 #include "vtkStreamingDemandDrivenPipeline.h"
-#include "vtkStringArray.h"
 #include "vtkTypeInt64Array.h"
 
 #include <sys/stat.h>
@@ -31,6 +30,7 @@
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <limits>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -51,14 +51,17 @@ struct vtkAWCReader::Internals {
   awc::DecodedFrame frame;   // reused: its buffers keep their capacity
   vtkNew<vtkDataArraySelection> pointSelection, cellSelection;
   vtkNew<vtkCallbackCommand> selectionObserver;
-  std::string warnedBudget;  // budget the drift warning was last given for
+  bool driftWarned = false;  // the drift warning is given once per opened file
+  std::string driftStatus;   // GetDriftStatus()'s text
+  std::string frameType;     // FrameTypeInfo: of the step last read
 
   void close() {
     decoder.reset();
     path.clear();
     polys = sparePolys = nullptr;
     polysSegment = spareSegment = -1;
-    warnedBudget.clear();
+    driftWarned = false;
+    frameType.clear();
   }
 
   static bool sameFile(const struct stat& a, const struct stat& b) {
@@ -132,6 +135,45 @@ std::string describeBudget(int mode, double bitsPerVertex, double target) {
   return s.str();
 }
 
+// x rounded up to `digits` significant digits (3.99961 -> 4, 2.96104 -> 2.97
+// with 3): a figure for a person that stays an upper bound.
+double roundUp(double x, int digits) {
+  if (!(x > 0) || !std::isfinite(x)) {
+    return x;
+  }
+  const double unit = std::pow(10.0, std::floor(std::log10(x)) - (digits - 1));
+  return std::ceil(x / unit - 1e-9) * unit;
+}
+
+// The codec reports a bound that does not exist (nothing read, a cut array
+// stream) as infinity; field data says NaN, which ParaView's Information
+// panel shows as no range and a plot as a gap (a lone infinity shows as
+// "[1e+299, Infinity]").
+double boundOrNaN(double bound) {
+  return std::isinf(bound) ? std::numeric_limits<double>::quiet_NaN() : bound;
+}
+
+// DriftInfo: whether the budget makes P-frames drift, in words short enough
+// for the Properties panel's default width.  `reference` is the file's
+// reference budget, 0 without P-frames.  An error target picks the bits of
+// each frame when it is read, so only the step's AWCDrift can tell.
+std::string describeDrift(int mode, double bitsPerVertex, double reference) {
+  std::ostringstream s;
+  const double shown = roundUp(reference, 3);
+  if (!(reference > 0)) {
+    s << "no (I-frames only)";
+  } else if (mode == vtkAWCReader::FULL) {
+    s << "no (full budget)";
+  } else if (mode != vtkAWCReader::BITS_PER_VERTEX) {
+    s << "per step (AWCDrift)";
+  } else if (bitsPerVertex < reference) {
+    s << "yes (below " << shown << " bpv)";
+  } else {
+    s << "no (drifts below " << shown << " bpv)";
+  }
+  return s.str();
+}
+
 // Step index for a requested time: the last step at or before it (within
 // rounding), the first step for earlier times.
 // The step at or before t (times outside the run clamp to its ends, as
@@ -200,6 +242,19 @@ vtkAWCReader::~vtkAWCReader() {
   this->SetFileName(nullptr);
 }
 
+const char* vtkAWCReader::GetDriftStatus() {
+  // From the budget and the file's reference, not from the step last read:
+  // ParaView asks for information properties before it updates the data, so
+  // a step's status would show in the panel one step late.
+  Internals& s = *this->Internal;
+  s.driftStatus =
+    s.decoder ? describeDrift(this->BudgetMode, this->BitsPerVertex, this->ReferenceBitsPerVertex) : "";
+  return s.driftStatus.c_str();
+}
+const char* vtkAWCReader::GetFrameType() {
+  return this->Internal->frameType.c_str();
+}
+
 int vtkAWCReader::CanReadFile(const char* fileName) {
   return fileName && awc::looksLikeAwcFile(fileName) ? 1 : 0;
 }
@@ -247,6 +302,9 @@ int vtkAWCReader::RequestInformation(vtkInformation*, vtkInformationVector**,
       this->ReferenceBitsPerVertex = std::max(this->ReferenceBitsPerVertex, d.referenceBitsPerVertex(i));
     }
   }
+  // The slider's top: the largest stored rate rounded up (a file written at
+  // 4 bits per vertex stores 3.99961), so that it still reads everything.
+  this->BitsPerVertexRange[1] = roundUp(this->BitsPerVertexRange[1], 2);
   return 1;
 }
 
@@ -324,42 +382,40 @@ int vtkAWCReader::RequestData(vtkInformation*, vtkInformationVector**, vtkInform
         ->AddArray(awc_vtk::toVTKArray(a));
       arrayBounds->SetComponentName(k, a.name.c_str());
       arrayDrift->SetComponentName(k, a.name.c_str());
-      arrayBounds->SetComponent(0, k, f.fieldReports[size_t(k)].maxErrorBound);
+      arrayBounds->SetComponent(0, k, boundOrNaN(f.fieldReports[size_t(k)].maxErrorBound));
       arrayDrift->SetComponent(0, k, f.fieldReports[size_t(k)].drift ? 1 : 0);
     }
 
-    const std::string budgetText = describeBudget(this->BudgetMode, this->BitsPerVertex, this->TargetError);
+    // Field data: the figures of this step a user plots against time (Plot
+    // Global Variables Over Time), and nothing else, since ParaView lists
+    // every field array for colouring.  The budget is the reader's own
+    // properties, the step's frame type an information property
+    // (FrameTypeInfo).
     vtkFieldData* field = output->GetFieldData();
-    {
-      vtkNew<vtkStringArray> text;
-      text->SetName("AWCBudget");
-      text->InsertNextValue(budgetText);
-      field->AddArray(text);
-    }
-    addValue<vtkIntArray>(field, "AWCBudgetMode", this->BudgetMode);
-    addValue<vtkDoubleArray>(field, "AWCBudgetValue", budget.value);
-    addValue<vtkIntArray>(field, "AWCTimeStepIndex", int(step));
-    addValue<vtkIntArray>(field, "AWCFrameType", int(d.frameType(step)));
     addValue<vtkDoubleArray>(field, "AWCBitsPerVertex", f.bitsPerVertex);
-    addValue<vtkDoubleArray>(field, "AWCStoredBitsPerVertex", d.storedBitsPerVertex(step));
-    addValue<vtkDoubleArray>(field, "AWCReferenceBitsPerVertex", d.referenceBitsPerVertex(step));
     addValue<vtkDoubleArray>(field, "AWCDiagonal", d.diagonal(step));
-    addValue<vtkDoubleArray>(field, "AWCRelativeRMSEBound", f.rmseBound);
-    addValue<vtkDoubleArray>(field, "AWCRelativeMaxErrorBound", f.maxErrorBound);
-    addValue<vtkDoubleArray>(field, "AWCKGErrorBound", f.kgBound);
+    addValue<vtkDoubleArray>(field, "AWCRelativeRMSEBound", boundOrNaN(f.rmseBound));
+    addValue<vtkDoubleArray>(field, "AWCRelativeMaxErrorBound", boundOrNaN(f.maxErrorBound));
+    addValue<vtkDoubleArray>(field, "AWCKGErrorBound", boundOrNaN(f.kgBound));
     addValue<vtkIntArray>(field, "AWCDrift", f.drift ? 1 : 0);
     if (numArrays > 0) {
       field->AddArray(arrayBounds);
       field->AddArray(arrayDrift);
     }
 
-    if (f.drift && s.warnedBudget != budgetText) {
-      s.warnedBudget = budgetText;
-      vtkWarningMacro("AWC reader: " << s.path << ": budget " << budgetText
-                                     << " is below the file's reference budget ("
-                                     << this->ReferenceBitsPerVertex
-                                     << " bits per vertex): P-frames drift and their error bounds do "
-                                        "not hold (AWCDrift = 1).");
+    s.frameType = std::string(1, d.frameType(step));
+    if (f.drift && !s.driftWarned) {
+      // Once per file: a slider dragged below the reference would otherwise
+      // pop up ParaView's message window at every new value.
+      s.driftWarned = true;
+      const std::string budgetText = describeBudget(this->BudgetMode, this->BitsPerVertex, this->TargetError);
+      vtkWarningMacro("AWC reader: " << s.path << ": at " << budgetText
+                                     << ", below the file's reference budget ("
+                                     << roundUp(this->ReferenceBitsPerVertex, 3)
+                                     << " bits per vertex), P-frames drift and their error bounds do not "
+                                        "hold. The reader's Drift property says whether a budget drifts, "
+                                        "the field array AWCDrift which steps do; this warning is given "
+                                        "once per file.");
     }
   } catch (const std::exception& e) {
     // A damaged frame may leave the decoder's reference chain half advanced:

@@ -15,8 +15,8 @@
 // the least bits whose recorded error meets TargetError (relative RMSE and
 // max error as fractions of the first frame's bounding-box diagonal, KG
 // error in percent).  Below a P-frame file's reference budget the P-frames
-// drift: the output then says AWCDrift = 1 and a warning is printed once per
-// budget.
+// drift: the output then says AWCDrift = 1, GetDriftStatus() says that the
+// budget drifts, and a warning is printed once per file.
 //
 // Arrays: the point and cell arrays the file holds are listed in
 // PointDataArraySelection / CellDataArraySelection (ParaView's
@@ -26,11 +26,11 @@
 // many bits per value of each lossy point array (the bound is then void).
 //
 // Output: the original cells (polys), the selected arrays, double points,
-// and field data describing the decode (see docs/PARAVIEW.md):
-//   AWCBudget (string), AWCBudgetMode, AWCBudgetValue, AWCTimeStepIndex,
-//   AWCFrameType ('I' = 73 / 'P' = 80), AWCBitsPerVertex (read),
-//   AWCStoredBitsPerVertex, AWCReferenceBitsPerVertex, AWCDiagonal,
-//   AWCRelativeRMSEBound, AWCRelativeMaxErrorBound, AWCKGErrorBound, AWCDrift.
+// and field data with the step's figures a user plots against time (see
+// docs/PARAVIEW.md): AWCBitsPerVertex (read), AWCDiagonal (the bounds'
+// unit), AWCRelativeRMSEBound, AWCRelativeMaxErrorBound, AWCKGErrorBound
+// (NaN where there is no bound), AWCDrift, and with arrays read
+// AWCArrayMaxErrorBound and AWCArrayDrift (one component per array).
 // Pieces: the whole mesh goes to piece 0, other pieces are empty (the format
 // has a single spatial block so far).
 #pragma once
@@ -66,12 +66,23 @@ public:
   vtkGetMacro(TargetError, double);
 
   // From the file, after UpdateInformation(): 0 and the largest stored
-  // geometry bits per vertex of any frame (the BitsPerVertex slider's range),
+  // geometry bits per vertex of any frame rounded up to two significant
+  // digits (the BitsPerVertex slider's range; its top reads everything),
   // and the largest reference budget of any frame (decoding at or above it
   // never drifts).
   vtkGetVector2Macro(BitsPerVertexRange, double);
   vtkGetMacro(ReferenceBitsPerVertex, double);
   vtkGetMacro(NumberOfTimeSteps, int);
+
+  // Whether the budget makes P-frames drift, in words (ParaView's read-only
+  // Drift property; "" without a readable file): "yes (below B bpv)", "no
+  // (drifts below B bpv)", "no (full budget)", "no (I-frames only)", or
+  // "per step (AWCDrift)" for an error target, B the reference budget
+  // rounded up.  It follows the budget, not a step, so that it is current
+  // when ParaView asks (before it updates the data).
+  const char* GetDriftStatus();
+  // The frame type of the step last read, "I" or "P" ("" before a read).
+  const char* GetFrameType();
 
   // The file's arrays, filled by UpdateInformation(); all enabled by default.
   vtkDataArraySelection* GetPointDataArraySelection();

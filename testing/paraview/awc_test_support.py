@@ -282,6 +282,19 @@ def field_value(mesh, name):
     return array.GetVariantValue(0).ToDouble() if array.IsNumeric() else array.GetValue(0)
 
 
+def field_names(mesh):
+    fd = mesh.GetFieldData()
+    return [fd.GetArrayName(i) for i in range(fd.GetNumberOfArrays())]
+
+
+def info(proxy, name):
+    """The value of an information property after the last update (one
+    element: the value itself)."""
+    proxy.UpdatePropertyInformation()
+    values = proxy.GetProperty(name)[:]
+    return values[0] if len(values) == 1 else values
+
+
 def output_at(proxy, t):
     """A copy of proxy's output at time t (pvbatch: the pipeline is local)."""
     proxy.UpdatePipeline(t)

@@ -110,7 +110,7 @@ for k, got in enumerate(some):
 coarse = read_all(default, FieldBitsPerValue=0.5)
 for k, got in enumerate(coarse[1:], start=1):
     bounds = field_components(got, "AWCArrayMaxErrorBound")
-    test.check(numpy.isinf(bounds["Velocity"]), "step %d: Velocity bound %s at 0.5 bits per value" % (k, bounds))
+    test.check(numpy.isnan(bounds["Velocity"]), "step %d: Velocity bound %s at 0.5 bits per value" % (k, bounds))
     test.check(numpy.isfinite(values(got, "Point", "Velocity")).all(), "step %d: non-finite Velocity" % k)
     test.check(bounds["AreaRatio"] <= 1e-3 * running_range("Cell", "AreaRatio", k) * (1 + 2.5e-7),
                "step %d: the cell array is read whole whatever the budget" % k)

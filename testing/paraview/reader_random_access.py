@@ -37,7 +37,7 @@ def apply(reader, budget):
 
 def frame(reader, k):
     got = support.output_at(reader, times[k])
-    test.check(support.field_value(got, "AWCTimeStepIndex") == k, "asked for step %d, got another" % k)
+    test.check(got.GetInformation().Get(got.DATA_TIME_STEP()) == times[k], "asked for step %d, got another" % k)
     return support.positions(got), support.field_value(got, "AWCDrift")
 
 

@@ -58,7 +58,12 @@ test.check(names == (["Temperature"], ["Material"]), "array selection wrote %s" 
 for mode, interval, expected in (("I-frames only", 32, "I" * 12), ("P-frames", 5, "IPPPPIPPPPIP")):
     path = os.path.join(tmp, "frames.awc")
     SaveData(path, proxy=series, FrameMode=mode, KeyframeInterval=interval)
-    pattern = "".join(chr(int(support.field_value(s, "AWCFrameType"))) for s in read(path)[1])
+    reader = AWCReader(FileName=path)  # noqa: F821
+    pattern = ""
+    for t in support.TIMES:
+        reader.UpdatePipeline(t)
+        pattern += support.info(reader, "FrameTypeInfo")
+    Delete(reader)
     test.check(pattern == expected, "%s / %d: frames %s, expected %s" % (mode, interval, pattern, expected))
 
 # An error target in the writer: every step meets it at full budget.
