@@ -13,8 +13,9 @@ build_dir="${AWC_BUILD_DIR:-$here/build}"
 # The list checked on a bare Debian 12 for a ParaView plugin to configure,
 # build and load in pvbatch, plus what AWC itself adds (OpenMP runtime,
 # clang + libFuzzer for the decoder fuzz target, numpy/matplotlib for plots,
-# Bullet for the simulated data, Xvfb for pvbatch rendering, and the peers of
-# the benchmark: Draco, ZFP, fpzip, zstd, scipy).
+# Bullet for the simulated data, Xvfb for pvbatch rendering and the GUI test
+# (xwd and ImageMagick for its screenshots), and the peers of the benchmark:
+# Draco, ZFP, fpzip, zstd, scipy).
 packages=(
   build-essential cmake paraview-dev python3-paraview libeigen3-dev
   libgtest-dev libzstd-dev qtbase5-dev qttools5-dev libqt5svg5-dev
@@ -29,7 +30,7 @@ packages=(
   python3-mpi4py
   # AWC additions
   libomp-dev zstd python3-numpy python3-matplotlib
-  clang-14 libclang-rt-14-dev libbullet-dev xvfb xauth
+  clang-14 libclang-rt-14-dev libbullet-dev xvfb xauth x11-apps imagemagick
   draco zfp fpzip-utils python3-zfpy python3-zstandard python3-scipy
 )
 

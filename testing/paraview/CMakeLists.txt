@@ -75,3 +75,27 @@ endif()
 if(TARGET awc_simulate)
   awc_add_pvbatch_test(fields_simulated fields_simulated.py "$<TARGET_FILE:awc_simulate>" "$<TARGET_FILE:awc_cli>")
 endif()
+
+# The real GUI (the `paraview` binary) under Xvfb, driven by Qt events:
+# File > Open, the budget slider, the time toolbar, AWC Compare on two
+# selected sources, AWC Hierarchy Levels, File > Save Data.  Skips (77)
+# without Xvfb or paraview; screenshots and ParaView's output go to
+# build/testing/paraview/gui_session/.
+find_program(AWC_PARAVIEW_EXECUTABLE
+  NAMES paraview
+  HINTS "${ParaView_PREFIX_PATH}/bin"
+  DOC "paraview (GUI) used by the AWC GUI test")
+if(NOT AWC_PARAVIEW_EXECUTABLE)
+  set(AWC_PARAVIEW_EXECUTABLE paraview)  # the test skips with a message
+endif()
+if(NOT Python3_EXECUTABLE)
+  find_package(Python3 COMPONENTS Interpreter REQUIRED)
+endif()
+add_test(NAME paraview.gui_session
+  COMMAND "${Python3_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/gui_session.py"
+          "${AWC_PARAVIEW_EXECUTABLE}" "${AWC_PLUGIN_PATH}" "$<TARGET_FILE:awc_cli>"
+          "${CMAKE_CURRENT_BINARY_DIR}/gui_session")
+set_tests_properties(paraview.gui_session PROPERTIES
+  SKIP_RETURN_CODE 77
+  LABELS "paraview"
+  TIMEOUT 180)
