@@ -323,7 +323,10 @@ void vtkAWCWriter::ContinueSeries(const std::string& where, double time, const a
     if (surface.cells.numCells() == 0) {
       throw awc::Error(where + " has no polygons; .awc files store surfaces");
     }
-    s.encoder->startSegment(positions.data(), numPoints, surface.cells);
+    // A segment the user asked for re-parametrizes on this step's shape;
+    // one the mesh change forces may keep the previous parametric frame
+    // (where the new mesh continues the old one: a tear, a cut).
+    s.encoder->startSegment(positions.data(), numPoints, surface.cells, !asked);
     s.cells = surface.cells;
     s.numPoints = numPoints;
   }

@@ -11,14 +11,24 @@
 
 #include <cmath>
 #include <fstream>
+#include <stdexcept>
 
 namespace {
 
-// segmented: two segments (the mesh changes at frame 2), so the segment
-// table and a second STAT are in the file.
+// segmented: a small tearing cloth (three segments: the second and third
+// with edited cells and an inherited parametric frame), so the segment
+// table and every kind of STAT are in the file.
 std::vector<uint8_t> smallFile(const awc_test::TempDir& dir, bool segmented = false) {
-  const auto s = awc_test::wavingCloth(8, 7, 3);
-  const auto t = awc_test::wavingCloth(6, 9, 4);
+  awc_test::ChangingSequence s;
+  if (segmented) {
+    s = awc_test::tearingCloth(8, 7, 2);
+  } else {
+    const auto q = awc_test::wavingCloth(8, 7, 3);
+    s.meshes = {q.mesh};
+    s.meshOf.assign(q.frames.size(), 0);
+    s.frames = q.frames;
+    s.times = q.times;
+  }
   awc::Encoder e;
   awc::EncoderOptions o;
   o.bitsPerVertex = 3;
@@ -29,19 +39,16 @@ std::vector<uint8_t> smallFile(const awc_test::TempDir& dir, bool segmented = fa
                                        {"c", awc::Association::Cell, awc::ValueType::Float64, 1, C, {}},
                                        {"n", awc::Association::Point, awc::ValueType::Int16, 1, V, {}}};
   };
-  std::vector<awc::DataArray> a = fieldsFor(s.mesh.numPoints(), s.mesh.cells.numCells());
-  e.open(path, s.frames[0].data(), s.mesh.numPoints(), s.mesh.cells, o,
+  std::vector<awc::DataArray> a = fieldsFor(s.pointsAt(0), s.meshAt(0).cells.numCells());
+  e.open(path, s.frames[0].data(), s.pointsAt(0), s.meshAt(0).cells, o,
          {awc::fieldInfoOf(a[0]), awc::fieldInfoOf(a[1]), awc::fieldInfoOf(a[2])});
-  const size_t frames = segmented ? 4 : s.frames.size();
-  for (size_t f = 0; f < frames; ++f) {
-    const bool second = segmented && f >= 2;
-    const awc_test::Sequence& q = second ? t : s;
-    const std::vector<double>& X = q.frames[f];
-    if (segmented && f == 2) {
-      e.startSegment(X.data(), q.mesh.numPoints(), q.mesh.cells);
-      a = fieldsFor(q.mesh.numPoints(), q.mesh.cells.numCells());
+  for (size_t f = 0; f < s.frames.size(); ++f) {
+    const std::vector<double>& X = s.frames[f];
+    if (f > 0 && s.meshOf[f] != s.meshOf[f - 1]) {
+      e.startSegment(X.data(), s.pointsAt(f), s.meshAt(f).cells);
+      a = fieldsFor(s.pointsAt(f), s.meshAt(f).cells.numCells());
     }
-    const size_t nv0 = size_t(q.mesh.numPoints()), nc0 = size_t(q.mesh.cells.numCells());
+    const size_t nv0 = size_t(s.pointsAt(f)), nc0 = size_t(s.meshAt(f).cells.numCells());
     std::vector<float> pv(nv0);
     std::vector<double> cv(nc0);
     std::vector<int16_t> nv(nv0);
@@ -50,9 +57,11 @@ std::vector<uint8_t> smallFile(const awc_test::TempDir& dir, bool segmented = fa
     a[0].bytes.assign(reinterpret_cast<uint8_t*>(pv.data()), reinterpret_cast<uint8_t*>(pv.data() + pv.size()));
     a[1].bytes.assign(reinterpret_cast<uint8_t*>(cv.data()), reinterpret_cast<uint8_t*>(cv.data() + cv.size()));
     a[2].bytes.assign(reinterpret_cast<uint8_t*>(nv.data()), reinterpret_cast<uint8_t*>(nv.data() + nv.size()));
-    e.addFrame(s.times[0] + 0.1 * double(f), X.data(), a);
+    e.addFrame(s.times[f], X.data(), a);
   }
-  e.finish();
+  const awc::EncoderStats& st = e.finish();
+  if (segmented && !(st.segments.size() == 3 && st.segments[2].editedCells && st.segments[2].inheritedParametricFrame))
+    throw std::runtime_error("the segmented fixture no longer has edited cells and an inherited frame");
   std::ifstream in(path, std::ios::binary);
   return std::vector<uint8_t>((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }

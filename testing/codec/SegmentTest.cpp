@@ -252,3 +252,48 @@ TEST(Segment, SameInputGivesTheSameBytes) {
   EXPECT_FALSE(x.empty());
   EXPECT_EQ(x, y);
 }
+
+TEST(Segment, ATearIsCodedOnThePreviousParametricFrame) {
+  // A slit that grows: the new segments keep the old vertices and add
+  // twins, so they take the previous segment's parametric frame and store
+  // no coded geometry; a remeshed or grown surface codes its own.
+  TempDir dir;
+  const ChangingSequence tear = awc_test::tearingCloth();
+  const awc::EncoderStats st = encode(tear, dir.file("tear.awc"), pFrames(8), true);
+  ASSERT_EQ(st.segments.size(), 3u);
+  EXPECT_FALSE(st.segments[0].inheritedParametricFrame);
+  EXPECT_TRUE(st.segments[1].inheritedParametricFrame);
+  EXPECT_TRUE(st.segments[2].inheritedParametricFrame);
+  // The frame costs the twins' coordinates; the cells the few that changed.
+  const int64_t twins = st.segments[2].numPoints - st.segments[1].numPoints;
+  EXPECT_LE(st.segments[2].parametricGeometryBytes, uint64_t(12 * twins + 4));
+  EXPECT_TRUE(st.segments[1].editedCells);
+  EXPECT_TRUE(st.segments[2].editedCells);
+  EXPECT_LT(st.segments[2].connectivityBytes, st.segments[0].connectivityBytes / 4);
+  EXPECT_LT(st.segments[2].staticBytes, st.segments[0].staticBytes / 2)
+      << "an edited, inherited segment costs little more than its hierarchy";
+
+  // Decoded on its own mesh within the bounds; random access (which
+  // rebuilds the inherited frames from the file) equals playback.
+  Decoder play;
+  play.open(dir.file("tear.awc"));
+  std::vector<awc::DecodedFrame> ref;
+  for (int64_t i = 0; i < play.numFrames(); ++i) {
+    ref.push_back(play.frame(i));
+    const auto& mesh = tear.meshAt(size_t(i));
+    ASSERT_EQ(play.cells(i).connectivity, mesh.cells.connectivity);
+    const auto e = awc::frameError(tear.frames[size_t(i)].data(), ref.back().positions.data(), mesh.numPoints());
+    EXPECT_LE(e.maxError / play.diagonal(i), ref.back().maxErrorBound * (1 + 1e-6)) << "frame " << i;
+    EXPECT_LT(e.rmse / play.diagonal(i), 2e-3) << "frame " << i;
+  }
+  for (int64_t i : {11, 9, 8, 5, 4, 11, 0, 7}) {
+    Decoder jump;  // a fresh decoder each time: no segment held
+    jump.open(dir.file("tear.awc"));
+    EXPECT_EQ(jump.frame(i).positions, ref[size_t(i)].positions) << "frame " << i;
+  }
+
+  const ChangingSequence other = awc_test::changingMesh();
+  const awc::EncoderStats so = encode(other, dir.file("other.awc"), pFrames(8));
+  EXPECT_FALSE(so.segments[1].inheritedParametricFrame) << "a new body has no old surface to inherit";
+  EXPECT_FALSE(so.segments[2].inheritedParametricFrame) << "a remeshed surface is not a continuation";
+}

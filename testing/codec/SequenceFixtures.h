@@ -87,6 +87,56 @@ inline ChangingSequence changingMesh() {
   return s;
 }
 
+// A cloth that tears the way Bullet's cutLink tears one: a slit grows up
+// from the bottom edge along the middle column (by default at frame 4 four
+// vertices deep, at frame 8 eight); each cut vertex gets a twin appended after the
+// existing points, which the cells right of the slit use, and the two
+// sides are pulled apart.  Every old vertex keeps its index.  (nx, ny,
+// stage: the grid and the frames per stage; the slit is ny/3 and 2ny/3
+// deep.)
+inline ChangingSequence tearingCloth(int nx = 16, int ny = 14, int stage = 4) {
+  const int c = nx / 2;
+  ChangingSequence s;
+  const PolyMesh grid = clothGrid(nx, ny, false, 0.1, 0.05, 3);
+  for (int depth : {0, ny / 3, 2 * ny / 3}) {
+    PolyMesh m = grid;
+    std::vector<int64_t> twin(size_t(nx * ny), -1);
+    for (int j = 0; j < depth; ++j) {
+      const int64_t v = int64_t(j) * nx + c;
+      twin[size_t(v)] = m.numPoints();
+      m.points.insert(m.points.end(), grid.points.begin() + 3 * v, grid.points.begin() + 3 * v + 3);
+    }
+    for (int64_t k = 0; k < m.cells.numCells(); ++k) {
+      const int64_t b = m.cells.offsets[size_t(k)], e = m.cells.offsets[size_t(k) + 1];
+      double x = 0;
+      for (int64_t i = b; i < e; ++i) x += grid.points[3 * size_t(m.cells.connectivity[size_t(i)])] / double(e - b);
+      if (x <= grid.points[3 * size_t(c)]) continue;  // left of the slit
+      for (int64_t i = b; i < e; ++i) {
+        int64_t& v = m.cells.connectivity[size_t(i)];
+        if (twin[size_t(v)] >= 0) v = twin[size_t(v)];
+      }
+    }
+    s.meshes.push_back(std::move(m));
+  }
+  const double xc = grid.points[3 * size_t(c)];
+  for (int f = 0; f < 3 * stage; ++f) {
+    const int m = f / stage;
+    const PolyMesh& mesh = s.meshes[size_t(m)];
+    std::vector<double> p = mesh.points;
+    // Which side a point is on: twins are right of the slit.
+    for (int64_t v = 0; v < mesh.numPoints(); ++v) {
+      const bool right = v >= int64_t(nx * ny) || p[3 * size_t(v)] > xc;
+      const double y = p[3 * size_t(v) + 1], pull = 0.02 * f * (1 - y);
+      p[3 * size_t(v)] += right ? pull : -pull;
+      p[3 * size_t(v) + 2] += 0.1 * std::sin(3 * p[3 * size_t(v)] - 0.4 * f) * y;
+    }
+    s.meshOf.push_back(m);
+    s.frames.push_back(std::move(p));
+    s.times.push_back(0.1 * f);
+  }
+  return s;
+}
+
 // A temporary directory removed with the object.
 struct TempDir {
   std::string path;

@@ -57,7 +57,8 @@ TEST(GoldenFiles, EachVersionCoversEveryKind) {
     for (const char* f : {"ip_fixed.awc", "error_target.awc", "arrays.awc", "multi_component.awc"})
       EXPECT_TRUE(files.count(f)) << version << " has no " << f;
     // From format 5 on, a file whose mesh changes (segments).
-    if (std::stod(version.substr(1)) >= 5) EXPECT_TRUE(files.count("segments.awc")) << version << " has no segments.awc";
+    if (std::stod(version.substr(1)) >= 5)
+      for (const char* f : {"segments.awc", "tear.awc"}) EXPECT_TRUE(files.count(f)) << version << " has no " << f;
   }
 }
 

@@ -157,6 +157,27 @@ int main(int argc, char** argv) {
       line(dir, "segments.awc", "full");
       line(dir, "segments.awc", "bpv:2");
     }
+    // Format 5: a cloth that tears (segments with edited cells and an
+    // inherited parametric frame), I/P under an RMSE target.
+    {
+      const awc_test::ChangingSequence s = awc_test::tearingCloth();
+      EncoderOptions o;
+      o.rateMode = awc::RateMode::RelativeRmse;
+      o.targetError = 1e-3;
+      o.keyframeInterval = 3;
+      awc::Encoder e;
+      e.open(dir + "/tear.awc", s.frames[0].data(), s.pointsAt(0), s.meshAt(0).cells, o);
+      for (size_t f = 0; f < s.frames.size(); ++f) {
+        if (f > 0 && s.meshOf[f] != s.meshOf[f - 1])
+          e.startSegment(s.frames[f].data(), s.pointsAt(f), s.meshAt(f).cells);
+        e.addFrame(s.times[f], s.frames[f].data());
+      }
+      const awc::EncoderStats& st = e.finish();
+      if (!st.segments.back().inheritedParametricFrame || !st.segments.back().editedCells)
+        throw awc::Error("tear.awc: the tear no longer inherits its parametric frame and edits its cells");
+      line(dir, "tear.awc", "full");
+      line(dir, "tear.awc", "rmse:0.01");
+    }
   } catch (const std::exception& e) {
     std::cerr << "awc_make_golden: " << e.what() << "\n";
     return 1;

@@ -52,6 +52,8 @@ struct EncodedSegmentStats {
   int64_t numPoints = 0, numCells = 0, baseVertices = 0, levels = 0;
   uint64_t staticBytes = 0, connectivityBytes = 0, parametricGeometryBytes = 0, hierarchyBytes = 0;
   double diagonal = 0;  // of its first frame: the unit of its frames' relative errors
+  bool inheritedParametricFrame = false;  // coded on the previous segment's parametric frame
+  bool editedCells = false;               // cells stored as an edit of the previous segment's
 };
 
 struct EncoderStats {
@@ -88,7 +90,14 @@ public:
   // cells), coded on firstFrame as their parametric frame (usually the next
   // frame's positions).  Needs at least one frame in the current segment;
   // the next frame must carry every declared array.
-  void startSegment(const double* firstFrame, int64_t numPoints, const PolygonCells& cells);
+  // inheritParametricFrame: where the new mesh continues the old one (its
+  // vertices keep their indices, new ones are twins of old ones across a
+  // cut, as a tear or cut makes them), the segment is coded on the previous
+  // segment's parametric frame instead, which costs almost nothing to
+  // store.  Pass false to re-parametrize on firstFrame (a new segment on an
+  // unchanged mesh whose shape has moved far from the parametric frame).
+  void startSegment(const double* firstFrame, int64_t numPoints, const PolygonCells& cells,
+                    bool inheritParametricFrame = true);
   // Writes the index and moves the file into place.
   const EncoderStats& finish();
   const EncoderStats& stats() const;

@@ -66,7 +66,8 @@ struct Decoder::Impl {
     if (spare && spare->index == k) {
       seg.swap(spare);
     } else {
-      std::unique_ptr<DecoderSegment> loaded = DecoderSegment::load(*file, k);
+      const DecoderSegment* previous = seg && seg->index + 1 == k ? seg.get() : spare && spare->index + 1 == k ? spare.get() : nullptr;
+      std::unique_ptr<DecoderSegment> loaded = DecoderSegment::load(*file, k, previous);
       spare = std::move(seg);
       seg = std::move(loaded);
     }

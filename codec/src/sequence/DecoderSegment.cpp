@@ -10,18 +10,31 @@
 
 namespace awc {
 
-std::unique_ptr<DecoderSegment> DecoderSegment::load(AwcFileReader& file, size_t index) {
-  std::unique_ptr<DecoderSegment> s(new DecoderSegment);
-  s->index = index;
+namespace {
+
+// "section STAT" (one segment) or "section STAT of segment k".
+std::string sectionName(const AwcFileReader& file, size_t index) {
+  return file.segments().size() > 1 ? "section STAT of segment " + std::to_string(index) : std::string("section STAT");
+}
+
+// Segment `index`'s STAT, parsed and checked against its segment record
+// and HEAD (not yet its parametric frame).  previousCells: the previous
+// segment's cells (needed where this one's are an edit of them).
+StaticPart readStatic(AwcFileReader& file, size_t index, const PolygonCells* previousCells) {
   const SequenceHeader& h = file.header();
   const SegmentRecord& seg = file.segments()[index];
-  // Messages name the section, and the segment when the file has several.
-  const std::string section =
-      file.segments().size() > 1 ? "section STAT of segment " + std::to_string(index) : std::string("section STAT");
+  const std::string section = sectionName(file, index);
   std::vector<uint8_t> bytes;
   file.readStaticPart(index, bytes);
   try {
-    StaticPart sp = decodeStaticPart(bytes.data(), bytes.size(), int64_t(seg.numPoints), int64_t(seg.numCells));
+    PreviousSegment previous;
+    if (index > 0) {
+      previous.numPoints = int64_t(file.segments()[index - 1].numPoints);
+      previous.numCells = int64_t(file.segments()[index - 1].numCells);
+      previous.cells = previousCells;
+    }
+    StaticPart sp = decodeStaticPart(bytes.data(), bytes.size(), int64_t(seg.numPoints), int64_t(seg.numCells),
+                                     h.major, previous);
     if (sp.quantizer.bits != h.options.parametricBits)
       throw Error(section + ": parametric frame quantized to " + std::to_string(sp.quantizer.bits) +
                   " bits, HEAD says " + std::to_string(h.options.parametricBits) + " (file corrupted)");
@@ -29,15 +42,98 @@ std::unique_ptr<DecoderSegment> DecoderSegment::load(AwcFileReader& file, size_t
     if (int64_t(seg.numPoints) > maxPointsFor(used))
       throw Error(section + ": " + std::to_string(seg.numPoints) + " points but the cells use only " +
                   std::to_string(used) + " (file corrupted)");
-    // Connectivity first (positions come from the coded parametric frame,
-    // which the hierarchy orders).
-    std::vector<double> zeros(3 * size_t(seg.numPoints), 0.0);
-    TriangleMesh mesh = TriangleMesh::fromPolygons(zeros.data(), int64_t(seg.numPoints), sp.cells, &sp.quadSplits);
-    ProgressiveHierarchy hierarchy =
-        ProgressiveHierarchy::deserialize(sp.hierarchyRecord.data(), sp.hierarchyRecord.size(), mesh);
+    return sp;
+  } catch (const Error& e) {
+    const std::string msg = e.what();
+    throw Error(file.path() + ": " + (msg.rfind("section", 0) == 0 ? msg : section + ": " + msg));
+  }
+}
+
+// The mesh and hierarchy of a parsed STAT, and the coded parametric frame
+// decoded on them: connectivity first (placeholder positions), since the
+// hierarchy orders the frame's coding.
+void buildCoded(const StaticPart& sp, int64_t numPoints, TriangleMesh& mesh, ProgressiveHierarchy& hierarchy,
+                std::vector<double>* positions) {
+  std::vector<double> zeros(3 * size_t(numPoints), 0.0);
+  mesh = TriangleMesh::fromPolygons(zeros.data(), numPoints, sp.cells, &sp.quadSplits);
+  hierarchy = ProgressiveHierarchy::deserialize(sp.hierarchyRecord.data(), sp.hierarchyRecord.size(), mesh);
+  if (positions) {
     const std::vector<int64_t> q =
         decodeParametricGeometry(sp.geometry.data(), sp.geometry.size(), mesh, hierarchy, sp.quantizer.bits);
-    mesh.setPositions(sp.quantizer.dequantize(q).data());
+    *positions = sp.quantizer.dequantize(q);
+  }
+}
+
+// What a segment refers to of the previous one.
+struct Resolved {
+  PolygonCells cells;
+  std::vector<double> positions;
+};
+
+// Segment index's cells and parametric frame without building its model:
+// from the last segment at or before it that refers to nothing earlier
+// (found from the STATs' source bytes), forward through the edits and
+// inherited frames.  A coded frame is decoded only where a later segment
+// of the walk inherits it, or it is index's own.
+Resolved resolve(AwcFileReader& file, size_t index) {
+  std::vector<ParametricSource> frames(index + 1);
+  size_t base = index;
+  for (;; --base) {
+    std::vector<uint8_t> bytes;
+    file.readStaticPart(base, bytes);
+    CellSource cells;
+    try {
+      peekSources(bytes.data(), bytes.size(), cells, frames[base]);
+    } catch (const Error& e) {
+      throw Error(file.path() + ": " + sectionName(file, base) +
+                  ": unknown cell or parametric frame source (file corrupted)");
+    }
+    if ((cells == CellSource::Coded && frames[base] == ParametricSource::Coded) || base == 0) break;
+  }
+  Resolved r;
+  for (size_t k = base; k <= index; ++k) {
+    StaticPart sp = readStatic(file, k, k > base ? &r.cells : nullptr);
+    const bool needed = k == index || frames[k + 1] == ParametricSource::Inherited;
+    if (sp.source == ParametricSource::Inherited) {
+      r.positions = inheritPositions(sp, r.positions);
+    } else if (needed) {
+      try {
+        TriangleMesh mesh;
+        ProgressiveHierarchy hierarchy;
+        buildCoded(sp, int64_t(file.segments()[k].numPoints), mesh, hierarchy, &r.positions);
+      } catch (const Error& e) {
+        throw Error(file.path() + ": " + sectionName(file, k) + ": " + e.what());
+      }
+    }
+    r.cells = std::move(sp.cells);
+  }
+  return r;
+}
+
+} // namespace
+
+std::unique_ptr<DecoderSegment> DecoderSegment::load(AwcFileReader& file, size_t index,
+                                                     const DecoderSegment* previous) {
+  std::unique_ptr<DecoderSegment> s(new DecoderSegment);
+  s->index = index;
+  const SequenceHeader& h = file.header();
+  const SegmentRecord& seg = file.segments()[index];
+  const std::string section = sectionName(file, index);
+  // The previous segment's cells and frame: from the decoder's copy when it
+  // holds that segment (playback), else rebuilt from the file.
+  const bool held = previous && previous->index + 1 == index;
+  Resolved before;
+  if (index > 0 && !held && h.major >= 5) before = resolve(file, index - 1);
+  const PolygonCells* previousCells = index == 0 ? nullptr : held ? &previous->cells : &before.cells;
+  StaticPart sp = readStatic(file, index, previousCells);
+  try {
+    TriangleMesh mesh;
+    ProgressiveHierarchy hierarchy;
+    std::vector<double> positions;
+    const bool coded = sp.source == ParametricSource::Coded;
+    buildCoded(sp, int64_t(seg.numPoints), mesh, hierarchy, coded ? &positions : nullptr);
+    if (!coded) positions = inheritPositions(sp, held ? previous->model.mesh.positions() : before.positions);
+    mesh.setPositions(positions.data());
     if (file.hasValueChecksums() &&
         valueChecksum(mesh.positions().data(), mesh.positions().size()) != seg.staticChecksum)
       throw Error(section + ": the decoded parametric frame does not match the index checksum (file corrupted)");
@@ -45,6 +141,7 @@ std::unique_ptr<DecoderSegment> DecoderSegment::load(AwcFileReader& file, size_t
     s->cells = std::move(sp.cells);
   } catch (const Error& e) {
     const std::string msg = e.what();
+    if (msg.rfind(file.path(), 0) == 0) throw;
     throw Error(file.path() + ": " + (msg.rfind("section", 0) == 0 ? msg : section + ": " + msg));
   }
   const SequenceModel& m = s->model;

@@ -42,9 +42,11 @@ struct DecoderSegment {
   std::vector<double> values, chainValues, base, det;  // base, det: a reconstruction (scratch)
 
   // Reads and decodes segment `index`'s static part (STAT), checked against
-  // the counts and checksum of its segment record.  Not movable once built:
-  // the field decoders refer to its transforms.
-  static std::unique_ptr<DecoderSegment> load(AwcFileReader& file, size_t index);
+  // the counts and checksum of its segment record.  A parametric frame
+  // inherited from the previous segment comes from `previous` when that is
+  // the previous segment, else it is decoded from the file.  Not movable
+  // once built: the field decoders refer to its transforms.
+  static std::unique_ptr<DecoderSegment> load(AwcFileReader& file, size_t index, const DecoderSegment* previous);
 };
 
 } // namespace awc

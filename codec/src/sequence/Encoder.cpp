@@ -7,6 +7,7 @@
 #include "container/Crc32.h"
 #include "container/ValueChecksum.h"
 #include "sequence/FieldCoder.h"
+#include "sequence/InheritedFrame.h"
 #include "transform/FieldTransform.h"
 #include "transform/ParametricGeometry.h"
 #include "sequence/RateControl.h"
@@ -129,6 +130,8 @@ struct Encoder::Impl {
   FieldTransformSet fieldTransforms;
   std::vector<FieldEncoder> fieldEncoders;
   std::vector<const DataArray*> frameArrays;
+  ParametricQuantizer quantizer;  // the current segment's parametric quantizer
+  PolygonCells cells;             // the current segment's cells
 
   const SegmentRecord& segment() const { return segments.back(); }
   double diagonal() const { return segment().diagonal; }
@@ -144,7 +147,7 @@ struct Encoder::Impl {
     return meetsTarget(options.rateMode, options.targetError, e.rmse, e.maxError, spread, diagonal());
   }
   std::vector<uint8_t> buildSegment(const double* firstFrame, int64_t numPoints, const PolygonCells& cells,
-                                    const std::string& where);
+                                    const std::string& where, bool inherit);
   void checkFrame(size_t index, double time, const double* X, const std::vector<DataArray>& arrays,
                   const std::string& where);
   std::vector<uint8_t> chooseStream(const double* X, FrameRecord& rec, const std::string& where);
@@ -162,8 +165,10 @@ Encoder::~Encoder() = default;
 // it: model, reference chain, array encoders.  Appends the segment's record
 // (without its STAT offset) and statistics; returns the STAT payload.
 // `where` starts messages about the mesh ("first frame", "segment 2 ...").
+// inherit: the segment may take the previous segment's parametric frame
+// (InheritedFrame.h) where its mesh continues that one.
 std::vector<uint8_t> Encoder::Impl::buildSegment(const double* firstFrame, int64_t numPoints,
-                                                 const PolygonCells& cells, const std::string& where) {
+                                                 const PolygonCells& cells, const std::string& where, bool inherit) {
   const EncoderOptions& o = options;
   TriangleMesh mesh;
   try {
@@ -192,16 +197,34 @@ std::vector<uint8_t> Encoder::Impl::buildSegment(const double* firstFrame, int64
   refuseDegenerateFirstFrame(mesh, firstFrame, seg.diagonal);
 
   StaticPart sp;
-  sp.quantizer = ParametricQuantizer::fit(firstFrame, numPoints, o.parametricBits);
-  const std::vector<int64_t> q = sp.quantizer.quantize(firstFrame, numPoints);
-  mesh.setPositions(sp.quantizer.dequantize(q).data());
+  InheritedFrame inherited;
+  const bool inherits = inherit && !segments.empty() &&
+                        inheritParametricFrame(model.mesh.positions(), quantizer, firstFrame, numPoints, cells, inherited);
+  std::vector<int64_t> q;
+  if (inherits) {
+    // The previous frame's dequantized positions, exactly, and the new
+    // vertices' on its grid: nothing else to code.
+    sp.quantizer = quantizer;
+    sp.source = ParametricSource::Inherited;
+    sp.keptVertices = inherited.keptVertices;
+    sp.added = std::move(inherited.added);
+    mesh.setPositions(inherited.positions.data());
+  } else {
+    sp.quantizer = ParametricQuantizer::fit(firstFrame, numPoints, o.parametricBits);
+    q = sp.quantizer.quantize(firstFrame, numPoints);
+    mesh.setPositions(sp.quantizer.dequantize(q).data());
+  }
   ProgressiveHierarchy hierarchy = ProgressiveHierarchy::build(mesh, o.hierarchy);
   sp.cells = cells;
   sp.quadSplits = mesh.quadSplits();
-  sp.geometry = encodeParametricGeometry(q, mesh, hierarchy, o.parametricBits);
+  if (!inherits) sp.geometry = encodeParametricGeometry(q, mesh, hierarchy, o.parametricBits);
   sp.hierarchyRecord = hierarchy.serialize();
+  quantizer = sp.quantizer;
   StaticPartSizes sizes;
-  std::vector<uint8_t> stat = encodeStaticPart(sp, sizes);
+  // The cells as an edit of the previous segment's where that is smaller
+  // (a tear changes a few in place): a segment costs what changed.
+  std::vector<uint8_t> stat = encodeStaticPart(sp, sizes, segments.empty() ? nullptr : &this->cells);
+  this->cells = cells;
 
   model = makeSequenceModel(std::move(mesh), std::move(hierarchy), o.transform, o.contexts);
   seg.staticChecksum = valueChecksum(model.mesh.positions().data(), model.mesh.positions().size());
@@ -232,6 +255,8 @@ std::vector<uint8_t> Encoder::Impl::buildSegment(const double* firstFrame, int64
   ss.parametricGeometryBytes = sizes.geometry;
   ss.hierarchyBytes = sizes.hierarchy;
   ss.diagonal = seg.diagonal;
+  ss.inheritedParametricFrame = inherits;
+  ss.editedCells = sizes.cellsEdited;
   stats.segments.push_back(ss);
   stats.staticBytes += ss.staticBytes;
   stats.connectivityBytes += ss.connectivityBytes;
@@ -268,7 +293,7 @@ void Encoder::open(const std::string& path, const double* firstFrame, int64_t nu
   s.header = SequenceHeader{};
   s.header.options = o;
   s.header.fields = table;
-  const std::vector<uint8_t> stat = s.buildSegment(firstFrame, numPoints, cells, "first frame");
+  const std::vector<uint8_t> stat = s.buildSegment(firstFrame, numPoints, cells, "first frame", false);
 
   // HEAD: the first segment's counts and bounds (format 5 repeats them in
   // the segment table, with every later segment's).
@@ -295,7 +320,8 @@ void Encoder::open(const std::string& path, const double* firstFrame, int64_t nu
   }
 }
 
-void Encoder::startSegment(const double* firstFrame, int64_t numPoints, const PolygonCells& cells) {
+void Encoder::startSegment(const double* firstFrame, int64_t numPoints, const PolygonCells& cells,
+                           bool inheritParametricFrame) {
   Impl& s = *impl_;
   if (!s.writer || s.finished) throw Error("encoder: startSegment() needs an open encoder");
   const int64_t next = int64_t(s.records.size());
@@ -304,7 +330,7 @@ void Encoder::startSegment(const double* firstFrame, int64_t numPoints, const Po
                 ": the current segment has no frame yet (a segment holds at least one)");
   const std::string where = "segment " + std::to_string(s.segments.size()) + " (from time step " +
                             std::to_string(next) + ")";
-  const std::vector<uint8_t> stat = s.buildSegment(firstFrame, numPoints, cells, where);
+  const std::vector<uint8_t> stat = s.buildSegment(firstFrame, numPoints, cells, where, inheritParametricFrame);
   s.segments.back().staticOffset = s.writer->writeSection("STAT", stat);
 }
 

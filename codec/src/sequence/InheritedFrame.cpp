@@ -1,0 +1,146 @@
+#include "sequence/InheritedFrame.h"
+
+#include "container/StaticPart.h"
+
+#include <Eigen/Dense>
+#include "awc/Error.h"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+namespace awc {
+namespace {
+
+double distance(const double* a, const double* b) {
+  const double d[3] = {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+  return std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+}
+
+// The unique edges of the triangles, as vertex pairs (a < b).
+std::vector<std::pair<int64_t, int64_t>> edgesOf(const std::vector<int32_t>& tris) {
+  std::vector<std::pair<int64_t, int64_t>> e;
+  e.reserve(tris.size());
+  for (size_t t = 0; t < tris.size(); t += 3)
+    for (int k = 0; k < 3; ++k) {
+      const int64_t a = tris[t + size_t(k)], b = tris[t + size_t((k + 1) % 3)];
+      e.emplace_back(std::min(a, b), std::max(a, b));
+    }
+  std::sort(e.begin(), e.end());
+  e.erase(std::unique(e.begin(), e.end()), e.end());
+  return e;
+}
+
+// Old vertices (< kept) near v in the new mesh: breadth first over its
+// edges, up to three rings or until eight are found.
+std::vector<int64_t> oldNeighbours(const std::vector<std::vector<int64_t>>& adjacency, int64_t v, int64_t kept) {
+  std::vector<int64_t> found, frontier = {v}, seen = {v};
+  for (int ring = 0; ring < 3 && found.size() < 8; ++ring) {
+    std::vector<int64_t> next;
+    for (int64_t a : frontier)
+      for (int64_t b : adjacency[size_t(a)]) {
+        if (std::find(seen.begin(), seen.end(), b) != seen.end()) continue;
+        seen.push_back(b);
+        next.push_back(b);
+        if (b < kept) found.push_back(b);
+      }
+    frontier = std::move(next);
+  }
+  return found;
+}
+
+// Where the similarity transform that best maps X[ids] onto P[ids] (least
+// squares, Kabsch with scale) takes x; false for a degenerate neighbourhood.
+bool mapPoint(const double* X, const double* P, const std::vector<int64_t>& ids, const double* x, double* out) {
+  if (ids.size() < 3) return false;
+  Eigen::Vector3d cx = Eigen::Vector3d::Zero(), cp = Eigen::Vector3d::Zero();
+  for (int64_t i : ids) cx += Eigen::Vector3d(X + 3 * i), cp += Eigen::Vector3d(P + 3 * i);
+  cx /= double(ids.size()), cp /= double(ids.size());
+  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+  double spread = 0;
+  for (int64_t i : ids) {
+    const Eigen::Vector3d a = Eigen::Vector3d(X + 3 * i) - cx, b = Eigen::Vector3d(P + 3 * i) - cp;
+    H += a * b.transpose();
+    spread += a.squaredNorm();
+  }
+  if (!(spread > 0)) return false;
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Eigen::Vector3d sv = svd.singularValues();
+  if (!(sv(1) > 1e-9 * sv(0))) return false;  // collinear neighbours: no plane to map
+  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+  D(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1 : 1;
+  const Eigen::Matrix3d R = svd.matrixV() * D * svd.matrixU().transpose();
+  const double scale = (sv(0) + sv(1) + D(2, 2) * sv(2)) / spread;
+  const Eigen::Vector3d y = cp + scale * (R * (Eigen::Vector3d(x) - cx));
+  for (int k = 0; k < 3; ++k) out[k] = y(k);
+  return std::isfinite(y(0)) && std::isfinite(y(1)) && std::isfinite(y(2));
+}
+
+} // namespace
+
+bool inheritParametricFrame(const std::vector<double>& previous, const ParametricQuantizer& quantizer,
+                            const double* first, int64_t numPoints, const PolygonCells& cells, InheritedFrame& out) {
+  const int64_t previousPoints = int64_t(previous.size() / 3);
+  const int64_t kept = std::min(numPoints, previousPoints);
+  // Mostly new vertices: not a continuation.
+  if (numPoints < 3 || kept < 3 || numPoints - kept > kept / 2) return false;
+  TriangleMesh actual;
+  try {
+    actual = TriangleMesh::fromPolygons(first, numPoints, cells);
+  } catch (const Error&) {
+    return false;
+  }
+  const std::vector<std::pair<int64_t, int64_t>> edges = edgesOf(actual.triangles());
+  if (edges.empty()) return false;
+
+  out.keptVertices = kept;
+  out.positions.assign(previous.begin(), previous.begin() + 3 * kept);
+  out.added.clear();
+  if (numPoints > kept) {
+    std::vector<std::vector<int64_t>> adjacency(static_cast<size_t>(numPoints));
+    for (const auto& [a, b] : edges) adjacency[size_t(a)].push_back(b), adjacency[size_t(b)].push_back(a);
+    std::vector<double> placed(3 * size_t(numPoints - kept));
+    for (int64_t v = kept; v < numPoints; ++v)
+      if (!mapPoint(first, previous.data(), oldNeighbours(adjacency, v, kept), first + 3 * v,
+                    placed.data() + 3 * (v - kept)))
+        return false;  // a new vertex with no old surface around it: not a cut
+    out.added = quantizer.quantize(placed.data(), numPoints - kept);
+    const std::vector<double> q = quantizer.dequantize(out.added);
+    out.positions.insert(out.positions.end(), q.begin(), q.end());
+  }
+
+  // A sound parametric frame for the new cells: the triangulation holds on
+  // it, no triangle is degenerate, and it is the same surface (edge lengths
+  // within a factor 4 of the first frame's, nearly everywhere).
+  TriangleMesh inherited;
+  try {
+    inherited = TriangleMesh::fromPolygons(out.positions.data(), numPoints, cells);
+  } catch (const Error&) {
+    return false;
+  }
+  if (inherited.numTriangles() != actual.numTriangles()) return false;
+  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (int64_t v = 0; v < numPoints; ++v)
+    for (int k = 0; k < 3; ++k)
+      lo[k] = std::min(lo[k], out.positions[size_t(3 * v + k)]), hi[k] = std::max(hi[k], out.positions[size_t(3 * v + k)]);
+  const double diagonal = std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                                    (hi[2] - lo[2]) * (hi[2] - lo[2]));
+  const std::vector<int32_t>& t = inherited.triangles();
+  const double* P = out.positions.data();
+  for (size_t k = 0; k < t.size(); k += 3) {
+    const double* a = P + 3 * t[k];
+    const double* b = P + 3 * t[k + 1];
+    const double* c = P + 3 * t[k + 2];
+    const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    const double n[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
+    if (!(std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]) > 1e-10 * diagonal * diagonal)) return false;
+  }
+  size_t similar = 0;
+  for (const auto& [a, b] : edges) {
+    const double p = distance(P + 3 * a, P + 3 * b), x = distance(first + 3 * a, first + 3 * b);
+    similar += p <= 4 * x && x <= 4 * p;
+  }
+  return double(similar) >= 0.95 * double(edges.size());
+}
+
+} // namespace awc
