@@ -74,6 +74,7 @@ endif()
 # Real solver fields from the Bullet simulator through the writer and reader.
 if(TARGET awc_simulate)
   awc_add_pvbatch_test(fields_simulated fields_simulated.py "$<TARGET_FILE:awc_simulate>" "$<TARGET_FILE:awc_cli>")
+  awc_add_pvbatch_test(tear_simulated tear_simulated.py "$<TARGET_FILE:awc_simulate>" "$<TARGET_FILE:awc_cli>")
 endif()
 
 # The real GUI (the `paraview` binary) under Xvfb, driven by Qt events:
