@@ -393,7 +393,7 @@ int vtkAWCReader::RequestData(vtkInformation*, vtkInformationVector**, vtkInform
     // (FrameTypeInfo).
     vtkFieldData* field = output->GetFieldData();
     addValue<vtkDoubleArray>(field, "AWCBitsPerVertex", f.bitsPerVertex);
-    addValue<vtkDoubleArray>(field, "AWCDiagonal", d.diagonal(step));
+    addValue<vtkDoubleArray>(field, "AWCDiagonal", d.diagonal());
     addValue<vtkDoubleArray>(field, "AWCRelativeRMSEBound", boundOrNaN(f.rmseBound));
     addValue<vtkDoubleArray>(field, "AWCRelativeMaxErrorBound", boundOrNaN(f.maxErrorBound));
     addValue<vtkDoubleArray>(field, "AWCKGErrorBound", boundOrNaN(f.kgBound));

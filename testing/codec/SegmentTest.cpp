@@ -111,11 +111,11 @@ TEST(Segment, EachFrameComesBackOnItsOwnMeshWithinTheReportedError) {
     EXPECT_EQ(fr.segment, s.meshOf[f]);
     ASSERT_EQ(fr.positions.size(), 3 * size_t(mesh.numPoints()));
     const awc::FrameError e = awc::frameError(s.frames[f].data(), fr.positions.data(), mesh.numPoints());
-    // The bounds are relative to the segment's own diagonal; they hold
-    // (stored rounded up) and the stored frame is close.
-    EXPECT_LE(e.rmse / d.diagonal(i), fr.rmseBound * (1 + 1e-6)) << "frame " << f;
-    EXPECT_LE(e.maxError / d.diagonal(i), fr.maxErrorBound * (1 + 1e-6)) << "frame " << f;
-    EXPECT_LT(e.rmse / d.diagonal(i), 2e-3) << "frame " << f;
+    // The bounds are relative to the file's first frame's diagonal in every
+    // segment; they hold (stored rounded up) and the stored frame is close.
+    EXPECT_LE(e.rmse / d.diagonal(), fr.rmseBound * (1 + 1e-6)) << "frame " << f;
+    EXPECT_LE(e.maxError / d.diagonal(), fr.maxErrorBound * (1 + 1e-6)) << "frame " << f;
+    EXPECT_LT(e.rmse / d.diagonal(), 2e-3) << "frame " << f;
     EXPECT_FALSE(fr.drift);
   }
   const awc::SegmentInfo g1 = d.segment(1);
@@ -173,7 +173,7 @@ TEST(Segment, ArraysFollowTheirSegmentsMeshWithinTheirBounds) {
   }
 }
 
-TEST(Segment, ErrorTargetsAreRelativeToEachSegmentsDiagonal) {
+TEST(Segment, ErrorTargetsKeepTheFirstFramesDiagonalAcrossSegments) {
   TempDir dir;
   const ChangingSequence s = awc_test::changingMesh();
   EncoderOptions o;
@@ -183,10 +183,13 @@ TEST(Segment, ErrorTargetsAreRelativeToEachSegmentsDiagonal) {
   Decoder d;
   d.open(dir.file("x.awc"));
   EXPECT_NE(d.diagonal(0), d.diagonal(5)) << "the fixture's segments must differ in size for this test";
+  EXPECT_EQ(d.diagonal(), d.diagonal(0));
   for (int64_t i = 0; i < d.numFrames(); ++i) {
     const awc::DecodedFrame fr = d.frame(i);
     const auto e = awc::frameError(s.frames[size_t(i)].data(), fr.positions.data(), d.numPoints(i));
-    EXPECT_LE(e.rmse / d.diagonal(i), 5e-4 * (1 + 1e-6)) << "frame " << i;
+    // One unit for the whole run: a target means the same after a change.
+    EXPECT_LE(e.rmse / d.diagonal(), 5e-4 * (1 + 1e-6)) << "frame " << i;
+    EXPECT_GT(e.rmse / d.diagonal(), 5e-4 * 0.3) << "frame " << i << ": far below the target (a wrong unit?)";
   }
 }
 
@@ -283,8 +286,8 @@ TEST(Segment, ATearIsCodedOnThePreviousParametricFrame) {
     const auto& mesh = tear.meshAt(size_t(i));
     ASSERT_EQ(play.cells(i).connectivity, mesh.cells.connectivity);
     const auto e = awc::frameError(tear.frames[size_t(i)].data(), ref.back().positions.data(), mesh.numPoints());
-    EXPECT_LE(e.maxError / play.diagonal(i), ref.back().maxErrorBound * (1 + 1e-6)) << "frame " << i;
-    EXPECT_LT(e.rmse / play.diagonal(i), 2e-3) << "frame " << i;
+    EXPECT_LE(e.maxError / play.diagonal(), ref.back().maxErrorBound * (1 + 1e-6)) << "frame " << i;
+    EXPECT_LT(e.rmse / play.diagonal(), 2e-3) << "frame " << i;
   }
   for (int64_t i : {11, 9, 8, 5, 4, 11, 0, 7}) {
     Decoder jump;  // a fresh decoder each time: no segment held

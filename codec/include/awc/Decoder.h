@@ -56,7 +56,7 @@ struct DecodedFrame {
 struct SegmentInfo {
   int64_t firstFrame = 0, numFrames = 0;
   int64_t numPoints = 0, numCells = 0;
-  double diagonal = 0;       // of its first frame: the unit of its relative errors and budgets
+  double diagonal = 0;       // of its first frame (relative errors use the file's first frame's, diagonal())
   uint64_t staticBytes = 0;  // its STAT section (static part)
 };
 
@@ -75,8 +75,10 @@ public:
   // Of the first segment: the whole file's unless its mesh changes.
   int64_t numPoints() const;
   int64_t numCells() const;
+  // The first frame's bounding-box diagonal: the unit of every relative
+  // error, bound and budget of the file, in every segment.
   double diagonal() const;
-  // Of frame i's segment.
+  // Of frame i's segment (its own first frame's diagonal is informational).
   int64_t numPoints(int64_t i) const;
   int64_t numCells(int64_t i) const;
   double diagonal(int64_t i) const;

@@ -51,7 +51,7 @@ struct EncodedSegmentStats {
   int64_t firstFrame = 0;
   int64_t numPoints = 0, numCells = 0, baseVertices = 0, levels = 0;
   uint64_t staticBytes = 0, connectivityBytes = 0, parametricGeometryBytes = 0, hierarchyBytes = 0;
-  double diagonal = 0;  // of its first frame: the unit of its frames' relative errors
+  double diagonal = 0;  // of its first frame (relative errors use the file's first frame's)
   bool inheritedParametricFrame = false;  // coded on the previous segment's parametric frame
   bool editedCells = false;               // cells stored as an edit of the previous segment's
 };

@@ -111,7 +111,7 @@ struct Decoder::Impl {
   size_t cutFor(int64_t i, const Budget& b) const {
     const FrameRecord& r = record(i);
     const SegmentRecord& sr = segmentRecord(i);
-    const double d = sr.diagonal;
+    const double d = header().diagonal;  // the file's unit: the first frame's diagonal
     auto firstMeeting = [&](auto ok) -> size_t {
       for (const TruncationPoint& t : r.table)
         if (ok(t)) return t.bytes;
@@ -511,7 +511,7 @@ void Decoder::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
   const TruncationPoint* bound = nullptr;
   for (const TruncationPoint& t : r.table)
     if (t.bytes <= cut) bound = &t;
-  const double d = s.segmentRecord(i).diagonal;
+  const double d = s.header().diagonal;
   if (bound) {
     out.rmseBound = bound->rmse / d;
     out.maxErrorBound = bound->maxError / d;

@@ -134,7 +134,10 @@ struct Encoder::Impl {
   PolygonCells cells;             // the current segment's cells
 
   const SegmentRecord& segment() const { return segments.back(); }
-  double diagonal() const { return segment().diagonal; }
+  // The unit of relative errors for the whole file: the first frame's
+  // diagonal (HEAD), in every segment, so a target means the same thing
+  // before and after a mesh change (a segment's own diagonal is recorded).
+  double diagonal() const { return header.diagonal; }
   size_t bytesFor(double bitsPerVertex) const { return std::max<size_t>(1, budgetBytes(bitsPerVertex, uint64_t(V))); }
   // Reconstructed positions from decoded coefficient values, on the chain's
   // current reference.
