@@ -247,13 +247,13 @@ def series_metrics(orig, rec):
 
 
 def worst_frame_rmse(orig, dec, segments):
-    """The largest per-frame RMSE in units of its segment's diagonal (the
-    unit of awc encode's --rmse in a file with segments; FORMAT.md)."""
+    """The largest per-frame RMSE in units of frame 0's diagonal (the unit
+    of awc encode's --rmse in every segment; FORMAT.md)."""
     worst = 0.0
     for s in segments:
         for f in range(s["firstFrame"], s["firstFrame"] + s["frames"]):
             e2 = ((dec.points[f] - orig.points[f]) ** 2).sum(-1)
-            worst = max(worst, float(np.sqrt(e2.mean())) / s["diagonal"])
+            worst = max(worst, float(np.sqrt(e2.mean())) / orig.diag)
     return worst
 
 
@@ -621,9 +621,9 @@ def main():
     if at and at.get("segment_diagonals"):
         dg = at["segment_diagonals"]
         sb = at["static_bits_per_vertex"]
-        L += ["", "The segments' static parts: %s to %s bytes (%.1f to %.1f bits per vertex). Their diagonals (the "
-              "unit of `--rmse` in each segment) run from %.4g to %.4g (frame 0: %.4g); the worst frame of the "
-              "`--rmse 1e-4` file has RMSE %.6g x its segment's diagonal." % (
+        L += ["", "The segments' static parts: %s to %s bytes (%.1f to %.1f bits per vertex). Their own diagonals "
+              "run from %.4g to %.4g (frame 0's, the unit of `--rmse` in every segment: %.4g); the worst frame of "
+              "the `--rmse 1e-4` file has RMSE %.6g x frame 0's diagonal." % (
                   kb(min(at["static_per_segment"])), kb(max(at["static_per_segment"])), min(sb), max(sb),
                   min(dg), max(dg), orig.diag, at["worst_frame_rmse_segment"])]
     kinds = [r for r in awc_rows if r.get("worst_frame")]
@@ -666,7 +666,7 @@ def main():
         many = next(r for r in cost["files"] if r["segment_at"])
         L += ["", "With the extra segments the static parts run from %s to %s bytes (%.1f to %.1f bits per vertex"
               ") and the segments' diagonals from %.4g to "
-              "%.4g; the worst frame at `%s` has RMSE %s x its segment's diagonal." % (
+              "%.4g; the worst frame at `%s` has RMSE %s x frame 0's diagonal." % (
                   kb(min(many["static_per_segment"])), kb(max(many["static_per_segment"])),
                   8.0 * min(many["static_per_segment"]) / cost["vertices"],
                   8.0 * max(many["static_per_segment"]) / cost["vertices"], min(many["segment_diagonals"]),
