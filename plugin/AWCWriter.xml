@@ -130,8 +130,10 @@
           that appear). New segment: the file starts a segment there, with
           its own static part and hierarchy and an I-frame; the reader
           crosses segments transparently. A segment costs its static part
-          (about 80-90 bits per vertex) and one I-frame. Refuse: the write
-          fails at that step, naming it.
+          and one I-frame: about 8 bits per vertex where the new mesh
+          continues the old one (a tear: old points keep their index, new
+          ones are appended), about 45-55 otherwise. Refuse: the write fails
+          at that step, naming it.
         </Documentation>
       </IntVectorProperty>
 
