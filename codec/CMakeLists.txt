@@ -29,6 +29,7 @@ add_library(awc
   src/sequence/ReferenceChain.cpp
   src/sequence/FieldCoding.cpp
   src/sequence/FieldCoder.cpp
+  src/sequence/EncoderChecks.cpp
   src/sequence/InheritedFrame.cpp
   src/sequence/Encoder.cpp
   src/sequence/DecoderSegment.cpp

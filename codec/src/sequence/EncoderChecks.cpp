@@ -1,0 +1,75 @@
+#include "sequence/EncoderChecks.h"
+
+#include "sequence/FieldCoder.h"
+#include "awc/Error.h"
+#include "awc/FieldCoding.h"
+
+#include <cmath>
+#include <string>
+
+namespace awc {
+
+// The first frame is the parametric frame: the hierarchy, the predictor's
+// weights and the local frames of every later frame come from its shape.
+// A frame whose points coincide (or lie on a line) has none, and every later
+// frame would be coded on a meaningless hierarchy, so it is refused.
+void refuseDegenerateFirstFrame(const TriangleMesh& mesh, const double* X, double diagonal) {
+  const std::string advice = "; the first frame is the parametric frame every later one is coded on, so it must "
+                             "have the mesh's shape: start the series at a step where it has";
+  if (!(diagonal > 0))
+    throw Error("first frame: all " + std::to_string(mesh.numVertices()) + " points coincide (bounding-box diagonal 0)" +
+                advice);
+  double area = 0;
+  const auto& t = mesh.triangles();
+  for (size_t k = 0; k < t.size(); k += 3) {
+    const double* a = X + 3 * t[k];
+    const double* b = X + 3 * t[k + 1];
+    const double* c = X + 3 * t[k + 2];
+    const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    const double n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+    area += 0.5 * std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  }
+  if (!(area > 1e-12 * diagonal * diagonal))
+    throw Error("first frame: its " + std::to_string(mesh.numTriangles()) +
+                " triangles have no area (the points lie on a line or coincide)" + advice);
+}
+
+// Options the codec cannot honour are refused with the value, before
+// anything is built or written.
+void validateOptions(const EncoderOptions& o) {
+  if (uint8_t(o.rateMode) > 3 || uint8_t(o.frameMode) > 1 || uint8_t(o.contexts) > 2)
+    throw Error("encoder options: unknown rate mode, frame mode or context model");
+  // Every option is stored in HEAD, and a reader refuses a non-finite one,
+  // whether or not the rate mode uses it.
+  if (!std::isfinite(o.bitsPerVertex) || !std::isfinite(o.targetError))
+    throw Error("encoder options: BitsPerVertex and the target error must be finite, got " +
+                formatNumber(o.bitsPerVertex) + " and " + formatNumber(o.targetError));
+  const HierarchyOptions& ho = o.hierarchy;
+  for (const double x : {ho.edgeLengthCapFactor, ho.maxNormalTurn, ho.minTriangleQuality, ho.boundaryCornerAngle})
+    if (!std::isfinite(x)) throw Error("encoder options: hierarchy option not finite (" + formatNumber(x) + ")");
+  if (ho.baseVerticesPerComponent < 1)
+    throw Error("encoder options: base vertices per component must be at least 1, got " +
+                std::to_string(ho.baseVerticesPerComponent));
+  if (o.rateMode == RateMode::FixedBitsPerVertex && !(o.bitsPerVertex > 0 && o.bitsPerVertex <= 1024))
+    throw Error("encoder options: BitsPerVertex must be in (0, 1024], got " + std::to_string(o.bitsPerVertex));
+  if (o.rateMode != RateMode::FixedBitsPerVertex && !(o.targetError > 0 && std::isfinite(o.targetError)))
+    throw Error("encoder options: the target error must be positive and finite, got " + formatNumber(o.targetError));
+  if (o.keyframeInterval < 1)
+    throw Error("encoder options: KeyframeInterval must be at least 1, got " + std::to_string(o.keyframeInterval));
+  if (!(o.referenceBitsPerVertex >= 0) || !std::isfinite(o.referenceBitsPerVertex))
+    throw Error("encoder options: ReferenceBitsPerVertex must be >= 0, got " + formatNumber(o.referenceBitsPerVertex));
+  if (o.truncationPoints < 1 || o.truncationPoints > 64)
+    throw Error("encoder options: truncation points must be 1..64, got " + std::to_string(o.truncationPoints));
+  const TransformOptions& t = o.transform;
+  if (!(t.epsilonW > 0 && std::isfinite(t.epsilonW)) || !(t.sigmaW > 0 && std::isfinite(t.sigmaW)) ||
+      !(t.maxStencilMass >= 1 && std::isfinite(t.maxStencilMass)) || uint8_t(t.normalization) > 2 ||
+      uint8_t(t.weights) > 1)
+    throw Error("encoder options: predictor options out of range (epsilon " + formatNumber(t.epsilonW) + ", sigma " +
+                formatNumber(t.sigmaW) + ", stencil mass cap " + formatNumber(t.maxStencilMass) + ")");
+  validateFieldCoding(o.arrays, "encoder options: default array coding");
+  for (const NamedFieldCoding& n : o.arrayCodings) validateFieldCoding(n.coding, "encoder options: array " + quoteName(n.name));
+  if (o.parametricBits < 8 || o.parametricBits > 30)
+    throw Error("encoder options: ParametricBits must be 8..30, got " + std::to_string(o.parametricBits));
+}
+
+} // namespace awc
