@@ -59,7 +59,8 @@ set_tests_properties(fuzz.decoder_short PROPERTIES TIMEOUT 180 LABELS "fuzz")
 # libFuzzer target on the encoder's mesh input (EncoderInput.h expands the
 # fuzz bytes into a series), built the same way.  Seeds: a few valid series
 # in that byte encoding (awc_fuzz_seeds --encoder).
-awc_add_fuzzer(awc_encoder_fuzzer EncoderFuzzer.cpp EncoderInput.h EncoderSpec.h ../codec/ArrayFixtures.h)
+awc_add_fuzzer(awc_encoder_fuzzer EncoderFuzzer.cpp EncoderInput.h EncoderSpec.h EncoderArrays.h EncoderSegments.h
+               EncoderChecks.h ../codec/ArrayFixtures.h)
 target_include_directories(awc_fuzz_seeds PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
 
 add_test(NAME fuzz.encoder_short

@@ -1,18 +1,27 @@
 // libFuzzer target on the encoder's input: fuzz bytes -> a small mesh time
 // series (EncoderInput.h: cells valid and invalid, coordinates huge, tiny,
 // equal or not finite, times, options and arrays valid and invalid) ->
-// awc::Encoder open / addFrame / finish.  The property:
+// awc::Encoder open / addFrame / startSegment / finish, segments on torn,
+// remeshed or the same meshes (EncoderSegments.h).  The property:
 //  - the encoder throws awc::Error with a message, and leaves no file; or
-//  - the file decodes with awc::Decoder, and every frame keeps the
-//    encoder's promises: positions finite, within the rate mode's target
+//  - the file decodes with awc::Decoder, with the segments started, each
+//    frame's point and cell counts, cells, segment and diagonal those of
+//    its input, and every frame keeps the encoder's promises (errors
+//    relative to the first frame's diagonal, in every segment):
+//    positions finite, within the rate mode's target
 //    (MaxError: max vertex error / diagonal <= target; RelativeRmse and
 //    KGError: the RMSE or KG error; FixedBitsPerVertex: the byte budget),
 //    within the decoder's reported bounds at error-target budgets, the same
-//    in random access as in playback; lossless arrays bit-exact, lossy ones
-//    within their coding's bound.
+//    in random access (a fresh decoder, frames and cells in a shuffled
+//    order, across segments) as in playback; lossless arrays bit-exact,
+//    lossy ones within their coding's bound (its range restarting with
+//    each segment, as the encoder's does).
+// Calls the encoder must refuse -- startSegment() before a segment's first
+// frame, a segment frame without every array, calls after finish() -- are
+// refused with an awc::Error.
 // Anything else -- another exception, a sanitizer report, a broken bound --
 // aborts with a message that says what failed.
-#include "ArrayFixtures.h"
+#include "EncoderChecks.h"
 #include "EncoderInput.h"
 
 #include "awc/Decoder.h"
@@ -39,126 +48,18 @@ namespace {
 
 std::string gDir;
 
-[[noreturn]] void fail(const char* format, ...) {
-  std::fprintf(stderr, "\n*** AWC encoder fuzzer: ");
-  va_list args;
-  va_start(args, format);
-  std::vfprintf(stderr, format, args);
-  va_end(args);
-  std::fprintf(stderr, "\n");
-  std::fflush(stderr);
-  std::abort();
-}
-
-#define CHECK(cond, ...)           \
-  do {                             \
-    if (!(cond)) fail(__VA_ARGS__); \
-  } while (0)
-
-// The codec's frame error (awc/Metrics.h), measured independently.
-struct Measured {
-  double rmse = 0, maxError = 0;
+struct Segment {
+  Mesh mesh;
+  std::vector<double> first;  // open()'s parametric frame, or startSegment()'s first frame
+  size_t firstFrame = 0;
+  bool inheritAsked = false;
+  double diagonal = 1;
 };
-Measured measure(const double* x, const double* y, int64_t V) {
-  Measured e;
-  double se = 0, mx = 0;
-  for (int64_t v = 0; v < V; ++v) {
-    double d2 = 0;
-    for (int k = 0; k < 3; ++k) {
-      const double d = x[3 * v + k] - y[3 * v + k];
-      d2 += d * d;
-    }
-    se += d2;
-    mx = std::max(mx, d2);
-  }
-  e.rmse = V > 0 ? std::sqrt(se / double(V)) : 0;
-  e.maxError = std::sqrt(mx);
-  return e;
-}
-
-// What the encoder's KG target is measured against (as it computes it).
-double spreadOf(const double* X, int64_t V) {
-  double c[3] = {0, 0, 0}, sp = 0;
-  for (int64_t v = 0; v < V; ++v)
-    for (int k = 0; k < 3; ++k) c[k] += X[3 * v + k] / double(V);
-  for (int64_t v = 0; v < V; ++v)
-    for (int k = 0; k < 3; ++k) sp += (X[3 * v + k] - c[k]) * (X[3 * v + k] - c[k]);
-  return double(float(std::sqrt(sp / double(V))));
-}
-
-// Truncation-table errors are stored as float32 (the stored frame's, rounded
-// to nearest) or rounded up to bfloat16: a relative slack of float32's
-// rounding and an absolute one below float32's smallest denormal.
-constexpr double kRel = 1e-6, kAbs = 1e-44;
-bool within(double measured, double bound) { return measured <= bound * (1 + kRel) + kAbs; }
-
-double frameRange(const std::vector<double>& v, int k) {
-  double r = 0;
-  for (int a = 0; a < k; ++a) {
-    double lo = INFINITY, hi = -INFINITY;
-    for (size_t i = size_t(a); i < v.size(); i += size_t(k)) lo = std::min(lo, v[i]), hi = std::max(hi, v[i]);
-    if (hi >= lo) r = std::max(r, hi - lo);
-  }
-  return r;
-}
-
-bool allFinite(const std::vector<double>& v) {
-  for (double x : v)
-    if (!std::isfinite(x)) return false;
-  return true;
-}
-
-// One decoded array of frame f against what the encoder was given.
-void checkArray(const awc::FieldInfo& info, const awc::DataArray& orig, const awc::DataArray& dec,
-                const awc::FieldReport& rep, double range, size_t f) {
-  const char* name = info.name.c_str();
-  CHECK(dec.name == orig.name && dec.association == orig.association && dec.type == orig.type &&
-            dec.components == orig.components && dec.tuples == orig.tuples,
-        "frame %zu, array '%s': decoded shape differs", f, name);
-  CHECK(dec.bytes.size() == orig.bytes.size(), "frame %zu, array '%s': %zu bytes decoded, %zu given", f, name,
-        dec.bytes.size(), orig.bytes.size());
-  const bool lossless = !awc::isFloatingPoint(info.type) || info.coding.mode == awc::FieldMode::Lossless;
-  if (lossless) CHECK(rep.kind == 'L', "frame %zu, lossless array '%s' reported kind '%c'", f, name, rep.kind);
-  if (lossless || rep.kind == 'L') {
-    CHECK(dec.bytes == orig.bytes, "frame %zu, array '%s' (kind 'L', type %d): not bit-exact", f, name, int(info.type));
-    return;
-  }
-  const std::vector<double> x = awc_test::asDoubles(orig), y = awc_test::asDoubles(dec);
-  CHECK(allFinite(x), "frame %zu, array '%s': values not all finite but coded lossily ('%c')", f, name, rep.kind);
-  CHECK(std::isfinite(rep.maxErrorBound) && rep.maxErrorBound >= 0,
-        "frame %zu, array '%s': no finite error bound at the full budget (%g)", f, name, rep.maxErrorBound);
-  double maxErr = 0, se = 0;
-  for (size_t i = 0; i < x.size(); ++i) {
-    CHECK(std::isfinite(y[i]), "frame %zu, array '%s': value %zu decoded as %g", f, name, i, y[i]);
-    const double d = std::fabs(x[i] - y[i]);
-    CHECK(d <= rep.maxErrorBound, "frame %zu, array '%s' ('%c', %s): value %zu off by %.17g > reported bound %.17g",
-          f, name, rep.kind, awc::formatFieldCoding(info.coding).c_str(), i, d, rep.maxErrorBound);
-    maxErr = std::max(maxErr, d);
-    se += d * d;
-  }
-  const double rmse = x.empty() ? 0 : std::sqrt(se / double(x.size()));
-  const double t = info.coding.target;
-  const std::string coding = awc::formatFieldCoding(info.coding);
-  switch (info.coding.mode) {
-  case awc::FieldMode::AbsoluteMax:
-    CHECK(maxErr <= t, "frame %zu, array '%s' (%s): max error %.17g > target", f, name, coding.c_str(), maxErr);
-    break;
-  case awc::FieldMode::RelativeMax:
-    CHECK(maxErr <= t * range, "frame %zu, array '%s' (%s): max error %.17g > target x range %.17g", f, name,
-          coding.c_str(), maxErr, range);
-    break;
-  case awc::FieldMode::RelativeRmse:
-    CHECK(rmse <= t * range * (1 + 1e-9), "frame %zu, array '%s' (%s): RMSE %.17g > target x range %.17g", f, name,
-          coding.c_str(), rmse, range);
-    break;
-  default: break;
-  }
-}
 
 struct Series {
   awc::EncoderOptions options;
-  Mesh mesh;
-  std::vector<double> parametric;
+  std::vector<Segment> segments;
+  std::vector<size_t> segmentOf;  // per frame
   std::vector<awc::FieldInfo> fields;
   std::vector<double> times;
   std::vector<std::vector<double>> positions;
@@ -174,26 +75,60 @@ std::string describe(const awc::EncoderOptions& o) {
   return b;
 }
 
-void verify(const std::string& path, const Series& q) {
-  const int64_t V = q.mesh.numPoints;
+bool sameCells(const awc::PolygonCells& a, const awc::PolygonCells& b) {
+  return a.offsets == b.offsets && a.connectivity == b.connectivity;
+}
+
+// The segment table, per segment and per frame, against what was encoded.
+void verifySegments(awc::Decoder& d, const Series& q) {
+  const size_t F = q.times.size(), S = q.segments.size();
+  CHECK(d.numSegments() == int64_t(S), "%lld segments decoded, %zu encoded", (long long)d.numSegments(), S);
+  CHECK(q.stats.segments.size() == S, "encoder stats: %zu segments, %zu started", q.stats.segments.size(), S);
+  const Mesh& m0 = q.segments[0].mesh;
+  CHECK(d.numPoints() == m0.numPoints && d.numCells() == m0.cells.numCells(), "point or cell count differs");
+  CHECK(d.diagonal() == q.segments[0].diagonal, "diagonal %.17g, expected %.17g", d.diagonal(), q.segments[0].diagonal);
+  for (size_t k = 0; k < S; ++k) {
+    const Segment& g = q.segments[k];
+    const size_t n = (k + 1 < S ? q.segments[k + 1].firstFrame : F) - g.firstFrame;
+    const awc::SegmentInfo si = d.segment(int64_t(k));
+    CHECK(si.firstFrame == int64_t(g.firstFrame) && si.numFrames == int64_t(n),
+          "segment %zu: frames %lld + %lld decoded, %zu + %zu encoded", k, (long long)si.firstFrame,
+          (long long)si.numFrames, g.firstFrame, n);
+    CHECK(si.numPoints == g.mesh.numPoints && si.numCells == g.mesh.cells.numCells(),
+          "segment %zu: %lld points, %lld cells decoded; %lld, %lld encoded", k, (long long)si.numPoints,
+          (long long)si.numCells, (long long)g.mesh.numPoints, (long long)g.mesh.cells.numCells());
+    CHECK(si.diagonal == g.diagonal, "segment %zu: diagonal %.17g, expected %.17g", k, si.diagonal, g.diagonal);
+    const awc::EncodedSegmentStats& st = q.stats.segments[k];
+    CHECK(st.firstFrame == int64_t(g.firstFrame) && st.numPoints == g.mesh.numPoints &&
+              st.numCells == g.mesh.cells.numCells() && st.diagonal == g.diagonal,
+          "encoder stats of segment %zu differ from its input", k);
+    CHECK(g.inheritAsked || !st.inheritedParametricFrame,
+          "segment %zu inherited its parametric frame, though startSegment() was told not to", k);
+  }
+  for (size_t f = 0; f < F; ++f) {
+    const Segment& g = q.segments[q.segmentOf[f]];
+    CHECK(d.segmentOf(int64_t(f)) == int64_t(q.segmentOf[f]), "frame %zu: in segment %lld, encoded in %zu", f,
+          (long long)d.segmentOf(int64_t(f)), q.segmentOf[f]);
+    CHECK(d.numPoints(int64_t(f)) == g.mesh.numPoints && d.numCells(int64_t(f)) == g.mesh.cells.numCells(),
+          "frame %zu: %lld points, %lld cells decoded; %lld, %lld encoded", f, (long long)d.numPoints(int64_t(f)),
+          (long long)d.numCells(int64_t(f)), (long long)g.mesh.numPoints, (long long)g.mesh.cells.numCells());
+    CHECK(d.diagonal(int64_t(f)) == g.diagonal, "frame %zu: diagonal %.17g, expected %.17g", f,
+          d.diagonal(int64_t(f)), g.diagonal);
+    CHECK(sameCells(d.cells(int64_t(f)), g.mesh.cells), "frame %zu (segment %zu): decoded cells differ from the input",
+          f, q.segmentOf[f]);
+  }
+  CHECK(sameCells(d.cells(), m0.cells), "decoded cells differ from the input cells");
+}
+
+void verify(const std::string& path, const Series& q, uint64_t seed) {
   const size_t F = q.times.size();
   const awc::EncoderOptions& o = q.options;
   const std::string opts = describe(o);
   awc::Decoder d;
   d.open(path);
   CHECK(d.numFrames() == int64_t(F), "%lld frames decoded, %zu encoded", (long long)d.numFrames(), F);
-  CHECK(d.numPoints() == V && d.numCells() == q.mesh.cells.numCells(), "point or cell count differs");
   CHECK(d.times() == q.times, "time values differ");
-  const awc::PolygonCells& cells = d.cells();
-  CHECK(cells.offsets == q.mesh.cells.offsets && cells.connectivity == q.mesh.cells.connectivity,
-        "decoded cells differ from the input cells");
-  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY}, d2 = 0;
-  for (int64_t v = 0; v < V; ++v)
-    for (int k = 0; k < 3; ++k)
-      lo[k] = std::min(lo[k], q.parametric[size_t(3 * v + k)]), hi[k] = std::max(hi[k], q.parametric[size_t(3 * v + k)]);
-  for (int k = 0; k < 3; ++k) d2 += (hi[k] - lo[k]) * (hi[k] - lo[k]);
-  const double diag = d2 > 0 ? std::sqrt(d2) : 1.0;
-  CHECK(d.diagonal() == diag, "diagonal %.17g, expected %.17g", d.diagonal(), diag);
+  verifySegments(d, q);
   CHECK(d.fields().size() == q.fields.size(), "field count differs");
   for (size_t k = 0; k < q.fields.size(); ++k) {
     const awc::FieldInfo& a = d.fields()[k];
@@ -206,14 +141,22 @@ void verify(const std::string& path, const Series& q) {
   CHECK(q.stats.frames.size() == F, "encoder stats: %zu frames", q.stats.frames.size());
 
   // Playback at the full budget: the rate mode's promise, the reported
-  // bound, the arrays.
+  // bound, the arrays.  Relative errors, bounds and budgets of every
+  // segment use one unit, the file's first frame's diagonal (d.diagonal();
+  // a segment's own diagonal(i) is informational).
+  const double unit = q.segments[0].diagonal;
   std::vector<awc::DecodedFrame> full(F);
   std::vector<double> range(q.fields.size(), 0.0);
   for (size_t f = 0; f < F; ++f) {
+    const Segment& g = q.segments[q.segmentOf[f]];
+    const int64_t V = g.mesh.numPoints;
+    const double diag = unit;
+    if (f == g.firstFrame) std::fill(range.begin(), range.end(), 0.0);  // the arrays start over
     awc::DecodedFrame& fr = full[f];
     d.frame(int64_t(f), awc::Budget{}, fr);
     const std::vector<double>& X = q.positions[f];
     CHECK(fr.positions.size() == X.size(), "frame %zu: %zu coordinates", f, fr.positions.size());
+    CHECK(fr.segment == int64_t(q.segmentOf[f]), "frame %zu: decoded as segment %lld", f, (long long)fr.segment);
     for (double x : fr.positions) CHECK(std::isfinite(x), "frame %zu: a decoded coordinate is %g", f, x);
     CHECK(fr.time == q.times[f], "frame %zu: time differs", f);
     CHECK(!fr.drift, "frame %zu: drift at the full budget", f);
@@ -268,12 +211,16 @@ void verify(const std::string& path, const Series& q) {
   // Error-target budgets: the reported bounds hold (the chain is read at the
   // reference cut, so there is no drift).
   const double maxTarget = o.rateMode == awc::RateMode::MaxError ? o.targetError : 1e-3;
-  for (const awc::Budget& b : {awc::Budget{awc::Budget::MaxError, maxTarget}, awc::Budget{awc::Budget::RelativeRmse, 1e-3}}) {
+  const awc::Budget maxBudget{awc::Budget::MaxError, maxTarget};
+  std::vector<std::vector<double>> atMax(F);
+  for (const awc::Budget& b : {maxBudget, awc::Budget{awc::Budget::RelativeRmse, 1e-3}}) {
     for (size_t f = 0; f < F; ++f) {
+      const Segment& g = q.segments[q.segmentOf[f]];
+      const double diag = unit;
       const awc::DecodedFrame fr = d.frame(int64_t(f), b);
       for (double x : fr.positions) CHECK(std::isfinite(x), "frame %zu at budget %d/%g: coordinate %g", f, int(b.kind), b.value, x);
       CHECK(!fr.drift, "frame %zu: drift at error budget %d/%g", f, int(b.kind), b.value);
-      const Measured e = measure(q.positions[f].data(), fr.positions.data(), V);
+      const Measured e = measure(q.positions[f].data(), fr.positions.data(), g.mesh.numPoints);
       CHECK(within(e.maxError, fr.maxErrorBound * diag),
             "frame %zu (%c) at budget %d/%g: max error / diagonal %.17g above the reported bound %.17g (%u bytes; %s)",
             f, d.frameType(int64_t(f)), int(b.kind), b.value, e.maxError / diag, fr.maxErrorBound, fr.bytesUsed,
@@ -281,6 +228,7 @@ void verify(const std::string& path, const Series& q) {
       CHECK(within(e.rmse, fr.rmseBound * diag),
             "frame %zu at budget %d/%g: RMSE / diagonal %.17g above the reported bound %.17g (%s)", f, int(b.kind),
             b.value, e.rmse / diag, fr.rmseBound, opts.c_str());
+      if (b == maxBudget) atMax[f] = fr.positions;
     }
   }
   // A low bit budget: only that it decodes to finite positions.
@@ -289,14 +237,31 @@ void verify(const std::string& path, const Series& q) {
     for (double x : fr.positions) CHECK(std::isfinite(x), "frame %zu at 1 bpv: coordinate %g", f, x);
   }
 
-  // Random access (a fresh decoder, frames backwards) gives playback's bytes.
+  // Random access: a fresh decoder, the frames (and their cells) in a
+  // shuffled order, gives playback's bytes, at the full budget and at an
+  // error target.
+  std::vector<size_t> order(F);
+  for (size_t f = 0; f < F; ++f) order[f] = f;
+  for (size_t f = F; f > 1; --f) {
+    seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+    std::swap(order[f - 1], order[size_t(seed >> 33) % f]);
+  }
   awc::Decoder r;
   r.open(path);
-  for (size_t f = F; f-- > 0;) {
+  for (size_t f : order) {
+    const Segment& g = q.segments[q.segmentOf[f]];
     const awc::DecodedFrame fr = r.frame(int64_t(f));
-    CHECK(fr.positions == full[f].positions, "frame %zu: random access decodes other positions than playback", f);
+    CHECK(fr.positions == full[f].positions, "frame %zu (segment %zu): random access decodes other positions than playback",
+          f, q.segmentOf[f]);
+    CHECK(fr.segment == int64_t(q.segmentOf[f]), "frame %zu: random access decodes it as segment %lld", f,
+          (long long)fr.segment);
     for (size_t k = 0; k < fr.arrays.size(); ++k)
       CHECK(fr.arrays[k] == full[f].arrays[k], "frame %zu: random access decodes array %zu differently", f, k);
+    CHECK(sameCells(r.cells(int64_t(f)), g.mesh.cells), "frame %zu: random access decodes other cells", f);
+    const awc::DecodedFrame fb = r.frame(int64_t(f), maxBudget);
+    CHECK(fb.drift || fb.positions == atMax[f],
+          "frame %zu (segment %zu) at max error %g: random access decodes other positions than playback", f,
+          q.segmentOf[f], maxTarget);
   }
 }
 
@@ -314,14 +279,32 @@ std::string listDir() {
   return s;
 }
 
-void run(const Spec& s) {
+// A call the encoder must refuse with a message (and stay usable after:
+// these are refused before anything changes).
+template <class Call>
+void mustRefuse(Call call, const char* what) {
+  bool refused = false;
+  try {
+    call();
+  } catch (const awc::Error& x) {
+    refused = x.what()[0] != 0;
+  }
+  CHECK(refused, "%s was not refused with a message", what);
+}
+
+void run(const Spec& s, uint64_t seed) {
   Series q;
   q.options = options(s);
   arrayCodings(s, q.options);
-  q.mesh = mesh(s);
-  q.parametric = q.mesh.points;
-  applyCoords(s.coords, q.parametric);
-  tame(q.parametric);
+  {
+    Segment g;
+    g.mesh = mesh(s);
+    g.first = g.mesh.points;
+    applyCoords(s.coords, g.first);
+    tame(g.first);
+    g.diagonal = diagonalOf(g.first);
+    q.segments.push_back(std::move(g));
+  }
   for (size_t k = 0; k < s.arrays.size(); ++k) q.fields.push_back(arrayInfo(s, k));
   const std::vector<double> times = awc_fuzz::times(s);
   const std::string path = gDir + "/series.awc";
@@ -329,16 +312,48 @@ void run(const Spec& s) {
   {
     awc::Encoder e;
     try {
-      e.open(path, q.parametric.data(), q.mesh.numPoints, q.mesh.cells, q.options, q.fields);
+      {
+        const Segment& g = q.segments[0];
+        e.open(path, g.first.data(), g.mesh.numPoints, g.mesh.cells, q.options, q.fields);
+        if (!s.segments.empty() && s.segments[0].flags & 8)  // before the first frame
+          mustRefuse([&] { e.startSegment(g.first.data(), g.mesh.numPoints, g.mesh.cells); },
+                     "startSegment() before the first frame");
+      }
       std::vector<awc::DataArray> current(q.fields.size());
       for (size_t f = 0; f < s.frames.size(); ++f) {
-        std::vector<double> pos = framePositions(s, q.mesh, f);
-        const std::vector<awc::DataArray> arrays = frameArrays(s, f, q.mesh, pos);
+        const SegmentSpec* gs = segmentAt(s, f);
+        std::vector<double> pos;
+        if (gs) {  // a new segment, from this frame on
+          Segment g;
+          g.mesh = segmentMesh(s, q.segments.back().mesh, *gs);
+          pos = framePositions(s, g.mesh, f);
+          g.first = segmentFirstFrame(s, g.mesh, *gs, pos);
+          g.firstFrame = f;
+          g.inheritAsked = segmentInherits(*gs);
+          g.diagonal = diagonalOf(g.first);
+          e.startSegment(g.first.data(), g.mesh.numPoints, g.mesh.cells, g.inheritAsked);
+          if (gs->flags & 8)
+            mustRefuse([&] { e.startSegment(g.first.data(), g.mesh.numPoints, g.mesh.cells, g.inheritAsked); },
+                       "a second startSegment() before the segment's first frame");
+          q.segments.push_back(std::move(g));
+        } else {
+          pos = framePositions(s, q.segments.back().mesh, f);
+        }
+        const Mesh& m = q.segments.back().mesh;
+        const std::vector<awc::DataArray> arrays = frameArrays(s, f, m, pos, gs && !(gs->flags & 4));
         e.addFrame(times[f], pos.data(), arrays);
-        // Accepted: every array is a declared one, given once.
+        // Accepted: every array is a declared one, given once; a segment's
+        // first frame gives them all (sized to its mesh: the old values are
+        // gone).
+        std::vector<bool> given(q.fields.size(), false);
         for (const awc::DataArray& a : arrays)
           for (size_t k = 0; k < q.fields.size(); ++k)
-            if (q.fields[k].name == a.name && q.fields[k].association == a.association) current[k] = a;
+            if (q.fields[k].name == a.name && q.fields[k].association == a.association) current[k] = a, given[k] = true;
+        if (gs)
+          for (size_t k = 0; k < q.fields.size(); ++k)
+            CHECK(given[k], "frame %zu starts a segment without array '%s', and addFrame() accepted it", f,
+                  q.fields[k].name.c_str());
+        q.segmentOf.push_back(q.segments.size() - 1);
         q.times.push_back(times[f]);
         q.positions.push_back(std::move(pos));
         q.arrays.push_back(current);
@@ -360,6 +375,9 @@ void run(const Spec& s) {
           refused = x.what()[0] != 0;
         }
         CHECK(refused, "a second finish() was not refused with a message");
+        const Segment& g = q.segments.back();
+        mustRefuse([&] { e.startSegment(g.first.data(), g.mesh.numPoints, g.mesh.cells); },
+                   "startSegment() after finish()");
       }
     } catch (const awc::Error& x) {
       CHECK(x.what()[0] != 0, "awc::Error with an empty message");
@@ -377,15 +395,23 @@ void run(const Spec& s) {
   }
   CHECK(fs::exists(path), "finish() succeeded but left no file (directory:%s)", listDir().c_str());
   try {
-    verify(path, q);
+    verify(path, q, seed);
   } catch (const awc::Error& x) {
-    fail("the decoder refuses the file the encoder wrote (%s, %lld points, %lld cells, %zu frames): %s",
-         describe(q.options).c_str(), (long long)q.mesh.numPoints, (long long)q.mesh.cells.numCells(),
-         q.times.size(), x.what());
+    fail("the decoder refuses the file the encoder wrote (%s, %lld points, %lld cells, %zu frames, %zu segments): %s",
+         describe(q.options).c_str(), (long long)q.segments[0].mesh.numPoints,
+         (long long)q.segments[0].mesh.cells.numCells(), q.times.size(), q.segments.size(), x.what());
   } catch (const std::exception& x) {
     fail("decoding threw %s (not awc::Error): %s", typeid(x).name(), x.what());
   }
-  if (std::getenv("AWC_FUZZ_VERBOSE")) std::fprintf(stderr, "verified: %zu frames, %llu bytes\n", q.times.size(), (unsigned long long)q.stats.fileBytes);
+  if (std::getenv("AWC_FUZZ_VERBOSE")) {
+    std::fprintf(stderr, "verified: %zu frames, %zu segments, %llu bytes\n", q.times.size(), q.segments.size(),
+                 (unsigned long long)q.stats.fileBytes);
+    for (const awc::EncodedSegmentStats& g : q.stats.segments)
+      std::fprintf(stderr, "  segment from frame %lld: %lld points, %lld cells, %llu static bytes%s%s\n",
+                   (long long)g.firstFrame, (long long)g.numPoints, (long long)g.numCells,
+                   (unsigned long long)g.staticBytes, g.inheritedParametricFrame ? ", inherited frame" : "",
+                   g.editedCells ? ", edited cells" : "");
+  }
 }
 
 } // namespace
@@ -412,7 +438,9 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const Spec s = parse(data, size);
-  run(s);
+  uint64_t seed = 1469598103934665603ull;  // FNV-1a of the input: the random-access order
+  for (size_t i = 0; i < size; ++i) seed = (seed ^ data[i]) * 1099511628211ull;
+  run(s, seed);
   clearDir();
   return 0;
 }

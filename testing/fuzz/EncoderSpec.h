@@ -34,6 +34,20 @@ struct FrameSpec {
   std::vector<CoordMut> coords;
 };
 
+// Whether frame f starts a new segment (Spec::segments[f]; a missing entry
+// or kind 0: no), on which mesh, and how (EncoderSegments.h).
+struct SegmentSpec {
+  uint8_t kind = 0;   // % 8: 0 none; 1, 2 torn; 3 remeshed; 4 the same mesh, not inherited;
+                      // 5 the same mesh; 6 torn, not inherited; 7 remeshed, not inherited
+  uint8_t flags = 0;  // bit 0: first frame = the rest shape (else the frame's positions);
+                      // 1: a remesh keeps the cell mutations; 2: omitted arrays stay omitted
+                      // (refused); 3: startSegment twice (the second refused); 4-5: remesh shape
+  uint8_t cut = 0;    // the tear: pivot vertex cut * V / 256, on whose coordinate the cut lies
+  uint8_t depth = 0;  // bits 0-6: how far the cut runs; bit 7: the cut's axis (x or y)
+  uint8_t pull = 0;   // how far the torn sides move apart (kAmplitude)
+  uint8_t meshKind = 0, nx = 0, ny = 0;  // a remesh
+};
+
 struct ArraySpec {
   uint8_t name = 0, assoc = 0, type = 0, comps = 0;
   uint8_t codingWhere = 0, codingMode = 0, codingTarget = 0;
@@ -57,6 +71,9 @@ struct Spec {
   std::vector<FrameSpec> frames;
   std::vector<ArraySpec> arrays;
   uint8_t misuse = 0;
+  // Last in the byte layout, so that inputs written before segments (which
+  // end earlier) keep their meaning: entry f for frame f.
+  std::vector<SegmentSpec> segments;
 };
 
 // One visitor reads (Reader) or writes (Writer) a Spec.
@@ -110,6 +127,9 @@ void visit(A& a, Spec& s) {
   });
   a.vec(s.noise, 64, [](auto& r, uint8_t& b) { r.u8(b); });
   a.vec(s.rawCells, 255, [](auto& r, uint8_t& b) { r.u8(b); });
+  a.vec(s.segments, 4, [](auto& r, SegmentSpec& g) {
+    for (uint8_t* b : {&g.kind, &g.flags, &g.cut, &g.depth, &g.pull, &g.meshKind, &g.nx, &g.ny}) r.u8(*b);
+  });
 }
 
 inline Spec parse(const uint8_t* data, size_t size) {

@@ -3,7 +3,8 @@
 // arrays (wavelet streams), lossy cell arrays (quantized) and a mesh that
 // changes (two segments).
 // With --encoder: the encoder fuzzer's seeds instead, valid series in its
-// input encoding (EncoderInput.h).
+// input encoding (EncoderInput.h), three of them with segments (a tear, a
+// remesh, the same mesh).
 #include "awc/Encoder.h"
 
 #include "EncoderInput.h"
@@ -145,6 +146,39 @@ void writeEncoderSeeds(const std::string& dir) {
     }
     s.frames = {frame(0, 0), frame(1, 1)};
     seeds.push_back({"raw-tetra", s});
+  }
+  // Segments (EncoderSegments.h).  dim(5) x dim(4) = 7 x 6 grid, V = 42:
+  // cut 19 puts the pivot at vertex 3 (column 3 of 7), the middle.
+  auto segment = [](uint8_t kind, uint8_t flags, uint8_t cut, uint8_t depth, uint8_t pull, uint8_t meshKind = 0,
+                    uint8_t nx = 0, uint8_t ny = 0) {
+    awc_fuzz::SegmentSpec g;
+    g.kind = kind, g.flags = flags, g.cut = cut, g.depth = depth, g.pull = pull;
+    g.meshKind = meshKind, g.nx = nx, g.ny = ny;
+    return g;
+  };
+  {  // a tear half-way up the middle column, then all the way: inherited frames, edited cells
+    Spec s;
+    s.meshKind = 0, s.nx = 5, s.ny = 4, s.noise = noise;
+    s.frames = {frame(0, 0), frame(5, 1), frame(5, 1), frame(8, 0)};
+    s.arrays = {array(0, 0, 0, 0, 0, 0, 0), array(4, 7, 0, 0, 0, 0, 2)};
+    s.segments = {segment(0, 0, 0, 0, 0), segment(1, 0, 19, 63, 1), {}, segment(1, 1, 19, 127, 1)};
+    seeds.push_back({"segments-tear", s});
+  }
+  {  // quads, max error: remeshed as a torus, then the same torus re-parametrized
+    Spec s;
+    s.meshKind = 2, s.nx = 3, s.ny = 2, s.rateMode = 3, s.target = 1, s.noise = noise;
+    s.frames = {frame(0, 0), frame(5, 1), frame(2, 1), frame(4, 0)};
+    s.arrays = {array(0, 0, 1, 0, 0, 0, 0), array(4, 0, 0, 1, 2, 0, 3)};
+    s.segments = {{}, {}, segment(3, 0, 0, 0, 0, 5, 4, 3), segment(4, 1, 0, 0, 0)};
+    seeds.push_back({"segments-remesh", s});
+  }
+  {  // the same mesh inherited (rest shape), a tear along y not inherited; refused calls on the way
+    Spec s;
+    s.meshKind = 3, s.nx = 5, s.ny = 4, s.rateMode = 1, s.keyframe = 3, s.noise = noise;
+    s.frames = {frame(0, 0), frame(2, 1), frame(5, 1)};
+    s.arrays = {array(0, 0, 0, 0, 0, 0, 7)};
+    s.segments = {segment(0, 8, 0, 0, 0), segment(5, 1 | 8, 0, 0, 0), segment(6, 0, 128, 128 | 90, 2)};
+    seeds.push_back({"segments-same-torn-y", s});
   }
   for (const auto& [name, spec] : seeds) {
     const std::vector<uint8_t> bytes = awc_fuzz::serialize(spec);
