@@ -225,6 +225,7 @@ TEST(Segment, BadSegmentsGiveNamedErrors) {
     // Coincident points for the new segment's parametric frame.
     std::vector<double> flat(3 * size_t(s.pointsAt(5)), 1.0);
     const std::string m3 = errorOf([&] { e.startSegment(flat.data(), s.pointsAt(5), s.meshAt(5).cells); });
+    EXPECT_NE(m3.find("segment 1 (from time step 1): all"), std::string::npos) << m3;
     EXPECT_NE(m3.find("coincide"), std::string::npos) << m3;
   }
   {

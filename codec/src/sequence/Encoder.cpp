@@ -135,7 +135,7 @@ std::vector<uint8_t> Encoder::Impl::buildSegment(const double* firstFrame, int64
   double d2 = 0;
   for (int k = 0; k < 3; ++k) d2 += (seg.boundsMax[k] - seg.boundsMin[k]) * (seg.boundsMax[k] - seg.boundsMin[k]);
   seg.diagonal = std::sqrt(d2);
-  refuseDegenerateFirstFrame(mesh, firstFrame, seg.diagonal);
+  refuseDegenerateFirstFrame(mesh, firstFrame, seg.diagonal, where);
 
   StaticPart sp;
   InheritedFrame inherited;

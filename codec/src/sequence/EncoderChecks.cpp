@@ -13,11 +13,11 @@ namespace awc {
 // weights and the local frames of every later frame come from its shape.
 // A frame whose points coincide (or lie on a line) has none, and every later
 // frame would be coded on a meaningless hierarchy, so it is refused.
-void refuseDegenerateFirstFrame(const TriangleMesh& mesh, const double* X, double diagonal) {
+void refuseDegenerateFirstFrame(const TriangleMesh& mesh, const double* X, double diagonal, const std::string& where) {
   const std::string advice = "; the first frame is the parametric frame every later one is coded on, so it must "
                              "have the mesh's shape: start the series at a step where it has";
   if (!(diagonal > 0))
-    throw Error("first frame: all " + std::to_string(mesh.numVertices()) + " points coincide (bounding-box diagonal 0)" +
+    throw Error(where + ": all " + std::to_string(mesh.numVertices()) + " points coincide (bounding-box diagonal 0)" +
                 advice);
   double area = 0;
   const auto& t = mesh.triangles();
@@ -30,7 +30,7 @@ void refuseDegenerateFirstFrame(const TriangleMesh& mesh, const double* X, doubl
     area += 0.5 * std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
   }
   if (!(area > 1e-12 * diagonal * diagonal))
-    throw Error("first frame: its " + std::to_string(mesh.numTriangles()) +
+    throw Error(where + ": its " + std::to_string(mesh.numTriangles()) +
                 " triangles have no area (the points lie on a line or coincide)" + advice);
 }
 

@@ -6,9 +6,12 @@
 #include "awc/EncoderOptions.h"
 #include "awc/TriangleMesh.h"
 
+#include <string>
+
 namespace awc {
 
-void refuseDegenerateFirstFrame(const TriangleMesh& mesh, const double* X, double diagonal);
+// where: "first frame", or the segment whose parametric frame it is.
+void refuseDegenerateFirstFrame(const TriangleMesh& mesh, const double* X, double diagonal, const std::string& where);
 void validateOptions(const EncoderOptions& o);
 
 } // namespace awc
