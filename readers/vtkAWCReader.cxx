@@ -40,8 +40,8 @@ vtkStandardNewMacro(vtkAWCReader);
 // The decoder and what the output shares between steps.  Cells never change
 // within a segment, so every step of a segment references the same VTK
 // object instead of copying it (downstream filters do not modify their
-// inputs); the cells of the last two segments are kept, as the decoder
-// keeps their static parts.
+// inputs); the VTK cells of the last two segments are kept (the decoder
+// keeps more segments' static parts, so a switch costs only a copy).
 struct vtkAWCReader::Internals {
   std::unique_ptr<awc::Decoder> decoder;
   std::string path;          // file the decoder has open

@@ -9,7 +9,8 @@
 // one mesh, each with its own static part, starting with an I-frame): the
 // point and cell counts, the cells and the diagonal are then per frame
 // (numPoints(i), cells(i), diagonal(i)); the decoder loads a segment's
-// static part on first use and keeps the last two segments.
+// static part on first use and keeps the segments it decoded, most recent
+// first, up to 500,000 vertices together (always the last two).
 #pragma once
 
 #include "awc/DataArray.h"

@@ -29,9 +29,16 @@ namespace awc {
 struct Decoder::Impl {
   std::unique_ptr<AwcFileReader> file;
   std::vector<double> times;
-  // The segment being decoded, and the one before it (kept so that going
-  // back and forth across a mesh change decodes no static part twice).
-  std::unique_ptr<DecoderSegment> seg, spare;
+  // The segment being decoded (seg), and the ones decoded before it, most
+  // recent first (held): scrubbing across mesh changes decodes a static
+  // part once.  Held segments are kept while they hold at most
+  // kHeldPoints vertices together, and always the last one (a tear of a
+  // small cloth keeps every segment, a million-vertex run the last two:
+  // a held segment keeps its whole model, stencils and local frames).
+  static constexpr uint64_t kHeldPoints = 500000;
+  static constexpr size_t kMaxHeld = 64;
+  std::unique_ptr<DecoderSegment> seg;
+  std::vector<std::unique_ptr<DecoderSegment>> held;
   // Per field the first frame of the chain each frame needs; the selection
   // and the budgets.
   std::vector<std::vector<int32_t>> chainStart;  // [field][frame]
@@ -63,14 +70,25 @@ struct Decoder::Impl {
     const size_t k = file->segmentOf(size_t(i));
     if (seg && seg->index == k) return *seg;
     next.frame = -1;
-    if (spare && spare->index == k) {
-      seg.swap(spare);
+    auto found = std::find_if(held.begin(), held.end(), [&](const auto& h) { return h->index == k; });
+    std::unique_ptr<DecoderSegment> current;
+    if (found != held.end()) {
+      current = std::move(*found);
+      held.erase(found);
     } else {
-      const DecoderSegment* previous = seg && seg->index + 1 == k ? seg.get() : spare && spare->index + 1 == k ? spare.get() : nullptr;
-      std::unique_ptr<DecoderSegment> loaded = DecoderSegment::load(*file, k, previous);
-      spare = std::move(seg);
-      seg = std::move(loaded);
+      const DecoderSegment* previous = seg && seg->index + 1 == k ? seg.get() : nullptr;
+      for (const auto& h : held)
+        if (h->index + 1 == k) previous = h.get();
+      current = DecoderSegment::load(*file, k, previous);
     }
+    if (seg) held.insert(held.begin(), std::move(seg));
+    seg = std::move(current);
+    uint64_t points = 0;
+    size_t keep = 0;
+    while (keep < held.size() && keep < kMaxHeld &&
+           (keep == 0 || points + held[keep]->model.mesh.numVertices() <= kHeldPoints))
+      points += uint64_t(held[keep++]->model.mesh.numVertices());
+    held.resize(keep);
     return *seg;
   }
 
