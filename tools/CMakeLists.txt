@@ -12,6 +12,7 @@ add_executable(awc_cli
   awc/EncodeCommand.cxx
   awc/InfoCommand.cxx
   awc/OutputWindow.cxx
+  awc/Progress.cxx
   awc/main.cxx)
 # The library target is already called "awc"; the program still is `awc`.
 set_target_properties(awc_cli PROPERTIES

@@ -120,8 +120,12 @@ test.check(segments == 6, "SegmentSteps [1, 4]: %d segments, expected 6" % segme
 
 # The command line: same segments, listed by `awc info`, decoded per step.
 out = os.path.join(tmp, "cli.awc")
-run = subprocess.run([awc, "encode", pvd, out, "--bpv", "12"], capture_output=True, text=True)
+run = subprocess.run([awc, "encode", pvd, out, "--bpv", "12", "--progress"], capture_output=True, text=True)
 test.check(run.returncode == 0 and "in 4 segments" in run.stdout, "awc encode: %s %s" % (run.stdout, run.stderr))
+# --progress: one line per frame on stderr when it is not a terminal, the last one complete.
+lines = run.stderr.strip().splitlines()
+test.check(len(lines) == len(times) and lines[-1].startswith("awc encode: %d of %d frames" % (len(times), len(times))),
+           "awc encode --progress wrote:\n" + run.stderr)
 info = json.loads(subprocess.run([awc, "info", out, "--json"], capture_output=True, text=True, check=True).stdout)
 test.check([s["firstFrame"] for s in info["segments"]] == segment_starts,
            "awc info --json segments: %s" % info["segments"])

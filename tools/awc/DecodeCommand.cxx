@@ -1,6 +1,7 @@
 // awc decode: an .awc file -> OUTDIR/<name>.pvd and one .vtp per frame,
 // through vtkAWCReader at the chosen budget.
 #include "Cli.h"
+#include "Progress.h"
 
 #include "vtkAWCReader.h"
 
@@ -108,14 +109,16 @@ const char* const kDecodeHelp =
   "  --kg E           ... with KG error <= E percent\n"
   "\n"
   "  --name NAME      file name stem (default: IN's stem)\n"
-  "  -q, --quiet      no summary line\n"
+  "  --progress       report frames done on stderr (default: where stderr is a\n"
+  "                   terminal)\n"
+  "  -q, --quiet      no summary line, no progress\n"
   "  -h, --help       this text\n";
 
 int decodeCommand(const std::vector<std::string>& args) {
   std::vector<std::string> positional;
   vtkNew<vtkAWCReader> reader;
   std::string name;
-  bool quiet = false, budgetGiven = false;
+  bool quiet = false, budgetGiven = false, progressFlag = false;
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     double number = 0;
@@ -145,6 +148,8 @@ int decodeCommand(const std::vector<std::string>& args) {
       }
     } else if (a == "-q" || a == "--quiet") {
       quiet = true;
+    } else if (a == "--progress") {
+      progressFlag = true;
     } else if (!a.empty() && a[0] == '-') {
       return usageError("decode", "unknown option " + a);
     } else {
@@ -204,6 +209,8 @@ int decodeCommand(const std::vector<std::string>& args) {
   // Inline binary: raw appended data is what some VTK builds fail to read back.
   writer->SetDataModeToBinary();
   writer->SetCompressorTypeToZLib();
+  Progress progress("awc decode", times.size(),
+                    quiet ? Progress::Mode::Never : progressFlag ? Progress::Mode::Always : Progress::Mode::Auto);
   for (size_t i = 0; i < times.size(); ++i) {
     std::ostringstream file;
     file << name << "_" << std::setw(4) << std::setfill('0') << i << ".vtp";
@@ -221,7 +228,9 @@ int decodeCommand(const std::vector<std::string>& args) {
     }
     collection << "    <DataSet timestep=\"" << times[i] << "\" group=\"\" part=\"0\" file=\"" << file.str()
                << "\"/>\n";
+    progress.update(i + 1);
   }
+  progress.finish();
   collection << "  </Collection>\n</VTKFile>\n";
 
   {

@@ -1,6 +1,7 @@
 // awc encode: a .pvd series (or one .vtp) -> one .awc file, through
 // vtkAWCWriter with the same options ParaView's writer proxy has.
 #include "Cli.h"
+#include "Progress.h"
 
 #include "vtkAWCWriter.h"
 
@@ -8,6 +9,10 @@
 #include "awc/FieldCoding.h"
 
 #include "vtkAlgorithm.h"
+#include "vtkCallbackCommand.h"
+#include "vtkCommand.h"
+#include "vtkInformation.h"
+#include "vtkStreamingDemandDrivenPipeline.h"
 #include "vtkDataArraySelection.h"
 #include "vtkNew.h"
 #include "vtkPVDReader.h"
@@ -17,6 +22,7 @@
 #include "vtkXMLPolyDataReader.h"
 
 #include <cerrno>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -110,7 +116,9 @@ const char* const kEncodeHelp =
   "  --point-arrays A,B,... write only these point arrays ('' for none)\n"
   "  --cell-arrays A,B,...  write only these cell arrays ('' for none)\n"
   "\n"
-  "  -q, --quiet            no summary line\n"
+  "  --progress             report frames done on stderr (default: where stderr\n"
+  "                         is a terminal)\n"
+  "  -q, --quiet            no summary line, no progress\n"
   "  -h, --help             this text\n";
 
 namespace {
@@ -130,7 +138,7 @@ void enableList(vtkDataArraySelection* selection, const std::string& list) {
 int encodeCommand(const std::vector<std::string>& args) {
   std::vector<std::string> positional;
   vtkNew<vtkAWCWriter> writer;
-  bool quiet = false, rateGiven = false, chooseArrays = false;
+  bool quiet = false, rateGiven = false, chooseArrays = false, progressFlag = false;
   std::string pointArrays, cellArrays, arrayCodings;
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
@@ -230,6 +238,8 @@ int encodeCommand(const std::vector<std::string>& args) {
       chooseArrays = true;
     } else if (a == "-q" || a == "--quiet") {
       quiet = true;
+    } else if (a == "--progress") {
+      progressFlag = true;
     } else if (!a.empty() && a[0] == '-') {
       return usageError("encode", "unknown option " + a);
     } else {
@@ -273,7 +283,25 @@ int encodeCommand(const std::vector<std::string>& args) {
   }
   writer->SetInputConnection(reader->GetOutputPort());
   writer->SetFileName(out.c_str());
-  if (!writer->Write() || vtkErrorCount() > 0) {
+  // The writer reports (step + 1) / steps after each step it codes.
+  reader->UpdateInformation();
+  vtkInformation* outInfo = reader->GetOutputInformation(0);
+  const size_t steps = outInfo->Has(vtkStreamingDemandDrivenPipeline::TIME_STEPS())
+    ? size_t(outInfo->Length(vtkStreamingDemandDrivenPipeline::TIME_STEPS()))
+    : 1;
+  Progress progress("awc encode", steps,
+                    quiet ? Progress::Mode::Never : progressFlag ? Progress::Mode::Always : Progress::Mode::Auto);
+  vtkNew<vtkCallbackCommand> onProgress;
+  onProgress->SetClientData(&progress);
+  onProgress->SetCallback([](vtkObject* caller, unsigned long, void* client, void*) {
+    auto* algorithm = static_cast<vtkAlgorithm*>(caller);
+    auto* p = static_cast<Progress*>(client);
+    p->update(size_t(std::llround(algorithm->GetProgress() * double(p->total()))));
+  });
+  writer->AddObserver(vtkCommand::ProgressEvent, onProgress);
+  const bool written = writer->Write() && vtkErrorCount() == 0;
+  progress.finish();
+  if (!written) {
     return kFailed;
   }
   if (!quiet) {
