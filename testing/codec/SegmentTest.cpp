@@ -24,6 +24,7 @@ using awc::EncoderOptions;
 using awc::ValueType;
 using awc_test::ChangingSequence;
 using awc_test::TempDir;
+using awc_test::errorOf;
 using awc_test::makeArray;
 
 namespace {
@@ -61,16 +62,6 @@ awc::EncoderStats encode(const ChangingSequence& s, const std::string& path, con
     e.addFrame(s.times[f], s.frames[f].data(), withArrays ? arrays[f] : std::vector<DataArray>{});
   }
   return e.finish();
-}
-
-template <class F>
-std::string errorOf(F fn) {
-  try {
-    fn();
-  } catch (const awc::Error& e) {
-    return e.what();
-  }
-  return "";
 }
 
 EncoderOptions pFrames(double bpv) {

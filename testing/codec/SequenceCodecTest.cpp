@@ -19,6 +19,7 @@ using awc::Encoder;
 using awc::EncoderOptions;
 using awc_test::Sequence;
 using awc_test::TempDir;
+using awc_test::errorOf;
 
 namespace {
 
@@ -51,16 +52,6 @@ double sequenceRmse(Decoder& d, const Sequence& s, const Budget& b) {
     se += e.rmse * e.rmse;
   }
   return std::sqrt(se / double(d.numFrames())) / d.diagonal();
-}
-
-template <class F>
-std::string errorOf(F fn) {
-  try {
-    fn();
-  } catch (const awc::Error& e) {
-    return e.what();
-  }
-  return "";
 }
 
 } // namespace

@@ -4,6 +4,8 @@
 
 #include "MeshFixtures.h"
 
+#include "awc/Error.h"
+
 #include <cmath>
 #include <string>
 #include <vector>
@@ -135,6 +137,17 @@ inline ChangingSequence tearingCloth(int nx = 16, int ny = 14, int stage = 4) {
     s.times.push_back(0.1 * f);
   }
   return s;
+}
+
+// The message of the awc::Error fn throws, or "" when it throws none.
+template <class F>
+std::string errorOf(F fn) {
+  try {
+    fn();
+  } catch (const awc::Error& e) {
+    return e.what();
+  }
+  return "";
 }
 
 // A temporary directory removed with the object.

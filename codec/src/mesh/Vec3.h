@@ -22,6 +22,11 @@ inline Vec3 cross(const Vec3& a, const Vec3& b) {
 inline double norm2(const Vec3& a) { return dot(a, a); }
 inline double norm(const Vec3& a) { return std::sqrt(norm2(a)); }
 inline Vec3 load3(const double* p, int64_t i) { return {p[3 * i], p[3 * i + 1], p[3 * i + 2]}; }
+// Area of triangle (a, b, c) of a flat xyz array.
+inline double triangleArea(const double* p, int64_t a, int64_t b, int64_t c) {
+  const Vec3 pa = load3(p, a);
+  return 0.5 * norm(cross(load3(p, b) - pa, load3(p, c) - pa));
+}
 inline void store3(double* p, int64_t i, const Vec3& v) {
   p[3 * i] = v.x, p[3 * i + 1] = v.y, p[3 * i + 2] = v.z;
 }

@@ -1,5 +1,6 @@
 #include "sequence/EncoderChecks.h"
 
+#include "mesh/Vec3.h"
 #include "sequence/FieldCoder.h"
 #include "awc/Error.h"
 #include "awc/FieldCoding.h"
@@ -21,14 +22,7 @@ void refuseDegenerateFirstFrame(const TriangleMesh& mesh, const double* X, doubl
                 advice);
   double area = 0;
   const auto& t = mesh.triangles();
-  for (size_t k = 0; k < t.size(); k += 3) {
-    const double* a = X + 3 * t[k];
-    const double* b = X + 3 * t[k + 1];
-    const double* c = X + 3 * t[k + 2];
-    const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-    const double n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
-    area += 0.5 * std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-  }
+  for (size_t k = 0; k < t.size(); k += 3) area += triangleArea(X, t[k], t[k + 1], t[k + 2]);
   if (!(area > 1e-12 * diagonal * diagonal))
     throw Error(where + ": its " + std::to_string(mesh.numTriangles()) +
                 " triangles have no area (the points lie on a line or coincide)" + advice);

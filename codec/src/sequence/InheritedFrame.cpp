@@ -1,9 +1,10 @@
 #include "sequence/InheritedFrame.h"
 
 #include "container/StaticPart.h"
+#include "mesh/Vec3.h"
+#include "awc/Error.h"
 
 #include <Eigen/Dense>
-#include "awc/Error.h"
 
 #include <algorithm>
 #include <cmath>
@@ -12,10 +13,7 @@
 namespace awc {
 namespace {
 
-double distance(const double* a, const double* b) {
-  const double d[3] = {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
-  return std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-}
+double edgeLength(const double* p, int64_t a, int64_t b) { return norm(load3(p, a) - load3(p, b)); }
 
 // The unique edges of the triangles, as vertex pairs (a < b).
 std::vector<std::pair<int64_t, int64_t>> edgesOf(const std::vector<int32_t>& tris) {
@@ -119,25 +117,14 @@ bool inheritParametricFrame(const std::vector<double>& previous, const Parametri
     return false;
   }
   if (inherited.numTriangles() != actual.numTriangles()) return false;
-  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-  for (int64_t v = 0; v < numPoints; ++v)
-    for (int k = 0; k < 3; ++k)
-      lo[k] = std::min(lo[k], out.positions[size_t(3 * v + k)]), hi[k] = std::max(hi[k], out.positions[size_t(3 * v + k)]);
-  const double diagonal = std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
-                                    (hi[2] - lo[2]) * (hi[2] - lo[2]));
+  const double diagonal = inherited.boundingBoxDiagonal();
   const std::vector<int32_t>& t = inherited.triangles();
   const double* P = out.positions.data();
-  for (size_t k = 0; k < t.size(); k += 3) {
-    const double* a = P + 3 * t[k];
-    const double* b = P + 3 * t[k + 1];
-    const double* c = P + 3 * t[k + 2];
-    const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-    const double n[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
-    if (!(std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]) > 1e-10 * diagonal * diagonal)) return false;
-  }
+  for (size_t k = 0; k < t.size(); k += 3)
+    if (!(2 * triangleArea(P, t[k], t[k + 1], t[k + 2]) > 1e-10 * diagonal * diagonal)) return false;
   size_t similar = 0;
   for (const auto& [a, b] : edges) {
-    const double p = distance(P + 3 * a, P + 3 * b), x = distance(first + 3 * a, first + 3 * b);
+    const double p = edgeLength(P, a, b), x = edgeLength(first, a, b);
     similar += p <= 4 * x && x <= 4 * p;
   }
   return double(similar) >= 0.95 * double(edges.size());
