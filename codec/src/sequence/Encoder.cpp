@@ -140,7 +140,7 @@ std::vector<uint8_t> Encoder::Impl::buildSegment(const double* firstFrame, int64
   StaticPart sp;
   InheritedFrame inherited;
   const bool inherits = inherit && !segments.empty() &&
-                        inheritParametricFrame(model.mesh.positions(), quantizer, firstFrame, numPoints, cells, inherited);
+                        inheritParametricFrame(model.mesh.positions(), quantizer, mesh, inherited);
   std::vector<int64_t> q;
   if (inherits) {
     // The previous frame's dequantized positions, exactly, and the new

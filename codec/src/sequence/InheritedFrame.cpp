@@ -2,7 +2,6 @@
 
 #include "container/StaticPart.h"
 #include "mesh/Vec3.h"
-#include "awc/Error.h"
 
 #include <Eigen/Dense>
 
@@ -77,17 +76,13 @@ bool mapPoint(const double* X, const double* P, const std::vector<int64_t>& ids,
 } // namespace
 
 bool inheritParametricFrame(const std::vector<double>& previous, const ParametricQuantizer& quantizer,
-                            const double* first, int64_t numPoints, const PolygonCells& cells, InheritedFrame& out) {
+                            const TriangleMesh& actual, InheritedFrame& out) {
+  const int64_t numPoints = actual.numVertices();
+  const double* first = actual.positions().data();
   const int64_t previousPoints = int64_t(previous.size() / 3);
   const int64_t kept = std::min(numPoints, previousPoints);
   // Mostly new vertices: not a continuation.
   if (numPoints < 3 || kept < 3 || numPoints - kept > kept / 2) return false;
-  TriangleMesh actual;
-  try {
-    actual = TriangleMesh::fromPolygons(first, numPoints, cells);
-  } catch (const Error&) {
-    return false;
-  }
   const std::vector<std::pair<int64_t, int64_t>> edges = edgesOf(actual.triangles());
   if (edges.empty()) return false;
 
@@ -107,18 +102,14 @@ bool inheritParametricFrame(const std::vector<double>& previous, const Parametri
     out.positions.insert(out.positions.end(), q.begin(), q.end());
   }
 
-  // A sound parametric frame for the new cells: the triangulation holds on
-  // it, no triangle is degenerate, and it is the same surface (edge lengths
-  // within a factor 4 of the first frame's, nearly everywhere).
-  TriangleMesh inherited;
-  try {
-    inherited = TriangleMesh::fromPolygons(out.positions.data(), numPoints, cells);
-  } catch (const Error&) {
-    return false;
-  }
-  if (inherited.numTriangles() != actual.numTriangles()) return false;
+  // A sound parametric frame for the triangulation the segment is coded on
+  // (the first frame's, whose quad diagonals are stored): no triangle is
+  // degenerate on it, and it is the same surface (edge lengths within a
+  // factor 4 of the first frame's, nearly everywhere).
+  TriangleMesh inherited = actual;
+  inherited.setPositions(out.positions.data());
   const double diagonal = inherited.boundingBoxDiagonal();
-  const std::vector<int32_t>& t = inherited.triangles();
+  const std::vector<int32_t>& t = actual.triangles();
   const double* P = out.positions.data();
   for (size_t k = 0; k < t.size(); k += 3)
     if (!(2 * triangleArea(P, t[k], t[k + 1], t[k + 2]) > 1e-10 * diagonal * diagonal)) return false;

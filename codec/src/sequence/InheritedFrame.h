@@ -31,9 +31,10 @@ struct InheritedFrame {
 };
 
 // previous: the previous segment's parametric frame (3 * V_prev doubles),
-// quantizer: its quantizer; first: the new segment's first frame
-// (3 * numPoints).  False where the new mesh does not continue the old one.
+// quantizer: its quantizer; first: the new segment's mesh on its first
+// frame, triangulated as it will be coded.  False where the new mesh does
+// not continue the old one.
 bool inheritParametricFrame(const std::vector<double>& previous, const ParametricQuantizer& quantizer,
-                            const double* first, int64_t numPoints, const PolygonCells& cells, InheritedFrame& out);
+                            const TriangleMesh& first, InheritedFrame& out);
 
 } // namespace awc
