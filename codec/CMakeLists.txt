@@ -4,6 +4,7 @@
 #   transform/  predictor stencils, local frames, the wavelet transform, fields
 #   entropy/    range coder, bit planes, cells, integers, zstd
 #   sequence/   rate control, reference chain, encoder and decoder
+#   parallel/   the decoder's threads (no spinning, caller takes part)
 #   container/  sections, CRCs, the static part, the frame index
 add_library(awc
   src/mesh/TriangleMesh.cpp
@@ -34,6 +35,7 @@ add_library(awc
   src/sequence/Encoder.cpp
   src/sequence/DecoderSegment.cpp
   src/sequence/Decoder.cpp
+  src/parallel/WorkPool.cpp
   src/container/Error.cpp
   src/container/Crc32.cpp
   src/container/StaticPart.cpp

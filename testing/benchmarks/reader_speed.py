@@ -1,5 +1,5 @@
 # pvbatch testing/benchmarks/reader_speed.py <AWC plugin path> [shared data dir] [--repeat N]
-#         [--pvd NAME=PATH ...] [--json OUT]
+#         [--pvd NAME=PATH ...] [--json OUT] [--busy]
 #
 # Reader speed: the time ParaView (pvbatch) takes to produce one time step
 # from the .awc file versus from the zlib-compressed .vtp it replaces, on
@@ -11,7 +11,13 @@
 # (above 1: the .awc step is faster).  Prints a Markdown table; --json also
 # writes the rows.  --pvd (repeatable) measures the given series instead of
 # the shared ones (peers_benchmark.py passes the simulated scenes).
+# --busy times everything beside a busy core: a shell loop spinning on one
+# CPU for the whole run, as the GUI's render thread, another MPI rank or
+# another job would (the decoder's threads must not wait for a thread the
+# system has descheduled).
+import atexit
 import json
+import subprocess
 import os
 import random
 import statistics
@@ -58,6 +64,9 @@ def per_step(proxy, times):
 
 rows = []
 tmp = tempfile.mkdtemp(prefix="awc_speed_")
+busy = subprocess.Popen(["/bin/sh", "-c", "while :; do :; done"]) if "--busy" in sys.argv else None
+if busy:
+    atexit.register(busy.kill)  # never left spinning, whatever happens below
 for stem, pvd in SEQUENCES:
     if not os.path.isfile(pvd):
         print("skipping %s: %s not found" % (stem, pvd))
@@ -81,6 +90,10 @@ for stem, pvd in SEQUENCES:
         os.remove(path)
     Delete(vtp)
 
+if busy:
+    busy.kill()
+    busy.wait()
+    print("\nbeside a busy core (one CPU spinning in another process)")
 print("\n| sequence | .awc | size .awc / .vtp | step in order: .awc / .vtp | speed-up | random step: .awc / .vtp | speed-up |")
 print("|---|---|---|---|---|---|---|")
 for stem, label, awc_bytes, vtp_bytes, seq, vtp_seq, rand, vtp_rand in rows:
@@ -89,6 +102,6 @@ for stem, label, awc_bytes, vtp_bytes, seq, vtp_seq, rand, vtp_rand in rows:
              1e3 * rand, 1e3 * vtp_rand, vtp_rand / rand))
 if json_out:
     with open(json_out, "w") as f:
-        json.dump([{"sequence": r[0], "config": r[1], "awc_bytes": r[2], "vtp_bytes": r[3],
+        json.dump([{"sequence": r[0], "config": r[1], "busy_core": bool(busy), "awc_bytes": r[2], "vtp_bytes": r[3],
                     "awc_step_ms": 1e3 * r[4], "vtp_step_ms": 1e3 * r[5],
                     "awc_random_ms": 1e3 * r[6], "vtp_random_ms": 1e3 * r[7]} for r in rows], f, indent=1)

@@ -12,6 +12,7 @@ add_executable(awc_codec_tests
   BadFileTest.cpp
   ForgedFileTest.cpp
   FileHandlingTest.cpp
+  WorkPoolTest.cpp
   ${PROJECT_SOURCE_DIR}/testing/golden/GoldenFileTest.cpp
 )
 target_link_libraries(awc_codec_tests PRIVATE AWC::awc awc_internal GTest::gtest GTest::gtest_main)

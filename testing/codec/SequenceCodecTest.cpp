@@ -102,6 +102,34 @@ TEST(SequenceCodec, EveryRateControlModeMeetsItsTarget) {
     }
 }
 
+TEST(SequenceCodec, AnErrorTargetStoresCloseToTheLeastBytesThatMeetIt) {
+  // The encoder estimates the cut from a few measurements instead of a
+  // bisection: it must still land close to the least bytes.  6 % fewer
+  // bytes than stored must miss the target on nearly every frame (the error
+  // is not strictly monotone in the bytes, so not on every one).
+  const Sequence s = awc_test::wavingCloth();
+  TempDir dir;
+  EncoderOptions o;
+  o.rateMode = awc::RateMode::RelativeRmse;
+  o.targetError = 1e-4;
+  o.frameMode = awc::FrameMode::IOnly;  // every frame on its own: no drift below the stored cut
+  const std::string path = dir.file("least.awc");
+  encode(s, path, o);
+  Decoder d;
+  d.open(path);
+  int missed = 0, frames = 0;
+  for (int64_t i = 0; i < d.numFrames(); ++i) {
+    const double stored = d.storedBitsPerVertex(i);
+    if (stored * s.mesh.numPoints() / 8 < 200) continue;  // a few bytes: 6 % is not one byte
+    const auto fewer = d.frame(i, {Budget::BitsPerVertex, 0.94 * stored});
+    const auto e = awc::frameError(s.frames[size_t(i)].data(), fewer.positions.data(), s.mesh.numPoints());
+    missed += e.rmse / d.diagonal() > o.targetError;
+    ++frames;
+  }
+  ASSERT_GT(frames, 10);
+  EXPECT_GE(missed, frames * 9 / 10) << "only " << missed << " of " << frames << " frames miss the target with 6 % fewer bytes";
+}
+
 TEST(SequenceCodec, FixedRateUsesItsBudgetAndErrorFallsAsTheBudgetGrows) {
   const Sequence s = awc_test::wavingCloth();
   TempDir dir;

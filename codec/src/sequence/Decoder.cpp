@@ -15,13 +15,13 @@
 #include "container/StaticPart.h"
 #include "entropy/BitplaneCoder.h"
 #include "container/ValueChecksum.h"
+#include "parallel/WorkPool.h"
 #include "awc/Error.h"
-
-#include <omp.h>
 
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <mutex>
 #include <string>
 
 namespace awc {
@@ -226,19 +226,20 @@ struct Decoder::Impl {
       const int64_t n = std::min(i - j0, kChainBatch);
       for (int64_t t = 0; t < n; ++t) readGeometry(j0 + t, batchPayload[size_t(t)]);
       std::vector<std::string> errors(static_cast<size_t>(n));
-#pragma omp parallel for schedule(static, 1) if (n > 1)
-      for (int64_t t = 0; t < n; ++t) {
-        const int64_t j = j0 + t;
-        try {
-          batchValues[size_t(t)].resize(g.model.numCoefficients());
-          const size_t cut = chainCutFor(j, b);
-          BitplaneDecoder::decode(batchPayload[size_t(t)].data(), cut, record(j).maxAbs, g.model.layout,
-                                  batchValues[size_t(t)].data());
-          checkCoefficients(j, cut, batchValues[size_t(t)].data());
-        } catch (const std::exception& e) {
-          errors[size_t(t)] = e.what();
+      WorkPool::shared().parallelFor(n, 1, [&](int64_t t0, int64_t t1) {
+        for (int64_t t = t0; t < t1; ++t) {
+          const int64_t j = j0 + t;
+          try {
+            batchValues[size_t(t)].resize(g.model.numCoefficients());
+            const size_t cut = chainCutFor(j, b);
+            BitplaneDecoder::decode(batchPayload[size_t(t)].data(), cut, record(j).maxAbs, g.model.layout,
+                                    batchValues[size_t(t)].data());
+            checkCoefficients(j, cut, batchValues[size_t(t)].data());
+          } catch (const std::exception& e) {
+            errors[size_t(t)] = e.what();
+          }
         }
-      }
+      });
       for (int64_t t = 0; t < n; ++t) {
         const int64_t j = j0 + t;
         if (!errors[size_t(t)].empty()) throw Error(errors[size_t(t)]);
@@ -407,25 +408,24 @@ void Decoder::arrays(int64_t i, DecodedFrame& out) {
       work += size_t(f.association == Association::Point ? numPoints(i) : numCells(i)) * size_t(f.components);
     }
   std::vector<std::string> errors(chosen.size());
-#pragma omp parallel for schedule(dynamic, 1) if (chosen.size() > 1 && work >= 65536)
-  for (size_t j = 0; j < chosen.size(); ++j) {
+  std::mutex fileMu;  // one reader of the file at a time
+  auto decodeOne = [&](size_t j) {
     try {
       s.decodeField(chosen[j], i, [&](auto readPart) {
-        std::string failed;  // an exception must not leave the critical section
-#pragma omp critical(awc_decoder_file)
-        {
-          try {
-            readPart();
-          } catch (const std::exception& e) {
-            failed = e.what();
-          }
-        }
-        if (!failed.empty()) throw Error(failed);
+        std::lock_guard<std::mutex> g(fileMu);
+        readPart();
       });
     } catch (const std::exception& e) {
       errors[j] = e.what();
     }
-  }
+  };
+  // A thread costs more than small arrays do.
+  if (chosen.size() > 1 && work >= 65536)
+    WorkPool::shared().parallelFor(int64_t(chosen.size()), 1, [&](int64_t a, int64_t b) {
+      for (int64_t j = a; j < b; ++j) decodeOne(size_t(j));
+    });
+  else
+    for (size_t j = 0; j < chosen.size(); ++j) decodeOne(j);
   for (const std::string& e : errors)
     if (!e.empty()) throw Error(e);
   out.arrays.resize(chosen.size());
@@ -476,31 +476,27 @@ void Decoder::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
   // another segment needs that segment's model: it is not prefetched.
   SequenceModel& m = g.model;
   out.positions.resize(3 * size_t(V));
-  const bool speculate = i + 1 < numFrames() && s.sameSegment(i, i + 1) && omp_get_max_threads() > 1;
-  // num_threads(1) rather than if(): libomp (clang) keeps a 2-thread request
-  // from an if(false) region and the next parallel region then spins a
-  // second thread even under OMP_NUM_THREADS=1.
-#pragma omp parallel sections num_threads(speculate ? 2 : 1)
-  {
-#pragma omp section
-    {
-      g.chain.reconstruct(m, g.values.data(), g.base.data(), g.det.data());
-      m.transform.synthesize(g.base.data(), g.det.data(), out.positions.data());
-    }
-#pragma omp section
-    {
-      if (speculate) {
-        try {
-          s.decodeStreamInto(i + 1, s.cutFor(i + 1, budget), s.chainCutFor(i + 1, budget), s.next.payload,
-                             s.next.values, s.next.chainValues);
-          s.next.frame = i + 1;
-          s.next.budget = budget;
-        } catch (...) {
-          s.next.frame = -1;
-        }
-      }
-    }
-  }
+  // The next frame's stream on a worker, if one is free (WorkPool.h): its
+  // result is used only if it ran, and a worker that was not scheduled in
+  // time is not waited for.
+  WorkPool& pool = WorkPool::shared();
+  WorkPool::Speculation ahead;
+  if (i + 1 < numFrames() && s.sameSegment(i, i + 1) && pool.threads() > 1)
+    pool.speculate(
+        [&s, i, budget] {
+          try {
+            s.decodeStreamInto(i + 1, s.cutFor(i + 1, budget), s.chainCutFor(i + 1, budget), s.next.payload,
+                               s.next.values, s.next.chainValues);
+            s.next.frame = i + 1;
+            s.next.budget = budget;
+          } catch (...) {
+            s.next.frame = -1;
+          }
+        },
+        ahead);
+  g.chain.reconstruct(m, g.values.data(), g.base.data(), g.det.data());
+  m.transform.synthesize(g.base.data(), g.det.data(), out.positions.data());
+  ahead.finish();
   // Valid files cannot produce this; a corrupted one whose checksums were
   // forged could (huge scales overflow).  Never hand NaN to a viewer.
   for (double x : out.positions)

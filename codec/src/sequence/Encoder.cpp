@@ -69,6 +69,7 @@ struct Encoder::Impl {
   std::vector<FieldEncoder> fieldEncoders;
   std::vector<const DataArray*> frameArrays;
   ParametricQuantizer quantizer;  // the current segment's parametric quantizer
+  size_t lastTargetBytes[2] = {0, 0};  // under a target: the last I- and P-frame's stored size
   PolygonCells cells;             // the current segment's cells
 
   const SegmentRecord& segment() const { return segments.back(); }
@@ -84,14 +85,12 @@ struct Encoder::Impl {
     model.transform.synthesize(recBase.data(), recDet.data(), positions.data());
     return positions;
   }
-  bool meets(const FrameError& e, double spread) const {
-    return meetsTarget(options.rateMode, options.targetError, e.rmse, e.maxError, spread, diagonal());
-  }
   std::vector<uint8_t> buildSegment(const double* firstFrame, int64_t numPoints, const PolygonCells& cells,
                                     const std::string& where, bool inherit);
   void checkFrame(size_t index, double time, const double* X, const std::vector<DataArray>& arrays,
                   const std::string& where);
-  std::vector<uint8_t> chooseStream(const double* X, FrameRecord& rec, const std::string& where);
+  std::vector<uint8_t> encodeToTarget(const double* X, FrameRecord& rec, std::vector<double>& refValues,
+                                      const std::string& where);
   void measureCuts(const double* X, const std::vector<uint8_t>& stream, FrameRecord& rec,
                    std::vector<double>& refValues);
   void recordStats(const FrameRecord& rec);
@@ -172,6 +171,7 @@ std::vector<uint8_t> Encoder::Impl::buildSegment(const double* firstFrame, int64
   V = numPoints;
   numCells = cells.numCells();
   segmentFirst = seg.firstFrame;
+  lastTargetBytes[0] = lastTargetBytes[1] = 0;
   const size_t nb = model.numBase3(), nd = model.numDetail3(), n = model.numCoefficients();
   chain.init(model);
   base.assign(nb, 0), det.assign(nd, 0);
@@ -275,8 +275,9 @@ void Encoder::startSegment(const double* firstFrame, int64_t numPoints, const Po
   s.segments.back().staticOffset = s.writer->writeSection("STAT", stat);
 }
 
-// addFrame's passes, in order: checkFrame, (analysis), chooseStream,
-// measureCuts, recordStats, (reference), encodeFields.
+// addFrame's passes, in order: checkFrame, (analysis), the stream at a
+// fixed rate and measureCuts, or encodeToTarget; recordStats, (reference),
+// encodeFields.
 
 void Encoder::Impl::checkFrame(size_t index, double time, const double* X, const std::vector<DataArray>& arrays,
                                const std::string& where) {
@@ -313,32 +314,138 @@ void Encoder::Impl::checkFrame(size_t index, double time, const double* X, const
                     (index == 0 ? "" : " of a segment"));
 }
 
-// The frame's coefficients (coef) coded and cut to the rate: at a fixed
-// rate the coder stops at the budget; under a target, the least bytes that
-// meet it, by bisection over cuts of the whole stream.
-std::vector<uint8_t> Encoder::Impl::chooseStream(const double* X, FrameRecord& rec, const std::string& where) {
+// Under an error target: the frame's coefficients coded, and cut to the
+// least bytes that meet the target, from a few decoding passes (a
+// bisection of whole decodes ran at 15 frames/s on the 16k-vertex cloth;
+// what costs is each measurement: synthesis and error, ~1 ms there).
+//   The stream is coded up to 2.5x the last frame of its type (I or P):
+//   the size the target needs moves slowly from frame to frame.
+//   Pass 1 measures the 8 largest cuts sqrt(2) apart; they become the
+//   truncation table below the chosen size.  If even the smallest meets
+//   the target, it runs again below it; if the largest fails on a capped
+//   stream, the stream is coded whole and it runs again.
+//   Between the two cuts that bracket the target the error is close to a
+//   power of the size: interpolating log(error) over log(bytes) estimates
+//   the cut, refined below by regula falsi.
+// The chosen size is always one whose measured error meets the target (at
+// worst the bracket's upper cut), so the promise holds exactly as before.
+// Fills rec's sizes and table and refValues, as measureCuts does.
+std::vector<uint8_t> Encoder::Impl::encodeToTarget(const double* X, FrameRecord& rec, std::vector<double>& refValues,
+                                                   const std::string& where) {
+  constexpr int kPassCuts = 8;
   const EncoderOptions& o = options;
-  const bool fixed = o.rateMode == RateMode::FixedBitsPerVertex;
-  std::vector<uint8_t> stream =
-      BitplaneEncoder::encode(coef.data(), model.layout, rec.maxAbs, fixed ? bytesFor(o.bitsPerVertex) : SIZE_MAX);
-  if (fixed) return stream;
-  auto errorAt = [&](size_t cut) {
-    BitplaneDecoder::decode(stream.data(), cut, rec.maxAbs, model.layout, values.data());
-    return frameError(X, reconstruct(values.data()).data(), V);
+  const size_t n = model.numCoefficients();
+  size_t& last = lastTargetBytes[rec.type == FrameType::I ? 0 : 1];
+  size_t cap = last > 0 && last < SIZE_MAX / 4 ? size_t(2.5 * double(last)) + 64 : SIZE_MAX;
+  std::vector<uint8_t> stream = BitplaneEncoder::encode(coef.data(), model.layout, rec.maxAbs, cap);
+  auto ratioOf = [&](const FrameError& e) {
+    return targetRatio(o.rateMode, o.targetError, e.rmse, e.maxError, rec.spread, diagonal());
   };
-  // The full stream must meet the target; bisection keeps `hi` a verified
-  // cut, so the result always meets it.
-  size_t hi = stream.size(), lo = 0;
-  if (!meets(errorAt(hi), rec.spread))
+  std::vector<size_t> cuts;
+  std::vector<TruncationPoint> measured;
+  std::vector<double> ratio;
+  size_t top = stream.size();  // the largest cut of this pass
+  for (;;) {
+    std::vector<size_t> pass;
+    for (int k = 0; k < kPassCuts; ++k) {
+      const size_t c = size_t(std::llround(double(top) * std::pow(0.5, 0.5 * k)));
+      if (k > 0 && (c < 8 || c >= pass.back())) break;
+      pass.push_back(c);
+    }
+    std::reverse(pass.begin(), pass.end());
+    std::vector<TruncationPoint> pm(pass.size());
+    std::vector<double> pr(pass.size());
+    BitplaneDecoder::decode(stream.data(), top, rec.maxAbs, model.layout, values.data(), pass,
+                            [&](size_t k, const double* v) {
+                              const FrameError e = frameError(X, reconstruct(v).data(), V);
+                              pm[k] = {uint32_t(pass[k]), float(e.rmse), float(e.maxError)};
+                              pr[k] = ratioOf(e);
+                            });
+    if (!(pr.back() <= 1) && stream.size() >= cap) {  // the cap was too low: code it whole
+      stream = BitplaneEncoder::encode(coef.data(), model.layout, rec.maxAbs, SIZE_MAX);
+      cap = SIZE_MAX;
+      top = stream.size();
+      continue;
+    }
+    // Below what this pass measured, keeping what it found above.
+    pass.insert(pass.end(), cuts.begin(), cuts.end());
+    pm.insert(pm.end(), measured.begin(), measured.end());
+    pr.insert(pr.end(), ratio.begin(), ratio.end());
+    cuts.swap(pass), measured.swap(pm), ratio.swap(pr);
+    if (ratio.front() <= 1 && cuts.front() >= 16 && cuts.size() < 64) {
+      top = cuts.front() - 1;
+      continue;
+    }
+    break;
+  }
+  if (!(ratio.back() <= 1))
     throw Error(where + ": the target error " + formatNumber(o.targetError) +
                 " is below what 31-bit coefficients can reach");
-  while (hi - lo > 1) {
-    const size_t mid = lo + (hi - lo) / 2;
-    if (meets(errorAt(mid), rec.spread)) hi = mid;
-    else lo = mid;
+  // hi: the smallest measured cut from which every larger one meets it.
+  size_t hi = cuts.size() - 1;
+  while (hi > 0 && ratio[hi - 1] <= 1) --hi;
+  const size_t up = cuts[hi];
+  // Regula falsi in log-log, aiming 1 % above the first estimate (the curve
+  // is convex there, so an estimate tends to fall short) and 1 % more after
+  // each miss: at most four measurements, each a decode to the candidate.
+  // On the 16k-vertex cloth it measures 1.8 per frame, and the files come
+  // out 1.5 % larger than a bisection's (docs/BENCHMARKS.md).
+  size_t chosen = up;
+  TruncationPoint chosenPoint = measured[hi];
+  std::vector<double> chosenValues;
+  auto measureAt = [&](size_t c, TruncationPoint& t) {
+    BitplaneDecoder::decode(stream.data(), c, rec.maxAbs, model.layout, values.data());
+    const FrameError e = frameError(X, reconstruct(values.data()).data(), V);
+    t = {uint32_t(c), float(e.rmse), float(e.maxError)};
+    return ratioOf(e);
+  };
+  if (hi > 0) {
+    double lo = double(cuts[hi - 1]), rl = ratio[hi - 1], ub = double(up), ru = ratio[hi];
+    for (int step = 0; step < 4; ++step) {
+      double estimate = std::sqrt(lo * ub);
+      if (ru > 0 && std::isfinite(rl) && rl > ru)
+        estimate = std::exp(std::log(lo) + std::log(rl) * (std::log(ub) - std::log(lo)) / (std::log(rl) - std::log(ru)));
+      const size_t c = size_t(std::llround((1.01 + 0.01 * step) * estimate));
+      if (double(c) <= lo || double(c) >= ub) break;
+      TruncationPoint t;
+      const double r = measureAt(c, t);
+      if (r <= 1) {
+        chosen = c, chosenPoint = t, chosenValues = values;
+        break;
+      }
+      lo = double(c), rl = r;
+    }
   }
-  if (meets(errorAt(lo), rec.spread)) hi = lo;
-  stream.resize(hi);
+  if (chosen == up) {  // the bracket's upper cut: its values
+    chosenValues.resize(n);
+    BitplaneDecoder::decode(stream.data(), up, rec.maxAbs, model.layout, chosenValues.data());
+  }
+  // The reference budget's cut, where it lies below.
+  const size_t refBudget = o.referenceBitsPerVertex > 0 ? bytesFor(o.referenceBitsPerVertex) : SIZE_MAX;
+  TruncationPoint refPoint;
+  std::vector<double> refSnapshot;
+  if (refBudget < chosen) {
+    measureAt(refBudget, refPoint);
+    refSnapshot = values;
+  }
+  stream.resize(chosen);
+  last = chosen;
+  const size_t refCut = std::min(chosen, refBudget);
+  refValues = refCut == chosen ? chosenValues : refSnapshot;
+  rec.geometryBytes = uint32_t(chosen);
+  rec.referenceBytes = uint32_t(refCut);
+  // The table: pass 1's cuts below the chosen size (the largest ones), the
+  // reference cut, the stored size.
+  for (size_t k = 0; k < hi; ++k)
+    if (cuts[k] < chosen && hi - k < size_t(o.truncationPoints)) rec.table.push_back(measured[k]);
+  if (refCut < chosen) rec.table.push_back(refPoint);
+  rec.table.push_back(chosenPoint);
+  std::sort(rec.table.begin(), rec.table.end(),
+            [](const TruncationPoint& a, const TruncationPoint& b) { return a.bytes < b.bytes; });
+  rec.table.erase(std::unique(rec.table.begin(), rec.table.end(),
+                              [](const TruncationPoint& a, const TruncationPoint& b) { return a.bytes == b.bytes; }),
+                  rec.table.end());
+  rec.coefficientChecksum = valueChecksum(chosenValues.data(), n);
   return stream;
 }
 
@@ -420,9 +527,14 @@ void Encoder::addFrame(double time, const double* X, const std::vector<DataArray
   rec.type = intra ? FrameType::I : FrameType::P;
   rec.reference = intra ? -1 : int64_t(index) - 1;
   rec.spread = float(frameSpread(X, s.V));
-  std::vector<uint8_t> stream = s.chooseStream(X, rec, where);
   std::vector<double> refValues;
-  s.measureCuts(X, stream, rec, refValues);
+  std::vector<uint8_t> stream;
+  if (s.options.rateMode == RateMode::FixedBitsPerVertex) {
+    stream = BitplaneEncoder::encode(s.coef.data(), m.layout, rec.maxAbs, s.bytesFor(s.options.bitsPerVertex));
+    s.measureCuts(X, stream, rec, refValues);
+  } else {
+    stream = s.encodeToTarget(X, rec, refValues, where);
+  }
   s.recordStats(rec);
   // Closed loop: the next P-frame refers to this frame at the reference cut.
   s.chain.advance(m, refValues.data());

@@ -26,4 +26,14 @@ bool meetsTarget(RateMode mode, double target, double rmse, double maxError, dou
   return true;
 }
 
+double targetRatio(RateMode mode, double target, double rmse, double maxError, double spread, double diagonal) {
+  switch (mode) {
+  case RateMode::RelativeRmse: return rmse / (target * diagonal);
+  case RateMode::KGError: return kgPercent(rmse, spread) / target;
+  case RateMode::MaxError: return maxError / (target * diagonal);
+  case RateMode::FixedBitsPerVertex: return 0;
+  }
+  return 0;
+}
+
 } // namespace awc

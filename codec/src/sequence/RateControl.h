@@ -24,4 +24,9 @@ double kgPercent(double rmse, double spread);
 // EncoderOptions::targetError.  FixedBitsPerVertex has no error target.
 bool meetsTarget(RateMode mode, double target, double rmse, double maxError, double spread, double diagonal);
 
+// The measured error over the target, in the mode's own measure (<= 1
+// meets it; infinity for a frame without spread under a KG target that is
+// not exact): what the encoder interpolates between measured cuts.
+double targetRatio(RateMode mode, double target, double rmse, double maxError, double spread, double diagonal);
+
 } // namespace awc

@@ -144,16 +144,18 @@ void FieldTransform::synthesize(const double* c, double* f) const {
   for (int32_t i = 0; i < nb; ++i)
     for (size_t a = 0; a < k; ++a) f[k * size_t(bv[size_t(i)]) + a] = invBaseScale_[size_t(i)] * c[k * size_t(i) + a];
   const double* det = c + k * size_t(nb);
-  // As WaveletTransform::synthesize: small coarse levels on this thread,
-  // then one parallel region with a barrier per level.
-  int32_t l = 0;
-  for (; l < L && lo[size_t(l) + 1] - lo[size_t(l)] < WaveletTransform::kMinParallelLevel; ++l)
-    for (int32_t i = lo[size_t(l)]; i < lo[size_t(l) + 1]; ++i) synthesizeOne(i, det, f);
-  if (l == L) return;
-#pragma omp parallel
-  for (int32_t m = l; m < L; ++m) {
-#pragma omp for schedule(static)
-    for (int32_t i = lo[size_t(m)]; i < lo[size_t(m) + 1]; ++i) synthesizeOne(i, det, f);
+  // As WaveletTransform::synthesize: one parallel loop per level, small
+  // coarse levels on this thread.
+  WorkPool& pool = WorkPool::shared();
+  for (int32_t l = 0; l < L; ++l) {
+    const int32_t b = lo[size_t(l)], e = lo[size_t(l) + 1];
+    if (e - b < WaveletTransform::kMinParallelLevel) {
+      for (int32_t i = b; i < e; ++i) synthesizeOne(i, det, f);
+      continue;
+    }
+    pool.parallelFor(e - b, WaveletTransform::kParallelGrain, [&](int64_t s, int64_t t) {
+      for (int64_t i = b + s; i < b + t; ++i) synthesizeOne(int32_t(i), det, f);
+    });
   }
 }
 

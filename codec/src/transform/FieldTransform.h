@@ -14,6 +14,7 @@
 #include "entropy/BitplaneCoder.h"
 #include "awc/FieldCoding.h"
 #include "transform/WaveletTransform.h"
+#include "parallel/WorkPool.h"
 
 #include <algorithm>
 #include <cstddef>
@@ -133,8 +134,13 @@ void FieldTransform::predictClosedLoop(const double* previous, double* out, Reco
   const int32_t L = w_->numLevels();
   for (int32_t l = 0; l < L; ++l) {
     const int32_t b = lo[size_t(l)], e = lo[size_t(l) + 1];
-#pragma omp parallel for schedule(static) if (e - b >= WaveletTransform::kMinParallelLevel)
-    for (int32_t i = b; i < e; ++i) one(i);
+    if (e - b < WaveletTransform::kMinParallelLevel) {
+      for (int32_t i = b; i < e; ++i) one(i);
+      continue;
+    }
+    WorkPool::shared().parallelFor(e - b, WaveletTransform::kParallelGrain, [&](int64_t s, int64_t t) {
+      for (int64_t i = b + s; i < b + t; ++i) one(int32_t(i));
+    });
   }
 }
 

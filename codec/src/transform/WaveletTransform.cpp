@@ -2,6 +2,8 @@
 // and the per-frame analysis / synthesis over them.
 #include "transform/WaveletTransform.h"
 
+#include "parallel/WorkPool.h"
+
 #include "awc/Error.h"
 #include "mesh/LevelMesh.h"
 #include "transform/LocalFrame.h"
@@ -9,6 +11,7 @@
 #include "mesh/Vec3.h"
 
 #include <algorithm>
+#include <mutex>
 #include <cmath>
 
 namespace awc {
@@ -77,26 +80,30 @@ WaveletTransform WaveletTransform::build(const TriangleMesh& parametric, const P
     const int32_t begin = hierarchy.batchOffsets()[size_t(b)], end = hierarchy.batchOffsets()[size_t(b) + 1];
     auto& out = batches[size_t(b)];
     out.resize(size_t(end - begin));
-    int32_t notManifold = -1;  // exceptions must not leave an OpenMP region
-#pragma omp parallel for schedule(dynamic, 64)
-    for (int32_t i = begin; i < end; ++i) {
-      const Collapse c = hierarchy.collapses()[size_t(i)];
-      Entry& e = out[size_t(i - begin)];
-      e.vertex = c.vertex;
-      if (!level.orderedRing(c.vertex, e.ring, e.boundary)) {
-#pragma omp critical
-        notManifold = c.vertex;
-        continue;
+    // The lowest such vertex, so that the message is the same on any thread count.
+    int32_t notManifold = -1;
+    std::mutex notManifoldMu;
+    WorkPool::shared().parallelFor(end - begin, 64, [&](int64_t s0, int64_t s1) {
+      for (int32_t i = begin + int32_t(s0); i < begin + int32_t(s1); ++i) {
+        const Collapse c = hierarchy.collapses()[size_t(i)];
+        Entry& e = out[size_t(i - begin)];
+        e.vertex = c.vertex;
+        if (!level.orderedRing(c.vertex, e.ring, e.boundary)) {
+          std::lock_guard<std::mutex> g(notManifoldMu);
+          if (notManifold < 0 || c.vertex < notManifold) notManifold = c.vertex;
+          continue;
+        }
+        if (!e.boundary)
+          std::rotate(e.ring.begin(), std::find(e.ring.begin(), e.ring.end(), c.target), e.ring.end());
+        StencilResult s;
+        buildPredictionStencil(level, pos, c.vertex, e.ring, e.boundary, options, s);
+        e.stencil = std::move(s.weights);
+        e.fallback = s.fallback;
+        double a = 0;
+        for (int32_t t : level.trianglesOf(c.vertex)) a += triArea(t);
+        e.scale = scaleOf(c.vertex, a);
       }
-      if (!e.boundary) std::rotate(e.ring.begin(), std::find(e.ring.begin(), e.ring.end(), c.target), e.ring.end());
-      StencilResult s;
-      buildPredictionStencil(level, pos, c.vertex, e.ring, e.boundary, options, s);
-      e.stencil = std::move(s.weights);
-      e.fallback = s.fallback;
-      double a = 0;
-      for (int32_t t : level.trianglesOf(c.vertex)) a += triArea(t);
-      e.scale = scaleOf(c.vertex, a);
-    }
+    });
     if (notManifold >= 0)
       throw Error("transform: vertex " + std::to_string(notManifold) + " is not manifold at its level");
   });
@@ -190,18 +197,20 @@ void WaveletTransform::synthesize(const double* base, const double* details, dou
   const int32_t nb = numBase(), L = numLevels();
   for (int32_t i = 0; i < nb; ++i)
     for (int d = 0; d < 3; ++d) X[3 * size_t(baseVertex_[size_t(i)]) + d] = base[3 * i + d];
-  // Levels grow from coarse to fine.  The small coarse ones run on this
-  // thread (a barrier costs more than they do); from the first level worth
-  // splitting on, one parallel region with a barrier per level, because a
-  // level reads the coarser ones.
-  int32_t l = 0;
-  for (; l < L && levelOffsets_[size_t(l) + 1] - levelOffsets_[size_t(l)] < kMinParallelLevel; ++l)
-    for (int32_t i = levelOffsets_[size_t(l)]; i < levelOffsets_[size_t(l) + 1]; ++i) synthesizeOne(i, details, X);
-  if (l == L) return;
-#pragma omp parallel
-  for (int32_t m = l; m < L; ++m) {
-#pragma omp for schedule(static)
-    for (int32_t i = levelOffsets_[size_t(m)]; i < levelOffsets_[size_t(m) + 1]; ++i) synthesizeOne(i, details, X);
+  // Levels grow from coarse to fine, and a level reads the coarser ones:
+  // one parallel loop per level.  The small coarse levels run on this
+  // thread (handing them out costs more than they do); WorkPool.h says
+  // why this is not an OpenMP region.
+  WorkPool& pool = WorkPool::shared();
+  for (int32_t l = 0; l < L; ++l) {
+    const int32_t b = levelOffsets_[size_t(l)], e = levelOffsets_[size_t(l) + 1];
+    if (e - b < kMinParallelLevel) {
+      for (int32_t i = b; i < e; ++i) synthesizeOne(i, details, X);
+      continue;
+    }
+    pool.parallelFor(e - b, kParallelGrain, [&](int64_t s, int64_t t) {
+      for (int64_t i = b + s; i < b + t; ++i) synthesizeOne(int32_t(i), details, X);
+    });
   }
 }
 

@@ -43,8 +43,10 @@ public:
   // (tangent1, tangent2, normal) in the local frame, times scale.
   void analyze(const double* positions, double* base, double* details) const;
   // Inverse of analyze; vertices of a level in any order, levels of at least
-  // kMinParallelLevel coefficients split across OpenMP threads.
+  // kMinParallelLevel coefficients split across the WorkPool's threads in
+  // chunks of kParallelGrain.
   static constexpr int32_t kMinParallelLevel = 2048;
+  static constexpr int32_t kParallelGrain = 1024;
   void synthesize(const double* base, const double* details, double* positions) const;
   // The same, one vertex at a time in coefficient order; the reference the
   // parallel version is tested against.

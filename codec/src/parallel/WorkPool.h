@@ -1,0 +1,92 @@
+// WorkPool: the threads the decoder's work runs on (stream decoding of
+// chain frames, the next frame's stream beside this frame's synthesis,
+// synthesis levels, arrays).
+//
+// Why not OpenMP here: an OpenMP region ends in a barrier that waits for
+// every thread of the team, and libgomp's idle threads spin.  Beside a
+// busy core (the GUI's render thread, another rank, another job) a team
+// thread is descheduled for a whole time slice and every region waits for
+// it: a 15.8k-vertex step took 8 ms through the reader with two threads,
+// 3 ms with one (docs/BENCHMARKS.md, "Beside a busy core").  Here
+//   - idle workers sleep on a condition variable (no spinning);
+//   - the caller takes chunks of its own work too, and at the end waits
+//     only for chunks a worker has already taken: a worker that was not
+//     scheduled in time takes nothing, and the caller finishes alone;
+//   - a speculative task (the next frame's stream) that no worker started
+//     by the time its result is wanted is dropped, not waited for.
+// The encoder's batch loops (analysis, hierarchy build) keep OpenMP: they
+// run alone, on large independent batches.
+//
+// Thread count (codecThreads()): AWC_NUM_THREADS, else OMP_NUM_THREADS,
+// else the CPUs this process may run on divided by the MPI ranks on this
+// node (mpirun's OMPI_COMM_WORLD_LOCAL_SIZE, MPICH's MPI_LOCALNRANKS,
+// MVAPICH's MV2_COMM_WORLD_LOCAL_SIZE, SLURM_NTASKS_PER_NODE), at least 1.
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <exception>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace awc {
+
+// The thread count the environment asks for (see above); read once.
+int codecThreads();
+
+class WorkPool {
+public:
+  // The process's pool, codecThreads() threads with the caller.
+  static WorkPool& shared();
+  explicit WorkPool(int threads);
+  ~WorkPool();
+  WorkPool(const WorkPool&) = delete;
+  WorkPool& operator=(const WorkPool&) = delete;
+
+  int threads() const { return int(workers_.size()) + 1; }
+
+  // fn(begin, end) over [0, n) in chunks of at most `grain`, on the caller
+  // and idle workers (on the caller alone when n <= grain, the pool has one
+  // thread, or the caller is itself a pool worker).  The first
+  // exception a chunk throws is rethrown here once every chunk has run.
+  void parallelFor(int64_t n, int64_t grain, const std::function<void(int64_t, int64_t)>& fn);
+
+  struct Job;
+  // A task a worker may run while the caller does something else.
+  class Speculation {
+  public:
+    Speculation() = default;
+    ~Speculation();
+    Speculation(const Speculation&) = delete;
+    Speculation& operator=(const Speculation&) = delete;
+    // True if the task ran (to completion or to an exception, which it must
+    // catch itself); false if no worker had started it, and now none will.
+    bool finish();
+
+  private:
+    friend class WorkPool;
+    WorkPool* pool_ = nullptr;
+    std::shared_ptr<Job> job_;
+  };
+  // Offers fn to the workers; without one, fn never runs (finish() false).
+  void speculate(std::function<void()> fn, Speculation& handle);
+
+private:
+  void workerLoop();
+  void enqueue(const std::shared_ptr<Job>& job);
+  // Waits until every chunk of the job that was taken has run.  A worker
+  // that woke too late to take any holds the job (shared) but is not
+  // waited for.
+  void waitFor(Job& job);
+  std::mutex mu_;
+  std::condition_variable work_, done_;
+  std::vector<std::shared_ptr<Job>> queue_;  // jobs that may have chunks left
+  std::vector<std::thread> workers_;
+  bool stop_ = false;
+};
+
+} // namespace awc

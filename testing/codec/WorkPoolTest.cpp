@@ -1,0 +1,110 @@
+// WorkPool: every index runs exactly once on any thread count, exceptions
+// reach the caller, a dropped speculation never runs, and nested loops on a
+// worker run inline instead of deadlocking.
+#include "parallel/WorkPool.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <stdexcept>
+#include <thread>
+#include <vector>
+
+namespace awc {
+namespace {
+
+TEST(WorkPool, EveryIndexRunsOnceForAnyGrainAndThreadCount) {
+  for (int threads : {1, 2, 4}) {
+    WorkPool pool(threads);
+    for (int64_t n : {0, 1, 7, 1000, 4097})
+      for (int64_t grain : {1, 3, 64, 5000}) {
+        std::vector<std::atomic<int>> hits(static_cast<size_t>(n));
+        for (auto& h : hits) h = 0;
+        pool.parallelFor(n, grain, [&](int64_t b, int64_t e) {
+          ASSERT_LE(e - b, grain);
+          for (int64_t i = b; i < e; ++i) hits[size_t(i)]++;
+        });
+        for (int64_t i = 0; i < n; ++i) ASSERT_EQ(hits[size_t(i)], 1) << threads << " " << n << " " << grain;
+      }
+  }
+}
+
+TEST(WorkPool, ManyShortLoopsInARowFinish) {
+  // What the synthesis does: one loop per level, thousands of times.
+  WorkPool pool(3);
+  int64_t total = 0;
+  for (int round = 0; round < 3000; ++round) {
+    std::atomic<int64_t> sum{0};
+    pool.parallelFor(64, 8, [&](int64_t b, int64_t e) { sum += e - b; });
+    total += sum;
+  }
+  EXPECT_EQ(total, 3000 * 64);
+}
+
+TEST(WorkPool, AnExceptionReachesTheCallerAfterEveryChunkRan) {
+  WorkPool pool(2);
+  std::atomic<int> ran{0};
+  EXPECT_THROW(pool.parallelFor(100, 1,
+                                [&](int64_t b, int64_t) {
+                                  ++ran;
+                                  if (b == 37) throw std::runtime_error("chunk 37");
+                                }),
+               std::runtime_error);
+  EXPECT_EQ(ran, 100);
+}
+
+TEST(WorkPool, NestedLoopsOnAWorkerRunInline) {
+  WorkPool pool(2);
+  std::atomic<int64_t> inner{0};
+  pool.parallelFor(8, 1, [&](int64_t, int64_t) {
+    pool.parallelFor(100, 10, [&](int64_t b, int64_t e) { inner += e - b; });
+  });
+  EXPECT_EQ(inner, 800);
+}
+
+TEST(WorkPool, ASpeculationEitherRanOrNeverWill) {
+  WorkPool pool(2);
+  int ran = 0, dropped = 0;
+  for (int k = 0; k < 500; ++k) {
+    std::atomic<int> count{0};
+    WorkPool::Speculation s;
+    pool.speculate([&] { ++count; }, s);
+    if (k % 2) std::this_thread::sleep_for(std::chrono::microseconds(200));
+    const bool didRun = s.finish();
+    // After finish() the task has run to completion or will never run.
+    std::this_thread::sleep_for(std::chrono::microseconds(k % 5 == 0 ? 100 : 0));
+    ASSERT_EQ(count, didRun ? 1 : 0);
+    (didRun ? ran : dropped)++;
+  }
+  EXPECT_GT(ran, 0);  // a free worker picks it up while the caller sleeps
+  // On one thread there is nobody to run it.
+  WorkPool single(1);
+  WorkPool::Speculation s;
+  bool touched = false;
+  single.speculate([&] { touched = true; }, s);
+  EXPECT_FALSE(s.finish());
+  EXPECT_FALSE(touched);
+}
+
+TEST(WorkPool, ACallerFinishesAloneWhenTheWorkerIsBusy) {
+  // The worker is held by a speculation; the loop must not wait for it.
+  WorkPool pool(2);
+  std::atomic<bool> release{false}, started{false};
+  WorkPool::Speculation s;
+  pool.speculate(
+      [&] {
+        started = true;
+        while (!release) std::this_thread::yield();
+      },
+      s);
+  while (!started) std::this_thread::yield();
+  std::atomic<int64_t> sum{0};
+  pool.parallelFor(1000, 10, [&](int64_t b, int64_t e) { sum += e - b; });
+  EXPECT_EQ(sum, 1000);
+  release = true;
+  EXPECT_TRUE(s.finish());
+}
+
+} // namespace
+} // namespace awc
