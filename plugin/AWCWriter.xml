@@ -175,9 +175,11 @@
       <IntVectorProperty name="ParametricBits"
                          command="SetParametricBits"
                          number_of_elements="1"
-                         default_values="20">
-        <IntRangeDomain name="range" min="1" max="31"/>
-        <Documentation>Quantization of the first (parametric) frame, bits per coordinate.</Documentation>
+                         default_values="0">
+        <IntRangeDomain name="range" min="0" max="30"/>
+        <Documentation>Quantization of the first (parametric) frame, bits per coordinate (8-30).
+0, the default: automatic, 10-20 bits from the mesh's edge lengths. The parametric frame only
+shapes the predictor, so a coarser grid makes the file smaller at the same error.</Documentation>
       </IntVectorProperty>
 
       <IntVectorProperty name="LosslessArrays"

@@ -192,8 +192,9 @@ TEST(SequenceCodec, ReportedBoundsAreNeverBelowTheErrorAtEveryTruncationPoint) {
       const auto e = awc::frameError(s.frames[size_t(i)].data(), fr.positions.data(), d.numPoints());
       EXPECT_LE(e.rmse / d.diagonal(), fr.rmseBound * (1 + 1e-6)) << "frame " << i << " target " << target;
       EXPECT_LE(e.maxError / d.diagonal(), fr.maxErrorBound * (1 + 1e-6)) << "frame " << i << " target " << target;
-      // ... and not far above it either (0.8 % rounding, not a loose guess).
-      EXPECT_GE(e.rmse / d.diagonal(), fr.rmseBound * 0.99) << "frame " << i << " target " << target;
+      // ... and not far above it either (the index's steps of 1/16 octave,
+      // at most 4.4 % high, not a loose guess).
+      EXPECT_GE(e.rmse / d.diagonal(), fr.rmseBound / 1.0445) << "frame " << i << " target " << target;
       distinctCuts += fr.bytesUsed != previous;
       previous = fr.bytesUsed;
     }

@@ -113,8 +113,10 @@ void printJson(const awc::Decoder& d, const std::string& path) {
   std::printf("{\"file\": %s, \"bytes\": %llu, \"frames\": %lld, \"points\": %lld, \"cells\": %lld,\n",
               jsonString(path).c_str(), (unsigned long long)d.fileBytes(), (long long)d.numFrames(),
               (long long)d.numPoints(), (long long)d.numCells());
-  std::printf(" \"geometryStreamBytes\": %llu, \"arrayBytes\": %llu, \"diagonal\": %.17g,\n \"segments\": [",
-              (unsigned long long)geometryBytes, (unsigned long long)arrayBytes, d.diagonal());
+  std::printf(" \"geometryStreamBytes\": %llu, \"arrayBytes\": %llu, \"indexBytes\": %llu, \"format\": %u,"
+              " \"diagonal\": %.17g,\n \"segments\": [",
+              (unsigned long long)geometryBytes, (unsigned long long)arrayBytes, (unsigned long long)d.indexBytes(),
+              unsigned(d.formatVersion()), d.diagonal());
   // points, cells and diagonal above are the first segment's.
   for (int64_t k = 0; k < d.numSegments(); ++k) {
     const awc::SegmentInfo g = d.segment(k);
@@ -207,8 +209,9 @@ int infoCommand(const std::vector<std::string>& args) {
                   o.referenceBitsPerVertex > 0 ? (std::to_string(o.referenceBitsPerVertex) + " bits per vertex").c_str()
                                                : "full stored frame");
     }
-    std::printf("predictor      %s, parametric bits %d\n",
-                o.transform.weights == awc::PredictorWeights::Anisotropic ? "anisotropic" : "isotropic", o.parametricBits);
+    std::printf("predictor      %s, parametric bits %s\n",
+                o.transform.weights == awc::PredictorWeights::Anisotropic ? "anisotropic" : "isotropic",
+                o.parametricBits ? std::to_string(o.parametricBits).c_str() : "automatic (per segment, 10-20)");
     const std::vector<ArraySummary> arrays = summarizeArrays(d);
     std::printf("arrays         %zu\n", arrays.size());
     if (!arrays.empty()) {

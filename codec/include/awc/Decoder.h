@@ -94,6 +94,8 @@ public:
   double referenceBitsPerVertex(int64_t i) const;
   char frameType(int64_t i) const;
   uint64_t fileBytes() const;
+  uint64_t indexBytes() const;  // the frame index (INDX payload), read at open()
+  uint16_t formatVersion() const;  // the file's major format version
 
   // The user's cells of the first segment, and of frame i's (decodes the
   // segment's static part).

@@ -38,12 +38,15 @@ struct EncoderOptions {
   // at or above it decode without drift.
   double referenceBitsPerVertex = 0;
   TransformOptions transform;  // the predictor (stored in HEAD)
-  int32_t parametricBits = 20;  // quantization of the parametric frame, per coordinate
+  // Quantization of the parametric frame, bits per coordinate; 0 (the
+  // default): automatic, 10..20 from the mesh's edge lengths
+  // (ParametricGeometry.h says why coarser is better).
+  int32_t parametricBits = 0;
   // Single by default: per-axis/level models measured 0.3-4 % worse RMSE at
   // equal rate on both shared sequences (docs/BENCHMARKS.md) -- the adaptive
   // binary models learn the statistics faster than split contexts pay off.
   ContextModel contexts = ContextModel::Parent;
-  int32_t truncationPoints = 12;  // entries of each frame's truncation table
+  int32_t truncationPoints = 8;  // entries of each frame's truncation table (format 6: 2 bytes each below the stored one)
   HierarchyOptions hierarchy;
   // Point and cell arrays: the coding of every floating-point array unless
   // `arrayCodings` names it (integer arrays are always lossless).  The

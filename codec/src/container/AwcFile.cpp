@@ -196,6 +196,7 @@ void AwcFileReader::openChecked() {
   }
   if (indexOffset >= size_) throw Error(path + ": index offset outside the file");
   readSection(indexOffset, "INDX", payload);
+  indexBytes_ = payload.size();
   try {
     frames_ = decodeIndex(payload.data(), payload.size(), size_, header_, segments_);
   } catch (const Error& e) {

@@ -36,9 +36,13 @@ namespace awc {
 // decoded coefficients per frame and of the parametric frame in INDX.
 // 5: segments -- a segment table in INDX (first frame, counts, bounds,
 // diagonal, STAT offset and checksum of each), one STAT per segment.
-// docs/FORMAT.md is the normative description; the reader also accepts 3
-// and 4 (one segment, described by HEAD).
-constexpr uint16_t kFormatMajor = 5;
+// 6: a compact frame index (flags, predicted time and offset, power-of-two
+// coefficient scales, truncation cuts as a series from an anchor, errors
+// as steps above the stored frame's), about 36 instead of 105 bytes per
+// frame of geometry.
+// docs/FORMAT.md is the normative description; the reader also accepts 3,
+// 4 (one segment, described by HEAD) and 5.
+constexpr uint16_t kFormatMajor = 6;
 constexpr uint16_t kFormatMinor = 0;
 constexpr uint16_t kOldestReadableMajor = 3;
 
@@ -92,10 +96,16 @@ struct FrameRecord {
   uint32_t geometryBytes = 0;
   FrameType type = FrameType::I;
   int64_t reference = -1;    // frame this P-frame refers to
-  double maxAbs = 0;         // the bit-plane coder's scale
-  float spread = 0;          // RMS distance of the frame's vertices to their centroid (for KG error)
+  double maxAbs = 0;         // the bit-plane coder's scale (format 6: a power of two, or 0)
+  float spread = 0;          // RMS distance of the frame's vertices to their centroid (for KG error;
+                             // format 6: bfloat16, rounded down, so KG bounds stay bounds)
   uint32_t referenceBytes = 0;  // cut that gives the next frame's reference
   std::vector<TruncationPoint> table;  // ascending bytes; last = geometryBytes
+  // Format 6: the cuts of table below geometryBytes (other than the
+  // reference cut's own entry) are the series tableAnchor,
+  // nextTruncationCut(tableAnchor), ... from its tableFirst-th member on.
+  uint32_t tableAnchor = 0;
+  uint32_t tableFirst = 1;
   uint32_t geometryCrc = 0;            // CRC-32 of the geometry stream
   // valueChecksum of the coefficients the whole stored stream decodes to
   // (format 4; checked whenever a frame is decoded at its stored size).
@@ -163,6 +173,7 @@ public:
   // The segment frame i belongs to.
   size_t segmentOf(size_t frame) const;
   uint64_t fileSize() const { return size_; }
+  uint64_t indexBytes() const { return indexBytes_; }  // the INDX payload
   // Segment s's static part (STAT payload), read and checked against its CRC.
   void readStaticPart(size_t segment, std::vector<uint8_t>& payload);
   // A frame's payload, checked against its CRC.
@@ -182,7 +193,7 @@ private:
   void readSection(uint64_t offset, const char tag[4], std::vector<uint8_t>& payload, uint64_t* next = nullptr);
   std::string path_;
   FILE* file_ = nullptr;
-  uint64_t size_ = 0;
+  uint64_t size_ = 0, indexBytes_ = 0;
   uint16_t minor_ = 0;
   SequenceHeader header_;
   std::vector<FrameRecord> frames_;

@@ -46,4 +46,13 @@ constexpr int kTemporalWeightOne = 16;
 constexpr int kAxisLevelContexts = 24;
 constexpr int kFinestLevelClasses = 4;
 
+// Frame index (section 6, format 6): the truncation cuts below a frame's
+// stored size are a series c, c * s, c * s^2, ... from the frame's anchor
+// c, with s = kTruncationStep / 2^16 (1/sqrt(2)), in integers so that every
+// platform computes the same cuts; errors below the stored frame's are
+// coded in steps of 1/kIndexErrorSteps of an octave above it.
+constexpr uint64_t kTruncationStep = 46341;
+constexpr int kIndexErrorSteps = 16;
+inline uint64_t nextTruncationCut(uint64_t c) { return (c * kTruncationStep) >> 16; }
+
 } // namespace awc::format

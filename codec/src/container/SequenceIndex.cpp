@@ -106,7 +106,8 @@ SequenceHeader decodeHeader(const uint8_t* data, size_t size, uint16_t major) {
     o.transform.normalization = TransformOptions::Normalization(norm);
   }
   o.parametricBits = int32_t(r.u32());
-  if (o.parametricBits < 8 || o.parametricBits > 30) throw Error("section HEAD: parametric bits out of range");
+  if ((o.parametricBits < 8 || o.parametricBits > 30) && !(major >= 6 && o.parametricBits == 0))
+    throw Error("section HEAD: parametric bits out of range");
   const uint8_t ctx = r.u8();
   if (ctx > 2) throw Error("section HEAD: unknown context model");
   o.contexts = ContextModel(ctx);
@@ -157,6 +158,12 @@ namespace {
 // measured error, and such a point costs 6 instead of 12 bytes.  The last
 // point (the whole stored frame, what an error-target encoder aimed at)
 // keeps its float32 errors.
+uint16_t boundDown(float x) {
+  uint32_t b;
+  std::memcpy(&b, &x, 4);
+  return uint16_t(b >> 16);
+}
+
 uint16_t boundUp(float x) {
   uint32_t b;
   std::memcpy(&b, &x, 4);
@@ -169,6 +176,71 @@ float fromBound(uint16_t h) {
   float x;
   std::memcpy(&x, &b, 4);
   return x;
+}
+
+// Format 6 error codes: an error e below the stored frame's is sent as q =
+// ceil(kIndexErrorSteps * log2(e / base)) (0 for e <= base), read back as
+// base * 2^(q / kIndexErrorSteps) >= e: a bound stays a bound, at most
+// 4.4 % high.  q = 255 (an error 2^16 or more times the base, or a base of
+// 0) escapes to a bfloat16 rounded up.
+constexpr unsigned kErrorEscape = 255;
+constexpr int64_t kZeroScale = 4096;  // the exponent that stands for a scale of 0 (an all-zero frame)
+
+float errorFromCode(unsigned q, float base) {
+  return float(double(base) * std::exp2(double(q) / format::kIndexErrorSteps));
+}
+
+// Returns what the reader gets back.
+float putError(ByteWriter& w, float e, float base) {
+  if (base > 0 && std::isfinite(base)) {
+    unsigned q = 0;
+    if (e > base) q = unsigned(std::min(254.0, std::ceil(format::kIndexErrorSteps * std::log2(double(e) / double(base)))));
+    // float rounding of the reader's product: step up until it bounds e.
+    while (q < kErrorEscape && errorFromCode(q, base) < e) ++q;
+    if (q < kErrorEscape) {
+      w.u8(uint8_t(q));
+      return errorFromCode(q, base);
+    }
+  }
+  w.u8(uint8_t(kErrorEscape));
+  w.u16(boundUp(e));
+  return fromBound(boundUp(e));
+}
+
+float getError(ByteReader& r, float base) {
+  const unsigned q = r.u8();
+  return q == kErrorEscape ? fromBound(r.u16()) : errorFromCode(q, base);
+}
+
+// Frame flags (format 6).
+enum : uint8_t {
+  kTimeExplicit = 1,     // time as float64 (else XOR with the prediction, a varint)
+  kPFrame = 2,           // P-frame on the previous frame
+  kReferenceCut = 4,     // a reference cut below the stored size follows
+  kOwnAnchor = 8,        // the cut series has its own anchor (else the stored size)
+  kOffsetJump = 16,      // the section does not follow the previous frame's
+  kFrameFlagsKnown = 31,
+};
+
+// The time predicted from the two before (exact for evenly spaced steps in
+// most cases; the residual is coded as the XOR of the bit patterns).
+uint64_t timeBits(double t) {
+  uint64_t b;
+  std::memcpy(&b, &t, 8);
+  return b;
+}
+double predictedTime(const std::vector<FrameRecord>& frames, size_t i) {
+  return i >= 2 ? frames[i - 1].time + (frames[i - 1].time - frames[i - 2].time) : 0.0;
+}
+
+// The cuts of a format 6 truncation series below `stored`, ascending.
+std::vector<uint32_t> seriesCuts(uint64_t anchor, uint64_t first, uint64_t count) {
+  std::vector<uint32_t> cuts;
+  uint64_t c = anchor;
+  for (uint64_t k = 0; k < first + count; ++k, c = format::nextTruncationCut(c))
+    if (k >= first) cuts.push_back(uint32_t(c));
+  std::reverse(cuts.begin(), cuts.end());
+  return cuts;
 }
 
 // The one segment of a format 3 or 4 file: what HEAD says.
@@ -239,31 +311,61 @@ std::vector<uint8_t> encodeIndex(const std::vector<FrameRecord>& frames, const s
     w.varint(s.staticOffset);
     w.u32(s.staticChecksum);
   }
-  uint64_t previousOffset = 0;
-  for (const FrameRecord& f : frames) {
-    w.f64(f.time);
-    w.varint(f.offset - previousOffset);
-    previousOffset = f.offset;
-    w.varint(f.payloadSize);
-    w.varint(f.geometryBytes);
-    w.u8(uint8_t(f.type));
-    w.varint(uint64_t(f.reference + 1));
-    w.f64(f.maxAbs);
-    w.f32(f.spread);
-    w.varint(f.referenceBytes);
-    w.varint(f.table.size());
-    uint32_t previousCut = 0;
-    for (const TruncationPoint& t : f.table) {
-      w.varint(t.bytes - previousCut);
-      previousCut = t.bytes;
-      if (&t == &f.table.back()) {  // the stored frame's own errors: exact
-        w.f32(t.rmse);
-        w.f32(t.maxError);
-      } else {
-        w.u16(boundUp(t.rmse));
-        w.u16(boundUp(t.maxError));
-      }
+  uint64_t expectedOffset = 0;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const FrameRecord& f = frames[i];
+    // The cuts below the stored size: the series, and the reference cut's
+    // own entry where it is not a member.
+    const TruncationPoint& stored = f.table.back();
+    const bool ownReference = f.referenceBytes < f.geometryBytes;
+    const uint64_t anchor = f.tableAnchor ? f.tableAnchor : f.geometryBytes;
+    std::vector<const TruncationPoint*> series;
+    for (size_t k = 0; k + 1 < f.table.size(); ++k) series.push_back(&f.table[k]);
+    auto isSeries = [&](const std::vector<const TruncationPoint*>& v) {
+      const std::vector<uint32_t> e = seriesCuts(anchor, f.tableFirst, v.size());
+      for (size_t k = 0; k < v.size(); ++k)
+        if (v[k]->bytes != e[k] || e[k] == 0) return false;
+      return true;
+    };
+    const TruncationPoint* referencePoint = nullptr;
+    if (!isSeries(series)) {
+      auto at = std::find_if(series.begin(), series.end(),
+                             [&](const TruncationPoint* t) { return t->bytes == f.referenceBytes; });
+      if (ownReference && at != series.end()) referencePoint = *at, series.erase(at);
+      if (!referencePoint || !isSeries(series))
+        throw Error("encoder: frame " + std::to_string(i) + ": the truncation table is not a series from its anchor");
     }
+    if (fromBound(boundDown(f.spread)) != f.spread)
+      throw Error("encoder: frame " + std::to_string(i) + ": spread not rounded to bfloat16");
+    uint8_t flags = 0;
+    const uint64_t tx = timeBits(f.time) ^ timeBits(predictedTime(frames, i));
+    if (i < 2 || tx >= (uint64_t(1) << 42)) flags |= kTimeExplicit;
+    if (f.type == FrameType::P) flags |= kPFrame;
+    if (ownReference) flags |= kReferenceCut;
+    if (f.tableAnchor && f.tableAnchor != f.geometryBytes) flags |= kOwnAnchor;
+    if (f.offset != expectedOffset) flags |= kOffsetJump;
+    w.u8(flags);
+    if (flags & kTimeExplicit) w.f64(f.time);
+    else w.varint(tx);
+    if (flags & kOffsetJump) w.varint(f.offset - expectedOffset);
+    expectedOffset = f.offset + f.payloadSize + 16;  // tag, length, payload, CRC
+    w.varint(f.geometryBytes);
+    // A power of two (or 0): its exponent.
+    int e = 0;
+    const double m = std::frexp(f.maxAbs, &e);  // maxAbs = 0.5 * 2^e
+    if (f.maxAbs != 0 && m != 0.5) throw Error("encoder: frame " + std::to_string(i) + ": coefficient scale is not a power of two");
+    w.svarint(f.maxAbs == 0 ? kZeroScale : e - 1);
+    w.u16(boundDown(f.spread));
+    if (ownReference) w.varint(f.referenceBytes);
+    if (flags & kOwnAnchor) w.varint(f.tableAnchor);
+    w.varint(f.tableFirst);
+    w.varint(series.size());
+    w.f32(stored.rmse);
+    w.f32(stored.maxError);
+    // Each point's rmse above the stored rmse, its max above its own rmse bound.
+    auto putPoint = [&](const TruncationPoint& t) { putError(w, t.maxError, putError(w, t.rmse, stored.rmse)); };
+    for (const TruncationPoint* t : series) putPoint(*t);
+    if (referencePoint) putPoint(*referencePoint);
     w.u32(f.geometryCrc);
     w.u32(f.coefficientChecksum);
     for (const FieldEntry& e : f.fields) {
@@ -284,11 +386,82 @@ std::vector<uint8_t> encodeIndex(const std::vector<FrameRecord>& frames, const s
   return std::move(w.bytes());
 }
 
+// A format 6 frame entry up to its arrays (FORMAT.md section 6).
+void decodeFrameEntry(ByteReader& r, std::vector<FrameRecord>& frames, size_t i, uint64_t fileSize, size_t numFields,
+                      uint64_t expectedOffset, const std::string& where) {
+  (void)numFields;
+  FrameRecord& f = frames[i];
+  const uint8_t flags = r.u8();
+  if (flags & ~kFrameFlagsKnown) throw Error(where + ": unknown frame flags");
+  if (i < 2 && !(flags & kTimeExplicit)) throw Error(where + ": the time of a first frame is not predicted");
+  if (flags & kTimeExplicit) {
+    f.time = r.finite("time value");
+  } else {
+    const uint64_t x = r.varint(uint64_t(1) << 42, "time residual");
+    const uint64_t b = timeBits(predictedTime(frames, i)) ^ x;
+    std::memcpy(&f.time, &b, 8);
+    if (!std::isfinite(f.time)) throw Error(where + ": time value is not finite");
+  }
+  uint64_t jump = 0;
+  if (flags & kOffsetJump) jump = r.varint(fileSize, "frame offset");
+  if (expectedOffset > fileSize || jump > fileSize - expectedOffset) throw Error(where + ": points outside the file");
+  f.offset = expectedOffset + jump;
+  f.geometryBytes = uint32_t(r.varint(std::min<uint64_t>(fileSize - f.offset, UINT32_MAX), "geometry size"));
+  f.type = flags & kPFrame ? FrameType::P : FrameType::I;
+  f.reference = f.type == FrameType::P ? int64_t(i) - 1 : -1;
+  if (f.type == FrameType::P && i == 0) throw Error(where + ": inconsistent reference");
+  const int64_t e = r.svarint();
+  if (e == kZeroScale) f.maxAbs = 0;
+  else if (e < -1074 || e > 1023) throw Error(where + ": bad coefficient scale");
+  else f.maxAbs = std::ldexp(1.0, int(e));
+  f.spread = fromBound(r.u16());
+  if (!std::isfinite(f.spread) || f.spread < 0) throw Error(where + ": bad frame spread");
+  f.referenceBytes = f.geometryBytes;
+  if (flags & kReferenceCut) {
+    f.referenceBytes = uint32_t(r.varint(f.geometryBytes, "reference cut"));
+    if (f.referenceBytes >= f.geometryBytes) throw Error(where + ": reference cut not below the stored size");
+  }
+  f.tableAnchor = flags & kOwnAnchor ? uint32_t(r.varint(UINT32_MAX, "truncation anchor")) : f.geometryBytes;
+  f.tableFirst = uint32_t(r.varint(64, "truncation series start"));
+  const size_t count = size_t(r.varint(64, "truncation table size"));
+  const std::vector<uint32_t> cuts = seriesCuts(f.tableAnchor, f.tableFirst, count);
+  for (size_t k = 0; k < cuts.size(); ++k)
+    if (cuts[k] == 0 || cuts[k] >= f.geometryBytes || (k > 0 && cuts[k] <= cuts[k - 1]))
+      throw Error(where + ": bad truncation table");
+  TruncationPoint stored;
+  stored.bytes = f.geometryBytes;
+  stored.rmse = r.f32();
+  stored.maxError = r.f32();
+  auto point = [&](uint32_t bytes) {
+    TruncationPoint t;
+    t.bytes = bytes;
+    t.rmse = getError(r, stored.rmse);
+    t.maxError = getError(r, t.rmse);
+    return t;
+  };
+  f.table.clear();
+  for (uint32_t c : cuts) f.table.push_back(point(c));
+  const bool ownReference = f.referenceBytes < f.geometryBytes &&
+                            std::find(cuts.begin(), cuts.end(), f.referenceBytes) == cuts.end();
+  if (ownReference) {
+    const TruncationPoint t = point(f.referenceBytes);
+    f.table.insert(std::upper_bound(f.table.begin(), f.table.end(), t,
+                                    [](const TruncationPoint& a, const TruncationPoint& b) { return a.bytes < b.bytes; }),
+                   t);
+  }
+  f.table.push_back(stored);
+  for (const TruncationPoint& p : f.table)
+    if (!std::isfinite(p.rmse) || !std::isfinite(p.maxError) || p.rmse < 0 || p.maxError < 0)
+      throw Error(where + ": bad truncation table");
+  f.geometryCrc = r.u32();
+  f.coefficientChecksum = r.u32();
+}
+
 std::vector<FrameRecord> decodeIndex(const uint8_t* data, size_t size, uint64_t fileSize, const SequenceHeader& h,
                                      std::vector<SegmentRecord>& segments) {
   ByteReader r(data, size, "section INDX");
-  // Each entry takes at least 27 bytes, which bounds the count.
-  const size_t n = size_t(r.varint(size / 27 + 1, "frame count"));
+  // Each entry takes at least 27 bytes (format 6: 20), which bounds the count.
+  const size_t n = size_t(r.varint(size / (h.major >= 6 ? 20 : 27) + 1, "frame count"));
   std::vector<FrameRecord> frames(n);
   const bool checksums = h.major >= 4;
   segments = h.major >= 5 ? decodeSegmentTable(r, n, fileSize, h) : std::vector<SegmentRecord>{headSegment(h)};
@@ -298,49 +471,54 @@ std::vector<FrameRecord> decodeIndex(const uint8_t* data, size_t size, uint64_t 
   std::vector<bool> segmentStart(n, false);
   for (const SegmentRecord& s : segments)
     if (size_t(s.firstFrame) < n) segmentStart[size_t(s.firstFrame)] = true;
-  uint64_t previousOffset = 0;
+  uint64_t previousOffset = 0, expectedOffset = 0;
   for (size_t i = 0; i < n; ++i) {
     FrameRecord& f = frames[i];
     const std::string where = "section INDX: frame " + std::to_string(i);
-    f.time = r.finite("time value");
-    const uint64_t delta = r.varint(fileSize, "frame offset");
-    if (delta > fileSize - previousOffset) throw Error(where + ": points outside the file");
-    f.offset = previousOffset + delta;
-    previousOffset = f.offset;
-    f.payloadSize = r.varint(fileSize - f.offset, "frame size");
-    f.geometryBytes = uint32_t(r.varint(std::min<uint64_t>(f.payloadSize, UINT32_MAX), "geometry size"));
-    const uint8_t type = r.u8();
-    if (type > 1) throw Error(where + ": unknown frame type");
-    f.type = FrameType(type);
-    f.reference = int64_t(r.varint(i, "reference")) - 1;
-    if ((f.type == FrameType::P) != (f.reference >= 0) || (f.reference >= 0 && size_t(f.reference) != i - 1))
-      throw Error(where + ": inconsistent reference");
-    if (segmentStart[i] && f.type != FrameType::I) throw Error(where + ": a segment starts with a P-frame");
-    f.maxAbs = r.finite("coefficient scale");
-    if (f.maxAbs < 0) throw Error(where + ": negative coefficient scale");
-    f.spread = r.f32();
-    if (!std::isfinite(f.spread) || f.spread < 0) throw Error(where + ": bad frame spread");
-    f.referenceBytes = uint32_t(r.varint(f.geometryBytes, "reference cut"));
-    // Ascending cuts, the last one the whole stored stream: the encoder
-    // writes exactly that, and the budget search relies on it.
-    const size_t t = size_t(r.varint(65, "truncation table size"));
-    if (t == 0) throw Error(where + ": empty truncation table");
-    f.table.resize(t);
-    uint32_t cut = 0;
-    for (auto& p : f.table) {
-      const uint64_t step = r.varint(f.geometryBytes - cut, "truncation cut");
-      if (step == 0 && &p != &f.table.front()) throw Error(where + ": truncation cuts not ascending");
-      cut += uint32_t(step);
-      p.bytes = cut;
-      const bool last = &p == &f.table.back();
-      p.rmse = last ? r.f32() : fromBound(r.u16());
-      p.maxError = last ? r.f32() : fromBound(r.u16());
-      if (!std::isfinite(p.rmse) || !std::isfinite(p.maxError) || p.rmse < 0 || p.maxError < 0)
-        throw Error(where + ": bad truncation table");
+    if (h.major >= 6) {
+      decodeFrameEntry(r, frames, i, fileSize, h.fields.size(), expectedOffset, where);
+      if (segmentStart[i] && f.type != FrameType::I) throw Error(where + ": a segment starts with a P-frame");
+    } else {
+      f.time = r.finite("time value");
+      const uint64_t delta = r.varint(fileSize, "frame offset");
+      if (delta > fileSize - previousOffset) throw Error(where + ": points outside the file");
+      f.offset = previousOffset + delta;
+      previousOffset = f.offset;
+      f.payloadSize = r.varint(fileSize - f.offset, "frame size");
+      f.geometryBytes = uint32_t(r.varint(std::min<uint64_t>(f.payloadSize, UINT32_MAX), "geometry size"));
+      const uint8_t type = r.u8();
+      if (type > 1) throw Error(where + ": unknown frame type");
+      f.type = FrameType(type);
+      f.reference = int64_t(r.varint(i, "reference")) - 1;
+      if ((f.type == FrameType::P) != (f.reference >= 0) || (f.reference >= 0 && size_t(f.reference) != i - 1))
+        throw Error(where + ": inconsistent reference");
+      if (segmentStart[i] && f.type != FrameType::I) throw Error(where + ": a segment starts with a P-frame");
+      f.maxAbs = r.finite("coefficient scale");
+      if (f.maxAbs < 0) throw Error(where + ": negative coefficient scale");
+      f.spread = r.f32();
+      if (!std::isfinite(f.spread) || f.spread < 0) throw Error(where + ": bad frame spread");
+      f.referenceBytes = uint32_t(r.varint(f.geometryBytes, "reference cut"));
+      // Ascending cuts, the last one the whole stored stream: the encoder
+      // writes exactly that, and the budget search relies on it.
+      const size_t t = size_t(r.varint(65, "truncation table size"));
+      if (t == 0) throw Error(where + ": empty truncation table");
+      f.table.resize(t);
+      uint32_t cut = 0;
+      for (auto& p : f.table) {
+        const uint64_t step = r.varint(f.geometryBytes - cut, "truncation cut");
+        if (step == 0 && &p != &f.table.front()) throw Error(where + ": truncation cuts not ascending");
+        cut += uint32_t(step);
+        p.bytes = cut;
+        const bool last = &p == &f.table.back();
+        p.rmse = last ? r.f32() : fromBound(r.u16());
+        p.maxError = last ? r.f32() : fromBound(r.u16());
+        if (!std::isfinite(p.rmse) || !std::isfinite(p.maxError) || p.rmse < 0 || p.maxError < 0)
+          throw Error(where + ": bad truncation table");
+      }
+      if (f.table.back().bytes != f.geometryBytes) throw Error(where + ": truncation table does not end at the stored size");
+      f.geometryCrc = r.u32();
+      if (checksums) f.coefficientChecksum = r.u32();
     }
-    if (f.table.back().bytes != f.geometryBytes) throw Error(where + ": truncation table does not end at the stored size");
-    f.geometryCrc = r.u32();
-    if (checksums) f.coefficientChecksum = r.u32();
     uint64_t fieldBytes = 0;
     f.fields.resize(h.fields.size());
     for (size_t k = 0; k < h.fields.size(); ++k) {
@@ -356,7 +534,7 @@ std::vector<FrameRecord> decodeIndex(const uint8_t* data, size_t size, uint64_t 
         throw Error(at + ": entry kind does not fit the array");
       if (e.lossy() && info.coding.mode == FieldMode::Lossless) throw Error(at + ": lossy entry for a lossless array");
       if (e.kind == FieldEntry::Unchanged) continue;
-      e.size = uint32_t(r.varint(std::min<uint64_t>(f.payloadSize, UINT32_MAX), "array size"));
+      e.size = uint32_t(r.varint(std::min<uint64_t>(h.major >= 6 ? fileSize - f.offset : f.payloadSize, UINT32_MAX), "array size"));
       fieldBytes += e.size;
       e.crc = r.u32();
       if (!e.lossy()) continue;
@@ -373,6 +551,11 @@ std::vector<FrameRecord> decodeIndex(const uint8_t* data, size_t size, uint64_t 
       for (float v : {e.range, e.bound, e.maxError, e.rmse})
         if (!std::isfinite(v) || v < 0) throw Error(at + ": bad error bound");
       if (e.scale < 0 || (!e.wavelet() && !(e.scale > 0))) throw Error(at + ": bad scale");
+    }
+    if (h.major >= 6) {  // the payload is the geometry stream and the arrays' bytes
+      f.payloadSize = uint64_t(f.geometryBytes) + fieldBytes;
+      if (f.payloadSize > fileSize - f.offset) throw Error(where + ": extends past the end of the file");
+      expectedOffset = f.offset + f.payloadSize + 16;
     }
     if (uint64_t(f.geometryBytes) + fieldBytes != f.payloadSize)
       throw Error(where + ": array sizes do not add up to the frame's size");

@@ -125,12 +125,19 @@ struct DecoderWork {
 } // namespace
 
 std::vector<uint8_t> BitplaneEncoder::encode(const double* c, const BitplaneLayout& layout, double& maxAbs,
-                                             size_t maxBytes, int lowestPlane) {
+                                             size_t maxBytes, int lowestPlane, bool powerOfTwoScale) {
   const size_t n = layout.size();
   maxAbs = 0;
   for (size_t i = 0; i < n; ++i) {
     if (!std::isfinite(c[i])) throw Error("bitplane encoder: non-finite coefficient " + std::to_string(i));
     maxAbs = std::max(maxAbs, std::fabs(c[i]));
+  }
+  // The smallest power of two >= max|c|: max|c| / scale stays in [1/2, 1],
+  // so the top plane is as full as before, and the index stores 1 byte.
+  if (powerOfTwoScale && maxAbs > 0) {
+    int e = 0;
+    const double m = std::frexp(maxAbs, &e);
+    maxAbs = std::ldexp(1.0, m == 0.5 ? e - 1 : e);
   }
   if (maxAbs == 0 || maxBytes == 0) return {};
   thread_local EncoderWork w;

@@ -36,9 +36,11 @@ public:
   // Encodes c (layout.size() values) and returns the stream; encoding stops
   // once the stream reaches maxBytes (the stream is then cut there), or
   // after the group of planes that holds lowestPlane.
-  // maxAbs receives max|c| (0 for an all-zero vector, which needs no bytes).
+  // maxAbs receives max|c| (0 for an all-zero vector, which needs no bytes),
+  // or with powerOfTwoScale the smallest power of two at or above it (what
+  // format 6 stores for geometry streams).
   static std::vector<uint8_t> encode(const double* c, const BitplaneLayout& layout, double& maxAbs,
-                                     size_t maxBytes = SIZE_MAX, int lowestPlane = 0);
+                                     size_t maxBytes = SIZE_MAX, int lowestPlane = 0, bool powerOfTwoScale = false);
 };
 
 class BitplaneDecoder {

@@ -342,6 +342,14 @@ uint64_t Decoder::fileBytes() const {
   impl_->requireOpen();
   return impl_->file->fileSize();
 }
+uint64_t Decoder::indexBytes() const {
+  impl_->requireOpen();
+  return impl_->file->indexBytes();
+}
+uint16_t Decoder::formatVersion() const {
+  impl_->requireOpen();
+  return impl_->file->majorVersion();
+}
 double Decoder::storedBitsPerVertex(int64_t i) const {
   return 8.0 * impl_->record(i).geometryBytes / double(numPoints(i));
 }

@@ -35,7 +35,9 @@ StaticPart readStatic(AwcFileReader& file, size_t index, const PolygonCells* pre
     }
     StaticPart sp = decodeStaticPart(bytes.data(), bytes.size(), int64_t(seg.numPoints), int64_t(seg.numCells),
                                      h.major, previous);
-    if (sp.quantizer.bits != h.options.parametricBits)
+    // HEAD's option: the bits every segment used, or 0 (format 6:
+    // automatic, each segment's own, which STAT holds).
+    if (sp.quantizer.bits != h.options.parametricBits && !(h.major >= 6 && h.options.parametricBits == 0))
       throw Error(section + ": parametric frame quantized to " + std::to_string(sp.quantizer.bits) +
                   " bits, HEAD says " + std::to_string(h.options.parametricBits) + " (file corrupted)");
     const int64_t used = countUsedVertices(sp.cells);

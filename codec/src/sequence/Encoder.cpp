@@ -6,6 +6,7 @@
 #include "container/AwcFile.h"
 #include "container/Crc32.h"
 #include "container/ValueChecksum.h"
+#include "container/FormatConstants.h"
 #include "sequence/FieldCoder.h"
 #include "sequence/EncoderChecks.h"
 #include "sequence/InheritedFrame.h"
@@ -23,6 +24,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace awc {
 namespace {
@@ -38,6 +40,16 @@ double frameSpread(const double* X, int64_t V) {
   for (int64_t v = 0; v < V; ++v)
     for (int k = 0; k < 3; ++k) sp += (X[3 * v + k] - c[k]) * (X[3 * v + k] - c[k]);
   return std::sqrt(sp / double(V));
+}
+
+// Format 6 stores the spread as bfloat16; rounded down, a KG error computed
+// from it is never below the true one, and encoder and decoder use the same.
+float bfloat16Down(float x) {
+  uint32_t b;
+  std::memcpy(&b, &x, 4);
+  b &= 0xffff0000u;
+  std::memcpy(&x, &b, 4);
+  return x;
 }
 
 } // namespace
@@ -150,14 +162,15 @@ std::vector<uint8_t> Encoder::Impl::buildSegment(const double* firstFrame, int64
     sp.added = std::move(inherited.added);
     mesh.setPositions(inherited.positions.data());
   } else {
-    sp.quantizer = ParametricQuantizer::fit(firstFrame, numPoints, o.parametricBits);
+    sp.quantizer = ParametricQuantizer::fit(firstFrame, numPoints,
+                                            o.parametricBits ? o.parametricBits : automaticParametricBits(mesh));
     q = sp.quantizer.quantize(firstFrame, numPoints);
     mesh.setPositions(sp.quantizer.dequantize(q).data());
   }
   ProgressiveHierarchy hierarchy = ProgressiveHierarchy::build(mesh, o.hierarchy);
   sp.cells = cells;
   sp.quadSplits = mesh.quadSplits();
-  if (!inherits) sp.geometry = encodeParametricGeometry(q, mesh, hierarchy, o.parametricBits);
+  if (!inherits) sp.geometry = encodeParametricGeometry(q, mesh, hierarchy, sp.quantizer.bits);
   sp.hierarchyRecord = hierarchy.serialize();
   quantizer = sp.quantizer;
   StaticPartSizes sizes;
@@ -337,45 +350,53 @@ std::vector<uint8_t> Encoder::Impl::encodeToTarget(const double* X, FrameRecord&
   const size_t n = model.numCoefficients();
   size_t& last = lastTargetBytes[rec.type == FrameType::I ? 0 : 1];
   size_t cap = last > 0 && last < SIZE_MAX / 4 ? size_t(2.5 * double(last)) + 64 : SIZE_MAX;
-  std::vector<uint8_t> stream = BitplaneEncoder::encode(coef.data(), model.layout, rec.maxAbs, cap);
+  std::vector<uint8_t> stream = BitplaneEncoder::encode(coef.data(), model.layout, rec.maxAbs, cap, 0, true);
   auto ratioOf = [&](const FrameError& e) {
     return targetRatio(o.rateMode, o.targetError, e.rmse, e.maxError, rec.spread, diagonal());
   };
   std::vector<size_t> cuts;
   std::vector<TruncationPoint> measured;
   std::vector<double> ratio;
-  size_t top = stream.size();  // the largest cut of this pass
+  // The cuts form one series from `top` (format 6 stores it as anchor and
+  // first member); ks[j] is the member index of cuts[j].
+  std::vector<uint32_t> ks;
+  uint64_t top = stream.size();
+  uint32_t kBegin = 0;
   for (;;) {
     std::vector<size_t> pass;
-    for (int k = 0; k < kPassCuts; ++k) {
-      const size_t c = size_t(std::llround(double(top) * std::pow(0.5, 0.5 * k)));
-      if (k > 0 && (c < 8 || c >= pass.back())) break;
-      pass.push_back(c);
+    std::vector<uint32_t> pk;
+    uint64_t c = top;
+    for (uint32_t k = 0; k < kBegin; ++k) c = format::nextTruncationCut(c);
+    for (uint32_t k = kBegin; k < kBegin + kPassCuts; ++k, c = format::nextTruncationCut(c)) {
+      if (k > 0 && c < 8) break;
+      pass.push_back(size_t(c));
+      pk.push_back(k);
     }
+    if (pass.empty()) break;
     std::reverse(pass.begin(), pass.end());
+    std::reverse(pk.begin(), pk.end());
     std::vector<TruncationPoint> pm(pass.size());
     std::vector<double> pr(pass.size());
-    BitplaneDecoder::decode(stream.data(), top, rec.maxAbs, model.layout, values.data(), pass,
+    BitplaneDecoder::decode(stream.data(), pass.back(), rec.maxAbs, model.layout, values.data(), pass,
                             [&](size_t k, const double* v) {
                               const FrameError e = frameError(X, reconstruct(v).data(), V);
                               pm[k] = {uint32_t(pass[k]), float(e.rmse), float(e.maxError)};
                               pr[k] = ratioOf(e);
                             });
-    if (!(pr.back() <= 1) && stream.size() >= cap) {  // the cap was too low: code it whole
-      stream = BitplaneEncoder::encode(coef.data(), model.layout, rec.maxAbs, SIZE_MAX);
+    if (kBegin == 0 && !(pr.back() <= 1) && stream.size() >= cap) {  // the cap was too low: code it whole
+      stream = BitplaneEncoder::encode(coef.data(), model.layout, rec.maxAbs, SIZE_MAX, 0, true);
       cap = SIZE_MAX;
       top = stream.size();
       continue;
     }
     // Below what this pass measured, keeping what it found above.
     pass.insert(pass.end(), cuts.begin(), cuts.end());
+    pk.insert(pk.end(), ks.begin(), ks.end());
     pm.insert(pm.end(), measured.begin(), measured.end());
     pr.insert(pr.end(), ratio.begin(), ratio.end());
-    cuts.swap(pass), measured.swap(pm), ratio.swap(pr);
-    if (ratio.front() <= 1 && cuts.front() >= 16 && cuts.size() < 64) {
-      top = cuts.front() - 1;
-      continue;
-    }
+    cuts.swap(pass), ks.swap(pk), measured.swap(pm), ratio.swap(pr);
+    kBegin = ks.front() + 1;
+    if (ratio.front() <= 1 && cuts.front() >= 16 && kBegin < 60) continue;
     break;
   }
   if (!(ratio.back() <= 1))
@@ -434,10 +455,12 @@ std::vector<uint8_t> Encoder::Impl::encodeToTarget(const double* X, FrameRecord&
   refValues = refCut == chosen ? chosenValues : refSnapshot;
   rec.geometryBytes = uint32_t(chosen);
   rec.referenceBytes = uint32_t(refCut);
-  // The table: pass 1's cuts below the chosen size (the largest ones), the
-  // reference cut, the stored size.
-  for (size_t k = 0; k < hi; ++k)
-    if (cuts[k] < chosen && hi - k < size_t(o.truncationPoints)) rec.table.push_back(measured[k]);
+  // The table: pass 1's cuts below the chosen size (the largest ones, a
+  // run of the series), the reference cut, the stored size.
+  const size_t kept = std::min(hi, size_t(std::max(o.truncationPoints - 1, 0)));
+  for (size_t k = hi - kept; k < hi; ++k) rec.table.push_back(measured[k]);
+  rec.tableAnchor = uint32_t(top);
+  rec.tableFirst = kept > 0 ? ks[hi - 1] : 1;
   if (refCut < chosen) rec.table.push_back(refPoint);
   rec.table.push_back(chosenPoint);
   std::sort(rec.table.begin(), rec.table.end(),
@@ -461,11 +484,13 @@ void Encoder::Impl::measureCuts(const double* X, const std::vector<uint8_t>& str
   rec.geometryBytes = uint32_t(stream.size());
   rec.referenceBytes = uint32_t(refCut);
   std::vector<size_t> cuts;
-  for (int k = 0; k < options.truncationPoints; ++k) {
-    const size_t c = size_t(std::llround(double(stream.size()) * std::pow(0.5, 0.5 * k)));
+  uint64_t c = stream.size();
+  for (int k = 0; k < options.truncationPoints; ++k, c = format::nextTruncationCut(c)) {
     if (c < 8 && k > 0) break;
-    cuts.push_back(c);
+    cuts.push_back(size_t(c));
   }
+  rec.tableAnchor = 0;  // the stored size
+  rec.tableFirst = 1;
   cuts.push_back(refCut);
   std::sort(cuts.begin(), cuts.end());
   cuts.erase(std::unique(cuts.begin(), cuts.end()), cuts.end());
@@ -526,11 +551,11 @@ void Encoder::addFrame(double time, const double* X, const std::vector<DataArray
   rec.time = time;
   rec.type = intra ? FrameType::I : FrameType::P;
   rec.reference = intra ? -1 : int64_t(index) - 1;
-  rec.spread = float(frameSpread(X, s.V));
+  rec.spread = bfloat16Down(float(frameSpread(X, s.V)));
   std::vector<double> refValues;
   std::vector<uint8_t> stream;
   if (s.options.rateMode == RateMode::FixedBitsPerVertex) {
-    stream = BitplaneEncoder::encode(s.coef.data(), m.layout, rec.maxAbs, s.bytesFor(s.options.bitsPerVertex));
+    stream = BitplaneEncoder::encode(s.coef.data(), m.layout, rec.maxAbs, s.bytesFor(s.options.bitsPerVertex), 0, true);
     s.measureCuts(X, stream, rec, refValues);
   } else {
     stream = s.encodeToTarget(X, rec, refValues, where);

@@ -62,8 +62,8 @@ void validateOptions(const EncoderOptions& o) {
                 formatNumber(t.sigmaW) + ", stencil mass cap " + formatNumber(t.maxStencilMass) + ")");
   validateFieldCoding(o.arrays, "encoder options: default array coding");
   for (const NamedFieldCoding& n : o.arrayCodings) validateFieldCoding(n.coding, "encoder options: array " + quoteName(n.name));
-  if (o.parametricBits < 8 || o.parametricBits > 30)
-    throw Error("encoder options: ParametricBits must be 8..30, got " + std::to_string(o.parametricBits));
+  if (o.parametricBits != 0 && (o.parametricBits < 8 || o.parametricBits > 30))
+    throw Error("encoder options: ParametricBits must be 0 (automatic) or 8..30, got " + std::to_string(o.parametricBits));
 }
 
 } // namespace awc

@@ -105,6 +105,34 @@ ParametricQuantizer ParametricQuantizer::fit(const double* pts, int64_t V, int32
   return q;
 }
 
+int32_t automaticParametricBits(const TriangleMesh& mesh) {
+  const std::vector<double>& P = mesh.positions();
+  const std::vector<int32_t>& T = mesh.triangles();
+  std::vector<double> lengths;
+  lengths.reserve(T.size());
+  for (size_t t = 0; t + 2 < T.size(); t += 3)
+    for (int k = 0; k < 3; ++k) {
+      const int32_t a = T[t + size_t(k)], b = T[t + size_t((k + 1) % 3)];
+      if (a > b) continue;  // each interior edge once (its other side has a < b)
+      double d2 = 0;
+      for (int c = 0; c < 3; ++c) d2 += (P[3 * size_t(a) + c] - P[3 * size_t(b) + c]) * (P[3 * size_t(a) + c] - P[3 * size_t(b) + c]);
+      if (d2 > 0) lengths.push_back(std::sqrt(d2));
+    }
+  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (size_t v = 0; v < P.size() / 3; ++v)
+    for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], P[3 * v + k]), hi[k] = std::max(hi[k], P[3 * v + k]);
+  const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
+  if (lengths.empty() || !(extent > 0)) return kMaxAutomaticParametricBits;
+  auto quantile = [&](double f) {
+    auto at = lengths.begin() + std::ptrdiff_t(f * double(lengths.size() - 1));
+    std::nth_element(lengths.begin(), at, lengths.end());
+    return *at;
+  };
+  const double median = quantile(0.5), p1 = quantile(0.01);
+  const double need = std::max(std::log2(extent / median) + 6, std::log2(extent / p1) + 2);
+  return int32_t(std::clamp(std::ceil(need), double(kMinAutomaticParametricBits), double(kMaxAutomaticParametricBits)));
+}
+
 std::vector<int64_t> ParametricQuantizer::quantize(const double* pts, int64_t V) const {
   std::vector<int64_t> out(size_t(3 * V));
   const int64_t top = (int64_t(1) << bits) - 1;

@@ -24,6 +24,19 @@ struct ParametricQuantizer {
   std::vector<double> dequantize(const std::vector<int64_t>& q) const;
 };
 
+// ParametricBits 0 (the default): the coarsest grid that still resolves the
+// mesh, 10..20 bits per coordinate.  The parametric frame only shapes the
+// predictor (stencil weights, scales) and the I-frames' base reference;
+// every frame's details are coded against it, not from it, so a finer grid
+// buys nothing once the stencils see the triangles' shapes.  Measured on
+// the five benchmark sequences (docs/BENCHMARKS.md, "Static part"), 12-14
+// bits made whole files 1-5 % smaller than 20; 9-10 bits lost on most.
+// The rule: a median edge spans at least 2^6 steps and the 1st-percentile
+// edge 2^2, from the largest extent of the bounding box.
+constexpr int32_t kMinAutomaticParametricBits = 10;
+constexpr int32_t kMaxAutomaticParametricBits = 20;
+int32_t automaticParametricBits(const TriangleMesh& mesh);  // mesh: the first frame's positions
+
 // mesh: connectivity only is used (positions may be placeholders).
 std::vector<uint8_t> encodeParametricGeometry(const std::vector<int64_t>& q, const TriangleMesh& mesh,
                                               const ProgressiveHierarchy& hierarchy, int32_t bits);
