@@ -125,6 +125,7 @@ vtkAWCWriter::vtkAWCWriter() : Internal(new Internals) {
   this->KeyframeInterval = defaults.keyframeInterval;
   this->ReferenceBitsPerVertex = defaults.referenceBitsPerVertex;
   this->Anisotropic = defaults.transform.weights == awc::PredictorWeights::Anisotropic;
+  this->SecondOrderPrediction = defaults.secondOrderPrediction;
   this->ParametricBits = defaults.parametricBits;
   this->ArrayErrorMode = int(defaults.arrays.mode);
   this->ArrayErrorTarget = defaults.arrays.target;
@@ -210,6 +211,7 @@ awc::EncoderOptions vtkAWCWriter::CodecOptions() const {
   options.keyframeInterval = this->KeyframeInterval;
   options.referenceBitsPerVertex = this->ReferenceBitsPerVertex;
   options.transform.weights = this->Anisotropic ? awc::PredictorWeights::Anisotropic : awc::PredictorWeights::Isotropic;
+  options.secondOrderPrediction = this->SecondOrderPrediction;
   options.parametricBits = this->ParametricBits;
   if (this->LosslessArrays) {
     options.arrays.mode = awc::FieldMode::Lossless;
@@ -445,6 +447,7 @@ void vtkAWCWriter::PrintSelf(ostream& os, vtkIndent indent) {
      << indent << "SegmentSteps: " << this->SegmentSteps.size() << "\n"
      << indent << "ReferenceBitsPerVertex: " << this->ReferenceBitsPerVertex << "\n"
      << indent << "Anisotropic: " << this->Anisotropic << "\n"
+     << indent << "SecondOrderPrediction: " << this->SecondOrderPrediction << "\n"
      << indent << "ParametricBits: " << this->ParametricBits << "\n"
      << indent << "ChooseArraysToWrite: " << this->ChooseArraysToWrite << "\n"
      << indent << "ArrayErrorMode: " << this->ArrayErrorMode << "\n"

@@ -107,6 +107,12 @@ public:
   vtkSetMacro(Anisotropic, bool);
   vtkGetMacro(Anisotropic, bool);
   vtkBooleanMacro(Anisotropic, bool);
+  // P-frames may predict each hierarchy level to second order (linear
+  // extrapolation of the two previous frames) where that measures better
+  // (default on).
+  vtkSetMacro(SecondOrderPrediction, bool);
+  vtkGetMacro(SecondOrderPrediction, bool);
+  vtkBooleanMacro(SecondOrderPrediction, bool);
 
   // Quantization of the parametric (first) frame, bits per coordinate.
   vtkSetMacro(ParametricBits, int);
@@ -191,6 +197,7 @@ protected:
   int KeyframeInterval;
   double ReferenceBitsPerVertex;
   bool Anisotropic;
+  bool SecondOrderPrediction;
   int ParametricBits;
   bool ChooseArraysToWrite = false;
   int ArrayErrorMode;

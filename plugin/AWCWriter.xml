@@ -172,6 +172,17 @@
         <Documentation>Anisotropic (dihedral-angle weighted) or isotropic predictor.</Documentation>
       </IntVectorProperty>
 
+      <IntVectorProperty name="SecondOrderPrediction"
+                         command="SetSecondOrderPrediction"
+                         number_of_elements="1"
+                         default_values="1"
+                         panel_visibility="advanced">
+        <BooleanDomain name="bool"/>
+        <Documentation>P-frames predict each hierarchy level to second order (the linear
+extrapolation of the two previous frames) where that leaves smaller residuals; off: from the
+previous frame only.</Documentation>
+      </IntVectorProperty>
+
       <IntVectorProperty name="ParametricBits"
                          command="SetParametricBits"
                          number_of_elements="1"

@@ -130,6 +130,53 @@ TEST(SequenceCodec, AnErrorTargetStoresCloseToTheLeastBytesThatMeetIt) {
   EXPECT_GE(missed, frames * 9 / 10) << "only " << missed << " of " << frames << " frames miss the target with 6 % fewer bytes";
 }
 
+TEST(SequenceCodec, SmoothMotionIsPredictedToSecondOrder) {
+  // A wave travelling at constant speed, sampled finely in time: each frame
+  // is close to the linear extrapolation of the two before.  The second-
+  // order predictor must make the P-frames clearly smaller at the same target,
+  // every frame must still meet it, and random access must decode exactly
+  // what playback decodes (the chain holds two frames now).
+  Sequence s;
+  s.mesh = awc_test::clothGrid(24, 20, true, 0.2, 0.05);
+  for (int f = 0; f < 40; ++f) {
+    const double t = 0.02 * f;
+    std::vector<double> p = s.mesh.points;
+    for (size_t i = 0; i < p.size(); i += 3) {
+      const double x = s.mesh.points[i], y = s.mesh.points[i + 1];
+      p[i + 2] += 0.15 * std::sin(4 * x - 6 * t) * y;
+    }
+    s.frames.push_back(std::move(p));
+    s.times.push_back(t);
+  }
+  TempDir dir;
+  EncoderOptions o;
+  o.rateMode = awc::RateMode::RelativeRmse;
+  o.targetError = 5e-5;
+  o.keyframeInterval = 40;
+  auto pBytes = [](const awc::EncoderStats& st) {
+    double b = 0;
+    for (const auto& f : st.frames) b += f.type == 'P' ? f.geometryBytes : 0;
+    return b;
+  };
+  const double second = pBytes(encode(s, dir.file("second.awc"), o));
+  o.secondOrderPrediction = false;
+  const double first = pBytes(encode(s, dir.file("first.awc"), o));
+  // Measured 0.79: the coarse levels' residuals drop 2-4x, the finest
+  // levels carry the coding noise either way.
+  EXPECT_LT(second, 0.85 * first) << "P-frames: " << second << " vs " << first << " bytes";
+  Decoder d, r;
+  d.open(dir.file("second.awc"));
+  r.open(dir.file("second.awc"));
+  std::vector<std::vector<double>> played;
+  for (int64_t i = 0; i < d.numFrames(); ++i) {
+    played.push_back(d.frame(i).positions);
+    const auto e = awc::frameError(s.frames[size_t(i)].data(), played.back().data(), s.mesh.numPoints());
+    EXPECT_LE(e.rmse / d.diagonal(), o.targetError) << "frame " << i;
+  }
+  for (int64_t i : {37, 5, 22, 23, 2, 39, 10})
+    EXPECT_EQ(r.frame(i).positions, played[size_t(i)]) << "frame " << i;
+}
+
 TEST(SequenceCodec, FixedRateUsesItsBudgetAndErrorFallsAsTheBudgetGrows) {
   const Sequence s = awc_test::wavingCloth();
   TempDir dir;

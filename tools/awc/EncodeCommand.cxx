@@ -102,6 +102,8 @@ const char* const kEncodeHelp =
   "\n"
   "codec:\n"
   "  --isotropic            isotropic predictor weights (default anisotropic)\n"
+  "  --first-order          P-frames predict from the previous frame only (default:\n"
+  "                         second order per level where it measures better)\n"
   "  --parametric-bits N    quantization of the first frame, bits per coordinate,\n"
   "                         8..30 (default 0: automatic, 10..20 from the edge lengths)\n"
   "\n"
@@ -203,6 +205,8 @@ int encodeCommand(const std::vector<std::string>& args) {
       writer->SetReferenceBitsPerVertex(number);
     } else if (a == "--isotropic") {
       writer->AnisotropicOff();
+    } else if (a == "--first-order") {
+      writer->SecondOrderPredictionOff();
     } else if (a == "--parametric-bits") {
       if (!takeInt(args, i, integer)) {
         return kUsage;

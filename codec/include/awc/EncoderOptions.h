@@ -33,6 +33,9 @@ struct EncoderOptions {
   double targetError = 1e-4;   // the other rate modes
   FrameMode frameMode = FrameMode::PFrames;
   int32_t keyframeInterval = 32;  // an I-frame every this many frames (P-frames mode)
+  // P-frames: predict each part (base, each detail level) to second order,
+  // 2 R(t-1) - R(t-2), where that leaves smaller residuals (format 6).
+  bool secondOrderPrediction = true;
   // The reference of a P-frame is the previous frame decoded at this budget;
   // 0 means the full stored frame (closed loop at the encoded rate).  Readers
   // at or above it decode without drift.

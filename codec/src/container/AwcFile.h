@@ -96,6 +96,9 @@ struct FrameRecord {
   uint32_t geometryBytes = 0;
   FrameType type = FrameType::I;
   int64_t reference = -1;    // frame this P-frame refers to
+  // Format 6: the parts of a P-frame predicted to second order
+  // (ReferenceChain.h: bit 0 base, bit 1 + l detail level l); 0 otherwise.
+  uint32_t predictorMask = 0;
   double maxAbs = 0;         // the bit-plane coder's scale (format 6: a power of two, or 0)
   float spread = 0;          // RMS distance of the frame's vertices to their centroid (for KG error;
                              // format 6: bfloat16, rounded down, so KG bounds stay bounds)

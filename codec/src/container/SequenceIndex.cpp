@@ -56,6 +56,7 @@ std::vector<uint8_t> encodeHeader(const SequenceHeader& h) {
     w.u8(uint8_t(f.coding.mode));
     w.f64(f.coding.target);
   }
+  w.u8(o.secondOrderPrediction ? 1 : 0);  // format 6
   return std::move(w.bytes());
 }
 
@@ -147,6 +148,12 @@ SequenceHeader decodeHeader(const uint8_t* data, size_t size, uint16_t major) {
       if (g.name == f.name && g.association == f.association) throw Error(where + ": listed twice");
     h.fields.push_back(std::move(f));
   }
+  h.options.secondOrderPrediction = false;
+  if (major >= 6) {
+    const uint8_t second = r.u8();
+    if (second > 1) throw Error("section HEAD: bad second-order predictor flag");
+    h.options.secondOrderPrediction = second == 1;
+  }
   return h;
 }
 
@@ -219,7 +226,8 @@ enum : uint8_t {
   kReferenceCut = 4,     // a reference cut below the stored size follows
   kOwnAnchor = 8,        // the cut series has its own anchor (else the stored size)
   kOffsetJump = 16,      // the section does not follow the previous frame's
-  kFrameFlagsKnown = 31,
+  kSecondOrder = 32,     // a P-frame's predictor mask follows (ReferenceChain.h)
+  kFrameFlagsKnown = 63,
 };
 
 // The time predicted from the two before (exact for evenly spaced steps in
@@ -344,12 +352,14 @@ std::vector<uint8_t> encodeIndex(const std::vector<FrameRecord>& frames, const s
     if (ownReference) flags |= kReferenceCut;
     if (f.tableAnchor && f.tableAnchor != f.geometryBytes) flags |= kOwnAnchor;
     if (f.offset != expectedOffset) flags |= kOffsetJump;
+    if (f.predictorMask) flags |= kSecondOrder;
     w.u8(flags);
     if (flags & kTimeExplicit) w.f64(f.time);
     else w.varint(tx);
     if (flags & kOffsetJump) w.varint(f.offset - expectedOffset);
     expectedOffset = f.offset + f.payloadSize + 16;  // tag, length, payload, CRC
     w.varint(f.geometryBytes);
+    if (f.predictorMask) w.varint(f.predictorMask);
     // A power of two (or 0): its exponent.
     int e = 0;
     const double m = std::frexp(f.maxAbs, &e);  // maxAbs = 0.5 * 2^e
@@ -410,6 +420,12 @@ void decodeFrameEntry(ByteReader& r, std::vector<FrameRecord>& frames, size_t i,
   f.type = flags & kPFrame ? FrameType::P : FrameType::I;
   f.reference = f.type == FrameType::P ? int64_t(i) - 1 : -1;
   if (f.type == FrameType::P && i == 0) throw Error(where + ": inconsistent reference");
+  if (flags & kSecondOrder) {
+    // Two frames before it on the chain: the previous one is a P-frame.
+    f.predictorMask = uint32_t(r.varint(UINT32_MAX, "predictor mask"));
+    if (f.predictorMask == 0 || f.type != FrameType::P || frames[i - 1].type != FrameType::P)
+      throw Error(where + ": a second-order predictor without two earlier frames on its chain");
+  }
   const int64_t e = r.svarint();
   if (e == kZeroScale) f.maxAbs = 0;
   else if (e < -1074 || e > 1023) throw Error(where + ": bad coefficient scale");

@@ -198,8 +198,14 @@ struct Decoder::Impl {
     file->readFramePart(size_t(i), 0, r.geometryBytes, r.geometryCrc, payload, sectionOf(i) + ": geometry");
   }
 
+  // The reference of frame i, from the chain at frame i - 1: M_par for an
+  // I-frame, else the previous frame, to second order where its mask says.
   void resetReference(int64_t i) {
-    if (record(i).type == FrameType::I) seg->chain.restart(seg->model);
+    const FrameRecord& r = record(i);
+    if (r.type == FrameType::I) seg->chain.restart(seg->model);
+    if (r.predictorMask & ~ReferenceChain::allParts(seg->model))
+      throw Error(frameWhere(i) + ": the predictor mask names hierarchy levels the segment does not have (file corrupted)");
+    seg->chain.predict(seg->model, r.predictorMask);
   }
 
   // Advances the current segment's chain so that it holds frame i-1's

@@ -82,6 +82,7 @@ struct Encoder::Impl {
   std::vector<const DataArray*> frameArrays;
   ParametricQuantizer quantizer;  // the current segment's parametric quantizer
   size_t lastTargetBytes[2] = {0, 0};  // under a target: the last I- and P-frame's stored size
+  double lastStoredRmse = 0;            // the previous frame's, absolute (choosePredictor)
   PolygonCells cells;             // the current segment's cells
 
   const SegmentRecord& segment() const { return segments.back(); }
@@ -106,6 +107,7 @@ struct Encoder::Impl {
   void measureCuts(const double* X, const std::vector<uint8_t>& stream, FrameRecord& rec,
                    std::vector<double>& refValues);
   void recordStats(const FrameRecord& rec);
+  uint32_t choosePredictor();
   void encodeFields(bool intra, FrameRecord& rec, std::vector<uint8_t>& payload, const std::string& where);
 };
 
@@ -505,6 +507,45 @@ void Encoder::Impl::measureCuts(const double* X, const std::vector<uint8_t>& str
   rec.coefficientChecksum = valueChecksum(values.data(), n);
 }
 
+// A P-frame's temporal predictor, part by part (base, each detail level):
+// second order (2 R(t-1) - R(t-2)) where it codes cheaper.  The cost of a
+// part is estimated as sum 1/2 log2(1 + (c / D)^2) over its residual
+// coefficients c, the rate of a Gaussian source at distortion D (D: the
+// previous frame's stored RMSE, what this frame will be coded to): a
+// residual below the coding noise costs nothing either way, so the
+// extrapolation, which doubles the previous frames' noise, wins only
+// where the motion it predicts is larger than that noise (smooth motion
+// at coarse levels).  It must be 5 % cheaper to be chosen.  Comparing plain
+// residual energies instead made chicken crossing 7 % larger at RMSE 1e-4
+// (alternating choices); this rule leaves it within 0.5 % of first order
+// and makes the simulated scenes 3-5 % smaller (docs/BENCHMARKS.md).
+// Leaves coef to be overwritten by the caller.
+uint32_t Encoder::Impl::choosePredictor() {
+  if (!options.secondOrderPrediction || chain.depth() < 2) return 0;
+  const SequenceModel& m = model;
+  const uint32_t all = ReferenceChain::allParts(m);
+  const size_t off = m.numMotion3() + m.numBase3();
+  const auto& lo = m.transform.levelOffsets();
+  const double d = lastStoredRmse > 0 ? lastStoredRmse : 1e-12 * diagonal();
+  const double inv2 = 1.0 / (d * d);
+  auto sums = [&](uint32_t mask, std::vector<double>& out) {
+    chain.predict(m, mask);
+    m.toCoefficients(base.data(), det.data(), chain.base(), chain.detail(), coef.data());
+    out.assign(lo.size(), 0.0);  // [0] base, [1 + l] level l
+    auto cost = [&](double c) { return std::log1p(c * c * inv2); };  // natural units: only compared
+    for (size_t i = 0; i < off; ++i) out[0] += cost(coef[i]);
+    for (size_t l = 0; l + 1 < lo.size(); ++l)
+      for (size_t i = off + 3 * size_t(lo[l]); i < off + 3 * size_t(lo[l + 1]); ++i) out[l + 1] += cost(coef[i]);
+  };
+  std::vector<double> first, second;
+  sums(0, first);
+  sums(all, second);
+  uint32_t mask = 0;
+  for (size_t p = 0; p < first.size() && p < 32; ++p)
+    if (second[p] < 0.95 * first[p]) mask |= uint32_t(1) << p;
+  return mask & all;
+}
+
 void Encoder::Impl::recordStats(const FrameRecord& rec) {
   const TruncationPoint& full = rec.table.back();
   EncodedFrameStats fs;
@@ -545,9 +586,12 @@ void Encoder::addFrame(double time, const double* X, const std::vector<DataArray
   const bool intra = s.options.frameMode == FrameMode::IOnly ||
                      (int64_t(index) - s.segmentFirst) % int64_t(s.options.keyframeInterval) == 0;
   if (intra) s.chain.restart(m);
+  const uint32_t mask = intra ? 0 : s.choosePredictor();
+  s.chain.predict(m, mask);
   m.toCoefficients(s.base.data(), s.det.data(), s.chain.base(), s.chain.detail(), s.coef.data());
 
   FrameRecord rec;
+  rec.predictorMask = mask;
   rec.time = time;
   rec.type = intra ? FrameType::I : FrameType::P;
   rec.reference = intra ? -1 : int64_t(index) - 1;
@@ -561,6 +605,7 @@ void Encoder::addFrame(double time, const double* X, const std::vector<DataArray
     stream = s.encodeToTarget(X, rec, refValues, where);
   }
   s.recordStats(rec);
+  s.lastStoredRmse = rec.table.back().rmse;
   // Closed loop: the next P-frame refers to this frame at the reference cut.
   s.chain.advance(m, refValues.data());
 
