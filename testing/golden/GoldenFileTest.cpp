@@ -59,6 +59,8 @@ TEST(GoldenFiles, EachVersionCoversEveryKind) {
     // From format 5 on, a file whose mesh changes (segments).
     if (std::stod(version.substr(1)) >= 5)
       for (const char* f : {"segments.awc", "tear.awc"}) EXPECT_TRUE(files.count(f)) << version << " has no " << f;
+    // From format 6 on, P-frames predicted to second order.
+    if (std::stod(version.substr(1)) >= 6) EXPECT_TRUE(files.count("second_order.awc")) << version << " has no second_order.awc";
   }
 }
 

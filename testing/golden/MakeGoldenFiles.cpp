@@ -2,7 +2,7 @@
 // and prints their manifest lines (file, budget, checksum of the decoded
 // output).  Run it only for a deliberate format change:
 //
-//   build/testing/golden/awc_make_golden testing/golden/v5.0 >> testing/golden/MANIFEST
+//   build/testing/golden/awc_make_golden testing/golden/v6.0 >> testing/golden/MANIFEST
 //
 // then commit the files beside the older versions' (docs/FORMAT.md,
 // "Versioning").  Older golden files are never regenerated: they pin what
@@ -83,7 +83,7 @@ void line(const std::string& dir, const std::string& name, const std::string& bu
 
 int main(int argc, char** argv) {
   if (argc != 2) {
-    std::cerr << "usage: awc_make_golden DIR  (DIR named after the format version, e.g. v5.0)\n";
+    std::cerr << "usage: awc_make_golden DIR  (DIR named after the format version, e.g. v6.0)\n";
     return 2;
   }
   const std::string dir = argv[1];
@@ -177,6 +177,30 @@ int main(int argc, char** argv) {
         throw awc::Error("tear.awc: the tear no longer inherits its parametric frame and edits its cells");
       line(dir, "tear.awc", "full");
       line(dir, "tear.awc", "rmse:0.01");
+    }
+    // Format 6: a wave travelling at constant speed, P-frames at a fixed
+    // rate, predicted to second order at most levels.
+    {
+      Sequence s;
+      s.mesh = awc_test::clothGrid(12, 10, true, 0.2, 0.05);
+      for (int f = 0; f < 10; ++f) {
+        std::vector<double> p = s.mesh.points;
+        for (size_t i = 0; i < p.size(); i += 3)
+          p[i + 2] += 0.15 * std::sin(4 * s.mesh.points[i] - 0.12 * f) * s.mesh.points[i + 1];
+        s.frames.push_back(std::move(p));
+        s.times.push_back(0.02 * f);
+      }
+      EncoderOptions o;
+      o.bitsPerVertex = 6;
+      o.keyframeInterval = 10;
+      awc::Encoder e;
+      e.open(dir + "/second_order.awc", s.frames[0].data(), s.mesh.numPoints(), s.mesh.cells, o);
+      for (size_t f = 0; f < s.frames.size(); ++f) e.addFrame(s.times[f], s.frames[f].data());
+      int masked = 0;
+      for (const auto& fs : e.finish().frames) masked += fs.predictorMask != 0;
+      if (masked < 4) throw awc::Error("second_order.awc: fewer than 4 frames use the second-order predictor");
+      line(dir, "second_order.awc", "full");
+      line(dir, "second_order.awc", "bpv:3");
     }
   } catch (const std::exception& e) {
     std::cerr << "awc_make_golden: " << e.what() << "\n";

@@ -36,6 +36,7 @@ struct EncodedFrameStats {
   char type = 'I';
   uint32_t geometryBytes = 0;
   double rmse = 0, maxError = 0, kg = 0;  // of the stored frame; rmse/max relative to the diagonal
+  uint32_t predictorMask = 0;  // the parts predicted to second order (ReferenceChain.h)
 };
 
 struct EncodedFieldStats {

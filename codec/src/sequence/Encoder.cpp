@@ -555,6 +555,7 @@ void Encoder::Impl::recordStats(const FrameRecord& rec) {
   fs.rmse = full.rmse / diagonal();
   fs.maxError = full.maxError / diagonal();
   fs.kg = rec.spread > 0 ? 100.0 * full.rmse / rec.spread : 0;
+  fs.predictorMask = rec.predictorMask;
   stats.frames.push_back(fs);
 }
 
