@@ -5,7 +5,7 @@
 if(TARGET awc_cli AND EXISTS /usr/bin/python3)
   add_test(NAME fuzz.decode_soak
     COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/decode_soak.py" $<TARGET_FILE:awc_cli>
-            "${PROJECT_SOURCE_DIR}/testing/golden/v5.0/segments.awc" "${CMAKE_CURRENT_BINARY_DIR}/decode_soak"
+            "${PROJECT_SOURCE_DIR}/testing/golden/v6.0/segments.awc" "${CMAKE_CURRENT_BINARY_DIR}/decode_soak"
             --cases 300 --seed 20241216 --jobs 2)
   set_tests_properties(fuzz.decode_soak PROPERTIES TIMEOUT 300 LABELS "fuzz" PROCESSORS 2)
 endif()

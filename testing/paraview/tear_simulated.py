@@ -46,9 +46,12 @@ test.check([s["firstFrame"] for s in segments] == [m[0] for m in meshes],
                                                              [m[0] for m in meshes]))
 first_static = segments[0]["staticBytes"]
 for s in segments[1:]:
-    test.check(s["staticBytes"] < first_static / 3,
-               "segment at frame %d: static part %d bytes, the first segment's %d: it does not continue the "
-               "previous mesh" % (s["firstFrame"], s["staticBytes"], first_static))
+    # A tear keeps every vertex and edits a few cells: the segment must say
+    # so, and cost less than the first (whose cells and frame are coded).
+    test.check(s["inheritedParametricFrame"] and s["editedCells"] and s["staticBytes"] < first_static,
+               "segment at frame %d: static part %d bytes (inherited frame %s, edited cells %s), the first "
+               "segment's %d: it does not continue the previous mesh"
+               % (s["firstFrame"], s["staticBytes"], s["inheritedParametricFrame"], s["editedCells"], first_static))
 test.log("%d segments; static parts %d bytes, then %s" % (len(segments), first_static,
                                                            [s["staticBytes"] for s in segments[1:]]))
 

@@ -121,9 +121,10 @@ void printJson(const awc::Decoder& d, const std::string& path) {
   for (int64_t k = 0; k < d.numSegments(); ++k) {
     const awc::SegmentInfo g = d.segment(k);
     std::printf("%s\n  {\"firstFrame\": %lld, \"frames\": %lld, \"points\": %lld, \"cells\": %lld, "
-                "\"diagonal\": %.17g, \"staticBytes\": %llu}",
+                "\"diagonal\": %.17g, \"staticBytes\": %llu, \"inheritedParametricFrame\": %s, \"editedCells\": %s}",
                 k ? "," : "", (long long)g.firstFrame, (long long)g.numFrames, (long long)g.numPoints,
-                (long long)g.numCells, g.diagonal, (unsigned long long)g.staticBytes);
+                (long long)g.numCells, g.diagonal, (unsigned long long)g.staticBytes,
+                g.inheritedParametricFrame ? "true" : "false", g.editedCells ? "true" : "false");
   }
   std::printf("\n ],\n \"arrays\": [");
   for (size_t k = 0; k < arrays.size(); ++k) {

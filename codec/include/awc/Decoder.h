@@ -59,6 +59,9 @@ struct SegmentInfo {
   int64_t numPoints = 0, numCells = 0;
   double diagonal = 0;       // of its first frame (relative errors use the file's first frame's, diagonal())
   uint64_t staticBytes = 0;  // its STAT section (static part)
+  // Format 5 and later: the segment continues the previous one's mesh (its
+  // parametric frame inherited, its cells an edit of the previous ones).
+  bool inheritedParametricFrame = false, editedCells = false;
 };
 
 // True if the file starts with the .awc signature (cheap: reads 8 bytes).

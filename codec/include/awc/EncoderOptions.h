@@ -49,7 +49,9 @@ struct EncoderOptions {
   // equal rate on both shared sequences (docs/BENCHMARKS.md) -- the adaptive
   // binary models learn the statistics faster than split contexts pay off.
   ContextModel contexts = ContextModel::Parent;
-  int32_t truncationPoints = 8;  // entries of each frame's truncation table (format 6: 2 bytes each below the stored one)
+  // Entries of each frame's truncation table, sqrt(2) apart in bytes (10:
+  // down to 1/23 of the stored size; format 6: 2 bytes each below it).
+  int32_t truncationPoints = 10;
   HierarchyOptions hierarchy;
   // Point and cell arrays: the coding of every floating-point array unless
   // `arrayCodings` names it (integer arrays are always lossless).  The

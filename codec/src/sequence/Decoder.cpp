@@ -322,6 +322,15 @@ SegmentInfo Decoder::segment(int64_t k) const {
   // The STAT section runs from its offset to the segment's first frame
   // (tag, length and CRC are 16 bytes).
   info.staticBytes = impl_->record(sr.firstFrame).offset - sr.staticOffset - 16;
+  if (impl_->file->majorVersion() >= 5) {
+    std::vector<uint8_t> stat;
+    impl_->file->readStaticPart(size_t(k), stat);
+    CellSource cells = CellSource::Coded;
+    ParametricSource frame = ParametricSource::Coded;
+    peekSources(stat.data(), stat.size(), cells, frame);
+    info.inheritedParametricFrame = frame == ParametricSource::Inherited;
+    info.editedCells = cells == CellSource::Edited;
+  }
   return info;
 }
 int64_t Decoder::numPoints(int64_t i) const {

@@ -335,8 +335,8 @@ void Encoder::Impl::checkFrame(size_t index, double time, const double* X, const
 // what costs is each measurement: synthesis and error, ~1 ms there).
 //   The stream is coded up to 2.5x the last frame of its type (I or P):
 //   the size the target needs moves slowly from frame to frame.
-//   Pass 1 measures the 8 largest cuts sqrt(2) apart; they become the
-//   truncation table below the chosen size.  If even the smallest meets
+//   Pass 1 measures the truncationPoints largest cuts sqrt(2) apart; they
+//   become the truncation table below the chosen size.  If even the smallest meets
 //   the target, it runs again below it; if the largest fails on a capped
 //   stream, the stream is coded whole and it runs again.
 //   Between the two cuts that bracket the target the error is close to a
@@ -347,7 +347,7 @@ void Encoder::Impl::checkFrame(size_t index, double time, const double* X, const
 // Fills rec's sizes and table and refValues, as measureCuts does.
 std::vector<uint8_t> Encoder::Impl::encodeToTarget(const double* X, FrameRecord& rec, std::vector<double>& refValues,
                                                    const std::string& where) {
-  constexpr int kPassCuts = 8;
+  const int kPassCuts = std::max(options.truncationPoints, 2);
   const EncoderOptions& o = options;
   const size_t n = model.numCoefficients();
   size_t& last = lastTargetBytes[rec.type == FrameType::I ? 0 : 1];

@@ -73,6 +73,58 @@ bool mapPoint(const double* X, const double* P, const std::vector<int64_t>& ids,
   return std::isfinite(y(0)) && std::isfinite(y(1)) && std::isfinite(y(2));
 }
 
+// A new vertex of a tear is a twin of an old one, where the cut just
+// opened: on a coarse grid (automatic ParametricBits) it can land on the
+// same grid point as a neighbour, or on the line through two, and leave a
+// degenerate triangle.  The decoder reads the added vertices' grid
+// positions as stored, so the encoder may move one by a step: each added
+// vertex in a degenerate triangle tries the 26 neighbouring grid points,
+// in a fixed order, and keeps the first that leaves none of its triangles
+// degenerate.
+void separateOnTheGrid(const std::vector<int32_t>& t, const ParametricQuantizer& quantizer, int64_t kept,
+                       InheritedFrame& out) {
+  const int64_t numPoints = int64_t(out.positions.size() / 3);
+  std::vector<std::vector<size_t>> trianglesOf(static_cast<size_t>(numPoints - kept));
+  for (size_t k = 0; k < t.size(); k += 3)
+    for (int c = 0; c < 3; ++c)
+      if (t[k + size_t(c)] >= kept) trianglesOf[size_t(t[k + size_t(c)] - kept)].push_back(k);
+  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (int64_t v = 0; v < numPoints; ++v)
+    for (int c = 0; c < 3; ++c)
+      lo[c] = std::min(lo[c], out.positions[size_t(3 * v + c)]), hi[c] = std::max(hi[c], out.positions[size_t(3 * v + c)]);
+  double d2 = 0;
+  for (int c = 0; c < 3; ++c) d2 += (hi[c] - lo[c]) * (hi[c] - lo[c]);
+  const double tiny = 1e-10 * d2;
+  const double* P = out.positions.data();
+  auto sound = [&](int64_t v) {
+    for (size_t k : trianglesOf[size_t(v - kept)])
+      if (!(2 * triangleArea(P, t[k], t[k + 1], t[k + 2]) > tiny)) return false;
+    return true;
+  };
+  const int64_t top = (int64_t(1) << quantizer.bits) - 1;
+  for (int64_t v = kept; v < numPoints; ++v) {
+    if (sound(v)) continue;
+    int64_t* g = &out.added[size_t(3 * (v - kept))];
+    const int64_t base[3] = {g[0], g[1], g[2]};
+    bool fixed = false;
+    for (int step = 1; step <= 2 && !fixed; ++step)
+      for (int d = 0; d < 27 && !fixed; ++d) {
+        const int64_t o[3] = {int64_t(d % 3 - 1) * step, int64_t(d / 3 % 3 - 1) * step, int64_t(d / 9 - 1) * step};
+        if (o[0] == 0 && o[1] == 0 && o[2] == 0) continue;
+        for (int c = 0; c < 3; ++c) {
+          g[c] = std::clamp<int64_t>(base[c] + o[c], 0, top);
+          out.positions[size_t(3 * v + c)] = quantizer.origin[c] + double(g[c]) * quantizer.step;
+        }
+        fixed = sound(v);
+      }
+    if (!fixed)
+      for (int c = 0; c < 3; ++c) {
+        g[c] = base[c];
+        out.positions[size_t(3 * v + c)] = quantizer.origin[c] + double(g[c]) * quantizer.step;
+      }
+  }
+}
+
 } // namespace
 
 bool inheritParametricFrame(const std::vector<double>& previous, const ParametricQuantizer& quantizer,
@@ -100,6 +152,7 @@ bool inheritParametricFrame(const std::vector<double>& previous, const Parametri
     out.added = quantizer.quantize(placed.data(), numPoints - kept);
     const std::vector<double> q = quantizer.dequantize(out.added);
     out.positions.insert(out.positions.end(), q.begin(), q.end());
+    separateOnTheGrid(actual.triangles(), quantizer, kept, out);
   }
 
   // A sound parametric frame for the triangulation the segment is coded on

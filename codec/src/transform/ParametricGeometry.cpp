@@ -129,7 +129,7 @@ int32_t automaticParametricBits(const TriangleMesh& mesh) {
     return *at;
   };
   const double median = quantile(0.5), p1 = quantile(0.01);
-  const double need = std::max(std::log2(extent / median) + 6, std::log2(extent / p1) + 2);
+  const double need = std::max(std::log2(extent / median) + 7, std::log2(extent / p1) + 2);
   return int32_t(std::clamp(std::ceil(need), double(kMinAutomaticParametricBits), double(kMaxAutomaticParametricBits)));
 }
 
