@@ -38,7 +38,7 @@ namespace awc {
 // diagonal, STAT offset and checksum of each), one STAT per segment.
 // 6: a compact frame index (flags, predicted time and offset, power-of-two
 // coefficient scales, truncation cuts as a series from an anchor, errors
-// as steps above the stored frame's), about 36 instead of 105 bytes per
+// as steps above the stored frame's), about 39-46 instead of 105 bytes per
 // frame of geometry.
 // docs/FORMAT.md is the normative description; the reader also accepts 3,
 // 4 (one segment, described by HEAD) and 5.
