@@ -104,7 +104,8 @@ std::vector<awc::NamedFieldCoding> parseArrayCodings(const char* text) {
 static_assert(vtkAWCWriter::FIXED_BITS_PER_VERTEX == int(awc::RateMode::FixedBitsPerVertex) &&
                 vtkAWCWriter::RELATIVE_RMSE == int(awc::RateMode::RelativeRmse) &&
                 vtkAWCWriter::KG_ERROR == int(awc::RateMode::KGError) &&
-                vtkAWCWriter::MAX_ERROR == int(awc::RateMode::MaxError),
+                vtkAWCWriter::MAX_ERROR == int(awc::RateMode::MaxError) &&
+                vtkAWCWriter::SEQUENCE_RMSE == int(awc::RateMode::SequenceRmse),
               "vtkAWCWriter::RateModes must match awc::RateMode");
 static_assert(vtkAWCWriter::I_FRAMES_ONLY == int(awc::FrameMode::IOnly) &&
                 vtkAWCWriter::P_FRAMES == int(awc::FrameMode::PFrames),

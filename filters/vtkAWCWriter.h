@@ -51,7 +51,7 @@ public:
   void PrintSelf(ostream& os, vtkIndent indent) override;
 
   // Values of RateMode (the codec's awc::RateMode).
-  enum RateModes { FIXED_BITS_PER_VERTEX = 0, RELATIVE_RMSE = 1, KG_ERROR = 2, MAX_ERROR = 3 };
+  enum RateModes { FIXED_BITS_PER_VERTEX = 0, RELATIVE_RMSE = 1, KG_ERROR = 2, MAX_ERROR = 3, SEQUENCE_RMSE = 4 };
   // Values of ArrayErrorMode (the codec's awc::FieldMode).
   enum ArrayErrorModes { ARRAYS_LOSSLESS = 0, ABSOLUTE_MAX = 1, RELATIVE_MAX = 2, RELATIVE_ARRAY_RMSE = 3,
                          BITS_PER_VALUE = 4 };
@@ -73,7 +73,7 @@ public:
   // vertex (BitsPerVertex) or the least bits meeting TargetError in one of
   // the error metrics (relative RMSE and max error: fractions of the first
   // frame's bounding-box diagonal; KG error: percent).
-  vtkSetClampMacro(RateMode, int, FIXED_BITS_PER_VERTEX, MAX_ERROR);
+  vtkSetClampMacro(RateMode, int, FIXED_BITS_PER_VERTEX, SEQUENCE_RMSE);
   vtkGetMacro(RateMode, int);
   vtkSetMacro(BitsPerVertex, double);
   vtkGetMacro(BitsPerVertex, double);

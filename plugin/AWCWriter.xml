@@ -54,12 +54,15 @@
           <Entry value="1" text="Relative RMSE"/>
           <Entry value="2" text="KG error"/>
           <Entry value="3" text="Relative max error"/>
+          <Entry value="4" text="Whole-run relative RMSE"/>
         </EnumerationDomain>
         <Documentation>
           Fixed geometry bits per vertex per frame (BitsPerVertex), or per
           frame the least bits meeting TargetError in one metric (relative
           RMSE and relative max error: fraction of the first frame's
-          bounding-box diagonal; KG error: percent).
+          bounding-box diagonal; KG error: percent), or the RMSE over every
+          vertex of every frame within TargetError, bits spread over the
+          frames at an equal rate-distortion slope.
         </Documentation>
       </IntVectorProperty>
 

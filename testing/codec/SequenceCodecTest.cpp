@@ -177,6 +177,34 @@ TEST(SequenceCodec, SmoothMotionIsPredictedToSecondOrder) {
     EXPECT_EQ(r.frame(i).positions, played[size_t(i)]) << "frame " << i;
 }
 
+TEST(SequenceCodec, AWholeRunTargetHoldsAtEveryPrefixAndCostsLessThanPerFrameTargets) {
+  // RMSE over every vertex of every frame (of every prefix of the run)
+  // within the target, and fewer bytes than asking every frame for it.
+  const Sequence s = awc_test::wavingCloth(24, 20, 30);
+  TempDir dir;
+  EncoderOptions o;
+  o.rateMode = awc::RateMode::SequenceRmse;
+  o.targetError = 2e-4;
+  o.keyframeInterval = 10;
+  const auto run = encode(s, dir.file("run.awc"), o);
+  o.rateMode = awc::RateMode::RelativeRmse;
+  const auto perFrame = encode(s, dir.file("frame.awc"), o);
+  Decoder d;
+  d.open(dir.file("run.awc"));
+  double squared = 0;
+  int aboveTarget = 0;
+  for (int64_t i = 0; i < d.numFrames(); ++i) {
+    const auto fr = d.frame(i);
+    const auto e = awc::frameError(s.frames[size_t(i)].data(), fr.positions.data(), s.mesh.numPoints());
+    squared += e.rmse * e.rmse;
+    aboveTarget += e.rmse / d.diagonal() > o.targetError;
+    EXPECT_LE(std::sqrt(squared / double(i + 1)) / d.diagonal(), o.targetError * (1 + 1e-5)) << "frames 0.." << i;
+  }
+  EXPECT_LT(run.fileBytes, perFrame.fileBytes);
+  // The bits really moved between frames: some frames are above the target.
+  EXPECT_GT(aboveTarget, 0);
+}
+
 TEST(SequenceCodec, FixedRateUsesItsBudgetAndErrorFallsAsTheBudgetGrows) {
   const Sequence s = awc_test::wavingCloth();
   TempDir dir;

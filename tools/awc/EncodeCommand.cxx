@@ -90,6 +90,8 @@ const char* const kEncodeHelp =
   "                         diagonal (of the first frame)\n"
   "  --max-error E          ... with max vertex error <= E x diagonal (guaranteed)\n"
   "  --kg E                 ... with KG error <= E percent\n"
+  "  --run-rmse E           RMSE over every vertex of every frame <= E x diagonal,\n"
+  "                         bits spread over the frames at equal slope\n"
   "\n"
   "frames:\n"
   "  --iframes              I-frames only (every budget decodes without drift)\n"
@@ -157,13 +159,14 @@ int encodeCommand(const std::vector<std::string>& args) {
     if (a == "-h" || a == "--help") {
       std::fputs(kEncodeHelp, stdout);
       return kOk;
-    } else if (a == "--bpv" || a == "--rmse" || a == "--max-error" || a == "--kg") {
+    } else if (a == "--bpv" || a == "--rmse" || a == "--max-error" || a == "--kg" || a == "--run-rmse") {
       if (!takeNumber(args, i, number)) {
         return kUsage;
       }
       const int mode = a == "--bpv" ? vtkAWCWriter::FIXED_BITS_PER_VERTEX
         : a == "--rmse"             ? vtkAWCWriter::RELATIVE_RMSE
         : a == "--kg"               ? vtkAWCWriter::KG_ERROR
+        : a == "--run-rmse"         ? vtkAWCWriter::SEQUENCE_RMSE
                                     : vtkAWCWriter::MAX_ERROR;
       if (!rate(mode)) {
         return usageError("encode", "give one of --bpv, --rmse, --max-error, --kg");

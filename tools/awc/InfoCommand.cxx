@@ -44,6 +44,7 @@ const char* rateText(const awc::EncoderOptions& o, char* buffer, size_t size) {
   case awc::RateMode::RelativeRmse: std::snprintf(buffer, size, "relative RMSE <= %g", o.targetError); break;
   case awc::RateMode::KGError: std::snprintf(buffer, size, "KG error <= %g %%", o.targetError); break;
   case awc::RateMode::MaxError: std::snprintf(buffer, size, "relative max error <= %g", o.targetError); break;
+  case awc::RateMode::SequenceRmse: std::snprintf(buffer, size, "whole-run relative RMSE <= %g", o.targetError); break;
   }
   return buffer;
 }

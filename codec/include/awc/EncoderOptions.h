@@ -18,6 +18,10 @@ enum class RateMode : uint8_t {
   RelativeRmse = 1,        // per frame: RMSE / bbox diagonal <= targetError
   KGError = 2,             // per frame: KG error (percent) <= targetError
   MaxError = 3,            // per frame: max vertex error / diagonal <= targetError (guaranteed)
+  // Format 6: the RMSE over every vertex of every frame / diagonal <=
+  // targetError (guaranteed at every prefix of the run), bits spread over
+  // the frames at an equal rate-distortion slope.
+  SequenceRmse = 4,
 };
 
 enum class ContextModel : uint8_t {

@@ -77,7 +77,7 @@ SequenceHeader decodeHeader(const uint8_t* data, size_t size, uint16_t major) {
   if (h.numPoints == 0 || h.numPoints > (1ull << 30) || h.numCells > (1ull << 32))
     throw Error("section HEAD: implausible point or cell count");
   const uint8_t rate = r.u8();
-  if (rate > 3) throw Error("section HEAD: unknown rate mode");
+  if (rate > (major >= 6 ? 4 : 3)) throw Error("section HEAD: unknown rate mode");
   o.rateMode = RateMode(rate);
   o.bitsPerVertex = r.finite("bits per vertex");
   o.targetError = r.finite("target error");

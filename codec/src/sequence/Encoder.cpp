@@ -83,6 +83,9 @@ struct Encoder::Impl {
   ParametricQuantizer quantizer;  // the current segment's parametric quantizer
   size_t lastTargetBytes[2] = {0, 0};  // under a target: the last I- and P-frame's stored size
   double lastStoredRmse = 0;            // the previous frame's, absolute (choosePredictor)
+  // A whole-run target: squared error and vertices of the stored frames so
+  // far, and the rate-distortion slope (equalSlopeCut).
+  double runSquaredError = 0, runVertices = 0, runLambda = 0;
   PolygonCells cells;             // the current segment's cells
 
   const SegmentRecord& segment() const { return segments.back(); }
@@ -108,6 +111,8 @@ struct Encoder::Impl {
                    std::vector<double>& refValues);
   void recordStats(const FrameRecord& rec);
   uint32_t choosePredictor();
+  double equalSlopeError(const std::vector<size_t>& cuts, const std::vector<TruncationPoint>& measured,
+                         double allowed);
   void encodeFields(bool intra, FrameRecord& rec, std::vector<uint8_t>& payload, const std::string& where);
 };
 
@@ -353,7 +358,15 @@ std::vector<uint8_t> Encoder::Impl::encodeToTarget(const double* X, FrameRecord&
   size_t& last = lastTargetBytes[rec.type == FrameType::I ? 0 : 1];
   size_t cap = last > 0 && last < SIZE_MAX / 4 ? size_t(2.5 * double(last)) + 64 : SIZE_MAX;
   std::vector<uint8_t> stream = BitplaneEncoder::encode(coef.data(), model.layout, rec.maxAbs, cap, 0, true);
+  // A whole-run target: this frame may spend what the frames before left
+  // of the run's squared-error budget (so every prefix of the run meets
+  // the target), measured as its mean squared error against that budget.
+  const bool run = o.rateMode == RateMode::SequenceRmse;
+  const double allowed = o.targetError * diagonal() * o.targetError * diagonal();  // per vertex
+  const double budget = run ? (allowed * (runVertices + double(V)) - runSquaredError) / double(V) : 0;
+  double frameMse = budget;  // what this frame aims at (equalSlopeError lowers it)
   auto ratioOf = [&](const FrameError& e) {
+    if (run) return e.rmse * e.rmse / frameMse;
     return targetRatio(o.rateMode, o.targetError, e.rmse, e.maxError, rec.spread, diagonal());
   };
   std::vector<size_t> cuts;
@@ -407,6 +420,21 @@ std::vector<uint8_t> Encoder::Impl::encodeToTarget(const double* X, FrameRecord&
   // hi: the smallest measured cut from which every larger one meets it.
   size_t hi = cuts.size() - 1;
   while (hi > 0 && ratio[hi - 1] <= 1) --hi;
+  if (run) {
+    // The frame's error where the run's slope touches its measured curve,
+    // within the budget; then the least bytes that reach it, as for a
+    // per-frame target.
+    frameMse = std::min(budget, equalSlopeError(cuts, measured, allowed));
+    for (size_t k = 0; k < cuts.size(); ++k) ratio[k] = double(measured[k].rmse) * double(measured[k].rmse) / frameMse;
+    hi = cuts.size() - 1;
+    while (hi > 0 && ratio[hi - 1] <= 1) --hi;
+    if (!(ratio[hi] <= 1)) {  // below every measured cut: the budget itself
+      frameMse = budget;
+      for (size_t k = 0; k < cuts.size(); ++k) ratio[k] = double(measured[k].rmse) * double(measured[k].rmse) / frameMse;
+      hi = cuts.size() - 1;
+      while (hi > 0 && ratio[hi - 1] <= 1) --hi;
+    }
+  }
   const size_t up = cuts[hi];
   // Regula falsi in log-log, aiming 1 % above the first estimate (the curve
   // is convex there, so an estimate tends to fall short) and 1 % more after
@@ -453,6 +481,12 @@ std::vector<uint8_t> Encoder::Impl::encodeToTarget(const double* X, FrameRecord&
   }
   stream.resize(chosen);
   last = chosen;
+  if (run) {  // the run's account, and the slope for the next frame
+    runSquaredError += double(V) * double(chosenPoint.rmse) * double(chosenPoint.rmse);
+    runVertices += double(V);
+    const double mean = runSquaredError / runVertices;
+    runLambda *= std::clamp(mean / allowed, 0.7, 1.4);
+  }
   const size_t refCut = std::min(chosen, refBudget);
   refValues = refCut == chosen ? chosenValues : refSnapshot;
   rec.geometryBytes = uint32_t(chosen);
@@ -505,6 +539,32 @@ void Encoder::Impl::measureCuts(const double* X, const std::vector<uint8_t>& str
                             rec.table.push_back({uint32_t(cuts[k]), float(e.rmse), float(e.maxError)});
                           });
   rec.coefficientChecksum = valueChecksum(values.data(), n);
+}
+
+// Under a whole-run target: the squared error per vertex at which this
+// frame's rate-distortion curve has the run's slope lambda (bits per unit
+// of squared error per vertex).  Equal slopes spread the bits where they
+// buy the most error: a frame whose error falls fast with its bytes gets
+// more of them.  Between two measured cuts the curve is taken as a power
+// law R = R_a (D / D_a)^beta (straight in log-log), whose slope 8 dR/dD =
+// -lambda V has one solution.  lambda starts at the high-rate model's
+// slope at the target, 3 / (2 ln 2 E) (three coordinates, each 1/2 log2
+// of its variance over its distortion), and follows the run's mean error
+// (addFrame's update).
+double Encoder::Impl::equalSlopeError(const std::vector<size_t>& cuts, const std::vector<TruncationPoint>& measured,
+                                      double allowed) {
+  if (!(runLambda > 0)) runLambda = 3.0 / (2.0 * std::log(2.0) * allowed);
+  // cuts ascend, errors fall: segment (a, b) with a the smaller cut.
+  for (size_t k = 0; k + 1 < cuts.size(); ++k) {
+    const double Ra = double(cuts[k]), Rb = double(cuts[k + 1]);
+    const double Da = double(measured[k].rmse) * double(measured[k].rmse);
+    const double Db = double(measured[k + 1].rmse) * double(measured[k + 1].rmse);
+    if (!(Ra > 0 && Db > 0 && Da > Db)) continue;
+    const double beta = std::log(Rb / Ra) / std::log(Db / Da);  // < 0
+    const double D = Da * std::pow(-runLambda * double(V) * Da / (8.0 * beta * Ra), 1.0 / (beta - 1.0));
+    if (D <= Da && D >= Db) return D;
+  }
+  return allowed;
 }
 
 // A P-frame's temporal predictor, part by part (base, each detail level):

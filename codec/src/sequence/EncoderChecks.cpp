@@ -31,7 +31,7 @@ void refuseDegenerateFirstFrame(const TriangleMesh& mesh, const double* X, doubl
 // Options the codec cannot honour are refused with the value, before
 // anything is built or written.
 void validateOptions(const EncoderOptions& o) {
-  if (uint8_t(o.rateMode) > 3 || uint8_t(o.frameMode) > 1 || uint8_t(o.contexts) > 2)
+  if (uint8_t(o.rateMode) > 4 || uint8_t(o.frameMode) > 1 || uint8_t(o.contexts) > 2)
     throw Error("encoder options: unknown rate mode, frame mode or context model");
   // Every option is stored in HEAD, and a reader refuses a non-finite one,
   // whether or not the rate mode uses it.

@@ -21,7 +21,8 @@ bool meetsTarget(RateMode mode, double target, double rmse, double maxError, dou
   case RateMode::RelativeRmse: return rmse <= target * diagonal;
   case RateMode::KGError: return kgPercent(rmse, spread) <= target;
   case RateMode::MaxError: return maxError <= target * diagonal;
-  case RateMode::FixedBitsPerVertex: return true;
+  case RateMode::FixedBitsPerVertex:
+  case RateMode::SequenceRmse: return true;  // no per-frame target
   }
   return true;
 }
@@ -31,6 +32,8 @@ double targetRatio(RateMode mode, double target, double rmse, double maxError, d
   case RateMode::RelativeRmse: return rmse / (target * diagonal);
   case RateMode::KGError: return kgPercent(rmse, spread) / target;
   case RateMode::MaxError: return maxError / (target * diagonal);
+  case RateMode::SequenceRmse:  // the frame's RMSE over its own budget, target x diagonal
+    return rmse / (target * diagonal);
   case RateMode::FixedBitsPerVertex: return 0;
   }
   return 0;
