@@ -89,7 +89,7 @@
                             number_of_elements="1"
                             default_values="0.0001">
         <DoubleRangeDomain name="range" min="0"/>
-        <Documentation>Error each frame must meet (the error RateModes).</Documentation>
+        <Documentation>Error each frame must meet (the per-frame error RateModes), or the whole run (Whole-run relative RMSE).</Documentation>
         <Hints>
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
                                    property="RateMode" value="0" inverse="1"/>
