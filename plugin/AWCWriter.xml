@@ -189,7 +189,8 @@ previous frame only.</Documentation>
       <IntVectorProperty name="ParametricBits"
                          command="SetParametricBits"
                          number_of_elements="1"
-                         default_values="0">
+                         default_values="0"
+                         panel_visibility="advanced">
         <IntRangeDomain name="range" min="0" max="30"/>
         <Documentation>Quantization of the first (parametric) frame, bits per coordinate (8-30).
 0, the default: automatic, 10-20 bits from the mesh's edge lengths. The parametric frame only
