@@ -52,6 +52,35 @@ def triangles_of(pd):
     return conn.reshape(-1, 3).astype(np.int64)
 
 
+def write_series(frames, outdir, name, strip):
+    """OUTDIR/NAME.pvd + NAME_NNNN.vtp from (time, path) frames: zlib, inline
+    binary (Debian's ParaView reads appended raw data back unreliably); with
+    strip, points and cells only.  Returns the bytes of the .vtp files."""
+    os.makedirs(outdir, exist_ok=True)
+    lines = ['<?xml version="1.0"?>', '<VTKFile type="Collection" version="0.1">', "<Collection>"]
+    total = 0
+    for i, (t, f) in enumerate(frames):
+        pd = read(f)
+        if strip:
+            pd.GetPointData().Initialize()
+            pd.GetCellData().Initialize()
+            pd.GetFieldData().Initialize()
+        w = vtkXMLPolyDataWriter()
+        w.SetInputData(pd)
+        fname = "%s_%04d.vtp" % (name, i)
+        w.SetFileName(os.path.join(outdir, fname))
+        w.SetDataModeToBinary()
+        w.SetCompressorTypeToZLib()
+        if not w.Write():
+            raise SystemExit("cannot write " + fname)
+        total += os.path.getsize(os.path.join(outdir, fname))
+        lines.append('<DataSet timestep="%r" group="" part="0" file="%s"/>' % (t, fname))
+    lines += ["</Collection>", "</VTKFile>"]
+    with open(os.path.join(outdir, name + ".pvd"), "w") as fh:
+        fh.write("\n".join(lines) + "\n")
+    return total
+
+
 def main():
     mode, pvd = sys.argv[1], sys.argv[2]
     step = int(sys.argv[sys.argv.index("--step") + 1]) if "--step" in sys.argv else 1
@@ -65,26 +94,7 @@ def main():
                  files=np.array([f for _, f in frames]))
         return
     if mode == "strip":
-        outdir, name = sys.argv[3], sys.argv[4]
-        os.makedirs(outdir, exist_ok=True)
-        lines = ['<?xml version="1.0"?>', '<VTKFile type="Collection" version="0.1">', "<Collection>"]
-        for i, (t, f) in enumerate(frames):
-            pd = read(f)
-            pd.GetPointData().Initialize()
-            pd.GetCellData().Initialize()
-            pd.GetFieldData().Initialize()
-            w = vtkXMLPolyDataWriter()
-            w.SetInputData(pd)
-            fname = "%s_%04d.vtp" % (name, i)
-            w.SetFileName(os.path.join(outdir, fname))
-            w.SetDataModeToBinary()
-            w.SetCompressorTypeToZLib()
-            if not w.Write():
-                raise SystemExit("cannot write " + fname)
-            lines.append('<DataSet timestep="%r" group="" part="0" file="%s"/>' % (t, fname))
-        lines += ["</Collection>", "</VTKFile>"]
-        with open(os.path.join(outdir, name + ".pvd"), "w") as f:
-            f.write("\n".join(lines) + "\n")
+        write_series(frames, sys.argv[3], sys.argv[4], strip=True)
         return
     if mode != "xml":
         raise SystemExit("unknown mode " + mode)
@@ -124,4 +134,5 @@ def main():
         json.dump(result, f)
 
 
-main()
+if __name__ == "__main__":
+    main()

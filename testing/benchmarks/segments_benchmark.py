@@ -64,7 +64,6 @@ import shutil
 import subprocess
 import sys
 import time
-import xml.etree.ElementTree as ET
 
 import numpy as np
 
@@ -75,22 +74,14 @@ TARGET = 1e-4  # RMSE target, fraction of frame 0's bbox diagonal
 
 # ------------------------------------------------------------ VTK side ---
 
-def vtk_frames(pvd):
-    root = ET.parse(pvd).getroot()
-    base = os.path.dirname(os.path.abspath(pvd))
-    return [(float(d.get("timestep", i)), os.path.join(base, d.get("file")))
-            for i, d in enumerate(root.find("Collection").findall("DataSet"))]
-
-
 def vtk_main(argv):
+    # The reading and writing of the peers benchmark's VTK side (pvpython).
+    sys.path.insert(0, HERE)
+    from peers_vtk_helper import frames_of, read, write_series
     from vtkmodules.util.numpy_support import vtk_to_numpy
-    from vtkmodules.vtkIOXML import vtkXMLPolyDataReader, vtkXMLPolyDataWriter
 
-    def read(path):
-        r = vtkXMLPolyDataReader()
-        r.SetFileName(path)
-        r.Update()
-        return r.GetOutput()
+    def vtk_frames(pvd):
+        return frames_of(pvd, 1)
 
     def geometry(pd, path):
         pts = vtk_to_numpy(pd.GetPoints().GetData()).astype(np.float32).reshape(-1, 3)
@@ -117,29 +108,7 @@ def vtk_main(argv):
                  times=np.array([t for t, _ in frames]), arrays=np.array(names, dtype=str))
 
     def write(pvd, outdir, name, strip):
-        os.makedirs(outdir, exist_ok=True)
-        lines = ['<?xml version="1.0"?>', '<VTKFile type="Collection" version="0.1">', "<Collection>"]
-        total = 0
-        for i, (t, f) in enumerate(vtk_frames(pvd)):
-            pd = read(f)
-            if strip:
-                pd.GetPointData().Initialize()
-                pd.GetCellData().Initialize()
-                pd.GetFieldData().Initialize()
-            w = vtkXMLPolyDataWriter()
-            w.SetInputData(pd)
-            fname = "%s_%04d.vtp" % (name, i)
-            w.SetFileName(os.path.join(outdir, fname))
-            w.SetDataModeToBinary()  # inline binary, as peers_vtk_helper.py "strip" and awc decode
-            w.SetCompressorTypeToZLib()
-            if not w.Write():
-                raise SystemExit("cannot write " + fname)
-            total += os.path.getsize(os.path.join(outdir, fname))
-            lines.append('<DataSet timestep="%r" group="" part="0" file="%s"/>' % (t, fname))
-        lines += ["</Collection>", "</VTKFile>"]
-        with open(os.path.join(outdir, name + ".pvd"), "w") as fh:
-            fh.write("\n".join(lines) + "\n")
-        return total
+        return write_series(vtk_frames(pvd), outdir, name, strip)
 
     mode = argv[0]
     if mode == "dump":
