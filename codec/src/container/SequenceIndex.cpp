@@ -397,9 +397,8 @@ std::vector<uint8_t> encodeIndex(const std::vector<FrameRecord>& frames, const s
 }
 
 // A format 6 frame entry up to its arrays (FORMAT.md section 6).
-void decodeFrameEntry(ByteReader& r, std::vector<FrameRecord>& frames, size_t i, uint64_t fileSize, size_t numFields,
+void decodeFrameEntry(ByteReader& r, std::vector<FrameRecord>& frames, size_t i, uint64_t fileSize,
                       uint64_t expectedOffset, const std::string& where) {
-  (void)numFields;
   FrameRecord& f = frames[i];
   const uint8_t flags = r.u8();
   if (flags & ~kFrameFlagsKnown) throw Error(where + ": unknown frame flags");
@@ -492,7 +491,7 @@ std::vector<FrameRecord> decodeIndex(const uint8_t* data, size_t size, uint64_t 
     FrameRecord& f = frames[i];
     const std::string where = "section INDX: frame " + std::to_string(i);
     if (h.major >= 6) {
-      decodeFrameEntry(r, frames, i, fileSize, h.fields.size(), expectedOffset, where);
+      decodeFrameEntry(r, frames, i, fileSize, expectedOffset, where);
       if (segmentStart[i] && f.type != FrameType::I) throw Error(where + ": a segment starts with a P-frame");
     } else {
       f.time = r.finite("time value");

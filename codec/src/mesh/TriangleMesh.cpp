@@ -3,6 +3,7 @@
 #include "awc/TriangleMesh.h"
 
 #include "awc/Error.h"
+#include "mesh/Vec3.h"
 
 #include <algorithm>
 #include <array>
@@ -150,15 +151,7 @@ void TriangleMesh::setPositions(const double* points) {
 }
 
 double TriangleMesh::boundingBoxDiagonal() const {
-  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-  for (size_t i = 0; i < positions_.size(); i += 3)
-    for (int k = 0; k < 3; ++k) {
-      lo[k] = std::min(lo[k], positions_[i + k]);
-      hi[k] = std::max(hi[k], positions_[i + k]);
-    }
-  double s = 0;
-  for (int k = 0; k < 3; ++k) s += (hi[k] - lo[k]) * (hi[k] - lo[k]);
-  return std::sqrt(s);
+  return awc::boundingBoxDiagonal(positions_.data(), int64_t(positions_.size() / 3));
 }
 
 void TriangleMesh::finalize() {

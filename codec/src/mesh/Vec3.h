@@ -1,6 +1,7 @@
 // Vec3: the small value type the construction-stage geometry is written in.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 
@@ -26,6 +27,18 @@ inline Vec3 load3(const double* p, int64_t i) { return {p[3 * i], p[3 * i + 1], 
 inline double triangleArea(const double* p, int64_t a, int64_t b, int64_t c) {
   const Vec3 pa = load3(p, a);
   return 0.5 * norm(cross(load3(p, b) - pa, load3(p, c) - pa));
+}
+// Length of the bounding-box diagonal of numPoints xyz points.
+inline double boundingBoxDiagonal(const double* p, int64_t numPoints) {
+  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (int64_t i = 0; i < 3 * numPoints; i += 3)
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min(lo[k], p[i + k]);
+      hi[k] = std::max(hi[k], p[i + k]);
+    }
+  double s = 0;
+  for (int k = 0; k < 3; ++k) s += (hi[k] - lo[k]) * (hi[k] - lo[k]);
+  return std::sqrt(s);
 }
 inline void store3(double* p, int64_t i, const Vec3& v) {
   p[3 * i] = v.x, p[3 * i + 1] = v.y, p[3 * i + 2] = v.z;

@@ -82,7 +82,6 @@ struct Encoder::Impl {
   std::vector<const DataArray*> frameArrays;
   ParametricQuantizer quantizer;  // the current segment's parametric quantizer
   size_t lastTargetBytes[2] = {0, 0};  // under a target: the last I- and P-frame's stored size
-  double lastStoredRmse = 0;            // the previous frame's, absolute (choosePredictor)
   // A whole-run target: squared error and vertices of the stored frames so
   // far, and the rate-distortion slope (equalSlopeCut).
   double runSquaredError = 0, runVertices = 0, runLambda = 0;
@@ -417,22 +416,27 @@ std::vector<uint8_t> Encoder::Impl::encodeToTarget(const double* X, FrameRecord&
   if (!(ratio.back() <= 1))
     throw Error(where + ": the target error " + formatNumber(o.targetError) +
                 " is below what 31-bit coefficients can reach");
-  // hi: the smallest measured cut from which every larger one meets it.
-  size_t hi = cuts.size() - 1;
-  while (hi > 0 && ratio[hi - 1] <= 1) --hi;
+  // The smallest measured cut from which every larger one meets it.
+  auto lowestMeeting = [&] {
+    size_t h = cuts.size() - 1;
+    while (h > 0 && ratio[h - 1] <= 1) --h;
+    return h;
+  };
+  // Under a whole-run target: the measured cuts against a new aim.
+  auto aimAt = [&](double mse) {
+    frameMse = mse;
+    for (size_t k = 0; k < cuts.size(); ++k) ratio[k] = double(measured[k].rmse) * double(measured[k].rmse) / frameMse;
+  };
+  size_t hi = lowestMeeting();
   if (run) {
     // The frame's error where the run's slope touches its measured curve,
     // within the budget; then the least bytes that reach it, as for a
     // per-frame target.
-    frameMse = std::min(budget, equalSlopeError(cuts, measured, allowed));
-    for (size_t k = 0; k < cuts.size(); ++k) ratio[k] = double(measured[k].rmse) * double(measured[k].rmse) / frameMse;
-    hi = cuts.size() - 1;
-    while (hi > 0 && ratio[hi - 1] <= 1) --hi;
+    aimAt(std::min(budget, equalSlopeError(cuts, measured, allowed)));
+    hi = lowestMeeting();
     if (!(ratio[hi] <= 1)) {  // below every measured cut: the budget itself
-      frameMse = budget;
-      for (size_t k = 0; k < cuts.size(); ++k) ratio[k] = double(measured[k].rmse) * double(measured[k].rmse) / frameMse;
-      hi = cuts.size() - 1;
-      while (hi > 0 && ratio[hi - 1] <= 1) --hi;
+      aimAt(budget);
+      hi = lowestMeeting();
     }
   }
   const size_t up = cuts[hi];
@@ -586,6 +590,7 @@ uint32_t Encoder::Impl::choosePredictor() {
   const uint32_t all = ReferenceChain::allParts(m);
   const size_t off = m.numMotion3() + m.numBase3();
   const auto& lo = m.transform.levelOffsets();
+  const float lastStoredRmse = records.back().table.back().rmse;  // the previous frame's, on this chain
   const double d = lastStoredRmse > 0 ? lastStoredRmse : 1e-12 * diagonal();
   const double inv2 = 1.0 / (d * d);
   auto sums = [&](uint32_t mask, std::vector<double>& out) {
@@ -666,7 +671,6 @@ void Encoder::addFrame(double time, const double* X, const std::vector<DataArray
     stream = s.encodeToTarget(X, rec, refValues, where);
   }
   s.recordStats(rec);
-  s.lastStoredRmse = rec.table.back().rmse;
   // Closed loop: the next P-frame refers to this frame at the reference cut.
   s.chain.advance(m, refValues.data());
 

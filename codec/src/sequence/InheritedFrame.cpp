@@ -73,14 +73,25 @@ bool mapPoint(const double* X, const double* P, const std::vector<int64_t>& ids,
   return std::isfinite(y(0)) && std::isfinite(y(1)) && std::isfinite(y(2));
 }
 
+// A triangle the transform cannot use: twice its area at most `tiny`
+// (1e-10 x the frame's squared bounding-box diagonal).
+bool degenerate(const double* P, const int32_t* tri, double tiny) {
+  return !(2 * triangleArea(P, tri[0], tri[1], tri[2]) > tiny);
+}
+
+double degeneracyThreshold(const std::vector<double>& positions) {
+  const double d = boundingBoxDiagonal(positions.data(), int64_t(positions.size() / 3));
+  return 1e-10 * d * d;
+}
+
 // A new vertex of a tear is a twin of an old one, where the cut just
 // opened: on a coarse grid (automatic ParametricBits) it can land on the
 // same grid point as a neighbour, or on the line through two, and leave a
 // degenerate triangle.  The decoder reads the added vertices' grid
-// positions as stored, so the encoder may move one by a step: each added
-// vertex in a degenerate triangle tries the 26 neighbouring grid points,
-// in a fixed order, and keeps the first that leaves none of its triangles
-// degenerate.
+// positions as stored, so the encoder may move one: each added vertex in
+// a degenerate triangle tries the grid points one step away (26), then
+// two steps away along the same directions, in a fixed order, and keeps
+// the first that leaves none of its triangles degenerate.
 void separateOnTheGrid(const std::vector<int32_t>& t, const ParametricQuantizer& quantizer, int64_t kept,
                        InheritedFrame& out) {
   const int64_t numPoints = int64_t(out.positions.size() / 3);
@@ -88,17 +99,11 @@ void separateOnTheGrid(const std::vector<int32_t>& t, const ParametricQuantizer&
   for (size_t k = 0; k < t.size(); k += 3)
     for (int c = 0; c < 3; ++c)
       if (t[k + size_t(c)] >= kept) trianglesOf[size_t(t[k + size_t(c)] - kept)].push_back(k);
-  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-  for (int64_t v = 0; v < numPoints; ++v)
-    for (int c = 0; c < 3; ++c)
-      lo[c] = std::min(lo[c], out.positions[size_t(3 * v + c)]), hi[c] = std::max(hi[c], out.positions[size_t(3 * v + c)]);
-  double d2 = 0;
-  for (int c = 0; c < 3; ++c) d2 += (hi[c] - lo[c]) * (hi[c] - lo[c]);
-  const double tiny = 1e-10 * d2;
+  const double tiny = degeneracyThreshold(out.positions);
   const double* P = out.positions.data();
   auto sound = [&](int64_t v) {
     for (size_t k : trianglesOf[size_t(v - kept)])
-      if (!(2 * triangleArea(P, t[k], t[k + 1], t[k + 2]) > tiny)) return false;
+      if (degenerate(P, &t[k], tiny)) return false;
     return true;
   };
   const int64_t top = (int64_t(1) << quantizer.bits) - 1;
@@ -159,13 +164,11 @@ bool inheritParametricFrame(const std::vector<double>& previous, const Parametri
   // (the first frame's, whose quad diagonals are stored): no triangle is
   // degenerate on it, and it is the same surface (edge lengths within a
   // factor 4 of the first frame's, nearly everywhere).
-  TriangleMesh inherited = actual;
-  inherited.setPositions(out.positions.data());
-  const double diagonal = inherited.boundingBoxDiagonal();
+  const double tiny = degeneracyThreshold(out.positions);
   const std::vector<int32_t>& t = actual.triangles();
   const double* P = out.positions.data();
   for (size_t k = 0; k < t.size(); k += 3)
-    if (!(2 * triangleArea(P, t[k], t[k + 1], t[k + 2]) > 1e-10 * diagonal * diagonal)) return false;
+    if (degenerate(P, &t[k], tiny)) return false;
   size_t similar = 0;
   for (const auto& [a, b] : edges) {
     const double p = edgeLength(P, a, b), x = edgeLength(first, a, b);

@@ -32,9 +32,8 @@ double targetRatio(RateMode mode, double target, double rmse, double maxError, d
   case RateMode::RelativeRmse: return rmse / (target * diagonal);
   case RateMode::KGError: return kgPercent(rmse, spread) / target;
   case RateMode::MaxError: return maxError / (target * diagonal);
-  case RateMode::SequenceRmse:  // the frame's RMSE over its own budget, target x diagonal
-    return rmse / (target * diagonal);
-  case RateMode::FixedBitsPerVertex: return 0;
+  case RateMode::FixedBitsPerVertex:
+  case RateMode::SequenceRmse: return 0;  // no per-frame target (the encoder measures a whole-run one itself)
   }
   return 0;
 }
