@@ -147,6 +147,7 @@ void verify(const std::string& path, const Series& q, uint64_t seed) {
   const double unit = q.segments[0].diagonal;
   std::vector<awc::DecodedFrame> full(F);
   std::vector<double> range(q.fields.size(), 0.0);
+  double runSquared = 0, runVertices = 0;  // a whole-run target's account
   for (size_t f = 0; f < F; ++f) {
     const Segment& g = q.segments[q.segmentOf[f]];
     const int64_t V = g.mesh.numPoints;
@@ -186,6 +187,14 @@ void verify(const std::string& path, const Series& q, uint64_t seed) {
               100.0 * e.rmse / spread, t, opts.c_str());
       else
         CHECK(e.rmse == 0, "frame %zu: zero spread but RMSE %.17g (KG target %g)", f, e.rmse, t);
+      break;
+    }
+    case awc::RateMode::SequenceRmse: {  // every prefix of the run within the target
+      runSquared += double(V) * e.rmse * e.rmse;
+      runVertices += double(V);
+      const double runRmse = std::sqrt(runSquared / runVertices);
+      CHECK(within(runRmse, t * diag), "frames 0..%zu: whole-run RMSE / diagonal %.17g > target %.17g (%s)", f,
+            runRmse / diag, t, opts.c_str());
       break;
     }
     case awc::RateMode::FixedBitsPerVertex: {
