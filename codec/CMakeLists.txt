@@ -27,7 +27,8 @@ add_library(awc
   src/sequence/Metrics.cpp
   src/sequence/SequenceModel.cpp
   src/sequence/RateControl.cpp
-  src/sequence/ReferenceChain.cpp
+  src/sequence/ReferenceStore.cpp
+  src/sequence/PredictionStructure.cpp
   src/sequence/FieldCoding.cpp
   src/sequence/FieldCoder.cpp
   src/sequence/EncoderChecks.cpp

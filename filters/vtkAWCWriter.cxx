@@ -127,6 +127,7 @@ vtkAWCWriter::vtkAWCWriter() : Internal(new Internals) {
   this->ReferenceBitsPerVertex = defaults.referenceBitsPerVertex;
   this->Anisotropic = defaults.transform.weights == awc::PredictorWeights::Anisotropic;
   this->SecondOrderPrediction = defaults.secondOrderPrediction;
+  this->GroupSize = defaults.groupSize;
   this->ParametricBits = defaults.parametricBits;
   this->ArrayErrorMode = int(defaults.arrays.mode);
   this->ArrayErrorTarget = defaults.arrays.target;
@@ -213,6 +214,7 @@ awc::EncoderOptions vtkAWCWriter::CodecOptions() const {
   options.referenceBitsPerVertex = this->ReferenceBitsPerVertex;
   options.transform.weights = this->Anisotropic ? awc::PredictorWeights::Anisotropic : awc::PredictorWeights::Isotropic;
   options.secondOrderPrediction = this->SecondOrderPrediction;
+  options.groupSize = this->GroupSize;
   options.parametricBits = this->ParametricBits;
   if (this->LosslessArrays) {
     options.arrays.mode = awc::FieldMode::Lossless;
@@ -449,6 +451,7 @@ void vtkAWCWriter::PrintSelf(ostream& os, vtkIndent indent) {
      << indent << "ReferenceBitsPerVertex: " << this->ReferenceBitsPerVertex << "\n"
      << indent << "Anisotropic: " << this->Anisotropic << "\n"
      << indent << "SecondOrderPrediction: " << this->SecondOrderPrediction << "\n"
+     << indent << "GroupSize: " << this->GroupSize << "\n"
      << indent << "ParametricBits: " << this->ParametricBits << "\n"
      << indent << "ChooseArraysToWrite: " << this->ChooseArraysToWrite << "\n"
      << indent << "ArrayErrorMode: " << this->ArrayErrorMode << "\n"

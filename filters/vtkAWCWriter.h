@@ -113,6 +113,12 @@ public:
   vtkSetMacro(SecondOrderPrediction, bool);
   vtkGetMacro(SecondOrderPrediction, bool);
   vtkBooleanMacro(SecondOrderPrediction, bool);
+  // Hierarchical groups (format 7): frames between anchors every GroupSize
+  // frames are B-frames, predicted from the frames on both sides, so a jump
+  // in time decodes a few frames instead of the chain since the keyframe.
+  // 0 or 1: the I/P chain.
+  vtkSetClampMacro(GroupSize, int, 0, 256);
+  vtkGetMacro(GroupSize, int);
 
   // Quantization of the parametric (first) frame, bits per coordinate.
   vtkSetMacro(ParametricBits, int);
@@ -198,6 +204,7 @@ protected:
   double ReferenceBitsPerVertex;
   bool Anisotropic;
   bool SecondOrderPrediction;
+  int GroupSize;
   int ParametricBits;
   bool ChooseArraysToWrite = false;
   int ArrayErrorMode;

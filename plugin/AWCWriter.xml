@@ -119,6 +119,18 @@
         <Documentation>An I-frame every this many frames (P-frames mode).</Documentation>
       </IntVectorProperty>
 
+      <IntVectorProperty name="GroupSize"
+                         command="SetGroupSize"
+                         number_of_elements="1"
+                         default_values="8"
+                         panel_visibility="advanced">
+        <IntRangeDomain name="range" min="0" max="256"/>
+        <Documentation>P-frames mode: an anchor every this many frames after each keyframe;
+the frames between are B-frames, predicted from the decoded frames on both sides, so a jump
+of the time slider decodes a few frames instead of every frame since the keyframe.
+0 or 1: every frame a P-frame on the one before.</Documentation>
+      </IntVectorProperty>
+
       <IntVectorProperty name="ChangingMesh"
                          command="SetChangingMesh"
                          number_of_elements="1"

@@ -5,7 +5,8 @@
 # from the .awc file versus from the zlib-compressed .vtp it replaces, on
 # the shared sequences.  Each step is requested through the reader proxy
 # (UpdatePipeline(t)), first in order (playback), then in a shuffled order
-# (random access: P-frames then replay from their keyframe).  Both readers
+# (random access: a chain of P-frames replays from its keyframe, a group of
+# B-frames its anchors and at most log2 of the group size B-frames).  Both readers
 # are timed warm (files in the page cache, one untimed pass first); the
 # figure is the median time per step; speed-up = .vtp time / .awc time
 # (above 1: the .awc step is faster).  Prints a Markdown table; --json also
@@ -43,8 +44,10 @@ if given:
 json_out = sys.argv[sys.argv.index("--json") + 1] if "--json" in sys.argv else None
 # (label, writer settings, reader settings)
 CONFIGS = [
-    ("P-frames 4 bpv, full", {"BitsPerVertex": 4}, {"BudgetMode": "Full"}),
-    ("P-frames 8 bpv, read at 4 bpv", {"BitsPerVertex": 8, "ReferenceBitsPerVertex": 4},
+    ("groups of 8, 4 bpv, full", {"BitsPerVertex": 4}, {"BudgetMode": "Full"}),
+    ("I/P chain, 4 bpv, full", {"BitsPerVertex": 4, "GroupSize": 0}, {"BudgetMode": "Full"}),
+    ("groups of 8, RMSE 1e-4", {"RateMode": "Relative RMSE", "TargetError": 1e-4}, {"BudgetMode": "Full"}),
+    ("groups of 8, 8 bpv, read at 4 bpv", {"BitsPerVertex": 8, "ReferenceBitsPerVertex": 4},
      {"BudgetMode": "Bits per vertex", "BitsPerVertex": 4}),
     ("I-frames 4 bpv, full", {"BitsPerVertex": 4, "FrameMode": "I-frames only"}, {"BudgetMode": "Full"}),
 ]

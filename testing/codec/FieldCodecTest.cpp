@@ -305,10 +305,11 @@ TEST(FieldCodec, LowerFieldBudgetDriftsAndSaysSo) {
   for (int64_t i = 1; i < d.numFrames(); ++i) {
     const auto fr = d.frame(i);
     EXPECT_TRUE(std::isinf(fr.fieldReports[0].maxErrorBound)) << i;
-    // Only P-frames drift (the encoder may code a frame of a P chain as an
-    // I entry where that is smaller); frame 1 refers to the at-rest frame 0,
-    // whose stream is empty, never cut.
-    EXPECT_TRUE(!fr.fieldReports[0].drift || (d.frameType(i) == 'P' && i != 1)) << i;
+    // Only predicted entries drift (the encoder may code a frame of a chain
+    // as an I entry where that is smaller; arrays are chained in time
+    // order whatever the geometry's B-frames do); frame 1 refers to the
+    // at-rest frame 0, whose stream is empty, never cut.
+    EXPECT_TRUE(!fr.fieldReports[0].drift || (d.frameType(i) != 'I' && i != 1)) << i;
     drifting += fr.fieldReports[0].drift;
     EXPECT_LE(fr.fieldReports[0].bytesRead, size_t(2.0 * double(q.s.mesh.numPoints()) * 3 / 8));
     const std::vector<double> x = asDoubles(q.arrays[size_t(i)][0]), y = asDoubles(fr.arrays[0]);

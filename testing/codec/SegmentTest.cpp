@@ -195,8 +195,8 @@ TEST(Segment, ASegmentCostsItsStaticPartAndAnIFrame) {
   EXPECT_EQ(st.frames[10].type, 'I');
   // Keyframes count from each segment's start: frames 5 + 4 and 10 + 4 (past the end).
   EXPECT_EQ(st.frames[9].type, 'I');
-  EXPECT_EQ(st.frames[8].type, 'P');
-  EXPECT_EQ(st.frames[11].type, 'P');
+  EXPECT_NE(st.frames[8].type, 'I');
+  EXPECT_NE(st.frames[11].type, 'I');
 }
 
 TEST(Segment, BadSegmentsGiveNamedErrors) {

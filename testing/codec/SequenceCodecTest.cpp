@@ -153,6 +153,7 @@ TEST(SequenceCodec, SmoothMotionIsPredictedToSecondOrder) {
   o.rateMode = awc::RateMode::RelativeRmse;
   o.targetError = 5e-5;
   o.keyframeInterval = 40;
+  o.groupSize = 0;  // the I/P chain: every frame but the first a P-frame
   auto pBytes = [](const awc::EncoderStats& st) {
     double b = 0;
     for (const auto& f : st.frames) b += f.type == 'P' ? f.geometryBytes : 0;
@@ -178,8 +179,10 @@ TEST(SequenceCodec, SmoothMotionIsPredictedToSecondOrder) {
 }
 
 TEST(SequenceCodec, AWholeRunTargetHoldsAtEveryPrefixAndCostsLessThanPerFrameTargets) {
-  // RMSE over every vertex of every frame (of every prefix of the run)
-  // within the target, and fewer bytes than asking every frame for it.
+  // RMSE over every vertex of every frame within the target, at every
+  // prefix of the run that ends at an anchor (the frames are coded anchor
+  // first, then the B-frames before it), and fewer bytes than asking every
+  // frame for it.
   const Sequence s = awc_test::wavingCloth(24, 20, 30);
   TempDir dir;
   EncoderOptions o;
@@ -198,7 +201,8 @@ TEST(SequenceCodec, AWholeRunTargetHoldsAtEveryPrefixAndCostsLessThanPerFrameTar
     const auto e = awc::frameError(s.frames[size_t(i)].data(), fr.positions.data(), s.mesh.numPoints());
     squared += e.rmse * e.rmse;
     aboveTarget += e.rmse / d.diagonal() > o.targetError;
-    EXPECT_LE(std::sqrt(squared / double(i + 1)) / d.diagonal(), o.targetError * (1 + 1e-5)) << "frames 0.." << i;
+    if (d.frameType(i) != 'B')
+      EXPECT_LE(std::sqrt(squared / double(i + 1)) / d.diagonal(), o.targetError * (1 + 1e-5)) << "frames 0.." << i;
   }
   EXPECT_LT(run.fileBytes, perFrame.fileBytes);
   // The bits really moved between frames: some frames are above the target.

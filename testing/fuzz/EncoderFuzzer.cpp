@@ -69,8 +69,8 @@ struct Series {
 
 std::string describe(const awc::EncoderOptions& o) {
   char b[256];
-  std::snprintf(b, sizeof b, "rate mode %d, bpv %g, target %g, frame mode %d, keyframes %d, reference bpv %g",
-                int(o.rateMode), o.bitsPerVertex, o.targetError, int(o.frameMode), o.keyframeInterval,
+  std::snprintf(b, sizeof b, "rate mode %d, bpv %g, target %g, frame mode %d, keyframes %d, group %d, reference bpv %g",
+                int(o.rateMode), o.bitsPerVertex, o.targetError, int(o.frameMode), o.keyframeInterval, o.groupSize,
                 o.referenceBitsPerVertex);
   return b;
 }
@@ -189,12 +189,14 @@ void verify(const std::string& path, const Series& q, uint64_t seed) {
         CHECK(e.rmse == 0, "frame %zu: zero spread but RMSE %.17g (KG target %g)", f, e.rmse, t);
       break;
     }
-    case awc::RateMode::SequenceRmse: {  // every prefix of the run within the target
+    case awc::RateMode::SequenceRmse: {  // every prefix of the run that ends at an anchor within the target
       runSquared += double(V) * e.rmse * e.rmse;
       runVertices += double(V);
       const double runRmse = std::sqrt(runSquared / runVertices);
-      CHECK(within(runRmse, t * diag), "frames 0..%zu: whole-run RMSE / diagonal %.17g > target %.17g (%s)", f,
-            runRmse / diag, t, opts.c_str());
+      // B-frames are coded after the anchor that follows them.
+      if (d.frameType(int64_t(f)) != 'B')
+        CHECK(within(runRmse, t * diag), "frames 0..%zu: whole-run RMSE / diagonal %.17g > target %.17g (%s)", f,
+              runRmse / diag, t, opts.c_str());
       break;
     }
     case awc::RateMode::FixedBitsPerVertex: {

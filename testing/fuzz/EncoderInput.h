@@ -34,7 +34,7 @@ namespace awc_fuzz {
 // Known codec bugs can be kept out of a long campaign so that it looks for
 // others: AWC_ENCODER_FUZZ_SKIP=contexts,framemode,... makes those inputs
 // valid (tags: ratemode, framemode, contexts, weights, normalization,
-// transform, hierarchy, type, assoc, coding, offsets, huge, unused,
+// transform, hierarchy, group, type, assoc, coding, offsets, huge, unused,
 // bigvalues).
 inline bool skip(const char* tag) {
   static const std::string list = [] {
@@ -104,6 +104,12 @@ inline awc::EncoderOptions options(const Spec& s) {
   const uint8_t fm = s.frameMode % 5;
   o.frameMode = fm < 2 || (fm == 4 && skip("framemode")) ? awc::FrameMode::PFrames : fm < 4 ? awc::FrameMode::IOnly : awc::FrameMode(2 + s.frameMode % 5);
   o.keyframeInterval = kKeyframe[s.keyframe % 8];
+  // The keyframe byte's upper bits: the group size (0: the default, so
+  // inputs written before groups keep their meaning), an I/P chain, odd and
+  // even groups, and an invalid one.
+  static constexpr int32_t kGroup[6] = {8, 0, 2, 3, 5, 300};
+  const uint8_t gk = uint8_t(s.keyframe / 8 % 6);
+  o.groupSize = gk == 5 && skip("group") ? 8 : kGroup[gk];
   o.referenceBitsPerVertex = pick(kReferenceBpv, s.refBpv);
   const uint8_t cm = s.contexts % 4;
   o.contexts = cm < 3 || skip("contexts") ? awc::ContextModel((cm + 2) % 3) : awc::ContextModel(3 + s.contexts % 5);

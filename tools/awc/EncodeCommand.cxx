@@ -96,6 +96,8 @@ const char* const kEncodeHelp =
   "frames:\n"
   "  --iframes              I-frames only (every budget decodes without drift)\n"
   "  --keyframe-interval N  P-frames with an I-frame every N frames (default 32)\n"
+  "  --group N              B-frames between anchors every N frames, predicted\n"
+  "                         from both sides (default 8; 0: the I/P chain)\n"
   "  --refuse-changing-mesh fail at a step whose points or cells differ from the\n"
   "                         previous step's, instead of starting a new segment\n"
   "  --segment-at S,S,...   also start a new segment at these steps (0-based)\n"
@@ -183,6 +185,14 @@ int encodeCommand(const std::vector<std::string>& args) {
         return kUsage;
       }
       writer->SetKeyframeInterval(integer);
+    } else if (a == "--group") {
+      if (!takeInt(args, i, integer)) {
+        return kUsage;
+      }
+      if (integer < 0 || integer > 256) {
+        return usageError("encode", "--group needs 0..256, got " + std::to_string(integer));
+      }
+      writer->SetGroupSize(integer);
     } else if (a == "--refuse-changing-mesh") {
       writer->SetChangingMesh(vtkAWCWriter::REFUSE_CHANGING_MESH);
     } else if (a == "--segment-at") {

@@ -2,8 +2,10 @@
 // budget.  open() reads the header and the frame index only; the first
 // frame() call decodes the static part (parametric mesh, hierarchy,
 // stencils), which then serves every later call.  The decoder keeps the
-// reference chain, so sequential playback costs one frame per call and
-// random access at most one keyframe interval.
+// references it decoded, so sequential playback costs about one frame per
+// call; random access replays the frames a step depends on (a chain: those
+// since the keyframe; hierarchical groups: the anchors since the keyframe
+// and at most ceil(log2 G) B-frames).
 //
 // A file whose mesh changes holds segments (one per stretch of frames on
 // one mesh, each with its own static part, starting with an I-frame): the
@@ -50,7 +52,12 @@ struct DecodedFrame {
   // budget (relative to the diagonal; KG in percent).  Exact when the budget
   // is an error target; valid only without drift.
   double rmseBound = 0, maxErrorBound = 0, kgBound = 0;
-  bool drift = false;  // a reference in the chain was read below its reference budget
+  bool drift = false;  // a reference on the way was read below its reference budget
+  // Geometry streams this call decoded: the frame's own and the references
+  // it needed that the decoder did not hold (a random-access step in a
+  // chain replays the frames since the keyframe; format 7's groups the
+  // anchors and at most ceil(log2 G) B-frames).
+  int64_t streamsDecoded = 0;
   int64_t segment = 0;  // the segment the frame belongs to
 };
 

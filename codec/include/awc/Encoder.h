@@ -33,10 +33,10 @@ namespace awc {
 
 struct EncodedFrameStats {
   double time = 0;
-  char type = 'I';
+  char type = 'I';  // 'I', 'P' or 'B' (format 7)
   uint32_t geometryBytes = 0;
   double rmse = 0, maxError = 0, kg = 0;  // of the stored frame; rmse/max relative to the diagonal
-  uint32_t predictorMask = 0;  // the parts predicted to second order (ReferenceChain.h)
+  uint32_t predictorMask = 0;  // the parts predicted to second order (ReferenceStore.h)
 };
 
 struct EncodedFieldStats {

@@ -40,6 +40,12 @@ struct EncoderOptions {
   // P-frames: predict each part (base, each detail level) to second order,
   // 2 R(t-1) - R(t-2), where that leaves smaller residuals (format 6).
   bool secondOrderPrediction = true;
+  // Format 7: frames between anchors every groupSize frames are B-frames,
+  // predicted from the decoded frames on both sides in bisection order
+  // (PredictionStructure.h): a random-access step decodes the anchors from
+  // its keyframe and at most ceil(log2 groupSize) B-frames instead of
+  // every frame since the keyframe.  0 or 1: the I/P chain of format 6.
+  int32_t groupSize = 8;
   // The reference of a P-frame is the previous frame decoded at this budget;
   // 0 means the full stored frame (closed loop at the encoded rate).  Readers
   // at or above it decode without drift.

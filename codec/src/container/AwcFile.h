@@ -40,9 +40,11 @@ namespace awc {
 // coefficient scales, truncation cuts as a series from an anchor, errors
 // as steps above the stored frame's), about 39-46 instead of 105 bytes per
 // frame of geometry.
+// 7: hierarchical groups of B-frames (PredictionStructure.h): the group
+// size in HEAD, a B-frame flag in each frame's entry.
 // docs/FORMAT.md is the normative description; the reader also accepts 3,
-// 4 (one segment, described by HEAD) and 5.
-constexpr uint16_t kFormatMajor = 6;
+// 4 (one segment, described by HEAD), 5 and 6.
+constexpr uint16_t kFormatMajor = 7;
 constexpr uint16_t kFormatMinor = 0;
 constexpr uint16_t kOldestReadableMajor = 3;
 
@@ -87,7 +89,8 @@ struct SegmentRecord {
   uint32_t staticChecksum = 0;         // valueChecksum of its dequantized parametric frame
 };
 
-enum class FrameType : uint8_t { I = 0, P = 1 };
+// B: format 7, predicted from two references (PredictionStructure.h).
+enum class FrameType : uint8_t { I = 0, P = 1, B = 2 };
 
 struct FrameRecord {
   double time = 0;
@@ -95,7 +98,7 @@ struct FrameRecord {
   uint64_t payloadSize = 0;  // geometry stream + arrays
   uint32_t geometryBytes = 0;
   FrameType type = FrameType::I;
-  int64_t reference = -1;    // frame this P-frame refers to
+  int64_t reference = -1;    // the frame a P-frame refers to (B: the earlier of its two)
   // Format 6: the parts of a P-frame predicted to second order
   // (ReferenceChain.h: bit 0 base, bit 1 + l detail level l); 0 otherwise.
   uint32_t predictorMask = 0;

@@ -6,6 +6,7 @@
 
 #include "container/ByteStream.h"
 #include "container/FormatConstants.h"
+#include "sequence/PredictionStructure.h"
 #include "awc/Error.h"
 
 #include <algorithm>
@@ -57,6 +58,7 @@ std::vector<uint8_t> encodeHeader(const SequenceHeader& h) {
     w.f64(f.coding.target);
   }
   w.u8(o.secondOrderPrediction ? 1 : 0);  // format 6
+  w.u16(uint16_t(o.groupSize));            // format 7
   return std::move(w.bytes());
 }
 
@@ -154,6 +156,12 @@ SequenceHeader decodeHeader(const uint8_t* data, size_t size, uint16_t major) {
     if (second > 1) throw Error("section HEAD: bad second-order predictor flag");
     h.options.secondOrderPrediction = second == 1;
   }
+  h.options.groupSize = 0;
+  if (major >= 7) {
+    const uint16_t g = r.u16();
+    if (g > 256) throw Error("section HEAD: group size " + std::to_string(g) + " out of range (0..256)");
+    h.options.groupSize = g;
+  }
   return h;
 }
 
@@ -227,7 +235,9 @@ enum : uint8_t {
   kOwnAnchor = 8,        // the cut series has its own anchor (else the stored size)
   kOffsetJump = 16,      // the section does not follow the previous frame's
   kSecondOrder = 32,     // a P-frame's predictor mask follows (ReferenceChain.h)
-  kFrameFlagsKnown = 63,
+  kBFrame = 64,          // format 7: a B-frame (PredictionStructure.h)
+  kFrameFlagsKnown6 = 63,
+  kFrameFlagsKnown = 127,
 };
 
 // The time predicted from the two before (exact for evenly spaced steps in
@@ -349,6 +359,7 @@ std::vector<uint8_t> encodeIndex(const std::vector<FrameRecord>& frames, const s
     const uint64_t tx = timeBits(f.time) ^ timeBits(predictedTime(frames, i));
     if (i < 2 || tx >= (uint64_t(1) << 42)) flags |= kTimeExplicit;
     if (f.type == FrameType::P) flags |= kPFrame;
+    if (f.type == FrameType::B) flags |= kBFrame;
     if (ownReference) flags |= kReferenceCut;
     if (f.tableAnchor && f.tableAnchor != f.geometryBytes) flags |= kOwnAnchor;
     if (f.offset != expectedOffset) flags |= kOffsetJump;
@@ -398,10 +409,11 @@ std::vector<uint8_t> encodeIndex(const std::vector<FrameRecord>& frames, const s
 
 // A format 6 frame entry up to its arrays (FORMAT.md section 6).
 void decodeFrameEntry(ByteReader& r, std::vector<FrameRecord>& frames, size_t i, uint64_t fileSize,
-                      uint64_t expectedOffset, const std::string& where) {
+                      uint64_t expectedOffset, uint16_t major, const std::string& where) {
   FrameRecord& f = frames[i];
   const uint8_t flags = r.u8();
-  if (flags & ~kFrameFlagsKnown) throw Error(where + ": unknown frame flags");
+  if (flags & ~(major >= 7 ? kFrameFlagsKnown : kFrameFlagsKnown6)) throw Error(where + ": unknown frame flags");
+  if ((flags & kPFrame) && (flags & kBFrame)) throw Error(where + ": both a P- and a B-frame");
   if (i < 2 && !(flags & kTimeExplicit)) throw Error(where + ": the time of a first frame is not predicted");
   if (flags & kTimeExplicit) {
     f.time = r.finite("time value");
@@ -416,13 +428,14 @@ void decodeFrameEntry(ByteReader& r, std::vector<FrameRecord>& frames, size_t i,
   if (expectedOffset > fileSize || jump > fileSize - expectedOffset) throw Error(where + ": points outside the file");
   f.offset = expectedOffset + jump;
   f.geometryBytes = uint32_t(r.varint(std::min<uint64_t>(fileSize - f.offset, UINT32_MAX), "geometry size"));
-  f.type = flags & kPFrame ? FrameType::P : FrameType::I;
+  f.type = flags & kPFrame ? FrameType::P : flags & kBFrame ? FrameType::B : FrameType::I;
   f.reference = f.type == FrameType::P ? int64_t(i) - 1 : -1;
-  if (f.type == FrameType::P && i == 0) throw Error(where + ": inconsistent reference");
+  if (f.type != FrameType::I && i == 0) throw Error(where + ": inconsistent reference");
   if (flags & kSecondOrder) {
-    // Two frames before it on the chain: the previous one is a P-frame.
+    // Two frames before it on the chain: the previous one is a P-frame
+    // (format 7 checks the references against the prediction structure).
     f.predictorMask = uint32_t(r.varint(UINT32_MAX, "predictor mask"));
-    if (f.predictorMask == 0 || f.type != FrameType::P || frames[i - 1].type != FrameType::P)
+    if (f.predictorMask == 0 || f.type != FrameType::P || (major < 7 && frames[i - 1].type != FrameType::P))
       throw Error(where + ": a second-order predictor without two earlier frames on its chain");
   }
   const int64_t e = r.svarint();
@@ -491,7 +504,7 @@ std::vector<FrameRecord> decodeIndex(const uint8_t* data, size_t size, uint64_t 
     FrameRecord& f = frames[i];
     const std::string where = "section INDX: frame " + std::to_string(i);
     if (h.major >= 6) {
-      decodeFrameEntry(r, frames, i, fileSize, expectedOffset, where);
+      decodeFrameEntry(r, frames, i, fileSize, expectedOffset, h.major, where);
       if (segmentStart[i] && f.type != FrameType::I) throw Error(where + ": a segment starts with a P-frame");
     } else {
       f.time = r.finite("time value");
@@ -577,6 +590,27 @@ std::vector<FrameRecord> decodeIndex(const uint8_t* data, size_t size, uint64_t 
     if (i > 0 && !(f.time > frames[i - 1].time)) throw Error(where + ": time values not increasing");
   }
   if (r.remaining() != 0) throw Error("section INDX: trailing bytes");
+  // Format 7: every frame's type is what the prediction structure of the
+  // header's options gives it, and its references follow from that.
+  if (h.major >= 7)
+    for (size_t k = 0; k < segments.size(); ++k) {
+      const int64_t first = segments[k].firstFrame;
+      const int64_t end = k + 1 < segments.size() ? segments[k + 1].firstFrame : int64_t(n);
+      const PredictionStructure ps(h.options, first, end);
+      for (int64_t i = first; i < end; ++i) {
+        FrameRecord& f = frames[size_t(i)];
+        const FrameRole role = ps.role(i);
+        if (role.type != f.type)
+          throw Error("section INDX: frame " + std::to_string(i) + " is stored as a" +
+                      (f.type == FrameType::I ? "n I" : f.type == FrameType::P ? " P" : " B") +
+                      "-frame where the file's group size and keyframe interval place a" +
+                      (role.type == FrameType::I ? "n I" : role.type == FrameType::P ? " P" : " B") + "-frame");
+        f.reference = role.ref0;
+        if (f.predictorMask && frames[size_t(role.ref0)].type != FrameType::P)
+          throw Error("section INDX: frame " + std::to_string(i) +
+                      ": a second-order predictor without two earlier frames on its chain");
+      }
+    }
   // Each STAT lies before its segment's first frame and after the previous
   // segment's last one (the writer streams them in that order).
   for (size_t k = 1; k < segments.size(); ++k) {

@@ -1,5 +1,5 @@
-// Decoder: lazy static part, budget -> byte cut per frame, and the reference
-// chain cached between calls.
+// Decoder: lazy static part, budget -> byte cut per frame, and the decoded
+// references kept between calls.
 #include "awc/Decoder.h"
 
 #include "container/AwcFile.h"
@@ -9,7 +9,8 @@
 #include "transform/ParametricGeometry.h"
 #include "sequence/DecoderSegment.h"
 #include "sequence/RateControl.h"
-#include "sequence/ReferenceChain.h"
+#include "sequence/PredictionStructure.h"
+#include "sequence/ReferenceStore.h"
 #include "sequence/SequenceModel.h"
 #include "entropy/StaticCodec.h"
 #include "container/StaticPart.h"
@@ -198,43 +199,136 @@ struct Decoder::Impl {
     file->readFramePart(size_t(i), 0, r.geometryBytes, r.geometryCrc, payload, sectionOf(i) + ": geometry");
   }
 
-  // The reference of frame i, from the chain at frame i - 1: M_par for an
-  // I-frame, else the previous frame, to second order where its mask says.
-  void resetReference(int64_t i) {
-    const FrameRecord& r = record(i);
-    if (r.type == FrameType::I) seg->chain.restart(seg->model);
-    if (r.predictorMask & ~ReferenceChain::allParts(seg->model))
+  // Which frames frame i (of the current segment) is predicted from: the
+  // prediction structure from format 7 on, the stored chain before.
+  FrameRole roleOf(int64_t i) const {
+    if (file->majorVersion() >= 7) return seg->structure.role(i);
+    FrameRole r;
+    r.type = record(i).type;
+    r.ref0 = record(i).reference;
+    return r;
+  }
+  // The reconstructions frame i's reference is built of (at most three).
+  int directReferences(int64_t i, int64_t out[3]) const {
+    const FrameRole r = roleOf(i);
+    if (r.type == FrameType::I) return 0;
+    out[0] = r.ref0;
+    if (r.type == FrameType::B) return out[1] = r.ref1, 2;
+    if (record(i).predictorMask) return out[1] = roleOf(r.ref0).ref0, 2;
+    return 1;
+  }
+  // References are kept per budget; every budget but a bit budget reads
+  // each reference at its reference cut (chainCutFor), so they share one.
+  static Budget referenceKey(const Budget& b) { return b.kind == Budget::BitsPerVertex ? b : Budget{}; }
+
+  // Builds frame i's reference from the kept references (present at
+  // `key`); returns whether any of them drifted.
+  bool predict(int64_t i, const Budget& key) {
+    DecoderSegment& g = *seg;
+    const FrameRecord& rec = record(i);
+    if (rec.predictorMask & ~ReferenceStore::allParts(g.model))
       throw Error(frameWhere(i) + ": the predictor mask names hierarchy levels the segment does not have (file corrupted)");
-    seg->chain.predict(seg->model, r.predictorMask);
+    const FrameRole r = roleOf(i);
+    if (r.type == FrameType::I) {
+      g.references.predictIntra(g.model);
+      return false;
+    }
+    auto kept = [&](int64_t j) -> StoredReference& {
+      StoredReference* s = g.references.find(j, key);
+      if (!s) throw Error(frameWhere(i) + ": internal error: reference frame " + std::to_string(j) + " not decoded");
+      s->lastUse = ++g.useClock;
+      return *s;
+    };
+    StoredReference& r0 = kept(r.ref0);
+    if (r.type == FrameType::B) {
+      StoredReference& r1 = kept(r.ref1);
+      g.references.predictB(g.model, r0, r1, interpolationWeight(times[size_t(i)], times[size_t(r.ref0)], times[size_t(r.ref1)]));
+      return r0.drift || r1.drift;
+    }
+    StoredReference* r00 = nullptr;
+    double factor = -1;  // the chain's 2 R0 - R00
+    if (rec.predictorMask) {
+      const int64_t j00 = roleOf(r.ref0).ref0;
+      r00 = &kept(j00);
+      if (usesGroups(header().options))
+        factor = extrapolationFactor(times[size_t(i)], times[size_t(r.ref0)], times[size_t(j00)]);
+    }
+    g.references.predictP(g.model, r0, r00, rec.predictorMask, factor);
+    return r0.drift || (r00 && r00->drift);
   }
 
-  // Advances the current segment's chain so that it holds frame i-1's
-  // reference: from the keyframe, or from where the chain already is when
-  // that lies on the way (skipping forward at the same budget).  The chain
-  // frames' streams are independent of each other, so they are decoded a
-  // few at a time on all threads; only the cheap accumulation into the
-  // reference is sequential.  A segment starts with an I-frame, so the
-  // chain never leaves it.
+  // A new kept reference for frame j at `key`: first drops the least
+  // recently used entries beyond the capacity, except those in `keep`
+  // (what the frames still to be decoded need, and the current prediction's).
+  StoredReference& keepReference(int64_t j, const Budget& key, bool referencesDrift, bool cutDrift,
+                                 const std::vector<int64_t>& keep) {
+    DecoderSegment& g = *seg;
+    while (g.references.entries().size() >= g.referenceCapacity) {
+      StoredReference* victim = nullptr;
+      for (const auto& e : g.references.entries()) {
+        const bool needed = e->budget == key && std::find(keep.begin(), keep.end(), e->frame) != keep.end();
+        if (!needed && (!victim || e->lastUse < victim->lastUse)) victim = e.get();
+      }
+      if (!victim) break;  // all needed: hold one more for now
+      g.references.release(victim);
+    }
+    StoredReference& e = g.references.acquire(j);
+    e.budget = key;
+    e.referencesDrift = referencesDrift;
+    e.drift = referencesDrift || cutDrift;
+    e.lastUse = ++g.useClock;
+    return e;
+  }
+
+  // Decodes into the kept references every frame frame i's reference needs
+  // (directly or on the way) that is not kept at budget b, from its
+  // keyframe or from what is kept: a chain replays the frames since the
+  // keyframe, a hierarchical group the anchors and at most ceil(log2 G)
+  // B-frames.  The streams are independent of each other, so they are
+  // decoded a few at a time on all threads; only the cheap accumulation
+  // into the references is sequential.  Returns the streams decoded.
   static constexpr int64_t kChainBatch = 4;
   std::vector<std::vector<uint8_t>> batchPayload = std::vector<std::vector<uint8_t>>(kChainBatch);
   std::vector<std::vector<double>> batchValues = std::vector<std::vector<double>>(kChainBatch);
 
-  void prepareReference(int64_t i, const Budget& b) {
+  int64_t prepareReferences(int64_t i, const Budget& b) {
     DecoderSegment& g = *seg;
-    if (record(i).type == FrameType::I) return;
-    if (g.chainFrame == i - 1 && g.chainBudget == b) return;
-    int64_t k = i - 1;
-    while (record(k).type != FrameType::I) --k;
-    const int64_t start = g.chainFrame >= k && g.chainFrame < i - 1 && g.chainBudget == b ? g.chainFrame + 1 : k;
-    g.chainFrame = -1;  // stays invalid if anything below throws
-    if (start == k) g.chainDrift = false;
-    for (int64_t j0 = start; j0 < i; j0 += kChainBatch) {
-      const int64_t n = std::min(i - j0, kChainBatch);
-      for (int64_t t = 0; t < n; ++t) readGeometry(j0 + t, batchPayload[size_t(t)]);
-      std::vector<std::string> errors(static_cast<size_t>(n));
-      WorkPool::shared().parallelFor(n, 1, [&](int64_t t0, int64_t t1) {
+    const Budget key = referenceKey(b);
+    auto missing = [&](int64_t j) { return !g.references.find(j, key); };
+    // Depth-first, references before the frames predicted from them.
+    std::vector<int64_t> order;
+    std::vector<std::pair<int64_t, bool>> stack;
+    int64_t d[3];
+    for (int n = directReferences(i, d), k = 0; k < n; ++k)
+      if (missing(d[k])) stack.push_back({d[k], false});
+    while (!stack.empty()) {
+      auto [j, expanded] = stack.back();
+      const bool done = std::find(order.begin(), order.end(), j) != order.end();
+      if (done || expanded) {
+        stack.pop_back();
+        if (!done) order.push_back(j);
+        continue;
+      }
+      stack.back().second = true;
+      for (int n = directReferences(j, d), k = 0; k < n; ++k)
+        if (missing(d[k]) && std::find(order.begin(), order.end(), d[k]) == order.end()) stack.push_back({d[k], false});
+    }
+    // What the frames after position t still need.
+    auto neededAfter = [&](size_t t) {
+      std::vector<int64_t> keep;
+      for (size_t u = t; u <= order.size(); ++u) {
+        const int n = directReferences(u < order.size() ? order[u] : i, d);
+        keep.insert(keep.end(), d, d + n);
+      }
+      return keep;
+    };
+    for (size_t j0 = 0; j0 < order.size(); j0 += kChainBatch) {
+      const size_t n = std::min<size_t>(order.size() - j0, kChainBatch);
+      for (size_t t = 0; t < n; ++t) readGeometry(order[j0 + t], batchPayload[t]);
+      std::vector<std::string> errors(n);
+      WorkPool::shared().parallelFor(int64_t(n), 1, [&](int64_t t0, int64_t t1) {
         for (int64_t t = t0; t < t1; ++t) {
-          const int64_t j = j0 + t;
+          const int64_t j = order[j0 + size_t(t)];
           try {
             batchValues[size_t(t)].resize(g.model.numCoefficients());
             const size_t cut = chainCutFor(j, b);
@@ -246,16 +340,15 @@ struct Decoder::Impl {
           }
         }
       });
-      for (int64_t t = 0; t < n; ++t) {
-        const int64_t j = j0 + t;
-        if (!errors[size_t(t)].empty()) throw Error(errors[size_t(t)]);
-        resetReference(j);
-        g.chainDrift |= chainCutFor(j, b) < record(j).referenceBytes;
-        g.chain.advance(g.model, batchValues[size_t(t)].data());
+      for (size_t t = 0; t < n; ++t) {
+        const int64_t j = order[j0 + t];
+        if (!errors[t].empty()) throw Error(errors[t]);
+        const bool drift = predict(j, key);
+        StoredReference& e = keepReference(j, key, drift, chainCutFor(j, b) < record(j).referenceBytes, neededAfter(j0 + t));
+        g.references.reconstruct(g.model, batchValues[t].data(), e.base.data(), e.det.data());
       }
     }
-    g.chainFrame = i - 1;
-    g.chainBudget = b;
+    return int64_t(order.size());
   }
 
   void requireFrame(int64_t i, int64_t n) const {
@@ -371,7 +464,10 @@ double Decoder::storedBitsPerVertex(int64_t i) const {
 double Decoder::referenceBitsPerVertex(int64_t i) const {
   return 8.0 * impl_->record(i).referenceBytes / double(numPoints(i));
 }
-char Decoder::frameType(int64_t i) const { return impl_->record(i).type == FrameType::I ? 'I' : 'P'; }
+char Decoder::frameType(int64_t i) const {
+  const FrameType t = impl_->record(i).type;
+  return t == FrameType::I ? 'I' : t == FrameType::P ? 'P' : 'B';
+}
 
 const PolygonCells& Decoder::cells() { return cells(0); }
 const PolygonCells& Decoder::cells(int64_t i) {
@@ -474,37 +570,49 @@ void Decoder::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
   if (budget.kind > Budget::MaxError || !std::isfinite(budget.value) || budget.value < 0)
     throw Error("decoder: invalid budget");
   DecoderSegment& g = s.segmentFor(i);
-  s.prepareReference(i, budget);
-  // The chain is invalid until this frame has been decoded without error.
-  g.chainFrame = -1;
-  bool drift = s.record(i).type == FrameType::P && g.chainDrift;
-  s.resetReference(i);
-
+  const Budget key = Impl::referenceKey(budget);
   const size_t cut = s.cutFor(i, budget), chainCut = s.chainCutFor(i, budget);
-  if (s.next.frame == i && s.next.budget == budget) {
-    s.payload.swap(s.next.payload);
-    g.values.swap(s.next.values);
-    g.chainValues.swap(s.next.chainValues);
-  } else {
-    s.decodeStreamInto(i, cut, chainCut, s.payload, g.values, g.chainValues);
-  }
-  s.next.frame = -1;
   const FrameRecord& r = s.record(i);
   const int64_t V = numPoints(i);
+  SequenceModel& m = g.model;
+  out.positions.resize(3 * size_t(V));
+  // A frame already decoded as a reference at this cut (a group's anchor or
+  // middle frame, decoded ahead for the frames before it) is synthesized
+  // from what is kept, without its stream.
+  const FrameRole role = s.roleOf(i);
+  StoredReference* kept = role.isReference && cut == chainCut ? g.references.find(i, key) : nullptr;
+  const bool decoded = kept != nullptr;
+  int64_t replayed = 0;
+  bool drift = false;
+  if (decoded) {
+    kept->lastUse = ++g.useClock;
+    drift = kept->referencesDrift;
+    s.next.frame = -1;
+  } else {
+    replayed = s.prepareReferences(i, budget);
+    drift = s.predict(i, key);
+    if (s.next.frame == i && s.next.budget == budget) {
+      s.payload.swap(s.next.payload);
+      g.values.swap(s.next.values);
+      g.chainValues.swap(s.next.chainValues);
+    } else {
+      s.decodeStreamInto(i, cut, chainCut, s.payload, g.values, g.chainValues);
+    }
+    s.next.frame = -1;
+  }
 
   // Display: reference + this frame at the budget, while a second thread
   // decodes the next frame's stream (it touches only s.next and the file,
   // which nothing else here reads).  A failure there is dropped: the call
   // for that frame decodes it again and reports it.  The next frame of
-  // another segment needs that segment's model: it is not prefetched.
-  SequenceModel& m = g.model;
-  out.positions.resize(3 * size_t(V));
+  // another segment needs that segment's model: it is not prefetched, nor
+  // is one that is kept already.
   // The next frame's stream on a worker, if one is free (WorkPool.h): its
   // result is used only if it ran, and a worker that was not scheduled in
   // time is not waited for.
   WorkPool& pool = WorkPool::shared();
   WorkPool::Speculation ahead;
-  if (i + 1 < numFrames() && s.sameSegment(i, i + 1) && pool.threads() > 1)
+  if (i + 1 < numFrames() && s.sameSegment(i, i + 1) && pool.threads() > 1 && !g.references.find(i + 1, key))
     pool.speculate(
         [&s, i, budget] {
           try {
@@ -517,29 +625,35 @@ void Decoder::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
           }
         },
         ahead);
-  g.chain.reconstruct(m, g.values.data(), g.base.data(), g.det.data());
-  m.transform.synthesize(g.base.data(), g.det.data(), out.positions.data());
+  // A frame later frames refer to is kept at its chain cut (its reference
+  // cut, or the budget below it); at equal cuts the display coefficients
+  // are the chain's, reconstructed once.
+  bool added = false;
+  if (!decoded && role.isReference) {
+    int64_t d[3];
+    const int n = s.directReferences(i, d);
+    kept = &s.keepReference(i, key, drift, chainCut < r.referenceBytes, std::vector<int64_t>(d, d + n));
+    added = true;
+    // decodeStreamInto fills chainValues only where the two cuts differ.
+    g.references.reconstruct(m, chainCut == cut ? g.values.data() : g.chainValues.data(), kept->base.data(),
+                             kept->det.data());
+  }
+  const bool shared = kept && chainCut == cut;
+  if (!shared) g.references.reconstruct(m, g.values.data(), g.base.data(), g.det.data());
+  m.transform.synthesize(shared ? kept->base.data() : g.base.data(), shared ? kept->det.data() : g.det.data(),
+                         out.positions.data());
   ahead.finish();
   // Valid files cannot produce this; a corrupted one whose checksums were
   // forged could (huge scales overflow).  Never hand NaN to a viewer.
   for (double x : out.positions)
     if (!std::isfinite(x)) {
-      g.chainFrame = -1;
+      if (added) g.references.release(kept);
       throw Error(s.frameWhere(i) + ": decoded positions are not finite (file corrupted)");
     }
 
   arrays(i, out);
 
-  // Advance the chain to this frame (its reference cut, or the budget below
-  // it); at equal cuts the display coefficients are the chain's.
-  if (chainCut != cut)
-    g.chain.reconstruct(m, g.chainValues.data(), g.base.data(), g.det.data());
-  g.chain.adopt(g.base, g.det);
-  if (r.type == FrameType::I) g.chainDrift = false;
-  g.chainDrift |= chainCut < r.referenceBytes;
-  g.chainFrame = i;
-  g.chainBudget = budget;
-
+  out.streamsDecoded = replayed + 1;
   out.time = r.time;
   out.segment = int64_t(g.index);
   out.bytesUsed = uint32_t(cut);

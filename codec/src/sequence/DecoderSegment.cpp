@@ -147,7 +147,17 @@ std::unique_ptr<DecoderSegment> DecoderSegment::load(AwcFileReader& file, size_t
     throw Error(file.path() + ": " + (msg.rfind("section", 0) == 0 ? msg : section + ": " + msg));
   }
   const SequenceModel& m = s->model;
-  s->chain.init(m);
+  s->references.init(m);
+  const int64_t end = index + 1 < file.segments().size() ? file.segments()[index + 1].firstFrame
+                                                         : int64_t(file.frames().size());
+  s->structure = PredictionStructure(h.options, seg.firstFrame, end);
+  // Playback holds a group's references on the way down its bisection and
+  // the two anchors around it (a chain: the last two frames).
+  if (s->structure.hierarchical()) {
+    size_t depth = 0;
+    while ((int64_t(1) << depth) < h.options.groupSize) ++depth;
+    s->referenceCapacity = depth + 3;
+  }
   s->base.assign(m.numBase3(), 0);
   s->det.assign(m.numDetail3(), 0);
   s->values.assign(m.numCoefficients(), 0);

@@ -1,14 +1,15 @@
 // DecoderSegment: what the decoder holds for one segment of a file (a
 // stretch of frames on one mesh): its static part decoded (cells, the
-// sequence model on its parametric frame), the geometry's reference chain
-// and the array decoders with their chains.  The decoder keeps the segment
+// sequence model on its parametric frame), the geometry's references and
+// the array decoders with their chains.  The decoder keeps the segment
 // it is in and the one it came from, so playback and scrubbing across a
 // mesh change do not decode a static part twice.
 #pragma once
 
 #include "container/AwcFile.h"
 #include "sequence/FieldCoder.h"
-#include "sequence/ReferenceChain.h"
+#include "sequence/PredictionStructure.h"
+#include "sequence/ReferenceStore.h"
 #include "sequence/SequenceModel.h"
 #include "transform/FieldTransform.h"
 #include "awc/Decoder.h"
@@ -32,13 +33,14 @@ struct DecoderSegment {
   SequenceModel model;
   FieldTransformSet fieldTransforms;  // the field decoders point into these
   std::vector<FieldChain> fieldChains;
-  // Reference chain: frame `chainFrame` reconstructed (coefficient domain)
-  // at the cuts `chainBudget` gives, `chainDrift` if any cut was below the
-  // frame's reference cut.
-  int64_t chainFrame = -1;
-  Budget chainBudget;
-  bool chainDrift = false;
-  ReferenceChain chain;
+  // Geometry: which frame is predicted from which (format 7; older files
+  // have their chain's types in the index), and the decoded references
+  // (coefficient domain, each at the cuts of one budget), the least
+  // recently used dropped first beyond `referenceCapacity`.
+  PredictionStructure structure;
+  ReferenceStore references;
+  size_t referenceCapacity = 3;
+  uint64_t useClock = 0;
   std::vector<double> values, chainValues, base, det;  // base, det: a reconstruction (scratch)
 
   // Reads and decodes segment `index`'s static part (STAT), checked against

@@ -1,6 +1,9 @@
-// Encoder: parametric frame -> static part; each frame -> analysis, I/P
+// Encoder: parametric frame -> static part; each frame -> analysis, I/P/B
 // residual, embedded bit-plane stream cut by rate control, truncation table,
-// closed-loop reference at the reference budget.
+// closed-loop reference at the reference budget.  Under hierarchical groups
+// (format 7) the frames since the last anchor wait until the next anchor
+// arrives (or the segment ends); then the anchor and the B-frames between
+// are coded in bisection order and written in time order.
 #include "awc/Encoder.h"
 
 #include "container/AwcFile.h"
@@ -13,7 +16,8 @@
 #include "transform/FieldTransform.h"
 #include "transform/ParametricGeometry.h"
 #include "sequence/RateControl.h"
-#include "sequence/ReferenceChain.h"
+#include "sequence/PredictionStructure.h"
+#include "sequence/ReferenceStore.h"
 #include "sequence/SequenceModel.h"
 #include "entropy/StaticCodec.h"
 #include "container/StaticPart.h"
@@ -72,8 +76,22 @@ struct Encoder::Impl {
   // The current segment: its model, counts and first frame.
   SequenceModel model;
   int64_t V = 0, numCells = 0, segmentFirst = 0;
-  // Reference (the previous frame as the decoder reconstructs it) and scratch.
-  ReferenceChain chain;
+  // References (frames as the decoder reconstructs them) and scratch.
+  ReferenceStore refs;
+  // Frames added and not yet written (the first is frame records.size()):
+  // under groups, those since the last anchor; each with its arrays already
+  // coded (they are coded in time order, on their own chains).
+  struct PendingFrame {
+    std::vector<double> X;
+    FrameRecord rec;
+    std::vector<uint8_t> stream, fields;
+    EncodedFrameStats stats;
+  };
+  std::vector<PendingFrame> pending;
+  int64_t added = 0;  // frames given to addFrame
+  FrameRecord& recordOf(int64_t j) {
+    return j < int64_t(records.size()) ? records[size_t(j)] : pending[size_t(j) - records.size()].rec;
+  }
   std::vector<double> base, det, coef, values, recBase, recDet, positions;
   // Fields: one transform per component count (they share the geometry's
   // stencils), one encoder per declared array.
@@ -81,7 +99,10 @@ struct Encoder::Impl {
   std::vector<FieldEncoder> fieldEncoders;
   std::vector<const DataArray*> frameArrays;
   ParametricQuantizer quantizer;  // the current segment's parametric quantizer
-  size_t lastTargetBytes[2] = {0, 0};  // under a target: the last I- and P-frame's stored size
+  // Under a target: the last stored size of each kind of frame (I, P, B by
+  // bisection level), and the kind being coded.
+  size_t lastTargetBytes[16] = {};
+  int targetClass = 0;
   // A whole-run target: squared error and vertices of the stored frames so
   // far, and the rate-distortion slope (equalSlopeCut).
   double runSquaredError = 0, runVertices = 0, runLambda = 0;
@@ -96,7 +117,7 @@ struct Encoder::Impl {
   // Reconstructed positions from decoded coefficient values, on the chain's
   // current reference.
   const std::vector<double>& reconstruct(const double* v) {
-    chain.reconstruct(model, v, recBase.data(), recDet.data());
+    refs.reconstruct(model, v, recBase.data(), recDet.data());
     model.transform.synthesize(recBase.data(), recDet.data(), positions.data());
     return positions;
   }
@@ -108,8 +129,12 @@ struct Encoder::Impl {
                                       const std::string& where);
   void measureCuts(const double* X, const std::vector<uint8_t>& stream, FrameRecord& rec,
                    std::vector<double>& refValues);
-  void recordStats(const FrameRecord& rec);
-  uint32_t choosePredictor();
+  EncodedFrameStats frameStats(const FrameRecord& rec) const;
+  uint32_t choosePredictor(const FrameRole& role, double time);
+  void predictP(const FrameRole& role, uint32_t mask, double time);
+  void codeFrame(const PredictionStructure& ps, int64_t j);
+  void codePending(int64_t end);
+  void writeFrame(PendingFrame& p);
   double equalSlopeError(const std::vector<size_t>& cuts, const std::vector<TruncationPoint>& measured,
                          double allowed);
   void encodeFields(bool intra, FrameRecord& rec, std::vector<uint8_t>& payload, const std::string& where);
@@ -140,7 +165,7 @@ std::vector<uint8_t> Encoder::Impl::buildSegment(const double* firstFrame, int64
                 " points are in no cell; AWC compresses surfaces and keeps at most " +
                 std::to_string(maxPointsFor(used) - used) + " unused points");
   SegmentRecord seg;
-  seg.firstFrame = int64_t(records.size());
+  seg.firstFrame = added;
   seg.numPoints = uint64_t(numPoints);
   seg.numCells = uint64_t(cells.numCells());
   for (int k = 0; k < 3; ++k) seg.boundsMin[k] = INFINITY, seg.boundsMax[k] = -INFINITY;
@@ -190,9 +215,9 @@ std::vector<uint8_t> Encoder::Impl::buildSegment(const double* firstFrame, int64
   V = numPoints;
   numCells = cells.numCells();
   segmentFirst = seg.firstFrame;
-  lastTargetBytes[0] = lastTargetBytes[1] = 0;
+  std::fill(std::begin(lastTargetBytes), std::end(lastTargetBytes), 0);
   const size_t nb = model.numBase3(), nd = model.numDetail3(), n = model.numCoefficients();
-  chain.init(model);
+  refs.init(model);
   base.assign(nb, 0), det.assign(nd, 0);
   recBase.assign(nb, 0), recDet.assign(nd, 0), coef.assign(n, 0), values.assign(n, 0);
   positions.assign(3 * size_t(numPoints), 0);
@@ -248,6 +273,8 @@ void Encoder::open(const std::string& path, const double* firstFrame, int64_t nu
     table.push_back(std::move(t));
   }
   s.records.clear();
+  s.pending.clear();
+  s.added = 0;
   s.segments.clear();
   s.stats = EncoderStats{};
   s.header = SequenceHeader{};
@@ -284,12 +311,13 @@ void Encoder::startSegment(const double* firstFrame, int64_t numPoints, const Po
                            bool inheritParametricFrame) {
   Impl& s = *impl_;
   if (!s.writer || s.finished) throw Error("encoder: startSegment() needs an open encoder");
-  const int64_t next = int64_t(s.records.size());
+  const int64_t next = s.added;
   if (next == s.segmentFirst)
     throw Error("encoder: startSegment() at time step " + std::to_string(next) +
                 ": the current segment has no frame yet (a segment holds at least one)");
   const std::string where = "segment " + std::to_string(s.segments.size()) + " (from time step " +
                             std::to_string(next) + ")";
+  s.codePending(s.added);  // the frames of the ending segment, its last one an anchor
   const std::vector<uint8_t> stat = s.buildSegment(firstFrame, numPoints, cells, where, inheritParametricFrame);
   s.segments.back().staticOffset = s.writer->writeSection("STAT", stat);
 }
@@ -301,8 +329,8 @@ void Encoder::startSegment(const double* firstFrame, int64_t numPoints, const Po
 void Encoder::Impl::checkFrame(size_t index, double time, const double* X, const std::vector<DataArray>& arrays,
                                const std::string& where) {
   if (!std::isfinite(time)) throw Error(where + ": time value is not finite");
-  if (index > 0 && !(time > records.back().time))
-    throw Error(where + ": time values must increase (previous " + formatNumber(records.back().time) + ")");
+  if (index > 0 && !(time > recordOf(int64_t(index) - 1).time))
+    throw Error(where + ": time values must increase (previous " + formatNumber(recordOf(int64_t(index) - 1).time) + ")");
   // The index stores errors and spreads as float32: coordinates must keep
   // them finite (1e36 leaves room for differences and sums).
   for (int64_t i = 0; i < 3 * V; ++i) {
@@ -354,7 +382,7 @@ std::vector<uint8_t> Encoder::Impl::encodeToTarget(const double* X, FrameRecord&
   const int kPassCuts = std::max(options.truncationPoints, 2);
   const EncoderOptions& o = options;
   const size_t n = model.numCoefficients();
-  size_t& last = lastTargetBytes[rec.type == FrameType::I ? 0 : 1];
+  size_t& last = lastTargetBytes[targetClass];
   size_t cap = last > 0 && last < SIZE_MAX / 4 ? size_t(2.5 * double(last)) + 64 : SIZE_MAX;
   std::vector<uint8_t> stream = BitplaneEncoder::encode(coef.data(), model.layout, rec.maxAbs, cap, 0, true);
   // A whole-run target: this frame may spend what the frames before left
@@ -584,18 +612,18 @@ double Encoder::Impl::equalSlopeError(const std::vector<size_t>& cuts, const std
 // (alternating choices); this rule leaves it within 0.5 % of first order
 // and makes the simulated scenes 3-5 % smaller (docs/BENCHMARKS.md).
 // Leaves coef to be overwritten by the caller.
-uint32_t Encoder::Impl::choosePredictor() {
-  if (!options.secondOrderPrediction || chain.depth() < 2) return 0;
+uint32_t Encoder::Impl::choosePredictor(const FrameRole& role, double time) {
+  if (!options.secondOrderPrediction || role.type != FrameType::P || recordOf(role.ref0).type != FrameType::P) return 0;
   const SequenceModel& m = model;
-  const uint32_t all = ReferenceChain::allParts(m);
+  const uint32_t all = ReferenceStore::allParts(m);
   const size_t off = m.numMotion3() + m.numBase3();
   const auto& lo = m.transform.levelOffsets();
-  const float lastStoredRmse = records.back().table.back().rmse;  // the previous frame's, on this chain
+  const float lastStoredRmse = recordOf(role.ref0).table.back().rmse;  // the reference's, on this chain
   const double d = lastStoredRmse > 0 ? lastStoredRmse : 1e-12 * diagonal();
   const double inv2 = 1.0 / (d * d);
   auto sums = [&](uint32_t mask, std::vector<double>& out) {
-    chain.predict(m, mask);
-    m.toCoefficients(base.data(), det.data(), chain.base(), chain.detail(), coef.data());
+    predictP(role, mask, time);
+    m.toCoefficients(base.data(), det.data(), refs.base(), refs.detail(), coef.data());
     out.assign(lo.size(), 0.0);  // [0] base, [1 + l] level l
     auto cost = [&](double c) { return std::log1p(c * c * inv2); };  // natural units: only compared
     for (size_t i = 0; i < off; ++i) out[0] += cost(coef[i]);
@@ -611,17 +639,32 @@ uint32_t Encoder::Impl::choosePredictor() {
   return mask & all;
 }
 
-void Encoder::Impl::recordStats(const FrameRecord& rec) {
+// A P-frame's reference under `mask`: its reference frame R0, extrapolated
+// from R0's own reference on the masked parts (ReferenceStore.h).
+void Encoder::Impl::predictP(const FrameRole& role, uint32_t mask, double time) {
+  const StoredReference* r0 = refs.find(role.ref0);
+  if (!r0) throw Error("encoder: internal error: reference frame " + std::to_string(role.ref0) + " not kept");
+  const StoredReference* r00 = nullptr;
+  double factor = -1;
+  if (mask) {
+    const int64_t j00 = recordOf(role.ref0).reference;
+    r00 = refs.find(j00);
+    if (usesGroups(options)) factor = extrapolationFactor(time, recordOf(role.ref0).time, recordOf(j00).time);
+  }
+  refs.predictP(model, *r0, r00, mask, factor);
+}
+
+EncodedFrameStats Encoder::Impl::frameStats(const FrameRecord& rec) const {
   const TruncationPoint& full = rec.table.back();
   EncodedFrameStats fs;
   fs.time = rec.time;
-  fs.type = rec.type == FrameType::I ? 'I' : 'P';
+  fs.type = rec.type == FrameType::I ? 'I' : rec.type == FrameType::P ? 'P' : 'B';
   fs.geometryBytes = rec.geometryBytes;
   fs.rmse = full.rmse / diagonal();
   fs.maxError = full.maxError / diagonal();
   fs.kg = rec.spread > 0 ? 100.0 * full.rmse / rec.spread : 0;
   fs.predictorMask = rec.predictorMask;
-  stats.frames.push_back(fs);
+  return fs;
 }
 
 // Each declared array's entry, appended to the payload in field order.
@@ -639,53 +682,109 @@ void Encoder::Impl::encodeFields(bool intra, FrameRecord& rec, std::vector<uint8
   }
 }
 
+// Frame j (added, not yet coded): analysis, the coefficients as
+// differences to its reference, the stream at the rate or target, and, if
+// a later frame refers to it, its reconstruction at the reference cut
+// (closed loop).
+void Encoder::Impl::codeFrame(const PredictionStructure& ps, int64_t j) {
+  PendingFrame& p = pending[size_t(j) - records.size()];
+  FrameRecord& rec = p.rec;
+  const FrameRole role = ps.role(j);
+  const std::string where = describeStep(j, rec.time);
+  SequenceModel& m = model;
+  m.transform.analyze(p.X.data(), base.data(), det.data());
+  uint32_t mask = 0;
+  if (role.type == FrameType::I) {
+    refs.predictIntra(m);
+  } else if (role.type == FrameType::P) {
+    mask = choosePredictor(role, rec.time);
+    predictP(role, mask, rec.time);
+  } else {
+    const StoredReference* r0 = refs.find(role.ref0);
+    const StoredReference* r1 = refs.find(role.ref1);
+    if (!r0 || !r1) throw Error("encoder: internal error: B-frame references not kept");
+    refs.predictB(m, *r0, *r1, interpolationWeight(rec.time, recordOf(role.ref0).time, recordOf(role.ref1).time));
+  }
+  m.toCoefficients(base.data(), det.data(), refs.base(), refs.detail(), coef.data());
+  rec.predictorMask = mask;
+  rec.type = role.type;
+  rec.reference = role.ref0;
+  targetClass = role.type == FrameType::I ? 0 : role.type == FrameType::P ? 1 : 1 + std::min(role.level, 14);
+  std::vector<double> refValues;
+  if (options.rateMode == RateMode::FixedBitsPerVertex) {
+    p.stream = BitplaneEncoder::encode(coef.data(), m.layout, rec.maxAbs, bytesFor(options.bitsPerVertex), 0, true);
+    measureCuts(p.X.data(), p.stream, rec, refValues);
+  } else {
+    p.stream = encodeToTarget(p.X.data(), rec, refValues, where);
+  }
+  p.stats = frameStats(rec);
+  rec.geometryCrc = crc32(p.stream.data(), p.stream.size());
+  if (role.isReference) {
+    // Closed loop: later frames refer to this one at its reference cut.
+    StoredReference& r = refs.acquire(j);
+    refs.reconstruct(m, refValues.data(), r.base.data(), r.det.data());
+  }
+}
+
+// Codes the frames added since the last anchor, the last of them (frame
+// end - 1) an anchor: it first, then the B-frames between in bisection
+// order.  Then writes them in time order, and keeps as references only
+// what later frames can refer to: that anchor and the one before it (a
+// second-order predictor's R00).
+void Encoder::Impl::codePending(int64_t end) {
+  if (pending.empty()) return;
+  const PredictionStructure ps(options, segmentFirst, end);
+  const int64_t last = end - 1;
+  codeFrame(ps, last);
+  if (last > segmentFirst && ps.hierarchical()) {
+    std::vector<int64_t> order;
+    PredictionStructure::bisectionOrder(ps.anchorAtOrBefore(last - 1), last, order);
+    for (int64_t j : order) codeFrame(ps, j);
+  }
+  const int64_t before = ps.role(last).ref0;
+  std::vector<StoredReference*> drop;
+  for (const auto& r : refs.entries())
+    if (r->frame != last && r->frame != before) drop.push_back(r.get());
+  for (StoredReference* r : drop) refs.release(r);
+  for (PendingFrame& p : pending) writeFrame(p);
+  pending.clear();
+}
+
+void Encoder::Impl::writeFrame(PendingFrame& p) {
+  FrameRecord& rec = p.rec;
+  std::vector<uint8_t> payload = std::move(p.stream);
+  payload.insert(payload.end(), p.fields.begin(), p.fields.end());
+  rec.payloadSize = payload.size();
+  rec.offset = writer->writeSection("FRAM", payload);
+  stats.frames.push_back(p.stats);
+  records.push_back(std::move(rec));
+}
+
 void Encoder::addFrame(double time, const double* X, const std::vector<DataArray>& arrays) {
   Impl& s = *impl_;
   if (!s.writer || s.finished) throw Error("encoder: addFrame() needs an open encoder");
-  const size_t index = s.records.size();
-  const std::string where = describeStep(int64_t(index), time);
-  s.checkFrame(index, time, X, arrays, where);
+  const int64_t index = s.added;
+  const std::string where = describeStep(index, time);
+  s.checkFrame(size_t(index), time, X, arrays, where);
+  const PredictionStructure ps(s.options, s.segmentFirst, index + 1);
+  const bool intra = ps.role(index).type == FrameType::I;
 
-  // Analysis, and the coefficients as differences to the reference.
-  SequenceModel& m = s.model;
-  m.transform.analyze(X, s.base.data(), s.det.data());
-  const bool intra = s.options.frameMode == FrameMode::IOnly ||
-                     (int64_t(index) - s.segmentFirst) % int64_t(s.options.keyframeInterval) == 0;
-  if (intra) s.chain.restart(m);
-  const uint32_t mask = intra ? 0 : s.choosePredictor();
-  s.chain.predict(m, mask);
-  m.toCoefficients(s.base.data(), s.det.data(), s.chain.base(), s.chain.detail(), s.coef.data());
-
-  FrameRecord rec;
-  rec.predictorMask = mask;
-  rec.time = time;
-  rec.type = intra ? FrameType::I : FrameType::P;
-  rec.reference = intra ? -1 : int64_t(index) - 1;
-  rec.spread = bfloat16Down(float(frameSpread(X, s.V)));
-  std::vector<double> refValues;
-  std::vector<uint8_t> stream;
-  if (s.options.rateMode == RateMode::FixedBitsPerVertex) {
-    stream = BitplaneEncoder::encode(s.coef.data(), m.layout, rec.maxAbs, s.bytesFor(s.options.bitsPerVertex), 0, true);
-    s.measureCuts(X, stream, rec, refValues);
-  } else {
-    stream = s.encodeToTarget(X, rec, refValues, where);
-  }
-  s.recordStats(rec);
-  // Closed loop: the next P-frame refers to this frame at the reference cut.
-  s.chain.advance(m, refValues.data());
-
-  rec.geometryCrc = crc32(stream.data(), stream.size());
-  std::vector<uint8_t> payload = std::move(stream);
-  s.encodeFields(intra, rec, payload, where);
-  rec.payloadSize = payload.size();
-  rec.offset = s.writer->writeSection("FRAM", payload);
-  s.records.push_back(std::move(rec));
+  Impl::PendingFrame p;
+  p.X.assign(X, X + 3 * s.V);
+  p.rec.time = time;
+  p.rec.spread = bfloat16Down(float(frameSpread(X, s.V)));
+  // The arrays in time order, on their own chains (FieldCoder.h).
+  s.encodeFields(intra, p.rec, p.fields, where);
+  s.pending.push_back(std::move(p));
+  ++s.added;
+  if (ps.anchorByPosition(index)) s.codePending(index + 1);
 }
 
 const EncoderStats& Encoder::finish() {
   Impl& s = *impl_;
   if (!s.writer || s.finished) throw Error("encoder: finish() needs an open encoder");
-  if (s.records.empty()) throw Error("encoder: no frames were added");
+  if (s.added == 0) throw Error("encoder: no frames were added");
+  s.codePending(s.added);  // the last frames, the last one an anchor
   s.writer->finish(encodeIndex(s.records, s.segments));
   s.stats.fileBytes = s.writer->bytesWritten();
   s.finished = true;

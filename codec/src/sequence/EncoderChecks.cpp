@@ -50,6 +50,8 @@ void validateOptions(const EncoderOptions& o) {
     throw Error("encoder options: the target error must be positive and finite, got " + formatNumber(o.targetError));
   if (o.keyframeInterval < 1)
     throw Error("encoder options: KeyframeInterval must be at least 1, got " + std::to_string(o.keyframeInterval));
+  if (o.groupSize < 0 || o.groupSize > 256)
+    throw Error("encoder options: GroupSize must be 0..256 (0 or 1: no B-frames), got " + std::to_string(o.groupSize));
   if (!(o.referenceBitsPerVertex >= 0) || !std::isfinite(o.referenceBitsPerVertex))
     throw Error("encoder options: ReferenceBitsPerVertex must be >= 0, got " + formatNumber(o.referenceBitsPerVertex));
   if (o.truncationPoints < 1 || o.truncationPoints > 64)

@@ -1,0 +1,97 @@
+#include "sequence/ReferenceStore.h"
+
+#include "awc/Error.h"
+
+#include <algorithm>
+
+namespace awc {
+
+void ReferenceStore::init(const SequenceModel& m) {
+  nb_ = m.numBase3(), nd_ = m.numDetail3();
+  intraBase_ = m.parametricBase;
+  intraDetail_.assign(nd_, 0.0);
+  predBase_.assign(nb_, 0.0);
+  predDetail_.assign(nd_, 0.0);
+  live_.clear();
+  spare_.clear();
+  base_ = intraBase_.data(), detail_ = intraDetail_.data();
+}
+
+void ReferenceStore::clear() {
+  while (!live_.empty()) release(live_.back().get());
+}
+
+uint32_t ReferenceStore::allParts(const SequenceModel& m) {
+  const int32_t parts = std::min<int32_t>(1 + m.transform.numLevels(), 32);
+  return parts >= 32 ? 0xffffffffu : (uint32_t(1) << parts) - 1;
+}
+
+StoredReference* ReferenceStore::find(int64_t frame, const Budget& budget) {
+  for (auto& r : live_)
+    if (r->frame == frame && r->budget == budget) return r.get();
+  return nullptr;
+}
+
+StoredReference* ReferenceStore::find(int64_t frame) {
+  for (auto& r : live_)
+    if (r->frame == frame) return r.get();
+  return nullptr;
+}
+
+StoredReference& ReferenceStore::acquire(int64_t frame) {
+  std::unique_ptr<StoredReference> r;
+  if (!spare_.empty()) {
+    r = std::move(spare_.back());
+    spare_.pop_back();
+  } else {
+    r.reset(new StoredReference);
+  }
+  r->base.resize(nb_);
+  r->det.resize(nd_);
+  r->frame = frame;
+  r->budget = Budget{};
+  r->drift = r->referencesDrift = false;
+  r->lastUse = 0;
+  live_.push_back(std::move(r));
+  return *live_.back();
+}
+
+void ReferenceStore::release(StoredReference* r) {
+  auto at = std::find_if(live_.begin(), live_.end(), [&](const auto& p) { return p.get() == r; });
+  if (at == live_.end()) return;
+  spare_.push_back(std::move(*at));
+  live_.erase(at);
+}
+
+void ReferenceStore::predictIntra(const SequenceModel&) { base_ = intraBase_.data(), detail_ = intraDetail_.data(); }
+
+void ReferenceStore::predictP(const SequenceModel& m, const StoredReference& r0, const StoredReference* r00,
+                              uint32_t mask, double factor) {
+  base_ = r0.base.data(), detail_ = r0.det.data();
+  if (mask == 0) return;
+  if (!r00 || (mask & ~allParts(m)))
+    throw Error("reference: a second-order predictor needs two earlier frames and existing levels");
+  auto extrapolate = [&](const std::vector<double>& last, const std::vector<double>& before, std::vector<double>& out,
+                         size_t from, size_t to) {
+    if (factor < 0)
+      for (size_t i = from; i < to; ++i) out[i] = 2.0 * last[i] - before[i];
+    else
+      for (size_t i = from; i < to; ++i) out[i] = last[i] + factor * (last[i] - before[i]);
+  };
+  predBase_ = r0.base;
+  if (mask & 1u) extrapolate(r0.base, r00->base, predBase_, 0, nb_);
+  predDetail_ = r0.det;
+  const auto& lo = m.transform.levelOffsets();
+  for (int32_t l = 0; l + 1 < int32_t(lo.size()) && l < 31; ++l)
+    if (mask & (uint32_t(1) << (l + 1)))
+      extrapolate(r0.det, r00->det, predDetail_, 3 * size_t(lo[size_t(l)]), 3 * size_t(lo[size_t(l) + 1]));
+  base_ = predBase_.data(), detail_ = predDetail_.data();
+}
+
+void ReferenceStore::predictB(const SequenceModel&, const StoredReference& r0, const StoredReference& r1, double w) {
+  for (size_t i = 0; i < nb_; ++i) predBase_[i] = r0.base[i] + w * (r1.base[i] - r0.base[i]);
+  for (size_t i = 0; i < nd_; ++i) predDetail_[i] = r0.det[i] + w * (r1.det[i] - r0.det[i]);
+  base_ = predBase_.data(), detail_ = predDetail_.data();
+}
+
+} // namespace awc

@@ -1,0 +1,72 @@
+// ReferenceStore: decoded frames kept as references, and the reference a
+// frame's coefficients are differences to, built from them the same way by
+// the encoder and the decoder (DESIGN, "Frame coding"), so the two sides
+// cannot drift apart.  A reference is kept in the coefficient domain (base
+// coordinates and details in local frames), where prediction is linear:
+//   I-frame: M_par's base coordinates and zero details.
+//   P-frame: its reference frame R0 (PredictionStructure.h), or on the
+//     parts its predictor mask names (bit 0 the base, bit 1 + l detail
+//     level l, coarse to fine) the extrapolation from R0's own reference
+//     R00: 2 R0 - R00 on the chain (format 6), R0 + a (R0 - R00) with a
+//     from the time values between anchors (format 7).
+//   B-frame: R0 + w (R1 - R0), w = (t - t0) / (t1 - t0).
+// Entries are owned here and keep their buffers when released, so a run
+// of frames allocates nothing per frame.
+#pragma once
+
+#include "awc/Decoder.h"
+#include "sequence/SequenceModel.h"
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace awc {
+
+struct StoredReference {
+  int64_t frame = -1;
+  Budget budget;       // decoder: the (normalized) budget its cuts came from
+  bool drift = false;  // decoder: some cut on its way, its own included, was below a reference cut
+  bool referencesDrift = false;  // decoder: ... on the way to its own reference
+  uint64_t lastUse = 0;
+  std::vector<double> base, det;
+};
+
+class ReferenceStore {
+public:
+  // Sizes for the model; empties the store.
+  void init(const SequenceModel& m);
+  void clear();
+  // The bits a predictor mask may use for this model (base, then each level).
+  static uint32_t allParts(const SequenceModel& m);
+
+  StoredReference* find(int64_t frame, const Budget& budget);
+  StoredReference* find(int64_t frame);  // any budget (the encoder keeps one)
+  // A free entry, sized for the model (a released one when there is one).
+  StoredReference& acquire(int64_t frame);
+  void release(StoredReference* r);
+  const std::vector<std::unique_ptr<StoredReference>>& entries() const { return live_; }
+
+  // The predicted reference of the next frame.  `factor` < 0 selects the
+  // chain's exact 2 R0 - R00.
+  void predictIntra(const SequenceModel& m);
+  void predictP(const SequenceModel& m, const StoredReference& r0, const StoredReference* r00, uint32_t mask,
+                double factor);
+  void predictB(const SequenceModel& m, const StoredReference& r0, const StoredReference& r1, double w);
+  const double* base() const { return base_; }
+  const double* detail() const { return detail_; }
+  // base/det of the frame whose coefficients are c, on the predicted reference.
+  void reconstruct(const SequenceModel& m, const double* c, double* base, double* det) const {
+    m.fromCoefficients(c, base_, detail_, base, det);
+  }
+
+private:
+  std::vector<std::unique_ptr<StoredReference>> live_, spare_;
+  std::vector<double> intraBase_, intraDetail_;  // M_par's base, zero details
+  std::vector<double> predBase_, predDetail_;    // a computed prediction
+  const double* base_ = nullptr;
+  const double* detail_ = nullptr;
+  size_t nb_ = 0, nd_ = 0;
+};
+
+} // namespace awc
