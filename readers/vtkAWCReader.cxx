@@ -298,7 +298,9 @@ int vtkAWCReader::RequestInformation(vtkInformation*, vtkInformationVector**,
   this->NumberOfTimeSteps = int(times.size());
   for (int64_t i = 0; i < d.numFrames(); ++i) {
     this->BitsPerVertexRange[1] = std::max(this->BitsPerVertexRange[1], d.storedBitsPerVertex(i));
-    if (d.frameType(i) == 'P' || (i + 1 < d.numFrames() && d.frameType(i + 1) == 'P')) {
+    // A frame another frame refers to: one before a P- or B-frame, or a
+    // predicted frame itself (a B-frame's later reference comes after it).
+    if (d.frameType(i) != 'I' || (i + 1 < d.numFrames() && d.frameType(i + 1) != 'I')) {
       this->ReferenceBitsPerVertex = std::max(this->ReferenceBitsPerVertex, d.referenceBitsPerVertex(i));
     }
   }

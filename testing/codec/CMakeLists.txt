@@ -8,6 +8,7 @@ add_executable(awc_codec_tests
   BitplaneCoderTest.cpp
   SequenceCodecTest.cpp
   SegmentTest.cpp
+  GroupCodingTest.cpp
   FieldCodecTest.cpp
   BadFileTest.cpp
   ForgedFileTest.cpp

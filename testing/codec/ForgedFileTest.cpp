@@ -292,3 +292,29 @@ TEST(ForgedFile, ForgedSegmentTablesAreRefused) {
   });
   EXPECT_NE(m.find("a segment starts with a P-frame"), std::string::npos) << m;
 }
+
+// Format 7: which frame is predicted from which follows from HEAD's group
+// size and keyframe interval; the index's frame types must agree with it,
+// or a B-frame would be interpolated between the wrong frames.
+TEST(ForgedFile, FrameTypesThatContradictTheGroupStructureAreRefused) {
+  awc_test::TempDir dir;
+  const std::string path = clothFile(dir, 12);  // anchors 0 (I), 8 and 11 (P)
+  const Bytes original = readAll(path);
+  // HEAD's group size (its last field) 8 -> 4, HEAD's CRC recomputed.
+  Bytes forged = original;
+  const Section head = find(sections(forged), "HEAD");
+  const size_t at = head.offset + 12 + head.length - 2;
+  ASSERT_EQ(forged[at] | (forged[at + 1] << 8), 8);
+  forged[at] = 4;
+  fixSectionCrc(forged, head);
+  writeAll(dir.file("g.awc"), forged);
+  std::string m = decodeAll(dir.file("g.awc"));
+  EXPECT_NE(m.find("frame 4 is stored as a B-frame where the file's group size and keyframe interval place a P-frame"),
+            std::string::npos) << m;
+  // An anchor flagged as a B-frame.
+  forged = original;
+  editIndex(forged, [](std::vector<awc::FrameRecord>& f) { f[8].type = awc::FrameType::B; });
+  writeAll(dir.file("b.awc"), forged);
+  m = decodeAll(dir.file("b.awc"));
+  EXPECT_NE(m.find("frame 8 is stored as a B-frame"), std::string::npos) << m;
+}

@@ -61,6 +61,8 @@ TEST(GoldenFiles, EachVersionCoversEveryKind) {
       for (const char* f : {"segments.awc", "tear.awc"}) EXPECT_TRUE(files.count(f)) << version << " has no " << f;
     // From format 6 on, P-frames predicted to second order.
     if (std::stod(version.substr(1)) >= 6) EXPECT_TRUE(files.count("second_order.awc")) << version << " has no second_order.awc";
+    // From format 7 on, hierarchical groups of B-frames.
+    if (std::stod(version.substr(1)) >= 7) EXPECT_TRUE(files.count("b_frames.awc")) << version << " has no b_frames.awc";
   }
 }
 

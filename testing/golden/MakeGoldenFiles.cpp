@@ -2,7 +2,7 @@
 // and prints their manifest lines (file, budget, checksum of the decoded
 // output).  Run it only for a deliberate format change:
 //
-//   build/testing/golden/awc_make_golden testing/golden/v6.0 >> testing/golden/MANIFEST
+//   build/testing/golden/awc_make_golden testing/golden/v7.0 >> testing/golden/MANIFEST
 //
 // then commit the files beside the older versions' (docs/FORMAT.md,
 // "Versioning").  Older golden files are never regenerated: they pin what
@@ -83,7 +83,7 @@ void line(const std::string& dir, const std::string& name, const std::string& bu
 
 int main(int argc, char** argv) {
   if (argc != 2) {
-    std::cerr << "usage: awc_make_golden DIR  (DIR named after the format version, e.g. v6.0)\n";
+    std::cerr << "usage: awc_make_golden DIR  (DIR named after the format version, e.g. v7.0)\n";
     return 2;
   }
   const std::string dir = argv[1];
@@ -193,6 +193,7 @@ int main(int argc, char** argv) {
       EncoderOptions o;
       o.bitsPerVertex = 6;
       o.keyframeInterval = 10;
+      o.groupSize = 0;  // format 7: the I/P chain, as format 6 wrote it
       awc::Encoder e;
       e.open(dir + "/second_order.awc", s.frames[0].data(), s.mesh.numPoints(), s.mesh.cells, o);
       for (size_t f = 0; f < s.frames.size(); ++f) e.addFrame(s.times[f], s.frames[f].data());
@@ -201,6 +202,35 @@ int main(int argc, char** argv) {
       if (masked < 4) throw awc::Error("second_order.awc: fewer than 4 frames use the second-order predictor");
       line(dir, "second_order.awc", "full");
       line(dir, "second_order.awc", "bpv:3");
+    }
+    // Format 7: hierarchical groups of 4 between anchors, a keyframe every
+    // 16, unevenly spaced times (interpolation at the time values), a last
+    // group cut short by the end of the run, under an RMSE target.
+    {
+      Sequence s;
+      s.mesh = awc_test::clothGrid(12, 10, true, 0.2, 0.05);
+      double t = 0;
+      for (int f = 0; f < 23; ++f) {
+        t += 0.01 + 0.005 * (f % 3);
+        std::vector<double> p = s.mesh.points;
+        for (size_t i = 0; i < p.size(); i += 3)
+          p[i + 2] += 0.15 * std::sin(4 * s.mesh.points[i] - 6 * t) * s.mesh.points[i + 1];
+        s.frames.push_back(std::move(p));
+        s.times.push_back(t);
+      }
+      EncoderOptions o;
+      o.rateMode = awc::RateMode::RelativeRmse;
+      o.targetError = 1e-3;
+      o.keyframeInterval = 16;
+      o.groupSize = 4;
+      awc::Encoder e;
+      e.open(dir + "/b_frames.awc", s.frames[0].data(), s.mesh.numPoints(), s.mesh.cells, o);
+      for (size_t f = 0; f < s.frames.size(); ++f) e.addFrame(s.times[f], s.frames[f].data());
+      int b = 0;
+      for (const auto& fs : e.finish().frames) b += fs.type == 'B';
+      if (b != 16) throw awc::Error("b_frames.awc: expected 16 B-frames, got " + std::to_string(b));
+      line(dir, "b_frames.awc", "full");
+      line(dir, "b_frames.awc", "bpv:2");  // below the references' cuts: drift
     }
   } catch (const std::exception& e) {
     std::cerr << "awc_make_golden: " << e.what() << "\n";

@@ -57,7 +57,7 @@ info = run("info", out, "--bounds")
 for fragment in ("frames         12", "points         154", "12 bits per vertex", "keyframe interval 4",
                  "Temperature", "Material"):
     test.check(fragment in info, "awc info lacks '%s':\n%s" % (fragment, info))
-test.check(len([line for line in info.splitlines() if re.match(r"\s+\d+\s+\S+\s+[IP]\s", line)]) == 12,
+test.check(len([line for line in info.splitlines() if re.match(r"\s+\d+\s+\S+\s+[IPB]\s", line)]) == 12,
            "awc info has no 12-row frame table:\n" + info)
 
 decoded_dir = os.path.join(tmp, "decoded")

@@ -55,16 +55,20 @@ names = ([pd.GetArrayName(i) for i in range(pd.GetNumberOfArrays())],
 test.check(names == (["Temperature"], ["Material"]), "array selection wrote %s" % (names,))
 
 # Frame pattern.
-for mode, interval, expected in (("I-frames only", 32, "I" * 12), ("P-frames", 5, "IPPPPIPPPPIP")):
+# Groups of B-frames (the default 8, cut short by the keyframe interval),
+# the I/P chain (GroupSize 0), groups of 2.
+for mode, interval, group, expected in (("I-frames only", 32, 8, "I" * 12), ("P-frames", 5, 0, "IPPPPIPPPPIP"),
+                                        ("P-frames", 5, 8, "IBBBBIBBBBIP"), ("P-frames", 32, 2, "IBPBPBPBPBPP")):
     path = os.path.join(tmp, "frames.awc")
-    SaveData(path, proxy=series, FrameMode=mode, KeyframeInterval=interval)
+    SaveData(path, proxy=series, FrameMode=mode, KeyframeInterval=interval, GroupSize=group)
     reader = AWCReader(FileName=path)  # noqa: F821
     pattern = ""
     for t in support.TIMES:
         reader.UpdatePipeline(t)
         pattern += support.info(reader, "FrameTypeInfo")
     Delete(reader)
-    test.check(pattern == expected, "%s / %d: frames %s, expected %s" % (mode, interval, pattern, expected))
+    test.check(pattern == expected, "%s / %d / groups of %d: frames %s, expected %s"
+               % (mode, interval, group, pattern, expected))
 
 # An error target in the writer: every step meets it at full budget.
 target = 2e-3

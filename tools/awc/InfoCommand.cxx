@@ -114,10 +114,12 @@ void printJson(const awc::Decoder& d, const std::string& path) {
   std::printf("{\"file\": %s, \"bytes\": %llu, \"frames\": %lld, \"points\": %lld, \"cells\": %lld,\n",
               jsonString(path).c_str(), (unsigned long long)d.fileBytes(), (long long)d.numFrames(),
               (long long)d.numPoints(), (long long)d.numCells());
+  std::string types;
+  for (int64_t i = 0; i < d.numFrames(); ++i) types += d.frameType(i);
   std::printf(" \"geometryStreamBytes\": %llu, \"arrayBytes\": %llu, \"indexBytes\": %llu, \"format\": %u,"
-              " \"diagonal\": %.17g,\n \"segments\": [",
+              " \"diagonal\": %.17g, \"groupSize\": %d, \"frameTypes\": \"%s\",\n \"segments\": [",
               (unsigned long long)geometryBytes, (unsigned long long)arrayBytes, (unsigned long long)d.indexBytes(),
-              unsigned(d.formatVersion()), d.diagonal());
+              unsigned(d.formatVersion()), d.diagonal(), d.options().groupSize, types.c_str());
   // points, cells and diagonal above are the first segment's.
   for (int64_t k = 0; k < d.numSegments(); ++k) {
     const awc::SegmentInfo g = d.segment(k);
@@ -176,16 +178,17 @@ int infoCommand(const std::vector<std::string>& args) {
     }
     const int64_t n = d.numFrames(), V = d.numPoints();
     const std::vector<double>& t = d.times();
-    int64_t iFrames = 0;
+    int64_t iFrames = 0, bFrames = 0;
     for (int64_t i = 0; i < n; ++i) {
       iFrames += d.frameType(i) == 'I';
+      bFrames += d.frameType(i) == 'B';
     }
     const awc::EncoderOptions& o = d.options();
     char rate[128];
     std::printf("file           %s (%llu bytes)\n", positional[0].c_str(), (unsigned long long)d.fileBytes());
-    std::printf("frames         %lld (t = %s .. %s), %lld I + %lld P\n", (long long)n,
+    std::printf("frames         %lld (t = %s .. %s), %lld I + %lld P + %lld B\n", (long long)n,
                 awc::formatNumber(t.front()).c_str(), awc::formatNumber(t.back()).c_str(),
-                (long long)iFrames, (long long)(n - iFrames));
+                (long long)iFrames, (long long)(n - iFrames - bFrames), (long long)bFrames);
     double vertexFrames = 0;
     for (int64_t i = 0; i < n; ++i) {
       vertexFrames += double(d.numPoints(i));
@@ -207,7 +210,8 @@ int infoCommand(const std::vector<std::string>& args) {
     if (o.frameMode == awc::FrameMode::IOnly) {
       std::printf("frames mode    I-frames only\n");
     } else {
-      std::printf("frames mode    P-frames, keyframe interval %d, reference %s\n", o.keyframeInterval,
+      std::printf("frames mode    P-frames, keyframe interval %d, %s, reference %s\n", o.keyframeInterval,
+                  o.groupSize >= 2 ? ("groups of " + std::to_string(o.groupSize) + " (B-frames)").c_str() : "I/P chain",
                   o.referenceBitsPerVertex > 0 ? (std::to_string(o.referenceBitsPerVertex) + " bits per vertex").c_str()
                                                : "full stored frame");
     }
