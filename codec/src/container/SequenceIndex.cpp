@@ -382,7 +382,9 @@ std::vector<uint8_t> encodeIndex(const std::vector<FrameRecord>& frames, const s
     w.varint(f.tableFirst);
     w.varint(series.size());
     w.f32(stored.rmse);
-    w.f32(stored.maxError);
+    // Format 7: the stored frame's max error as a step above its RMSE (a
+    // bound, at most 4.4 % high; float32 before).
+    putError(w, stored.maxError, stored.rmse);
     // Each point's rmse above the stored rmse, its max above its own rmse bound.
     auto putPoint = [&](const TruncationPoint& t) { putError(w, t.maxError, putError(w, t.rmse, stored.rmse)); };
     for (const TruncationPoint* t : series) putPoint(*t);
@@ -459,7 +461,7 @@ void decodeFrameEntry(ByteReader& r, std::vector<FrameRecord>& frames, size_t i,
   TruncationPoint stored;
   stored.bytes = f.geometryBytes;
   stored.rmse = r.f32();
-  stored.maxError = r.f32();
+  stored.maxError = major >= 7 ? getError(r, stored.rmse) : r.f32();
   auto point = [&](uint32_t bytes) {
     TruncationPoint t;
     t.bytes = bytes;
