@@ -34,8 +34,10 @@ add_library(awc
   src/sequence/EncoderChecks.cpp
   src/sequence/InheritedFrame.cpp
   src/sequence/Encoder.cpp
+  src/sequence/EncoderTargets.cpp
   src/sequence/DecoderSegment.cpp
   src/sequence/Decoder.cpp
+  src/sequence/DecoderReferences.cpp
   src/parallel/WorkPool.cpp
   src/container/Error.cpp
   src/container/Crc32.cpp

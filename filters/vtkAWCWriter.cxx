@@ -257,7 +257,7 @@ std::vector<awc::DataArray> vtkAWCWriter::CollectArrays(vtkPolyData* mesh, const
 // step's mesh (the parametric frame) and arrays, and codes it.
 void vtkAWCWriter::StartSeries(const std::string& where, double time, const awc_vtk::SurfaceCells& surface,
                                const std::vector<double>& positions, std::vector<awc::DataArray>& arrays,
-                               const std::vector<std::string>& skipped) {
+                               const std::vector<std::string>& skipped, bool float32Points) {
   Internals& s = *this->Internal;
   if (surface.cells.numCells() == 0) {
     std::ostringstream m;
@@ -285,7 +285,9 @@ void vtkAWCWriter::StartSeries(const std::string& where, double time, const awc_
   }
   const int64_t numPoints = int64_t(positions.size() / 3);
   s.encoder.reset(new awc::Encoder);
-  s.encoder->open(this->FileName, positions.data(), numPoints, surface.cells, this->CodecOptions(), s.fields);
+  awc::EncoderOptions options = this->CodecOptions();
+  options.float32Points = float32Points;
+  s.encoder->open(this->FileName, positions.data(), numPoints, surface.cells, options, s.fields);
   s.cells = surface.cells;
   s.numPoints = numPoints;
   s.encoder->addFrame(time, positions.data(), arrays);
@@ -391,7 +393,8 @@ int vtkAWCWriter::RequestData(vtkInformation* request, vtkInformationVector** in
     std::vector<std::string> skipped;
     std::vector<awc::DataArray> arrays = this->CollectArrays(mesh, surface, skipped);
     if (step == 0) {
-      this->StartSeries(where, time, surface, positions, arrays, skipped);
+      this->StartSeries(where, time, surface, positions, arrays, skipped,
+                        mesh->GetPoints() && mesh->GetPoints()->GetDataType() == VTK_FLOAT);
     } else {
       this->ContinueSeries(where, time, surface, positions, arrays);
     }

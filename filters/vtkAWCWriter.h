@@ -116,8 +116,9 @@ public:
   // Hierarchical groups (format 7): frames between anchors every GroupSize
   // frames are B-frames, predicted from the frames on both sides, so a jump
   // in time decodes a few frames instead of the chain since the keyframe.
-  // 0 or 1: the I/P chain.
-  vtkSetClampMacro(GroupSize, int, 0, 256);
+  // 0 or 1: the I/P chain; -1 (default): 8 under an error target, the chain
+  // at a fixed bit rate.
+  vtkSetClampMacro(GroupSize, int, -1, 256);
   vtkGetMacro(GroupSize, int);
 
   // Quantization of the parametric (first) frame, bits per coordinate.
@@ -187,7 +188,7 @@ protected:
                                             std::vector<std::string>& skipped);
   void StartSeries(const std::string& where, double time, const awc_vtk::SurfaceCells& surface,
                    const std::vector<double>& positions, std::vector<awc::DataArray>& arrays,
-                   const std::vector<std::string>& skipped);
+                   const std::vector<std::string>& skipped, bool float32Points);
   void ContinueSeries(const std::string& where, double time, const awc_vtk::SurfaceCells& surface,
                       const std::vector<double>& positions, std::vector<awc::DataArray>& arrays);
 

@@ -122,13 +122,14 @@
       <IntVectorProperty name="GroupSize"
                          command="SetGroupSize"
                          number_of_elements="1"
-                         default_values="8"
+                         default_values="-1"
                          panel_visibility="advanced">
-        <IntRangeDomain name="range" min="0" max="256"/>
+        <IntRangeDomain name="range" min="-1" max="256"/>
         <Documentation>P-frames mode: an anchor every this many frames after each keyframe;
 the frames between are B-frames, predicted from the decoded frames on both sides, so a jump
 of the time slider decodes a few frames instead of every frame since the keyframe.
-0 or 1: every frame a P-frame on the one before.</Documentation>
+0 or 1: every frame a P-frame on the one before.  -1 (default): 8 under an error target,
+0 at a fixed bit rate (equal bits for every frame suit the chain).</Documentation>
       </IntVectorProperty>
 
       <IntVectorProperty name="ChangingMesh"

@@ -10,6 +10,7 @@
 #include "vtkCellData.h"
 #include "vtkDataArraySelection.h"
 #include "vtkDoubleArray.h"
+#include "vtkFloatArray.h"
 #include "vtkFieldData.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
@@ -359,10 +360,31 @@ int vtkAWCReader::RequestData(vtkInformation*, vtkInformationVector**, vtkInform
     s.loadStatic(step);
     const awc::DecodedFrame& f = s.frame;
 
-    vtkNew<vtkDoubleArray> coordinates;
-    coordinates->SetNumberOfComponents(3);
-    coordinates->SetNumberOfTuples(d.numPoints(step));
-    std::copy(f.positions.begin(), f.positions.end(), coordinates->GetPointer(0));
+    // Points in the precision the writer's input had (format 7; double
+    // before): a float series stays float in memory and in `awc decode`'s
+    // .vtp files.
+    vtkSmartPointer<vtkDataArray> coordinates;
+    // Rounding to float32 moves a vertex by at most sqrt(3) x its largest
+    // coordinate x 2^-24: the reported bounds grow by that much.
+    double rounding = 0;
+    if (d.options().float32Points) {
+      vtkNew<vtkFloatArray> c;
+      c->SetNumberOfComponents(3);
+      c->SetNumberOfTuples(d.numPoints(step));
+      double largest = 0;
+      for (size_t k = 0; k < f.positions.size(); ++k) {
+        c->GetPointer(0)[k] = float(f.positions[k]);
+        largest = std::max(largest, std::fabs(f.positions[k]));
+      }
+      rounding = std::sqrt(3.0) * std::ldexp(largest, -24);
+      coordinates = c;
+    } else {
+      vtkNew<vtkDoubleArray> c;
+      c->SetNumberOfComponents(3);
+      c->SetNumberOfTuples(d.numPoints(step));
+      std::copy(f.positions.begin(), f.positions.end(), c->GetPointer(0));
+      coordinates = c;
+    }
     vtkNew<vtkPoints> points;
     points->SetData(coordinates);
     output->SetPoints(points);
@@ -396,9 +418,12 @@ int vtkAWCReader::RequestData(vtkInformation*, vtkInformationVector**, vtkInform
     vtkFieldData* field = output->GetFieldData();
     addValue<vtkDoubleArray>(field, "AWCBitsPerVertex", f.bitsPerVertex);
     addValue<vtkDoubleArray>(field, "AWCDiagonal", d.diagonal());
-    addValue<vtkDoubleArray>(field, "AWCRelativeRMSEBound", boundOrNaN(f.rmseBound));
-    addValue<vtkDoubleArray>(field, "AWCRelativeMaxErrorBound", boundOrNaN(f.maxErrorBound));
-    addValue<vtkDoubleArray>(field, "AWCKGErrorBound", boundOrNaN(f.kgBound));
+    const double roundingRelative = rounding / d.diagonal();
+    addValue<vtkDoubleArray>(field, "AWCRelativeRMSEBound", boundOrNaN(f.rmseBound + roundingRelative));
+    addValue<vtkDoubleArray>(field, "AWCRelativeMaxErrorBound", boundOrNaN(f.maxErrorBound + roundingRelative));
+    // The KG bound is the RMSE bound over the spread: it grows in proportion.
+    const double kg = f.rmseBound > 0 ? f.kgBound * (1 + roundingRelative / f.rmseBound) : f.kgBound;
+    addValue<vtkDoubleArray>(field, "AWCKGErrorBound", boundOrNaN(kg));
     addValue<vtkIntArray>(field, "AWCDrift", f.drift ? 1 : 0);
     if (numArrays > 0) {
       field->AddArray(arrayBounds);

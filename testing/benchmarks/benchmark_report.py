@@ -80,13 +80,14 @@ def vtp_zlib(ds):
 def summary_table(results):
     lines = ["| dataset | V x F | AWC bpvf at RMSE 1e-4 | Draco bpvf (RMSE) | AWC / Draco | zlib .vtp bpvf | "
              "AWC / .vtp | decode Mv/s (P, 4 bpv) | encode fps (P, 4 bpv) | decoder init ms | "
-             "pvbatch step .awc / .vtp |",
-             "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+             "pvbatch step .awc / .vtp | pvbatch random step .awc / .vtp |",
+             "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for ds in results:
         a, d, v = awc_at_target(ds), draco_at_target(ds), vtp_zlib(ds)
         p4 = next((r for r in ds["awc"] if r["tag"] == "P_aniso_bpv4"), None)
-        rs = next((r for r in ds.get("reader", []) if r["config"].startswith("P-frames 4 bpv")), None)
-        lines.append("| %s | %d x %d | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
+        # The writer's defaults at 4 bpv (format 7: groups of 8).
+        rs = next((r for r in ds.get("reader", []) if r["config"].startswith("groups of 8, 4 bpv")), None)
+        lines.append("| %s | %d x %d | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
             ds["dataset"], ds["vertices"], ds["frames"], fmt(a["bpv"]) if a else "-",
             "%s (%s)" % (fmt(d["bpv"]), fmt(d["rmse"])) if d else "-",
             "1/%.1f" % (d["bpv"] / a["bpv"]) if a and d else "-", fmt(v["bpv"], 1) if v else "-",
@@ -94,6 +95,8 @@ def summary_table(results):
             fmt(p4["decode_mvs"], 1) if p4 else "-", fmt(p4["encode_fps"], 0) if p4 else "-",
             fmt(p4["decoder_init_ms"], 1) if p4 else "-",
             "%.2f / %.2f ms (%.1fx)" % (rs["awc_step_ms"], rs["vtp_step_ms"], rs["vtp_step_ms"] / rs["awc_step_ms"])
+            if rs else "-",
+            "%.2f / %.2f ms (%.1fx)" % (rs["awc_random_ms"], rs["vtp_random_ms"], rs["vtp_random_ms"] / rs["awc_random_ms"])
             if rs else "-"))
     return lines
 

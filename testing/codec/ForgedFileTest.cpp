@@ -103,11 +103,12 @@ std::string decodeAll(const std::string& path) {
   return "";
 }
 
-std::string clothFile(const awc_test::TempDir& dir, int frames) {
+std::string clothFile(const awc_test::TempDir& dir, int frames, int32_t groupSize = awc::kAutomaticGroupSize) {
   const auto s = awc_test::wavingCloth(10, 9, frames);
   awc::Encoder e;
   awc::EncoderOptions o;
   o.bitsPerVertex = 4;
+  o.groupSize = groupSize;
   const std::string path = dir.file("cloth.awc");
   e.open(path, s.frames[0].data(), s.mesh.numPoints(), s.mesh.cells, o);
   for (size_t f = 0; f < s.frames.size(); ++f) e.addFrame(s.times[f], s.frames[f].data());
@@ -298,12 +299,13 @@ TEST(ForgedFile, ForgedSegmentTablesAreRefused) {
 // or a B-frame would be interpolated between the wrong frames.
 TEST(ForgedFile, FrameTypesThatContradictTheGroupStructureAreRefused) {
   awc_test::TempDir dir;
-  const std::string path = clothFile(dir, 12);  // anchors 0 (I), 8 and 11 (P)
+  const std::string path = clothFile(dir, 12, 8);  // anchors 0 (I), 8 and 11 (P)
   const Bytes original = readAll(path);
-  // HEAD's group size (its last field) 8 -> 4, HEAD's CRC recomputed.
+  // HEAD's group size (before its last field, the point precision) 8 -> 4,
+  // HEAD's CRC recomputed.
   Bytes forged = original;
   const Section head = find(sections(forged), "HEAD");
-  const size_t at = head.offset + 12 + head.length - 2;
+  const size_t at = head.offset + 12 + head.length - 3;
   ASSERT_EQ(forged[at] | (forged[at + 1] << 8), 8);
   forged[at] = 4;
   fixSectionCrc(forged, head);

@@ -132,12 +132,16 @@ def sheet_cells():
     return cells
 
 
-def sheet_step(t, cells=None, extra_point=False):
-    """vtkPolyData of the sheet at time t, with its arrays."""
+def sheet_step(t, cells=None, extra_point=False, double_points=False):
+    """vtkPolyData of the sheet at time t, with its arrays (float32 points
+    unless double_points)."""
     import vtk
     cells = cells or sheet_cells()
     points = vtk.vtkPoints()
-    points.SetDataTypeToFloat()
+    if double_points:
+        points.SetDataTypeToDouble()
+    else:
+        points.SetDataTypeToFloat()
     temperature = vtk.vtkFloatArray()
     temperature.SetName("Temperature")
     velocity = vtk.vtkDoubleArray()
@@ -198,8 +202,8 @@ def write_pvd(directory, stem, meshes, times):
     return pvd
 
 
-def write_sheet_series(directory, stem="sheet", times=TIMES):
-    return write_pvd(directory, stem, [sheet_step(t) for t in times], times)
+def write_sheet_series(directory, stem="sheet", times=TIMES, double_points=False):
+    return write_pvd(directory, stem, [sheet_step(t, double_points=double_points) for t in times], times)
 
 
 # ---------------------------------------------------------------------------

@@ -74,6 +74,10 @@ for k, t in enumerate(support.TIMES):
     go, gc = support.cells_of(got)
     test.check((eo == go).all() and (ec == gc).all(), where + ": cells differ")
     support.same_arrays(test, where, want, got, ranges[k])
+    # The sheet's points are float32: `awc decode` writes float32 too.
+    test.check(got.GetPoints().GetDataType() == want.GetPoints().GetDataType() == 10,
+               where + ": points decoded as VTK type %d, input %d (10: float)"
+               % (got.GetPoints().GetDataType(), want.GetPoints().GetDataType()))
     test.check(numpy.array_equal(support.positions(got), support.positions(support.output_at(reader, t))),
                where + ": positions differ from the AWC reader's at 8 bpv")
 Delete(reader)

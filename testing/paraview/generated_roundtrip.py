@@ -9,7 +9,8 @@
 # the Drift information property, one warning for the file however many
 # budgets drift); no bound (0 bits) is NaN; the slider's range is the
 # stored rate rounded up and its top reads everything; the reader factory
-# picks the AWC reader for .awc; the field data is the plotted figures only.
+# picks the AWC reader for .awc; the field data is the plotted figures only;
+# points come back in the input's precision (float32 or double).
 import math
 import os
 import sys
@@ -116,6 +117,21 @@ test.check(not errors.errors, "reader errors: " + errors.text())
 drift_warnings = [w for w in errors.warnings if "drift" in w]
 test.check(len(drift_warnings) == 1, "%d drift warnings for two drifting budgets (and 0 bpv), expected one per file:\n%s"
            % (len(drift_warnings), "\n".join(drift_warnings)))
+# Points in the input's precision: the sheet's are float32; a double series
+# stays double.
+test.check(support.output_at(reader, support.TIMES[0]).GetPoints().GetDataType() == 10,
+           "float32 input read back as VTK type %d" % support.output_at(reader, support.TIMES[0]).GetPoints().GetDataType())
+double_pvd = support.write_sheet_series(os.path.join(tmp, "double"), double_points=True)
+double_series = PVDReader(FileName=double_pvd)
+double_awc = os.path.join(tmp, "double.awc")
+SaveData(double_awc, proxy=double_series)
+double_reader = OpenDataFile(double_awc)
+kind = support.output_at(double_reader, support.TIMES[0]).GetPoints().GetDataType()
+test.check(kind == 11, "double input read back as VTK type %d" % kind)
+Delete(double_reader)
+Delete(double_series)
+
 Delete(reader)
 Delete(original)
 test.done()
+

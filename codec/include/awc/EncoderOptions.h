@@ -31,6 +31,8 @@ enum class ContextModel : uint8_t {
                      // same axis of its parent (the vertex it collapsed onto) is significant yet
 };
 
+constexpr int32_t kAutomaticGroupSize = -1;
+
 struct EncoderOptions {
   RateMode rateMode = RateMode::FixedBitsPerVertex;
   double bitsPerVertex = 4.0;  // FixedBitsPerVertex: geometry bits per vertex per frame
@@ -45,7 +47,15 @@ struct EncoderOptions {
   // (PredictionStructure.h): a random-access step decodes the anchors from
   // its keyframe and at most ceil(log2 groupSize) B-frames instead of
   // every frame since the keyframe.  0 or 1: the I/P chain of format 6.
-  int32_t groupSize = 8;
+  // -1 (the default): groups of 8 under an error target, the chain at a
+  // fixed bit rate (docs/DESIGN.md, "Hierarchical groups": equal bits for
+  // every frame suit a chain; a hierarchy needs its anchors coded better,
+  // which an error target does by itself).  The file stores what it used.
+  int32_t groupSize = kAutomaticGroupSize;
+  // The input's points were float32 (format 7): readers hand them back as
+  // float32, so a float series does not double in memory or on disk when
+  // it is read or decoded.  The codec itself works in double either way.
+  bool float32Points = false;
   // The reference of a P-frame is the previous frame decoded at this budget;
   // 0 means the full stored frame (closed loop at the encoded rate).  Readers
   // at or above it decode without drift.
@@ -71,6 +81,10 @@ struct EncoderOptions {
   FieldCoding arrays;
   std::vector<NamedFieldCoding> arrayCodings;
 };
+
+// The group size `o` resolves to (groupSize, or for kAutomaticGroupSize
+// what its rate mode calls for).
+int32_t resolvedGroupSize(const EncoderOptions& o);
 
 // The coding `o` gives an array (integer arrays: lossless).
 FieldCoding codingFor(const EncoderOptions& o, const FieldInfo& f);

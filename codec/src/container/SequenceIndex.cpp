@@ -59,6 +59,7 @@ std::vector<uint8_t> encodeHeader(const SequenceHeader& h) {
   }
   w.u8(o.secondOrderPrediction ? 1 : 0);  // format 6
   w.u16(uint16_t(o.groupSize));            // format 7
+  w.u8(o.float32Points ? 1 : 0);           // format 7
   return std::move(w.bytes());
 }
 
@@ -161,6 +162,9 @@ SequenceHeader decodeHeader(const uint8_t* data, size_t size, uint16_t major) {
     const uint16_t g = r.u16();
     if (g > 256) throw Error("section HEAD: group size " + std::to_string(g) + " out of range (0..256)");
     h.options.groupSize = g;
+    const uint8_t precision = r.u8();
+    if (precision > 1) throw Error("section HEAD: unknown point precision " + std::to_string(precision));
+    h.options.float32Points = precision == 1;
   }
   return h;
 }

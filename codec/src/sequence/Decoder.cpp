@@ -1,21 +1,8 @@
 // Decoder: lazy static part, budget -> byte cut per frame, and the decoded
 // references kept between calls.
-#include "awc/Decoder.h"
+#include "sequence/DecoderImpl.h"
 
-#include "container/AwcFile.h"
-#include "container/ByteStream.h"
-#include "sequence/FieldCoder.h"
-#include "transform/FieldTransform.h"
-#include "transform/ParametricGeometry.h"
-#include "sequence/DecoderSegment.h"
-#include "sequence/RateControl.h"
 #include "sequence/PredictionStructure.h"
-#include "sequence/ReferenceStore.h"
-#include "sequence/SequenceModel.h"
-#include "entropy/StaticCodec.h"
-#include "container/StaticPart.h"
-#include "entropy/BitplaneCoder.h"
-#include "container/ValueChecksum.h"
 #include "parallel/WorkPool.h"
 #include "awc/Error.h"
 
@@ -27,335 +14,6 @@
 
 namespace awc {
 
-struct Decoder::Impl {
-  std::unique_ptr<AwcFileReader> file;
-  std::vector<double> times;
-  // The segment being decoded (seg), and the ones decoded before it, most
-  // recent first (held): scrubbing across mesh changes decodes a static
-  // part once.  Held segments are kept while they hold at most
-  // kHeldPoints vertices together, and always the last one (a tear of a
-  // small cloth keeps every segment, a million-vertex run the last two:
-  // a held segment keeps its whole model, stencils and local frames).
-  static constexpr uint64_t kHeldPoints = 500000;
-  static constexpr size_t kMaxHeld = 64;
-  std::unique_ptr<DecoderSegment> seg;
-  std::vector<std::unique_ptr<DecoderSegment>> held;
-  // Per field the first frame of the chain each frame needs; the selection
-  // and the budgets.
-  std::vector<std::vector<int32_t>> chainStart;  // [field][frame]
-  std::vector<bool> selected;
-  std::vector<double> fieldBudget;
-  std::vector<uint8_t> payload;
-  // The next frame's stream, decoded while this frame is synthesized
-  // (playback asks for i + 1 after i, at the same budget); used only when
-  // the next call matches, discarded otherwise.
-  struct Prefetched {
-    int64_t frame = -1;
-    Budget budget;
-    std::vector<uint8_t> payload;
-    std::vector<double> values, chainValues;
-  } next;
-
-  const SequenceHeader& header() const { return file->header(); }
-  const FrameRecord& record(int64_t i) const { return file->frames()[size_t(i)]; }
-  const SegmentRecord& segmentRecord(int64_t i) const { return file->segments()[file->segmentOf(size_t(i))]; }
-  bool sameSegment(int64_t i, int64_t j) const { return file->segmentOf(size_t(i)) == file->segmentOf(size_t(j)); }
-
-  void requireOpen() const {
-    if (!file) throw Error("decoder: no file open");
-  }
-
-  // Makes frame i's segment the current one (decoding its static part on
-  // first use).
-  DecoderSegment& segmentFor(int64_t i) {
-    const size_t k = file->segmentOf(size_t(i));
-    if (seg && seg->index == k) return *seg;
-    next.frame = -1;
-    auto found = std::find_if(held.begin(), held.end(), [&](const auto& h) { return h->index == k; });
-    std::unique_ptr<DecoderSegment> current;
-    if (found != held.end()) {
-      current = std::move(*found);
-      held.erase(found);
-    } else {
-      const DecoderSegment* previous = seg && seg->index + 1 == k ? seg.get() : nullptr;
-      for (const auto& h : held)
-        if (h->index + 1 == k) previous = h.get();
-      current = DecoderSegment::load(*file, k, previous);
-    }
-    if (seg) held.insert(held.begin(), std::move(seg));
-    seg = std::move(current);
-    uint64_t points = 0;
-    size_t keep = 0;
-    while (keep < held.size() && keep < kMaxHeld &&
-           (keep == 0 || points + held[keep]->model.mesh.numVertices() <= kHeldPoints))
-      points += uint64_t(held[keep++]->model.mesh.numVertices());
-    held.resize(keep);
-    return *seg;
-  }
-
-  // "section FRAM of time step i (t = ...): point array 'v'": the part of a
-  // message after the file name (AwcFileReader adds the name to its own).
-  std::string fieldPart(int64_t i, size_t k) const {
-    return sectionOf(i) + ": " + describeArray(header().fields[k]);
-  }
-
-  // Brings field k's chain to frame i (in the current segment): on from
-  // where it is when that lies on the way at the same budget, else from the
-  // entry that starts frame i's chain (an I-frame or lossless entry; every
-  // segment's first frame is one).  `read` serializes file access.
-  template <class Read>
-  void decodeField(size_t k, int64_t i, Read read) {
-    DecoderSegment::FieldChain& c = seg->fieldChains[k];
-    const double b = fieldBudget[k];
-    const int64_t start = chainStart[k][size_t(i)];
-    int64_t from = start;
-    if (c.at >= start && c.at <= i && c.budget == b && c.decoder.ready()) from = c.at + 1;
-    else c.decoder.reset();
-    c.at = -1;  // stays invalid if anything below throws
-    const FieldInfo& f = header().fields[k];
-    const SegmentRecord& sr = segmentRecord(i);
-    const size_t count = size_t(f.association == Association::Point ? sr.numPoints : sr.numCells) * size_t(f.components);
-    for (int64_t j = from; j <= i; ++j) {
-      const FrameRecord& r = record(j);
-      const FieldEntry& e = r.fields[k];
-      const std::string part = fieldPart(j, k);
-      if (e.kind != FieldEntry::Unchanged) read([&] { file->readFramePart(size_t(j), r.fieldOffset(k), e.size, e.crc, c.bytes, part); });
-      const size_t cut = e.embedded() && b > 0 ? std::min<size_t>(e.size, budgetBytes(b, count)) : size_t(e.size);
-      c.decoder.apply(e, c.bytes.data(), cut, file->path() + ": " + part);
-    }
-    c.at = i;
-    c.budget = b;
-  }
-
-  size_t cutFor(int64_t i, const Budget& b) const {
-    const FrameRecord& r = record(i);
-    const SegmentRecord& sr = segmentRecord(i);
-    const double d = header().diagonal;  // the file's unit: the first frame's diagonal
-    auto firstMeeting = [&](auto ok) -> size_t {
-      for (const TruncationPoint& t : r.table)
-        if (ok(t)) return t.bytes;
-      return r.geometryBytes;
-    };
-    switch (b.kind) {
-    case Budget::Full: return r.geometryBytes;
-    case Budget::BitsPerVertex: return std::min<size_t>(r.geometryBytes, budgetBytes(b.value, sr.numPoints));
-    case Budget::RelativeRmse: return firstMeeting([&](const TruncationPoint& t) { return t.rmse <= b.value * d; });
-    case Budget::MaxError: return firstMeeting([&](const TruncationPoint& t) { return t.maxError <= b.value * d; });
-    case Budget::KGError: return firstMeeting([&](const TruncationPoint& t) { return kgPercent(t.rmse, r.spread) <= b.value; });
-    }
-    return r.geometryBytes;
-  }
-
-  // The cut of frame j that the next frame's reference is built from.  A
-  // bit budget reads at most that many bits of every frame, so below the
-  // reference budget the chain drifts (DESIGN 2.4).  An error target is
-  // answered from the truncation tables, which the encoder measured against
-  // the full reference, so its chain always uses the reference cut.
-  size_t chainCutFor(int64_t j, const Budget& b) const {
-    const size_t ref = record(j).referenceBytes;
-    return b.kind == Budget::Full || b.kind == Budget::BitsPerVertex ? std::min(cutFor(j, b), ref) : ref;
-  }
-
-  std::string sectionOf(int64_t i) const { return "section FRAM of " + describeStep(i, record(i).time); }
-  std::string frameWhere(int64_t i) const { return file->path() + ": " + sectionOf(i); }
-
-  // Values decoded from frame j's whole stored stream must hash to the
-  // index's checksum (format 4): this catches a payload altered together
-  // with its CRCs, and any disagreement of encoder and decoder.
-  void checkCoefficients(int64_t j, size_t cut, const double* v) const {
-    const FrameRecord& r = record(j);
-    if (!file->hasValueChecksums() || cut < r.geometryBytes) return;
-    if (valueChecksum(v, seg->model.numCoefficients()) != r.coefficientChecksum)
-      throw Error(frameWhere(j) + ": decoded coefficients do not match the index checksum (file corrupted)");
-  }
-
-  // Decodes frame i's stream (in the current segment): values at the
-  // display cut, chainValues at the chain cut, in one pass over the bytes
-  // both need.
-  void decodeStreamInto(int64_t i, size_t cut, size_t chainCut, std::vector<uint8_t>& payload,
-                        std::vector<double>& values, std::vector<double>& chainValues) const {
-    const FrameRecord& r = record(i);
-    const SequenceModel& model = seg->model;
-    readGeometry(i, payload);
-    values.resize(model.numCoefficients());
-    chainValues.resize(model.numCoefficients());
-    const size_t end = std::min(std::max(cut, chainCut), size_t(r.geometryBytes));
-    if (cut == chainCut) {  // the usual case: one decode serves both
-      BitplaneDecoder::decode(payload.data(), end, r.maxAbs, model.layout, values.data());
-      checkCoefficients(i, end, values.data());
-      return;
-    }
-    std::vector<double>& display = cut == end ? values : chainValues;
-    std::vector<double>& other = cut == end ? chainValues : values;
-    const size_t otherCut = cut == end ? chainCut : cut;
-    BitplaneDecoder::decode(payload.data(), end, r.maxAbs, model.layout, display.data(), {otherCut},
-                            [&](size_t, const double* v) { std::copy(v, v + other.size(), other.begin()); });
-    checkCoefficients(i, end, display.data());
-  }
-
-  void readGeometry(int64_t i, std::vector<uint8_t>& payload) const {
-    const FrameRecord& r = record(i);
-    file->checkFrameSection(size_t(i));
-    file->readFramePart(size_t(i), 0, r.geometryBytes, r.geometryCrc, payload, sectionOf(i) + ": geometry");
-  }
-
-  // Which frames frame i (of the current segment) is predicted from: the
-  // prediction structure from format 7 on, the stored chain before.
-  FrameRole roleOf(int64_t i) const {
-    if (file->majorVersion() >= 7) return seg->structure.role(i);
-    FrameRole r;
-    r.type = record(i).type;
-    r.ref0 = record(i).reference;
-    return r;
-  }
-  // The reconstructions frame i's reference is built of (at most three).
-  int directReferences(int64_t i, int64_t out[3]) const {
-    const FrameRole r = roleOf(i);
-    if (r.type == FrameType::I) return 0;
-    out[0] = r.ref0;
-    if (r.type == FrameType::B) return out[1] = r.ref1, 2;
-    if (record(i).predictorMask) return out[1] = roleOf(r.ref0).ref0, 2;
-    return 1;
-  }
-  // References are kept per budget; every budget but a bit budget reads
-  // each reference at its reference cut (chainCutFor), so they share one.
-  static Budget referenceKey(const Budget& b) { return b.kind == Budget::BitsPerVertex ? b : Budget{}; }
-
-  // Builds frame i's reference from the kept references (present at
-  // `key`); returns whether any of them drifted.
-  bool predict(int64_t i, const Budget& key) {
-    DecoderSegment& g = *seg;
-    const FrameRecord& rec = record(i);
-    if (rec.predictorMask & ~ReferenceStore::allParts(g.model))
-      throw Error(frameWhere(i) + ": the predictor mask names hierarchy levels the segment does not have (file corrupted)");
-    const FrameRole r = roleOf(i);
-    if (r.type == FrameType::I) {
-      g.references.predictIntra(g.model);
-      return false;
-    }
-    auto kept = [&](int64_t j) -> StoredReference& {
-      StoredReference* s = g.references.find(j, key);
-      if (!s) throw Error(frameWhere(i) + ": internal error: reference frame " + std::to_string(j) + " not decoded");
-      s->lastUse = ++g.useClock;
-      return *s;
-    };
-    StoredReference& r0 = kept(r.ref0);
-    if (r.type == FrameType::B) {
-      StoredReference& r1 = kept(r.ref1);
-      g.references.predictB(g.model, r0, r1, interpolationWeight(times[size_t(i)], times[size_t(r.ref0)], times[size_t(r.ref1)]));
-      return r0.drift || r1.drift;
-    }
-    StoredReference* r00 = nullptr;
-    double factor = -1;  // the chain's 2 R0 - R00
-    if (rec.predictorMask) {
-      const int64_t j00 = roleOf(r.ref0).ref0;
-      r00 = &kept(j00);
-      if (usesGroups(header().options))
-        factor = extrapolationFactor(times[size_t(i)], times[size_t(r.ref0)], times[size_t(j00)]);
-    }
-    g.references.predictP(g.model, r0, r00, rec.predictorMask, factor);
-    return r0.drift || (r00 && r00->drift);
-  }
-
-  // A new kept reference for frame j at `key`: first drops the least
-  // recently used entries beyond the capacity, except those in `keep`
-  // (what the frames still to be decoded need, and the current prediction's).
-  StoredReference& keepReference(int64_t j, const Budget& key, bool referencesDrift, bool cutDrift,
-                                 const std::vector<int64_t>& keep) {
-    DecoderSegment& g = *seg;
-    while (g.references.entries().size() >= g.referenceCapacity) {
-      StoredReference* victim = nullptr;
-      for (const auto& e : g.references.entries()) {
-        const bool needed = e->budget == key && std::find(keep.begin(), keep.end(), e->frame) != keep.end();
-        if (!needed && (!victim || e->lastUse < victim->lastUse)) victim = e.get();
-      }
-      if (!victim) break;  // all needed: hold one more for now
-      g.references.release(victim);
-    }
-    StoredReference& e = g.references.acquire(j);
-    e.budget = key;
-    e.referencesDrift = referencesDrift;
-    e.drift = referencesDrift || cutDrift;
-    e.lastUse = ++g.useClock;
-    return e;
-  }
-
-  // Decodes into the kept references every frame frame i's reference needs
-  // (directly or on the way) that is not kept at budget b, from its
-  // keyframe or from what is kept: a chain replays the frames since the
-  // keyframe, a hierarchical group the anchors and at most ceil(log2 G)
-  // B-frames.  The streams are independent of each other, so they are
-  // decoded a few at a time on all threads; only the cheap accumulation
-  // into the references is sequential.  Returns the streams decoded.
-  static constexpr int64_t kChainBatch = 4;
-  std::vector<std::vector<uint8_t>> batchPayload = std::vector<std::vector<uint8_t>>(kChainBatch);
-  std::vector<std::vector<double>> batchValues = std::vector<std::vector<double>>(kChainBatch);
-
-  int64_t prepareReferences(int64_t i, const Budget& b) {
-    DecoderSegment& g = *seg;
-    const Budget key = referenceKey(b);
-    auto missing = [&](int64_t j) { return !g.references.find(j, key); };
-    // Depth-first, references before the frames predicted from them.
-    std::vector<int64_t> order;
-    std::vector<std::pair<int64_t, bool>> stack;
-    int64_t d[3];
-    for (int n = directReferences(i, d), k = 0; k < n; ++k)
-      if (missing(d[k])) stack.push_back({d[k], false});
-    while (!stack.empty()) {
-      auto [j, expanded] = stack.back();
-      const bool done = std::find(order.begin(), order.end(), j) != order.end();
-      if (done || expanded) {
-        stack.pop_back();
-        if (!done) order.push_back(j);
-        continue;
-      }
-      stack.back().second = true;
-      for (int n = directReferences(j, d), k = 0; k < n; ++k)
-        if (missing(d[k]) && std::find(order.begin(), order.end(), d[k]) == order.end()) stack.push_back({d[k], false});
-    }
-    // What the frames after position t still need.
-    auto neededAfter = [&](size_t t) {
-      std::vector<int64_t> keep;
-      for (size_t u = t; u <= order.size(); ++u) {
-        const int n = directReferences(u < order.size() ? order[u] : i, d);
-        keep.insert(keep.end(), d, d + n);
-      }
-      return keep;
-    };
-    for (size_t j0 = 0; j0 < order.size(); j0 += kChainBatch) {
-      const size_t n = std::min<size_t>(order.size() - j0, kChainBatch);
-      for (size_t t = 0; t < n; ++t) readGeometry(order[j0 + t], batchPayload[t]);
-      std::vector<std::string> errors(n);
-      WorkPool::shared().parallelFor(int64_t(n), 1, [&](int64_t t0, int64_t t1) {
-        for (int64_t t = t0; t < t1; ++t) {
-          const int64_t j = order[j0 + size_t(t)];
-          try {
-            batchValues[size_t(t)].resize(g.model.numCoefficients());
-            const size_t cut = chainCutFor(j, b);
-            BitplaneDecoder::decode(batchPayload[size_t(t)].data(), cut, record(j).maxAbs, g.model.layout,
-                                    batchValues[size_t(t)].data());
-            checkCoefficients(j, cut, batchValues[size_t(t)].data());
-          } catch (const std::exception& e) {
-            errors[size_t(t)] = e.what();
-          }
-        }
-      });
-      for (size_t t = 0; t < n; ++t) {
-        const int64_t j = order[j0 + t];
-        if (!errors[t].empty()) throw Error(errors[t]);
-        const bool drift = predict(j, key);
-        StoredReference& e = keepReference(j, key, drift, chainCutFor(j, b) < record(j).referenceBytes, neededAfter(j0 + t));
-        g.references.reconstruct(g.model, batchValues[t].data(), e.base.data(), e.det.data());
-      }
-    }
-    return int64_t(order.size());
-  }
-
-  void requireFrame(int64_t i, int64_t n) const {
-    if (i < 0 || i >= n)
-      throw Error(file->path() + ": no time step " + std::to_string(i) + " (the file has " + std::to_string(n) + ")");
-  }
-};
 
 Decoder::Decoder() : impl_(new Impl) {}
 Decoder::~Decoder() = default;
@@ -602,23 +260,29 @@ void Decoder::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
   }
 
   // Display: reference + this frame at the budget, while a second thread
-  // decodes the next frame's stream (it touches only s.next and the file,
-  // which nothing else here reads).  A failure there is dropped: the call
-  // for that frame decodes it again and reports it.  The next frame of
-  // another segment needs that segment's model: it is not prefetched, nor
-  // is one that is kept already.
-  // The next frame's stream on a worker, if one is free (WorkPool.h): its
-  // result is used only if it ran, and a worker that was not scheduled in
-  // time is not waited for.
+  // decodes the stream playback needs next (it touches only s.next and the
+  // file, which nothing else here reads): frame i + 1's, or in a group the
+  // first reference of frame i + 1 that is not kept (frame 5 of a group of
+  // 8 needs frame 6 first).  A failure there is dropped: the call that
+  // needs that stream decodes it again and reports it.  A frame of another
+  // segment needs that segment's model: it is not prefetched.  The worker
+  // runs only if one is free (WorkPool.h): a worker that was not scheduled
+  // in time is not waited for.
   WorkPool& pool = WorkPool::shared();
   WorkPool::Speculation ahead;
-  if (i + 1 < numFrames() && s.sameSegment(i, i + 1) && pool.threads() > 1 && !g.references.find(i + 1, key))
+  int64_t aheadFrame = -1;
+  if (i + 1 < numFrames() && s.sameSegment(i, i + 1) && pool.threads() > 1) {
+    const std::vector<int64_t> order = s.replayOrder(i + 1, budget, role.isReference ? i : -1);
+    if (!order.empty()) aheadFrame = order.front();
+    else if (!g.references.find(i + 1, key)) aheadFrame = i + 1;
+  }
+  if (aheadFrame >= 0)
     pool.speculate(
-        [&s, i, budget] {
+        [&s, aheadFrame, budget] {
           try {
-            s.decodeStreamInto(i + 1, s.cutFor(i + 1, budget), s.chainCutFor(i + 1, budget), s.next.payload,
-                               s.next.values, s.next.chainValues);
-            s.next.frame = i + 1;
+            s.decodeStreamInto(aheadFrame, s.cutFor(aheadFrame, budget), s.chainCutFor(aheadFrame, budget),
+                               s.next.payload, s.next.values, s.next.chainValues);
+            s.next.frame = aheadFrame;
             s.next.budget = budget;
           } catch (...) {
             s.next.frame = -1;

@@ -50,8 +50,9 @@ void validateOptions(const EncoderOptions& o) {
     throw Error("encoder options: the target error must be positive and finite, got " + formatNumber(o.targetError));
   if (o.keyframeInterval < 1)
     throw Error("encoder options: KeyframeInterval must be at least 1, got " + std::to_string(o.keyframeInterval));
-  if (o.groupSize < 0 || o.groupSize > 256)
-    throw Error("encoder options: GroupSize must be 0..256 (0 or 1: no B-frames), got " + std::to_string(o.groupSize));
+  if (o.groupSize < kAutomaticGroupSize || o.groupSize > 256)
+    throw Error("encoder options: GroupSize must be -1 (automatic) or 0..256 (0 or 1: no B-frames), got " +
+                std::to_string(o.groupSize));
   if (!(o.referenceBitsPerVertex >= 0) || !std::isfinite(o.referenceBitsPerVertex))
     throw Error("encoder options: ReferenceBitsPerVertex must be >= 0, got " + formatNumber(o.referenceBitsPerVertex));
   if (o.truncationPoints < 1 || o.truncationPoints > 64)
@@ -66,6 +67,11 @@ void validateOptions(const EncoderOptions& o) {
   for (const NamedFieldCoding& n : o.arrayCodings) validateFieldCoding(n.coding, "encoder options: array " + quoteName(n.name));
   if (o.parametricBits != 0 && (o.parametricBits < 8 || o.parametricBits > 30))
     throw Error("encoder options: ParametricBits must be 0 (automatic) or 8..30, got " + std::to_string(o.parametricBits));
+}
+
+int32_t resolvedGroupSize(const EncoderOptions& o) {
+  if (o.groupSize != kAutomaticGroupSize) return o.groupSize;
+  return o.rateMode == RateMode::FixedBitsPerVertex ? 0 : 8;
 }
 
 } // namespace awc

@@ -41,6 +41,9 @@ public:
   static uint32_t allParts(const SequenceModel& m);
 
   StoredReference* find(int64_t frame, const Budget& budget);
+  const StoredReference* find(int64_t frame, const Budget& budget) const {
+    return const_cast<ReferenceStore*>(this)->find(frame, budget);
+  }
   StoredReference* find(int64_t frame);  // any budget (the encoder keeps one)
   // A free entry, sized for the model (a released one when there is one).
   StoredReference& acquire(int64_t frame);

@@ -1,0 +1,239 @@
+// Decoder::Impl: what awc::Decoder holds for an open file (the index, the
+// segments it decoded, the arrays' chains, the next frame's stream), shared
+// by Decoder.cpp (the public calls) and DecoderReferences.cpp (which frame
+// is predicted from which, and the references kept between calls).
+#pragma once
+
+#include "awc/Decoder.h"
+
+#include "container/AwcFile.h"
+#include "container/ByteStream.h"
+#include "sequence/FieldCoder.h"
+#include "transform/FieldTransform.h"
+#include "transform/ParametricGeometry.h"
+#include "sequence/DecoderSegment.h"
+#include "sequence/RateControl.h"
+#include "sequence/PredictionStructure.h"
+#include "sequence/ReferenceStore.h"
+#include "sequence/SequenceModel.h"
+#include "entropy/StaticCodec.h"
+#include "container/StaticPart.h"
+#include "entropy/BitplaneCoder.h"
+#include "container/ValueChecksum.h"
+#include "parallel/WorkPool.h"
+#include "awc/Error.h"
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <mutex>
+#include <string>
+
+namespace awc {
+
+struct Decoder::Impl {
+  std::unique_ptr<AwcFileReader> file;
+  std::vector<double> times;
+  // The segment being decoded (seg), and the ones decoded before it, most
+  // recent first (held): scrubbing across mesh changes decodes a static
+  // part once.  Held segments are kept while they hold at most
+  // kHeldPoints vertices together, and always the last one (a tear of a
+  // small cloth keeps every segment, a million-vertex run the last two:
+  // a held segment keeps its whole model, stencils and local frames).
+  static constexpr uint64_t kHeldPoints = 500000;
+  static constexpr size_t kMaxHeld = 64;
+  std::unique_ptr<DecoderSegment> seg;
+  std::vector<std::unique_ptr<DecoderSegment>> held;
+  // Per field the first frame of the chain each frame needs; the selection
+  // and the budgets.
+  std::vector<std::vector<int32_t>> chainStart;  // [field][frame]
+  std::vector<bool> selected;
+  std::vector<double> fieldBudget;
+  std::vector<uint8_t> payload;
+  // The next frame's stream, decoded while this frame is synthesized
+  // (playback asks for i + 1 after i, at the same budget); used only when
+  // the next call matches, discarded otherwise.
+  struct Prefetched {
+    int64_t frame = -1;
+    Budget budget;
+    std::vector<uint8_t> payload;
+    std::vector<double> values, chainValues;
+  } next;
+
+  const SequenceHeader& header() const { return file->header(); }
+  const FrameRecord& record(int64_t i) const { return file->frames()[size_t(i)]; }
+  const SegmentRecord& segmentRecord(int64_t i) const { return file->segments()[file->segmentOf(size_t(i))]; }
+  bool sameSegment(int64_t i, int64_t j) const { return file->segmentOf(size_t(i)) == file->segmentOf(size_t(j)); }
+
+  void requireOpen() const {
+    if (!file) throw Error("decoder: no file open");
+  }
+
+  // Makes frame i's segment the current one (decoding its static part on
+  // first use).
+  DecoderSegment& segmentFor(int64_t i) {
+    const size_t k = file->segmentOf(size_t(i));
+    if (seg && seg->index == k) return *seg;
+    next.frame = -1;
+    auto found = std::find_if(held.begin(), held.end(), [&](const auto& h) { return h->index == k; });
+    std::unique_ptr<DecoderSegment> current;
+    if (found != held.end()) {
+      current = std::move(*found);
+      held.erase(found);
+    } else {
+      const DecoderSegment* previous = seg && seg->index + 1 == k ? seg.get() : nullptr;
+      for (const auto& h : held)
+        if (h->index + 1 == k) previous = h.get();
+      current = DecoderSegment::load(*file, k, previous);
+    }
+    if (seg) held.insert(held.begin(), std::move(seg));
+    seg = std::move(current);
+    uint64_t points = 0;
+    size_t keep = 0;
+    while (keep < held.size() && keep < kMaxHeld &&
+           (keep == 0 || points + held[keep]->model.mesh.numVertices() <= kHeldPoints))
+      points += uint64_t(held[keep++]->model.mesh.numVertices());
+    held.resize(keep);
+    return *seg;
+  }
+
+  // "section FRAM of time step i (t = ...): point array 'v'": the part of a
+  // message after the file name (AwcFileReader adds the name to its own).
+  std::string fieldPart(int64_t i, size_t k) const {
+    return sectionOf(i) + ": " + describeArray(header().fields[k]);
+  }
+
+  // Brings field k's chain to frame i (in the current segment): on from
+  // where it is when that lies on the way at the same budget, else from the
+  // entry that starts frame i's chain (an I-frame or lossless entry; every
+  // segment's first frame is one).  `read` serializes file access.
+  template <class Read>
+  void decodeField(size_t k, int64_t i, Read read) {
+    DecoderSegment::FieldChain& c = seg->fieldChains[k];
+    const double b = fieldBudget[k];
+    const int64_t start = chainStart[k][size_t(i)];
+    int64_t from = start;
+    if (c.at >= start && c.at <= i && c.budget == b && c.decoder.ready()) from = c.at + 1;
+    else c.decoder.reset();
+    c.at = -1;  // stays invalid if anything below throws
+    const FieldInfo& f = header().fields[k];
+    const SegmentRecord& sr = segmentRecord(i);
+    const size_t count = size_t(f.association == Association::Point ? sr.numPoints : sr.numCells) * size_t(f.components);
+    for (int64_t j = from; j <= i; ++j) {
+      const FrameRecord& r = record(j);
+      const FieldEntry& e = r.fields[k];
+      const std::string part = fieldPart(j, k);
+      if (e.kind != FieldEntry::Unchanged) read([&] { file->readFramePart(size_t(j), r.fieldOffset(k), e.size, e.crc, c.bytes, part); });
+      const size_t cut = e.embedded() && b > 0 ? std::min<size_t>(e.size, budgetBytes(b, count)) : size_t(e.size);
+      c.decoder.apply(e, c.bytes.data(), cut, file->path() + ": " + part);
+    }
+    c.at = i;
+    c.budget = b;
+  }
+
+  size_t cutFor(int64_t i, const Budget& b) const {
+    const FrameRecord& r = record(i);
+    const SegmentRecord& sr = segmentRecord(i);
+    const double d = header().diagonal;  // the file's unit: the first frame's diagonal
+    auto firstMeeting = [&](auto ok) -> size_t {
+      for (const TruncationPoint& t : r.table)
+        if (ok(t)) return t.bytes;
+      return r.geometryBytes;
+    };
+    switch (b.kind) {
+    case Budget::Full: return r.geometryBytes;
+    case Budget::BitsPerVertex: return std::min<size_t>(r.geometryBytes, budgetBytes(b.value, sr.numPoints));
+    case Budget::RelativeRmse: return firstMeeting([&](const TruncationPoint& t) { return t.rmse <= b.value * d; });
+    case Budget::MaxError: return firstMeeting([&](const TruncationPoint& t) { return t.maxError <= b.value * d; });
+    case Budget::KGError: return firstMeeting([&](const TruncationPoint& t) { return kgPercent(t.rmse, r.spread) <= b.value; });
+    }
+    return r.geometryBytes;
+  }
+
+  // The cut of frame j that the next frame's reference is built from.  A
+  // bit budget reads at most that many bits of every frame, so below the
+  // reference budget the chain drifts (DESIGN 2.4).  An error target is
+  // answered from the truncation tables, which the encoder measured against
+  // the full reference, so its chain always uses the reference cut.
+  size_t chainCutFor(int64_t j, const Budget& b) const {
+    const size_t ref = record(j).referenceBytes;
+    return b.kind == Budget::Full || b.kind == Budget::BitsPerVertex ? std::min(cutFor(j, b), ref) : ref;
+  }
+
+  std::string sectionOf(int64_t i) const { return "section FRAM of " + describeStep(i, record(i).time); }
+  std::string frameWhere(int64_t i) const { return file->path() + ": " + sectionOf(i); }
+
+  // Values decoded from frame j's whole stored stream must hash to the
+  // index's checksum (format 4): this catches a payload altered together
+  // with its CRCs, and any disagreement of encoder and decoder.
+  void checkCoefficients(int64_t j, size_t cut, const double* v) const {
+    const FrameRecord& r = record(j);
+    if (!file->hasValueChecksums() || cut < r.geometryBytes) return;
+    if (valueChecksum(v, seg->model.numCoefficients()) != r.coefficientChecksum)
+      throw Error(frameWhere(j) + ": decoded coefficients do not match the index checksum (file corrupted)");
+  }
+
+  // Decodes frame i's stream (in the current segment): values at the
+  // display cut, chainValues at the chain cut, in one pass over the bytes
+  // both need.
+  void decodeStreamInto(int64_t i, size_t cut, size_t chainCut, std::vector<uint8_t>& payload,
+                        std::vector<double>& values, std::vector<double>& chainValues) const {
+    const FrameRecord& r = record(i);
+    const SequenceModel& model = seg->model;
+    readGeometry(i, payload);
+    values.resize(model.numCoefficients());
+    chainValues.resize(model.numCoefficients());
+    const size_t end = std::min(std::max(cut, chainCut), size_t(r.geometryBytes));
+    if (cut == chainCut) {  // the usual case: one decode serves both
+      BitplaneDecoder::decode(payload.data(), end, r.maxAbs, model.layout, values.data());
+      checkCoefficients(i, end, values.data());
+      return;
+    }
+    std::vector<double>& display = cut == end ? values : chainValues;
+    std::vector<double>& other = cut == end ? chainValues : values;
+    const size_t otherCut = cut == end ? chainCut : cut;
+    BitplaneDecoder::decode(payload.data(), end, r.maxAbs, model.layout, display.data(), {otherCut},
+                            [&](size_t, const double* v) { std::copy(v, v + other.size(), other.begin()); });
+    checkCoefficients(i, end, display.data());
+  }
+
+  void readGeometry(int64_t i, std::vector<uint8_t>& payload) const {
+    const FrameRecord& r = record(i);
+    file->checkFrameSection(size_t(i));
+    file->readFramePart(size_t(i), 0, r.geometryBytes, r.geometryCrc, payload, sectionOf(i) + ": geometry");
+  }
+
+  // DecoderReferences.cpp: which frames a frame is predicted from, and the
+  // decoded references kept between calls.
+  // Which frames frame i (of the current segment) is predicted from: the
+  // prediction structure from format 7 on, the stored chain before.
+  FrameRole roleOf(int64_t i) const;
+  // The reconstructions frame i's reference is built of (at most three).
+  int directReferences(int64_t i, int64_t out[3]) const;
+  // References are kept per budget; every budget but a bit budget reads
+  // each reference at its reference cut (chainCutFor), so they share one.
+  static Budget referenceKey(const Budget& b) { return b.kind == Budget::BitsPerVertex ? b : Budget{}; }
+  // Builds frame i's reference from the kept references (present at
+  // `key`); returns whether any of them drifted.
+  bool predict(int64_t i, const Budget& key);
+  // A new kept reference for frame j at `key`, after dropping the least
+  // recently used entries beyond the capacity except those in `keep`.
+  StoredReference& keepReference(int64_t j, const Budget& key, bool referencesDrift, bool cutDrift,
+                                 const std::vector<int64_t>& keep);
+  // Decodes into the kept references what frame i's reference needs and
+  // they lack at budget b; returns the streams decoded.
+  int64_t prepareReferences(int64_t i, const Budget& b);
+  // What prepareReferences(i, b) would decode, in order, if frame
+  // assumeKept were kept too.
+  std::vector<int64_t> replayOrder(int64_t i, const Budget& b, int64_t assumeKept) const;
+  static constexpr int64_t kChainBatch = 4;
+  std::vector<std::vector<uint8_t>> batchPayload = std::vector<std::vector<uint8_t>>(kChainBatch);
+  std::vector<std::vector<double>> batchValues = std::vector<std::vector<double>>(kChainBatch);
+
+  void requireFrame(int64_t i, int64_t n) const {
+    if (i < 0 || i >= n)
+      throw Error(file->path() + ": no time step " + std::to_string(i) + " (the file has " + std::to_string(n) + ")");
+  }
+};
+
+} // namespace awc

@@ -1,0 +1,175 @@
+// Decoder::Impl's references: which frames a frame is predicted from
+// (PredictionStructure, or the stored chain of files before format 7), the
+// reference built of them (ReferenceStore), the few decoded references kept
+// between calls, and the depth-first replay of what a step lacks.
+#include "sequence/DecoderImpl.h"
+
+namespace awc {
+
+// Which frames frame i (of the current segment) is predicted from: the
+// prediction structure from format 7 on, the stored chain before.
+FrameRole Decoder::Impl::roleOf(int64_t i) const {
+  if (file->majorVersion() >= 7) return seg->structure.role(i);
+  FrameRole r;
+  r.type = record(i).type;
+  r.ref0 = record(i).reference;
+  return r;
+}
+// The reconstructions frame i's reference is built of (at most three).
+int Decoder::Impl::directReferences(int64_t i, int64_t out[3]) const {
+  const FrameRole r = roleOf(i);
+  if (r.type == FrameType::I) return 0;
+  out[0] = r.ref0;
+  if (r.type == FrameType::B) return out[1] = r.ref1, 2;
+  if (record(i).predictorMask) return out[1] = roleOf(r.ref0).ref0, 2;
+  return 1;
+}
+
+// Builds frame i's reference from the kept references (present at
+// `key`); returns whether any of them drifted.
+bool Decoder::Impl::predict(int64_t i, const Budget& key) {
+  DecoderSegment& g = *seg;
+  const FrameRecord& rec = record(i);
+  if (rec.predictorMask & ~ReferenceStore::allParts(g.model))
+    throw Error(frameWhere(i) + ": the predictor mask names hierarchy levels the segment does not have (file corrupted)");
+  const FrameRole r = roleOf(i);
+  if (r.type == FrameType::I) {
+    g.references.predictIntra(g.model);
+    return false;
+  }
+  auto kept = [&](int64_t j) -> StoredReference& {
+    StoredReference* s = g.references.find(j, key);
+    if (!s) throw Error(frameWhere(i) + ": internal error: reference frame " + std::to_string(j) + " not decoded");
+    s->lastUse = ++g.useClock;
+    return *s;
+  };
+  StoredReference& r0 = kept(r.ref0);
+  if (r.type == FrameType::B) {
+    StoredReference& r1 = kept(r.ref1);
+    g.references.predictB(g.model, r0, r1, interpolationWeight(times[size_t(i)], times[size_t(r.ref0)], times[size_t(r.ref1)]));
+    return r0.drift || r1.drift;
+  }
+  StoredReference* r00 = nullptr;
+  double factor = -1;  // the chain's 2 R0 - R00
+  if (rec.predictorMask) {
+    const int64_t j00 = roleOf(r.ref0).ref0;
+    r00 = &kept(j00);
+    if (usesGroups(header().options))
+      factor = extrapolationFactor(times[size_t(i)], times[size_t(r.ref0)], times[size_t(j00)]);
+  }
+  g.references.predictP(g.model, r0, r00, rec.predictorMask, factor);
+  return r0.drift || (r00 && r00->drift);
+}
+
+// A new kept reference for frame j at `key`: first drops the least
+// recently used entries beyond the capacity, except those in `keep`
+// (what the frames still to be decoded need, and the current prediction's).
+StoredReference& Decoder::Impl::keepReference(int64_t j, const Budget& key, bool referencesDrift, bool cutDrift,
+                                              const std::vector<int64_t>& keep) {
+  DecoderSegment& g = *seg;
+  while (g.references.entries().size() >= g.referenceCapacity) {
+    StoredReference* victim = nullptr;
+    for (const auto& e : g.references.entries()) {
+      const bool needed = e->budget == key && std::find(keep.begin(), keep.end(), e->frame) != keep.end();
+      if (!needed && (!victim || e->lastUse < victim->lastUse)) victim = e.get();
+    }
+    if (!victim) break;  // all needed: hold one more for now
+    g.references.release(victim);
+  }
+  StoredReference& e = g.references.acquire(j);
+  e.budget = key;
+  e.referencesDrift = referencesDrift;
+  e.drift = referencesDrift || cutDrift;
+  e.lastUse = ++g.useClock;
+  return e;
+}
+
+// Decodes into the kept references every frame frame i's reference needs
+// (directly or on the way) that is not kept at budget b, from its
+// keyframe or from what is kept: a chain replays the frames since the
+// keyframe, a hierarchical group the anchors and at most ceil(log2 G)
+// B-frames.  The streams are independent of each other, so they are
+// decoded a few at a time on all threads; only the cheap accumulation
+// into the references is sequential.  Returns the streams decoded.
+
+// The frames frame i's reference needs that are not kept at budget b
+// (frame `assumeKept` counted as kept), references before the frames
+// predicted from them: depth first from i.
+std::vector<int64_t> Decoder::Impl::replayOrder(int64_t i, const Budget& b, int64_t assumeKept) const {
+  const DecoderSegment& g = *seg;
+  const Budget key = referenceKey(b);
+  auto missing = [&](int64_t j) { return j != assumeKept && !g.references.find(j, key); };
+  std::vector<int64_t> order;
+  std::vector<std::pair<int64_t, bool>> stack;
+  int64_t d[3];
+  for (int n = directReferences(i, d), k = 0; k < n; ++k)
+    if (missing(d[k])) stack.push_back({d[k], false});
+  while (!stack.empty()) {
+    auto [j, expanded] = stack.back();
+    const bool done = std::find(order.begin(), order.end(), j) != order.end();
+    if (done || expanded) {
+      stack.pop_back();
+      if (!done) order.push_back(j);
+      continue;
+    }
+    stack.back().second = true;
+    for (int n = directReferences(j, d), k = 0; k < n; ++k)
+      if (missing(d[k]) && std::find(order.begin(), order.end(), d[k]) == order.end()) stack.push_back({d[k], false});
+  }
+  return order;
+}
+
+int64_t Decoder::Impl::prepareReferences(int64_t i, const Budget& b) {
+  DecoderSegment& g = *seg;
+  const Budget key = referenceKey(b);
+  const std::vector<int64_t> order = replayOrder(i, b, -1);
+  int64_t d[3];
+  // What the frames after position t still need.
+  auto neededAfter = [&](size_t t) {
+    std::vector<int64_t> keep;
+    for (size_t u = t; u <= order.size(); ++u) {
+      const int n = directReferences(u < order.size() ? order[u] : i, d);
+      keep.insert(keep.end(), d, d + n);
+    }
+    return keep;
+  };
+  // A stream decoded ahead during the previous call (playback: the next
+  // frame's first missing reference) is not decoded again.
+  auto prefetched = [&](int64_t j) { return next.frame == j && next.budget == b; };
+  for (size_t j0 = 0; j0 < order.size(); j0 += kChainBatch) {
+    const size_t n = std::min<size_t>(order.size() - j0, kChainBatch);
+    for (size_t t = 0; t < n; ++t)
+      if (!prefetched(order[j0 + t])) readGeometry(order[j0 + t], batchPayload[t]);
+    std::vector<std::string> errors(n);
+    WorkPool::shared().parallelFor(int64_t(n), 1, [&](int64_t t0, int64_t t1) {
+      for (int64_t t = t0; t < t1; ++t) {
+        const int64_t j = order[j0 + size_t(t)];
+        if (prefetched(j)) continue;
+        try {
+          batchValues[size_t(t)].resize(g.model.numCoefficients());
+          const size_t cut = chainCutFor(j, b);
+          BitplaneDecoder::decode(batchPayload[size_t(t)].data(), cut, record(j).maxAbs, g.model.layout,
+                                  batchValues[size_t(t)].data());
+          checkCoefficients(j, cut, batchValues[size_t(t)].data());
+        } catch (const std::exception& e) {
+          errors[size_t(t)] = e.what();
+        }
+      }
+    });
+    for (size_t t = 0; t < n; ++t) {
+      const int64_t j = order[j0 + t];
+      if (!errors[t].empty()) throw Error(errors[t]);
+      const bool drift = predict(j, key);
+      StoredReference& e = keepReference(j, key, drift, chainCutFor(j, b) < record(j).referenceBytes, neededAfter(j0 + t));
+      // decodeStreamInto fills chainValues only where the two cuts differ.
+      const std::vector<double>& v = !prefetched(j)                     ? batchValues[t]
+                                     : cutFor(j, b) == chainCutFor(j, b) ? next.values
+                                                                         : next.chainValues;
+      g.references.reconstruct(g.model, v.data(), e.base.data(), e.det.data());
+      if (prefetched(j)) next.frame = -1;
+    }
+  }
+  return int64_t(order.size());
+}
+
+} // namespace awc
