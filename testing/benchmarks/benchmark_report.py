@@ -85,8 +85,8 @@ def summary_table(results):
     for ds in results:
         a, d, v = awc_at_target(ds), draco_at_target(ds), vtp_zlib(ds)
         p4 = next((r for r in ds["awc"] if r["tag"] == "P_aniso_bpv4"), None)
-        # The writer's defaults at 4 bpv (format 7: groups of 8).
-        rs = next((r for r in ds.get("reader", []) if r["config"].startswith("groups of 8, 4 bpv")), None)
+        # At the headline's RMSE target, with its default structure (format 7: groups of 8).
+        rs = next((r for r in ds.get("reader", []) if r["config"].startswith("RMSE 1e-4, groups of 8")), None)
         lines.append("| %s | %d x %d | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
             ds["dataset"], ds["vertices"], ds["frames"], fmt(a["bpv"]) if a else "-",
             "%s (%s)" % (fmt(d["bpv"]), fmt(d["rmse"])) if d else "-",

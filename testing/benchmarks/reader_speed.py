@@ -44,11 +44,11 @@ if given:
 json_out = sys.argv[sys.argv.index("--json") + 1] if "--json" in sys.argv else None
 # (label, writer settings, reader settings)
 CONFIGS = [
-    ("groups of 8, 4 bpv, full", {"BitsPerVertex": 4}, {"BudgetMode": "Full"}),
-    ("I/P chain, 4 bpv, full", {"BitsPerVertex": 4, "GroupSize": 0}, {"BudgetMode": "Full"}),
-    ("groups of 8, RMSE 1e-4", {"RateMode": "Relative RMSE", "TargetError": 1e-4}, {"BudgetMode": "Full"}),
-    ("groups of 8, 8 bpv, read at 4 bpv", {"BitsPerVertex": 8, "ReferenceBitsPerVertex": 4},
-     {"BudgetMode": "Bits per vertex", "BitsPerVertex": 4}),
+    ("RMSE 1e-4, groups of 8 (default)", {"RateMode": "Relative RMSE", "TargetError": 1e-4}, {"BudgetMode": "Full"}),
+    ("RMSE 1e-4, I/P chain", {"RateMode": "Relative RMSE", "TargetError": 1e-4, "GroupSize": 0},
+     {"BudgetMode": "Full"}),
+    ("4 bpv, I/P chain (default)", {"BitsPerVertex": 4}, {"BudgetMode": "Full"}),
+    ("4 bpv, groups of 8", {"BitsPerVertex": 4, "GroupSize": 8}, {"BudgetMode": "Full"}),
     ("I-frames 4 bpv, full", {"BitsPerVertex": 4, "FrameMode": "I-frames only"}, {"BudgetMode": "Full"}),
 ]
 
