@@ -78,7 +78,10 @@ add_executable(awc_simulate
   SoftBodyFields.h
   Tearing.cxx
   Tearing.h
-  TearScene.cxx)
+  TearScene.cxx
+  # The command line's progress line, shared with `awc encode` / `decode`.
+  ${CMAKE_CURRENT_SOURCE_DIR}/../../tools/awc/Progress.cxx)
+target_include_directories(awc_simulate PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../../tools/awc)
 target_compile_options(awc_simulate PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
 target_link_libraries(awc_simulate
   PRIVATE

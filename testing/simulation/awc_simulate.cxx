@@ -5,6 +5,7 @@
 // See README.md beside this file.
 
 #include "Scenes.h"
+#include "Progress.h"
 #include "SeriesWriter.h"
 #include "SoftBodyFields.h"
 #include "Tearing.h"
@@ -78,6 +79,8 @@ void printHelp(std::ostream& out) {
          "  --writers N        frames written and checked at once, on threads of their\n"
          "                     own (default: one per core beyond the simulation's, 1 to\n"
          "                     3); the files are the same for any N\n"
+         "  --progress         a progress line on stderr (frames done, rate, time left)\n"
+         "                     even when stderr is not a terminal (it is shown on one)\n"
          "  --quiet            print nothing but errors\n"
          "  --help             this text\n"
          "\n"
@@ -131,7 +134,7 @@ std::string jsonString(const std::string& s) {
 int main(int argc, char** argv) {
   std::string sceneName, output;
   SceneOptions opt;
-  bool quiet = false;
+  bool quiet = false, progressAlways = false;
   int writers = 0;
 
   for (int i = 1; i < argc; ++i) {
@@ -161,6 +164,8 @@ int main(int argc, char** argv) {
       output = value();
     } else if (arg == "--quiet") {
       quiet = true;
+    } else if (arg == "--progress") {
+      progressAlways = true;
     } else if (!arg.empty() && arg[0] != '-' && sceneName.empty()) {
       sceneName = arg;
     } else {
@@ -201,6 +206,10 @@ int main(int argc, char** argv) {
     std::vector<std::array<size_t, 3>> meshes;
     // Held, not just its address: a new list could reuse a freed one's.
     std::shared_ptr<const awc_sim::Triangles> lastMesh;
+    awc_cli::Progress progress("awc_simulate " + sceneName, size_t(opt.frames),
+                               quiet ? awc_cli::Progress::Mode::Never
+                               : progressAlways ? awc_cli::Progress::Mode::Always
+                                                : awc_cli::Progress::Mode::Auto);
     for (int frame = 0; frame < std::max(opt.frames, 2); ++frame) {
       if (frame > 0) {
         const auto s0 = Clock::now();
@@ -229,8 +238,11 @@ int main(int argc, char** argv) {
         writer.writeFrame(0.0, std::move(frame0));
       }
       if (frame < opt.frames) writer.writeFrame(frame * opt.dt, std::move(data));
+      // Frames simulated and handed to the writers (frame 0 goes with 1).
+      progress.update(size_t(std::min(frame + 1, opt.frames)));
     }
     writer.finish();
+    progress.finish();
     writeSeconds = writer.writeSeconds();
     writeCpuSeconds = writer.writeCpuSeconds();
     const double totalSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
