@@ -119,8 +119,10 @@ static_assert(vtkAWCWriter::ARRAYS_LOSSLESS == int(awc::FieldMode::Lossless) &&
 
 vtkAWCWriter::vtkAWCWriter() : Internal(new Internals) {
   const awc::EncoderOptions defaults;
-  this->RateMode = int(defaults.rateMode);
-  this->BitsPerVertex = defaults.bitsPerVertex;
+  // An RMSE target unless the caller sets a rate (docs/PARAVIEW.md, "Which
+  // rate mode").
+  this->RateMode = AUTOMATIC;
+  this->BitsPerVertex = 0;
   this->TargetError = defaults.targetError;
   this->FrameMode = int(defaults.frameMode);
   this->KeyframeInterval = defaults.keyframeInterval;
@@ -206,8 +208,13 @@ int vtkAWCWriter::RequestUpdateExtent(vtkInformation*, vtkInformationVector** in
 
 awc::EncoderOptions vtkAWCWriter::CodecOptions() const {
   awc::EncoderOptions options;
-  options.rateMode = awc::RateMode(this->RateMode);
-  options.bitsPerVertex = this->BitsPerVertex;
+  int mode = this->RateMode;
+  if (mode == AUTOMATIC) {
+    mode = this->BitsPerVertex > 0 ? FIXED_BITS_PER_VERTEX : RELATIVE_RMSE;
+  }
+  options.rateMode = awc::RateMode(mode);
+  // 0 ("unset") at a fixed rate: 4, the rate before AUTOMATIC was the default.
+  options.bitsPerVertex = mode == FIXED_BITS_PER_VERTEX && this->BitsPerVertex == 0 ? 4.0 : this->BitsPerVertex;
   options.targetError = this->TargetError;
   options.frameMode = awc::FrameMode(this->FrameMode);
   options.keyframeInterval = this->KeyframeInterval;

@@ -50,8 +50,18 @@ public:
   vtkTypeMacro(vtkAWCWriter, vtkWriter);
   void PrintSelf(ostream& os, vtkIndent indent) override;
 
-  // Values of RateMode (the codec's awc::RateMode).
-  enum RateModes { FIXED_BITS_PER_VERTEX = 0, RELATIVE_RMSE = 1, KG_ERROR = 2, MAX_ERROR = 3, SEQUENCE_RMSE = 4 };
+  // Values of RateMode (0-4: the codec's awc::RateMode).  AUTOMATIC, the
+  // default: a fixed rate if BitsPerVertex is set (> 0), else a per-frame
+  // relative RMSE of TargetError, so a script that sets only BitsPerVertex
+  // (or only TargetError) gets what it asked for.
+  enum RateModes {
+    FIXED_BITS_PER_VERTEX = 0,
+    RELATIVE_RMSE = 1,
+    KG_ERROR = 2,
+    MAX_ERROR = 3,
+    SEQUENCE_RMSE = 4,
+    AUTOMATIC = 5
+  };
   // Values of ArrayErrorMode (the codec's awc::FieldMode).
   enum ArrayErrorModes { ARRAYS_LOSSLESS = 0, ABSOLUTE_MAX = 1, RELATIVE_MAX = 2, RELATIVE_ARRAY_RMSE = 3,
                          BITS_PER_VALUE = 4 };
@@ -70,10 +80,11 @@ public:
   vtkBooleanMacro(WriteAllTimeSteps, bool);
 
   // How each frame's size is chosen: a fixed number of geometry bits per
-  // vertex (BitsPerVertex) or the least bits meeting TargetError in one of
-  // the error metrics (relative RMSE and max error: fractions of the first
-  // frame's bounding-box diagonal; KG error: percent).
-  vtkSetClampMacro(RateMode, int, FIXED_BITS_PER_VERTEX, SEQUENCE_RMSE);
+  // vertex (BitsPerVertex; 0 there means 4) or the least bits meeting
+  // TargetError in one of the error metrics (relative RMSE and max error:
+  // fractions of the first frame's bounding-box diagonal; KG error:
+  // percent), or AUTOMATIC (above; BitsPerVertex defaults to 0, unset).
+  vtkSetClampMacro(RateMode, int, FIXED_BITS_PER_VERTEX, AUTOMATIC);
   vtkGetMacro(RateMode, int);
   vtkSetMacro(BitsPerVertex, double);
   vtkGetMacro(BitsPerVertex, double);

@@ -48,8 +48,9 @@
       <IntVectorProperty name="RateMode"
                          command="SetRateMode"
                          number_of_elements="1"
-                         default_values="0">
+                         default_values="5">
         <EnumerationDomain name="enum">
+          <Entry value="5" text="Automatic"/>
           <Entry value="0" text="Bits per vertex"/>
           <Entry value="1" text="Relative RMSE"/>
           <Entry value="2" text="KG error"/>
@@ -57,30 +58,39 @@
           <Entry value="4" text="Whole-run relative RMSE"/>
         </EnumerationDomain>
         <Documentation>
-          Fixed geometry bits per vertex per frame (BitsPerVertex), or per
-          frame the least bits meeting TargetError in one metric (relative
-          RMSE and relative max error: fraction of the first frame's
-          bounding-box diagonal; KG error: percent), or the RMSE over every
-          vertex of every frame within TargetError, bits spread over the
-          frames at an equal rate-distortion slope.
+          Automatic (default): BitsPerVertex geometry bits per vertex per
+          frame if it is set above 0, else every frame at relative RMSE
+          TargetError (1e-4 of the diagonal: the smallest file that looks
+          like the original).  Or fixed geometry bits per vertex per frame
+          (BitsPerVertex), or per frame the least bits meeting TargetError
+          in one metric (relative RMSE and relative max error: fraction of
+          the first frame's bounding-box diagonal; KG error: percent), or
+          the RMSE over every vertex of every frame within TargetError,
+          bits spread over the frames at an equal rate-distortion slope.
         </Documentation>
       </IntVectorProperty>
 
       <DoubleVectorProperty name="BitsPerVertex"
                             command="SetBitsPerVertex"
                             number_of_elements="1"
-                            default_values="4">
-        <!-- The domain sets the slider's span: 0.5-32 covers coarse to
+                            default_values="0">
+        <!-- The domain sets the slider's span: 0-32 covers unset, coarse to
              near-lossless geometry; the codec takes any value in (0, 1024],
              typed into the box (over 0-1024, 4 sat at the far left). -->
-        <DoubleRangeDomain name="range" min="0.5" max="32"/>
+        <DoubleRangeDomain name="range" min="0" max="32"/>
         <Documentation>
-          Geometry bits per vertex per frame (RateMode "Bits per vertex"),
-          typically 2 (coarse) to 8 (fine).  The slider spans 0.5-32; any
-          value above 0 and up to 1024 can be typed.
+          Geometry bits per vertex per frame, typically 2 (coarse) to 8
+          (fine).  Under RateMode "Automatic" 0 (the default) means "not
+          set": an error target instead; under "Bits per vertex" 0 means 4.
+          The slider spans 0-32; any value up to 1024 can be typed.
         </Documentation>
         <Hints>
-          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="RateMode" value="0"/>
+          <PropertyWidgetDecorator type="CompositeDecorator">
+            <Expression type="or">
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="RateMode" value="0"/>
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="RateMode" value="5"/>
+            </Expression>
+          </PropertyWidgetDecorator>
         </Hints>
       </DoubleVectorProperty>
 
@@ -89,7 +99,7 @@
                             number_of_elements="1"
                             default_values="0.0001">
         <DoubleRangeDomain name="range" min="0"/>
-        <Documentation>Error each frame must meet (the per-frame error RateModes), or the whole run (Whole-run relative RMSE).</Documentation>
+        <Documentation>Error each frame must meet (the per-frame error RateModes, and Automatic without BitsPerVertex), or the whole run (Whole-run relative RMSE).</Documentation>
         <Hints>
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
                                    property="RateMode" value="0" inverse="1"/>

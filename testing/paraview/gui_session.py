@@ -19,7 +19,8 @@
 #   - AWC Compare on the two selected sources takes the reader as the
 #     decoded mesh (selected first) and its RMSE / max error equal numpy's;
 #   - AWC Hierarchy Levels is coloured by AWCBatch on Apply (a saturated view);
-#   - the writer's slider spans 0.5-32; the saved file has every time step.
+#   - the writer's slider spans 0-32 (0: unset, RateMode Automatic); the
+#     saved file has every time step.
 # Screenshots of the whole screen (xwd, ImageMagick) go to OUTDIR.
 #
 # Exit codes: 0 pass, 1 fail, 77 skip (no Xvfb, no X server, no paraview).
@@ -241,7 +242,7 @@ check(r["hierarchy_coloured_fraction"] > 0.1,
       "AWC Hierarchy Levels' view is not colour-mapped (%.3f of its pixels saturated)"
       % r["hierarchy_coloured_fraction"])
 
-check(r["writer_bpv_slider"] == [0.5, 32], "the writer's slider spans %s" % r["writer_bpv_slider"])
+check(r["writer_bpv_slider"] == [0, 32], "the writer's slider spans %s" % r["writer_bpv_slider"])
 check(r["saved_exists"] and r["saved_times"] == times,
       "File > Save Data wrote %s with times %s" % (r["saved_exists"], r.get("saved_times")))
 log("screenshots: %s" % " ".join(results.get("shots", [])))

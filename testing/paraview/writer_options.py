@@ -5,6 +5,9 @@
 #  - ChooseArraysToWrite with PointDataArrays / CellDataArrays keeps only those;
 #  - FrameMode / KeyframeInterval give the expected I/P pattern;
 #  - RateMode "Relative max error" meets TargetError at every step;
+#  - RateMode "Automatic" (the default): an RMSE target of TargetError
+#    unless BitsPerVertex is set; BitsPerVertex alone gives that fixed
+#    rate, "Bits per vertex" alone 4;
 #  - triangle strips become triangles whose cell data follows them, vertex
 #    and line cells are left out, with warnings saying so.
 import os
@@ -82,6 +85,37 @@ for k, t in enumerate(times):
     worst = float(numpy.max(numpy.linalg.norm(x - y, axis=1)))
     test.check(worst <= target * diagonal * (1 + 1e-9), "step %d: max error %.3g > target %.3g"
                % (k, worst / diagonal, target))
+
+# The rate the defaults choose.  Automatic without BitsPerVertex: every
+# step within the RMSE target (the stored rates differ from step to step);
+# with BitsPerVertex only: that fixed rate; "Bits per vertex" only: 4.
+for name, settings, check in (
+        ("defaults", {}, "rmse"),
+        ("TargetError only", {"TargetError": 5e-3}, "rmse"),
+        ("BitsPerVertex only", {"BitsPerVertex": 9}, 9.0),
+        ("Bits per vertex mode only", {"RateMode": "Bits per vertex"}, 4.0)):
+    path = os.path.join(tmp, "auto.awc")
+    SaveData(path, proxy=series, **settings)
+    reader = AWCReader(FileName=path, BudgetMode="Full")  # noqa: F821
+    reader.UpdatePipelineInformation()
+    top = reader.GetProperty("BitsPerVertexRangeInfo")[1]
+    rates = []
+    for k, t in enumerate(support.TIMES):
+        step = support.output_at(reader, t)
+        rates.append(support.field_value(step, "AWCBitsPerVertex"))
+        if check == "rmse":
+            x = support.positions(support.output_at(series, t))
+            y = support.positions(step)
+            rmse = float(numpy.sqrt(numpy.mean(numpy.sum((x - y) ** 2, axis=1))))
+            target = settings.get("TargetError", 1e-4)
+            test.check(rmse <= target * support.field_value(step, "AWCDiagonal") * (1 + 1e-6),
+                       "%s: step %d RMSE %.3g above the target %g" % (name, k, rmse, target))
+    if check == "rmse":
+        test.check(len(set(round(r, 6) for r in rates)) > 1, "%s: every step at the same rate %s" % (name, rates))
+    else:
+        test.check(abs(top - check) < 0.05 and max(rates) <= check,
+                   "%s: stored rates %s (slider top %s), expected a fixed %g" % (name, rates, top, check))
+    Delete(reader)
 
 # Strips, lines and vertices.  VTK numbers cells verts, lines, polys, strips:
 # here 0-1 vertices, 2 a line, 3-4 quads, 5 a strip of four triangles.

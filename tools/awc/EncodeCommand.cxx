@@ -84,7 +84,7 @@ const char* const kEncodeHelp =
   "(default rel-max:1e-3, every value within 1e-3 x the array's range over\n"
   "the steps so far), integer arrays bit-exact.\n"
   "\n"
-  "rate (one of; default --bpv 4):\n"
+  "rate (one of; default --rmse 1e-4):\n"
   "  --bpv B                fixed geometry bits per vertex per frame\n"
   "  --rmse E               per frame the least bits with RMSE <= E x bounding-box\n"
   "                         diagonal (of the first frame)\n"
