@@ -44,10 +44,10 @@ if given:
 json_out = sys.argv[sys.argv.index("--json") + 1] if "--json" in sys.argv else None
 # (label, writer settings, reader settings)
 CONFIGS = [
-    ("RMSE 1e-4, groups of 8 (default)", {"RateMode": "Relative RMSE", "TargetError": 1e-4}, {"BudgetMode": "Full"}),
+    ("RMSE 1e-4, groups of 8 (the writer's default)", {"RateMode": "Relative RMSE", "TargetError": 1e-4}, {"BudgetMode": "Full"}),
     ("RMSE 1e-4, I/P chain", {"RateMode": "Relative RMSE", "TargetError": 1e-4, "GroupSize": 0},
      {"BudgetMode": "Full"}),
-    ("4 bpv, I/P chain (default)", {"BitsPerVertex": 4}, {"BudgetMode": "Full"}),
+    ("4 bpv, I/P chain (the fixed rate's default)", {"BitsPerVertex": 4}, {"BudgetMode": "Full"}),
     ("4 bpv, groups of 8", {"BitsPerVertex": 4, "GroupSize": 8}, {"BudgetMode": "Full"}),
     ("I-frames 4 bpv, full", {"BitsPerVertex": 4, "FrameMode": "I-frames only"}, {"BudgetMode": "Full"}),
 ]

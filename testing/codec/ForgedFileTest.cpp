@@ -282,7 +282,7 @@ TEST(ForgedFile, ForgedSegmentTablesAreRefused) {
   // Segment 2 moved to start a frame later: its frame 10 would be decoded
   // on segment 1's mesh.
   m = forge([](Frames&, Segments& s) { s[2].firstFrame += 1; });
-  EXPECT_NE(m.find("a segment starts with a P-frame"), std::string::npos) << m;
+  EXPECT_NE(m.find("a segment starts with a P- or B-frame"), std::string::npos) << m;
   // The parametric frame's checksum of segment 2.
   m = forge([](Frames&, Segments& s) { s[2].staticChecksum ^= 1; });
   EXPECT_NE(m.find("section STAT of segment 2: the decoded parametric frame does not match"), std::string::npos) << m;
@@ -291,7 +291,7 @@ TEST(ForgedFile, ForgedSegmentTablesAreRefused) {
     f[5].type = awc::FrameType::P;
     f[5].reference = 4;
   });
-  EXPECT_NE(m.find("a segment starts with a P-frame"), std::string::npos) << m;
+  EXPECT_NE(m.find("a segment starts with a P- or B-frame"), std::string::npos) << m;
 }
 
 // Format 7: which frame is predicted from which follows from HEAD's group

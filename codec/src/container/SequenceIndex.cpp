@@ -511,7 +511,8 @@ std::vector<FrameRecord> decodeIndex(const uint8_t* data, size_t size, uint64_t 
     const std::string where = "section INDX: frame " + std::to_string(i);
     if (h.major >= 6) {
       decodeFrameEntry(r, frames, i, fileSize, expectedOffset, h.major, where);
-      if (segmentStart[i] && f.type != FrameType::I) throw Error(where + ": a segment starts with a P-frame");
+      if (segmentStart[i] && f.type != FrameType::I)
+        throw Error(where + (h.major >= 7 ? ": a segment starts with a P- or B-frame" : ": a segment starts with a P-frame"));
     } else {
       f.time = r.finite("time value");
       const uint64_t delta = r.varint(fileSize, "frame offset");
