@@ -230,3 +230,46 @@ TEST(GroupCoding, BFramesInterpolateAtTheirOwnTimes) {
     EXPECT_LE(e.rmse / d.diagonal(), o.targetError * (1 + 1e-6)) << "frame " << i;
   }
 }
+
+TEST(GroupCoding, BFramesTakeOneReferenceWhereTheMotionIsNotSmooth) {
+  // At rest up to frame 4, then moving (linearly in time): frame 4, the
+  // middle of the group 0..8, lies on the rest, where interpolating towards
+  // frame 8 would predict half its motion.  It takes frame 0 alone on most
+  // parts (its mask says so), and every frame still decodes within the
+  // target, in any order.
+  Sequence s;
+  s.mesh = awc_test::clothGrid(20, 16, true, 0.2, 0.05);
+  for (int f = 0; f < 9; ++f) {
+    std::vector<double> p = s.mesh.points;
+    const double t = f <= 4 ? 0.0 : 0.05 * (f - 4);
+    for (size_t i = 0; i < p.size(); i += 3) p[i + 2] += 0.3 * t * std::sin(3 * p[i]) * p[i + 1];
+    s.frames.push_back(std::move(p));
+    s.times.push_back(0.02 * f);
+  }
+  TempDir dir;
+  EncoderOptions o;
+  o.rateMode = awc::RateMode::RelativeRmse;
+  o.targetError = 2e-5;
+  o.keyframeInterval = 32;
+  o.groupSize = 8;
+  const awc::EncoderStats st = encode(s, dir.file("step.awc"), o);
+  ASSERT_EQ(st.frames[4].type, 'B');
+  int earlier = 0, parts = 0;
+  for (int p = 0; p < 16; ++p) {
+    const uint32_t code = (st.frames[4].predictorMask >> (2 * p)) & 3u;
+    earlier += code == 1;
+    parts += code != 0;
+  }
+  EXPECT_GE(earlier, 3) << "mask " << st.frames[4].predictorMask;
+  EXPECT_EQ(earlier, parts) << "frame 4 never needs the later reference alone";
+  Decoder d, r;
+  d.open(dir.file("step.awc"));
+  r.open(dir.file("step.awc"));
+  std::vector<std::vector<double>> played;
+  for (int64_t i = 0; i < d.numFrames(); ++i) {
+    played.push_back(d.frame(i).positions);
+    const auto e = awc::frameError(s.frames[size_t(i)].data(), played.back().data(), s.mesh.numPoints());
+    EXPECT_LE(e.rmse / d.diagonal(), o.targetError * (1 + 1e-6)) << "frame " << i;
+  }
+  for (int64_t i : {3, 7, 1, 8, 2, 0, 6}) EXPECT_EQ(r.frame(i).positions, played[size_t(i)]) << "frame " << i;
+}

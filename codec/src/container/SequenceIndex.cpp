@@ -238,7 +238,7 @@ enum : uint8_t {
   kReferenceCut = 4,     // a reference cut below the stored size follows
   kOwnAnchor = 8,        // the cut series has its own anchor (else the stored size)
   kOffsetJump = 16,      // the section does not follow the previous frame's
-  kSecondOrder = 32,     // a P-frame's predictor mask follows (ReferenceChain.h)
+  kSecondOrder = 32,     // a predictor mask follows (ReferenceStore.h: P second order, B single references)
   kBFrame = 64,          // format 7: a B-frame (PredictionStructure.h)
   kFrameFlagsKnown6 = 63,
   kFrameFlagsKnown = 127,
@@ -441,7 +441,9 @@ void decodeFrameEntry(ByteReader& r, std::vector<FrameRecord>& frames, size_t i,
     // Two frames before it on the chain: the previous one is a P-frame
     // (format 7 checks the references against the prediction structure).
     f.predictorMask = uint32_t(r.varint(UINT32_MAX, "predictor mask"));
-    if (f.predictorMask == 0 || f.type != FrameType::P || (major < 7 && frames[i - 1].type != FrameType::P))
+    // Format 7: a B-frame's mask picks a single reference per part.
+    if (f.predictorMask == 0 || f.type == FrameType::I || (major < 7 && f.type != FrameType::P) ||
+        (major < 7 && frames[i - 1].type != FrameType::P))
       throw Error(where + ": a second-order predictor without two earlier frames on its chain");
   }
   const int64_t e = r.svarint();
@@ -613,7 +615,7 @@ std::vector<FrameRecord> decodeIndex(const uint8_t* data, size_t size, uint64_t 
                       "-frame where the file's group size and keyframe interval place a" +
                       (role.type == FrameType::I ? "n I" : role.type == FrameType::P ? " P" : " B") + "-frame");
         f.reference = role.ref0;
-        if (f.predictorMask && frames[size_t(role.ref0)].type != FrameType::P)
+        if (f.predictorMask && f.type == FrameType::P && frames[size_t(role.ref0)].type != FrameType::P)
           throw Error("section INDX: frame " + std::to_string(i) +
                       ": a second-order predictor without two earlier frames on its chain");
       }

@@ -30,9 +30,10 @@ int Decoder::Impl::directReferences(int64_t i, int64_t out[3]) const {
 bool Decoder::Impl::predict(int64_t i, const Budget& key) {
   DecoderSegment& g = *seg;
   const FrameRecord& rec = record(i);
-  if (rec.predictorMask & ~ReferenceStore::allParts(g.model))
-    throw Error(frameWhere(i) + ": the predictor mask names hierarchy levels the segment does not have (file corrupted)");
   const FrameRole r = roleOf(i);
+  if (r.type == FrameType::B ? !ReferenceStore::validBChoice(g.model, rec.predictorMask)
+                             : (rec.predictorMask & ~ReferenceStore::allParts(g.model)) != 0)
+    throw Error(frameWhere(i) + ": the predictor mask names hierarchy levels the segment does not have (file corrupted)");
   if (r.type == FrameType::I) {
     g.references.predictIntra(g.model);
     return false;
@@ -46,7 +47,8 @@ bool Decoder::Impl::predict(int64_t i, const Budget& key) {
   StoredReference& r0 = kept(r.ref0);
   if (r.type == FrameType::B) {
     StoredReference& r1 = kept(r.ref1);
-    g.references.predictB(g.model, r0, r1, interpolationWeight(times[size_t(i)], times[size_t(r.ref0)], times[size_t(r.ref1)]));
+    g.references.predictB(g.model, r0, r1, interpolationWeight(times[size_t(i)], times[size_t(r.ref0)], times[size_t(r.ref1)]),
+                          rec.predictorMask);
     return r0.drift || r1.drift;
   }
   StoredReference* r00 = nullptr;

@@ -88,10 +88,35 @@ void ReferenceStore::predictP(const SequenceModel& m, const StoredReference& r0,
   base_ = predBase_.data(), detail_ = predDetail_.data();
 }
 
-void ReferenceStore::predictB(const SequenceModel&, const StoredReference& r0, const StoredReference& r1, double w) {
-  for (size_t i = 0; i < nb_; ++i) predBase_[i] = r0.base[i] + w * (r1.base[i] - r0.base[i]);
-  for (size_t i = 0; i < nd_; ++i) predDetail_[i] = r0.det[i] + w * (r1.det[i] - r0.det[i]);
+void ReferenceStore::predictB(const SequenceModel& m, const StoredReference& r0, const StoredReference& r1, double w,
+                              uint32_t choice) {
+  auto blend = [&](const std::vector<double>& a, const std::vector<double>& b, std::vector<double>& out, size_t from,
+                   size_t to, uint32_t code) {
+    const double ww = code == 1 ? 0.0 : code == 2 ? 1.0 : w;
+    if (code == 1) std::copy(a.begin() + from, a.begin() + to, out.begin() + from);
+    else if (code == 2) std::copy(b.begin() + from, b.begin() + to, out.begin() + from);
+    else
+      for (size_t i = from; i < to; ++i) out[i] = a[i] + ww * (b[i] - a[i]);
+  };
+  blend(r0.base, r1.base, predBase_, 0, nb_, choice & 3u);
+  const auto& lo = m.transform.levelOffsets();
+  size_t done = 0;
+  for (int32_t l = 0; l + 1 < int32_t(lo.size()); ++l) {
+    const uint32_t code = l + 1 < kBChoiceParts ? (choice >> (2 * (l + 1))) & 3u : 0u;
+    blend(r0.det, r1.det, predDetail_, 3 * size_t(lo[size_t(l)]), 3 * size_t(lo[size_t(l) + 1]), code);
+    done = 3 * size_t(lo[size_t(l) + 1]);
+  }
+  blend(r0.det, r1.det, predDetail_, done, nd_, 0);
   base_ = predBase_.data(), detail_ = predDetail_.data();
+}
+
+bool ReferenceStore::validBChoice(const SequenceModel& m, uint32_t choice) {
+  const int32_t parts = std::min<int32_t>(1 + m.transform.numLevels(), kBChoiceParts);
+  for (int32_t p = 0; p < kBChoiceParts; ++p) {
+    const uint32_t code = (choice >> (2 * p)) & 3u;
+    if (code == 3 || (code != 0 && p >= parts)) return false;
+  }
+  return true;
 }
 
 } // namespace awc

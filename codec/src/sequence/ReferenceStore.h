@@ -9,7 +9,10 @@
 //     level l, coarse to fine) the extrapolation from R0's own reference
 //     R00: 2 R0 - R00 on the chain (format 6), R0 + a (R0 - R00) with a
 //     from the time values between anchors (format 7).
-//   B-frame: R0 + w (R1 - R0), w = (t - t0) / (t1 - t0).
+//   B-frame: R0 + w (R1 - R0), w = (t - t0) / (t1 - t0); on the parts its
+//     mask names (two bits per part p < 16 in the same order, 1: R0 alone,
+//     2: R1 alone), the nearer or farther reference itself, where the
+//     motion is not smooth across the span.
 // Entries are owned here and keep their buffers when released, so a run
 // of frames allocates nothing per frame.
 #pragma once
@@ -55,7 +58,12 @@ public:
   void predictIntra(const SequenceModel& m);
   void predictP(const SequenceModel& m, const StoredReference& r0, const StoredReference* r00, uint32_t mask,
                 double factor);
-  void predictB(const SequenceModel& m, const StoredReference& r0, const StoredReference& r1, double w);
+  void predictB(const SequenceModel& m, const StoredReference& r0, const StoredReference& r1, double w,
+                uint32_t choice = 0);
+  // The largest B-frame choice mask for this model (2 bits per part, the
+  // first 16 parts), and whether a mask is one (no code 3, no part beyond).
+  static bool validBChoice(const SequenceModel& m, uint32_t choice);
+  static constexpr int kBChoiceParts = 16;
   const double* base() const { return base_; }
   const double* detail() const { return detail_; }
   // base/det of the frame whose coefficients are c, on the predicted reference.
