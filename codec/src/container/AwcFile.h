@@ -91,6 +91,8 @@ struct SegmentRecord {
 
 // B: format 7, predicted from two references (PredictionStructure.h).
 enum class FrameType : uint8_t { I = 0, P = 1, B = 2 };
+// 'I', 'P' or 'B': how the API and the tools name a frame's type.
+inline char frameTypeLetter(FrameType t) { return t == FrameType::I ? 'I' : t == FrameType::P ? 'P' : 'B'; }
 
 struct FrameRecord {
   double time = 0;

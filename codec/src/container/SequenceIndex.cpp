@@ -442,8 +442,8 @@ void decodeFrameEntry(ByteReader& r, std::vector<FrameRecord>& frames, size_t i,
     // (format 7 checks the references against the prediction structure).
     f.predictorMask = uint32_t(r.varint(UINT32_MAX, "predictor mask"));
     // Format 7: a B-frame's mask picks a single reference per part.
-    if (f.predictorMask == 0 || f.type == FrameType::I || (major < 7 && f.type != FrameType::P) ||
-        (major < 7 && frames[i - 1].type != FrameType::P))
+    if (f.predictorMask == 0 || f.type == FrameType::I ||
+        (major < 7 && (f.type != FrameType::P || frames[i - 1].type != FrameType::P)))
       throw Error(where + ": a second-order predictor without two earlier frames on its chain");
   }
   const int64_t e = r.svarint();

@@ -122,10 +122,7 @@ double Decoder::storedBitsPerVertex(int64_t i) const {
 double Decoder::referenceBitsPerVertex(int64_t i) const {
   return 8.0 * impl_->record(i).referenceBytes / double(numPoints(i));
 }
-char Decoder::frameType(int64_t i) const {
-  const FrameType t = impl_->record(i).type;
-  return t == FrameType::I ? 'I' : t == FrameType::P ? 'P' : 'B';
-}
+char Decoder::frameType(int64_t i) const { return frameTypeLetter(impl_->record(i).type); }
 
 const PolygonCells& Decoder::cells() { return cells(0); }
 const PolygonCells& Decoder::cells(int64_t i) {
@@ -298,8 +295,7 @@ void Decoder::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
     const int n = s.directReferences(i, d);
     kept = &s.keepReference(i, key, drift, chainCut < r.referenceBytes, std::vector<int64_t>(d, d + n));
     added = true;
-    // decodeStreamInto fills chainValues only where the two cuts differ.
-    g.references.reconstruct(m, chainCut == cut ? g.values.data() : g.chainValues.data(), kept->base.data(),
+    g.references.reconstruct(m, Impl::chainSide(cut, chainCut, g.values, g.chainValues).data(), kept->base.data(),
                              kept->det.data());
   }
   const bool shared = kept && chainCut == cut;

@@ -173,6 +173,12 @@ struct Decoder::Impl {
       throw Error(frameWhere(j) + ": decoded coefficients do not match the index checksum (file corrupted)");
   }
 
+  // The chain cut's coefficients of what decodeStreamInto decoded: it fills
+  // chainValues only where the two cuts differ.
+  static const std::vector<double>& chainSide(size_t cut, size_t chainCut, const std::vector<double>& values,
+                                              const std::vector<double>& chainValues) {
+    return cut == chainCut ? values : chainValues;
+  }
   // Decodes frame i's stream (in the current segment): values at the
   // display cut, chainValues at the chain cut, in one pass over the bytes
   // both need.

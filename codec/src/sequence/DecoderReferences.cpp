@@ -163,10 +163,8 @@ int64_t Decoder::Impl::prepareReferences(int64_t i, const Budget& b) {
       if (!errors[t].empty()) throw Error(errors[t]);
       const bool drift = predict(j, key);
       StoredReference& e = keepReference(j, key, drift, chainCutFor(j, b) < record(j).referenceBytes, neededAfter(j0 + t));
-      // decodeStreamInto fills chainValues only where the two cuts differ.
-      const std::vector<double>& v = !prefetched(j)                     ? batchValues[t]
-                                     : cutFor(j, b) == chainCutFor(j, b) ? next.values
-                                                                         : next.chainValues;
+      const std::vector<double>& v =
+          prefetched(j) ? chainSide(cutFor(j, b), chainCutFor(j, b), next.values, next.chainValues) : batchValues[t];
       g.references.reconstruct(g.model, v.data(), e.base.data(), e.det.data());
       if (prefetched(j)) next.frame = -1;
     }

@@ -285,27 +285,36 @@ uint32_t Encoder::Impl::choosePredictor(const FrameRole& role, double time) {
   if (!options.secondOrderPrediction || role.type != FrameType::P || recordOf(role.ref0).type != FrameType::P) return 0;
   const SequenceModel& m = model;
   const uint32_t all = ReferenceStore::allParts(m);
-  const size_t off = m.numMotion3() + m.numBase3();
-  const auto& lo = m.transform.levelOffsets();
-  const float lastStoredRmse = recordOf(role.ref0).table.back().rmse;  // the reference's, on this chain
-  const double d = lastStoredRmse > 0 ? lastStoredRmse : 1e-12 * diagonal();
-  const double inv2 = 1.0 / (d * d);
-  auto sums = [&](uint32_t mask, std::vector<double>& out) {
-    predictP(role, mask, time);
-    m.toCoefficients(base.data(), det.data(), refs.base(), refs.detail(), coef.data());
-    out.assign(lo.size(), 0.0);  // [0] base, [1 + l] level l
-    auto cost = [&](double c) { return std::log1p(c * c * inv2); };  // natural units: only compared
-    for (size_t i = 0; i < off; ++i) out[0] += cost(coef[i]);
-    for (size_t l = 0; l + 1 < lo.size(); ++l)
-      for (size_t i = off + 3 * size_t(lo[l]); i < off + 3 * size_t(lo[l + 1]); ++i) out[l + 1] += cost(coef[i]);
-  };
-  std::vector<double> first, second;
-  sums(0, first);
-  sums(all, second);
+  const size_t parts = m.transform.levelOffsets().size();  // [0] base, [1 + l] level l
+  std::vector<double> first(parts), second(parts);
+  predictP(role, 0, time);
+  partCosts(role.ref0, parts, first.data());
+  predictP(role, all, time);
+  partCosts(role.ref0, parts, second.data());
   uint32_t mask = 0;
   for (size_t p = 0; p < first.size() && p < 32; ++p)
     if (second[p] < 0.95 * first[p]) mask |= uint32_t(1) << p;
   return mask & all;
+}
+
+// The coefficients of the analysed frame (base, det) on the predicted
+// reference, and the estimated cost of the first `parts` parts (base, then
+// each detail level): sum log(1 + (c / D)^2) over a part's coefficients,
+// D the stored RMSE of frame j (the reference; what this frame will be
+// coded to).  Natural units: costs are only compared.
+void Encoder::Impl::partCosts(int64_t j, size_t parts, double* out) {
+  const SequenceModel& m = model;
+  const size_t off = m.numMotion3() + m.numBase3();
+  const auto& lo = m.transform.levelOffsets();
+  const float stored = recordOf(j).table.back().rmse;
+  const double d = stored > 0 ? stored : 1e-12 * diagonal();
+  const double inv2 = 1.0 / (d * d);
+  m.toCoefficients(base.data(), det.data(), refs.base(), refs.detail(), coef.data());
+  auto cost = [&](double c) { return std::log1p(c * c * inv2); };
+  std::fill(out, out + parts, 0.0);
+  for (size_t i = 0; i < off; ++i) out[0] += cost(coef[i]);
+  for (size_t l = 0; l + 1 < parts; ++l)
+    for (size_t i = off + 3 * size_t(lo[l]); i < off + 3 * size_t(lo[l + 1]); ++i) out[l + 1] += cost(coef[i]);
 }
 
 // A P-frame's reference under `mask`: its reference frame R0, extrapolated
@@ -334,22 +343,13 @@ uint32_t Encoder::Impl::chooseBPredictor(const FrameRole& role, const StoredRefe
                                          double w) {
   if (!options.secondOrderPrediction) return 0;
   const SequenceModel& m = model;
-  const size_t off = m.numMotion3() + m.numBase3();
-  const auto& lo = m.transform.levelOffsets();
-  const float stored = recordOf(role.ref0).table.back().rmse;
-  const double d = stored > 0 ? stored : 1e-12 * diagonal();
-  const double inv2 = 1.0 / (d * d);
-  const size_t parts = std::min<size_t>(lo.size(), ReferenceStore::kBChoiceParts);  // [0] base, [1 + l] level l
+  const size_t parts = std::min<size_t>(m.transform.levelOffsets().size(), ReferenceStore::kBChoiceParts);
   double cost[3][ReferenceStore::kBChoiceParts] = {};
   for (uint32_t code = 0; code < 3; ++code) {
     uint32_t all = 0;
     for (size_t p = 0; p < parts; ++p) all |= code << (2 * p);
     refs.predictB(m, r0, r1, w, all);
-    m.toCoefficients(base.data(), det.data(), refs.base(), refs.detail(), coef.data());
-    auto c = [&](double x) { return std::log1p(x * x * inv2); };
-    for (size_t i = 0; i < off; ++i) cost[code][0] += c(coef[i]);
-    for (size_t l = 0; l + 1 < parts; ++l)
-      for (size_t i = off + 3 * size_t(lo[l]); i < off + 3 * size_t(lo[l + 1]); ++i) cost[code][l + 1] += c(coef[i]);
+    partCosts(role.ref0, parts, cost[code]);
   }
   uint32_t mask = 0;
   for (size_t p = 0; p < parts; ++p) {
@@ -363,7 +363,7 @@ EncodedFrameStats Encoder::Impl::frameStats(const FrameRecord& rec) const {
   const TruncationPoint& full = rec.table.back();
   EncodedFrameStats fs;
   fs.time = rec.time;
-  fs.type = rec.type == FrameType::I ? 'I' : rec.type == FrameType::P ? 'P' : 'B';
+  fs.type = frameTypeLetter(rec.type);
   fs.geometryBytes = rec.geometryBytes;
   fs.rmse = full.rmse / diagonal();
   fs.maxError = full.maxError / diagonal();

@@ -100,6 +100,7 @@ struct Encoder::Impl {
   uint32_t choosePredictor(const FrameRole& role, double time);
   void predictP(const FrameRole& role, uint32_t mask, double time);
   uint32_t chooseBPredictor(const FrameRole& role, const StoredReference& r0, const StoredReference& r1, double w);
+  void partCosts(int64_t j, size_t parts, double* out);
   void codeFrame(const PredictionStructure& ps, int64_t j);
   void codePending(int64_t end);
   void writeFrame(PendingFrame& p);
