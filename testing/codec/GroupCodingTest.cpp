@@ -32,6 +32,30 @@ awc::EncoderStats encode(const Sequence& s, const std::string& path, const Encod
   return e.finish();
 }
 
+// Every frame at relative RMSE `target`, groups of `group` (0: the chain).
+EncoderOptions rmseTarget(double target, int32_t keyframeInterval, int32_t group) {
+  EncoderOptions o;
+  o.rateMode = awc::RateMode::RelativeRmse;
+  o.targetError = target;
+  o.keyframeInterval = keyframeInterval;
+  o.groupSize = group;
+  return o;
+}
+
+// Decodes every frame of `path` in order, each within `target` of `s`;
+// returns the positions.
+std::vector<std::vector<double>> playWithinTarget(const std::string& path, const Sequence& s, double target) {
+  Decoder d;
+  d.open(path);
+  std::vector<std::vector<double>> played;
+  for (int64_t i = 0; i < d.numFrames(); ++i) {
+    played.push_back(d.frame(i).positions);
+    const auto e = awc::frameError(s.frames[size_t(i)].data(), played.back().data(), s.mesh.numPoints());
+    EXPECT_LE(e.rmse / d.diagonal(), target * (1 + 1e-6)) << "frame " << i;
+  }
+  return played;
+}
+
 int ceilLog2(int64_t g) {
   int d = 0;
   while ((int64_t(1) << d) < g) ++d;
@@ -116,11 +140,7 @@ TEST(PredictionStructure, EveryFrameIsCodedOnceAfterItsReferences) {
 TEST(GroupCoding, RandomAccessDecodesFewStreamsAndEqualsPlayback) {
   const Sequence s = smoothWave(45);
   TempDir dir;
-  EncoderOptions o;
-  o.rateMode = awc::RateMode::RelativeRmse;
-  o.targetError = 1e-4;
-  o.keyframeInterval = 32;
-  o.groupSize = 8;
+  EncoderOptions o = rmseTarget(1e-4, 32, 8);
   encode(s, dir.file("g.awc"), o);
   o.groupSize = 0;
   encode(s, dir.file("c.awc"), o);
@@ -162,11 +182,7 @@ TEST(GroupCoding, RandomAccessDecodesFewStreamsAndEqualsPlayback) {
 TEST(GroupCoding, BFramesCostLessThanAChainOnSmoothMotion) {
   const Sequence s = smoothWave(33);
   TempDir dir;
-  EncoderOptions o;
-  o.rateMode = awc::RateMode::RelativeRmse;
-  o.targetError = 5e-5;
-  o.keyframeInterval = 32;
-  o.groupSize = 8;
+  EncoderOptions o = rmseTarget(5e-5, 32, 8);
   const awc::EncoderStats groups = encode(s, dir.file("g.awc"), o);
   o.groupSize = 0;
   const awc::EncoderStats chain = encode(s, dir.file("c.awc"), o);
@@ -207,11 +223,7 @@ TEST(GroupCoding, BFramesInterpolateAtTheirOwnTimes) {
     s.times.push_back(t[size_t(f)]);
   }
   TempDir dir;
-  EncoderOptions o;
-  o.rateMode = awc::RateMode::RelativeRmse;
-  o.targetError = 2e-5;
-  o.keyframeInterval = 16;
-  o.groupSize = 16;
+  const EncoderOptions o = rmseTarget(2e-5, 16, 16);
   auto bBytes = [](const awc::EncoderStats& st) {
     double b = 0;
     for (const auto& f : st.frames) b += f.type == 'B' ? f.geometryBytes : 0;
@@ -225,10 +237,7 @@ TEST(GroupCoding, BFramesInterpolateAtTheirOwnTimes) {
   Decoder d;
   d.open(dir.file("t.awc"));
   ASSERT_EQ(d.frameType(8), 'B');
-  for (int64_t i = 0; i < d.numFrames(); ++i) {
-    const auto e = awc::frameError(s.frames[size_t(i)].data(), d.frame(i).positions.data(), s.mesh.numPoints());
-    EXPECT_LE(e.rmse / d.diagonal(), o.targetError * (1 + 1e-6)) << "frame " << i;
-  }
+  playWithinTarget(dir.file("t.awc"), s, o.targetError);
 }
 
 TEST(GroupCoding, BFramesTakeOneReferenceWhereTheMotionIsNotSmooth) {
@@ -247,11 +256,7 @@ TEST(GroupCoding, BFramesTakeOneReferenceWhereTheMotionIsNotSmooth) {
     s.times.push_back(0.02 * f);
   }
   TempDir dir;
-  EncoderOptions o;
-  o.rateMode = awc::RateMode::RelativeRmse;
-  o.targetError = 2e-5;
-  o.keyframeInterval = 32;
-  o.groupSize = 8;
+  const EncoderOptions o = rmseTarget(2e-5, 32, 8);
   const awc::EncoderStats st = encode(s, dir.file("step.awc"), o);
   ASSERT_EQ(st.frames[4].type, 'B');
   int earlier = 0, parts = 0;
@@ -262,14 +267,8 @@ TEST(GroupCoding, BFramesTakeOneReferenceWhereTheMotionIsNotSmooth) {
   }
   EXPECT_GE(earlier, 3) << "mask " << st.frames[4].predictorMask;
   EXPECT_EQ(earlier, parts) << "frame 4 never needs the later reference alone";
-  Decoder d, r;
-  d.open(dir.file("step.awc"));
+  const std::vector<std::vector<double>> played = playWithinTarget(dir.file("step.awc"), s, o.targetError);
+  Decoder r;
   r.open(dir.file("step.awc"));
-  std::vector<std::vector<double>> played;
-  for (int64_t i = 0; i < d.numFrames(); ++i) {
-    played.push_back(d.frame(i).positions);
-    const auto e = awc::frameError(s.frames[size_t(i)].data(), played.back().data(), s.mesh.numPoints());
-    EXPECT_LE(e.rmse / d.diagonal(), o.targetError * (1 + 1e-6)) << "frame " << i;
-  }
   for (int64_t i : {3, 7, 1, 8, 2, 0, 6}) EXPECT_EQ(r.frame(i).positions, played[size_t(i)]) << "frame " << i;
 }
