@@ -9,6 +9,7 @@
 add_library(awc
   src/mesh/TriangleMesh.cpp
   src/mesh/LevelMesh.cpp
+  src/mesh/LevelRings.cpp
   src/mesh/ProgressiveHierarchy.cpp
   src/mesh/HierarchyRecord.cpp
   src/transform/SecondDifference.cpp

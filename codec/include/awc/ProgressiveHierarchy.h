@@ -21,6 +21,7 @@
 namespace awc {
 
 class LevelMesh;
+struct LevelRings;
 
 // Defaults chosen by rate-distortion: bits per vertex per frame at RMSE
 // 1e-4 on both shared sequences (docs/DESIGN.md has the sweep).
@@ -56,8 +57,11 @@ public:
   // target as an index into its sorted neighbour list; zstd-compressed.
   std::vector<uint8_t> serialize() const;
   // Rebuilds from a record, validating every collapse against the mesh.
-  // Throws awc::Error ("hierarchy record: ...") on a bad record.
-  static ProgressiveHierarchy deserialize(const uint8_t* data, size_t size, const TriangleMesh& mesh);
+  // Throws awc::Error ("hierarchy record: ...") on a bad record.  With
+  // rings, also records every level's rings in the same replay (the
+  // decoder's start-up needs them, and a replay is its costliest part).
+  static ProgressiveHierarchy deserialize(const uint8_t* data, size_t size, const TriangleMesh& mesh,
+                                          LevelRings* rings = nullptr);
 
   int32_t numVertices() const { return numVertices_; }
   // Batches in removal order: batch 0 is removed first, from the full mesh.

@@ -7,6 +7,7 @@
 
 #include "awc/Error.h"
 #include "mesh/LevelMesh.h"
+#include "mesh/LevelRings.h"
 #include "container/ByteStream.h"
 #include "entropy/Zstd.h"
 
@@ -32,7 +33,8 @@ std::vector<uint8_t> ProgressiveHierarchy::serialize() const {
   return out;
 }
 
-ProgressiveHierarchy ProgressiveHierarchy::deserialize(const uint8_t* data, size_t size, const TriangleMesh& mesh) {
+ProgressiveHierarchy ProgressiveHierarchy::deserialize(const uint8_t* data, size_t size, const TriangleMesh& mesh,
+                                                       LevelRings* rings) {
   const std::string what = "hierarchy record";
   ByteReader head(data, size, what);
   if (head.u8() != kRecordVersion) throw Error(what + ": unknown version");
@@ -86,13 +88,16 @@ ProgressiveHierarchy ProgressiveHierarchy::deserialize(const uint8_t* data, size
       for (int32_t x : nb) marked[size_t(x)] = int32_t(b);
       batch.push_back({v, u});
       res.targetIndex.push_back(k);
+      if (rings) rings->recordCollapse(level, v);
     }
     for (const Collapse& c : batch) level.collapse(c.vertex, c.target);
     res.collapses.insert(res.collapses.end(), batch.begin(), batch.end());
     res.batchOffsets.push_back(int32_t(res.collapses.size()));
   }
   if (r.remaining() != 0) throw Error(what + ": trailing bytes");
-  return fromCollapses(int32_t(V), std::move(res));
+  ProgressiveHierarchy h = fromCollapses(int32_t(V), std::move(res));
+  if (rings) rings->recordBase(level, h.baseVertices());
+  return h;
 }
 
 } // namespace awc

@@ -3,6 +3,7 @@
 #include "container/StaticPart.h"
 #include "container/ValueChecksum.h"
 #include "entropy/StaticCodec.h"
+#include "mesh/LevelRings.h"
 #include "transform/ParametricGeometry.h"
 #include "awc/Error.h"
 
@@ -55,13 +56,13 @@ StaticPart readStatic(AwcFileReader& file, size_t index, const PolygonCells* pre
 // decoded on them: connectivity first (placeholder positions), since the
 // hierarchy orders the frame's coding.
 void buildCoded(const StaticPart& sp, int64_t numPoints, TriangleMesh& mesh, ProgressiveHierarchy& hierarchy,
-                std::vector<double>* positions) {
+                LevelRings& rings, std::vector<double>* positions) {
   std::vector<double> zeros(3 * size_t(numPoints), 0.0);
   mesh = TriangleMesh::fromPolygons(zeros.data(), numPoints, sp.cells, &sp.quadSplits);
-  hierarchy = ProgressiveHierarchy::deserialize(sp.hierarchyRecord.data(), sp.hierarchyRecord.size(), mesh);
+  hierarchy = ProgressiveHierarchy::deserialize(sp.hierarchyRecord.data(), sp.hierarchyRecord.size(), mesh, &rings);
   if (positions) {
     const std::vector<int64_t> q =
-        decodeParametricGeometry(sp.geometry.data(), sp.geometry.size(), mesh, hierarchy, sp.quantizer.bits);
+        decodeParametricGeometry(sp.geometry.data(), sp.geometry.size(), hierarchy, rings, sp.quantizer.bits);
     *positions = sp.quantizer.dequantize(q);
   }
 }
@@ -102,7 +103,8 @@ Resolved resolve(AwcFileReader& file, size_t index) {
       try {
         TriangleMesh mesh;
         ProgressiveHierarchy hierarchy;
-        buildCoded(sp, int64_t(file.segments()[k].numPoints), mesh, hierarchy, &r.positions);
+        LevelRings rings;
+        buildCoded(sp, int64_t(file.segments()[k].numPoints), mesh, hierarchy, rings, &r.positions);
       } catch (const Error& e) {
         throw Error(file.path() + ": " + sectionName(file, k) + ": " + e.what());
       }
@@ -131,15 +133,16 @@ std::unique_ptr<DecoderSegment> DecoderSegment::load(AwcFileReader& file, size_t
   try {
     TriangleMesh mesh;
     ProgressiveHierarchy hierarchy;
+    LevelRings rings;
     std::vector<double> positions;
     const bool coded = sp.source == ParametricSource::Coded;
-    buildCoded(sp, int64_t(seg.numPoints), mesh, hierarchy, coded ? &positions : nullptr);
+    buildCoded(sp, int64_t(seg.numPoints), mesh, hierarchy, rings, coded ? &positions : nullptr);
     if (!coded) positions = inheritPositions(sp, held ? previous->model.mesh.positions() : before.positions);
     mesh.setPositions(positions.data());
     if (file.hasValueChecksums() &&
         valueChecksum(mesh.positions().data(), mesh.positions().size()) != seg.staticChecksum)
       throw Error(section + ": the decoded parametric frame does not match the index checksum (file corrupted)");
-    s->model = makeSequenceModel(std::move(mesh), std::move(hierarchy), h.options.transform, h.options.contexts);
+    s->model = makeSequenceModel(std::move(mesh), std::move(hierarchy), rings, h.options.transform, h.options.contexts);
     s->cells = std::move(sp.cells);
   } catch (const Error& e) {
     const std::string msg = e.what();

@@ -5,6 +5,7 @@
 // arrives (or the segment ends); then the anchor and the B-frames between
 // are coded in bisection order and written in time order.
 #include "sequence/EncoderImpl.h"
+#include "mesh/LevelRings.h"
 
 #include <algorithm>
 #include <cmath>
@@ -105,9 +106,10 @@ std::vector<uint8_t> Encoder::Impl::buildSegment(const double* firstFrame, int64
     mesh.setPositions(sp.quantizer.dequantize(q).data());
   }
   ProgressiveHierarchy hierarchy = ProgressiveHierarchy::build(mesh, o.hierarchy);
+  const LevelRings rings = LevelRings::build(mesh, hierarchy);
   sp.cells = cells;
   sp.quadSplits = mesh.quadSplits();
-  if (!inherits) sp.geometry = encodeParametricGeometry(q, mesh, hierarchy, sp.quantizer.bits);
+  if (!inherits) sp.geometry = encodeParametricGeometry(q, hierarchy, rings, sp.quantizer.bits);
   sp.hierarchyRecord = hierarchy.serialize();
   quantizer = sp.quantizer;
   StaticPartSizes sizes;
@@ -116,7 +118,7 @@ std::vector<uint8_t> Encoder::Impl::buildSegment(const double* firstFrame, int64
   std::vector<uint8_t> stat = encodeStaticPart(sp, sizes, segments.empty() ? nullptr : &this->cells);
   this->cells = cells;
 
-  model = makeSequenceModel(std::move(mesh), std::move(hierarchy), o.transform, o.contexts);
+  model = makeSequenceModel(std::move(mesh), std::move(hierarchy), rings, o.transform, o.contexts);
   seg.staticChecksum = valueChecksum(model.mesh.positions().data(), model.mesh.positions().size());
   V = numPoints;
   numCells = cells.numCells();

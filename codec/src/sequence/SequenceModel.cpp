@@ -37,12 +37,12 @@ BitplaneLayout coefficientLayout(const WaveletTransform& w, size_t motion, Conte
   return l;
 }
 
-SequenceModel makeSequenceModel(TriangleMesh mesh, ProgressiveHierarchy hierarchy, const TransformOptions& transform,
-                                ContextModel contexts) {
+SequenceModel makeSequenceModel(TriangleMesh mesh, ProgressiveHierarchy hierarchy, const LevelRings& rings,
+                                const TransformOptions& transform, ContextModel contexts) {
   SequenceModel s;
   s.mesh = std::move(mesh);
   s.hierarchy = std::move(hierarchy);
-  s.transform = WaveletTransform::build(s.mesh, s.hierarchy, transform);
+  s.transform = WaveletTransform::build(s.mesh, s.hierarchy, rings, transform);
   const auto& bv = s.transform.baseVertex();
   s.parametricBase.resize(3 * bv.size());
   for (size_t k = 0; k < bv.size(); ++k)

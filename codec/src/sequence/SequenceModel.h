@@ -14,6 +14,7 @@
 #include "awc/EncoderOptions.h"
 #include "awc/ProgressiveHierarchy.h"
 #include "awc/TriangleMesh.h"
+#include "mesh/LevelRings.h"
 #include "transform/WaveletTransform.h"
 
 #include <vector>
@@ -44,7 +45,8 @@ struct SequenceModel {
 BitplaneLayout coefficientLayout(const WaveletTransform& w, size_t motion, ContextModel model);
 
 // mesh: M_par with dequantized positions; hierarchy: stored or just built.
-SequenceModel makeSequenceModel(TriangleMesh mesh, ProgressiveHierarchy hierarchy, const TransformOptions& transform,
-                                ContextModel contexts);
+// rings: the hierarchy's levels on mesh (from deserialize or LevelRings::build).
+SequenceModel makeSequenceModel(TriangleMesh mesh, ProgressiveHierarchy hierarchy, const LevelRings& rings,
+                                const TransformOptions& transform, ContextModel contexts);
 
 } // namespace awc

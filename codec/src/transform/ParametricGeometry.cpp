@@ -2,7 +2,7 @@
 #include "container/FormatConstants.h"
 
 #include "awc/Error.h"
-#include "mesh/LevelMesh.h"
+#include "mesh/LevelRings.h"
 #include "entropy/RangeCoder.h"
 
 #include <algorithm>
@@ -19,47 +19,24 @@ struct PredictionPlan {
   std::vector<int32_t> ringOffsets{0}, rings;
 };
 
-PredictionPlan plan(const TriangleMesh& mesh, const ProgressiveHierarchy& h) {
+// Coarse to fine: the base vertices, then batch B-1 down to batch 0.
+PredictionPlan plan(const ProgressiveHierarchy& h, const LevelRings& rings) {
   PredictionPlan p;
-  const int32_t B = h.numBatches();
-  const size_t nb = static_cast<size_t>(B);
-  std::vector<std::vector<int32_t>> tri(nb), ring(nb), triOff(nb), ringOff(nb);
-  std::vector<int32_t> r;
-  h.replay(mesh, [&](int32_t b, const LevelMesh& level) {
-    if (b == B) return;
-    for (int32_t i = h.batchOffsets()[size_t(b)]; i < h.batchOffsets()[size_t(b) + 1]; ++i) {
-      const int32_t v = h.collapses()[size_t(i)].vertex;
-      bool boundary = false;
-      level.orderedRing(v, r, boundary);
-      triOff[size_t(b)].push_back(int32_t(tri[size_t(b)].size()));
-      ringOff[size_t(b)].push_back(int32_t(ring[size_t(b)].size()));
-      ring[size_t(b)].insert(ring[size_t(b)].end(), r.begin(), r.end());
-      for (size_t k = 0; k + (boundary ? 1 : 0) < r.size(); ++k) {
-        const int32_t a = r[k], c = r[(k + 1) % r.size()];
-        int32_t o[2];
-        if (level.opposite(a, c, o) != 2) continue;
-        const int32_t f = o[0] == v ? o[1] : o[0];
-        tri[size_t(b)].insert(tri[size_t(b)].end(), {a, c, f});
-      }
-    }
-  });
   p.order = h.baseVertices();
-  for (size_t k = 0; k < p.order.size(); ++k) {
-    p.tripleOffsets.push_back(0);
-    p.ringOffsets.push_back(0);
-  }
-  for (int32_t b = B - 1; b >= 0; --b) {
-    const int32_t begin = h.batchOffsets()[size_t(b)];
-    const int32_t count = h.batchOffsets()[size_t(b) + 1] - begin;
-    for (int32_t k = 0; k < count; ++k) {
-      p.order.push_back(h.collapses()[size_t(begin + k)].vertex);
-      const int32_t t0 = triOff[size_t(b)][size_t(k)];
-      const int32_t t1 = k + 1 < count ? triOff[size_t(b)][size_t(k) + 1] : int32_t(tri[size_t(b)].size());
-      p.triples.insert(p.triples.end(), tri[size_t(b)].begin() + t0, tri[size_t(b)].begin() + t1);
+  p.tripleOffsets.assign(p.order.size() + 1, 0);
+  p.ringOffsets.assign(p.order.size() + 1, 0);
+  p.triples.reserve(3 * rings.ring.size());
+  p.rings.reserve(rings.ring.size());
+  for (int32_t b = h.numBatches() - 1; b >= 0; --b) {
+    for (int32_t i = h.batchOffsets()[size_t(b)]; i < h.batchOffsets()[size_t(b) + 1]; ++i) {
+      p.order.push_back(h.collapses()[size_t(i)].vertex);
+      const int32_t r0 = rings.offsets[size_t(i)], n = rings.ringSize(size_t(i));
+      const int32_t* r = rings.ring.data() + r0;
+      for (int32_t k = 0; k < n; ++k)
+        if (rings.across[size_t(r0 + k)] >= 0)
+          p.triples.insert(p.triples.end(), {r[k], r[(k + 1) % n], rings.across[size_t(r0 + k)]});
       p.tripleOffsets.push_back(int32_t(p.triples.size()));
-      const int32_t r0 = ringOff[size_t(b)][size_t(k)];
-      const int32_t r1 = k + 1 < count ? ringOff[size_t(b)][size_t(k) + 1] : int32_t(ring[size_t(b)].size());
-      p.rings.insert(p.rings.end(), ring[size_t(b)].begin() + r0, ring[size_t(b)].begin() + r1);
+      p.rings.insert(p.rings.end(), r, r + n);
       p.ringOffsets.push_back(int32_t(p.rings.size()));
     }
   }
@@ -147,9 +124,9 @@ std::vector<double> ParametricQuantizer::dequantize(const std::vector<int64_t>& 
   return out;
 }
 
-std::vector<uint8_t> encodeParametricGeometry(const std::vector<int64_t>& q, const TriangleMesh& mesh,
-                                              const ProgressiveHierarchy& h, int32_t bits) {
-  const PredictionPlan p = plan(mesh, h);
+std::vector<uint8_t> encodeParametricGeometry(const std::vector<int64_t>& q, const ProgressiveHierarchy& h,
+                                              const LevelRings& rings, int32_t bits) {
+  const PredictionPlan p = plan(h, rings);
   RangeEncoder enc;
   std::vector<AdaptiveModel> models(3, AdaptiveModel(bits + 2, format::kModelIncrement, format::kModelLimit));
   int32_t prevBase = -1;
@@ -174,10 +151,10 @@ std::vector<uint8_t> encodeParametricGeometry(const std::vector<int64_t>& q, con
   return enc.bytes();
 }
 
-std::vector<int64_t> decodeParametricGeometry(const uint8_t* data, size_t size, const TriangleMesh& mesh,
-                                              const ProgressiveHierarchy& h, int32_t bits) {
-  const PredictionPlan p = plan(mesh, h);
-  std::vector<int64_t> q(3 * size_t(mesh.numVertices()), 0);
+std::vector<int64_t> decodeParametricGeometry(const uint8_t* data, size_t size, const ProgressiveHierarchy& h,
+                                              const LevelRings& rings, int32_t bits) {
+  const PredictionPlan p = plan(h, rings);
+  std::vector<int64_t> q(3 * size_t(h.numVertices()), 0);
   RangeDecoder dec(data, size);
   std::vector<AdaptiveModel> models(3, AdaptiveModel(bits + 2, format::kModelIncrement, format::kModelLimit));
   const int64_t top = (int64_t(1) << bits) - 1;

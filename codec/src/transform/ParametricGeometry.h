@@ -9,6 +9,7 @@
 
 #include "awc/ProgressiveHierarchy.h"
 #include "awc/TriangleMesh.h"
+#include "mesh/LevelRings.h"
 
 #include <cstdint>
 #include <vector>
@@ -38,9 +39,11 @@ constexpr int32_t kMaxAutomaticParametricBits = 20;
 int32_t automaticParametricBits(const TriangleMesh& mesh);  // mesh: the first frame's positions
 
 // mesh: connectivity only is used (positions may be placeholders).
-std::vector<uint8_t> encodeParametricGeometry(const std::vector<int64_t>& q, const TriangleMesh& mesh,
-                                              const ProgressiveHierarchy& hierarchy, int32_t bits);
-std::vector<int64_t> decodeParametricGeometry(const uint8_t* data, size_t size, const TriangleMesh& mesh,
-                                              const ProgressiveHierarchy& hierarchy, int32_t bits);
+// rings: the hierarchy's levels (LevelRings.h), which order and predict
+// the coding (coarse to fine, parallelograms across each ring edge).
+std::vector<uint8_t> encodeParametricGeometry(const std::vector<int64_t>& q, const ProgressiveHierarchy& hierarchy,
+                                              const LevelRings& rings, int32_t bits);
+std::vector<int64_t> decodeParametricGeometry(const uint8_t* data, size_t size, const ProgressiveHierarchy& hierarchy,
+                                              const LevelRings& rings, int32_t bits);
 
 } // namespace awc

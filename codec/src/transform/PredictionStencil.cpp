@@ -32,47 +32,21 @@ struct Accumulator {
 
 const double* P(const double* positions, int32_t v) { return positions + 3 * size_t(v); }
 
-// The two triangles of interior edge (a, b): l1 opposite in the triangle that
-// runs a -> b, l2 in the one that runs b -> a.  False if not interior.
-bool hinge(const LevelMesh& level, int32_t a, int32_t b, int32_t& l1, int32_t& l2) {
-  l1 = l2 = -1;
-  int count = 0;
-  for (int32_t t : level.trianglesOf(a)) {
-    const auto& tr = level.triangle(t);
-    for (int s = 0; s < 3; ++s) {
-      if (tr[size_t(s)] != a) continue;
-      if (tr[size_t((s + 1) % 3)] == b) l1 = tr[size_t((s + 2) % 3)], ++count;
-      if (tr[size_t((s + 2) % 3)] == b) l2 = tr[size_t((s + 1) % 3)], ++count;
-    }
-  }
-  return count == 2 && l1 >= 0 && l2 >= 0;
-}
-
-// The boundary neighbour of boundary vertex c other than `not`.
-int32_t otherBoundaryNeighbour(const LevelMesh& level, int32_t c, int32_t notThis) {
-  thread_local std::vector<int32_t> nb;
-  level.sortedNeighbours(c, nb);
-  int32_t found = -1, count = 0;
-  for (int32_t x : nb) {
-    int32_t o[2];
-    if (x != notThis && level.opposite(c, x, o) == 1) found = x, ++count;
-  }
-  return count == 1 ? found : -1;
-}
-
 } // namespace
 
-void buildPredictionStencil(const LevelMesh& level, const double* positions, int32_t v,
-                            const std::vector<int32_t>& ring, bool boundary, const TransformOptions& options,
+void buildPredictionStencil(const RingView& r, const double* positions, const TransformOptions& options,
                             StencilResult& out) {
   out.weights.clear();
   out.fallback = false;
   const bool aniso = options.weights == PredictorWeights::Anisotropic;
+  const int32_t v = r.v;
+  const int32_t* ring = r.ring;
+  const bool boundary = r.boundary;
   Accumulator acc{out.weights, 0.0, v};
 
-  auto addHinge = [&](int32_t a, int32_t b) {
-    int32_t l1, l2;
-    if (!hinge(level, a, b, l1, l2)) return;
+  // A second difference across interior edge (a, b): l1 opposite in the
+  // triangle that runs a -> b, l2 in the one that runs b -> a.
+  auto addHinge = [&](int32_t a, int32_t b, int32_t l1, int32_t l2) {
     const HingeCoefficients c = hingeCoefficients(P(positions, a), P(positions, b), P(positions, l1), P(positions, l2));
     if (!c.valid) return;
     const double w = aniso ? anisotropicWeight(hingeDihedralAngle(P(positions, a), P(positions, b), P(positions, l1),
@@ -84,10 +58,17 @@ void buildPredictionStencil(const LevelMesh& level, const double* positions, int
     const double cv = a == v ? c.j : b == v ? c.k : l1 == v ? c.l1 : c.l2;
     acc.add(w, cv, ids, cs, 4);
   };
-  // E2(v): the spokes and the edges opposite v in its triangles.
-  const size_t n = ring.size();
-  for (size_t k = 0; k < n; ++k) addHinge(v, ring[k]);
-  for (size_t k = 0; k + (boundary ? 1 : 0) < n; ++k) addHinge(ring[k], ring[(k + 1) % n]);
+  // E2(v): the spokes and the edges opposite v in its triangles.  v's
+  // triangles are (v, ring[k], ring[k+1]), so spoke k is a hinge between
+  // ring[k+1] and ring[k-1] where both triangles exist; ring edge k is one
+  // where the level had a second triangle across it, run the other way.
+  const size_t n = size_t(r.n);
+  for (size_t k = 0; k < n; ++k) {
+    const bool after = !boundary || k + 1 < n, before = !boundary || k > 0;
+    if (after && before) addHinge(v, ring[k], ring[(k + 1) % n], ring[(k + n - 1) % n]);
+  }
+  for (size_t k = 0; k + (boundary ? 1 : 0) < n; ++k)
+    if (r.hinge[k]) addHinge(ring[k], ring[(k + 1) % n], v, r.across[k]);
 
   if (boundary && n >= 2) {
     // Second differences along the boundary curve that involve v: centred at
@@ -102,10 +83,10 @@ void buildPredictionStencil(const LevelMesh& level, const double* positions, int
       const double cv = a == v ? cc.a : c == v ? cc.c : cc.b;
       acc.add(w, cv, ids, cs, 3);
     };
-    const int32_t b0 = ring.front(), b1 = ring.back();
+    const int32_t b0 = ring[0], b1 = ring[n - 1];
     addCurve(b0, v, b1);
-    addCurve(otherBoundaryNeighbour(level, b0, v), b0, v);
-    addCurve(v, b1, otherBoundaryNeighbour(level, b1, v));
+    addCurve(r.ends[0], b0, v);
+    addCurve(v, b1, r.ends[1]);
   }
 
   bool ok = acc.Av > 0 && std::isfinite(acc.Av) && !out.weights.empty();
@@ -120,7 +101,7 @@ void buildPredictionStencil(const LevelMesh& level, const double* positions, int
   if (!ok) {
     out.fallback = true;
     out.weights.clear();
-    for (int32_t x : ring) out.weights.emplace_back(x, 1.0 / double(n));
+    for (size_t k = 0; k < n; ++k) out.weights.emplace_back(ring[k], 1.0 / double(n));
   }
   std::sort(out.weights.begin(), out.weights.end());
 }

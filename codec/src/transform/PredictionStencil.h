@@ -3,9 +3,9 @@
 // of squared second differences that involve g(v) on its level.
 #pragma once
 
-#include "mesh/LevelMesh.h"
 #include "transform/WaveletTransform.h"
 
+#include <array>
 #include <cstdint>
 #include <utility>
 #include <vector>
@@ -17,10 +17,22 @@ struct StencilResult {
   bool fallback = false;  // one-ring mean used: no usable second differences
 };
 
-// v: removed vertex at this level; ring: its ordered one-ring (open when
-// boundary).  positions: M_par.  Never produces a non-finite weight.
-void buildPredictionStencil(const LevelMesh& level, const double* positions, int32_t v,
-                            const std::vector<int32_t>& ring, bool boundary, const TransformOptions& options,
+// A removed vertex v on its level (LevelRings.h): its ordered one-ring of
+// n vertices (one fan; open when boundary) and, per ring edge k, whether it
+// is a hinge and the vertex across it; on the boundary the other boundary
+// neighbours of ring[0] and ring[n-1] (-1: none).
+struct RingView {
+  int32_t v = -1;
+  const int32_t* ring = nullptr;
+  const int32_t* across = nullptr;
+  const uint8_t* hinge = nullptr;
+  int32_t n = 0;
+  bool boundary = false;
+  std::array<int32_t, 2> ends{-1, -1};
+};
+
+// positions: M_par.  Never produces a non-finite weight.
+void buildPredictionStencil(const RingView& ring, const double* positions, const TransformOptions& options,
                             StencilResult& out);
 
 } // namespace awc

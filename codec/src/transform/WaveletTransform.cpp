@@ -5,13 +5,12 @@
 #include "parallel/WorkPool.h"
 
 #include "awc/Error.h"
-#include "mesh/LevelMesh.h"
+#include "mesh/LevelRings.h"
 #include "transform/LocalFrame.h"
 #include "transform/PredictionStencil.h"
 #include "mesh/Vec3.h"
 
 #include <algorithm>
-#include <mutex>
 #include <cmath>
 
 namespace awc {
@@ -20,115 +19,152 @@ WaveletTransform WaveletTransform::build(const TriangleMesh& parametric, const P
                                          const TransformOptions& options) {
   if (parametric.numVertices() != hierarchy.numVertices())
     throw Error("transform: hierarchy and parametric mesh differ in vertex count");
+  return build(parametric, hierarchy, LevelRings::build(parametric, hierarchy), options);
+}
+
+WaveletTransform WaveletTransform::build(const TriangleMesh& parametric, const ProgressiveHierarchy& hierarchy,
+                                         const LevelRings& rings, const TransformOptions& options) {
+  if (parametric.numVertices() != hierarchy.numVertices())
+    throw Error("transform: hierarchy and parametric mesh differ in vertex count");
+  if (rings.numCollapses() != hierarchy.collapses().size())
+    throw Error("transform: the level rings are not the hierarchy's");
+  // The finest level's lowest vertex that is not one fan at its level,
+  // before any work (the message names the same vertex on any thread count).
+  for (size_t i = 0; i < rings.numCollapses(); ++i)
+    if (!rings.manifold(i))
+      throw Error("transform: vertex " + std::to_string(hierarchy.collapses()[i].vertex) +
+                  " is not manifold at its level");
   WaveletTransform w;
   const int32_t V = parametric.numVertices();
   const double* pos = parametric.positions().data();
   w.numVertices_ = V;
   w.baseVertex_ = hierarchy.baseVertices();
-
-  // Per batch, in removal order; reversed to coarse-to-fine at the end.
-  struct Entry {
-    int32_t vertex;
-    double scale;
-    std::vector<std::pair<int32_t, double>> stencil;
-    std::vector<int32_t> ring;
-    bool boundary;
-    bool fallback;
+  auto triArea = [&](const int32_t* tr) {
+    return 0.5 * norm(cross(load3(pos, tr[1]) - load3(pos, tr[0]), load3(pos, tr[2]) - load3(pos, tr[0])));
   };
-  const int32_t B = hierarchy.numBatches();
-  std::vector<std::vector<Entry>> batches(static_cast<size_t>(B));
+
+  // One-ring areas of the finest level, each summed over the vertex's
+  // triangles in ascending order: the normalization's unit.
   std::vector<double> ringArea(static_cast<size_t>(V), 0.0);
-  double finestMeanArea = 0;
-
-  hierarchy.replay(parametric, [&](int32_t b, const LevelMesh& level) {
-    auto triArea = [&](int32_t t) {
-      const auto& tr = level.triangle(t);
-      return 0.5 * norm(cross(load3(pos, tr[1]) - load3(pos, tr[0]), load3(pos, tr[2]) - load3(pos, tr[0])));
-    };
-    if (b == 0) {
-      // One-ring areas of the finest level: the normalization's unit.
-      double sum = 0;
-      int64_t count = 0;
-      for (int32_t v = 0; v < V; ++v) {
-        if (level.trianglesOf(v).empty()) continue;
-        double a = 0;
-        for (int32_t t : level.trianglesOf(v)) a += triArea(t);
-        ringArea[size_t(v)] = a;
-        sum += a;
-        ++count;
-      }
-      finestMeanArea = count ? sum / double(count) : 1.0;
-      if (!(finestMeanArea > 0)) finestMeanArea = 1.0;
+  double finestMeanArea = 1.0;
+  {
+    const std::vector<int32_t>& T = parametric.triangles();
+    std::vector<uint8_t> used(static_cast<size_t>(V), 0);
+    for (size_t t = 0; t + 2 < T.size(); t += 3) {
+      const double a = triArea(&T[t]);
+      for (int k = 0; k < 3; ++k) ringArea[size_t(T[t + size_t(k)])] += a, used[size_t(T[t + size_t(k)])] = 1;
     }
-    // sqrt(area at the level / unit); never below 1 (a vertex moves at least itself).
-    auto scaleOf = [&](int32_t v, double a) {
-      using N = TransformOptions::Normalization;
-      if (options.normalization == N::None || !(a > 0)) return 1.0;
-      const double unit = options.normalization == N::GlobalArea ? finestMeanArea : ringArea[size_t(v)];
-      const double s = unit > 0 ? std::sqrt(a / unit) : 1.0;
-      return options.normalization == N::GlobalArea ? s : std::max(1.0, s);
-    };
-    if (b == hierarchy.numBatches()) {
-      w.baseScale_.assign(w.baseVertex_.size(), 1.0);
-      for (size_t k = 0; k < w.baseVertex_.size(); ++k) {
-        double a = 0;
-        for (int32_t t : level.trianglesOf(w.baseVertex_[k])) a += triArea(t);
-        w.baseScale_[k] = scaleOf(w.baseVertex_[k], a);
-      }
-      return;
-    }
-    const int32_t begin = hierarchy.batchOffsets()[size_t(b)], end = hierarchy.batchOffsets()[size_t(b) + 1];
-    auto& out = batches[size_t(b)];
-    out.resize(size_t(end - begin));
-    // The lowest such vertex, so that the message is the same on any thread count.
-    int32_t notManifold = -1;
-    std::mutex notManifoldMu;
-    WorkPool::shared().parallelFor(end - begin, 64, [&](int64_t s0, int64_t s1) {
-      for (int32_t i = begin + int32_t(s0); i < begin + int32_t(s1); ++i) {
-        const Collapse c = hierarchy.collapses()[size_t(i)];
-        Entry& e = out[size_t(i - begin)];
-        e.vertex = c.vertex;
-        if (!level.orderedRing(c.vertex, e.ring, e.boundary)) {
-          std::lock_guard<std::mutex> g(notManifoldMu);
-          if (notManifold < 0 || c.vertex < notManifold) notManifold = c.vertex;
-          continue;
-        }
-        if (!e.boundary)
-          std::rotate(e.ring.begin(), std::find(e.ring.begin(), e.ring.end(), c.target), e.ring.end());
-        StencilResult s;
-        buildPredictionStencil(level, pos, c.vertex, e.ring, e.boundary, options, s);
-        e.stencil = std::move(s.weights);
-        e.fallback = s.fallback;
-        double a = 0;
-        for (int32_t t : level.trianglesOf(c.vertex)) a += triArea(t);
-        e.scale = scaleOf(c.vertex, a);
-      }
-    });
-    if (notManifold >= 0)
-      throw Error("transform: vertex " + std::to_string(notManifold) + " is not manifold at its level");
-  });
+    double sum = 0;
+    int64_t count = 0;
+    for (int32_t v = 0; v < V; ++v)
+      if (used[size_t(v)]) sum += ringArea[size_t(v)], ++count;
+    const double mean = count ? sum / double(count) : 1.0;
+    if (mean > 0) finestMeanArea = mean;
+  }
+  // sqrt(area at the level / unit); never below 1 (a vertex moves at least itself).
+  auto scaleOf = [&](int32_t v, double a) {
+    using N = TransformOptions::Normalization;
+    if (options.normalization == N::None || !(a > 0)) return 1.0;
+    const double unit = options.normalization == N::GlobalArea ? finestMeanArea : ringArea[size_t(v)];
+    const double s = unit > 0 ? std::sqrt(a / unit) : 1.0;
+    return options.normalization == N::GlobalArea ? s : std::max(1.0, s);
+  };
+  w.baseScale_.assign(w.baseVertex_.size(), 1.0);
+  for (size_t k = 0; k < w.baseVertex_.size(); ++k) {
+    double a = 0;
+    for (int32_t t = rings.baseTriangleOffsets[k]; t < rings.baseTriangleOffsets[k + 1]; ++t)
+      a += triArea(rings.baseTriangles[size_t(t)].data());
+    w.baseScale_[k] = scaleOf(w.baseVertex_[k], a);
+  }
 
+  // Coefficients coarse to fine: batch B-1 first.  source[d]: coefficient
+  // d's collapse.  The rings go to their places directly (their sizes are
+  // known); stencils, of unknown size, per chunk, then joined in order.
+  const int32_t B = hierarchy.numBatches();
+  const int32_t D = int32_t(hierarchy.collapses().size());
+  std::vector<int32_t> source;
+  source.reserve(size_t(D));
   w.levelOffsets_.assign(1, 0);
-  std::vector<double> alpha, beta;
+  w.ringOffsets_.assign(1, 0);
   for (int32_t b = B - 1; b >= 0; --b) {
-    for (const Entry& e : batches[size_t(b)]) {
-      w.detailVertex_.push_back(e.vertex);
-      w.stats_.fallbackStencils += e.fallback;
-      w.scale_.push_back(e.scale);
-      w.invScale_.push_back(1.0 / e.scale);
-      for (const auto& [x, wt] : e.stencil) {
-        w.stencilVertex_.push_back(x);
-        w.stencilWeight_.push_back(wt);
-      }
-      w.stencilOffsets_.push_back(int32_t(w.stencilVertex_.size()));
-      ringMasks(e.ring.size(), e.boundary, alpha, beta);
-      w.ringVertex_.insert(w.ringVertex_.end(), e.ring.begin(), e.ring.end());
-      w.ringAlpha_.insert(w.ringAlpha_.end(), alpha.begin(), alpha.end());
-      w.ringBeta_.insert(w.ringBeta_.end(), beta.begin(), beta.end());
-      w.ringOffsets_.push_back(int32_t(w.ringVertex_.size()));
-      w.stats_.boundaryDetails += e.boundary;
+    for (int32_t i = hierarchy.batchOffsets()[size_t(b)]; i < hierarchy.batchOffsets()[size_t(b) + 1]; ++i) {
+      source.push_back(i);
+      w.ringOffsets_.push_back(w.ringOffsets_.back() + rings.ringSize(size_t(i)));
     }
-    w.levelOffsets_.push_back(int32_t(w.detailVertex_.size()));
+    w.levelOffsets_.push_back(int32_t(source.size()));
+  }
+  const size_t R = size_t(w.ringOffsets_.back());
+  w.detailVertex_.resize(size_t(D));
+  w.scale_.resize(size_t(D));
+  w.invScale_.resize(size_t(D));
+  w.ringVertex_.resize(R);
+  w.ringAlpha_.resize(R);
+  w.ringBeta_.resize(R);
+  constexpr int64_t kGrain = 2048;
+  struct Chunk {
+    std::vector<int32_t> counts, vertex;
+    std::vector<double> weight;
+    int64_t fallback = 0, boundary = 0;
+  };
+  std::vector<Chunk> chunks(size_t((D + kGrain - 1) / kGrain));
+  WorkPool::shared().parallelFor(D, kGrain, [&](int64_t d0, int64_t d1) {
+    Chunk& out = chunks[size_t(d0 / kGrain)];
+    std::vector<int32_t> ring, across;
+    std::vector<uint8_t> hinge;
+    std::vector<double> alpha, beta;
+    StencilResult s;
+    for (int64_t d = d0; d < d1; ++d) {
+      const size_t i = size_t(source[size_t(d)]);
+      const Collapse c = hierarchy.collapses()[i];
+      const int32_t r0 = rings.offsets[i], n = rings.ringSize(i);
+      const bool boundary = rings.boundary(i);
+      ring.assign(rings.ring.begin() + r0, rings.ring.begin() + r0 + n);
+      across.assign(rings.across.begin() + r0, rings.across.begin() + r0 + n);
+      hinge.assign(rings.hinge.begin() + r0, rings.hinge.begin() + r0 + n);
+      if (!boundary) {
+        // A closed ring starts at the vertex v collapsed onto.
+        const auto at = std::find(ring.begin(), ring.end(), c.target) - ring.begin();
+        std::rotate(ring.begin(), ring.begin() + at, ring.end());
+        std::rotate(across.begin(), across.begin() + at, across.end());
+        std::rotate(hinge.begin(), hinge.begin() + at, hinge.end());
+      }
+      RingView view;
+      view.v = c.vertex;
+      view.ring = ring.data();
+      view.across = across.data();
+      view.hinge = hinge.data();
+      view.n = n;
+      view.boundary = boundary;
+      view.ends = rings.boundaryEnds[i];
+      buildPredictionStencil(view, pos, options, s);
+      out.counts.push_back(int32_t(s.weights.size()));
+      for (const auto& [x, wt] : s.weights) out.vertex.push_back(x), out.weight.push_back(wt);
+      out.fallback += s.fallback;
+      out.boundary += boundary;
+      double a = 0;
+      for (int32_t t = r0; t < r0 + n && rings.triangleCode[size_t(t)] >= 0; ++t)
+        a += triArea(rings.triangle(i, c.vertex, rings.triangleCode[size_t(t)]).data());
+      w.detailVertex_[size_t(d)] = c.vertex;
+      w.scale_[size_t(d)] = scaleOf(c.vertex, a);
+      w.invScale_[size_t(d)] = 1.0 / w.scale_[size_t(d)];
+      ringMasks(size_t(n), boundary, alpha, beta);
+      const size_t at = size_t(w.ringOffsets_[size_t(d)]);
+      std::copy(ring.begin(), ring.end(), w.ringVertex_.begin() + std::ptrdiff_t(at));
+      std::copy(alpha.begin(), alpha.end(), w.ringAlpha_.begin() + std::ptrdiff_t(at));
+      std::copy(beta.begin(), beta.end(), w.ringBeta_.begin() + std::ptrdiff_t(at));
+    }
+  });
+  size_t total = 0;
+  for (const Chunk& c : chunks) total += c.vertex.size();
+  w.stencilVertex_.reserve(total);
+  w.stencilWeight_.reserve(total);
+  w.stencilOffsets_.reserve(size_t(D) + 1);
+  for (const Chunk& c : chunks) {
+    for (int32_t k : c.counts) w.stencilOffsets_.push_back(w.stencilOffsets_.back() + k);
+    w.stencilVertex_.insert(w.stencilVertex_.end(), c.vertex.begin(), c.vertex.end());
+    w.stencilWeight_.insert(w.stencilWeight_.end(), c.weight.begin(), c.weight.end());
+    w.stats_.fallbackStencils += c.fallback;
+    w.stats_.boundaryDetails += c.boundary;
   }
   // Degeneracy thresholds, and frames that already degenerate on M_par
   // (reported, not an error).

@@ -19,6 +19,8 @@
 
 namespace awc {
 
+struct LevelRings;
+
 struct TransformStatistics {
   int64_t fallbackStencils = 0;  // vertices predicted by the one-ring mean
   int64_t fallbackFrames = 0;    // vertices whose Loop frame was degenerate in M_par
@@ -32,6 +34,9 @@ public:
   // parametric: M_par (its positions define the filters).
   static WaveletTransform build(const TriangleMesh& parametric, const ProgressiveHierarchy& hierarchy,
                                 const TransformOptions& options = {});
+  // The same from the hierarchy's recorded levels (no replay).
+  static WaveletTransform build(const TriangleMesh& parametric, const ProgressiveHierarchy& hierarchy,
+                                const LevelRings& rings, const TransformOptions& options = {});
 
   int32_t numVertices() const { return numVertices_; }
   int32_t numBase() const { return int32_t(baseVertex_.size()); }

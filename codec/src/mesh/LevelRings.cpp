@@ -1,0 +1,110 @@
+#include "mesh/LevelRings.h"
+
+#include "awc/ProgressiveHierarchy.h"
+#include "mesh/LevelMesh.h"
+
+namespace awc {
+
+namespace {
+
+// LevelMesh::opposite's count and its choice of the vertex other than v
+// (the parametric coder's), and whether the two triangles are a hinge (one
+// runs a -> b, the other b -> a: the stencil's test).
+void acrossEdge(const LevelMesh& level, int32_t v, int32_t a, int32_t b, int32_t& across, uint8_t& hinge) {
+  int32_t o[2];
+  across = -1;
+  hinge = 0;
+  if (level.opposite(a, b, o) != 2) return;
+  across = o[0] == v ? o[1] : o[0];
+  int32_t forward = 0, backward = 0;
+  for (int32_t t : level.trianglesOf(a)) {
+    const auto& tr = level.triangle(t);
+    for (int s = 0; s < 3; ++s) {
+      if (tr[size_t(s)] != a) continue;
+      forward += tr[size_t((s + 1) % 3)] == b;
+      backward += tr[size_t((s + 2) % 3)] == b;
+    }
+  }
+  hinge = forward == 1 && backward == 1;
+}
+
+// The boundary neighbour of boundary vertex c other than notThis, or -1
+// where there is not exactly one.
+int32_t otherBoundaryNeighbour(const LevelMesh& level, int32_t c, int32_t notThis) {
+  thread_local std::vector<int32_t> nb;
+  level.sortedNeighbours(c, nb);
+  int32_t found = -1, count = 0;
+  for (int32_t x : nb) {
+    int32_t o[2];
+    if (x != notThis && level.opposite(c, x, o) == 1) found = x, ++count;
+  }
+  return count == 1 ? found : -1;
+}
+
+} // namespace
+
+std::array<int32_t, 3> LevelRings::triangle(size_t i, int32_t v, int32_t code) const {
+  const int32_t r0 = offsets[i], n = ringSize(i);
+  const int32_t k = code >> 2, s = code & 3;
+  std::array<int32_t, 3> t;
+  t[size_t(s)] = v;
+  t[size_t((s + 1) % 3)] = ring[size_t(r0 + k)];
+  t[size_t((s + 2) % 3)] = ring[size_t(r0 + (k + 1) % n)];
+  return t;
+}
+
+void LevelRings::recordCollapse(const LevelMesh& level, int32_t v) {
+  thread_local std::vector<int32_t> r;
+  bool open = false;
+  const bool fan = level.orderedRing(v, r, open);
+  const size_t r0 = ring.size(), n = r.size();
+  ring.insert(ring.end(), r.begin(), r.end());
+  across.resize(r0 + n, -1);
+  hinge.resize(r0 + n, 0);
+  triangleCode.resize(r0 + n, -1);
+  for (size_t k = 0; k + (open ? 1 : 0) < n; ++k)
+    acrossEdge(level, v, r[k], r[(k + 1) % n], across[r0 + k], hinge[r0 + k]);
+  if (fan) {
+    // v's triangles are exactly (v, r[k], r[k+1]): find each one's k.
+    size_t t = 0;
+    for (int32_t id : level.trianglesOf(v)) {
+      const auto& tr = level.triangle(id);
+      const int s = tr[0] == v ? 0 : (tr[1] == v ? 1 : 2);
+      const int32_t a = tr[size_t((s + 1) % 3)];
+      size_t k = 0;
+      while (k < n && r[k] != a) ++k;
+      if (t < n) triangleCode[r0 + t] = int32_t(k << 2) | s;
+      ++t;
+    }
+  }
+  offsets.push_back(int32_t(ring.size()));
+  flags.push_back(uint8_t((fan ? kManifold : 0) | (open ? kBoundary : 0)));
+  std::array<int32_t, 2> ends{-1, -1};
+  if (open && n >= 2) {
+    ends[0] = otherBoundaryNeighbour(level, r.front(), v);
+    ends[1] = otherBoundaryNeighbour(level, r.back(), v);
+  }
+  boundaryEnds.push_back(ends);
+}
+
+void LevelRings::recordBase(const LevelMesh& level, const std::vector<int32_t>& baseVertices) {
+  for (int32_t v : baseVertices) {
+    for (int32_t t : level.trianglesOf(v)) baseTriangles.push_back(level.triangle(t));
+    baseTriangleOffsets.push_back(int32_t(baseTriangles.size()));
+  }
+}
+
+LevelRings LevelRings::build(const TriangleMesh& mesh, const ProgressiveHierarchy& hierarchy) {
+  LevelRings rings;
+  hierarchy.replay(mesh, [&](int32_t b, const LevelMesh& level) {
+    if (b == hierarchy.numBatches()) {
+      rings.recordBase(level, hierarchy.baseVertices());
+      return;
+    }
+    for (int32_t i = hierarchy.batchOffsets()[size_t(b)]; i < hierarchy.batchOffsets()[size_t(b) + 1]; ++i)
+      rings.recordCollapse(level, hierarchy.collapses()[size_t(i)].vertex);
+  });
+  return rings;
+}
+
+} // namespace awc
