@@ -2,6 +2,7 @@
 
 #include "awc/Error.h"
 #include "mesh/LevelMesh.h"
+#include "mesh/LevelRings.h"
 #include "awc/ProgressiveHierarchy.h"
 
 #include <gtest/gtest.h>
@@ -116,6 +117,70 @@ TEST(ProgressiveHierarchy, RecordRoundTripGivesTheIdenticalHierarchy) {
     EXPECT_EQ(r.serialize(), bytes);
     // A few bits per removed vertex.
     EXPECT_LT(8.0 * double(bytes.size()) / double(h.collapses().size()), 12.0);
+  }
+}
+
+// The rings the decoder records while validating a record are the
+// encoder's (one replay of the built hierarchy), and each says what the
+// level itself says: ring, the vertex across each ring edge, v's triangles.
+TEST(ProgressiveHierarchy, RecordedRingsAreTheLevelsRings) {
+  for (const Case& c : cases()) {
+    SCOPED_TRACE(c.name);
+    TriangleMesh m = c.mesh.triangulate();
+    ProgressiveHierarchy h = ProgressiveHierarchy::build(m);
+    const auto bytes = h.serialize();
+    awc::LevelRings fromRecord;
+    ProgressiveHierarchy r = ProgressiveHierarchy::deserialize(bytes.data(), bytes.size(), m, &fromRecord);
+    const awc::LevelRings fromReplay = awc::LevelRings::build(m, h);
+    EXPECT_EQ(fromRecord.offsets, fromReplay.offsets);
+    EXPECT_EQ(fromRecord.ring, fromReplay.ring);
+    EXPECT_EQ(fromRecord.across, fromReplay.across);
+    EXPECT_EQ(fromRecord.hinge, fromReplay.hinge);
+    EXPECT_EQ(fromRecord.triangleCode, fromReplay.triangleCode);
+    EXPECT_EQ(fromRecord.flags, fromReplay.flags);
+    EXPECT_EQ(fromRecord.boundaryEnds, fromReplay.boundaryEnds);
+    EXPECT_EQ(fromRecord.baseTriangles, fromReplay.baseTriangles);
+    ASSERT_EQ(fromRecord.numCollapses(), h.collapses().size());
+    int64_t hinges = 0, boundaries = 0;
+    h.replay(m, [&](int32_t b, const LevelMesh& level) {
+      if (b == h.numBatches()) return;
+      std::vector<int32_t> ring;
+      for (int32_t i = h.batchOffsets()[size_t(b)]; i < h.batchOffsets()[size_t(b) + 1]; ++i) {
+        const int32_t v = h.collapses()[size_t(i)].vertex;
+        bool open = false;
+        ASSERT_TRUE(level.orderedRing(v, ring, open));
+        const size_t k0 = size_t(fromRecord.offsets[size_t(i)]), n = ring.size();
+        ASSERT_EQ(size_t(fromRecord.ringSize(size_t(i))), n);
+        EXPECT_EQ(fromRecord.boundary(size_t(i)), open);
+        EXPECT_TRUE(fromRecord.manifold(size_t(i)));
+        boundaries += open;
+        for (size_t k = 0; k < n; ++k) {
+          EXPECT_EQ(fromRecord.ring[k0 + k], ring[k]);
+          int32_t o[2];
+          const bool edge = !open || k + 1 < n;
+          const int32_t count = edge ? level.opposite(ring[k], ring[(k + 1) % n], o) : 0;
+          EXPECT_EQ(fromRecord.across[k0 + k], count == 2 ? (o[0] == v ? o[1] : o[0]) : -1);
+          // A hinge: one triangle runs the edge each way.
+          int32_t forward = 0, backward = 0;
+          for (int32_t t : edge ? level.trianglesOf(ring[k]) : LevelMesh::Triangles{nullptr, nullptr})
+            for (int s = 0; s < 3; ++s) {
+              const auto& tr = level.triangle(t);
+              if (tr[size_t(s)] != ring[k]) continue;
+              forward += tr[size_t((s + 1) % 3)] == ring[(k + 1) % n];
+              backward += tr[size_t((s + 2) % 3)] == ring[(k + 1) % n];
+            }
+          EXPECT_EQ(fromRecord.hinge[k0 + k], forward == 1 && backward == 1);
+          hinges += fromRecord.hinge[k0 + k];
+        }
+        // v's triangles, in the level's order and stored vertex order.
+        const auto ts = level.trianglesOf(v);
+        for (size_t t = 0; t < ts.size(); ++t)
+          EXPECT_EQ(fromRecord.triangle(size_t(i), v, fromRecord.triangleCode[k0 + t]), level.triangle(ts[t]));
+      }
+    });
+    EXPECT_GT(hinges, 0);
+    if (std::string(c.name) != "sphere") EXPECT_GT(boundaries, 0);
+    EXPECT_TRUE(r == h);
   }
 }
 

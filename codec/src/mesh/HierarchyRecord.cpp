@@ -67,6 +67,7 @@ ProgressiveHierarchy ProgressiveHierarchy::deserialize(const uint8_t* data, size
   }
 
   LevelMesh level(mesh);
+  if (rings) rings->reserve(members.size());
   std::vector<int32_t> nb, marked(V, -1);
   res.targetIndex.reserve(V);
   for (uint32_t b = 0; b < numBatches; ++b) {

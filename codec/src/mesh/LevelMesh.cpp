@@ -9,17 +9,57 @@ LevelMesh::LevelMesh(const TriangleMesh& mesh) {
   const auto& tri = mesh.triangles();
   triangles_.resize(size_t(T));
   triangleAlive_.assign(size_t(T), 1);
-  vertexTriangles_.resize(size_t(V));
+  count_.assign(size_t(V), 0);
+  for (int32_t t = 0; t < 3 * T; ++t) ++count_[size_t(tri[size_t(t)])];
+  // Room for a few more than now: a collapse onto u adds v's triangles.
+  start_.resize(size_t(V));
+  capacity_.resize(size_t(V));
+  int64_t at = 0;
+  for (int32_t v = 0; v < V; ++v) {
+    start_[size_t(v)] = at;
+    capacity_[size_t(v)] = count_[size_t(v)] + 4;
+    at += capacity_[size_t(v)];
+  }
+  // Lists that outgrow their room move to the end: reserved address space,
+  // so that the pool is not copied as it grows.
+  pool_.reserve(2 * size_t(at));
+  pool_.resize(size_t(at));
+  std::fill(count_.begin(), count_.end(), 0);
   for (int32_t t = 0; t < T; ++t) {
     triangles_[size_t(t)] = {tri[3 * t], tri[3 * t + 1], tri[3 * t + 2]};
-    for (int s = 0; s < 3; ++s) vertexTriangles_[size_t(tri[3 * t + s])].push_back(t);
+    for (int s = 0; s < 3; ++s) {
+      const int32_t v = tri[3 * t + s];
+      pool_[size_t(start_[size_t(v)] + count_[size_t(v)]++)] = t;
+    }
   }
   alive_.assign(size_t(V), 1);
   aliveCount_ = V;
 }
 
+void LevelMesh::append(int32_t v, int32_t t) {
+  const size_t k = size_t(v);
+  if (count_[k] == capacity_[k]) {
+    const int64_t from = start_[k];
+    start_[k] = int64_t(pool_.size());
+    capacity_[k] = 2 * capacity_[k] + 4;
+    pool_.resize(pool_.size() + size_t(capacity_[k]));
+    std::copy(pool_.begin() + from, pool_.begin() + from + count_[k], pool_.begin() + start_[k]);
+  }
+  pool_[size_t(start_[k] + count_[k]++)] = t;
+}
+
+void LevelMesh::remove(int32_t v, int32_t t) {
+  // Keeps the order: the rings and stencils read the lists in this order.
+  int32_t* p = pool_.data() + start_[size_t(v)];
+  const int32_t n = count_[size_t(v)];
+  int32_t k = 0;
+  while (k < n && p[k] != t) ++k;
+  for (; k + 1 < n; ++k) p[k] = p[k + 1];
+  if (k < n) --count_[size_t(v)];
+}
+
 bool LevelMesh::orderedRing(int32_t v, std::vector<int32_t>& ring, bool& boundary) const {
-  const auto& ts = vertexTriangles_[size_t(v)];
+  const auto& ts = trianglesOf(v);
   const size_t n = ts.size();
   ring.clear();
   if (n == 0) return false;
@@ -68,7 +108,7 @@ bool LevelMesh::orderedRing(int32_t v, std::vector<int32_t>& ring, bool& boundar
 
 void LevelMesh::sortedNeighbours(int32_t v, std::vector<int32_t>& out) const {
   out.clear();
-  for (int32_t t : vertexTriangles_[size_t(v)])
+  for (int32_t t : trianglesOf(v))
     for (int32_t x : triangles_[size_t(t)])
       if (x != v) out.push_back(x);
   std::sort(out.begin(), out.end());
@@ -77,7 +117,7 @@ void LevelMesh::sortedNeighbours(int32_t v, std::vector<int32_t>& out) const {
 
 int32_t LevelMesh::opposite(int32_t a, int32_t b, int32_t out[2]) const {
   int32_t count = 0;
-  for (int32_t t : vertexTriangles_[size_t(a)]) {
+  for (int32_t t : trianglesOf(a)) {
     const auto& tr = triangles_[size_t(t)];
     if (tr[0] != b && tr[1] != b && tr[2] != b) continue;
     const int32_t o = tr[0] != a && tr[0] != b ? tr[0] : (tr[1] != a && tr[1] != b ? tr[1] : tr[2]);
@@ -88,35 +128,41 @@ int32_t LevelMesh::opposite(int32_t a, int32_t b, int32_t out[2]) const {
 }
 
 bool LevelMesh::isBoundaryVertex(int32_t v) const {
-  // v is on the boundary iff some edge at v has a single triangle.
-  for (int32_t t : vertexTriangles_[size_t(v)])
-    for (int32_t x : triangles_[size_t(t)]) {
-      if (x == v) continue;
-      int32_t o[2];
-      if (opposite(v, x, o) == 1) return true;
-    }
+  // v is on the boundary iff some edge at v has a single triangle: some
+  // neighbour appears in only one of v's triangles (none repeats a vertex).
+  thread_local std::vector<int32_t> others;
+  others.clear();
+  for (int32_t t : trianglesOf(v))
+    for (int32_t x : triangles_[size_t(t)])
+      if (x != v) others.push_back(x);
+  std::sort(others.begin(), others.end());
+  for (size_t i = 0; i < others.size();) {
+    size_t j = i + 1;
+    while (j < others.size() && others[j] == others[i]) ++j;
+    if (j - i == 1) return true;
+    i = j;
+  }
   return false;
 }
 
 void LevelMesh::collapse(int32_t v, int32_t u) {
-  auto& vt = vertexTriangles_[size_t(v)];
+  // v's list is read from a copy: appending to u's may move the pool.
+  thread_local std::vector<int32_t> vt;
+  const Triangles own = trianglesOf(v);
+  vt.assign(own.begin(), own.end());
   for (int32_t t : vt) {
     auto& tr = triangles_[size_t(t)];
     if (tr[0] == u || tr[1] == u || tr[2] == u) {
       triangleAlive_[size_t(t)] = 0;
-      for (int32_t x : tr) {
-        if (x == v) continue;
-        auto& xt = vertexTriangles_[size_t(x)];
-        xt.erase(std::find(xt.begin(), xt.end(), t));
-      }
+      for (int32_t x : tr)
+        if (x != v) remove(x, t);
     } else {
       for (auto& x : tr)
         if (x == v) x = u;
-      vertexTriangles_[size_t(u)].push_back(t);
+      append(u, t);
     }
   }
-  vt.clear();
-  vt.shrink_to_fit();
+  count_[size_t(v)] = 0;
   alive_[size_t(v)] = 0;
   --aliveCount_;
 }
@@ -124,13 +170,13 @@ void LevelMesh::collapse(int32_t v, int32_t u) {
 bool LevelMesh::isManifold() const {
   std::vector<int32_t> ring;
   for (int32_t v = 0; v < numVertices(); ++v) {
-    if (!alive(v) || vertexTriangles_[size_t(v)].empty()) continue;
+    if (!alive(v) || trianglesOf(v).empty()) continue;
     bool boundary = false;
     if (!orderedRing(v, ring, boundary)) return false;
     // Edge (v, x) used by at most two triangles, in opposite directions.
     for (int32_t x : ring) {
       int32_t forward = 0, backward = 0;
-      for (int32_t t : vertexTriangles_[size_t(v)]) {
+      for (int32_t t : trianglesOf(v)) {
         const auto& tr = triangles_[size_t(t)];
         for (int s = 0; s < 3; ++s) {
           forward += tr[size_t(s)] == v && tr[size_t((s + 1) % 3)] == x;
@@ -160,7 +206,7 @@ bool LevelMesh::canCollapse(int32_t v, int32_t u, const char** reason) const {
   const bool vBoundary = isBoundaryVertex(v);
   if (vBoundary && nOpp != 1) return fail("boundary vertex must collapse along the boundary");
   if (!vBoundary && nOpp != 2) return fail("interior vertex on a boundary edge");
-  if (vBoundary && vertexTriangles_[size_t(v)].size() < 2) return fail("boundary ear is kept");
+  if (vBoundary && trianglesOf(v).size() < 2) return fail("boundary ear is kept");
   // Link condition: the common neighbours of v and u are exactly the vertices
   // opposite to the edge (plus the virtual boundary vertex, which both have
   // only when the edge itself is a boundary edge: handled by the rules above).

@@ -16,13 +16,28 @@ namespace awc {
 
 class LevelMesh {
 public:
+  // A vertex's triangles: a view into the mesh's pool, valid until the
+  // next collapse.
+  struct Triangles {
+    const int32_t* first;
+    const int32_t* last;
+    const int32_t* begin() const { return first; }
+    const int32_t* end() const { return last; }
+    size_t size() const { return size_t(last - first); }
+    bool empty() const { return first == last; }
+    int32_t operator[](size_t k) const { return first[k]; }
+  };
+
   explicit LevelMesh(const TriangleMesh& mesh);
 
-  int32_t numVertices() const { return int32_t(vertexTriangles_.size()); }
+  int32_t numVertices() const { return int32_t(start_.size()); }
   bool alive(int32_t v) const { return alive_[size_t(v)] != 0; }
   int32_t aliveVertexCount() const { return aliveCount_; }
   const std::array<int32_t, 3>& triangle(int32_t t) const { return triangles_[size_t(t)]; }
-  const std::vector<int32_t>& trianglesOf(int32_t v) const { return vertexTriangles_[size_t(v)]; }
+  Triangles trianglesOf(int32_t v) const {
+    const int32_t* p = pool_.data() + start_[size_t(v)];
+    return {p, p + count_[size_t(v)]};
+  }
 
   // The one-ring of v in counter-clockwise order (the triangles' orientation).
   // Closed ring: every neighbour once, ring[k], ring[k+1] and v form a triangle.
@@ -53,7 +68,15 @@ public:
 private:
   std::vector<std::array<int32_t, 3>> triangles_;
   std::vector<uint8_t> triangleAlive_;
-  std::vector<std::vector<int32_t>> vertexTriangles_;
+  // Each vertex's triangles (in the order they joined it) in one pool:
+  // count_[v] of capacity_[v] slots from start_[v].  A list that outgrows
+  // its slots moves to the pool's end with twice the room, so a million
+  // vertices cost no million allocations.
+  std::vector<int32_t> pool_;
+  std::vector<int64_t> start_;
+  std::vector<int32_t> count_, capacity_;
+  void append(int32_t v, int32_t t);
+  void remove(int32_t v, int32_t t);
   std::vector<uint8_t> alive_;
   int32_t aliveCount_ = 0;
 };

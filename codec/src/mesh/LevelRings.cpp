@@ -11,20 +11,19 @@ namespace {
 // (the parametric coder's), and whether the two triangles are a hinge (one
 // runs a -> b, the other b -> a: the stencil's test).
 void acrossEdge(const LevelMesh& level, int32_t v, int32_t a, int32_t b, int32_t& across, uint8_t& hinge) {
-  int32_t o[2];
-  across = -1;
-  hinge = 0;
-  if (level.opposite(a, b, o) != 2) return;
-  across = o[0] == v ? o[1] : o[0];
-  int32_t forward = 0, backward = 0;
+  int32_t o[2] = {-1, -1}, count = 0, forward = 0, backward = 0;
   for (int32_t t : level.trianglesOf(a)) {
     const auto& tr = level.triangle(t);
-    for (int s = 0; s < 3; ++s) {
-      if (tr[size_t(s)] != a) continue;
-      forward += tr[size_t((s + 1) % 3)] == b;
-      backward += tr[size_t((s + 2) % 3)] == b;
-    }
+    const int s = tr[0] == a ? 0 : (tr[1] == a ? 1 : 2);
+    const bool runs = tr[size_t((s + 1) % 3)] == b, back = tr[size_t((s + 2) % 3)] == b;
+    if (!runs && !back) continue;
+    if (count < 2) o[count] = tr[size_t((s + (runs ? 2 : 1)) % 3)];
+    ++count, forward += runs, backward += back;
   }
+  across = -1;
+  hinge = 0;
+  if (count != 2) return;
+  across = o[0] == v ? o[1] : o[0];
   hinge = forward == 1 && backward == 1;
 }
 
@@ -51,6 +50,17 @@ std::array<int32_t, 3> LevelRings::triangle(size_t i, int32_t v, int32_t code) c
   t[size_t((s + 1) % 3)] = ring[size_t(r0 + k)];
   t[size_t((s + 2) % 3)] = ring[size_t(r0 + (k + 1) % n)];
   return t;
+}
+
+void LevelRings::reserve(size_t collapses) {
+  const size_t entries = 7 * collapses;
+  offsets.reserve(collapses + 1);
+  flags.reserve(collapses);
+  boundaryEnds.reserve(collapses);
+  ring.reserve(entries);
+  across.reserve(entries);
+  hinge.reserve(entries);
+  triangleCode.reserve(entries);
 }
 
 void LevelRings::recordCollapse(const LevelMesh& level, int32_t v) {
@@ -96,6 +106,7 @@ void LevelRings::recordBase(const LevelMesh& level, const std::vector<int32_t>& 
 
 LevelRings LevelRings::build(const TriangleMesh& mesh, const ProgressiveHierarchy& hierarchy) {
   LevelRings rings;
+  rings.reserve(hierarchy.collapses().size());
   hierarchy.replay(mesh, [&](int32_t b, const LevelMesh& level) {
     if (b == hierarchy.numBatches()) {
       rings.recordBase(level, hierarchy.baseVertices());

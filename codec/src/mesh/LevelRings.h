@@ -59,6 +59,9 @@ struct LevelRings {
   // Triangle t of collapse i (removed vertex v) in its stored vertex order.
   std::array<int32_t, 3> triangle(size_t i, int32_t v, int32_t code) const;
 
+  // Room for this many collapses (about 6 ring vertices each, the mean
+  // valence), so that a million-vertex record does not regrow the arrays.
+  void reserve(size_t collapses);
   // Appends the next collapse, of removed vertex v, on the level before
   // its batch is applied.
   void recordCollapse(const LevelMesh& level, int32_t v);
