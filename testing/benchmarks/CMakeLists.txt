@@ -18,6 +18,10 @@ add_executable(awc_integrity_benchmark IntegrityBenchmark.cpp ${PROJECT_SOURCE_D
 target_include_directories(awc_integrity_benchmark PRIVATE ${PROJECT_SOURCE_DIR}/testing/codec)
 target_link_libraries(awc_integrity_benchmark PRIVATE AWC::awc awc_internal)
 
+# Decoder start-up on a given file (the million-vertex cloth; no VTK needed).
+add_executable(awc_startup_benchmark StartupBenchmark.cpp)
+target_link_libraries(awc_startup_benchmark PRIVATE AWC::awc awc_internal)
+
 # Smoke test of the benchmark command itself (a benchmark that no longer
 # runs is found here, not when someone needs its numbers): the simulated
 # ball, AWC at 1 and 4 bpv, the peers but Draco, no timing asserted;
