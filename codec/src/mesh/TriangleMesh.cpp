@@ -35,6 +35,26 @@ struct EdgeUse {
   int8_t slot;  // edge slot in the triangle: (slot, slot+1)
 };
 
+// The n items item(0..n-1) in one stable order by (bucket, less), in
+// linear time where buckets are small: a counting sort by bucketOf (stable,
+// so each bucket keeps the items' order), then each bucket by less.  Used
+// for sorts keyed by a vertex, where a global sort of millions was slow.
+template <class Item, class Make, class BucketOf, class Less>
+std::vector<Item> bucketSorted(size_t n, size_t numBuckets, Make item, BucketOf bucketOf, Less less) {
+  std::vector<int64_t> start(numBuckets + 1, 0);
+  for (size_t i = 0; i < n; ++i) ++start[size_t(bucketOf(item(i))) + 1];
+  for (size_t b = 0; b < numBuckets; ++b) start[b + 1] += start[b];
+  std::vector<int64_t> fill(start.begin(), start.end() - 1);
+  std::vector<Item> out(n);
+  for (size_t i = 0; i < n; ++i) {
+    const Item x = item(i);
+    out[size_t(fill[size_t(bucketOf(x))]++)] = x;
+  }
+  for (size_t b = 0; b < numBuckets; ++b)
+    std::stable_sort(out.begin() + start[b], out.begin() + start[b + 1], less);
+  return out;
+}
+
 } // namespace
 
 int64_t countUsedVertices(const PolygonCells& cells) {
@@ -114,19 +134,11 @@ TriangleMesh TriangleMesh::fromPolygons(const double* points, int64_t numPoints,
     sorted[size_t(t)] = s;
     order.push_back(t);
   }
-  {
-    // Stable sort by the sorted triple: counting sort by its lowest vertex,
-    // then each small bucket by the whole triple.
-    std::vector<int64_t> start(size_t(numPoints) + 1, 0);
-    for (int64_t t : order) ++start[size_t(sorted[size_t(t)][0]) + 1];
-    for (int64_t v = 0; v < numPoints; ++v) start[size_t(v) + 1] += start[size_t(v)];
-    std::vector<int64_t> fill(start.begin(), start.end() - 1), byLowest(order.size());
-    for (int64_t t : order) byLowest[size_t(fill[size_t(sorted[size_t(t)][0])]++)] = t;
-    order.swap(byLowest);
-    for (int64_t v = 0; v < numPoints; ++v)
-      std::stable_sort(order.begin() + start[size_t(v)], order.begin() + start[size_t(v) + 1],
-                       [&](int64_t x, int64_t y) { return sorted[size_t(x)] < sorted[size_t(y)]; });
-  }
+  // Stable sort by the sorted triple (bucketed by its lowest vertex).
+  order = bucketSorted<int64_t>(
+      order.size(), size_t(numPoints), [&](size_t i) { return order[i]; },
+      [&](int64_t t) { return sorted[size_t(t)][0]; },
+      [&](int64_t x, int64_t y) { return sorted[size_t(x)] < sorted[size_t(y)]; });
   std::vector<char> keep(static_cast<size_t>(T0), 0);
   for (size_t i = 0; i < order.size(); ++i) {
     if (i > 0 && sorted[size_t(order[i])] == sorted[size_t(order[i - 1])]) {
@@ -177,28 +189,14 @@ std::vector<int32_t> TriangleMesh::edgeAdjacency() {
   const int32_t V = numVertices();
   const int32_t T = numTriangles();
   // Sorting edge uses by (key, triangle) groups the (at most two) triangles
-  // of each edge: a counting sort by the lower vertex (stable, so each
-  // bucket is in triangle order), then each small bucket by key.
-  std::vector<EdgeUse> uses(size_t(T) * 3);
-  {
-    std::vector<int64_t> start(size_t(V) + 1, 0);
-    for (size_t i = 0; i < uses.size(); ++i) {
-      const size_t slot = i % 3;
-      const int32_t a = triangles_[i], b = triangles_[i - slot + (slot + 1) % 3];
-      ++start[size_t(std::min(a, b)) + 1];
-    }
-    for (int32_t v = 0; v < V; ++v) start[size_t(v) + 1] += start[size_t(v)];
-    std::vector<int64_t> fill(start.begin(), start.end() - 1);
-    for (int32_t t = 0; t < T; ++t)
-      for (int8_t s = 0; s < 3; ++s) {
-        const int32_t a = triangles_[3 * t + s], b = triangles_[3 * t + (s + 1) % 3];
-        uses[size_t(fill[size_t(std::min(a, b))]++)] = {edgeKey(a, b), t, s};
-      }
-    for (int32_t v = 0; v < V; ++v)
-      std::stable_sort(uses.begin() + start[size_t(v)], uses.begin() + start[size_t(v) + 1],
-                       [](const EdgeUse& a, const EdgeUse& b) { return a.key < b.key; });
-  }
-
+  // of each edge: bucketed by the lower vertex, in triangle order within.
+  const std::vector<EdgeUse> uses = bucketSorted<EdgeUse>(
+      size_t(T) * 3, size_t(V),
+      [&](size_t i) {
+        const int32_t t = int32_t(i / 3), s = int32_t(i % 3);
+        return EdgeUse{edgeKey(triangles_[size_t(3 * t + s)], triangles_[size_t(3 * t + (s + 1) % 3)]), t, int8_t(s)};
+      },
+      [](const EdgeUse& u) { return u.key >> 32; }, [](const EdgeUse& a, const EdgeUse& b) { return a.key < b.key; });
   // Triangle adjacency across each slot (-1: boundary).
   std::vector<int32_t> across(size_t(T) * 3, -1);
   flags_.assign(size_t(V), 0);

@@ -38,7 +38,6 @@ constexpr int32_t kMinAutomaticParametricBits = 10;
 constexpr int32_t kMaxAutomaticParametricBits = 20;
 int32_t automaticParametricBits(const TriangleMesh& mesh);  // mesh: the first frame's positions
 
-// mesh: connectivity only is used (positions may be placeholders).
 // rings: the hierarchy's levels (LevelRings.h), which order and predict
 // the coding (coarse to fine, parallelograms across each ring edge).
 std::vector<uint8_t> encodeParametricGeometry(const std::vector<int64_t>& q, const ProgressiveHierarchy& hierarchy,
