@@ -12,6 +12,7 @@ add_library(awc
   src/mesh/LevelRings.cpp
   src/mesh/ProgressiveHierarchy.cpp
   src/mesh/HierarchyRecord.cpp
+  src/mesh/MeshPieces.cpp
   src/transform/SecondDifference.cpp
   src/transform/PredictionStencil.cpp
   src/transform/LocalFrame.cpp
