@@ -14,7 +14,10 @@ vtk_module_add_module(AWC::Filters
   NOWRAP_CLASSES
     vtkAWCArrayAdapter
     vtkAWCMeshAdapter
-    vtkAWCSurfaceCells)
+    vtkAWCSurfaceCells
+  # The writer's parallel step, a second file of vtkAWCWriter.
+  SOURCES
+    vtkAWCWriterPieces.cxx)
 
 # PUBLIC: the adapter headers expose awc types (PolygonCells, DataArray) to
 # their users.

@@ -16,6 +16,7 @@
 #include "vtkOutputWindow.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
+#include "vtkMultiProcessController.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
 #include "vtkPointData.h"
@@ -200,9 +201,12 @@ int vtkAWCWriter::RequestUpdateExtent(vtkInformation*, vtkInformationVector** in
   if (s.next < s.timeSteps.size()) {
     inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP(), s.timeSteps[s.next]);
   }
-  // The codec needs the whole mesh: ask for all of it, whatever the caller's piece.
-  inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER(), 0);
-  inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES(), 1);
+  // Serial: the codec needs the whole mesh, whatever the caller's piece.  In
+  // parallel: this rank's piece, which rank 0 merges with the others'.
+  const bool parallel = this->NumberOfPieces > 1;
+  inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER(), parallel ? this->Piece : 0);
+  inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES(), parallel ? this->NumberOfPieces : 1);
+  inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_GHOST_LEVELS(), 0);
   return 1;
 }
 
@@ -369,6 +373,65 @@ void vtkAWCWriter::ContinueSeries(const std::string& where, double time, const a
   s.encoder->addFrame(time, positions.data(), kept);
 }
 
+void vtkAWCWriter::WriteStep(const std::string& where, double time, const awc_vtk::SurfaceCells& surface,
+                             const std::vector<double>& positions, std::vector<awc::DataArray>& arrays,
+                             const std::vector<std::string>& skipped, bool float32Points) {
+  if (this->Internal->next == 0) {
+    this->StartSeries(where, time, surface, positions, arrays, skipped, float32Points);
+  } else {
+    this->ContinueSeries(where, time, surface, positions, arrays);
+  }
+}
+
+void vtkAWCWriter::StepDone(vtkInformation* request, size_t step, size_t total) {
+  Internals& s = *this->Internal;
+  s.next = step + 1;
+  this->UpdateProgress(double(step + 1) / double(total));
+  if (s.next < total) {
+    request->Set(vtkStreamingDemandDrivenPipeline::CONTINUE_EXECUTING(), 1);
+    return;
+  }
+  request->Remove(vtkStreamingDemandDrivenPipeline::CONTINUE_EXECUTING());
+  if (s.encoder) { // in parallel, only rank 0 has one
+    const awc::EncoderStats& stats = s.encoder->finish();
+    this->NumberOfWrittenFrames = int(stats.frames.size());
+    this->NumberOfWrittenSegments = int(stats.segments.size());
+    this->WrittenFileBytes = vtkTypeInt64(stats.fileBytes);
+  }
+  s.reset();
+}
+
+void vtkAWCWriter::StepFailed(vtkInformation* request, const std::string& message, bool report) {
+  request->Remove(vtkStreamingDemandDrivenPipeline::CONTINUE_EXECUTING());
+  this->SetErrorCode(vtkErrorCode::UserError);
+  this->NumberOfWrittenFrames = 0;
+  this->NumberOfWrittenSegments = 0;
+  this->WrittenFileBytes = 0;
+  this->Internal->reset();
+  if (report) {
+    this->ReportWriteError(message);
+  } else {
+    this->ErrorMessage = message;
+  }
+}
+
+size_t vtkAWCWriter::CurrentStep() const {
+  return this->Internal->next;
+}
+
+size_t vtkAWCWriter::StepCount() const {
+  return std::max<size_t>(1, this->Internal->timeSteps.size());
+}
+
+double vtkAWCWriter::StepTime(vtkDataObject* input, size_t step) const {
+  const Internals& s = *this->Internal;
+  double time = s.timeSteps.empty() ? 0.0 : s.timeSteps[step];
+  if (input && input->GetInformation()->Has(vtkDataObject::DATA_TIME_STEP())) {
+    time = input->GetInformation()->Get(vtkDataObject::DATA_TIME_STEP());
+  }
+  return time;
+}
+
 int vtkAWCWriter::RequestData(vtkInformation* request, vtkInformationVector** inputVector,
                               vtkInformationVector*) {
   Internals& s = *this->Internal;
@@ -376,18 +439,29 @@ int vtkAWCWriter::RequestData(vtkInformation* request, vtkInformationVector** in
   if (s.next == 0) {
     this->ErrorMessage.clear();
   }
-  const size_t total = std::max<size_t>(1, s.timeSteps.size());
+  const std::string fileName = this->FileName ? this->FileName : "";
+  if (this->NumberOfPieces > 1) {
+    // Checked alike on every rank, before anything collective.
+    vtkMultiProcessController* controller = vtkMultiProcessController::GetGlobalController();
+    const int ranks = controller ? controller->GetNumberOfProcesses() : 1;
+    const int rank = controller ? controller->GetLocalProcessId() : 0;
+    if (ranks != this->NumberOfPieces || rank != this->Piece) {
+      this->StepFailed(request,
+                       fileName + ": NumberOfPieces " + std::to_string(this->NumberOfPieces) + " and Piece " +
+                         std::to_string(this->Piece) + " do not match this process, MPI rank " +
+                         std::to_string(rank) + " of " + std::to_string(ranks),
+                       true);
+      return 1;
+    }
+    return this->RequestDataInParallel(request, inputVector, controller);
+  }
+
   const size_t step = s.next;
   vtkDataObject* input = vtkDataObject::GetData(inputVector[0], 0);
-
-  double time = s.timeSteps.empty() ? 0.0 : s.timeSteps[step];
-  if (input && input->GetInformation()->Has(vtkDataObject::DATA_TIME_STEP())) {
-    time = input->GetInformation()->Get(vtkDataObject::DATA_TIME_STEP());
-  }
+  const double time = this->StepTime(input, step);
   const std::string where = awc::describeStep(int64_t(step), time);
-
   try {
-    if (!this->FileName || !*this->FileName) {
+    if (fileName.empty()) {
       throw awc::Error("no FileName set");
     }
     vtkPolyData* mesh = vtkPolyData::SafeDownCast(input);
@@ -399,41 +473,18 @@ int vtkAWCWriter::RequestData(vtkInformation* request, vtkInformationVector** in
     const std::vector<double> positions = awc_vtk::pointsAsDoubles(mesh->GetPoints());
     std::vector<std::string> skipped;
     std::vector<awc::DataArray> arrays = this->CollectArrays(mesh, surface, skipped);
-    if (step == 0) {
-      this->StartSeries(where, time, surface, positions, arrays, skipped,
-                        mesh->GetPoints() && mesh->GetPoints()->GetDataType() == VTK_FLOAT);
-    } else {
-      this->ContinueSeries(where, time, surface, positions, arrays);
-    }
-
-    s.next = step + 1;
-    this->UpdateProgress(double(step + 1) / double(total));
-    if (s.next < total) {
-      request->Set(vtkStreamingDemandDrivenPipeline::CONTINUE_EXECUTING(), 1);
-    } else {
-      request->Remove(vtkStreamingDemandDrivenPipeline::CONTINUE_EXECUTING());
-      const awc::EncoderStats& stats = s.encoder->finish();
-      this->NumberOfWrittenFrames = int(stats.frames.size());
-      this->NumberOfWrittenSegments = int(stats.segments.size());
-      this->WrittenFileBytes = vtkTypeInt64(stats.fileBytes);
-      s.reset();
-    }
-    return 1;
+    this->WriteStep(where, time, surface, positions, arrays, skipped,
+                    mesh->GetPoints() && mesh->GetPoints()->GetDataType() == VTK_FLOAT);
+    this->StepDone(request, step, this->StepCount());
   } catch (const std::exception& e) {
     // awc::Error names the file, section or step; anything else (out of
     // memory, ...) must not unwind through the pipeline either.
-    request->Remove(vtkStreamingDemandDrivenPipeline::CONTINUE_EXECUTING());
-    this->SetErrorCode(vtkErrorCode::UserError);
-    this->NumberOfWrittenFrames = 0;
-    this->NumberOfWrittenSegments = 0;
-    this->WrittenFileBytes = 0;
-    s.reset();
-    this->ReportWriteError(std::string(this->FileName ? this->FileName : "") + ": " + e.what());
-    // 1, not 0: a failed RequestData makes the executive print the whole
-    // request (a vtkInformation dump) after the message.  The failure is in
-    // GetErrorCode(), Write()'s result and ErrorMessage.
-    return 1;
+    this->StepFailed(request, fileName + ": " + e.what(), true);
   }
+  // 1, not 0, even after a failure: a failed RequestData makes the executive
+  // print the whole request (a vtkInformation dump) after the message.  The
+  // failure is in GetErrorCode(), Write()'s result and ErrorMessage.
+  return 1;
 }
 
 void vtkAWCWriter::ReportWriteError(const std::string& message) {
@@ -467,5 +518,7 @@ void vtkAWCWriter::PrintSelf(ostream& os, vtkIndent indent) {
      << indent << "ArrayErrorMode: " << this->ArrayErrorMode << "\n"
      << indent << "ArrayErrorTarget: " << this->ArrayErrorTarget << "\n"
      << indent << "LosslessArrays: " << this->LosslessArrays << "\n"
-     << indent << "ArrayCodings: " << (this->ArrayCodings ? this->ArrayCodings : "") << "\n";
+     << indent << "ArrayCodings: " << (this->ArrayCodings ? this->ArrayCodings : "") << "\n"
+     << indent << "NumberOfPieces: " << this->NumberOfPieces << "\n"
+     << indent << "Piece: " << this->Piece << "\n";
 }

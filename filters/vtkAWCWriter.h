@@ -23,6 +23,15 @@
 // polygons (lines only, ...), and a point count or connectivity that changes
 // between steps (the message names the first such step).
 //
+// Under MPI (ParaView's writer proxy sets NumberOfPieces to the number of
+// ranks and Piece to this rank's), every rank asks its input for its piece,
+// the pieces are gathered on rank 0 and merged into the one mesh they are
+// (awc::mergePieces: seams by global point ids or coincident points, the
+// user's order back where global ids say it), and rank 0 encodes and writes
+// the one file; every rank then reports the same success or error
+// (vtkAWCWriterPieces.cxx).  Created directly under mpirun, the writer is
+// serial unless the script sets both on every rank.
+//
 // The class only moves data between VTK and awc::Encoder; the codec does
 // all the compression.
 #pragma once
@@ -35,10 +44,12 @@
 #include <vector>
 
 class vtkDataArraySelection;
+class vtkMultiProcessController;
 class vtkPolyData;
 namespace awc {
 struct DataArray;
 struct EncoderOptions;
+struct MeshPiece;
 }
 namespace awc_vtk {
 struct SurfaceCells;
@@ -164,6 +175,14 @@ public:
   vtkDataArraySelection* GetPointDataArraySelection();
   vtkDataArraySelection* GetCellDataArraySelection();
 
+  // Parallel writing: the number of pieces (MPI ranks taking part, 1 =
+  // serial) and this rank's piece.  ParaView sets both on its writer proxy;
+  // they must match the global controller's ranks.
+  vtkSetMacro(NumberOfPieces, int);
+  vtkGetMacro(NumberOfPieces, int);
+  vtkSetMacro(Piece, int);
+  vtkGetMacro(Piece, int);
+
   // After a successful write: frames and segments written, file size in bytes.
   vtkGetMacro(NumberOfWrittenFrames, int);
   vtkGetMacro(NumberOfWrittenSegments, int);
@@ -202,6 +221,23 @@ protected:
                    const std::vector<std::string>& skipped, bool float32Points);
   void ContinueSeries(const std::string& where, double time, const awc_vtk::SurfaceCells& surface,
                       const std::vector<double>& positions, std::vector<awc::DataArray>& arrays);
+  // One step of the series (either path): the encoder's part.
+  void WriteStep(const std::string& where, double time, const awc_vtk::SurfaceCells& surface,
+                 const std::vector<double>& positions, std::vector<awc::DataArray>& arrays,
+                 const std::vector<std::string>& skipped, bool float32Points);
+  // The parallel step (vtkAWCWriterPieces.cxx): gather, merge on rank 0,
+  // write there, and the same outcome on every rank.
+  int RequestDataInParallel(vtkInformation* request, vtkInformationVector** inputVector,
+                            vtkMultiProcessController* controller);
+  // A gathered piece as the codec's merge takes it (ghost cells dropped).
+  awc::MeshPiece PieceOf(vtkPolyData* mesh, awc_vtk::SurfaceCells& totals, std::vector<std::string>& skipped,
+                         bool& float32Points);
+  size_t CurrentStep() const;
+  size_t StepCount() const;
+  double StepTime(vtkDataObject* input, size_t step) const;
+  // After a step: continue, or finish the file at the last step.
+  void StepDone(vtkInformation* request, size_t step, size_t total);
+  void StepFailed(vtkInformation* request, const std::string& message, bool report);
 
   char* FileName = nullptr;
   std::string ErrorMessage;
@@ -225,6 +261,8 @@ protected:
   char* ArrayCodings = nullptr;
   int ChangingMesh = NEW_SEGMENT;
   std::vector<int> SegmentSteps;
+  int NumberOfPieces = 1;
+  int Piece = 0;
   int NumberOfWrittenFrames = 0;
   int NumberOfWrittenSegments = 0;
   vtkTypeInt64 WrittenFileBytes = 0;

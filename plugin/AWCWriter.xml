@@ -1,11 +1,15 @@
 <ServerManagerConfiguration>
   <!-- AWC Writer: File > Save Data offers .awc through the WriterFactory
        hint.  The writer loops over its input's time steps itself, so
-       WriteAllTimeSteps is its own property (no file-series wrapper). -->
+       WriteAllTimeSteps is its own property (no file-series wrapper).
+       supports_parallel: offered under mpirun too, where ParaView sets the
+       writer's NumberOfPieces and Piece; rank 0 merges the ranks' pieces and
+       writes one file. -->
   <ProxyGroup name="writers">
     <WriterProxy name="AWCWriter"
                  class="vtkAWCWriter"
-                 label="AWC Writer">
+                 label="AWC Writer"
+                 supports_parallel="1">
       <Documentation short_help="Write a surface mesh time series as one .awc file.">
         Compresses a time series of one surface mesh (fixed connectivity)
         into one .awc file with the AWC wavelet codec.  Every input time step

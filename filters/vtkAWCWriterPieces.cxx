@@ -1,0 +1,206 @@
+// vtkAWCWriter under MPI: every rank hands rank 0 its piece of the step,
+// rank 0 merges the pieces into the one mesh they were cut from and encodes
+// it, and every rank then takes rank 0's outcome, so that all of them stop,
+// continue and report alike (no rank waits for a step the others left).
+//
+// The order on every rank and every step is the same two collective calls:
+// Gather (each rank's input, or an empty mesh carrying the rank's own error)
+// and Broadcast (rank 0's outcome).  Nothing before them may throw or
+// return early on one rank only.
+#include "vtkAWCWriter.h"
+
+#include "vtkAWCArrayAdapter.h"
+#include "vtkAWCMeshAdapter.h"
+#include "vtkAWCSurfaceCells.h"
+
+#include "awc/DataArray.h"
+#include "awc/Error.h"
+#include "awc/MeshPieces.h"
+
+#include "vtkCellData.h"
+#include "vtkDataSetAttributes.h"
+#include "vtkFieldData.h"
+#include "vtkInformation.h"
+#include "vtkInformationVector.h"
+#include "vtkMultiProcessController.h"
+#include "vtkMultiProcessStream.h"
+#include "vtkNew.h"
+#include "vtkPointData.h"
+#include "vtkPoints.h"
+#include "vtkPolyData.h"
+#include "vtkSmartPointer.h"
+#include "vtkStreamingDemandDrivenPipeline.h"
+#include "vtkStringArray.h"
+#include "vtkUnsignedCharArray.h"
+
+#include <algorithm>
+#include <exception>
+#include <string>
+#include <vector>
+
+namespace {
+
+// The field array through which a rank tells rank 0 why it has no piece.
+const char* const PieceErrorName = "AWCWriterPieceError";
+
+std::vector<int64_t> idsOf(vtkDataArray* ids, const std::vector<int64_t>& tupleIds, int64_t count) {
+  std::vector<int64_t> out;
+  if (!ids || ids->GetNumberOfComponents() != 1) {
+    return out;
+  }
+  out.resize(size_t(count));
+  for (int64_t k = 0; k < count; ++k) {
+    out[size_t(k)] = int64_t(ids->GetTuple1(tupleIds.empty() ? k : tupleIds[size_t(k)]));
+  }
+  return out;
+}
+
+bool ghostArray(const awc::DataArray& a) { return a.name == vtkDataSetAttributes::GhostArrayName(); }
+
+} // namespace
+
+awc::MeshPiece vtkAWCWriter::PieceOf(vtkPolyData* mesh, awc_vtk::SurfaceCells& totals,
+                                     std::vector<std::string>& skipped, bool& float32Points) {
+  awc_vtk::SurfaceCells surface = awc_vtk::surfaceCells(mesh);
+  totals.numStrips += surface.numStrips;
+  totals.stripTriangles += surface.stripTriangles;
+  totals.droppedVertexCells += surface.droppedVertexCells;
+  totals.droppedLineCells += surface.droppedLineCells;
+  if (mesh->GetNumberOfPoints() > 0 && (!mesh->GetPoints() || mesh->GetPoints()->GetDataType() != VTK_FLOAT)) {
+    float32Points = false;
+  }
+  const int64_t inputCells = surface.cells.numCells();
+  std::vector<int64_t> sourceCell = surface.sourceCell;
+  if (sourceCell.empty()) {
+    sourceCell.resize(size_t(inputCells));
+    for (int64_t c = 0; c < inputCells; ++c) sourceCell[size_t(c)] = c;
+  }
+
+  // Ghost cells are another rank's cells: that rank writes them.
+  if (vtkUnsignedCharArray* ghosts = mesh->GetCellData()->GetGhostArray()) {
+    awc::PolygonCells owned;
+    std::vector<int64_t> ownedSource;
+    for (int64_t c = 0; c < inputCells; ++c) {
+      if (ghosts->GetValue(sourceCell[size_t(c)]) & vtkDataSetAttributes::DUPLICATECELL) continue;
+      const auto& cells = surface.cells;
+      owned.connectivity.insert(owned.connectivity.end(), cells.connectivity.begin() + cells.offsets[size_t(c)],
+                                cells.connectivity.begin() + cells.offsets[size_t(c) + 1]);
+      owned.offsets.push_back(int64_t(owned.connectivity.size()));
+      ownedSource.push_back(sourceCell[size_t(c)]);
+    }
+    surface.cells = std::move(owned);
+    sourceCell = std::move(ownedSource);
+  }
+  surface.sourceCell = sourceCell;
+
+  awc::MeshPiece piece;
+  piece.positions = awc_vtk::pointsAsDoubles(mesh->GetPoints());
+  piece.cells = surface.cells;
+  piece.arrays = this->CollectArrays(mesh, surface, skipped);
+  // Which copies are ghosts is the pipeline's business, not the user's data.
+  piece.arrays.erase(std::remove_if(piece.arrays.begin(), piece.arrays.end(), ghostArray), piece.arrays.end());
+  const int64_t numPoints = int64_t(piece.positions.size() / 3);
+  piece.globalPointIds = idsOf(mesh->GetPointData()->GetGlobalIds(), {}, numPoints);
+  // A strip's triangles share its id: cells from strips are not matched by id.
+  if (surface.numStrips == 0) {
+    piece.globalCellIds = idsOf(mesh->GetCellData()->GetGlobalIds(), sourceCell, piece.cells.numCells());
+  }
+  if (vtkUnsignedCharArray* ghosts = mesh->GetPointData()->GetGhostArray()) {
+    piece.ghostPoint.resize(size_t(numPoints));
+    for (int64_t i = 0; i < numPoints; ++i) {
+      piece.ghostPoint[size_t(i)] = (ghosts->GetValue(i) & vtkDataSetAttributes::DUPLICATEPOINT) ? 1 : 0;
+    }
+  }
+  return piece;
+}
+
+int vtkAWCWriter::RequestDataInParallel(vtkInformation* request, vtkInformationVector** inputVector,
+                                        vtkMultiProcessController* controller) {
+  const int rank = controller->GetLocalProcessId();
+  const size_t step = this->CurrentStep();
+  const size_t total = this->StepCount();
+  vtkDataObject* input = vtkDataObject::GetData(inputVector[0], 0);
+  const double time = this->StepTime(input, step);
+  const std::string where = awc::describeStep(int64_t(step), time);
+  const std::string fileName = this->FileName ? this->FileName : "";
+
+  // This rank's piece, or an empty mesh saying why there is none.
+  vtkNew<vtkPolyData> send;
+  if (vtkPolyData* mesh = vtkPolyData::SafeDownCast(input)) {
+    send->ShallowCopy(mesh);
+  } else {
+    vtkNew<vtkStringArray> error;
+    error->SetName(PieceErrorName);
+    error->InsertNextValue(std::string("the input is ") + (input ? input->GetClassName() : "missing") +
+                           "; .awc files store surface meshes (vtkPolyData): apply Extract Surface first");
+    send->GetFieldData()->AddArray(error);
+  }
+  std::vector<vtkSmartPointer<vtkDataObject>> received;
+  const bool gathered = controller->Gather(send, received, 0) != 0;
+
+  // Rank 0 merges and writes; its outcome goes to every rank.
+  int failed = 0;
+  std::string message;
+  if (rank == 0) {
+    try {
+      if (!gathered || int(received.size()) != controller->GetNumberOfProcesses()) {
+        throw awc::Error("the ranks' pieces could not be gathered on rank 0");
+      }
+      if (fileName.empty()) {
+        throw awc::Error("no FileName set");
+      }
+      std::vector<awc::MeshPiece> pieces(received.size());
+      awc_vtk::SurfaceCells totals;
+      std::vector<std::string> skipped;
+      bool float32Points = true;
+      for (size_t r = 0; r < received.size(); ++r) {
+        vtkPolyData* mesh = vtkPolyData::SafeDownCast(received[r]);
+        vtkStringArray* error =
+          mesh ? vtkStringArray::SafeDownCast(mesh->GetFieldData()->GetAbstractArray(PieceErrorName)) : nullptr;
+        if (!mesh || error) {
+          throw awc::Error(where + ", MPI rank " + std::to_string(r) + ": " +
+                           (error && error->GetNumberOfValues() > 0 ? error->GetValue(0) : "no piece arrived"));
+        }
+        std::vector<std::string> pieceSkipped;
+        pieces[r] = this->PieceOf(mesh, totals, pieceSkipped, float32Points);
+        for (const std::string& name : pieceSkipped) {
+          if (std::find(skipped.begin(), skipped.end(), name) == skipped.end()) skipped.push_back(name);
+        }
+      }
+      awc::MeshPiece merged;
+      try {
+        merged = awc::mergePieces(pieces);
+      } catch (const awc::Error& e) {
+        throw awc::Error(where + ": the ranks' pieces are not one mesh (piece k is MPI rank k): " + e.what());
+      }
+      totals.cells = std::move(merged.cells);
+      this->WriteStep(where, time, totals, merged.positions, merged.arrays, skipped, float32Points);
+      this->StepDone(request, step, total);
+    } catch (const std::exception& e) {
+      failed = 1;
+      message = fileName + ": " + e.what();
+    }
+  }
+  vtkMultiProcessStream outcome;
+  if (rank == 0) {
+    outcome << failed << this->NumberOfWrittenFrames << this->NumberOfWrittenSegments
+            << static_cast<long long>(this->WrittenFileBytes) << message;
+  }
+  if (!controller->Broadcast(outcome, 0)) {
+    failed = 1;
+    message = fileName + ": rank 0's outcome of the write did not arrive";
+  } else if (rank != 0) {
+    long long bytes = 0;
+    outcome >> failed >> this->NumberOfWrittenFrames >> this->NumberOfWrittenSegments >> bytes >>
+      message;
+    this->WrittenFileBytes = vtkTypeInt64(bytes);
+  }
+
+  if (failed) {
+    // Rank 0 reports it; the others keep the same message for their callers.
+    this->StepFailed(request, message, rank == 0);
+  } else if (rank != 0) {
+    this->StepDone(request, step, total); // no encoder here: only the step advances
+  }
+  return 1;
+}
