@@ -4,6 +4,7 @@
 #   transform/  predictor stencils, local frames, the wavelet transform, fields
 #   entropy/    range coder, bit planes, cells, integers, zstd
 #   sequence/   rate control, reference chain, encoder and decoder
+#   blocks/     spatial blocks (format 8): the cut, BLKS, the blocked encoder and decoder
 #   parallel/   the decoder's threads (no spinning, caller takes part)
 #   container/  sections, CRCs, the static part, the frame index
 add_library(awc
@@ -40,6 +41,10 @@ add_library(awc
   src/sequence/DecoderSegment.cpp
   src/sequence/Decoder.cpp
   src/sequence/DecoderReferences.cpp
+  src/blocks/SpatialPartition.cpp
+  src/blocks/BlockTable.cpp
+  src/blocks/BlockedEncoder.cpp
+  src/blocks/BlockedDecoder.cpp
   src/parallel/WorkPool.cpp
   src/container/Error.cpp
   src/container/Crc32.cpp

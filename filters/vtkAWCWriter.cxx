@@ -132,6 +132,7 @@ vtkAWCWriter::vtkAWCWriter() : Internal(new Internals) {
   this->SecondOrderPrediction = defaults.secondOrderPrediction;
   this->GroupSize = defaults.groupSize;
   this->ParametricBits = defaults.parametricBits;
+  this->SpatialBlocks = defaults.blocks;
   this->ArrayErrorMode = int(defaults.arrays.mode);
   this->ArrayErrorTarget = defaults.arrays.target;
 }
@@ -227,6 +228,7 @@ awc::EncoderOptions vtkAWCWriter::CodecOptions() const {
   options.secondOrderPrediction = this->SecondOrderPrediction;
   options.groupSize = this->GroupSize;
   options.parametricBits = this->ParametricBits;
+  options.blocks = this->SpatialBlocks;
   if (this->LosslessArrays) {
     options.arrays.mode = awc::FieldMode::Lossless;
   } else {
@@ -514,6 +516,7 @@ void vtkAWCWriter::PrintSelf(ostream& os, vtkIndent indent) {
      << indent << "SecondOrderPrediction: " << this->SecondOrderPrediction << "\n"
      << indent << "GroupSize: " << this->GroupSize << "\n"
      << indent << "ParametricBits: " << this->ParametricBits << "\n"
+     << indent << "SpatialBlocks: " << this->SpatialBlocks << "\n"
      << indent << "ChooseArraysToWrite: " << this->ChooseArraysToWrite << "\n"
      << indent << "ArrayErrorMode: " << this->ArrayErrorMode << "\n"
      << indent << "ArrayErrorTarget: " << this->ArrayErrorTarget << "\n"

@@ -147,6 +147,12 @@ public:
   vtkSetMacro(ParametricBits, int);
   vtkGetMacro(ParametricBits, int);
 
+  // Spatial blocks (format 8): 1 (default) one stream; K > 1 the mesh cut
+  // into K blocks that a parallel reader decodes rank by rank; 0 one block
+  // per 2^19 points.  A blocked file holds one mesh (no segments).
+  vtkSetClampMacro(SpatialBlocks, int, 0, 256);
+  vtkGetMacro(SpatialBlocks, int);
+
   // Floating-point arrays: the error every value of every step keeps
   // (guaranteed for the max modes: the encoder verifies each stored step).
   // Relative targets are fractions of the array's range so far (the largest
@@ -254,6 +260,7 @@ protected:
   bool SecondOrderPrediction;
   int GroupSize;
   int ParametricBits;
+  int SpatialBlocks;
   bool ChooseArraysToWrite = false;
   int ArrayErrorMode;
   double ArrayErrorTarget;

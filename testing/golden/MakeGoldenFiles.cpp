@@ -2,7 +2,7 @@
 // and prints their manifest lines (file, budget, checksum of the decoded
 // output).  Run it only for a deliberate format change:
 //
-//   build/testing/golden/awc_make_golden testing/golden/v7.0 >> testing/golden/MANIFEST
+//   build/testing/golden/awc_make_golden testing/golden/v8.0 >> testing/golden/MANIFEST
 //
 // then commit the files beside the older versions' (docs/FORMAT.md,
 // "Versioning").  Older golden files are never regenerated: they pin what
@@ -83,7 +83,7 @@ void line(const std::string& dir, const std::string& name, const std::string& bu
 
 int main(int argc, char** argv) {
   if (argc != 2) {
-    std::cerr << "usage: awc_make_golden DIR  (DIR named after the format version, e.g. v7.0)\n";
+    std::cerr << "usage: awc_make_golden DIR  (DIR named after the format version, e.g. v8.0)\n";
     return 2;
   }
   const std::string dir = argv[1];
@@ -231,6 +231,18 @@ int main(int argc, char** argv) {
       if (b != 16) throw awc::Error("b_frames.awc: expected 16 B-frames, got " + std::to_string(b));
       line(dir, "b_frames.awc", "full");
       line(dir, "b_frames.awc", "bpv:2");  // below the references' cuts: drift
+    }
+    // Format 8: three spatial blocks of a cloth with arrays, under an RMSE
+    // target (the blocks' targets scaled to their diagonals), seams exact.
+    {
+      Sequence s = awc_test::wavingCloth(16, 12, 6);
+      EncoderOptions o;
+      o.rateMode = awc::RateMode::RelativeRmse;
+      o.targetError = 1e-3;
+      o.blocks = 3;
+      encode(dir + "/blocks.awc", s, o, clothArrays(s));
+      line(dir, "blocks.awc", "full");
+      line(dir, "blocks.awc", "rmse:0.01");
     }
   } catch (const std::exception& e) {
     std::cerr << "awc_make_golden: " << e.what() << "\n";

@@ -48,7 +48,7 @@ awc_add_pvbatch_test(reader_bad_files reader_bad_files.py)
 awc_add_pvbatch_test(compare_filter compare_filter.py)
 awc_add_pvbatch_test(cli_roundtrip cli_roundtrip.py "$<TARGET_FILE:awc_cli>")
 
-# The writer under MPI: `mpiexec -n 2 pvbatch` (Debian's ParaView is built
+# The writer and the reader under MPI: `mpiexec -n 2 pvbatch` (Debian's ParaView is built
 # with Open MPI).  Root may run it (CI does), and two ranks may share fewer
 # cores.
 find_program(AWC_MPIEXEC_EXECUTABLE NAMES mpiexec mpirun DOC "mpiexec for the parallel pvbatch tests")
@@ -56,13 +56,16 @@ if(AWC_MPIEXEC_EXECUTABLE)
   add_test(NAME paraview.parallel_writer
     COMMAND "${AWC_MPIEXEC_EXECUTABLE}" -n 2 "${AWC_PVBATCH_EXECUTABLE}"
             "${CMAKE_CURRENT_SOURCE_DIR}/parallel_writer.py" "${AWC_PLUGIN_PATH}" "$<TARGET_FILE:awc_cli>")
-  set_tests_properties(paraview.parallel_writer PROPERTIES
+  add_test(NAME paraview.parallel_reader
+    COMMAND "${AWC_MPIEXEC_EXECUTABLE}" -n 2 "${AWC_PVBATCH_EXECUTABLE}"
+            "${CMAKE_CURRENT_SOURCE_DIR}/parallel_reader.py" "${AWC_PLUGIN_PATH}" "$<TARGET_FILE:awc_cli>")
+  set_tests_properties(paraview.parallel_writer paraview.parallel_reader PROPERTIES
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
     FAIL_REGULAR_EXPRESSION "instance\\(s\\) still around"
     LABELS "paraview;mpi"
     TIMEOUT 300)
 else()
-  message(STATUS "AWC: no mpiexec; the parallel writer test is not built")
+  message(STATUS "AWC: no mpiexec; the parallel writer and reader tests are not built")
 endif()
 
 # The shared reference sequences (skip when ../shared/data is absent;

@@ -112,6 +112,8 @@ const char* const kEncodeHelp =
   "                         order, or one reference alone, where it measures better)\n"
   "  --parametric-bits N    quantization of the first frame, bits per coordinate,\n"
   "                         8..30 (default 0: automatic, 10..20 from the edge lengths)\n"
+  "  --blocks K             K spatial blocks (format 8) that parallel readers decode\n"
+  "                         rank by rank; 0: one per 524,288 points (default 1)\n"
   "\n"
   "array coding (CODING: lossless, abs-max:E, rel-max:E, rel-rmse:E, bpv:B;\n"
   "relative = fraction of the range so far, the largest max - min of any\n"
@@ -227,6 +229,14 @@ int encodeCommand(const std::vector<std::string>& args) {
         return kUsage;
       }
       writer->SetParametricBits(integer);
+    } else if (a == "--blocks") {
+      if (!takeInt(args, i, integer)) {
+        return kUsage;
+      }
+      if (integer < 0 || integer > 256) {
+        return usageError("encode", "--blocks needs 0..256, got " + std::to_string(integer));
+      }
+      writer->SetSpatialBlocks(integer);
     } else if (a == "--arrays" || a == "--array") {
       std::string value;
       if (!takeValue(args, i, value)) {

@@ -38,6 +38,16 @@ const char* const kInfoHelp =
 
 namespace {
 
+// Points two or more spatial blocks hold.
+int64_t seamPoints(const awc::Decoder& d) {
+  if (d.numBlocks() < 2) return 0;
+  std::vector<uint8_t> held(size_t(d.numPoints()), 0);
+  int64_t seams = 0;
+  for (int64_t k = 0; k < d.numBlocks(); ++k)
+    for (int64_t v : d.blockPointIds(k)) seams += ++held[size_t(v)] == 2;
+  return seams;
+}
+
 const char* rateText(const awc::EncoderOptions& o, char* buffer, size_t size) {
   switch (o.rateMode) {
   case awc::RateMode::FixedBitsPerVertex: std::snprintf(buffer, size, "%g bits per vertex", o.bitsPerVertex); break;
@@ -117,9 +127,9 @@ void printJson(const awc::Decoder& d, const std::string& path) {
   std::string types;
   for (int64_t i = 0; i < d.numFrames(); ++i) types += d.frameType(i);
   std::printf(" \"geometryStreamBytes\": %llu, \"arrayBytes\": %llu, \"indexBytes\": %llu, \"format\": %u,"
-              " \"diagonal\": %.17g, \"groupSize\": %d, \"frameTypes\": \"%s\",\n \"segments\": [",
+              " \"blocks\": %lld, \"diagonal\": %.17g, \"groupSize\": %d, \"frameTypes\": \"%s\",\n \"segments\": [",
               (unsigned long long)geometryBytes, (unsigned long long)arrayBytes, (unsigned long long)d.indexBytes(),
-              unsigned(d.formatVersion()), d.diagonal(), d.options().groupSize, types.c_str());
+              unsigned(d.formatVersion()), (long long)d.numBlocks(), d.diagonal(), d.options().groupSize, types.c_str());
   // points, cells and diagonal above are the first segment's.
   for (int64_t k = 0; k < d.numSegments(); ++k) {
     const awc::SegmentInfo g = d.segment(k);
@@ -195,6 +205,9 @@ int infoCommand(const std::vector<std::string>& args) {
     }
     if (d.numSegments() == 1) {
       std::printf("points         %lld\ncells          %lld\n", (long long)V, (long long)d.numCells());
+      if (d.numBlocks() > 1)
+        std::printf("blocks         %lld spatial blocks (format 8), %lld seam points stored exactly\n",
+                    (long long)d.numBlocks(), (long long)seamPoints(d));
       std::printf("diagonal       %g (of the first frame's bounding box)\n", d.diagonal());
     } else {
       // One line per stretch of frames on one mesh (docs/FORMAT.md, "Segments").

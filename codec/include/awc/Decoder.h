@@ -126,6 +126,20 @@ public:
   FieldReport storedField(int64_t i, size_t k) const;
 
   void frame(int64_t i, const Budget& budget, DecodedFrame& out);
+
+  // Spatial blocks (format 8; one for every other file).  A block is a part
+  // of the mesh that decodes alone, so that a parallel reader decodes only
+  // the blocks it returns.  Block k holds the user's points blockPointIds(k)
+  // (increasing), and the cells blockCellIds(k), as blockCells(k) on those
+  // points; both lists are empty for a file of one block (the identity).
+  int64_t numBlocks() const;
+  const std::vector<int64_t>& blockPointIds(int64_t k) const;
+  const std::vector<int64_t>& blockCellIds(int64_t k) const;
+  const PolygonCells& blockCells(int64_t k);
+  // Block k of frame i on its own points (seam points exact, as frame()
+  // gives them); bounds in units of diagonal(), as frame()'s.
+  void blockFrame(int64_t k, int64_t i, const Budget& budget, DecodedFrame& out);
+
   // Only the selected arrays of frame i (out.arrays, out.fieldReports and
   // out.time; the geometry is neither read nor decoded).
   void arrays(int64_t i, DecodedFrame& out);
@@ -133,7 +147,11 @@ public:
 
 private:
   struct Impl;
+  struct Blocked;  // a format 8 file (blocks/BlockedDecoder.h)
+  // One stream: a whole file, or a block's stream inside a blocked file.
+  void openStream(const std::string& path, uint64_t offset, uint64_t length, const std::string& name);
   std::unique_ptr<Impl> impl_;
+  std::unique_ptr<Blocked> blocked_;
 };
 
 } // namespace awc

@@ -105,7 +105,9 @@ public:
 
 private:
   struct Impl;
+  struct Blocked;  // EncoderOptions::blocks > 1 (blocks/BlockedEncoder.h)
   std::unique_ptr<Impl> impl_;
+  std::unique_ptr<Blocked> blocked_;
 };
 
 } // namespace awc

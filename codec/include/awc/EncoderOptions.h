@@ -80,7 +80,20 @@ struct EncoderOptions {
   // "Fields", says why and what it costs).
   FieldCoding arrays;
   std::vector<NamedFieldCoding> arrayCodings;
+  // Spatial blocks (format 8): the mesh is cut into this many blocks of
+  // cells, each coded as its own stream with its own hierarchy, so that a
+  // parallel reader decodes only the blocks it returns; seam points are
+  // stored exactly, once, so blocks meet without cracks at every budget
+  // (docs/DESIGN.md, "Spatial blocks").  1 (the default): one stream, the
+  // format 7 layout.  0: one block per kPointsPerBlock points.  Blocks need
+  // one mesh for the whole run (no segments).
+  int32_t blocks = 1;
 };
+
+// What blocks = 0 aims at per block.
+constexpr int64_t kPointsPerBlock = int64_t(1) << 19;
+// The block count `o` gives a mesh of numPoints points.
+int32_t resolvedBlocks(const EncoderOptions& o, int64_t numPoints);
 
 // The group size `o` resolves to (groupSize, or for kAutomaticGroupSize
 // what its rate mode calls for).

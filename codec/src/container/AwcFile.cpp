@@ -49,7 +49,7 @@ bool looksLikeAwcFile(const std::string& path) {
 
 // ---------------------------------------------------------------- writer
 
-AwcFileWriter::AwcFileWriter(const std::string& path) : path_(path) {
+AwcFileWriter::AwcFileWriter(const std::string& path, uint16_t major) : path_(path) {
   // Overwriting keeps what the user made of the file: a symlink stays a
   // link (the write goes to its target) and the target keeps its mode.
   target_ = resolveTarget(path);
@@ -66,7 +66,7 @@ AwcFileWriter::AwcFileWriter(const std::string& path) : path_(path) {
   if (!file_) throw Error(path + ": cannot create (" + std::strerror(errno) + ")");
   uint8_t head[16] = {};
   std::memcpy(head, kMagic, 8);
-  head[8] = uint8_t(kFormatMajor), head[9] = uint8_t(kFormatMajor >> 8);
+  head[8] = uint8_t(major), head[9] = uint8_t(major >> 8);
   head[10] = uint8_t(kFormatMinor), head[11] = uint8_t(kFormatMinor >> 8);
   try {
     write(head, 16);
@@ -104,8 +104,15 @@ uint64_t AwcFileWriter::writeSection(const char tag[4], const std::vector<uint8_
   return at;
 }
 
-void AwcFileWriter::finish(const std::vector<uint8_t>& indexPayload) {
-  const uint64_t indexOffset = writeSection("INDX", indexPayload);
+uint64_t AwcFileWriter::writeRaw(const uint8_t* p, size_t n) {
+  if (!file_) throw Error(path_ + ": writer already finished");
+  const uint64_t at = offset_;
+  write(p, n);
+  return at;
+}
+
+void AwcFileWriter::finish(const std::vector<uint8_t>& indexPayload, const char indexTag[4]) {
+  const uint64_t indexOffset = writeSection(indexTag, indexPayload);
   ByteWriter t;
   t.u64(indexOffset);
   t.u32(crc32(t.bytes().data(), 8));
@@ -124,7 +131,10 @@ void AwcFileWriter::finish(const std::vector<uint8_t>& indexPayload) {
 
 // ---------------------------------------------------------------- reader
 
-AwcFileReader::AwcFileReader(const std::string& path) : path_(path) {
+AwcFileReader::AwcFileReader(const std::string& path) : AwcFileReader(path, 0, UINT64_MAX, path) {}
+
+AwcFileReader::AwcFileReader(const std::string& path, uint64_t offset, uint64_t length, const std::string& name)
+    : path_(name), base_(offset), length_(length) {
   requireRegularFile(path);
   file_ = std::fopen(path.c_str(), "rb");
   if (!file_) throw Error(path + ": cannot open (" + std::strerror(errno) + ")");
@@ -138,33 +148,44 @@ AwcFileReader::AwcFileReader(const std::string& path) : path_(path) {
   }
 }
 
+int AwcFileReader::seek(uint64_t offset) {
+  return std::fseek(file_, long(base_ + offset), SEEK_SET);
+}
+
 void AwcFileReader::openChecked() {
   const std::string& path = path_;
   std::fseek(file_, 0, SEEK_END);
   const long end = std::ftell(file_);
-  size_ = end > 0 ? uint64_t(end) : 0;
+  const uint64_t fileSize = end > 0 ? uint64_t(end) : 0;
+  // An embedded stream (a spatial block) is the range [base_, base_ + length_).
+  if (base_ > fileSize) throw Error(path + ": truncated file (the stream starts past the end)");
+  size_ = std::min(length_, fileSize - base_);
+  if (length_ != UINT64_MAX && size_ != length_) throw Error(path + ": truncated file");
   uint8_t head[16];
-  std::fseek(file_, 0, SEEK_SET);
+  seek(0);
   if (size_ < 16 || std::fread(head, 1, 16, file_) != 16 || std::memcmp(head, kMagic, 8) != 0)
     throw Error(path + ": not an AWC file");
   const uint16_t major = uint16_t(head[8] | (head[9] << 8));
   minor_ = uint16_t(head[10] | (head[11] << 8));
   const std::string version = std::to_string(major) + "." + std::to_string(minor_);
-  if (major > kFormatMajor)
+  if (major > kBlockedFormatMajor)
     throw Error(path + ": written in AWC format version " + version + ", newer than this reader (version " +
-                std::to_string(kFormatMajor) + "." + std::to_string(kFormatMinor) + "); update AWC to read it");
+                std::to_string(kBlockedFormatMajor) + ".0); update AWC to read it");
+  // A blocked file holds streams; it is not one (a block claiming to be one
+  // would nest without end).
+  if (major == kBlockedFormatMajor)
+    throw Error(path + ": a stream of format version 8, which holds only spatial blocks (file corrupted)");
   if (major == 0) throw Error(path + ": not an AWC file (format version 0)");
   if (major < kOldestReadableMajor)
     throw Error(path + ": written in AWC format version " + version + " by an earlier AWC, which this reader (version " +
-                std::to_string(kFormatMajor) + "." + std::to_string(kFormatMinor) +
-                ") does not read; encode the series again");
+                std::to_string(kBlockedFormatMajor) + ".0) does not read; encode the series again");
   if (head[12] | head[13] | head[14] | head[15])
     throw Error(path + ": file header has unknown flags (file corrupted or written by a newer AWC)");
 
   // Trailer -> index.
   if (size_ < 16 + 16 + kSectionOverhead) throw Error(path + ": truncated file");
   uint8_t trailer[16];
-  std::fseek(file_, long(size_ - 16), SEEK_SET);
+  seek(size_ - 16);
   if (std::fread(trailer, 1, 16, file_) != 16 || std::memcmp(trailer + 12, kTrailerMagic, 4) != 0)
     throw Error(path + ": truncated or unfinished file (no index trailer)");
   ByteReader tr(trailer, 16, path + ": trailer");
@@ -183,7 +204,7 @@ void AwcFileReader::openChecked() {
   for (at = next;;) {
     if (at + 12 > size_) throw Error(path + ": truncated file (no STAT section)");
     uint8_t sh[12];
-    std::fseek(file_, long(at), SEEK_SET);
+    seek(at);
     if (std::fread(sh, 1, 12, file_) != 12) throw Error(path + ": truncated file");
     ByteReader hr(sh + 4, 8, path);
     const uint64_t len = hr.u64();
@@ -225,7 +246,7 @@ void AwcFileReader::readSection(uint64_t offset, const char tag[4], std::vector<
   if (offset > size_ || size_ - offset < kSectionOverhead)
     throw Error(path_ + ": section " + name + " is truncated");
   uint8_t sh[12];
-  std::fseek(file_, long(offset), SEEK_SET);
+  seek(offset);
   if (std::fread(sh, 1, 12, file_) != 12) throw Error(path_ + ": section " + name + " is truncated");
   if (std::memcmp(sh, tag, 4) != 0)
     throw Error(path_ + ": expected section " + name + " at offset " + std::to_string(offset) + ", found " +
@@ -258,7 +279,7 @@ void AwcFileReader::readFramePart(size_t i, uint64_t offset, uint64_t size, uint
   if (offset > f.payloadSize || size > f.payloadSize - offset)
     throw Error(at + " lies outside its frame (file corrupted)");
   out.resize(size_t(size));
-  if (std::fseek(file_, long(f.offset + 12 + offset), SEEK_SET) != 0 ||
+  if (seek(f.offset + 12 + offset) != 0 ||
       (size && std::fread(out.data(), 1, size_t(size), file_) != size))
     throw Error(at + " is truncated");
   if (crc32(out.data(), out.size()) != crc) throw Error(at + ": checksum mismatch (file corrupted)");
@@ -269,8 +290,8 @@ void AwcFileReader::checkFrameSection(size_t i) {
   const FrameRecord& f = frames_[i];
   const std::string name = "section FRAM of " + describeStep(int64_t(i), f.time);
   uint8_t head[12], tail[4];
-  if (std::fseek(file_, long(f.offset), SEEK_SET) != 0 || std::fread(head, 1, 12, file_) != 12 ||
-      std::fseek(file_, long(f.offset + 12 + f.payloadSize), SEEK_SET) != 0 || std::fread(tail, 1, 4, file_) != 4)
+  if (seek(f.offset) != 0 || std::fread(head, 1, 12, file_) != 12 ||
+      seek(f.offset + 12 + f.payloadSize) != 0 || std::fread(tail, 1, 4, file_) != 4)
     throw Error(path_ + ": " + name + " is truncated");
   ByteReader h(head + 4, 8, path_), t(tail, 4, path_);
   if (std::memcmp(head, "FRAM", 4) != 0 || h.u64() != f.payloadSize)

@@ -46,6 +46,11 @@ namespace awc {
 // 4 (one segment, described by HEAD), 5 and 6.
 constexpr uint16_t kFormatMajor = 7;
 constexpr uint16_t kFormatMinor = 0;
+// 8: spatial blocks -- a container of format 7 streams, one per block, with
+// the block table and the seams (blocks/BlockTable.h).  A series of one
+// block is still written as the format 7 stream it is, so that 7.0 readers
+// read every file without blocks.  The newest format this reader reads.
+constexpr uint16_t kBlockedFormatMajor = 8;
 constexpr uint16_t kOldestReadableMajor = 3;
 
 // What format 3 files decode with: their HEAD does not store the
@@ -146,13 +151,19 @@ std::vector<FrameRecord> decodeIndex(const uint8_t* data, size_t size, uint64_t 
 // target keeps its permission bits.
 class AwcFileWriter {
 public:
-  explicit AwcFileWriter(const std::string& path);
+  // major: the file header's version (kFormatMajor; 8 for a blocked file).
+  explicit AwcFileWriter(const std::string& path, uint16_t major = kFormatMajor);
   ~AwcFileWriter();
   AwcFileWriter(const AwcFileWriter&) = delete;
   AwcFileWriter& operator=(const AwcFileWriter&) = delete;
   // Returns the offset of the section in the file.
   uint64_t writeSection(const char tag[4], const std::vector<uint8_t>& payload);
-  void finish(const std::vector<uint8_t>& indexPayload);
+  // Bytes outside any section (a blocked file's embedded streams and seam
+  // records, which carry their own checksums); returns their offset.
+  uint64_t writeRaw(const uint8_t* p, size_t n);
+  // The index section (INDX; BLKS in a blocked file), the trailer pointing
+  // at it, then the file moves into place.
+  void finish(const std::vector<uint8_t>& indexPayload, const char indexTag[4] = "INDX");
   uint64_t bytesWritten() const { return offset_; }
 
 private:
@@ -167,6 +178,10 @@ private:
 class AwcFileReader {
 public:
   explicit AwcFileReader(const std::string& path);
+  // A stream embedded in a larger file (format 8's spatial blocks): its
+  // bytes are [offset, offset + length) of `path`, every offset inside it
+  // relative to its start; messages call it `name`.
+  AwcFileReader(const std::string& path, uint64_t offset, uint64_t length, const std::string& name);
   ~AwcFileReader();
   AwcFileReader(const AwcFileReader&) = delete;
   AwcFileReader& operator=(const AwcFileReader&) = delete;
@@ -197,10 +212,12 @@ public:
 
 private:
   void openChecked();
+  int seek(uint64_t offset);  // within the stream
   // Reads the section at offset; tag must match.  Returns the payload.
   void readSection(uint64_t offset, const char tag[4], std::vector<uint8_t>& payload, uint64_t* next = nullptr);
   std::string path_;
   FILE* file_ = nullptr;
+  uint64_t base_ = 0, length_ = UINT64_MAX;  // the stream's range in the file
   uint64_t size_ = 0, indexBytes_ = 0;
   uint16_t minor_ = 0;
   SequenceHeader header_;

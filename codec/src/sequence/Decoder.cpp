@@ -2,6 +2,8 @@
 // references kept between calls.
 #include "sequence/DecoderImpl.h"
 
+#include "blocks/BlockedDecoder.h"
+
 #include "sequence/PredictionStructure.h"
 #include "parallel/WorkPool.h"
 #include "awc/Error.h"
@@ -19,10 +21,22 @@ Decoder::Decoder() : impl_(new Impl) {}
 Decoder::~Decoder() = default;
 
 void Decoder::open(const std::string& path) {
+  if (Blocked::isBlocked(path)) {
+    auto blocked = std::make_unique<Blocked>(path);
+    *impl_ = Impl{};
+    blocked_ = std::move(blocked);
+    return;
+  }
+  openStream(path, 0, UINT64_MAX, path);
+  blocked_.reset();
+}
+
+void Decoder::openStream(const std::string& path, uint64_t offset, uint64_t length, const std::string& name) {
   Impl fresh;
-  fresh.file.reset(new AwcFileReader(path));
+  fresh.file.reset(offset == 0 && length == UINT64_MAX ? new AwcFileReader(path)
+                                                       : new AwcFileReader(path, offset, length, name));
   for (const FrameRecord& r : fresh.file->frames()) fresh.times.push_back(r.time);
-  if (fresh.times.empty()) throw Error(path + ": section INDX: the file has no frames");
+  if (fresh.times.empty()) throw Error(name + ": section INDX: the file has no frames");
   const size_t numFields = fresh.file->header().fields.size();
   fresh.selected.assign(numFields, true);
   fresh.fieldBudget.assign(numFields, 0.0);
@@ -37,29 +51,46 @@ void Decoder::open(const std::string& path) {
   *impl_ = std::move(fresh);
 }
 
-int64_t Decoder::numFrames() const { return int64_t(impl_->times.size()); }
+int64_t Decoder::numFrames() const { return blocked_ ? blocked_->blocks.front()->numFrames() : int64_t(impl_->times.size()); }
 int64_t Decoder::numPoints() const {
+  if (blocked_) return blocked_->table.numPoints;
   impl_->requireOpen();
   return int64_t(impl_->file->segments()[0].numPoints);
 }
 int64_t Decoder::numCells() const {
+  if (blocked_) return blocked_->table.numCells;
   impl_->requireOpen();
   return int64_t(impl_->file->segments()[0].numCells);
 }
 double Decoder::diagonal() const {
+  if (blocked_) return blocked_->table.diagonal;
   impl_->requireOpen();
   return impl_->file->segments()[0].diagonal;
 }
 int64_t Decoder::numSegments() const {
+  if (blocked_) return 1;
   impl_->requireOpen();
   return int64_t(impl_->file->segments().size());
 }
 int64_t Decoder::segmentOf(int64_t i) const {
+  if (blocked_) {
+    blocked_->requireFrame(i);
+    return 0;
+  }
   impl_->requireOpen();
   impl_->requireFrame(i, numFrames());
   return int64_t(impl_->file->segmentOf(size_t(i)));
 }
 SegmentInfo Decoder::segment(int64_t k) const {
+  if (blocked_) {
+    if (k != 0) throw Error("decoder: no segment " + std::to_string(k));
+    SegmentInfo info = blocked_->blocks.front()->segment(0);
+    info.numPoints = blocked_->table.numPoints;
+    info.numCells = blocked_->table.numCells;
+    info.diagonal = blocked_->table.diagonal;
+    for (size_t b = 1; b < blocked_->blocks.size(); ++b) info.staticBytes += blocked_->blocks[b]->segment(0).staticBytes;
+    return info;
+  }
   impl_->requireOpen();
   const auto& table = impl_->file->segments();
   if (k < 0 || size_t(k) >= table.size()) throw Error("decoder: no segment " + std::to_string(k));
@@ -85,57 +116,98 @@ SegmentInfo Decoder::segment(int64_t k) const {
   return info;
 }
 int64_t Decoder::numPoints(int64_t i) const {
+  if (blocked_) {
+    blocked_->requireFrame(i);
+    return blocked_->table.numPoints;
+  }
   impl_->requireOpen();
   impl_->requireFrame(i, numFrames());
   return int64_t(impl_->segmentRecord(i).numPoints);
 }
 int64_t Decoder::numCells(int64_t i) const {
+  if (blocked_) {
+    blocked_->requireFrame(i);
+    return blocked_->table.numCells;
+  }
   impl_->requireOpen();
   impl_->requireFrame(i, numFrames());
   return int64_t(impl_->segmentRecord(i).numCells);
 }
 double Decoder::diagonal(int64_t i) const {
+  if (blocked_) {
+    blocked_->requireFrame(i);
+    return blocked_->table.diagonal;
+  }
   impl_->requireOpen();
   impl_->requireFrame(i, numFrames());
   return impl_->segmentRecord(i).diagonal;
 }
-const std::vector<double>& Decoder::times() const { return impl_->times; }
+const std::vector<double>& Decoder::times() const { return blocked_ ? blocked_->blocks.front()->times() : impl_->times; }
 const EncoderOptions& Decoder::options() const {
+  if (blocked_) return blocked_->options;
   impl_->requireOpen();
   return impl_->header().options;
 }
 uint64_t Decoder::fileBytes() const {
+  if (blocked_) return blocked_->fileSize;
   impl_->requireOpen();
   return impl_->file->fileSize();
 }
 uint64_t Decoder::indexBytes() const {
+  if (blocked_) {
+    uint64_t bytes = blocked_->tableBytes;
+    for (const auto& b : blocked_->blocks) bytes += b->indexBytes();
+    return bytes;
+  }
   impl_->requireOpen();
   return impl_->file->indexBytes();
 }
 uint16_t Decoder::formatVersion() const {
+  if (blocked_) return kBlockedFormatMajor;
   impl_->requireOpen();
   return impl_->file->majorVersion();
 }
 double Decoder::storedBitsPerVertex(int64_t i) const {
+  if (blocked_) {
+    double bits = 0;
+    for (const auto& b : blocked_->blocks) bits += b->storedBitsPerVertex(i) * double(b->numPoints());
+    return bits / double(blocked_->table.numPoints);
+  }
   return 8.0 * impl_->record(i).geometryBytes / double(numPoints(i));
 }
 double Decoder::referenceBitsPerVertex(int64_t i) const {
+  if (blocked_) {
+    double bits = 0;
+    for (const auto& b : blocked_->blocks) bits = std::max(bits, b->referenceBitsPerVertex(i));
+    return bits;
+  }
   return 8.0 * impl_->record(i).referenceBytes / double(numPoints(i));
 }
-char Decoder::frameType(int64_t i) const { return frameTypeLetter(impl_->record(i).type); }
+char Decoder::frameType(int64_t i) const {
+  if (blocked_) return blocked_->blocks.front()->frameType(i);
+  return frameTypeLetter(impl_->record(i).type); }
 
 const PolygonCells& Decoder::cells() { return cells(0); }
 const PolygonCells& Decoder::cells(int64_t i) {
+  if (blocked_) {
+    blocked_->requireFrame(i);
+    return blocked_->userCells();
+  }
   impl_->requireOpen();
   impl_->requireFrame(i, numFrames());
   return impl_->segmentFor(i).cells;
 }
 const std::vector<FieldInfo>& Decoder::fields() const {
+  if (blocked_) return blocked_->blocks.front()->fields();
   impl_->requireOpen();
   return impl_->header().fields;
 }
 
 void Decoder::setFieldSelection(const std::vector<bool>& selected) {
+  if (blocked_) {
+    for (auto& b : blocked_->blocks) b->setFieldSelection(selected);
+    return;
+  }
   impl_->requireOpen();
   if (selected.size() != impl_->selected.size())
     throw Error("decoder: the field selection has " + std::to_string(selected.size()) + " flags, the file " +
@@ -144,6 +216,10 @@ void Decoder::setFieldSelection(const std::vector<bool>& selected) {
 }
 
 void Decoder::setFieldBudget(size_t k, double bitsPerValue) {
+  if (blocked_) {
+    for (auto& b : blocked_->blocks) b->setFieldBudget(k, bitsPerValue);
+    return;
+  }
   impl_->requireOpen();
   if (k >= impl_->fieldBudget.size()) throw Error("decoder: no array " + std::to_string(k));
   if (!(bitsPerValue >= 0) || !std::isfinite(bitsPerValue)) throw Error("decoder: invalid array budget");
@@ -151,6 +227,7 @@ void Decoder::setFieldBudget(size_t k, double bitsPerValue) {
 }
 
 FieldReport Decoder::storedField(int64_t i, size_t k) const {
+  if (blocked_) return blocked_->storedField(i, k);
   impl_->requireOpen();
   if (i < 0 || i >= numFrames() || k >= impl_->fieldBudget.size()) throw Error("decoder: no such frame or array");
   const FieldEntry& e = impl_->record(i).fields[k];
@@ -169,6 +246,7 @@ FieldReport Decoder::storedField(int64_t i, size_t k) const {
 }
 
 void Decoder::arrays(int64_t i, DecodedFrame& out) {
+  if (blocked_) return blocked_->arrays(i, out);
   Impl& s = *impl_;
   s.requireOpen();
   s.requireFrame(i, numFrames());
@@ -212,6 +290,34 @@ void Decoder::arrays(int64_t i, DecodedFrame& out) {
   out.time = s.record(i).time;
 }
 
+int64_t Decoder::numBlocks() const { return blocked_ ? blocked_->table.numBlocks() : 1; }
+
+const std::vector<int64_t>& Decoder::blockPointIds(int64_t k) const {
+  static const std::vector<int64_t> identity;
+  if (k < 0 || k >= numBlocks()) throw Error("decoder: no block " + std::to_string(k));
+  return blocked_ ? blocked_->table.pointIds[size_t(k)] : identity;
+}
+
+const std::vector<int64_t>& Decoder::blockCellIds(int64_t k) const {
+  static const std::vector<int64_t> identity;
+  if (k < 0 || k >= numBlocks()) throw Error("decoder: no block " + std::to_string(k));
+  return blocked_ ? blocked_->table.cellIds[size_t(k)] : identity;
+}
+
+const PolygonCells& Decoder::blockCells(int64_t k) {
+  if (k < 0 || k >= numBlocks()) throw Error("decoder: no block " + std::to_string(k));
+  return blocked_ ? blocked_->blocks[size_t(k)]->cells() : cells(0);
+}
+
+void Decoder::blockFrame(int64_t k, int64_t i, const Budget& budget, DecodedFrame& out) {
+  if (k < 0 || k >= numBlocks()) throw Error("decoder: no block " + std::to_string(k));
+  if (!blocked_) return frame(i, budget, out);
+  blocked_->requireFrame(i);
+  if (budget.kind > Budget::MaxError || !std::isfinite(budget.value) || budget.value < 0)
+    throw Error("decoder: invalid budget");
+  blocked_->blockFrame(k, i, budget, out);
+}
+
 DecodedFrame Decoder::frame(int64_t i, const Budget& budget) {
   DecodedFrame out;
   frame(i, budget, out);
@@ -219,6 +325,12 @@ DecodedFrame Decoder::frame(int64_t i, const Budget& budget) {
 }
 
 void Decoder::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
+  if (blocked_) {
+    blocked_->requireFrame(i);
+    if (budget.kind > Budget::MaxError || !std::isfinite(budget.value) || budget.value < 0)
+      throw Error("decoder: invalid budget");
+    return blocked_->frame(i, budget, out);
+  }
   Impl& s = *impl_;
   s.requireOpen();
   s.requireFrame(i, numFrames());

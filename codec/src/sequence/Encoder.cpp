@@ -5,6 +5,7 @@
 // arrives (or the segment ends); then the anchor and the B-frames between
 // are coded in bisection order and written in time order.
 #include "sequence/EncoderImpl.h"
+#include "blocks/BlockedEncoder.h"
 #include "mesh/LevelRings.h"
 
 #include <algorithm>
@@ -162,8 +163,12 @@ std::vector<uint8_t> Encoder::Impl::buildSegment(const double* firstFrame, int64
 void Encoder::open(const std::string& path, const double* firstFrame, int64_t numPoints, const PolygonCells& cells,
                    const EncoderOptions& options, const std::vector<FieldInfo>& fields) {
   Impl& s = *impl_;
-  if (s.writer) throw Error("encoder: already open");
+  if (s.writer || blocked_) throw Error("encoder: already open");
   validateOptions(options);
+  if (const int32_t blocks = resolvedBlocks(options, numPoints); blocks > 1) {
+    blocked_.reset(new Blocked(path, firstFrame, numPoints, cells, options, fields, blocks));
+    return;
+  }
   s.options = options;
   s.options.groupSize = resolvedGroupSize(options);  // HEAD stores what the file uses
   const EncoderOptions& o = s.options;
@@ -218,6 +223,10 @@ void Encoder::open(const std::string& path, const double* firstFrame, int64_t nu
 
 void Encoder::startSegment(const double* firstFrame, int64_t numPoints, const PolygonCells& cells,
                            bool inheritParametricFrame) {
+  if (blocked_)
+    throw Error("spatial blocks: the mesh changes after time step " + std::to_string(blocked_->frames - 1) + " (" +
+                std::to_string(numPoints) + " points); a file of " + std::to_string(blocked_->inner.size()) +
+                " spatial blocks holds one mesh for the whole run: write it with one block");
   Impl& s = *impl_;
   if (!s.writer || s.finished) throw Error("encoder: startSegment() needs an open encoder");
   const int64_t next = s.added;
@@ -470,6 +479,7 @@ void Encoder::Impl::writeFrame(PendingFrame& p) {
 }
 
 void Encoder::addFrame(double time, const double* X, const std::vector<DataArray>& arrays) {
+  if (blocked_) return blocked_->addFrame(time, X, arrays);
   Impl& s = *impl_;
   if (!s.writer || s.finished) throw Error("encoder: addFrame() needs an open encoder");
   const int64_t index = s.added;
@@ -490,6 +500,7 @@ void Encoder::addFrame(double time, const double* X, const std::vector<DataArray
 }
 
 const EncoderStats& Encoder::finish() {
+  if (blocked_) return blocked_->finish();
   Impl& s = *impl_;
   if (!s.writer || s.finished) throw Error("encoder: finish() needs an open encoder");
   if (s.added == 0) throw Error("encoder: no frames were added");
@@ -501,6 +512,6 @@ const EncoderStats& Encoder::finish() {
   return s.stats;
 }
 
-const EncoderStats& Encoder::stats() const { return impl_->stats; }
+const EncoderStats& Encoder::stats() const { return blocked_ ? blocked_->stats : impl_->stats; }
 
 } // namespace awc

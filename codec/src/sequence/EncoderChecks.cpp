@@ -3,6 +3,8 @@
 #include "mesh/Vec3.h"
 #include "sequence/FieldCoder.h"
 #include "awc/Error.h"
+
+#include <algorithm>
 #include "awc/FieldCoding.h"
 
 #include <cmath>
@@ -30,7 +32,14 @@ void refuseDegenerateFirstFrame(const TriangleMesh& mesh, const double* X, doubl
 
 // Options the codec cannot honour are refused with the value, before
 // anything is built or written.
+int32_t resolvedBlocks(const EncoderOptions& o, int64_t numPoints) {
+  if (o.blocks > 0) return o.blocks;
+  return int32_t(std::clamp<int64_t>((numPoints + kPointsPerBlock - 1) / kPointsPerBlock, 1, 64));
+}
+
 void validateOptions(const EncoderOptions& o) {
+  if (o.blocks < 0 || o.blocks > 256)
+    throw Error("encoder options: " + std::to_string(o.blocks) + " spatial blocks (0 automatic, 1 to 256)");
   if (uint8_t(o.rateMode) > 4 || uint8_t(o.frameMode) > 1 || uint8_t(o.contexts) > 2)
     throw Error("encoder options: unknown rate mode, frame mode or context model");
   // Every option is stored in HEAD, and a reader refuses a non-finite one,

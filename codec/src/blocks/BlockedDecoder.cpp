@@ -1,0 +1,310 @@
+#include "blocks/BlockedDecoder.h"
+
+#include "blocks/SpatialPartition.h"
+#include "container/ByteStream.h"
+#include "container/Crc32.h"
+#include "container/FileSystem.h"
+#include "awc/Error.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <sys/stat.h>
+
+namespace awc {
+
+namespace {
+
+const uint8_t kMagic[8] = {0x89, 'A', 'W', 'C', '\r', '\n', 0x1a, '\n'};
+
+void readAt(FILE* f, uint64_t offset, uint8_t* out, size_t n, const std::string& what) {
+  if (std::fseek(f, long(offset), SEEK_SET) != 0 || (n && std::fread(out, 1, n, f) != n))
+    throw Error(what + " is truncated");
+}
+
+bool relativeBudget(Budget::Kind k) { return k == Budget::RelativeRmse || k == Budget::MaxError; }
+
+// Array j of a block's frame into the user's array (tuples `ids`).
+void scatterTuples(const DataArray& in, const std::vector<int64_t>& ids, const std::vector<int64_t>* only,
+                   DataArray& out) {
+  const size_t tuple = size_t(in.components) * size_t(valueTypeSize(in.type));
+  if (only) {
+    for (int64_t local : *only)
+      std::memcpy(out.bytes.data() + size_t(ids[size_t(local)]) * tuple, in.bytes.data() + size_t(local) * tuple, tuple);
+  } else {
+    for (size_t local = 0; local < ids.size(); ++local)
+      std::memcpy(out.bytes.data() + size_t(ids[local]) * tuple, in.bytes.data() + local * tuple, tuple);
+  }
+}
+
+} // namespace
+
+bool Decoder::Blocked::isBlocked(const std::string& path) {
+  // Only a regular file is opened: a FIFO's open() would block (the stream
+  // reader then refuses the path with its reason).
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) return false;
+  FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return false;
+  uint8_t head[16];
+  const bool ok = std::fread(head, 1, 16, f) == 16 && std::memcmp(head, kMagic, 8) == 0 &&
+                  uint16_t(head[8] | (head[9] << 8)) == kBlockedFormatMajor;
+  std::fclose(f);
+  return ok;
+}
+
+Decoder::Blocked::Blocked(const std::string& p) : path(p) {
+  requireRegularFile(path);
+  file = std::fopen(path.c_str(), "rb");
+  if (!file) throw Error(path + ": cannot open (" + std::strerror(errno) + ")");
+  std::fseek(file, 0, SEEK_END);
+  const long end = std::ftell(file);
+  fileSize = end > 0 ? uint64_t(end) : 0;
+  uint8_t head[16], trailer[16];
+  readAt(file, 0, head, 16, path + ": file header");
+  if (head[10] | head[11] | head[12] | head[13] | head[14] | head[15])
+    throw Error(path + ": file header has unknown flags or a newer minor version of format 8");
+  if (fileSize < 16 + 16 + 16) throw Error(path + ": truncated file");
+  readAt(file, fileSize - 16, trailer, 16, path + ": trailer");
+  if (std::memcmp(trailer + 12, "AWCE", 4) != 0) throw Error(path + ": truncated or unfinished file (no trailer)");
+  ByteReader tr(trailer, 16, path + ": trailer");
+  const uint64_t at = tr.u64();
+  if (tr.u32() != crc32(trailer, 8)) throw Error(path + ": trailer checksum mismatch (file corrupted)");
+  if (at < 16 || at > fileSize - 16 - 16) throw Error(path + ": the block table's offset lies outside the file");
+  uint8_t sh[12];
+  readAt(file, at, sh, 12, path + ": section BLKS");
+  ByteReader hr(sh + 4, 8, path);
+  const uint64_t len = hr.u64();
+  if (std::memcmp(sh, "BLKS", 4) != 0 || len != fileSize - 16 - at - 16)
+    throw Error(path + ": no section BLKS where the trailer points (file corrupted)");
+  std::vector<uint8_t> payload(static_cast<size_t>(len));
+  uint8_t crc[4];
+  readAt(file, at + 12, payload.data(), payload.size(), path + ": section BLKS");
+  readAt(file, at + 12 + len, crc, 4, path + ": section BLKS");
+  ByteReader cr(crc, 4, path);
+  if (cr.u32() != crc32(payload.data(), payload.size()))
+    throw Error(path + ": section BLKS checksum mismatch (file corrupted)");
+  tableBytes = len;
+  table = decodeBlockTable(payload.data(), payload.size(), fileSize, at, path);
+
+  // Each block a whole stream of its own that agrees with the table and
+  // with block 0 on frames, times and arrays.
+  for (size_t b = 0; b < size_t(table.numBlocks()); ++b) {
+    const std::string name = path + " (spatial block " + std::to_string(b) + ")";
+    auto d = std::make_unique<Decoder>();
+    d->openStream(path, table.streams[b].offset, table.streams[b].length, name);
+    if (d->numSegments() != 1) throw Error(name + ": a block has " + std::to_string(d->numSegments()) + " segments");
+    if (d->numPoints() != int64_t(table.pointIds[b].size()) || d->numCells() != int64_t(table.cellIds[b].size()))
+      throw Error(name + ": " + std::to_string(d->numPoints()) + " points and " + std::to_string(d->numCells()) +
+                  " cells, the block table says " + std::to_string(table.pointIds[b].size()) + " and " +
+                  std::to_string(table.cellIds[b].size()) + " (file corrupted)");
+    if (b > 0) {
+      const Decoder& first = *blocks.front();
+      if (d->times() != first.times()) throw Error(name + ": its time steps differ from block 0's (file corrupted)");
+      const auto& f = d->fields();
+      const auto& g = first.fields();
+      bool same = f.size() == g.size();
+      for (size_t k = 0; same && k < f.size(); ++k)
+        same = f[k].name == g[k].name && f[k].association == g[k].association && f[k].type == g[k].type &&
+               f[k].components == g[k].components;
+      if (!same) throw Error(name + ": its arrays differ from block 0's (file corrupted)");
+    }
+    blockDiagonal.push_back(d->diagonal());
+    blocks.push_back(std::move(d));
+  }
+  if (table.seams.size() != size_t(blocks.front()->numFrames()))
+    throw Error(path + ": section BLKS: " + std::to_string(table.seams.size()) + " seam records for " +
+                std::to_string(blocks.front()->numFrames()) + " frames (file corrupted)");
+  options = blocks.front()->options();
+  options.targetError = table.targetError;
+  options.blocks = int32_t(table.numBlocks());
+
+  owner.assign(size_t(table.numPoints), -1);
+  std::vector<int64_t> seamIndex(static_cast<size_t>(table.numPoints), -1);
+  for (size_t k = 0; k < table.seamPoints.size(); ++k) seamIndex[size_t(table.seamPoints[k])] = int64_t(k);
+  seamsOf.resize(blocks.size());
+  ownedLocal.resize(blocks.size());
+  for (size_t b = 0; b < blocks.size(); ++b) {
+    const std::vector<int64_t>& ids = table.pointIds[b];
+    for (size_t local = 0; local < ids.size(); ++local) {
+      const int64_t v = ids[local];
+      if (owner[size_t(v)] < 0) {
+        owner[size_t(v)] = int32_t(b);
+        ownedLocal[b].push_back(int64_t(local));
+      }
+      if (seamIndex[size_t(v)] >= 0) seamsOf[b].push_back({int64_t(local), seamIndex[size_t(v)]});
+    }
+  }
+}
+
+Decoder::Blocked::~Blocked() {
+  if (file) std::fclose(file);
+}
+
+void Decoder::Blocked::requireFrame(int64_t i) const {
+  const int64_t n = blocks.front()->numFrames();
+  if (i < 0 || i >= n)
+    throw Error(path + ": no time step " + std::to_string(i) + " (the file has " + std::to_string(n) + ")");
+}
+
+Budget Decoder::Blocked::blockBudget(size_t b, const Budget& budget) const {
+  Budget out = budget;
+  if (relativeBudget(budget.kind) && blockDiagonal[b] > 0) out.value = budget.value * table.diagonal / blockDiagonal[b];
+  return out;
+}
+
+void Decoder::Blocked::readSeams(int64_t i) {
+  const SeamRecord& r = table.seams[size_t(i)];
+  const std::string what = path + ": the seam record of " + describeStep(i, blocks.front()->times()[size_t(i)]);
+  seamRecord.resize(r.size);
+  readAt(file, r.offset, seamRecord.data(), seamRecord.size(), what);
+  if (crc32(seamRecord.data(), seamRecord.size()) != r.crc) throw Error(what + ": checksum mismatch (file corrupted)");
+  seamPositions.resize(3 * table.seamPoints.size());
+  decodeSeamRecord(seamRecord.data(), seamRecord.size(), table.seamPoints.size(), table.seamBytes,
+                   seamPositions.data(), what);
+}
+
+void Decoder::Blocked::pool(size_t b, const DecodedFrame& f, double& squares, DecodedFrame& out) const {
+  const double scale = blockDiagonal[b] / table.diagonal;
+  squares += double(table.pointIds[b].size()) * (f.rmseBound * scale) * (f.rmseBound * scale);
+  out.maxErrorBound = std::max(out.maxErrorBound, f.maxErrorBound * scale);
+  out.bytesUsed += f.bytesUsed;
+  out.drift = out.drift || f.drift;
+  out.streamsDecoded += f.streamsDecoded;
+}
+
+void Decoder::Blocked::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
+  const int64_t N = table.numPoints;
+  out.positions.resize(size_t(3 * N));
+  out.maxErrorBound = 0;
+  out.bytesUsed = 0;
+  out.drift = false;
+  out.streamsDecoded = 0;
+  double squares = 0;
+  for (size_t b = 0; b < blocks.size(); ++b) {
+    blocks[b]->frame(i, blockBudget(b, budget), scratch);
+    const std::vector<int64_t>& ids = table.pointIds[b];
+    for (int64_t local : ownedLocal[b])
+      std::memcpy(&out.positions[3 * size_t(ids[size_t(local)])], &scratch.positions[3 * size_t(local)], 3 * sizeof(double));
+    if (b == 0) {
+      out.arrays.resize(scratch.arrays.size());
+      out.fieldReports = scratch.fieldReports;
+      for (size_t j = 0; j < scratch.arrays.size(); ++j) {
+        DataArray& a = out.arrays[j];
+        const DataArray& in = scratch.arrays[j];
+        a.name = in.name, a.association = in.association, a.type = in.type, a.components = in.components;
+        a.tuples = in.association == Association::Point ? N : table.numCells;
+        a.bytes.assign(size_t(a.tuples) * size_t(a.components) * size_t(valueTypeSize(a.type)), 0);
+      }
+    }
+    for (size_t j = 0; j < scratch.arrays.size() && j < out.arrays.size(); ++j) {
+      const DataArray& in = scratch.arrays[j];
+      if (in.association == Association::Point) scatterTuples(in, ids, &ownedLocal[b], out.arrays[j]);
+      else scatterTuples(in, table.cellIds[b], nullptr, out.arrays[j]);
+      if (b > 0) {
+        FieldReport& r = out.fieldReports[j];
+        const FieldReport& s = scratch.fieldReports[j];
+        r.bytesRead += s.bytesRead, r.bytesStored += s.bytesStored;
+        r.range = std::max(r.range, s.range);
+        r.maxErrorBound = std::max(r.maxErrorBound, s.maxErrorBound);
+        r.maxError = std::max(r.maxError, s.maxError), r.rmse = std::max(r.rmse, s.rmse);
+        r.drift = r.drift || s.drift;
+      }
+    }
+    pool(b, scratch, squares, out);
+  }
+  readSeams(i);
+  for (size_t k = 0; k < table.seamPoints.size(); ++k)
+    std::memcpy(&out.positions[3 * size_t(table.seamPoints[k])], &seamPositions[3 * k], 3 * sizeof(double));
+  out.time = scratch.time;
+  out.segment = 0;
+  out.bitsPerVertex = 8.0 * out.bytesUsed / double(N);
+  // The points are N once each, the blocks' sums count seam points in every
+  // block (with their lossy error, where they are exact): an upper bound.
+  out.rmseBound = std::sqrt(squares / double(N));
+  // The blocks' KG bounds are against their own spreads: none for the whole.
+  out.kgBound = INFINITY;
+}
+
+void Decoder::Blocked::arrays(int64_t i, DecodedFrame& out) {
+  for (size_t b = 0; b < blocks.size(); ++b) {
+    blocks[b]->arrays(i, scratch);
+    if (b == 0) {
+      out.arrays.resize(scratch.arrays.size());
+      out.fieldReports = scratch.fieldReports;
+      for (size_t j = 0; j < scratch.arrays.size(); ++j) {
+        DataArray& a = out.arrays[j];
+        const DataArray& in = scratch.arrays[j];
+        a.name = in.name, a.association = in.association, a.type = in.type, a.components = in.components;
+        a.tuples = in.association == Association::Point ? table.numPoints : table.numCells;
+        a.bytes.assign(size_t(a.tuples) * size_t(a.components) * size_t(valueTypeSize(a.type)), 0);
+      }
+    }
+    for (size_t j = 0; j < scratch.arrays.size(); ++j) {
+      const DataArray& in = scratch.arrays[j];
+      if (in.association == Association::Point) scatterTuples(in, table.pointIds[b], &ownedLocal[b], out.arrays[j]);
+      else scatterTuples(in, table.cellIds[b], nullptr, out.arrays[j]);
+      if (b > 0) {
+        FieldReport& r = out.fieldReports[j];
+        const FieldReport& s = scratch.fieldReports[j];
+        r.bytesRead += s.bytesRead, r.bytesStored += s.bytesStored;
+        r.maxErrorBound = std::max(r.maxErrorBound, s.maxErrorBound);
+        r.maxError = std::max(r.maxError, s.maxError), r.rmse = std::max(r.rmse, s.rmse);
+        r.drift = r.drift || s.drift;
+      }
+    }
+  }
+  out.time = scratch.time;
+}
+
+void Decoder::Blocked::blockFrame(int64_t k, int64_t i, const Budget& budget, DecodedFrame& out) {
+  if (k < 0 || k >= table.numBlocks()) throw Error("decoder: no block " + std::to_string(k));
+  blocks[size_t(k)]->frame(i, blockBudget(size_t(k), budget), out);
+  double squares = 0;
+  DecodedFrame pooled;
+  pool(size_t(k), out, squares, pooled);
+  out.rmseBound = std::sqrt(squares / double(table.pointIds[size_t(k)].size()));
+  out.maxErrorBound = pooled.maxErrorBound;
+  out.kgBound = INFINITY;
+  readSeams(i);
+  for (const auto& [local, seam] : seamsOf[size_t(k)])
+    std::memcpy(&out.positions[3 * size_t(local)], &seamPositions[3 * size_t(seam)], 3 * sizeof(double));
+}
+
+const PolygonCells& Decoder::Blocked::userCells() {
+  if (cellsReady) return cells;
+  std::vector<int64_t> size(size_t(table.numCells) + 1, 0);
+  for (size_t b = 0; b < blocks.size(); ++b) {
+    const PolygonCells& c = blocks[b]->cells();
+    for (size_t j = 0; j < table.cellIds[b].size(); ++j)
+      size[size_t(table.cellIds[b][j]) + 1] = c.offsets[j + 1] - c.offsets[j];
+  }
+  for (size_t c = 0; c < size_t(table.numCells); ++c) size[c + 1] += size[c];
+  cells.offsets = size;
+  cells.connectivity.assign(size_t(size.back()), 0);
+  for (size_t b = 0; b < blocks.size(); ++b) {
+    const PolygonCells& c = blocks[b]->cells();
+    const std::vector<int64_t>& ids = table.pointIds[b];
+    for (size_t j = 0; j < table.cellIds[b].size(); ++j) {
+      int64_t at = cells.offsets[size_t(table.cellIds[b][j])];
+      for (int64_t q = c.offsets[j]; q < c.offsets[j + 1]; ++q) cells.connectivity[size_t(at++)] = ids[size_t(c.connectivity[size_t(q)])];
+    }
+  }
+  cellsReady = true;
+  return cells;
+}
+
+FieldReport Decoder::Blocked::storedField(int64_t i, size_t k) const {
+  FieldReport r = blocks.front()->storedField(i, k);
+  for (size_t b = 1; b < blocks.size(); ++b) {
+    const FieldReport s = blocks[b]->storedField(i, k);
+    r.bytesStored += s.bytesStored;
+    r.range = std::max(r.range, s.range);
+    r.maxErrorBound = std::max(r.maxErrorBound, s.maxErrorBound);
+    r.maxError = std::max(r.maxError, s.maxError), r.rmse = std::max(r.rmse, s.rmse);
+  }
+  return r;
+}
+
+} // namespace awc

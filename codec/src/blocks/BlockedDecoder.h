@@ -1,0 +1,54 @@
+// Decoder::Blocked: a format 8 file (BlockTable.h) read through one
+// awc::Decoder per spatial block.  frame() decodes every block, puts each
+// point's values where the user had them (a seam point from the first block
+// holding it, then its exact seam position over it) and cells and cell
+// arrays by the blocks' cell ids; blockFrame() decodes one block alone.
+// Relative budgets and bounds are converted between the whole mesh's
+// diagonal and each block's, so a budget means the same on every block.
+#pragma once
+
+#include "awc/Decoder.h"
+#include "blocks/BlockTable.h"
+
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace awc {
+
+struct Decoder::Blocked {
+  std::string path;
+  uint64_t fileSize = 0, tableBytes = 0;
+  BlockTable table;
+  std::vector<std::unique_ptr<Decoder>> blocks;
+  std::vector<double> blockDiagonal;
+  EncoderOptions options;                    // block 0's, with the user's target
+  std::vector<int32_t> owner;                // per user point: the first block holding it
+  std::vector<std::vector<std::pair<int64_t, int64_t>>> seamsOf;  // per block: (local point, seam index)
+  std::vector<std::vector<int64_t>> ownedLocal;                   // per block: local points it owns
+  PolygonCells cells;                        // the user's, assembled on first use
+  bool cellsReady = false;
+  FILE* file = nullptr;
+  std::vector<uint8_t> seamRecord;
+  std::vector<double> seamPositions;
+  DecodedFrame scratch;
+
+  explicit Blocked(const std::string& path);
+  ~Blocked();
+  static bool isBlocked(const std::string& path);  // the header says major 8
+
+  void requireFrame(int64_t i) const;
+  Budget blockBudget(size_t b, const Budget& budget) const;
+  void readSeams(int64_t i);
+  void frame(int64_t i, const Budget& budget, DecodedFrame& out);
+  void arrays(int64_t i, DecodedFrame& out);
+  void blockFrame(int64_t k, int64_t i, const Budget& budget, DecodedFrame& out);
+  const PolygonCells& userCells();
+  FieldReport storedField(int64_t i, size_t k) const;
+  // Geometry reports of one block's frame in units of the whole diagonal,
+  // pooled over blocks: squares of RMSE weighted by points, max of maxima.
+  void pool(size_t b, const DecodedFrame& f, double& squares, DecodedFrame& out) const;
+};
+
+} // namespace awc

@@ -1,0 +1,227 @@
+#include "blocks/BlockedEncoder.h"
+
+#include "container/AwcFile.h"
+#include "container/Crc32.h"
+#include "container/FileSystem.h"
+#include "awc/Error.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+
+namespace awc {
+
+namespace {
+
+double diagonalOf(const double* X, const std::vector<int64_t>& ids) {
+  double lo[3], hi[3];
+  for (int a = 0; a < 3; ++a) lo[a] = std::numeric_limits<double>::infinity(), hi[a] = -lo[a];
+  for (int64_t v : ids)
+    for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], X[3 * v + a]), hi[a] = std::max(hi[a], X[3 * v + a]);
+  return std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                   (hi[2] - lo[2]) * (hi[2] - lo[2]));
+}
+
+bool relativeTarget(RateMode m) {
+  return m == RateMode::RelativeRmse || m == RateMode::MaxError || m == RateMode::SequenceRmse;
+}
+
+// The tuples `ids` of `a` (a block's share of a user array).
+DataArray subset(const DataArray& a, const std::vector<int64_t>& ids) {
+  DataArray out;
+  out.name = a.name;
+  out.association = a.association;
+  out.type = a.type;
+  out.components = a.components;
+  out.tuples = int64_t(ids.size());
+  const size_t tuple = size_t(a.components) * size_t(valueTypeSize(a.type));
+  out.bytes.resize(ids.size() * tuple);
+  for (size_t k = 0; k < ids.size(); ++k) {
+    if (ids[k] >= a.tuples) throw Error("arrays: " + quoteName(a.name) + " has " + std::to_string(a.tuples) + " tuples");
+    std::memcpy(out.bytes.data() + k * tuple, a.bytes.data() + size_t(ids[k]) * tuple, tuple);
+  }
+  return out;
+}
+
+} // namespace
+
+Encoder::Blocked::Blocked(const std::string& target, const double* firstFrame, int64_t numPoints,
+                          const PolygonCells& cells, const EncoderOptions& o, const std::vector<FieldInfo>& fields,
+                          int blocks)
+    : path(target), options(o) {
+  if (numPoints <= 0 || cells.numCells() < blocks)
+    throw Error("spatial blocks: " + std::to_string(blocks) + " blocks of a mesh of " + std::to_string(numPoints) +
+                " points and " + std::to_string(cells.numCells()) + " cells");
+  for (int64_t v : cells.connectivity)
+    if (v < 0 || v >= numPoints) throw Error("cells: a cell uses point " + std::to_string(v) + " of " + std::to_string(numPoints));
+  part = partitionCells(firstFrame, numPoints, cells, blocks);
+  table.numPoints = numPoints;
+  table.numCells = cells.numCells();
+  std::vector<int64_t> all(static_cast<size_t>(numPoints));
+  for (int64_t v = 0; v < numPoints; ++v) all[size_t(v)] = v;
+  table.diagonal = diagonalOf(firstFrame, all);
+  if (!(table.diagonal > 0) || !std::isfinite(table.diagonal))
+    throw Error("first frame: the points have no extent (bounding-box diagonal " + formatNumber(table.diagonal) + ")");
+  table.targetError = o.targetError;
+  table.seamBytes = o.float32Points ? 4 : 8;
+  table.pointIds = part.pointIds;
+  table.cellIds = part.cellIds;
+  table.seamPoints = part.seamPoints;
+
+  // Beside the target, named after this process, so that a killed write's
+  // streams are recognisable.
+  const std::string base = resolveTarget(target) + ".tmp." + std::to_string(::getpid()) + ".block";
+  try {
+    for (int b = 0; b < blocks; ++b) {
+      const std::vector<int64_t>& ids = part.pointIds[size_t(b)];
+      positions.resize(3 * ids.size());
+      for (size_t k = 0; k < ids.size(); ++k) std::memcpy(&positions[3 * k], &firstFrame[3 * ids[k]], 3 * sizeof(double));
+      EncoderOptions blockOptions = o;
+      blockOptions.blocks = 1;
+      blockDiagonal.push_back(diagonalOf(firstFrame, ids));
+      if (relativeTarget(o.rateMode) && blockDiagonal.back() > 0)
+        blockOptions.targetError = o.targetError * table.diagonal / blockDiagonal.back();
+      innerPaths.push_back(base + std::to_string(b));
+      inner.emplace_back(new Encoder);
+      try {
+        inner.back()->open(innerPaths.back(), positions.data(), int64_t(ids.size()),
+                           blockCells(cells, part.cellIds[size_t(b)], ids, numPoints), blockOptions, fields);
+      } catch (const Error& e) {
+        throw Error("spatial block " + std::to_string(b) + " of " + std::to_string(blocks) + ": " + e.what());
+      }
+    }
+  } catch (...) {
+    removeStreams();
+    throw;
+  }
+}
+
+Encoder::Blocked::~Blocked() {
+  if (!finished) removeStreams();
+}
+
+void Encoder::Blocked::removeStreams() {
+  inner.clear();  // an unfinished encoder removes its own temporary
+  for (const std::string& p : innerPaths) std::remove(p.c_str());
+}
+
+void Encoder::Blocked::addFrame(double time, const double* X, const std::vector<DataArray>& arrays) {
+  if (finished) throw Error("encoder: addFrame() needs an open encoder");
+  for (size_t b = 0; b < inner.size(); ++b) {
+    const std::vector<int64_t>& ids = part.pointIds[b];
+    positions.resize(3 * ids.size());
+    for (size_t k = 0; k < ids.size(); ++k) std::memcpy(&positions[3 * k], &X[3 * ids[k]], 3 * sizeof(double));
+    std::vector<DataArray> share;
+    for (const DataArray& a : arrays)
+      share.push_back(subset(a, a.association == Association::Point ? ids : part.cellIds[b]));
+    try {
+      inner[b]->addFrame(time, positions.data(), share);
+    } catch (const Error& e) {
+      throw Error("spatial block " + std::to_string(b) + ": " + e.what());
+    }
+  }
+  seam.resize(3 * part.seamPoints.size());
+  for (size_t k = 0; k < part.seamPoints.size(); ++k)
+    std::memcpy(&seam[3 * k], &X[3 * part.seamPoints[k]], 3 * sizeof(double));
+  seamRecords.push_back(encodeSeamRecord(seam.data(), part.seamPoints.size(), table.seamBytes));
+  ++frames;
+}
+
+const EncoderStats& Encoder::Blocked::finish() {
+  if (finished) throw Error("encoder: finish() needs an open encoder");
+  if (frames == 0) throw Error("encoder: no frames were added");
+  std::vector<const EncoderStats*> blockStats;
+  for (size_t b = 0; b < inner.size(); ++b) blockStats.push_back(&inner[b]->finish());
+
+  AwcFileWriter writer(path, kBlockedFormatMajor);
+  std::vector<uint8_t> chunk(size_t(1) << 20);
+  for (size_t b = 0; b < inner.size(); ++b) {
+    FILE* f = std::fopen(innerPaths[b].c_str(), "rb");
+    if (!f) throw Error(path + ": cannot read back spatial block " + std::to_string(b) + " (" + std::strerror(errno) + ")");
+    BlockStream s;
+    s.offset = writer.bytesWritten();
+    size_t n;
+    while ((n = std::fread(chunk.data(), 1, chunk.size(), f)) > 0) writer.writeRaw(chunk.data(), n);
+    const bool failed = std::ferror(f) != 0;
+    std::fclose(f);
+    if (failed) throw Error(path + ": cannot read back spatial block " + std::to_string(b));
+    s.length = writer.bytesWritten() - s.offset;
+    table.streams.push_back(s);
+  }
+  for (const std::vector<uint8_t>& r : seamRecords) {
+    SeamRecord s;
+    s.offset = writer.writeRaw(r.data(), r.size());
+    s.size = uint32_t(r.size());
+    s.crc = crc32(r.data(), r.size());
+    table.seams.push_back(s);
+  }
+  writer.finish(encodeBlockTable(table), "BLKS");
+  finished = true;
+  for (const std::string& p : innerPaths) std::remove(p.c_str());
+
+  // The whole mesh's figures from the blocks': sizes add up, errors in
+  // units of the whole diagonal (an RMSE over every point, each counted
+  // once, is at most the blocks' pooled RMSE: seam points are exact).
+  const double D = table.diagonal, N = double(table.numPoints);
+  stats = EncoderStats{};
+  stats.fileBytes = writer.bytesWritten();
+  stats.numPoints = table.numPoints;
+  stats.diagonal = D;
+  EncodedSegmentStats segment;
+  segment.numPoints = table.numPoints;
+  segment.numCells = table.numCells;
+  segment.diagonal = D;
+  for (size_t b = 0; b < inner.size(); ++b) {
+    const EncoderStats& s = *blockStats[b];
+    stats.staticBytes += s.staticBytes;
+    stats.connectivityBytes += s.connectivityBytes;
+    stats.parametricGeometryBytes += s.parametricGeometryBytes;
+    stats.hierarchyBytes += s.hierarchyBytes;
+    stats.baseVertices += s.baseVertices;
+    stats.levels = std::max(stats.levels, s.levels);
+    segment.staticBytes += s.staticBytes;
+    segment.connectivityBytes += s.connectivityBytes;
+    segment.parametricGeometryBytes += s.parametricGeometryBytes;
+    segment.hierarchyBytes += s.hierarchyBytes;
+    segment.baseVertices += s.baseVertices;
+    segment.levels = std::max(segment.levels, s.levels);
+  }
+  stats.segments.push_back(segment);
+  const EncoderStats& first = *blockStats[0];
+  stats.frames = first.frames;
+  stats.fields = first.fields;
+  for (size_t i = 0; i < stats.frames.size(); ++i) {
+    EncodedFrameStats& f = stats.frames[i];
+    double squares = 0, worst = 0, kg = 0;
+    uint64_t bytes = 0;
+    for (size_t b = 0; b < inner.size(); ++b) {
+      const EncodedFrameStats& g = blockStats[b]->frames[i];
+      const double scale = blockDiagonal[b] / D, n = double(part.pointIds[b].size());
+      squares += n * (g.rmse * scale) * (g.rmse * scale);
+      worst = std::max(worst, g.maxError * scale);
+      kg = std::max(kg, g.kg);
+      bytes += g.geometryBytes;
+    }
+    f.geometryBytes = uint32_t(std::min<uint64_t>(bytes, UINT32_MAX));
+    f.rmse = std::sqrt(squares / N);
+    f.maxError = worst;
+    f.kg = kg;
+  }
+  for (size_t k = 0; k < stats.fields.size(); ++k) {
+    for (size_t b = 1; b < inner.size(); ++b) {
+      const EncodedFieldStats& g = blockStats[b]->fields[k];
+      stats.fields[k].bytes += g.bytes;
+      stats.fields[k].maxError = std::max(stats.fields[k].maxError, g.maxError);
+      stats.fields[k].maxBound = std::max(stats.fields[k].maxBound, g.maxBound);
+    }
+  }
+  inner.clear();
+  return stats;
+}
+
+} // namespace awc

@@ -1,0 +1,108 @@
+#include "blocks/SpatialPartition.h"
+
+#include <algorithm>
+#include <array>
+#include <limits>
+
+namespace awc {
+
+namespace {
+
+struct Centroid {
+  std::array<double, 3> x;
+  int64_t cell;
+};
+
+// Splits [begin, end) into `blocks` parts, writing each cell's block.
+void bisect(std::vector<Centroid>& c, size_t begin, size_t end, int firstBlock, int blocks, std::vector<int32_t>& blockOf) {
+  if (blocks <= 1 || end - begin <= 1) {
+    for (size_t k = begin; k < end; ++k) blockOf[size_t(c[k].cell)] = firstBlock;
+    return;
+  }
+  std::array<double, 3> lo, hi;
+  lo.fill(std::numeric_limits<double>::infinity());
+  hi.fill(-std::numeric_limits<double>::infinity());
+  for (size_t k = begin; k < end; ++k)
+    for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], c[k].x[a]), hi[a] = std::max(hi[a], c[k].x[a]);
+  int axis = 0;
+  for (int a = 1; a < 3; ++a)
+    if (hi[a] - lo[a] > hi[axis] - lo[axis]) axis = a;
+  const int left = blocks / 2;
+  const size_t mid = begin + (end - begin) * size_t(left) / size_t(blocks);
+  // Ties broken by cell index: the same input always gives the same blocks.
+  std::nth_element(c.begin() + long(begin), c.begin() + long(mid), c.begin() + long(end),
+                   [axis](const Centroid& a, const Centroid& b) {
+                     return a.x[size_t(axis)] != b.x[size_t(axis)] ? a.x[size_t(axis)] < b.x[size_t(axis)]
+                                                                   : a.cell < b.cell;
+                   });
+  bisect(c, begin, mid, firstBlock, left, blockOf);
+  bisect(c, mid, end, firstBlock + left, blocks - left, blockOf);
+}
+
+} // namespace
+
+std::vector<int64_t> seamPointsOf(const std::vector<std::vector<int64_t>>& pointIds, int64_t numPoints) {
+  std::vector<uint8_t> count(static_cast<size_t>(numPoints), 0);
+  for (const std::vector<int64_t>& ids : pointIds)
+    for (int64_t v : ids) count[size_t(v)] = uint8_t(std::min(2, count[size_t(v)] + 1));
+  std::vector<int64_t> seam;
+  for (int64_t v = 0; v < numPoints; ++v)
+    if (count[size_t(v)] >= 2) seam.push_back(v);
+  return seam;
+}
+
+SpatialPartition partitionCells(const double* positions, int64_t numPoints, const PolygonCells& cells, int blocks) {
+  const int64_t numCells = cells.numCells();
+  std::vector<Centroid> c(static_cast<size_t>(numCells));
+  for (int64_t k = 0; k < numCells; ++k) {
+    std::array<double, 3> sum = {0, 0, 0};
+    const int64_t b = cells.offsets[size_t(k)], e = cells.offsets[size_t(k) + 1];
+    for (int64_t j = b; j < e; ++j)
+      for (int a = 0; a < 3; ++a) sum[size_t(a)] += positions[3 * cells.connectivity[size_t(j)] + a];
+    for (int a = 0; a < 3; ++a) sum[size_t(a)] /= double(std::max<int64_t>(1, e - b));
+    c[size_t(k)] = {sum, k};
+  }
+  std::vector<int32_t> blockOf(static_cast<size_t>(numCells), 0);
+  bisect(c, 0, c.size(), 0, blocks, blockOf);
+
+  SpatialPartition p;
+  p.pointIds.resize(size_t(blocks));
+  p.cellIds.resize(size_t(blocks));
+  for (int64_t k = 0; k < numCells; ++k) p.cellIds[size_t(blockOf[size_t(k)])].push_back(k);
+  std::vector<uint8_t> used(static_cast<size_t>(numPoints), 0);
+  for (int64_t v : cells.connectivity) used[size_t(v)] = 1;
+  std::vector<int32_t> lastBlock(static_cast<size_t>(numPoints), -1);  // one entry per point and block
+  for (int b = 0; b < blocks; ++b) {
+    std::vector<int64_t>& ids = p.pointIds[size_t(b)];
+    for (int64_t k : p.cellIds[size_t(b)]) {
+      for (int64_t j = cells.offsets[size_t(k)]; j < cells.offsets[size_t(k) + 1]; ++j) {
+        const int64_t v = cells.connectivity[size_t(j)];
+        if (lastBlock[size_t(v)] != b) {
+          lastBlock[size_t(v)] = b;
+          ids.push_back(v);
+        }
+      }
+    }
+    if (b == 0)
+      for (int64_t v = 0; v < numPoints; ++v)
+        if (!used[size_t(v)]) ids.push_back(v);  // points in no cell: block 0 keeps them
+    std::sort(ids.begin(), ids.end());
+  }
+  p.seamPoints = seamPointsOf(p.pointIds, numPoints);
+  return p;
+}
+
+PolygonCells blockCells(const PolygonCells& cells, const std::vector<int64_t>& cellIds,
+                        const std::vector<int64_t>& pointIds, int64_t numPoints) {
+  std::vector<int64_t> local(static_cast<size_t>(numPoints), -1);
+  for (size_t k = 0; k < pointIds.size(); ++k) local[size_t(pointIds[k])] = int64_t(k);
+  PolygonCells out;
+  for (int64_t c : cellIds) {
+    for (int64_t j = cells.offsets[size_t(c)]; j < cells.offsets[size_t(c) + 1]; ++j)
+      out.connectivity.push_back(local[size_t(cells.connectivity[size_t(j)])]);
+    out.offsets.push_back(int64_t(out.connectivity.size()));
+  }
+  return out;
+}
+
+} // namespace awc

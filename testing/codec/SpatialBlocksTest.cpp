@@ -1,0 +1,221 @@
+// Spatial blocks (format 8): a mesh cut into blocks, each its own stream.
+// A serial read gives back the user's mesh (points, cells in their order,
+// arrays) within the whole file's bounds; every block decodes alone; a seam
+// point decodes to one position in every block at every budget (no cracks);
+// damaged blocked files and what blocks cannot hold are refused by name.
+#include "ArrayFixtures.h"
+#include "SequenceFixtures.h"
+
+#include "awc/Decoder.h"
+#include "awc/Encoder.h"
+#include "awc/Error.h"
+#include "blocks/SpatialPartition.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <set>
+
+namespace {
+
+using awc_test::Sequence;
+
+struct Written {
+  std::string path;
+  awc::EncoderStats stats;
+};
+
+// The waving cloth with a point array (Float32 heights), an integer cell
+// array, written with `blocks` blocks at an RMSE target.
+Written write(const awc_test::TempDir& dir, const Sequence& s, int blocks, const std::string& name,
+              awc::RateMode mode = awc::RateMode::RelativeRmse) {
+  awc::EncoderOptions o;
+  o.rateMode = mode;
+  o.targetError = 2e-4;
+  o.bitsPerVertex = 6;
+  o.blocks = blocks;
+  const std::vector<awc::FieldInfo> fields = {
+    {"Height", awc::Association::Point, awc::ValueType::Float32, 1, {}},
+    {"Label", awc::Association::Cell, awc::ValueType::Int32, 1, {}}};
+  awc::Encoder e;
+  Written w{dir.file(name), {}};
+  e.open(w.path, s.frames[0].data(), s.mesh.numPoints(), s.mesh.cells, o, fields);
+  for (size_t f = 0; f < s.frames.size(); ++f) {
+    std::vector<float> height;
+    for (int64_t v = 0; v < s.mesh.numPoints(); ++v) height.push_back(float(s.frames[f][3 * size_t(v) + 2]));
+    std::vector<int32_t> label;
+    for (int64_t c = 0; c < s.mesh.cells.numCells(); ++c) label.push_back(int32_t(7 * c + int64_t(f)));
+    e.addFrame(s.times[f], s.frames[f].data(),
+               {awc_test::makeArray("Height", awc::Association::Point, awc::ValueType::Float32, 1, height),
+                awc_test::makeArray("Label", awc::Association::Cell, awc::ValueType::Int32, 1, label)});
+  }
+  w.stats = e.finish();
+  return w;
+}
+
+std::vector<uint8_t> bytesOf(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  return std::vector<uint8_t>(std::istreambuf_iterator<char>(f), {});
+}
+
+void writeBytes(const std::string& path, const std::vector<uint8_t>& b) {
+  std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(b.data()), std::streamsize(b.size()));
+}
+
+TEST(SpatialBlocks, PartitionCoversTheMeshInBalancedBlocks) {
+  const Sequence s = awc_test::wavingCloth(40, 30, 1);
+  const awc::SpatialPartition p = awc::partitionCells(s.frames[0].data(), s.mesh.numPoints(), s.mesh.cells, 3);
+  ASSERT_EQ(p.numBlocks(), 3);
+  std::vector<int> cellBlocks(size_t(s.mesh.cells.numCells()), 0);
+  std::set<int64_t> points;
+  for (int b = 0; b < 3; ++b) {
+    const auto& cells = p.cellIds[size_t(b)];
+    EXPECT_NEAR(double(cells.size()), s.mesh.cells.numCells() / 3.0, 2.0);
+    EXPECT_TRUE(std::is_sorted(p.pointIds[size_t(b)].begin(), p.pointIds[size_t(b)].end()));
+    for (int64_t c : cells) ++cellBlocks[size_t(c)];
+    points.insert(p.pointIds[size_t(b)].begin(), p.pointIds[size_t(b)].end());
+  }
+  EXPECT_TRUE(std::all_of(cellBlocks.begin(), cellBlocks.end(), [](int n) { return n == 1; }));
+  EXPECT_EQ(int64_t(points.size()), s.mesh.numPoints());
+  // Compact blocks of a 40 x 30 grid: seams of about two grid lines, not scattered cells.
+  EXPECT_GT(p.seamPoints.size(), 0u);
+  EXPECT_LT(p.seamPoints.size(), 3u * 40u);
+}
+
+TEST(SpatialBlocks, SerialReadIsTheUsersMeshWithinTheBounds) {
+  awc_test::TempDir dir;
+  const Sequence s = awc_test::wavingCloth(40, 30, 6);
+  const Written w = write(dir, s, 3, "blocked.awc");
+  awc::Decoder d;
+  d.open(w.path);
+  EXPECT_EQ(d.formatVersion(), 8);
+  EXPECT_EQ(d.numBlocks(), 3);
+  EXPECT_EQ(d.numPoints(), s.mesh.numPoints());
+  EXPECT_EQ(d.numFrames(), int64_t(s.frames.size()));
+  EXPECT_EQ(d.cells().offsets, s.mesh.cells.offsets);
+  EXPECT_EQ(d.cells().connectivity, s.mesh.cells.connectivity);
+  EXPECT_EQ(d.times(), s.times);
+  const double D = d.diagonal();
+  for (int64_t i = 0; i < d.numFrames(); ++i) {
+    const awc::DecodedFrame f = d.frame(i, {awc::Budget::RelativeRmse, 2e-4});
+    double squares = 0, worst = 0;
+    for (size_t k = 0; k < f.positions.size(); k += 3) {
+      double e2 = 0;
+      for (int a = 0; a < 3; ++a) e2 += std::pow(f.positions[k + size_t(a)] - s.frames[size_t(i)][k + size_t(a)], 2);
+      squares += e2;
+      worst = std::max(worst, std::sqrt(e2));
+    }
+    const double rmse = std::sqrt(squares / double(s.mesh.numPoints())) / D;
+    EXPECT_LE(rmse, 2e-4 * 1.001) << "frame " << i;
+    EXPECT_LE(rmse, f.rmseBound * 1.001 + 1e-12) << "frame " << i;
+    EXPECT_LE(worst / D, f.maxErrorBound * 1.001 + 1e-12) << "frame " << i;
+    ASSERT_EQ(f.arrays.size(), 2u);
+    const std::vector<double> height = awc_test::asDoubles(f.arrays[0]);
+    ASSERT_EQ(int64_t(height.size()), s.mesh.numPoints());
+    for (size_t v = 0; v < height.size(); ++v)
+      ASSERT_LE(std::fabs(height[v] - double(float(s.frames[size_t(i)][3 * v + 2]))), f.fieldReports[0].maxErrorBound * 1.0001)
+        << "frame " << i << " point " << v;
+    std::vector<int32_t> label(size_t(f.arrays[1].tuples));
+    std::memcpy(label.data(), f.arrays[1].bytes.data(), label.size() * 4);
+    for (size_t c = 0; c < label.size(); ++c) ASSERT_EQ(label[c], int32_t(7 * int64_t(c) + i)) << "cell " << c;
+  }
+  // Same input, same options: the same bytes.
+  const Written again = write(dir, s, 3, "again.awc");
+  EXPECT_EQ(bytesOf(w.path), bytesOf(again.path));
+}
+
+TEST(SpatialBlocks, BlocksDecodeAloneAndMeetWithoutCracks) {
+  awc_test::TempDir dir;
+  const Sequence s = awc_test::wavingCloth(40, 30, 5);
+  const Written w = write(dir, s, 4, "blocked.awc", awc::RateMode::FixedBitsPerVertex);
+  awc::Decoder whole, alone;
+  whole.open(w.path);
+  alone.open(w.path);
+  ASSERT_EQ(whole.numBlocks(), 4);
+  for (const awc::Budget budget : {awc::Budget{awc::Budget::BitsPerVertex, 1.0}, awc::Budget{awc::Budget::BitsPerVertex, 3.0},
+                                   awc::Budget{}}) {
+    for (int64_t i : {int64_t(4), int64_t(0), int64_t(2)}) {  // random access
+      const awc::DecodedFrame f = whole.frame(i, budget);
+      std::vector<std::vector<double>> at(size_t(s.mesh.numPoints()));  // every block's position of each point
+      for (int64_t k = 0; k < 4; ++k) {
+        awc::DecodedFrame b;
+        alone.blockFrame(k, i, budget, b);
+        const std::vector<int64_t>& ids = alone.blockPointIds(k);
+        ASSERT_EQ(b.positions.size(), 3 * ids.size());
+        ASSERT_EQ(alone.blockCells(k).numCells(), int64_t(alone.blockCellIds(k).size()));
+        for (size_t v = 0; v < ids.size(); ++v) at[size_t(ids[v])].insert(at[size_t(ids[v])].end(), &b.positions[3 * v], &b.positions[3 * v + 3]);
+      }
+      int seams = 0;
+      for (size_t v = 0; v < at.size(); ++v) {
+        ASSERT_GE(at[v].size(), 3u);
+        for (size_t c = 3; c < at[v].size(); ++c) ASSERT_EQ(at[v][c], at[v][c % 3]) << "a crack at point " << v;
+        if (at[v].size() > 3) {
+          ++seams;
+          for (int a = 0; a < 3; ++a) ASSERT_EQ(at[v][size_t(a)], s.frames[size_t(i)][3 * v + size_t(a)]) << "seam point " << v << " not exact";
+        }
+        // The serial read is the blocks' read.
+        for (int a = 0; a < 3; ++a) ASSERT_EQ(f.positions[3 * v + size_t(a)], at[v][size_t(a)]);
+      }
+      EXPECT_GT(seams, 0);
+    }
+  }
+}
+
+TEST(SpatialBlocks, DamagedBlockedFilesAreRefusedByName) {
+  awc_test::TempDir dir;
+  const Sequence s = awc_test::wavingCloth(24, 20, 3);
+  const Written w = write(dir, s, 2, "blocked.awc");
+  const std::vector<uint8_t> good = bytesOf(w.path);
+  const std::string bad = dir.file("bad.awc");
+  auto decodeAll = [&](const std::string& path) {
+    awc::Decoder d;
+    d.open(path);
+    for (int64_t i = 0; i < d.numFrames(); ++i) d.frame(i);
+    d.cells();
+  };
+  // Truncated anywhere: an error, never a crash.
+  for (size_t keep : {size_t(10), size_t(100), good.size() / 2, good.size() - 20, good.size() - 1}) {
+    writeBytes(bad, std::vector<uint8_t>(good.begin(), good.begin() + long(keep)));
+    EXPECT_NE(awc_test::errorOf([&] { decodeAll(bad); }), "") << "kept " << keep;
+  }
+  // One flipped byte every 97: refused, or (in bytes no check covers, such as
+  // an unread truncation table entry) decoded; never a crash or a hang.
+  int refused = 0;
+  for (size_t at = 16; at < good.size(); at += 97) {
+    std::vector<uint8_t> b = good;
+    b[at] ^= 0x5a;
+    writeBytes(bad, b);
+    if (!awc_test::errorOf([&] { decodeAll(bad); }).empty()) ++refused;
+  }
+  EXPECT_GT(refused, 0);
+  // The block table's checksum names the section.
+  std::vector<uint8_t> b = good;
+  b[good.size() - 16 - 4 - 10] ^= 0x01;
+  writeBytes(bad, b);
+  EXPECT_NE(awc_test::errorOf([&] { decodeAll(bad); }).find("BLKS"), std::string::npos);
+}
+
+TEST(SpatialBlocks, WhatBlocksCannotHoldIsRefused) {
+  awc_test::TempDir dir;
+  const awc_test::ChangingSequence c = awc_test::changingMesh();
+  awc::EncoderOptions o;
+  o.blocks = 2;
+  awc::Encoder e;
+  const awc_test::PolyMesh& m0 = c.meshes[size_t(c.meshOf[0])];
+  e.open(dir.file("changing.awc"), c.frames[0].data(), m0.numPoints(), m0.cells, o);
+  e.addFrame(c.times[0], c.frames[0].data());
+  const awc_test::PolyMesh& m1 = c.meshes[1];
+  const std::string why = awc_test::errorOf([&] { e.startSegment(m1.points.data(), m1.numPoints(), m1.cells); });
+  EXPECT_NE(why.find("one mesh for the whole run"), std::string::npos) << why;
+  awc::EncoderOptions tooMany;
+  tooMany.blocks = 300;
+  awc::Encoder f;
+  EXPECT_NE(awc_test::errorOf([&] { f.open(dir.file("x.awc"), m0.points.data(), m0.numPoints(), m0.cells, tooMany); }), "");
+  EXPECT_FALSE(std::ifstream(dir.file("changing.awc")).good());
+}
+
+} // namespace

@@ -1,0 +1,140 @@
+# mpirun -np 2 pvbatch parallel_reader.py <AWC plugin path> <awc command line>
+#
+# The reader under MPI on a file of spatial blocks (`awc encode --blocks 2`):
+#  1. each rank returns its own block, about half the points, with the
+#     user's point and cell indices as GlobalIds / GlobalCellIds;
+#  2. the ranks' pieces are the whole mesh: every point and every cell,
+#     each cell once, the cells in the user's order by their ids;
+#  3. no cracks: a seam point has the same position on both ranks, at a low
+#     and the full budget, and it is the input's exact position; every point
+#     lies within the file's error bound of the input's;
+#  4. a file of one block still reads whole on rank 0 (rank 1 empty).
+import json
+import os
+import subprocess
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import awc_test_support as support  # noqa: E402
+
+from paraview import servermanager  # noqa: E402
+from paraview.simple import Delete, OpenDataFile, ProgrammableFilter, PVDReader  # noqa: E402
+
+test = support.Test("parallel_reader")
+if len(sys.argv) < 3:
+    test.fail("usage: mpirun -np 2 pvbatch parallel_reader.py <plugin> <awc>")
+support.load_plugin(test, globals())
+ranks = servermanager.vtkProcessModule.GetProcessModule().GetNumberOfLocalPartitions()
+test.check(ranks == 2, "run under mpirun -np 2: this pvbatch has %d rank(s)" % ranks)
+
+import numpy  # noqa: E402
+
+tmp = support.temp_dir("awc_parallel_reader_")
+pvd = support.write_sheet_series(tmp)
+BLOCKED_FILE = os.path.join(tmp, "BLOCKED_FILE.awc")
+SINGLE_FILE = os.path.join(tmp, "SINGLE_FILE.awc")
+# I-frames: a low budget does not drift, so the error bounds hold at it too.
+subprocess.run([sys.argv[2], "encode", pvd, BLOCKED_FILE, "--blocks", "2", "--bpv", "12", "--iframes"], check=True,
+               stdout=subprocess.DEVNULL)
+subprocess.run([sys.argv[2], "encode", pvd, SINGLE_FILE, "--bpv", "12"], check=True, stdout=subprocess.DEVNULL)
+original = PVDReader(FileName=pvd)
+
+# Each rank writes what it holds; rank 0's script reads both after the
+# collective data-information pass (rank 1 has finished its part by then).
+DUMP = """
+import json
+import vtk
+from vtkmodules.util.numpy_support import vtk_to_numpy
+inp = self.GetInput()
+self.GetOutput().ShallowCopy(inp)
+rank = vtk.vtkMultiProcessController.GetGlobalController().GetLocalProcessId()
+out = {"points": inp.GetNumberOfPoints(), "cells": inp.GetNumberOfCells()}
+if inp.GetNumberOfPoints() > 0:
+    gids = inp.GetPointData().GetGlobalIds()
+    cids = inp.GetCellData().GetGlobalIds()
+    out["gids"] = vtk_to_numpy(gids).tolist() if gids is not None else None
+    out["cids"] = vtk_to_numpy(cids).tolist() if cids is not None else None
+    out["xyz"] = vtk_to_numpy(inp.GetPoints().GetData()).astype(float).tolist()
+    polys = inp.GetPolys()
+    out["offsets"] = vtk_to_numpy(polys.GetOffsetsArray()).tolist()
+    out["connectivity"] = vtk_to_numpy(polys.GetConnectivityArray()).tolist()
+    out["maxBound"] = inp.GetFieldData().GetArray("AWCRelativeMaxErrorBound").GetValue(0)
+    out["diagonal"] = inp.GetFieldData().GetArray("AWCDiagonal").GetValue(0)
+with open("%s/rank%%d.json" %% rank, "w") as f:
+    json.dump(out, f)
+""" % tmp
+
+
+def pieces(path, t, budget):
+    reader = OpenDataFile(path)
+    for k, v in budget.items():
+        setattr(reader, k, v)
+    dump = ProgrammableFilter(Input=reader, Script=DUMP)
+    for r in range(2):
+        if os.path.exists(os.path.join(tmp, "rank%d.json" % r)):
+            os.remove(os.path.join(tmp, "rank%d.json" % r))
+    dump.UpdatePipeline(t)
+    dump.GetDataInformation().GetNumberOfPoints()  # collective: both ranks are done
+    out = []
+    for r in range(2):
+        with open(os.path.join(tmp, "rank%d.json" % r)) as f:
+            out.append(json.load(f))
+    Delete(dump)
+    Delete(reader)
+    return out
+
+
+# In a function: a programmable filter's script runs in this module's
+# namespace under pvbatch and would overwrite its globals.
+def check_pieces():
+    for t in (support.TIMES[0], support.TIMES[5]):
+        source = support.output_at(original, t)
+        xyz = support.positions(source)
+        offsets, connectivity = support.cells_of(source)
+        serial_cells = [tuple(connectivity[offsets[c]:offsets[c + 1]]) for c in range(len(offsets) - 1)]
+        total = len(xyz)
+        for name, budget in [("2 bpv", {"BudgetMode": "Bits per vertex", "BitsPerVertex": 2}), ("full", {"BudgetMode": "Full"})]:
+            where = "t = %g, %s" % (t, name)
+            got = pieces(BLOCKED_FILE, t, budget)
+            position = {}
+            cells = []
+            for r, p in enumerate(got):
+                test.check(0.25 * total < p["points"] < 0.8 * total,
+                           "%s: rank %d holds %d of %d points, not about half" % (where, r, p["points"], total))
+                test.check(p.get("gids") is not None and p.get("cids") is not None, "%s: rank %d has no GlobalIds" % (where, r))
+                bound = p["maxBound"] * p["diagonal"] * (1 + 1e-3) + 1e-9
+                for local, gid in enumerate(p["gids"]):
+                    x = p["xyz"][local]
+                    if gid in position:
+                        test.check(position[gid] == x, "%s: seam point %d is at %s on one rank, %s on the other (a crack)" %
+                                   (where, gid, position[gid], x))
+                        test.check(numpy.allclose(x, xyz[gid].astype(numpy.float32), rtol=0, atol=0),
+                                   "%s: seam point %d is not the input's exact position" % (where, gid))
+                    position[gid] = x
+                    test.check(float(numpy.linalg.norm(numpy.array(x) - xyz[gid])) <= bound,
+                               "%s: point %d lies outside the file's error bound" % (where, gid))
+                o, c = p["offsets"], p["connectivity"]
+                for k, cid in enumerate(p["cids"]):
+                    cells.append((cid, tuple(p["gids"][v] for v in c[o[k]:o[k + 1]])))
+            test.check(sorted(position) == list(range(total)), "%s: the pieces do not hold every point" % where)
+            cells.sort()
+            test.check([cid for cid, _ in cells] == list(range(len(serial_cells))),
+                       "%s: the pieces do not hold every cell exactly once" % where)
+            test.check([tuple(int(v) for v in corners) for _, corners in cells] == [tuple(int(v) for v in c) for c in serial_cells],
+                       "%s: the pieces' cells, by their ids, are not the user's cells" % where)
+        test.log("t = %g: rank 0 %d points, rank 1 %d points (%d in the mesh)" % (t, got[0]["points"], got[1]["points"], total))
+
+
+
+check_pieces()
+
+# 4. One block: rank 0 reads it all.
+def check_single():
+    one = pieces(SINGLE_FILE, support.TIMES[0], {"BudgetMode": "Full"})
+    test.check(one[0]["points"] == len(support.positions(support.output_at(original, support.TIMES[0]))) and
+               one[1]["points"] == 0, "a file of one block: rank 0 %d points, rank 1 %d" % (one[0]["points"], one[1]["points"]))
+
+
+check_single()
+
+test.done()
