@@ -1,7 +1,7 @@
 // Writes small valid .awc files as the decoder fuzzer's seed corpus: I- and
 // P-frames, quads and triangles, integer (lossless) arrays, lossy point
 // arrays (wavelet streams), lossy cell arrays (quantized) and a mesh that
-// changes (two segments).
+// changes (two segments), and a file of three spatial blocks (format 8).
 // With --encoder: the encoder fuzzer's seeds instead, valid series in its
 // input encoding (EncoderInput.h), three of them with segments (a tear, a
 // remesh, the same mesh).
@@ -46,9 +46,11 @@ Grid grid(int nx, int ny, bool quads) {
 
 // segmentAt >= 1: from that frame on the grid has two more columns (a new
 // segment, format 5).
-void write(const std::string& path, int nx, int ny, bool quads, awc::FrameMode mode, int frames, int segmentAt = -1) {
+void write(const std::string& path, int nx, int ny, bool quads, awc::FrameMode mode, int frames, int segmentAt = -1,
+           int blocks = 1) {
   Grid g = grid(nx, ny, quads);
   awc::EncoderOptions o;
+  o.blocks = blocks;
   o.frameMode = mode;
   o.bitsPerVertex = 6;
   o.keyframeInterval = 3;
@@ -205,5 +207,6 @@ int main(int argc, char** argv) {
   write(dir + "/tris-i.awc", 5, 5, false, awc::FrameMode::IOnly, 3);
   write(dir + "/one-frame.awc", 4, 4, true, awc::FrameMode::PFrames, 1);
   write(dir + "/segments.awc", 4, 4, true, awc::FrameMode::PFrames, 5, 2);
+  write(dir + "/blocks.awc", 7, 6, false, awc::FrameMode::PFrames, 4, -1, 3);  // format 8
   return 0;
 }

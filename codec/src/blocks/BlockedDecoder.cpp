@@ -4,6 +4,7 @@
 #include "container/ByteStream.h"
 #include "container/Crc32.h"
 #include "container/FileSystem.h"
+#include "parallel/WorkPool.h"
 #include "awc/Error.h"
 
 #include <algorithm>
@@ -176,48 +177,61 @@ void Decoder::Blocked::pool(size_t b, const DecodedFrame& f, double& squares, De
 
 void Decoder::Blocked::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
   const int64_t N = table.numPoints;
+  // The blocks are independent streams: one per pool thread (a block's own
+  // parallel loops then run on its thread alone), each into its own frame.
+  scratchOf.resize(blocks.size());
+  WorkPool::shared().parallelFor(int64_t(blocks.size()), 1, [&](int64_t a, int64_t z) {
+    for (int64_t b = a; b < z; ++b) blocks[size_t(b)]->frame(i, blockBudget(size_t(b), budget), scratchOf[size_t(b)]);
+  });
+  // Every point has one owner and every cell one block: each tuple of the
+  // output is written exactly once, by its block, so the blocks scatter in
+  // parallel into arrays that need no clearing.
   out.positions.resize(size_t(3 * N));
+  const DecodedFrame& first = scratchOf.front();
+  out.arrays.resize(first.arrays.size());
+  for (size_t j = 0; j < first.arrays.size(); ++j) {
+    DataArray& a = out.arrays[j];
+    const DataArray& in = first.arrays[j];
+    a.name = in.name, a.association = in.association, a.type = in.type, a.components = in.components;
+    a.tuples = in.association == Association::Point ? N : table.numCells;
+    a.bytes.resize(size_t(a.tuples) * size_t(a.components) * size_t(valueTypeSize(a.type)));
+  }
+  WorkPool::shared().parallelFor(int64_t(blocks.size()), 1, [&](int64_t a, int64_t z) {
+    for (size_t b = size_t(a); b < size_t(z); ++b) {
+      const DecodedFrame& f = scratchOf[b];
+      const std::vector<int64_t>& ids = table.pointIds[b];
+      for (int64_t local : ownedLocal[b])
+        std::memcpy(&out.positions[3 * size_t(ids[size_t(local)])], &f.positions[3 * size_t(local)], 3 * sizeof(double));
+      for (size_t j = 0; j < f.arrays.size() && j < out.arrays.size(); ++j) {
+        const DataArray& in = f.arrays[j];
+        if (in.association == Association::Point) scatterTuples(in, ids, &ownedLocal[b], out.arrays[j]);
+        else scatterTuples(in, table.cellIds[b], nullptr, out.arrays[j]);
+      }
+    }
+  });
+  out.fieldReports = first.fieldReports;
   out.maxErrorBound = 0;
   out.bytesUsed = 0;
   out.drift = false;
   out.streamsDecoded = 0;
   double squares = 0;
   for (size_t b = 0; b < blocks.size(); ++b) {
-    blocks[b]->frame(i, blockBudget(b, budget), scratch);
-    const std::vector<int64_t>& ids = table.pointIds[b];
-    for (int64_t local : ownedLocal[b])
-      std::memcpy(&out.positions[3 * size_t(ids[size_t(local)])], &scratch.positions[3 * size_t(local)], 3 * sizeof(double));
-    if (b == 0) {
-      out.arrays.resize(scratch.arrays.size());
-      out.fieldReports = scratch.fieldReports;
-      for (size_t j = 0; j < scratch.arrays.size(); ++j) {
-        DataArray& a = out.arrays[j];
-        const DataArray& in = scratch.arrays[j];
-        a.name = in.name, a.association = in.association, a.type = in.type, a.components = in.components;
-        a.tuples = in.association == Association::Point ? N : table.numCells;
-        a.bytes.assign(size_t(a.tuples) * size_t(a.components) * size_t(valueTypeSize(a.type)), 0);
-      }
+    const DecodedFrame& f = scratchOf[b];
+    for (size_t j = 0; b > 0 && j < f.fieldReports.size() && j < out.fieldReports.size(); ++j) {
+      FieldReport& r = out.fieldReports[j];
+      const FieldReport& q = f.fieldReports[j];
+      r.bytesRead += q.bytesRead, r.bytesStored += q.bytesStored;
+      r.range = std::max(r.range, q.range);
+      r.maxErrorBound = std::max(r.maxErrorBound, q.maxErrorBound);
+      r.maxError = std::max(r.maxError, q.maxError), r.rmse = std::max(r.rmse, q.rmse);
+      r.drift = r.drift || q.drift;
     }
-    for (size_t j = 0; j < scratch.arrays.size() && j < out.arrays.size(); ++j) {
-      const DataArray& in = scratch.arrays[j];
-      if (in.association == Association::Point) scatterTuples(in, ids, &ownedLocal[b], out.arrays[j]);
-      else scatterTuples(in, table.cellIds[b], nullptr, out.arrays[j]);
-      if (b > 0) {
-        FieldReport& r = out.fieldReports[j];
-        const FieldReport& s = scratch.fieldReports[j];
-        r.bytesRead += s.bytesRead, r.bytesStored += s.bytesStored;
-        r.range = std::max(r.range, s.range);
-        r.maxErrorBound = std::max(r.maxErrorBound, s.maxErrorBound);
-        r.maxError = std::max(r.maxError, s.maxError), r.rmse = std::max(r.rmse, s.rmse);
-        r.drift = r.drift || s.drift;
-      }
-    }
-    pool(b, scratch, squares, out);
+    pool(b, f, squares, out);
   }
   readSeams(i);
   for (size_t k = 0; k < table.seamPoints.size(); ++k)
     std::memcpy(&out.positions[3 * size_t(table.seamPoints[k])], &seamPositions[3 * k], 3 * sizeof(double));
-  out.time = scratch.time;
+  out.time = scratchOf.front().time;
   out.segment = 0;
   out.bitsPerVertex = 8.0 * out.bytesUsed / double(N);
   // The points are N once each, the blocks' sums count seam points in every

@@ -33,6 +33,7 @@ struct Decoder::Blocked {
   std::vector<uint8_t> seamRecord;
   std::vector<double> seamPositions;
   DecodedFrame scratch;
+  std::vector<DecodedFrame> scratchOf;       // per block, for frame()
 
   explicit Blocked(const std::string& path);
   ~Blocked();

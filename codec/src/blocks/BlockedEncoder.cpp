@@ -3,6 +3,7 @@
 #include "container/AwcFile.h"
 #include "container/Crc32.h"
 #include "container/FileSystem.h"
+#include "parallel/WorkPool.h"
 #include "awc/Error.h"
 
 #include <unistd.h>
@@ -12,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <exception>
 #include <limits>
 
 namespace awc {
@@ -78,27 +80,44 @@ Encoder::Blocked::Blocked(const std::string& target, const double* firstFrame, i
   const std::string base = resolveTarget(target) + ".tmp." + std::to_string(::getpid()) + ".block";
   try {
     for (int b = 0; b < blocks; ++b) {
-      const std::vector<int64_t>& ids = part.pointIds[size_t(b)];
-      positions.resize(3 * ids.size());
-      for (size_t k = 0; k < ids.size(); ++k) std::memcpy(&positions[3 * k], &firstFrame[3 * ids[k]], 3 * sizeof(double));
       EncoderOptions blockOptions = o;
       blockOptions.blocks = 1;
-      blockDiagonal.push_back(diagonalOf(firstFrame, ids));
+      blockDiagonal.push_back(diagonalOf(firstFrame, part.pointIds[size_t(b)]));
       if (relativeTarget(o.rateMode) && blockDiagonal.back() > 0)
         blockOptions.targetError = o.targetError * table.diagonal / blockDiagonal.back();
       innerPaths.push_back(base + std::to_string(b));
       inner.emplace_back(new Encoder);
-      try {
-        inner.back()->open(innerPaths.back(), positions.data(), int64_t(ids.size()),
-                           blockCells(cells, part.cellIds[size_t(b)], ids, numPoints), blockOptions, fields);
-      } catch (const Error& e) {
-        throw Error("spatial block " + std::to_string(b) + " of " + std::to_string(blocks) + ": " + e.what());
-      }
+      innerOptions.push_back(blockOptions);
     }
+    // The blocks are independent encoders: their hierarchies build side by
+    // side (each encoder's output does not depend on its threads).
+    forEachBlock([&](size_t b, std::vector<double>& scratch) {
+      const std::vector<int64_t>& ids = part.pointIds[b];
+      scratch.resize(3 * ids.size());
+      for (size_t k = 0; k < ids.size(); ++k) std::memcpy(&scratch[3 * k], &firstFrame[3 * ids[k]], 3 * sizeof(double));
+      inner[b]->open(innerPaths[b], scratch.data(), int64_t(ids.size()),
+                     blockCells(cells, part.cellIds[b], ids, numPoints), innerOptions[b], fields);
+    });
   } catch (...) {
     removeStreams();
     throw;
   }
+}
+
+void Encoder::Blocked::forEachBlock(const std::function<void(size_t, std::vector<double>&)>& fn) {
+  std::vector<std::string> errors(inner.size());
+  scratchOf.resize(inner.size());
+  WorkPool::shared().parallelFor(int64_t(inner.size()), 1, [&](int64_t a, int64_t z) {
+    for (size_t b = size_t(a); b < size_t(z); ++b) {
+      try {
+        fn(b, scratchOf[b]);
+      } catch (const std::exception& e) {
+        errors[b] = "spatial block " + std::to_string(b) + " of " + std::to_string(inner.size()) + ": " + e.what();
+      }
+    }
+  });
+  for (const std::string& e : errors)
+    if (!e.empty()) throw Error(e);
 }
 
 Encoder::Blocked::~Blocked() {
@@ -112,19 +131,15 @@ void Encoder::Blocked::removeStreams() {
 
 void Encoder::Blocked::addFrame(double time, const double* X, const std::vector<DataArray>& arrays) {
   if (finished) throw Error("encoder: addFrame() needs an open encoder");
-  for (size_t b = 0; b < inner.size(); ++b) {
+  forEachBlock([&](size_t b, std::vector<double>& scratch) {
     const std::vector<int64_t>& ids = part.pointIds[b];
-    positions.resize(3 * ids.size());
-    for (size_t k = 0; k < ids.size(); ++k) std::memcpy(&positions[3 * k], &X[3 * ids[k]], 3 * sizeof(double));
+    scratch.resize(3 * ids.size());
+    for (size_t k = 0; k < ids.size(); ++k) std::memcpy(&scratch[3 * k], &X[3 * ids[k]], 3 * sizeof(double));
     std::vector<DataArray> share;
     for (const DataArray& a : arrays)
       share.push_back(subset(a, a.association == Association::Point ? ids : part.cellIds[b]));
-    try {
-      inner[b]->addFrame(time, positions.data(), share);
-    } catch (const Error& e) {
-      throw Error("spatial block " + std::to_string(b) + ": " + e.what());
-    }
-  }
+    inner[b]->addFrame(time, scratch.data(), share);
+  });
   seam.resize(3 * part.seamPoints.size());
   for (size_t k = 0; k < part.seamPoints.size(); ++k)
     std::memcpy(&seam[3 * k], &X[3 * part.seamPoints[k]], 3 * sizeof(double));

@@ -11,6 +11,7 @@
 #include "blocks/BlockTable.h"
 #include "blocks/SpatialPartition.h"
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -29,8 +30,10 @@ struct Encoder::Blocked {
   EncoderStats stats;
   int64_t frames = 0;
   bool finished = false;
-  // Per-frame scratch, reused.
-  std::vector<double> positions, seam;
+  std::vector<EncoderOptions> innerOptions;
+  // Per-frame scratch, reused: each block's positions, the seams.
+  std::vector<std::vector<double>> scratchOf;
+  std::vector<double> seam;
 
   Blocked(const std::string& path, const double* firstFrame, int64_t numPoints, const PolygonCells& cells,
           const EncoderOptions& options, const std::vector<FieldInfo>& fields, int blocks);
@@ -38,6 +41,9 @@ struct Encoder::Blocked {
   void addFrame(double time, const double* X, const std::vector<DataArray>& arrays);
   const EncoderStats& finish();
   void removeStreams();
+  // fn(block, its scratch) for every block, on the pool's threads; the
+  // first block's error, named, is thrown after all of them ran.
+  void forEachBlock(const std::function<void(size_t, std::vector<double>&)>& fn);
 };
 
 } // namespace awc
