@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <set>
@@ -177,11 +178,19 @@ TEST(SpatialBlocks, DamagedBlockedFilesAreRefusedByName) {
     for (int64_t i = 0; i < d.numFrames(); ++i) d.frame(i);
     d.cells();
   };
-  // Truncated anywhere: an error, never a crash.
+  // Truncated anywhere: an error, never a crash, and no file left open
+  // (a refused open must close what it opened).
+  const auto openFiles = [] {
+    size_t n = 0;
+    for (auto it = std::filesystem::directory_iterator("/proc/self/fd"); it != std::filesystem::directory_iterator(); ++it) ++n;
+    return n;
+  };
+  const size_t before = openFiles();
   for (size_t keep : {size_t(10), size_t(100), good.size() / 2, good.size() - 20, good.size() - 1}) {
     writeBytes(bad, std::vector<uint8_t>(good.begin(), good.begin() + long(keep)));
     EXPECT_NE(awc_test::errorOf([&] { decodeAll(bad); }), "") << "kept " << keep;
   }
+  EXPECT_EQ(openFiles(), before);
   // One flipped byte every 97: refused, or (in bytes no check covers, such as
   // an unread truncation table entry) decoded; never a crash or a hang.
   int refused = 0;

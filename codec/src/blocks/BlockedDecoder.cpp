@@ -57,32 +57,32 @@ bool Decoder::Blocked::isBlocked(const std::string& path) {
 
 Decoder::Blocked::Blocked(const std::string& p) : path(p) {
   requireRegularFile(path);
-  file = std::fopen(path.c_str(), "rb");
+  file.reset(std::fopen(path.c_str(), "rb"));
   if (!file) throw Error(path + ": cannot open (" + std::strerror(errno) + ")");
-  std::fseek(file, 0, SEEK_END);
-  const long end = std::ftell(file);
+  std::fseek(file.get(), 0, SEEK_END);
+  const long end = std::ftell(file.get());
   fileSize = end > 0 ? uint64_t(end) : 0;
   uint8_t head[16], trailer[16];
-  readAt(file, 0, head, 16, path + ": file header");
+  readAt(file.get(), 0, head, 16, path + ": file header");
   if (head[10] | head[11] | head[12] | head[13] | head[14] | head[15])
     throw Error(path + ": file header has unknown flags or a newer minor version of format 8");
   if (fileSize < 16 + 16 + 16) throw Error(path + ": truncated file");
-  readAt(file, fileSize - 16, trailer, 16, path + ": trailer");
+  readAt(file.get(), fileSize - 16, trailer, 16, path + ": trailer");
   if (std::memcmp(trailer + 12, "AWCE", 4) != 0) throw Error(path + ": truncated or unfinished file (no trailer)");
   ByteReader tr(trailer, 16, path + ": trailer");
   const uint64_t at = tr.u64();
   if (tr.u32() != crc32(trailer, 8)) throw Error(path + ": trailer checksum mismatch (file corrupted)");
   if (at < 16 || at > fileSize - 16 - 16) throw Error(path + ": the block table's offset lies outside the file");
   uint8_t sh[12];
-  readAt(file, at, sh, 12, path + ": section BLKS");
+  readAt(file.get(), at, sh, 12, path + ": section BLKS");
   ByteReader hr(sh + 4, 8, path);
   const uint64_t len = hr.u64();
   if (std::memcmp(sh, "BLKS", 4) != 0 || len != fileSize - 16 - at - 16)
     throw Error(path + ": no section BLKS where the trailer points (file corrupted)");
   std::vector<uint8_t> payload(static_cast<size_t>(len));
   uint8_t crc[4];
-  readAt(file, at + 12, payload.data(), payload.size(), path + ": section BLKS");
-  readAt(file, at + 12 + len, crc, 4, path + ": section BLKS");
+  readAt(file.get(), at + 12, payload.data(), payload.size(), path + ": section BLKS");
+  readAt(file.get(), at + 12 + len, crc, 4, path + ": section BLKS");
   ByteReader cr(crc, 4, path);
   if (cr.u32() != crc32(payload.data(), payload.size()))
     throw Error(path + ": section BLKS checksum mismatch (file corrupted)");
@@ -139,10 +139,6 @@ Decoder::Blocked::Blocked(const std::string& p) : path(p) {
   }
 }
 
-Decoder::Blocked::~Blocked() {
-  if (file) std::fclose(file);
-}
-
 void Decoder::Blocked::requireFrame(int64_t i) const {
   const int64_t n = blocks.front()->numFrames();
   if (i < 0 || i >= n)
@@ -159,7 +155,7 @@ void Decoder::Blocked::readSeams(int64_t i) {
   const SeamRecord& r = table.seams[size_t(i)];
   const std::string what = path + ": the seam record of " + describeStep(i, blocks.front()->times()[size_t(i)]);
   seamRecord.resize(r.size);
-  readAt(file, r.offset, seamRecord.data(), seamRecord.size(), what);
+  readAt(file.get(), r.offset, seamRecord.data(), seamRecord.size(), what);
   if (crc32(seamRecord.data(), seamRecord.size()) != r.crc) throw Error(what + ": checksum mismatch (file corrupted)");
   seamPositions.resize(3 * table.seamPoints.size());
   decodeSeamRecord(seamRecord.data(), seamRecord.size(), table.seamPoints.size(), table.seamBytes,

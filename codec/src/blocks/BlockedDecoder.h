@@ -29,14 +29,15 @@ struct Decoder::Blocked {
   std::vector<std::vector<int64_t>> ownedLocal;                   // per block: local points it owns
   PolygonCells cells;                        // the user's, assembled on first use
   bool cellsReady = false;
-  FILE* file = nullptr;
+  // Closed with the object, also when the constructor throws (a member's
+  // destructor runs then; the object's does not).
+  std::unique_ptr<FILE, int (*)(FILE*)> file{nullptr, &std::fclose};
   std::vector<uint8_t> seamRecord;
   std::vector<double> seamPositions;
   DecodedFrame scratch;
   std::vector<DecodedFrame> scratchOf;       // per block, for frame()
 
   explicit Blocked(const std::string& path);
-  ~Blocked();
   static bool isBlocked(const std::string& path);  // the header says major 8
 
   void requireFrame(int64_t i) const;

@@ -131,6 +131,15 @@ void Encoder::Blocked::removeStreams() {
 
 void Encoder::Blocked::addFrame(double time, const double* X, const std::vector<DataArray>& arrays) {
   if (finished) throw Error("encoder: addFrame() needs an open encoder");
+  // What the blocks take of each array must be the whole array: a count the
+  // one-stream encoder would refuse is refused here, before it is cut.
+  for (const DataArray& a : arrays) {
+    const int64_t expected = a.association == Association::Point ? table.numPoints : table.numCells;
+    if (a.tuples != expected || a.components < 1 ||
+        a.bytes.size() != size_t(a.tuples) * size_t(a.components) * size_t(valueTypeSize(a.type)))
+      throw Error(describeStep(frames, time) + ": array " + quoteName(a.name) + " has " + std::to_string(a.tuples) +
+                  " tuples, the mesh " + std::to_string(expected) + (a.association == Association::Point ? " points" : " cells"));
+  }
   forEachBlock([&](size_t b, std::vector<double>& scratch) {
     const std::vector<int64_t>& ids = part.pointIds[b];
     scratch.resize(3 * ids.size());
