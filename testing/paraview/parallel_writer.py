@@ -10,6 +10,8 @@
 #  3. distributed data without ids (the issue's pipeline): the seams are
 #     closed (no point twice), every cell once, every point within the
 #     file's error bounds of the original point with the same label;
+#     with SpatialBlocks=2 as well, read back by blocks (rank 0's block, by
+#     its global ids, is the input's cells within the bounds);
 #  4. pieces that cannot be one mesh (local ids posing as global ones) and
 #     input that is not a surface: a clear error on every rank, no file,
 #     no hang.
@@ -112,6 +114,30 @@ for t, a, b in zip(support.TIMES, steps_of(by_ids), steps_of(whole)):
             test.check(fa.GetArray(name) is not None and
                        numpy.array_equal(support.numpy_of(fa.GetArray(name)), support.numpy_of(fb.GetArray(name))),
                        "%s: array %s differs from the serial file's" % (where, name))
+
+# With spatial blocks too: rank 0 cuts the merged mesh into blocks; read
+# serially, the same cells, and the points within the file's bounds.
+blocked_ids = os.path.join(tmp, "by_ids_blocks.awc")
+SaveData(blocked_ids, proxy=spread, SpatialBlocks=2, **ARRAYS)
+info = subprocess.run([sys.argv[2], "info", blocked_ids, "--json", "--no-frames"], check=True,
+                      stdout=subprocess.PIPE).stdout.decode()
+test.check('"blocks": 2' in info, "SpatialBlocks=2 under mpirun did not write two blocks: %s" % info[:300])
+# Read under MPI, rank 0 holds its block: by their global ids, its cells
+# are the input's and its points within the bounds of the input's.
+for t, a, b in zip(support.TIMES, steps_of(blocked_ids), [support.output_at(original, t) for t in support.TIMES]):
+    gids = support.numpy_of(a.GetPointData().GetGlobalIds())
+    cids = support.numpy_of(a.GetCellData().GetGlobalIds())
+    test.check(0 < len(gids) < b.GetNumberOfPoints(), "t = %g: rank 0 holds %d of %d points of the blocked file" %
+               (t, len(gids), b.GetNumberOfPoints()))
+    serial = cell_list(b)
+    test.check([tuple(int(gids[v]) for v in c) for c in cell_list(a)] == [serial[c] for c in cids],
+               "t = %g: the blocked file's cells differ from the input's" % t)
+    import vtk  # noqa: E402
+    from vtkmodules.util.numpy_support import numpy_to_vtk  # noqa: E402
+    moved = vtk.vtkPolyData()  # the input's points in the piece's order
+    moved.SetPoints(vtk.vtkPoints())
+    moved.GetPoints().SetData(numpy_to_vtk(support.positions(b)[gids], deep=True))
+    support.check_within_bounds(test, "blocked, t = %g" % t, moved, a)
 
 # 3. Without ids: seams closed, every cell once, every point where its label was.
 no_ids = os.path.join(tmp, "no_ids.awc")
