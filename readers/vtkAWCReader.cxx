@@ -62,6 +62,8 @@ struct vtkAWCReader::Internals {
     path.clear();
     polys = sparePolys = nullptr;
     polysSegment = spareSegment = -1;
+    layout = awc::Decoder::PieceLayout{};  // of the file that was open
+    piecePolys = nullptr;
     driftWarned = false;
     frameType.clear();
   }
@@ -114,101 +116,25 @@ struct vtkAWCReader::Internals {
   }
 
   // Under MPI, a file of spatial blocks: piece `piece` of `pieces` is the
-  // blocks [K piece / pieces, K (piece + 1) / pieces), decoded alone, on
-  // the union of their points (seam points once, and exact, so the ranks'
-  // pieces meet without cracks); pointIds / cellIds are the user's indices
-  // (the GlobalIds ParaView matches seams by).  False: no block for it.
+  // blocks [K piece / pieces, K (piece + 1) / pieces), decoded alone on the
+  // union of their points (awc::Decoder::piece); the VTK cells are rebuilt
+  // only when the blocks change.  False: no block for this piece.
+  awc::Decoder::PieceLayout layout;
   vtkSmartPointer<vtkCellArray> piecePolys;
-  int64_t pieceFirst = -1, pieceLast = -1;
-  std::vector<int64_t> pointIds, cellIds;
-  awc::DecodedFrame blockFrame;
   bool readPiece(int64_t step, const awc::Budget& budget, int piece, int pieces) {
     const int64_t K = decoder->numBlocks();
     const int64_t first = K * piece / pieces, last = K * (piece + 1) / pieces;
     if (first == last) return false;
-    const bool sameBlocks = first == pieceFirst && last == pieceLast && piecePolys;
-    if (!sameBlocks) {
-      pointIds.clear();
-      cellIds.clear();
-      for (int64_t k = first; k < last; ++k) {
-        const auto& ids = decoder->blockPointIds(k);
-        pointIds.insert(pointIds.end(), ids.begin(), ids.end());
-        const auto& cells = decoder->blockCellIds(k);
-        cellIds.insert(cellIds.end(), cells.begin(), cells.end());
-      }
-      std::sort(pointIds.begin(), pointIds.end());
-      pointIds.erase(std::unique(pointIds.begin(), pointIds.end()), pointIds.end());
-    }
-    const int64_t n = int64_t(pointIds.size());
-    awc::DecodedFrame& out = frame;
-    out.positions.assign(size_t(3 * n), 0.0);
-    out.rmseBound = out.maxErrorBound = 0;
-    out.kgBound = INFINITY;
-    out.bytesUsed = 0;
-    out.drift = false;
-    std::vector<int64_t> offsets{0}, connectivity;
-    int64_t cellBase = 0;
-    for (int64_t k = first; k < last; ++k) {
-      decoder->blockFrame(k, step, budget, blockFrame);
-      const auto& ids = decoder->blockPointIds(k);
-      std::vector<int64_t> at(ids.size());
-      for (size_t v = 0; v < ids.size(); ++v)
-        at[v] = int64_t(std::lower_bound(pointIds.begin(), pointIds.end(), ids[v]) - pointIds.begin());
-      for (size_t v = 0; v < ids.size(); ++v)
-        std::copy_n(&blockFrame.positions[3 * v], 3, &out.positions[3 * size_t(at[v])]);
-      if (k == first) {
-        out.arrays.resize(blockFrame.arrays.size());
-        out.fieldReports = blockFrame.fieldReports;
-        for (size_t j = 0; j < blockFrame.arrays.size(); ++j) {
-          awc::DataArray& a = out.arrays[j];
-          const awc::DataArray& in = blockFrame.arrays[j];
-          a = awc::DataArray{in.name, in.association, in.type, in.components, 0, {}};
-        }
-      }
-      for (size_t j = 0; j < blockFrame.arrays.size(); ++j) {
-        awc::DataArray& a = out.arrays[j];
-        const awc::DataArray& in = blockFrame.arrays[j];
-        const size_t tuple = size_t(in.components) * size_t(awc::valueTypeSize(in.type));
-        if (in.association == awc::Association::Point) {
-          a.tuples = n;
-          a.bytes.resize(size_t(n) * tuple);
-          for (size_t v = 0; v < ids.size(); ++v)
-            std::copy_n(&in.bytes[v * tuple], tuple, &a.bytes[size_t(at[v]) * tuple]);
-        } else {
-          a.tuples += in.tuples;
-          a.bytes.insert(a.bytes.end(), in.bytes.begin(), in.bytes.end());
-        }
-        awc::FieldReport& r = out.fieldReports[j];
-        r.maxErrorBound = std::max(r.maxErrorBound, blockFrame.fieldReports[j].maxErrorBound);
-        r.drift = r.drift || blockFrame.fieldReports[j].drift;
-      }
-      // Each block's bound holds for its points: the largest holds for all.
-      out.rmseBound = std::max(out.rmseBound, blockFrame.rmseBound);
-      out.maxErrorBound = std::max(out.maxErrorBound, blockFrame.maxErrorBound);
-      out.bytesUsed += blockFrame.bytesUsed;
-      out.drift = out.drift || blockFrame.drift;
-      out.time = blockFrame.time;
-      if (!sameBlocks) {
-        const awc::PolygonCells& cells = decoder->blockCells(k);
-        for (int64_t c = 0; c < cells.numCells(); ++c) {
-          for (int64_t q = cells.offsets[size_t(c)]; q < cells.offsets[size_t(c) + 1]; ++q)
-            connectivity.push_back(at[size_t(cells.connectivity[size_t(q)])]);
-          offsets.push_back(int64_t(connectivity.size()));
-        }
-        cellBase += cells.numCells();
-      }
-    }
-    out.bitsPerVertex = n > 0 ? 8.0 * out.bytesUsed / double(n) : 0.0;
-    if (!sameBlocks) {
-      vtkNew<vtkTypeInt64Array> o, c;
-      o->SetNumberOfValues(vtkIdType(offsets.size()));
-      std::copy(offsets.begin(), offsets.end(), o->GetPointer(0));
-      c->SetNumberOfValues(vtkIdType(connectivity.size()));
-      std::copy(connectivity.begin(), connectivity.end(), c->GetPointer(0));
+    const bool same = piecePolys && layout.first == first && layout.last == last;
+    decoder->piece(first, last, step, budget, layout, frame);
+    if (!same) {
+      vtkNew<vtkTypeInt64Array> offsets, connectivity;
+      offsets->SetNumberOfValues(vtkIdType(layout.cells.offsets.size()));
+      std::copy(layout.cells.offsets.begin(), layout.cells.offsets.end(), offsets->GetPointer(0));
+      connectivity->SetNumberOfValues(vtkIdType(layout.cells.connectivity.size()));
+      std::copy(layout.cells.connectivity.begin(), layout.cells.connectivity.end(), connectivity->GetPointer(0));
       piecePolys = vtkSmartPointer<vtkCellArray>::New();
-      piecePolys->SetData(o, c);
-      pieceFirst = first;
-      pieceLast = last;
+      piecePolys->SetData(offsets, connectivity);
     }
     return true;
   }
@@ -506,11 +432,11 @@ int vtkAWCReader::RequestData(vtkInformation*, vtkInformationVector**, vtkInform
       // The user's indices: downstream filters match seams between ranks by them.
       vtkNew<vtkIdTypeArray> pointIds, cellIds;
       pointIds->SetName("GlobalIds");
-      pointIds->SetNumberOfValues(vtkIdType(s.pointIds.size()));
-      std::copy(s.pointIds.begin(), s.pointIds.end(), pointIds->GetPointer(0));
+      pointIds->SetNumberOfValues(vtkIdType(s.layout.pointIds.size()));
+      std::copy(s.layout.pointIds.begin(), s.layout.pointIds.end(), pointIds->GetPointer(0));
       cellIds->SetName("GlobalCellIds");
-      cellIds->SetNumberOfValues(vtkIdType(s.cellIds.size()));
-      std::copy(s.cellIds.begin(), s.cellIds.end(), cellIds->GetPointer(0));
+      cellIds->SetNumberOfValues(vtkIdType(s.layout.cellIds.size()));
+      std::copy(s.layout.cellIds.begin(), s.layout.cellIds.end(), cellIds->GetPointer(0));
       output->GetPointData()->SetGlobalIds(pointIds);
       output->GetCellData()->SetGlobalIds(cellIds);
     }

@@ -166,6 +166,45 @@ TEST(SpatialBlocks, BlocksDecodeAloneAndMeetWithoutCracks) {
   }
 }
 
+TEST(SpatialBlocks, APieceOfBlocksIsTheirPointsOnceWithTheUsersIds) {
+  awc_test::TempDir dir;
+  const Sequence s = awc_test::wavingCloth(40, 30, 3);
+  const Written w = write(dir, s, 3, "blocked.awc");
+  awc::Decoder d;
+  d.open(w.path);
+  const awc::DecodedFrame whole = d.frame(2, {awc::Budget::BitsPerVertex, 2.0});
+  awc::Decoder::PieceLayout layout;
+  awc::DecodedFrame piece;
+  for (const auto& [first, last] : {std::pair<int64_t, int64_t>{0, 2}, {2, 3}, {0, 3}}) {
+    d.piece(first, last, 2, {awc::Budget::BitsPerVertex, 2.0}, layout, piece);
+    std::set<int64_t> expected;
+    std::vector<int64_t> cells;
+    for (int64_t k = first; k < last; ++k) {
+      expected.insert(d.blockPointIds(k).begin(), d.blockPointIds(k).end());
+      cells.insert(cells.end(), d.blockCellIds(k).begin(), d.blockCellIds(k).end());
+    }
+    ASSERT_EQ(std::vector<int64_t>(expected.begin(), expected.end()), layout.pointIds);
+    ASSERT_EQ(layout.cellIds, cells);
+    ASSERT_EQ(piece.positions.size(), 3 * layout.pointIds.size());
+    // The serial read's positions (seams exact, interiors the blocks' own),
+    // cells by their user ids, and the point array on the piece's points.
+    for (size_t v = 0; v < layout.pointIds.size(); ++v)
+      for (int a = 0; a < 3; ++a)
+        ASSERT_EQ(piece.positions[3 * v + size_t(a)], whole.positions[3 * size_t(layout.pointIds[v]) + size_t(a)]);
+    const awc::PolygonCells& user = d.cells();
+    for (size_t c = 0; c < layout.cellIds.size(); ++c) {
+      const int64_t u = layout.cellIds[c];
+      ASSERT_EQ(layout.cells.offsets[c + 1] - layout.cells.offsets[c], user.offsets[size_t(u) + 1] - user.offsets[size_t(u)]);
+      for (int64_t q = 0; q < layout.cells.offsets[c + 1] - layout.cells.offsets[c]; ++q)
+        ASSERT_EQ(layout.pointIds[size_t(layout.cells.connectivity[size_t(layout.cells.offsets[c] + q)])],
+                  user.connectivity[size_t(user.offsets[size_t(u)] + q)]);
+    }
+    ASSERT_EQ(piece.arrays[0].tuples, int64_t(layout.pointIds.size()));
+    ASSERT_EQ(piece.arrays[1].tuples, int64_t(layout.cellIds.size()));
+  }
+  EXPECT_NE(awc_test::errorOf([&] { d.piece(2, 5, 0, {}, layout, piece); }), "");
+}
+
 TEST(SpatialBlocks, DamagedBlockedFilesAreRefusedByName) {
   awc_test::TempDir dir;
   const Sequence s = awc_test::wavingCloth(24, 20, 3);

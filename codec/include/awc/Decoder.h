@@ -139,6 +139,19 @@ public:
   // Block k of frame i on its own points (seam points exact, as frame()
   // gives them); bounds in units of diagonal(), as frame()'s.
   void blockFrame(int64_t k, int64_t i, const Budget& budget, DecodedFrame& out);
+  // Blocks [first, last) of frame i as one mesh (a parallel reader's
+  // piece): `layout` gets their points once each (pointIds, increasing user
+  // indices) and their cells on those points, block after block (cellIds,
+  // their user indices); `out` the positions and arrays on them, and the
+  // largest of the blocks' bounds.  The layout is rebuilt only when the
+  // blocks change (layout.first, layout.last say which it holds).
+  struct PieceLayout {
+    int64_t first = -1, last = -1;
+    std::vector<int64_t> pointIds, cellIds;
+    PolygonCells cells;
+    std::vector<std::vector<int64_t>> at;  // per block: its points' index in pointIds
+  };
+  void piece(int64_t first, int64_t last, int64_t i, const Budget& budget, PieceLayout& layout, DecodedFrame& out);
 
   // Only the selected arrays of frame i (out.arrays, out.fieldReports and
   // out.time; the geometry is neither read nor decoded).

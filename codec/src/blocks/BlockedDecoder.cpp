@@ -282,6 +282,83 @@ void Decoder::Blocked::blockFrame(int64_t k, int64_t i, const Budget& budget, De
     std::memcpy(&out.positions[3 * size_t(local)], &seamPositions[3 * size_t(seam)], 3 * sizeof(double));
 }
 
+void Decoder::Blocked::piece(int64_t first, int64_t last, int64_t i, const Budget& budget, PieceLayout& layout,
+                             DecodedFrame& out) {
+  if (first < 0 || last > table.numBlocks() || first >= last)
+    throw Error("decoder: no blocks " + std::to_string(first) + " to " + std::to_string(last - 1));
+  if (layout.first != first || layout.last != last) {
+    layout = PieceLayout{};
+    for (int64_t k = first; k < last; ++k)
+      layout.pointIds.insert(layout.pointIds.end(), table.pointIds[size_t(k)].begin(), table.pointIds[size_t(k)].end());
+    std::sort(layout.pointIds.begin(), layout.pointIds.end());
+    layout.pointIds.erase(std::unique(layout.pointIds.begin(), layout.pointIds.end()), layout.pointIds.end());
+    for (int64_t k = first; k < last; ++k) {
+      const std::vector<int64_t>& ids = table.pointIds[size_t(k)];
+      std::vector<int64_t> at(ids.size());
+      for (size_t v = 0; v < ids.size(); ++v)
+        at[v] = int64_t(std::lower_bound(layout.pointIds.begin(), layout.pointIds.end(), ids[v]) - layout.pointIds.begin());
+      const PolygonCells& c = blocks[size_t(k)]->cells();
+      for (int64_t q : c.connectivity) layout.cells.connectivity.push_back(at[size_t(q)]);
+      const int64_t base = layout.cells.offsets.back();
+      for (size_t j = 1; j < c.offsets.size(); ++j) layout.cells.offsets.push_back(base + c.offsets[j]);
+      layout.cellIds.insert(layout.cellIds.end(), table.cellIds[size_t(k)].begin(), table.cellIds[size_t(k)].end());
+      layout.at.push_back(std::move(at));
+    }
+    layout.first = first;
+    layout.last = last;
+  }
+  const size_t n = layout.pointIds.size();
+  out.positions.resize(3 * n);
+  out.rmseBound = out.maxErrorBound = 0;
+  out.kgBound = INFINITY;
+  out.bytesUsed = 0;
+  out.drift = false;
+  out.streamsDecoded = 0;
+  DecodedFrame& f = scratch;
+  for (int64_t k = first; k < last; ++k) {
+    blockFrame(k, i, budget, f);  // seam points exact: any block's copy is the one
+    const std::vector<int64_t>& at = layout.at[size_t(k - first)];
+    for (size_t v = 0; v < at.size(); ++v) std::memcpy(&out.positions[3 * size_t(at[v])], &f.positions[3 * v], 3 * sizeof(double));
+    if (k == first) {
+      out.arrays.resize(f.arrays.size());
+      out.fieldReports = f.fieldReports;
+      for (size_t j = 0; j < f.arrays.size(); ++j) {
+        const DataArray& in = f.arrays[j];
+        out.arrays[j] = DataArray{in.name, in.association, in.type, in.components, 0, {}};
+        if (in.association == Association::Point) {
+          out.arrays[j].tuples = int64_t(n);
+          out.arrays[j].bytes.resize(n * size_t(in.components) * size_t(valueTypeSize(in.type)));
+        }
+      }
+    }
+    for (size_t j = 0; j < f.arrays.size() && j < out.arrays.size(); ++j) {
+      const DataArray& in = f.arrays[j];
+      DataArray& a = out.arrays[j];
+      if (in.association == Association::Point) {
+        const size_t tuple = size_t(in.components) * size_t(valueTypeSize(in.type));
+        for (size_t v = 0; v < at.size(); ++v) std::memcpy(&a.bytes[size_t(at[v]) * tuple], &in.bytes[v * tuple], tuple);
+      } else {
+        a.tuples += in.tuples;
+        a.bytes.insert(a.bytes.end(), in.bytes.begin(), in.bytes.end());
+      }
+      FieldReport& r = out.fieldReports[j];
+      if (k > first) {
+        r.bytesRead += f.fieldReports[j].bytesRead, r.bytesStored += f.fieldReports[j].bytesStored;
+        r.maxErrorBound = std::max(r.maxErrorBound, f.fieldReports[j].maxErrorBound);
+        r.drift = r.drift || f.fieldReports[j].drift;
+      }
+    }
+    // Each block's bounds hold for its points: the largest holds for all.
+    out.rmseBound = std::max(out.rmseBound, f.rmseBound);
+    out.maxErrorBound = std::max(out.maxErrorBound, f.maxErrorBound);
+    out.bytesUsed += f.bytesUsed;
+    out.drift = out.drift || f.drift;
+    out.streamsDecoded += f.streamsDecoded;
+    out.time = f.time;
+  }
+  out.bitsPerVertex = n > 0 ? 8.0 * out.bytesUsed / double(n) : 0.0;
+}
+
 const PolygonCells& Decoder::Blocked::userCells() {
   if (cellsReady) return cells;
   std::vector<int64_t> size(size_t(table.numCells) + 1, 0);

@@ -318,6 +318,15 @@ void Decoder::blockFrame(int64_t k, int64_t i, const Budget& budget, DecodedFram
   blocked_->blockFrame(k, i, budget, out);
 }
 
+void Decoder::piece(int64_t first, int64_t last, int64_t i, const Budget& budget, PieceLayout& layout,
+                    DecodedFrame& out) {
+  if (!blocked_) throw Error("decoder: the file has one block; read it with frame()");
+  blocked_->requireFrame(i);
+  if (budget.kind > Budget::MaxError || !std::isfinite(budget.value) || budget.value < 0)
+    throw Error("decoder: invalid budget");
+  blocked_->piece(first, last, i, budget, layout, out);
+}
+
 DecodedFrame Decoder::frame(int64_t i, const Budget& budget) {
   DecodedFrame out;
   frame(i, budget, out);
