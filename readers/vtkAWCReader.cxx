@@ -16,6 +16,8 @@
 #include "vtkInformationVector.h"
 #include "vtkIdTypeArray.h"
 #include "vtkIntArray.h"
+#include "vtkUnsignedCharArray.h"
+#include "vtkDataSetAttributes.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
 #include "vtkPointData.h"
@@ -121,12 +123,13 @@ struct vtkAWCReader::Internals {
   // only when the blocks change.  False: no block for this piece.
   awc::Decoder::PieceLayout layout;
   vtkSmartPointer<vtkCellArray> piecePolys;
-  bool readPiece(int64_t step, const awc::Budget& budget, int piece, int pieces) {
+  bool readPiece(int64_t step, const awc::Budget& budget, int piece, int pieces, int ghostLevels) {
     const int64_t K = decoder->numBlocks();
     const int64_t first = K * piece / pieces, last = K * (piece + 1) / pieces;
     if (first == last) return false;
-    const bool same = piecePolys && layout.first == first && layout.last == last;
-    decoder->piece(first, last, step, budget, layout, frame);
+    const bool same =
+      piecePolys && layout.first == first && layout.last == last && layout.ghostLevels == ghostLevels;
+    decoder->piece(first, last, ghostLevels, step, budget, layout, frame);
     if (!same) {
       vtkNew<vtkTypeInt64Array> offsets, connectivity;
       offsets->SetNumberOfValues(vtkIdType(layout.cells.offsets.size()));
@@ -389,7 +392,11 @@ int vtkAWCReader::RequestData(vtkInformation*, vtkInformationVector**, vtkInform
     }
     d.setFieldSelection(selected);
     if (byBlocks) {
-      if (!s.readPiece(step, budget, piece, pieces)) {
+      const int ghostLevels =
+        outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_GHOST_LEVELS())
+          ? std::clamp(outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_GHOST_LEVELS()), 0, 16)
+          : 0;
+      if (!s.readPiece(step, budget, piece, pieces, ghostLevels)) {
         return 1;
       }
     } else {
@@ -439,6 +446,22 @@ int vtkAWCReader::RequestData(vtkInformation*, vtkInformationVector**, vtkInform
       std::copy(s.layout.cellIds.begin(), s.layout.cellIds.end(), cellIds->GetPointer(0));
       output->GetPointData()->SetGlobalIds(pointIds);
       output->GetCellData()->SetGlobalIds(cellIds);
+      // Ghost levels asked for: the other pieces' cells around this one and
+      // the points they own, as VTK marks them.
+      if (!s.layout.ghostPoint.empty()) {
+        vtkNew<vtkUnsignedCharArray> pointGhosts, cellGhosts;
+        pointGhosts->SetName(vtkDataSetAttributes::GhostArrayName());
+        cellGhosts->SetName(vtkDataSetAttributes::GhostArrayName());
+        pointGhosts->SetNumberOfValues(vtkIdType(s.layout.ghostPoint.size()));
+        cellGhosts->SetNumberOfValues(vtkIdType(s.layout.ghostCell.size()));
+        for (size_t k = 0; k < s.layout.ghostPoint.size(); ++k)
+          pointGhosts->SetValue(vtkIdType(k), s.layout.ghostPoint[k] ? vtkDataSetAttributes::DUPLICATEPOINT : 0);
+        for (size_t k = 0; k < s.layout.ghostCell.size(); ++k)
+          cellGhosts->SetValue(vtkIdType(k), s.layout.ghostCell[k] ? vtkDataSetAttributes::DUPLICATECELL : 0);
+        output->GetPointData()->AddArray(pointGhosts);
+        output->GetCellData()->AddArray(cellGhosts);
+        output->GetInformation()->Set(vtkDataObject::DATA_NUMBER_OF_GHOST_LEVELS(), s.layout.ghostLevels);
+      }
     }
 
     vtkNew<vtkDoubleArray> arrayBounds;

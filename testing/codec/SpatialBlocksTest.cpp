@@ -176,7 +176,7 @@ TEST(SpatialBlocks, APieceOfBlocksIsTheirPointsOnceWithTheUsersIds) {
   awc::Decoder::PieceLayout layout;
   awc::DecodedFrame piece;
   for (const auto& [first, last] : {std::pair<int64_t, int64_t>{0, 2}, {2, 3}, {0, 3}}) {
-    d.piece(first, last, 2, {awc::Budget::BitsPerVertex, 2.0}, layout, piece);
+    d.piece(first, last, 0, 2, {awc::Budget::BitsPerVertex, 2.0}, layout, piece);
     std::set<int64_t> expected;
     std::vector<int64_t> cells;
     for (int64_t k = first; k < last; ++k) {
@@ -202,7 +202,36 @@ TEST(SpatialBlocks, APieceOfBlocksIsTheirPointsOnceWithTheUsersIds) {
     ASSERT_EQ(piece.arrays[0].tuples, int64_t(layout.pointIds.size()));
     ASSERT_EQ(piece.arrays[1].tuples, int64_t(layout.cellIds.size()));
   }
-  EXPECT_NE(awc_test::errorOf([&] { d.piece(2, 5, 0, {}, layout, piece); }), "");
+  EXPECT_NE(awc_test::errorOf([&] { d.piece(2, 5, 0, 0, {}, layout, piece); }), "");
+
+  // One ghost ring around block 0: every cell of another block that shares
+  // a point with block 0's cells, flagged, and their points; a ghost point
+  // is one block 0 does not own.
+  d.piece(0, 1, 1, 2, {awc::Budget::BitsPerVertex, 2.0}, layout, piece);
+  const awc::PolygonCells& user = d.cells();
+  const std::vector<int64_t>& own = d.blockPointIds(0);
+  const std::set<int64_t> ownPoints(own.begin(), own.end());
+  std::set<int64_t> ring;
+  for (int64_t c = 0; c < user.numCells(); ++c) {
+    if (std::binary_search(d.blockCellIds(0).begin(), d.blockCellIds(0).end(), c)) continue;
+    for (int64_t q = user.offsets[size_t(c)]; q < user.offsets[size_t(c) + 1]; ++q)
+      if (ownPoints.count(user.connectivity[size_t(q)])) ring.insert(c);
+  }
+  ASSERT_GT(ring.size(), 0u);
+  std::set<int64_t> ghosts;
+  for (size_t c = 0; c < layout.cellIds.size(); ++c) {
+    const bool ownCell = std::binary_search(d.blockCellIds(0).begin(), d.blockCellIds(0).end(), layout.cellIds[c]);
+    ASSERT_EQ(layout.ghostCell[c], ownCell ? 0 : 1) << "cell " << layout.cellIds[c];
+    if (!ownCell) ghosts.insert(layout.cellIds[c]);
+  }
+  EXPECT_EQ(ghosts, ring);
+  ASSERT_EQ(layout.ghostPoint.size(), layout.pointIds.size());
+  for (size_t v = 0; v < layout.pointIds.size(); ++v) {
+    for (int a = 0; a < 3; ++a)
+      ASSERT_EQ(piece.positions[3 * v + size_t(a)], whole.positions[3 * size_t(layout.pointIds[v]) + size_t(a)]);
+    if (!ownPoints.count(layout.pointIds[v])) ASSERT_EQ(layout.ghostPoint[v], 1) << "point " << layout.pointIds[v];
+  }
+  ASSERT_EQ(piece.arrays[1].tuples, int64_t(layout.cellIds.size()));
 }
 
 TEST(SpatialBlocks, DamagedBlockedFilesAreRefusedByName) {

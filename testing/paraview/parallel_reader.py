@@ -8,7 +8,9 @@
 #  3. no cracks: a seam point has the same position on both ranks, at a low
 #     and the full budget, and it is the input's exact position; every point
 #     lies within the file's error bound of the input's;
-#  4. a file of one block still reads whole on rank 0 (rank 1 empty).
+#  4. with one ghost level asked for: a flagged ring of the other rank's
+#     cells, the unflagged cells every cell once;
+#  5. a file of one block still reads whole on rank 0 (rank 1 empty).
 import json
 import os
 import subprocess
@@ -59,17 +61,28 @@ if inp.GetNumberOfPoints() > 0:
     out["offsets"] = vtk_to_numpy(polys.GetOffsetsArray()).tolist()
     out["connectivity"] = vtk_to_numpy(polys.GetConnectivityArray()).tolist()
     out["maxBound"] = inp.GetFieldData().GetArray("AWCRelativeMaxErrorBound").GetValue(0)
+    ghosts = inp.GetCellData().GetArray("vtkGhostType")
+    out["ghostCells"] = vtk_to_numpy(ghosts).tolist() if ghosts is not None else None
     out["diagonal"] = inp.GetFieldData().GetArray("AWCDiagonal").GetValue(0)
 with open("%s/rank%%d.json" %% rank, "w") as f:
     json.dump(out, f)
 """ % tmp
 
 
-def pieces(path, t, budget):
+# Asks its input for one ghost level, as filters that need neighbours do.
+GHOSTS = """
+import vtk
+self.GetExecutive().GetInputInformation(0, 0).Set(vtk.vtkStreamingDemandDrivenPipeline.UPDATE_NUMBER_OF_GHOST_LEVELS(), 1)
+"""
+
+
+def pieces(path, t, budget, ghosts=False):
     reader = OpenDataFile(path)
     for k, v in budget.items():
         setattr(reader, k, v)
     dump = ProgrammableFilter(Input=reader, Script=DUMP)
+    if ghosts:
+        dump.RequestUpdateExtentScript = GHOSTS
     for r in range(2):
         if os.path.exists(os.path.join(tmp, "rank%d.json" % r)):
             os.remove(os.path.join(tmp, "rank%d.json" % r))
@@ -99,12 +112,18 @@ def check_pieces():
             position = {}
             cells = []
             for r, p in enumerate(got):
-                test.check(0.25 * total < p["points"] < 0.8 * total,
-                           "%s: rank %d holds %d of %d points, not about half" % (where, r, p["points"], total))
                 test.check(p.get("gids") is not None and p.get("cids") is not None, "%s: rank %d has no GlobalIds" % (where, r))
+                # Ghost cells (should ParaView ask for them) are checked below:
+                # here each rank's own cells and their points.
+                o, c = p["offsets"], p["connectivity"]
+                flags = p.get("ghostCells") or [0] * len(p["cids"])
+                own = [k for k in range(len(p["cids"])) if not flags[k]]
+                used = sorted({v for k in own for v in c[o[k]:o[k + 1]]})
+                test.check(0.25 * total < len(used) < 0.8 * total,
+                           "%s: rank %d holds %d of %d points, not about half" % (where, r, len(used), total))
                 bound = p["maxBound"] * p["diagonal"] * (1 + 1e-3) + 1e-9
-                for local, gid in enumerate(p["gids"]):
-                    x = p["xyz"][local]
+                for local in used:
+                    gid, x = p["gids"][local], p["xyz"][local]
                     if gid in position:
                         test.check(position[gid] == x, "%s: seam point %d is at %s on one rank, %s on the other (a crack)" %
                                    (where, gid, position[gid], x))
@@ -113,9 +132,8 @@ def check_pieces():
                     position[gid] = x
                     test.check(float(numpy.linalg.norm(numpy.array(x) - xyz[gid])) <= bound,
                                "%s: point %d lies outside the file's error bound" % (where, gid))
-                o, c = p["offsets"], p["connectivity"]
-                for k, cid in enumerate(p["cids"]):
-                    cells.append((cid, tuple(p["gids"][v] for v in c[o[k]:o[k + 1]])))
+                for k in own:
+                    cells.append((p["cids"][k], tuple(p["gids"][v] for v in c[o[k]:o[k + 1]])))
             test.check(sorted(position) == list(range(total)), "%s: the pieces do not hold every point" % where)
             cells.sort()
             test.check([cid for cid, _ in cells] == list(range(len(serial_cells))),
@@ -128,7 +146,30 @@ def check_pieces():
 
 check_pieces()
 
-# 4. One block: rank 0 reads it all.
+# 4. One ghost level: each rank's own cells plus a ring of the other's,
+# flagged; the unflagged cells of both ranks are every cell once, and a
+# ghost copy of a point is where the other rank has it.
+def check_ghosts():
+    got = pieces(BLOCKED_FILE, support.TIMES[3], {"BudgetMode": "Full"}, ghosts=True)
+    own = []
+    where = {}
+    for r, p in enumerate(got):
+        flags = p.get("ghostCells")
+        # (len of a list, not sum(): the programmable filters' scripts put
+        # numpy's sum into this module's namespace)
+        ghosts = None if flags is None else len([g for g in flags if g])
+        test.check(flags is not None and 0 < ghosts < len(flags),
+                   "rank %d: one ghost level asked for, ghost cells %s" % (r, ghosts))
+        own += [cid for cid, g in zip(p["cids"], flags or []) if not g]
+        for gid, x in zip(p["gids"], p["xyz"]):
+            test.check(where.setdefault(gid, x) == x, "rank %d: point %d is not where the other rank has it" % (r, gid))
+    test.check(sorted(own) == list(range(len(own))) and len(own) == len(set(own)),
+               "the ranks' own (unflagged) cells are not every cell once")
+
+
+check_ghosts()
+
+# 5. One block: rank 0 reads it all.
 def check_single():
     one = pieces(SINGLE_FILE, support.TIMES[0], {"BudgetMode": "Full"})
     test.check(one[0]["points"] == len(support.positions(support.output_at(original, support.TIMES[0]))) and

@@ -140,18 +140,30 @@ public:
   // gives them); bounds in units of diagonal(), as frame()'s.
   void blockFrame(int64_t k, int64_t i, const Budget& budget, DecodedFrame& out);
   // Blocks [first, last) of frame i as one mesh (a parallel reader's
-  // piece): `layout` gets their points once each (pointIds, increasing user
-  // indices) and their cells on those points, block after block (cellIds,
-  // their user indices); `out` the positions and arrays on them, and the
-  // largest of the blocks' bounds.  The layout is rebuilt only when the
-  // blocks change (layout.first, layout.last say which it holds).
+  // piece), with `ghostLevels` rings of the other blocks' cells around it:
+  // `layout` gets its points once each (pointIds, increasing user indices)
+  // and its cells on those points, the blocks' own first, block after
+  // block, then the ghost cells (cellIds: their user indices); ghostPoint /
+  // ghostCell flag what another piece owns (a point is owned by the first
+  // block holding it), empty without ghost levels.  `out` gets the
+  // positions and arrays on those points and cells, and the largest of the
+  // blocks' bounds.  The layout is rebuilt only when the blocks or the
+  // ghost levels change.
   struct PieceLayout {
     int64_t first = -1, last = -1;
+    int ghostLevels = 0;
     std::vector<int64_t> pointIds, cellIds;
     PolygonCells cells;
-    std::vector<std::vector<int64_t>> at;  // per block: its points' index in pointIds
+    std::vector<uint8_t> ghostPoint, ghostCell;
+    struct Part {
+      int64_t block = 0;
+      std::vector<int64_t> at;     // per block point: its index in pointIds, or -1
+      std::vector<int64_t> cells;  // the block cells taken (a ghost ring's); empty: all of them
+    };
+    std::vector<Part> parts;
   };
-  void piece(int64_t first, int64_t last, int64_t i, const Budget& budget, PieceLayout& layout, DecodedFrame& out);
+  void piece(int64_t first, int64_t last, int ghostLevels, int64_t i, const Budget& budget, PieceLayout& layout,
+             DecodedFrame& out);
 
   // Only the selected arrays of frame i (out.arrays, out.fieldReports and
   // out.time; the geometry is neither read nor decoded).

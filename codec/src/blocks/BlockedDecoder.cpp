@@ -282,31 +282,91 @@ void Decoder::Blocked::blockFrame(int64_t k, int64_t i, const Budget& budget, De
     std::memcpy(&out.positions[3 * size_t(local)], &seamPositions[3 * size_t(seam)], 3 * sizeof(double));
 }
 
-void Decoder::Blocked::piece(int64_t first, int64_t last, int64_t i, const Budget& budget, PieceLayout& layout,
-                             DecodedFrame& out) {
+void Decoder::Blocked::buildLayout(int64_t first, int64_t last, int ghostLevels, PieceLayout& layout) {
+  layout = PieceLayout{};
+  const int64_t N = table.numPoints;
+  std::vector<uint8_t> inPiece(size_t(N), 0), inFrontier(size_t(N), 0);
+  std::vector<int64_t> frontier;
+  for (int64_t k = first; k < last; ++k)
+    for (int64_t v : table.pointIds[size_t(k)])
+      if (!inPiece[size_t(v)]) inPiece[size_t(v)] = 1, frontier.push_back(v);
+  // Ghost rings: the other blocks' cells that use a point of the previous
+  // ring (the first ring: of the piece's own cells).  Only blocks holding
+  // such a point can have one; their cells are decoded for it.
+  std::vector<std::vector<int64_t>> taken(blocks.size());
+  std::vector<std::vector<uint8_t>> isTaken(blocks.size());
+  for (int level = 0; level < ghostLevels && !frontier.empty(); ++level) {
+    for (int64_t v : frontier) inFrontier[size_t(v)] = 1;
+    std::vector<int64_t> next;
+    for (int64_t k = 0; k < table.numBlocks(); ++k) {
+      if (k >= first && k < last) continue;
+      const std::vector<int64_t>& ids = table.pointIds[size_t(k)];
+      if (!std::any_of(ids.begin(), ids.end(), [&](int64_t v) { return inFrontier[size_t(v)] != 0; })) continue;
+      const PolygonCells& c = blocks[size_t(k)]->cells();
+      isTaken[size_t(k)].resize(size_t(c.numCells()), 0);
+      for (int64_t cell = 0; cell < c.numCells(); ++cell) {
+        if (isTaken[size_t(k)][size_t(cell)]) continue;
+        bool touches = false;
+        for (int64_t q = c.offsets[size_t(cell)]; q < c.offsets[size_t(cell) + 1] && !touches; ++q)
+          touches = inFrontier[size_t(ids[size_t(c.connectivity[size_t(q)])])] != 0;
+        if (!touches) continue;
+        isTaken[size_t(k)][size_t(cell)] = 1;
+        taken[size_t(k)].push_back(cell);
+        for (int64_t q = c.offsets[size_t(cell)]; q < c.offsets[size_t(cell) + 1]; ++q) {
+          const int64_t v = ids[size_t(c.connectivity[size_t(q)])];
+          if (!inPiece[size_t(v)]) inPiece[size_t(v)] = 1, next.push_back(v);
+        }
+      }
+    }
+    for (int64_t v : frontier) inFrontier[size_t(v)] = 0;
+    frontier = std::move(next);
+  }
+  for (int64_t v = 0; v < N; ++v)
+    if (inPiece[size_t(v)]) layout.pointIds.push_back(v);
+  std::vector<int64_t> indexOf(size_t(N), -1);
+  for (size_t k = 0; k < layout.pointIds.size(); ++k) indexOf[size_t(layout.pointIds[k])] = int64_t(k);
+  auto addPart = [&](int64_t k, std::vector<int64_t> cells, bool ghost) {
+    PieceLayout::Part part;
+    part.block = k;
+    const std::vector<int64_t>& ids = table.pointIds[size_t(k)];
+    part.at.resize(ids.size());
+    for (size_t v = 0; v < ids.size(); ++v) part.at[v] = indexOf[size_t(ids[v])];
+    const PolygonCells& c = blocks[size_t(k)]->cells();
+    const int64_t count = ghost ? int64_t(cells.size()) : c.numCells();
+    for (int64_t j = 0; j < count; ++j) {
+      const int64_t cell = ghost ? cells[size_t(j)] : j;
+      for (int64_t q = c.offsets[size_t(cell)]; q < c.offsets[size_t(cell) + 1]; ++q)
+        layout.cells.connectivity.push_back(part.at[size_t(c.connectivity[size_t(q)])]);
+      layout.cells.offsets.push_back(int64_t(layout.cells.connectivity.size()));
+      layout.cellIds.push_back(table.cellIds[size_t(k)][size_t(cell)]);
+      layout.ghostCell.push_back(ghost ? 1 : 0);
+    }
+    part.cells = std::move(cells);
+    layout.parts.push_back(std::move(part));
+  };
+  for (int64_t k = first; k < last; ++k) addPart(k, {}, false);
+  for (int64_t k = 0; k < table.numBlocks(); ++k)
+    if (!taken[size_t(k)].empty()) addPart(k, std::move(taken[size_t(k)]), true);
+  if (ghostLevels > 0) {
+    layout.ghostPoint.resize(layout.pointIds.size());
+    for (size_t v = 0; v < layout.pointIds.size(); ++v) {
+      const int32_t o = owner[size_t(layout.pointIds[v])];
+      layout.ghostPoint[v] = o < first || o >= last ? 1 : 0;
+    }
+  } else {
+    layout.ghostCell.clear();
+  }
+  layout.first = first;
+  layout.last = last;
+  layout.ghostLevels = ghostLevels;
+}
+
+void Decoder::Blocked::piece(int64_t first, int64_t last, int ghostLevels, int64_t i, const Budget& budget,
+                             PieceLayout& layout, DecodedFrame& out) {
   if (first < 0 || last > table.numBlocks() || first >= last)
     throw Error("decoder: no blocks " + std::to_string(first) + " to " + std::to_string(last - 1));
-  if (layout.first != first || layout.last != last) {
-    layout = PieceLayout{};
-    for (int64_t k = first; k < last; ++k)
-      layout.pointIds.insert(layout.pointIds.end(), table.pointIds[size_t(k)].begin(), table.pointIds[size_t(k)].end());
-    std::sort(layout.pointIds.begin(), layout.pointIds.end());
-    layout.pointIds.erase(std::unique(layout.pointIds.begin(), layout.pointIds.end()), layout.pointIds.end());
-    for (int64_t k = first; k < last; ++k) {
-      const std::vector<int64_t>& ids = table.pointIds[size_t(k)];
-      std::vector<int64_t> at(ids.size());
-      for (size_t v = 0; v < ids.size(); ++v)
-        at[v] = int64_t(std::lower_bound(layout.pointIds.begin(), layout.pointIds.end(), ids[v]) - layout.pointIds.begin());
-      const PolygonCells& c = blocks[size_t(k)]->cells();
-      for (int64_t q : c.connectivity) layout.cells.connectivity.push_back(at[size_t(q)]);
-      const int64_t base = layout.cells.offsets.back();
-      for (size_t j = 1; j < c.offsets.size(); ++j) layout.cells.offsets.push_back(base + c.offsets[j]);
-      layout.cellIds.insert(layout.cellIds.end(), table.cellIds[size_t(k)].begin(), table.cellIds[size_t(k)].end());
-      layout.at.push_back(std::move(at));
-    }
-    layout.first = first;
-    layout.last = last;
-  }
+  if (layout.first != first || layout.last != last || layout.ghostLevels != ghostLevels)
+    buildLayout(first, last, ghostLevels, layout);
   const size_t n = layout.pointIds.size();
   out.positions.resize(3 * n);
   out.rmseBound = out.maxErrorBound = 0;
@@ -315,11 +375,13 @@ void Decoder::Blocked::piece(int64_t first, int64_t last, int64_t i, const Budge
   out.drift = false;
   out.streamsDecoded = 0;
   DecodedFrame& f = scratch;
-  for (int64_t k = first; k < last; ++k) {
-    blockFrame(k, i, budget, f);  // seam points exact: any block's copy is the one
-    const std::vector<int64_t>& at = layout.at[size_t(k - first)];
-    for (size_t v = 0; v < at.size(); ++v) std::memcpy(&out.positions[3 * size_t(at[v])], &f.positions[3 * v], 3 * sizeof(double));
-    if (k == first) {
+  for (size_t p = 0; p < layout.parts.size(); ++p) {
+    const PieceLayout::Part& part = layout.parts[p];
+    blockFrame(part.block, i, budget, f);  // seam points exact: any block's copy is the one
+    const std::vector<int64_t>& at = part.at;
+    for (size_t v = 0; v < at.size(); ++v)
+      if (at[v] >= 0) std::memcpy(&out.positions[3 * size_t(at[v])], &f.positions[3 * v], 3 * sizeof(double));
+    if (p == 0) {
       out.arrays.resize(f.arrays.size());
       out.fieldReports = f.fieldReports;
       for (size_t j = 0; j < f.arrays.size(); ++j) {
@@ -334,15 +396,21 @@ void Decoder::Blocked::piece(int64_t first, int64_t last, int64_t i, const Budge
     for (size_t j = 0; j < f.arrays.size() && j < out.arrays.size(); ++j) {
       const DataArray& in = f.arrays[j];
       DataArray& a = out.arrays[j];
+      const size_t tuple = size_t(in.components) * size_t(valueTypeSize(in.type));
       if (in.association == Association::Point) {
-        const size_t tuple = size_t(in.components) * size_t(valueTypeSize(in.type));
-        for (size_t v = 0; v < at.size(); ++v) std::memcpy(&a.bytes[size_t(at[v]) * tuple], &in.bytes[v * tuple], tuple);
-      } else {
+        // The owned blocks come first: a ghost copy never overwrites them.
+        for (size_t v = 0; v < at.size(); ++v)
+          if (at[v] >= 0 && (p < size_t(last - first) || layout.ghostPoint[size_t(at[v])]))
+            std::memcpy(&a.bytes[size_t(at[v]) * tuple], &in.bytes[v * tuple], tuple);
+      } else if (part.cells.empty() && p < size_t(last - first)) {
         a.tuples += in.tuples;
         a.bytes.insert(a.bytes.end(), in.bytes.begin(), in.bytes.end());
+      } else {
+        for (int64_t c : part.cells) a.bytes.insert(a.bytes.end(), &in.bytes[size_t(c) * tuple], &in.bytes[size_t(c) * tuple] + tuple);
+        a.tuples += int64_t(part.cells.size());
       }
       FieldReport& r = out.fieldReports[j];
-      if (k > first) {
+      if (p > 0) {
         r.bytesRead += f.fieldReports[j].bytesRead, r.bytesStored += f.fieldReports[j].bytesStored;
         r.maxErrorBound = std::max(r.maxErrorBound, f.fieldReports[j].maxErrorBound);
         r.drift = r.drift || f.fieldReports[j].drift;

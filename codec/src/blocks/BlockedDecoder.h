@@ -46,7 +46,9 @@ struct Decoder::Blocked {
   void frame(int64_t i, const Budget& budget, DecodedFrame& out);
   void arrays(int64_t i, DecodedFrame& out);
   void blockFrame(int64_t k, int64_t i, const Budget& budget, DecodedFrame& out);
-  void piece(int64_t first, int64_t last, int64_t i, const Budget& budget, PieceLayout& layout, DecodedFrame& out);
+  void piece(int64_t first, int64_t last, int ghostLevels, int64_t i, const Budget& budget, PieceLayout& layout,
+             DecodedFrame& out);
+  void buildLayout(int64_t first, int64_t last, int ghostLevels, PieceLayout& layout);
   const PolygonCells& userCells();
   FieldReport storedField(int64_t i, size_t k) const;
   // Geometry reports of one block's frame in units of the whole diagonal,

@@ -318,13 +318,14 @@ void Decoder::blockFrame(int64_t k, int64_t i, const Budget& budget, DecodedFram
   blocked_->blockFrame(k, i, budget, out);
 }
 
-void Decoder::piece(int64_t first, int64_t last, int64_t i, const Budget& budget, PieceLayout& layout,
-                    DecodedFrame& out) {
+void Decoder::piece(int64_t first, int64_t last, int ghostLevels, int64_t i, const Budget& budget,
+                    PieceLayout& layout, DecodedFrame& out) {
   if (!blocked_) throw Error("decoder: the file has one block; read it with frame()");
   blocked_->requireFrame(i);
   if (budget.kind > Budget::MaxError || !std::isfinite(budget.value) || budget.value < 0)
     throw Error("decoder: invalid budget");
-  blocked_->piece(first, last, i, budget, layout, out);
+  if (ghostLevels < 0 || ghostLevels > 16) throw Error("decoder: " + std::to_string(ghostLevels) + " ghost levels");
+  blocked_->piece(first, last, ghostLevels, i, budget, layout, out);
 }
 
 DecodedFrame Decoder::frame(int64_t i, const Budget& budget) {
