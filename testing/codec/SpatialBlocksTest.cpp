@@ -82,9 +82,26 @@ TEST(SpatialBlocks, PartitionCoversTheMeshInBalancedBlocks) {
   }
   EXPECT_TRUE(std::all_of(cellBlocks.begin(), cellBlocks.end(), [](int n) { return n == 1; }));
   EXPECT_EQ(int64_t(points.size()), s.mesh.numPoints());
-  // Compact blocks of a 40 x 30 grid: seams of about two grid lines, not scattered cells.
+  // Compact blocks of a 40 x 30 grid: two seams, each about three grid
+  // lines wide with the halos (the cut's line and a ring of cells on each
+  // side), not scattered cells.
   EXPECT_GT(p.seamPoints.size(), 0u);
-  EXPECT_LT(p.seamPoints.size(), 3u * 40u);
+  EXPECT_LT(p.seamPoints.size(), 2u * 3u * 40u);
+  // A halo cell is another block's, and touches a point of the block's own cells.
+  for (int b = 0; b < 3; ++b) {
+    std::set<int64_t> own;
+    for (int64_t c : p.cellIds[size_t(b)])
+      for (int64_t q = s.mesh.cells.offsets[size_t(c)]; q < s.mesh.cells.offsets[size_t(c) + 1]; ++q)
+        own.insert(s.mesh.cells.connectivity[size_t(q)]);
+    EXPECT_FALSE(p.haloCellIds[size_t(b)].empty());
+    for (int64_t c : p.haloCellIds[size_t(b)]) {
+      EXPECT_FALSE(std::binary_search(p.cellIds[size_t(b)].begin(), p.cellIds[size_t(b)].end(), c));
+      bool touches = false;
+      for (int64_t q = s.mesh.cells.offsets[size_t(c)]; q < s.mesh.cells.offsets[size_t(c) + 1]; ++q)
+        touches = touches || own.count(s.mesh.cells.connectivity[size_t(q)]) > 0;
+      EXPECT_TRUE(touches) << "halo cell " << c << " of block " << b;
+    }
+  }
 }
 
 TEST(SpatialBlocks, SerialReadIsTheUsersMeshWithinTheBounds) {
@@ -175,14 +192,27 @@ TEST(SpatialBlocks, APieceOfBlocksIsTheirPointsOnceWithTheUsersIds) {
   const awc::DecodedFrame whole = d.frame(2, {awc::Budget::BitsPerVertex, 2.0});
   awc::Decoder::PieceLayout layout;
   awc::DecodedFrame piece;
+  const awc::PolygonCells& userCells = d.cells();
+  // Block k's own cells, and the points they use.
+  const auto ownCells = [&](int64_t k) {
+    const auto& ids = d.blockCellIds(k);
+    return std::vector<int64_t>(ids.begin(), ids.begin() + d.blockOwnCells(k));
+  };
+  const auto pointsOf = [&](const std::vector<int64_t>& cells) {
+    std::set<int64_t> points;
+    for (int64_t c : cells)
+      for (int64_t q = userCells.offsets[size_t(c)]; q < userCells.offsets[size_t(c) + 1]; ++q)
+        points.insert(userCells.connectivity[size_t(q)]);
+    return points;
+  };
   for (const auto& [first, last] : {std::pair<int64_t, int64_t>{0, 2}, {2, 3}, {0, 3}}) {
     d.piece(first, last, 0, 2, {awc::Budget::BitsPerVertex, 2.0}, layout, piece);
-    std::set<int64_t> expected;
     std::vector<int64_t> cells;
     for (int64_t k = first; k < last; ++k) {
-      expected.insert(d.blockPointIds(k).begin(), d.blockPointIds(k).end());
-      cells.insert(cells.end(), d.blockCellIds(k).begin(), d.blockCellIds(k).end());
+      const std::vector<int64_t> own = ownCells(k);
+      cells.insert(cells.end(), own.begin(), own.end());
     }
+    const std::set<int64_t> expected = pointsOf(cells);
     ASSERT_EQ(std::vector<int64_t>(expected.begin(), expected.end()), layout.pointIds);
     ASSERT_EQ(layout.cellIds, cells);
     ASSERT_EQ(piece.positions.size(), 3 * layout.pointIds.size());
@@ -191,7 +221,7 @@ TEST(SpatialBlocks, APieceOfBlocksIsTheirPointsOnceWithTheUsersIds) {
     for (size_t v = 0; v < layout.pointIds.size(); ++v)
       for (int a = 0; a < 3; ++a)
         ASSERT_EQ(piece.positions[3 * v + size_t(a)], whole.positions[3 * size_t(layout.pointIds[v]) + size_t(a)]);
-    const awc::PolygonCells& user = d.cells();
+    const awc::PolygonCells& user = userCells;
     for (size_t c = 0; c < layout.cellIds.size(); ++c) {
       const int64_t u = layout.cellIds[c];
       ASSERT_EQ(layout.cells.offsets[c + 1] - layout.cells.offsets[c], user.offsets[size_t(u) + 1] - user.offsets[size_t(u)]);
@@ -208,19 +238,18 @@ TEST(SpatialBlocks, APieceOfBlocksIsTheirPointsOnceWithTheUsersIds) {
   // a point with block 0's cells, flagged, and their points; a ghost point
   // is one block 0 does not own.
   d.piece(0, 1, 1, 2, {awc::Budget::BitsPerVertex, 2.0}, layout, piece);
-  const awc::PolygonCells& user = d.cells();
-  const std::vector<int64_t>& own = d.blockPointIds(0);
-  const std::set<int64_t> ownPoints(own.begin(), own.end());
+  const std::vector<int64_t> own0 = ownCells(0);
+  const std::set<int64_t> ownPoints = pointsOf(own0);
   std::set<int64_t> ring;
-  for (int64_t c = 0; c < user.numCells(); ++c) {
-    if (std::binary_search(d.blockCellIds(0).begin(), d.blockCellIds(0).end(), c)) continue;
-    for (int64_t q = user.offsets[size_t(c)]; q < user.offsets[size_t(c) + 1]; ++q)
-      if (ownPoints.count(user.connectivity[size_t(q)])) ring.insert(c);
+  for (int64_t c = 0; c < userCells.numCells(); ++c) {
+    if (std::binary_search(own0.begin(), own0.end(), c)) continue;
+    for (int64_t q = userCells.offsets[size_t(c)]; q < userCells.offsets[size_t(c) + 1]; ++q)
+      if (ownPoints.count(userCells.connectivity[size_t(q)])) ring.insert(c);
   }
   ASSERT_GT(ring.size(), 0u);
   std::set<int64_t> ghosts;
   for (size_t c = 0; c < layout.cellIds.size(); ++c) {
-    const bool ownCell = std::binary_search(d.blockCellIds(0).begin(), d.blockCellIds(0).end(), layout.cellIds[c]);
+    const bool ownCell = std::binary_search(own0.begin(), own0.end(), layout.cellIds[c]);
     ASSERT_EQ(layout.ghostCell[c], ownCell ? 0 : 1) << "cell " << layout.cellIds[c];
     if (!ownCell) ghosts.insert(layout.cellIds[c]);
   }

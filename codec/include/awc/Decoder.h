@@ -131,16 +131,20 @@ public:
   // of the mesh that decodes alone, so that a parallel reader decodes only
   // the blocks it returns.  Block k holds the user's points blockPointIds(k)
   // (increasing), and the cells blockCellIds(k), as blockCells(k) on those
-  // points; both lists are empty for a file of one block (the identity).
+  // points: its own blockOwnCells(k) cells, then its halo (the other
+  // blocks' cells that share a point with its own: a reader's ghost cells).
+  // Both lists are empty for a file of one block (the identity).
   int64_t numBlocks() const;
   const std::vector<int64_t>& blockPointIds(int64_t k) const;
   const std::vector<int64_t>& blockCellIds(int64_t k) const;
+  int64_t blockOwnCells(int64_t k) const;
   const PolygonCells& blockCells(int64_t k);
   // Block k of frame i on its own points (seam points exact, as frame()
   // gives them); bounds in units of diagonal(), as frame()'s.
   void blockFrame(int64_t k, int64_t i, const Budget& budget, DecodedFrame& out);
   // Blocks [first, last) of frame i as one mesh (a parallel reader's
-  // piece), with `ghostLevels` rings of the other blocks' cells around it:
+  // piece), with at most one ring of the other blocks' cells around it
+  // (ghostLevels > 0: the blocks' halos; layout.ghostLevels says what it got):
   // `layout` gets its points once each (pointIds, increasing user indices)
   // and its cells on those points, the blocks' own first, block after
   // block, then the ghost cells (cellIds: their user indices); ghostPoint /
@@ -158,7 +162,7 @@ public:
     struct Part {
       int64_t block = 0;
       std::vector<int64_t> at;     // per block point: its index in pointIds, or -1
-      std::vector<int64_t> cells;  // the block cells taken (a ghost ring's); empty: all of them
+      std::vector<int64_t> cells;  // the block's cells taken, in the piece's order
     };
     std::vector<Part> parts;
   };

@@ -5,6 +5,7 @@
 #include "entropy/Zstd.h"
 #include "awc/Error.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -50,11 +51,15 @@ std::vector<uint8_t> encodeBlockTable(const BlockTable& t) {
     w.u64(t.streams[k].length);
     w.varint(t.pointIds[k].size());
     w.varint(t.cellIds[k].size());
+    w.varint(t.haloCellIds[k].size());
+    w.varint(t.haloPointIds[k].size());
   }
   ByteWriter ids;
   for (size_t k = 0; k < t.streams.size(); ++k) {
     putIds(ids, t.pointIds[k]);
     putIds(ids, t.cellIds[k]);
+    putIds(ids, t.haloCellIds[k]);
+    putIds(ids, t.haloPointIds[k]);
   }
   const std::vector<uint8_t> packed = zstdPack(ids.bytes());
   w.varint(packed.size());
@@ -85,7 +90,8 @@ BlockTable decodeBlockTable(const uint8_t* data, size_t size, uint64_t fileSize,
     throw Error(r.what() + ": " + std::to_string(t.seamBytes) + " bytes per seam coordinate (4 or 8)");
   t.streams.resize(size_t(k));
   std::vector<uint64_t> numPoints(static_cast<size_t>(k)), numCells(static_cast<size_t>(k));
-  uint64_t streamEnd = 16, totalPoints = 0, totalCells = 0;
+  std::vector<uint64_t> numHaloCells(static_cast<size_t>(k)), numHaloPoints(static_cast<size_t>(k));
+  uint64_t streamEnd = 16, totalPoints = 0, totalCells = 0, totalHalo = 0;
   for (size_t b = 0; b < size_t(k); ++b) {
     BlockStream& s = t.streams[b];
     s.offset = r.u64();
@@ -96,36 +102,57 @@ BlockTable decodeBlockTable(const uint8_t* data, size_t size, uint64_t fileSize,
     streamEnd = s.offset + s.length;
     numPoints[b] = r.varint(uint64_t(t.numPoints), "block point count");
     numCells[b] = r.varint(uint64_t(t.numCells), "block cell count");
+    numHaloCells[b] = r.varint(uint64_t(t.numCells), "halo cell count");
+    numHaloPoints[b] = r.varint(numPoints[b], "halo point count");
     if (numPoints[b] == 0 || numCells[b] == 0)
       throw Error(r.what() + ": block " + std::to_string(b) + " is empty (file corrupted)");
     totalPoints += numPoints[b];
     totalCells += numCells[b];
+    totalHalo += numHaloCells[b];
   }
   // Every cell in one block; a point at most in every block (seams): the
   // counts bound what the id lists may allocate.
   if (totalCells != uint64_t(t.numCells))
     throw Error(r.what() + ": the blocks hold " + std::to_string(totalCells) + " cells, the mesh " +
                 std::to_string(t.numCells) + " (file corrupted)");
-  if (totalPoints > 2 * uint64_t(t.numPoints) + uint64_t(k) * 1024)
-    throw Error(r.what() + ": the blocks hold " + std::to_string(totalPoints) + " points for " +
-                std::to_string(t.numPoints) + " (file corrupted)");
+  if (totalPoints > 4 * uint64_t(t.numPoints) + uint64_t(k) * 1024 || totalHalo > 4 * uint64_t(t.numCells) + uint64_t(k) * 1024)
+    throw Error(r.what() + ": the blocks hold " + std::to_string(totalPoints) + " points and " +
+                std::to_string(totalHalo) + " halo cells for " + std::to_string(t.numPoints) + " points and " +
+                std::to_string(t.numCells) + " cells (file corrupted)");
   const uint64_t packedSize = r.varint(r.remaining(), "id list length");
-  const std::vector<uint8_t> raw =
-    zstdUnpack(r.raw(size_t(packedSize)), size_t(packedSize), size_t(5 * (totalPoints + totalCells)), r.what() + ": id lists");
+  const std::vector<uint8_t> raw = zstdUnpack(r.raw(size_t(packedSize)), size_t(packedSize),
+                                              size_t(5 * (2 * totalPoints + totalCells + totalHalo)), r.what() + ": id lists");
   ByteReader ids(raw.data(), raw.size(), r.what() + ": id lists");
   std::vector<uint8_t> cellSeen(static_cast<size_t>(t.numCells), 0), pointSeen(static_cast<size_t>(t.numPoints), 0);
   for (size_t b = 0; b < size_t(k); ++b) {
     t.pointIds.push_back(getIds(ids, numPoints[b], uint64_t(t.numPoints), "point id"));
     t.cellIds.push_back(getIds(ids, numCells[b], uint64_t(t.numCells), "cell id"));
-    for (int64_t v : t.pointIds.back()) pointSeen[size_t(v)] = 1;
-    for (int64_t c : t.cellIds.back()) {
+    t.haloCellIds.push_back(getIds(ids, numHaloCells[b], uint64_t(t.numCells), "halo cell id"));
+    t.haloPointIds.push_back(getIds(ids, numHaloPoints[b], uint64_t(t.numPoints), "halo point id"));
+    const std::vector<int64_t>& points = t.pointIds.back();
+    const std::vector<int64_t>& own = t.cellIds.back();
+    const std::vector<int64_t>& haloPoints = t.haloPointIds.back();
+    for (int64_t c : own) {
       if (cellSeen[size_t(c)]) throw Error(r.what() + ": cell " + std::to_string(c) + " is in two blocks (file corrupted)");
       cellSeen[size_t(c)] = 1;
     }
+    for (int64_t c : t.haloCellIds.back())
+      if (std::binary_search(own.begin(), own.end(), c))
+        throw Error(r.what() + ": cell " + std::to_string(c) + " is block " + std::to_string(b) + "'s own and its halo's (file corrupted)");
+    // A point is owned by a block whose own cells use it: not a halo point there.
+    size_t h = 0;
+    for (int64_t v : points) {
+      while (h < haloPoints.size() && haloPoints[h] < v) ++h;
+      const bool haloOnly = h < haloPoints.size() && haloPoints[h] == v;
+      if (!haloOnly) pointSeen[size_t(v)] = 1;
+    }
+    for (int64_t v : haloPoints)
+      if (!std::binary_search(points.begin(), points.end(), v))
+        throw Error(r.what() + ": halo point " + std::to_string(v) + " is not one of block " + std::to_string(b) + "'s points (file corrupted)");
   }
   if (ids.remaining() != 0) throw Error(r.what() + ": id lists have trailing bytes (file corrupted)");
   for (int64_t v = 0; v < t.numPoints; ++v)
-    if (!pointSeen[size_t(v)]) throw Error(r.what() + ": point " + std::to_string(v) + " is in no block (file corrupted)");
+    if (!pointSeen[size_t(v)]) throw Error(r.what() + ": point " + std::to_string(v) + " is no block's own (file corrupted)");
   t.seamPoints = seamPointsOf(t.pointIds, t.numPoints);
   const uint64_t frames = r.varint(r.remaining() / 16, "seam record count");
   t.seams.resize(size_t(frames));

@@ -5,7 +5,9 @@
 //   seam record of frame 0 | ... | BLKS | trailer -> BLKS
 //
 // Each block stream is a whole format 7 file image (its own HEAD, STAT,
-// frames, INDX and trailer) of the block's sub-mesh, decodable alone.  BLKS
+// frames, INDX and trailer) of the block's sub-mesh, decodable alone: its
+// own cells, then its halo (the other blocks' cells around it, a parallel
+// reader's ghost cells).  BLKS
 // maps the blocks back to the user's points and cells and locates each
 // frame's seam record: the exact positions of the points two or more
 // blocks hold, so that blocks meet without cracks at every budget.
@@ -35,8 +37,10 @@ struct BlockTable {
   double targetError = 0;               // the user's option (each block's HEAD has its own, scaled)
   uint8_t seamBytes = 8;                // per seam coordinate: 4 (float32 input) or 8
   std::vector<BlockStream> streams;
-  std::vector<std::vector<int64_t>> pointIds;  // per block: user point indices, increasing
-  std::vector<std::vector<int64_t>> cellIds;   // per block: user cell indices, increasing
+  std::vector<std::vector<int64_t>> pointIds;      // per block: user point indices, increasing (its halo's too)
+  std::vector<std::vector<int64_t>> cellIds;       // per block: its own cells' user indices, increasing
+  std::vector<std::vector<int64_t>> haloCellIds;   // per block: its halo cells (other blocks' own), increasing
+  std::vector<std::vector<int64_t>> haloPointIds;  // per block: the points only its halo uses, increasing
   std::vector<SeamRecord> seams;               // one per frame
   std::vector<int64_t> seamPoints;             // derived when decoded: held by >= 2 blocks, increasing
   int64_t numBlocks() const { return int64_t(streams.size()); }

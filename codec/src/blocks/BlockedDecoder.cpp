@@ -96,10 +96,11 @@ Decoder::Blocked::Blocked(const std::string& p) : path(p) {
     auto d = std::make_unique<Decoder>();
     d->openStream(path, table.streams[b].offset, table.streams[b].length, name);
     if (d->numSegments() != 1) throw Error(name + ": a block has " + std::to_string(d->numSegments()) + " segments");
-    if (d->numPoints() != int64_t(table.pointIds[b].size()) || d->numCells() != int64_t(table.cellIds[b].size()))
+    const size_t streamCells = table.cellIds[b].size() + table.haloCellIds[b].size();
+    if (d->numPoints() != int64_t(table.pointIds[b].size()) || d->numCells() != int64_t(streamCells))
       throw Error(name + ": " + std::to_string(d->numPoints()) + " points and " + std::to_string(d->numCells()) +
                   " cells, the block table says " + std::to_string(table.pointIds[b].size()) + " and " +
-                  std::to_string(table.cellIds[b].size()) + " (file corrupted)");
+                  std::to_string(streamCells) + " (file corrupted)");
     if (b > 0) {
       const Decoder& first = *blocks.front();
       if (d->times() != first.times()) throw Error(name + ": its time steps differ from block 0's (file corrupted)");
@@ -121,22 +122,33 @@ Decoder::Blocked::Blocked(const std::string& p) : path(p) {
   options.targetError = table.targetError;
   options.blocks = int32_t(table.numBlocks());
 
+  // A point's owner: the first block whose own cells use it (not its halo).
   owner.assign(size_t(table.numPoints), -1);
   std::vector<int64_t> seamIndex(static_cast<size_t>(table.numPoints), -1);
   for (size_t k = 0; k < table.seamPoints.size(); ++k) seamIndex[size_t(table.seamPoints[k])] = int64_t(k);
   seamsOf.resize(blocks.size());
   ownedLocal.resize(blocks.size());
+  haloLocal.resize(blocks.size());
   for (size_t b = 0; b < blocks.size(); ++b) {
     const std::vector<int64_t>& ids = table.pointIds[b];
+    const std::vector<int64_t>& halo = table.haloPointIds[b];
+    haloLocal[b].assign(ids.size(), 0);
+    size_t h = 0;
     for (size_t local = 0; local < ids.size(); ++local) {
       const int64_t v = ids[local];
-      if (owner[size_t(v)] < 0) {
+      while (h < halo.size() && halo[h] < v) ++h;
+      haloLocal[b][local] = h < halo.size() && halo[h] == v;
+      if (!haloLocal[b][local] && owner[size_t(v)] < 0) {
         owner[size_t(v)] = int32_t(b);
         ownedLocal[b].push_back(int64_t(local));
       }
       if (seamIndex[size_t(v)] >= 0) seamsOf[b].push_back({int64_t(local), seamIndex[size_t(v)]});
     }
+    streamCellIds.push_back(streamCells(table.cellIds[b], table.haloCellIds[b]));
   }
+  cellOwner.assign(size_t(table.numCells), 0);
+  for (size_t b = 0; b < blocks.size(); ++b)
+    for (int64_t c : table.cellIds[b]) cellOwner[size_t(c)] = int32_t(b);
 }
 
 void Decoder::Blocked::requireFrame(int64_t i) const {
@@ -284,75 +296,46 @@ void Decoder::Blocked::blockFrame(int64_t k, int64_t i, const Budget& budget, De
 
 void Decoder::Blocked::buildLayout(int64_t first, int64_t last, int ghostLevels, PieceLayout& layout) {
   layout = PieceLayout{};
-  const int64_t N = table.numPoints;
-  std::vector<uint8_t> inPiece(size_t(N), 0), inFrontier(size_t(N), 0);
-  std::vector<int64_t> frontier;
-  for (int64_t k = first; k < last; ++k)
-    for (int64_t v : table.pointIds[size_t(k)])
-      if (!inPiece[size_t(v)]) inPiece[size_t(v)] = 1, frontier.push_back(v);
-  // Ghost rings: the other blocks' cells that use a point of the previous
-  // ring (the first ring: of the piece's own cells).  Only blocks holding
-  // such a point can have one; their cells are decoded for it.
-  std::vector<std::vector<int64_t>> taken(blocks.size());
-  std::vector<std::vector<uint8_t>> isTaken(blocks.size());
-  for (int level = 0; level < ghostLevels && !frontier.empty(); ++level) {
-    for (int64_t v : frontier) inFrontier[size_t(v)] = 1;
-    std::vector<int64_t> next;
-    for (int64_t k = 0; k < table.numBlocks(); ++k) {
-      if (k >= first && k < last) continue;
-      const std::vector<int64_t>& ids = table.pointIds[size_t(k)];
-      if (!std::any_of(ids.begin(), ids.end(), [&](int64_t v) { return inFrontier[size_t(v)] != 0; })) continue;
-      const PolygonCells& c = blocks[size_t(k)]->cells();
-      isTaken[size_t(k)].resize(size_t(c.numCells()), 0);
-      for (int64_t cell = 0; cell < c.numCells(); ++cell) {
-        if (isTaken[size_t(k)][size_t(cell)]) continue;
-        bool touches = false;
-        for (int64_t q = c.offsets[size_t(cell)]; q < c.offsets[size_t(cell) + 1] && !touches; ++q)
-          touches = inFrontier[size_t(ids[size_t(c.connectivity[size_t(q)])])] != 0;
-        if (!touches) continue;
-        isTaken[size_t(k)][size_t(cell)] = 1;
-        taken[size_t(k)].push_back(cell);
-        for (int64_t q = c.offsets[size_t(cell)]; q < c.offsets[size_t(cell) + 1]; ++q) {
-          const int64_t v = ids[size_t(c.connectivity[size_t(q)])];
-          if (!inPiece[size_t(v)]) inPiece[size_t(v)] = 1, next.push_back(v);
-        }
-      }
-    }
-    for (int64_t v : frontier) inFrontier[size_t(v)] = 0;
-    frontier = std::move(next);
+  // One ghost level is each block's halo, stored with it: nothing of the
+  // other blocks is decoded.  (More levels are not stored; one is what
+  // ParaView asks for.)
+  const bool ghosts = ghostLevels > 0;
+  const auto inPiece = [&](int64_t k) { return k >= first && k < last; };
+  for (int64_t k = first; k < last; ++k) {
+    const std::vector<int64_t>& ids = table.pointIds[size_t(k)];
+    for (size_t v = 0; v < ids.size(); ++v)
+      if (ghosts || !haloLocal[size_t(k)][v]) layout.pointIds.push_back(ids[v]);
   }
-  for (int64_t v = 0; v < N; ++v)
-    if (inPiece[size_t(v)]) layout.pointIds.push_back(v);
-  std::vector<int64_t> indexOf(size_t(N), -1);
-  for (size_t k = 0; k < layout.pointIds.size(); ++k) indexOf[size_t(layout.pointIds[k])] = int64_t(k);
-  auto addPart = [&](int64_t k, std::vector<int64_t> cells, bool ghost) {
+  std::sort(layout.pointIds.begin(), layout.pointIds.end());
+  layout.pointIds.erase(std::unique(layout.pointIds.begin(), layout.pointIds.end()), layout.pointIds.end());
+  for (int64_t k = first; k < last; ++k) {
     PieceLayout::Part part;
     part.block = k;
     const std::vector<int64_t>& ids = table.pointIds[size_t(k)];
     part.at.resize(ids.size());
-    for (size_t v = 0; v < ids.size(); ++v) part.at[v] = indexOf[size_t(ids[v])];
+    for (size_t v = 0; v < ids.size(); ++v) {
+      const auto it = std::lower_bound(layout.pointIds.begin(), layout.pointIds.end(), ids[v]);
+      part.at[v] = it != layout.pointIds.end() && *it == ids[v] ? int64_t(it - layout.pointIds.begin()) : -1;
+    }
+    const std::vector<int64_t>& cellIds = streamCellIds[size_t(k)];
+    const int64_t own = int64_t(table.cellIds[size_t(k)].size());
     const PolygonCells& c = blocks[size_t(k)]->cells();
-    const int64_t count = ghost ? int64_t(cells.size()) : c.numCells();
-    for (int64_t j = 0; j < count; ++j) {
-      const int64_t cell = ghost ? cells[size_t(j)] : j;
+    for (int64_t cell = 0; cell < c.numCells(); ++cell) {
+      const bool halo = cell >= own;
+      // A halo cell another block of this piece owns is that block's cell here.
+      if (halo && (!ghosts || inPiece(cellOwner[size_t(cellIds[size_t(cell)])]))) continue;
       for (int64_t q = c.offsets[size_t(cell)]; q < c.offsets[size_t(cell) + 1]; ++q)
         layout.cells.connectivity.push_back(part.at[size_t(c.connectivity[size_t(q)])]);
       layout.cells.offsets.push_back(int64_t(layout.cells.connectivity.size()));
-      layout.cellIds.push_back(table.cellIds[size_t(k)][size_t(cell)]);
-      layout.ghostCell.push_back(ghost ? 1 : 0);
+      layout.cellIds.push_back(cellIds[size_t(cell)]);
+      layout.ghostCell.push_back(halo ? 1 : 0);
+      part.cells.push_back(cell);
     }
-    part.cells = std::move(cells);
     layout.parts.push_back(std::move(part));
-  };
-  for (int64_t k = first; k < last; ++k) addPart(k, {}, false);
-  for (int64_t k = 0; k < table.numBlocks(); ++k)
-    if (!taken[size_t(k)].empty()) addPart(k, std::move(taken[size_t(k)]), true);
-  if (ghostLevels > 0) {
+  }
+  if (ghosts) {
     layout.ghostPoint.resize(layout.pointIds.size());
-    for (size_t v = 0; v < layout.pointIds.size(); ++v) {
-      const int32_t o = owner[size_t(layout.pointIds[v])];
-      layout.ghostPoint[v] = o < first || o >= last ? 1 : 0;
-    }
+    for (size_t v = 0; v < layout.pointIds.size(); ++v) layout.ghostPoint[v] = inPiece(owner[size_t(layout.pointIds[v])]) ? 0 : 1;
   } else {
     layout.ghostCell.clear();
   }
@@ -365,6 +348,7 @@ void Decoder::Blocked::piece(int64_t first, int64_t last, int ghostLevels, int64
                              PieceLayout& layout, DecodedFrame& out) {
   if (first < 0 || last > table.numBlocks() || first >= last)
     throw Error("decoder: no blocks " + std::to_string(first) + " to " + std::to_string(last - 1));
+  ghostLevels = std::min(ghostLevels, 1);
   if (layout.first != first || layout.last != last || layout.ghostLevels != ghostLevels)
     buildLayout(first, last, ghostLevels, layout);
   const size_t n = layout.pointIds.size();
@@ -398,13 +382,8 @@ void Decoder::Blocked::piece(int64_t first, int64_t last, int ghostLevels, int64
       DataArray& a = out.arrays[j];
       const size_t tuple = size_t(in.components) * size_t(valueTypeSize(in.type));
       if (in.association == Association::Point) {
-        // The owned blocks come first: a ghost copy never overwrites them.
         for (size_t v = 0; v < at.size(); ++v)
-          if (at[v] >= 0 && (p < size_t(last - first) || layout.ghostPoint[size_t(at[v])]))
-            std::memcpy(&a.bytes[size_t(at[v]) * tuple], &in.bytes[v * tuple], tuple);
-      } else if (part.cells.empty() && p < size_t(last - first)) {
-        a.tuples += in.tuples;
-        a.bytes.insert(a.bytes.end(), in.bytes.begin(), in.bytes.end());
+          if (at[v] >= 0) std::memcpy(&a.bytes[size_t(at[v]) * tuple], &in.bytes[v * tuple], tuple);
       } else {
         for (int64_t c : part.cells) a.bytes.insert(a.bytes.end(), &in.bytes[size_t(c) * tuple], &in.bytes[size_t(c) * tuple] + tuple);
         a.tuples += int64_t(part.cells.size());

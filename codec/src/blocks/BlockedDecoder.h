@@ -27,6 +27,9 @@ struct Decoder::Blocked {
   std::vector<int32_t> owner;                // per user point: the first block holding it
   std::vector<std::vector<std::pair<int64_t, int64_t>>> seamsOf;  // per block: (local point, seam index)
   std::vector<std::vector<int64_t>> ownedLocal;                   // per block: local points it owns
+  std::vector<std::vector<uint8_t>> haloLocal;                    // per block: 1 for points only its halo uses
+  std::vector<std::vector<int64_t>> streamCellIds;                // per block: own cells, then the halo's
+  std::vector<int32_t> cellOwner;                                 // per user cell: its block
   PolygonCells cells;                        // the user's, assembled on first use
   bool cellsReady = false;
   // Closed with the object, also when the constructor throws (a member's

@@ -73,6 +73,10 @@ Encoder::Blocked::Blocked(const std::string& target, const double* firstFrame, i
   table.seamBytes = o.float32Points ? 4 : 8;
   table.pointIds = part.pointIds;
   table.cellIds = part.cellIds;
+  table.haloCellIds = part.haloCellIds;
+  table.haloPointIds = part.haloPointIds;
+  for (size_t b = 0; b < part.cellIds.size(); ++b)
+    streamCellIds.push_back(streamCells(part.cellIds[b], part.haloCellIds[b]));
   table.seamPoints = part.seamPoints;
 
   // Beside the target, named after this process, so that a killed write's
@@ -96,7 +100,7 @@ Encoder::Blocked::Blocked(const std::string& target, const double* firstFrame, i
       scratch.resize(3 * ids.size());
       for (size_t k = 0; k < ids.size(); ++k) std::memcpy(&scratch[3 * k], &firstFrame[3 * ids[k]], 3 * sizeof(double));
       inner[b]->open(innerPaths[b], scratch.data(), int64_t(ids.size()),
-                     blockCells(cells, part.cellIds[b], ids, numPoints), innerOptions[b], fields);
+                     blockCells(cells, streamCellIds[b], ids, numPoints), innerOptions[b], fields);
     });
   } catch (...) {
     removeStreams();
@@ -146,7 +150,7 @@ void Encoder::Blocked::addFrame(double time, const double* X, const std::vector<
     for (size_t k = 0; k < ids.size(); ++k) std::memcpy(&scratch[3 * k], &X[3 * ids[k]], 3 * sizeof(double));
     std::vector<DataArray> share;
     for (const DataArray& a : arrays)
-      share.push_back(subset(a, a.association == Association::Point ? ids : part.cellIds[b]));
+      share.push_back(subset(a, a.association == Association::Point ? ids : streamCellIds[b]));
     inner[b]->addFrame(time, scratch.data(), share);
   });
   seam.resize(3 * part.seamPoints.size());

@@ -31,6 +31,7 @@ struct Encoder::Blocked {
   int64_t frames = 0;
   bool finished = false;
   std::vector<EncoderOptions> innerOptions;
+  std::vector<std::vector<int64_t>> streamCellIds;  // per block: its own cells, then its halo's
   // Per-frame scratch, reused: each block's positions, the seams.
   std::vector<std::vector<double>> scratchOf;
   std::vector<double> seam;

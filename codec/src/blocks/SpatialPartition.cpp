@@ -68,28 +68,51 @@ SpatialPartition partitionCells(const double* positions, int64_t numPoints, cons
   SpatialPartition p;
   p.pointIds.resize(size_t(blocks));
   p.cellIds.resize(size_t(blocks));
+  p.haloCellIds.resize(size_t(blocks));
+  p.haloPointIds.resize(size_t(blocks));
   for (int64_t k = 0; k < numCells; ++k) p.cellIds[size_t(blockOf[size_t(k)])].push_back(k);
   std::vector<uint8_t> used(static_cast<size_t>(numPoints), 0);
   for (int64_t v : cells.connectivity) used[size_t(v)] = 1;
-  std::vector<int32_t> lastBlock(static_cast<size_t>(numPoints), -1);  // one entry per point and block
+  // mark[v] == b + 1: block b's own cells use v; halo[v] == b + 1: its halo does.
+  std::vector<int32_t> mark(static_cast<size_t>(numPoints), 0), halo(static_cast<size_t>(numPoints), 0);
   for (int b = 0; b < blocks; ++b) {
     std::vector<int64_t>& ids = p.pointIds[size_t(b)];
-    for (int64_t k : p.cellIds[size_t(b)]) {
+    for (int64_t k : p.cellIds[size_t(b)])
       for (int64_t j = cells.offsets[size_t(k)]; j < cells.offsets[size_t(k) + 1]; ++j) {
         const int64_t v = cells.connectivity[size_t(j)];
-        if (lastBlock[size_t(v)] != b) {
-          lastBlock[size_t(v)] = b;
-          ids.push_back(v);
+        if (mark[size_t(v)] != b + 1) mark[size_t(v)] = b + 1, ids.push_back(v);
+      }
+    if (blocks > 1)
+      for (int64_t k = 0; k < numCells; ++k) {
+        if (blockOf[size_t(k)] == b) continue;
+        bool touches = false;
+        for (int64_t j = cells.offsets[size_t(k)]; j < cells.offsets[size_t(k) + 1] && !touches; ++j)
+          touches = mark[size_t(cells.connectivity[size_t(j)])] == b + 1;
+        if (!touches) continue;
+        p.haloCellIds[size_t(b)].push_back(k);
+        for (int64_t j = cells.offsets[size_t(k)]; j < cells.offsets[size_t(k) + 1]; ++j) {
+          const int64_t v = cells.connectivity[size_t(j)];
+          if (mark[size_t(v)] != b + 1 && halo[size_t(v)] != b + 1) {
+            halo[size_t(v)] = b + 1;
+            p.haloPointIds[size_t(b)].push_back(v);
+          }
         }
       }
-    }
     if (b == 0)
       for (int64_t v = 0; v < numPoints; ++v)
         if (!used[size_t(v)]) ids.push_back(v);  // points in no cell: block 0 keeps them
+    std::sort(p.haloPointIds[size_t(b)].begin(), p.haloPointIds[size_t(b)].end());
+    ids.insert(ids.end(), p.haloPointIds[size_t(b)].begin(), p.haloPointIds[size_t(b)].end());
     std::sort(ids.begin(), ids.end());
   }
   p.seamPoints = seamPointsOf(p.pointIds, numPoints);
   return p;
+}
+
+std::vector<int64_t> streamCells(const std::vector<int64_t>& own, const std::vector<int64_t>& halo) {
+  std::vector<int64_t> all = own;
+  all.insert(all.end(), halo.begin(), halo.end());
+  return all;
 }
 
 PolygonCells blockCells(const PolygonCells& cells, const std::vector<int64_t>& cellIds,

@@ -8,7 +8,14 @@
 // a parallel reader wants (equal work, short seams).  A block's points are
 // the points its cells use, in increasing user index (so a block's order is
 // the user's order restricted to it); points in no cell go to block 0.
-// Seam points are those two or more blocks hold; their owner is the first.
+//
+// Each block also holds a halo: the other blocks' cells that share a point
+// with its own (one ring), so that a parallel reader has the ghost cells
+// ParaView asks for without decoding the neighbours.  A block's points are
+// those of its own and its halo cells; haloPointIds are the ones only its
+// halo uses.  Seam points are those two or more blocks hold (the halo's
+// points among them, so ghost copies are exact); a point's owner is the
+// first block whose own cells use it.
 #pragma once
 
 #include "awc/TriangleMesh.h"
@@ -19,8 +26,10 @@
 namespace awc {
 
 struct SpatialPartition {
-  std::vector<std::vector<int64_t>> pointIds;  // per block: user point indices, increasing
-  std::vector<std::vector<int64_t>> cellIds;   // per block: user cell indices, increasing
+  std::vector<std::vector<int64_t>> pointIds;      // per block: user point indices, increasing (halo's included)
+  std::vector<std::vector<int64_t>> cellIds;       // per block: its own cells' user indices, increasing
+  std::vector<std::vector<int64_t>> haloCellIds;   // per block: its halo cells' user indices, increasing
+  std::vector<std::vector<int64_t>> haloPointIds;  // per block: the points only its halo uses, increasing
   std::vector<int64_t> seamPoints;             // user indices held by >= 2 blocks, increasing
   int64_t numBlocks() const { return int64_t(pointIds.size()); }
 };
@@ -34,5 +43,7 @@ std::vector<int64_t> seamPointsOf(const std::vector<std::vector<int64_t>>& point
 // A block's cells on its own points (cellIds and pointIds from a partition).
 PolygonCells blockCells(const PolygonCells& cells, const std::vector<int64_t>& cellIds,
                         const std::vector<int64_t>& pointIds, int64_t numPoints);
+// A block's stream cells: its own, then its halo's.
+std::vector<int64_t> streamCells(const std::vector<int64_t>& own, const std::vector<int64_t>& halo);
 
 } // namespace awc

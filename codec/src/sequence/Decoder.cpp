@@ -301,7 +301,12 @@ const std::vector<int64_t>& Decoder::blockPointIds(int64_t k) const {
 const std::vector<int64_t>& Decoder::blockCellIds(int64_t k) const {
   static const std::vector<int64_t> identity;
   if (k < 0 || k >= numBlocks()) throw Error("decoder: no block " + std::to_string(k));
-  return blocked_ ? blocked_->table.cellIds[size_t(k)] : identity;
+  return blocked_ ? blocked_->streamCellIds[size_t(k)] : identity;
+}
+
+int64_t Decoder::blockOwnCells(int64_t k) const {
+  if (k < 0 || k >= numBlocks()) throw Error("decoder: no block " + std::to_string(k));
+  return blocked_ ? int64_t(blocked_->table.cellIds[size_t(k)].size()) : numCells();
 }
 
 const PolygonCells& Decoder::blockCells(int64_t k) {
