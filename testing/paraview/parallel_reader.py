@@ -5,9 +5,11 @@
 #     user's point and cell indices as GlobalIds / GlobalCellIds;
 #  2. the ranks' pieces are the whole mesh: every point and every cell,
 #     each cell once, the cells in the user's order by their ids;
-#  3. no cracks: a seam point has the same position on both ranks, at a low
-#     and the full budget, and it is the input's exact position; every point
-#     lies within the file's error bound of the input's;
+#  3. the serial read and no cracks: at the full budget every point is
+#     where `awc decode` (serial) puts it; a seam point has the same
+#     position on both ranks, at a low and the full budget, and it is the
+#     input's exact position; every point lies within the file's error
+#     bound of the input's;
 #  4. with one ghost level asked for: a flagged ring of the other rank's
 #     cells, the unflagged cells every cell once;
 #  5. a file of one block still reads whole on rank 0 (rank 1 empty).
@@ -39,6 +41,19 @@ SINGLE_FILE = os.path.join(tmp, "SINGLE_FILE.awc")
 subprocess.run([sys.argv[2], "encode", pvd, BLOCKED_FILE, "--blocks", "2", "--bpv", "12", "--iframes"], check=True,
                stdout=subprocess.DEVNULL)
 subprocess.run([sys.argv[2], "encode", pvd, SINGLE_FILE, "--bpv", "12"], check=True, stdout=subprocess.DEVNULL)
+# The serial read of the blocked file, as `awc decode` writes it (full budget).
+SERIAL_DIR = os.path.join(tmp, "serial")
+subprocess.run([sys.argv[2], "decode", BLOCKED_FILE, SERIAL_DIR, "--name", "serial", "-q"], check=True)
+
+
+def serial_positions(step):
+    import vtk
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    r = vtk.vtkXMLPolyDataReader()
+    r.SetFileName(os.path.join(SERIAL_DIR, "serial_%04d.vtp" % step))
+    r.Update()
+    return vtk_to_numpy(r.GetOutput().GetPoints().GetData()).astype(float)
+
 original = PVDReader(FileName=pvd)
 
 # Each rank writes what it holds; rank 0's script reads both after the
@@ -106,6 +121,7 @@ def check_pieces():
         offsets, connectivity = support.cells_of(source)
         serial_cells = [tuple(connectivity[offsets[c]:offsets[c + 1]]) for c in range(len(offsets) - 1)]
         total = len(xyz)
+        serial = serial_positions(support.TIMES.index(t))
         for name, budget in [("2 bpv", {"BudgetMode": "Bits per vertex", "BitsPerVertex": 2}), ("full", {"BudgetMode": "Full"})]:
             where = "t = %g, %s" % (t, name)
             got = pieces(BLOCKED_FILE, t, budget)
@@ -130,6 +146,9 @@ def check_pieces():
                         test.check(numpy.allclose(x, xyz[gid].astype(numpy.float32), rtol=0, atol=0),
                                    "%s: seam point %d is not the input's exact position" % (where, gid))
                     position[gid] = x
+                    if name == "full":
+                        test.check(numpy.array_equal(numpy.array(x), serial[gid]),
+                                   "%s: point %d differs from the serial read's" % (where, gid))
                     test.check(float(numpy.linalg.norm(numpy.array(x) - xyz[gid])) <= bound,
                                "%s: point %d lies outside the file's error bound" % (where, gid))
                 for k in own:

@@ -139,8 +139,9 @@ public:
   const std::vector<int64_t>& blockCellIds(int64_t k) const;
   int64_t blockOwnCells(int64_t k) const;
   const PolygonCells& blockCells(int64_t k);
-  // Block k of frame i on its own points (seam points exact, as frame()
-  // gives them); bounds in units of diagonal(), as frame()'s.
+  // Block k of frame i on its points (its own cells' and its halo's; seam
+  // points exact, as frame() gives them); bounds in units of diagonal(),
+  // as frame()'s.
   void blockFrame(int64_t k, int64_t i, const Budget& budget, DecodedFrame& out);
   // Blocks [first, last) of frame i as one mesh (a parallel reader's
   // piece), with at most one ring of the other blocks' cells around it
