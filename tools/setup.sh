@@ -14,8 +14,9 @@ build_dir="${AWC_BUILD_DIR:-$here/build}"
 # build and load in pvbatch, plus what AWC itself adds (OpenMP runtime,
 # clang + libFuzzer for the decoder fuzz target, numpy/matplotlib for plots,
 # Bullet for the simulated data, Xvfb for pvbatch rendering and the GUI test
-# (xwd and ImageMagick for its screenshots), and the peers of the benchmark:
-# Draco, ZFP, fpzip, zstd, scipy).
+# (xwd and ImageMagick for its screenshots), the peers of the benchmark:
+# Draco, ZFP, fpzip, zstd, scipy, and Open MPI's mpiexec for the tests of
+# ParaView under MPI).
 packages=(
   build-essential cmake paraview-dev python3-paraview libeigen3-dev
   libgtest-dev libzstd-dev qtbase5-dev qttools5-dev libqt5svg5-dev
@@ -32,6 +33,9 @@ packages=(
   libomp-dev zstd python3-numpy python3-matplotlib
   clang-14 libclang-rt-14-dev libbullet-dev xvfb xauth x11-apps imagemagick
   draco zfp fpzip-utils python3-zfpy python3-zstandard python3-scipy
+  # mpiexec for the writer and reader tests under MPI (python3-mpi4py pulls
+  # it in too; named here because the tests use it)
+  openmpi-bin
 )
 
 missing=()

@@ -50,18 +50,19 @@ awc_add_pvbatch_test(cli_roundtrip cli_roundtrip.py "$<TARGET_FILE:awc_cli>")
 
 # The writer and the reader under MPI: `mpiexec -n 2 pvbatch` (Debian's ParaView is built
 # with Open MPI).  Root may run it (CI does), and two ranks may share fewer
-# cores.
+# cores; run_mpi.sh skips where two MPI processes cannot start at all.
 find_program(AWC_MPIEXEC_EXECUTABLE NAMES mpiexec mpirun DOC "mpiexec for the parallel pvbatch tests")
 if(AWC_MPIEXEC_EXECUTABLE)
   add_test(NAME paraview.parallel_writer
-    COMMAND "${AWC_MPIEXEC_EXECUTABLE}" -n 2 "${AWC_PVBATCH_EXECUTABLE}"
+    COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/run_mpi.sh" "${AWC_MPIEXEC_EXECUTABLE}" "${AWC_PVBATCH_EXECUTABLE}"
             "${CMAKE_CURRENT_SOURCE_DIR}/parallel_writer.py" "${AWC_PLUGIN_PATH}" "$<TARGET_FILE:awc_cli>")
   add_test(NAME paraview.parallel_reader
-    COMMAND "${AWC_MPIEXEC_EXECUTABLE}" -n 2 "${AWC_PVBATCH_EXECUTABLE}"
+    COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/run_mpi.sh" "${AWC_MPIEXEC_EXECUTABLE}" "${AWC_PVBATCH_EXECUTABLE}"
             "${CMAKE_CURRENT_SOURCE_DIR}/parallel_reader.py" "${AWC_PLUGIN_PATH}" "$<TARGET_FILE:awc_cli>")
   set_tests_properties(paraview.parallel_writer paraview.parallel_reader PROPERTIES
     ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
     FAIL_REGULAR_EXPRESSION "instance\\(s\\) still around"
+    SKIP_RETURN_CODE 77
     LABELS "paraview;mpi"
     TIMEOUT 300)
 else()
