@@ -200,7 +200,9 @@ void verify(const std::string& path, const Series& q, uint64_t seed) {
       break;
     }
     case awc::RateMode::FixedBitsPerVertex: {
-      const double budget = std::max(1.0, std::floor(o.bitsPerVertex * double(V) / 8.0));
+      // Spatial blocks: each block's stream holds at least one byte a frame.
+      const double budget = std::max(1.0, std::floor(o.bitsPerVertex * double(V) / 8.0)) +
+                            double(std::max<int64_t>(0, d.numBlocks() - 1));
       CHECK(double(q.stats.frames[f].geometryBytes) <= budget, "frame %zu: %u geometry bytes, budget %g", f,
             q.stats.frames[f].geometryBytes, budget);
       break;

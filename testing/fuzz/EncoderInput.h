@@ -115,6 +115,10 @@ inline awc::EncoderOptions options(const Spec& s) {
   o.contexts = cm < 3 || skip("contexts") ? awc::ContextModel((cm + 2) % 3) : awc::ContextModel(3 + s.contexts % 5);
   o.truncationPoints = kTruncation[s.truncation % 8];
   o.parametricBits = kParametricBits[s.paramBits % 9];
+  // Spatial blocks (format 8): one, a few, automatic (one for these sizes),
+  // and a count the encoder refuses.
+  static constexpr int32_t kBlocks[6] = {1, 2, 3, 7, 0, 300};
+  o.blocks = s.blocks % 6 == 5 && skip("blocks") ? 1 : kBlocks[s.blocks % 6];
   // Transform and hierarchy options: mostly the defaults.
   switch (skip("transform") && s.transform % 16 >= 7 ? 0 : s.transform % 16) {
   case 1: o.transform.weights = awc::PredictorWeights::Isotropic; break;

@@ -74,6 +74,9 @@ struct Spec {
   // Last in the byte layout, so that inputs written before segments (which
   // end earlier) keep their meaning: entry f for frame f.
   std::vector<SegmentSpec> segments;
+  // After the segments, for the same reason: 0 (inputs written before
+  // spatial blocks) is one block.
+  uint8_t blocks = 0;
 };
 
 // One visitor reads (Reader) or writes (Writer) a Spec.
@@ -130,6 +133,7 @@ void visit(A& a, Spec& s) {
   a.vec(s.segments, 4, [](auto& r, SegmentSpec& g) {
     for (uint8_t* b : {&g.kind, &g.flags, &g.cut, &g.depth, &g.pull, &g.meshKind, &g.nx, &g.ny}) r.u8(*b);
   });
+  a.u8(s.blocks);
 }
 
 inline Spec parse(const uint8_t* data, size_t size) {

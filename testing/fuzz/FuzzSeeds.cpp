@@ -110,6 +110,13 @@ void writeEncoderSeeds(const std::string& dir) {
     s.arrays = {array(0, 0, 0, 0, 0, 0, 0), array(4, 7, 0, 0, 0, 0, 2)};
     seeds.push_back({"tris-default", s});
   }
+  {  // the same in three spatial blocks (format 8), an RMSE target
+    Spec s;
+    s.meshKind = 0, s.nx = 7, s.ny = 6, s.rateMode = 1, s.noise = noise, s.blocks = 2;
+    s.frames = {frame(0, 0), frame(5, 1), frame(8, 0)};
+    s.arrays = {array(0, 0, 0, 0, 0, 0, 0), array(4, 7, 0, 0, 0, 0, 2)};
+    seeds.push_back({"tris-blocks", s});
+  }
   {  // quads, max error 1e-3, I-frames, float64 vectors and a lossy cell array
     Spec s;
     s.meshKind = 2, s.nx = 5, s.ny = 2, s.rateMode = 3, s.target = 1, s.frameMode = 2, s.noise = noise;

@@ -118,6 +118,9 @@ Decoder::Blocked::Blocked(const std::string& p) : path(p) {
   if (table.seams.size() != size_t(blocks.front()->numFrames()))
     throw Error(path + ": section BLKS: " + std::to_string(table.seams.size()) + " seam records for " +
                 std::to_string(blocks.front()->numFrames()) + " frames (file corrupted)");
+  double held = 0;
+  for (const std::vector<int64_t>& ids : table.pointIds) held += double(ids.size());
+  heldPerPoint = held / double(table.numPoints);
   options = blocks.front()->options();
   options.targetError = table.targetError;
   options.blocks = int32_t(table.numBlocks());
@@ -160,6 +163,8 @@ void Decoder::Blocked::requireFrame(int64_t i) const {
 Budget Decoder::Blocked::blockBudget(size_t b, const Budget& budget) const {
   Budget out = budget;
   if (relativeBudget(budget.kind) && blockDiagonal[b] > 0) out.value = budget.value * table.diagonal / blockDiagonal[b];
+  // Bits per user vertex: the blocks hold seam and halo points twice.
+  if (budget.kind == Budget::BitsPerVertex) out.value = budget.value / heldPerPoint;
   return out;
 }
 

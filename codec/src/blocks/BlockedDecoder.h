@@ -23,6 +23,7 @@ struct Decoder::Blocked {
   BlockTable table;
   std::vector<std::unique_ptr<Decoder>> blocks;
   std::vector<double> blockDiagonal;
+  double heldPerPoint = 1;                   // points the blocks hold per user point (>= 1)
   EncoderOptions options;                    // block 0's, with the user's target
   std::vector<int32_t> owner;                // per user point: the first block holding it
   std::vector<std::vector<std::pair<int64_t, int64_t>>> seamsOf;  // per block: (local point, seam index)

@@ -56,11 +56,26 @@ Encoder::Blocked::Blocked(const std::string& target, const double* firstFrame, i
                           const PolygonCells& cells, const EncoderOptions& o, const std::vector<FieldInfo>& fields,
                           int blocks)
     : path(target), options(o) {
-  if (numPoints <= 0 || cells.numCells() < blocks)
-    throw Error("spatial blocks: " + std::to_string(blocks) + " blocks of a mesh of " + std::to_string(numPoints) +
-                " points and " + std::to_string(cells.numCells()) + " cells");
+  // The cut reads every cell and coordinate before any block's encoder can
+  // check them: the one-stream encoder's checks, first, in its words.
+  if (numPoints <= 0) throw Error("mesh: no points");
+  if (numPoints > int64_t(INT32_MAX / 4)) throw Error("mesh: too many points (" + std::to_string(numPoints) + ")");
+  if (cells.offsets.empty() || cells.offsets.front() != 0 || cells.offsets.back() != int64_t(cells.connectivity.size()))
+    throw Error("mesh: cell offsets do not match the connectivity array");
+  for (int64_t c = 0; c < cells.numCells(); ++c)
+    if (cells.offsets[size_t(c) + 1] - cells.offsets[size_t(c)] < 3)
+      throw Error("mesh: cell " + std::to_string(c) + " has " +
+                  std::to_string(cells.offsets[size_t(c) + 1] - cells.offsets[size_t(c)]) +
+                  " vertices; only polygons with at least 3 are supported");
   for (int64_t v : cells.connectivity)
-    if (v < 0 || v >= numPoints) throw Error("cells: a cell uses point " + std::to_string(v) + " of " + std::to_string(numPoints));
+    if (v < 0 || v >= numPoints)
+      throw Error("mesh: a cell refers to vertex " + std::to_string(v) + ", outside 0.." + std::to_string(numPoints - 1));
+  for (int64_t i = 0; i < 3 * numPoints; ++i)
+    if (!std::isfinite(firstFrame[i]))
+      throw Error("mesh: vertex " + std::to_string(i / 3) + " has a non-finite coordinate");
+  if (cells.numCells() < blocks)
+    throw Error("spatial blocks: " + std::to_string(blocks) + " blocks of a mesh of " + std::to_string(cells.numCells()) +
+                " cells (at most one block per cell)");
   part = partitionCells(firstFrame, numPoints, cells, blocks);
   table.numPoints = numPoints;
   table.numCells = cells.numCells();
@@ -82,10 +97,18 @@ Encoder::Blocked::Blocked(const std::string& target, const double* firstFrame, i
   // Beside the target, named after this process, so that a killed write's
   // streams are recognisable.
   const std::string base = resolveTarget(target) + ".tmp." + std::to_string(::getpid()) + ".block";
+  // Rates are per user vertex: the blocks hold seam and halo points twice,
+  // so each block's rate is scaled by the user's points over the points the
+  // blocks hold, and the file's geometry stays within bitsPerVertex x N.
+  double held = 0;
+  for (const std::vector<int64_t>& ids : part.pointIds) held += double(ids.size());
+  const double rateScale = double(numPoints) / held;
   try {
     for (int b = 0; b < blocks; ++b) {
       EncoderOptions blockOptions = o;
       blockOptions.blocks = 1;
+      blockOptions.bitsPerVertex = o.bitsPerVertex * rateScale;
+      blockOptions.referenceBitsPerVertex = o.referenceBitsPerVertex * rateScale;
       blockDiagonal.push_back(diagonalOf(firstFrame, part.pointIds[size_t(b)]));
       if (relativeTarget(o.rateMode) && blockDiagonal.back() > 0)
         blockOptions.targetError = o.targetError * table.diagonal / blockDiagonal.back();

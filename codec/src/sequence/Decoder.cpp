@@ -179,7 +179,7 @@ double Decoder::referenceBitsPerVertex(int64_t i) const {
   if (blocked_) {
     double bits = 0;
     for (const auto& b : blocked_->blocks) bits = std::max(bits, b->referenceBitsPerVertex(i));
-    return bits;
+    return bits * blocked_->heldPerPoint;  // in bits per user vertex, as budgets are
   }
   return 8.0 * impl_->record(i).referenceBytes / double(numPoints(i));
 }
