@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <cstdarg>
 #include <cstdio>
 #include <cstdlib>
@@ -71,6 +72,23 @@ inline double spreadOf(const double* X, int64_t V) {
 constexpr double kRel = 1e-6, kAbs = 1e-44;
 inline bool within(double measured, double bound) { return measured <= bound * (1 + kRel) + kAbs; }
 
+// The largest range of one component over its finite values, as a
+// one-component series (frameRange(finiteOnly(v, k), 1) is then at most
+// the largest per-component range of the finite values).
+inline std::vector<double> finiteOnly(const std::vector<double>& v, int k) {
+  std::vector<double> widest;
+  double best = -1;
+  for (int a = 0; a < k; ++a) {
+    std::vector<double> c;
+    for (size_t i = size_t(a); i < v.size(); i += size_t(k))
+      if (std::isfinite(v[i])) c.push_back(v[i]);
+    if (c.empty()) continue;
+    const auto [lo, hi] = std::minmax_element(c.begin(), c.end());
+    if (*hi - *lo > best) best = *hi - *lo, widest = c;
+  }
+  return widest;
+}
+
 inline double frameRange(const std::vector<double>& v, int k) {
   double r = 0;
   for (int a = 0; a < k; ++a) {
@@ -88,8 +106,12 @@ inline bool allFinite(const std::vector<double>& v) {
 }
 
 // One decoded array of frame f against what the encoder was given.
+// blocked: a file of spatial blocks, where each block codes its share of
+// the array on its own: a block whose share is not all finite keeps it
+// exactly while another's is lossy, so a lossy report may come with
+// non-finite values, which must then come back bit for bit.
 inline void checkArray(const awc::FieldInfo& info, const awc::DataArray& orig, const awc::DataArray& dec,
-                const awc::FieldReport& rep, double range, size_t f) {
+                const awc::FieldReport& rep, double range, size_t f, bool blocked = false) {
   const char* name = info.name.c_str();
   CHECK(dec.name == orig.name && dec.association == orig.association && dec.type == orig.type &&
             dec.components == orig.components && dec.tuples == orig.tuples,
@@ -103,11 +125,18 @@ inline void checkArray(const awc::FieldInfo& info, const awc::DataArray& orig, c
     return;
   }
   const std::vector<double> x = awc_test::asDoubles(orig), y = awc_test::asDoubles(dec);
-  CHECK(allFinite(x), "frame %zu, array '%s': values not all finite but coded lossily ('%c')", f, name, rep.kind);
+  if (!blocked)
+    CHECK(allFinite(x), "frame %zu, array '%s': values not all finite but coded lossily ('%c')", f, name, rep.kind);
   CHECK(std::isfinite(rep.maxErrorBound) && rep.maxErrorBound >= 0,
         "frame %zu, array '%s': no finite error bound at the full budget (%g)", f, name, rep.maxErrorBound);
   double maxErr = 0, se = 0;
+  const size_t valueBytes = size_t(awc::valueTypeSize(info.type));
   for (size_t i = 0; i < x.size(); ++i) {
+    if (blocked && !std::isfinite(x[i])) {
+      CHECK(std::memcmp(orig.bytes.data() + i * valueBytes, dec.bytes.data() + i * valueBytes, valueBytes) == 0,
+            "frame %zu, array '%s': non-finite value %zu not kept exactly in a blocked file", f, name, i);
+      continue;
+    }
     CHECK(std::isfinite(y[i]), "frame %zu, array '%s': value %zu decoded as %g", f, name, i, y[i]);
     const double d = std::fabs(x[i] - y[i]);
     CHECK(d <= rep.maxErrorBound, "frame %zu, array '%s' ('%c', %s): value %zu off by %.17g > reported bound %.17g",

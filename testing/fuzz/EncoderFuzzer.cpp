@@ -215,9 +215,12 @@ void verify(const std::string& path, const Series& q, uint64_t seed) {
       const awc::DataArray& orig = q.arrays[f][k];
       if (awc::isFloatingPoint(orig.type)) {
         const std::vector<double> x = awc_test::asDoubles(orig);
+        // A blocked file's blocks each keep the range of their finite
+        // share: at most the range of the finite values of the whole.
         if (allFinite(x)) range[k] = std::max(range[k], frameRange(x, orig.components));
+        else if (d.numBlocks() > 1) range[k] = std::max(range[k], frameRange(finiteOnly(x, orig.components), 1));
       }
-      checkArray(d.fields()[k], orig, fr.arrays[k], fr.fieldReports[k], range[k], f);
+      checkArray(d.fields()[k], orig, fr.arrays[k], fr.fieldReports[k], range[k], f, d.numBlocks() > 1);
     }
   }
 

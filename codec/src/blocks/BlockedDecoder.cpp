@@ -39,6 +39,20 @@ void scatterTuples(const DataArray& in, const std::vector<int64_t>& ids, const s
   }
 }
 
+// One array's report of a frame from its blocks' reports: sizes add up,
+// bounds and errors are the largest, and it is lossless ('L') only where
+// every block's entry is (a block may code an array losslessly that another
+// codes lossily: a constant or non-finite share of it).
+void mergeReport(FieldReport& r, const FieldReport& q) {
+  r.bytesRead += q.bytesRead, r.bytesStored += q.bytesStored;
+  r.range = std::max(r.range, q.range);
+  r.maxErrorBound = std::max(r.maxErrorBound, q.maxErrorBound);
+  r.maxError = std::max(r.maxError, q.maxError), r.rmse = std::max(r.rmse, q.rmse);
+  r.drift = r.drift || q.drift;
+  const auto lossy = [](char k) { return k == 'W' || k == 'H' || k == 'Q'; };
+  if (r.kind != q.kind && !lossy(r.kind) && (lossy(q.kind) || r.kind == 'L')) r.kind = q.kind;
+}
+
 } // namespace
 
 bool Decoder::Blocked::isBlocked(const std::string& path) {
@@ -231,13 +245,7 @@ void Decoder::Blocked::frame(int64_t i, const Budget& budget, DecodedFrame& out)
   for (size_t b = 0; b < blocks.size(); ++b) {
     const DecodedFrame& f = scratchOf[b];
     for (size_t j = 0; b > 0 && j < f.fieldReports.size() && j < out.fieldReports.size(); ++j) {
-      FieldReport& r = out.fieldReports[j];
-      const FieldReport& q = f.fieldReports[j];
-      r.bytesRead += q.bytesRead, r.bytesStored += q.bytesStored;
-      r.range = std::max(r.range, q.range);
-      r.maxErrorBound = std::max(r.maxErrorBound, q.maxErrorBound);
-      r.maxError = std::max(r.maxError, q.maxError), r.rmse = std::max(r.rmse, q.rmse);
-      r.drift = r.drift || q.drift;
+      mergeReport(out.fieldReports[j], f.fieldReports[j]);
     }
     pool(b, f, squares, out);
   }
@@ -272,14 +280,7 @@ void Decoder::Blocked::arrays(int64_t i, DecodedFrame& out) {
       const DataArray& in = scratch.arrays[j];
       if (in.association == Association::Point) scatterTuples(in, table.pointIds[b], &ownedLocal[b], out.arrays[j]);
       else scatterTuples(in, table.cellIds[b], nullptr, out.arrays[j]);
-      if (b > 0) {
-        FieldReport& r = out.fieldReports[j];
-        const FieldReport& s = scratch.fieldReports[j];
-        r.bytesRead += s.bytesRead, r.bytesStored += s.bytesStored;
-        r.maxErrorBound = std::max(r.maxErrorBound, s.maxErrorBound);
-        r.maxError = std::max(r.maxError, s.maxError), r.rmse = std::max(r.rmse, s.rmse);
-        r.drift = r.drift || s.drift;
-      }
+      if (b > 0) mergeReport(out.fieldReports[j], scratch.fieldReports[j]);
     }
   }
   out.time = scratch.time;
@@ -393,12 +394,7 @@ void Decoder::Blocked::piece(int64_t first, int64_t last, int ghostLevels, int64
         for (int64_t c : part.cells) a.bytes.insert(a.bytes.end(), &in.bytes[size_t(c) * tuple], &in.bytes[size_t(c) * tuple] + tuple);
         a.tuples += int64_t(part.cells.size());
       }
-      FieldReport& r = out.fieldReports[j];
-      if (p > 0) {
-        r.bytesRead += f.fieldReports[j].bytesRead, r.bytesStored += f.fieldReports[j].bytesStored;
-        r.maxErrorBound = std::max(r.maxErrorBound, f.fieldReports[j].maxErrorBound);
-        r.drift = r.drift || f.fieldReports[j].drift;
-      }
+      if (p > 0) mergeReport(out.fieldReports[j], f.fieldReports[j]);
     }
     // Each block's bounds hold for its points: the largest holds for all.
     out.rmseBound = std::max(out.rmseBound, f.rmseBound);
@@ -437,11 +433,7 @@ const PolygonCells& Decoder::Blocked::userCells() {
 FieldReport Decoder::Blocked::storedField(int64_t i, size_t k) const {
   FieldReport r = blocks.front()->storedField(i, k);
   for (size_t b = 1; b < blocks.size(); ++b) {
-    const FieldReport s = blocks[b]->storedField(i, k);
-    r.bytesStored += s.bytesStored;
-    r.range = std::max(r.range, s.range);
-    r.maxErrorBound = std::max(r.maxErrorBound, s.maxErrorBound);
-    r.maxError = std::max(r.maxError, s.maxError), r.rmse = std::max(r.rmse, s.rmse);
+    mergeReport(r, blocks[b]->storedField(i, k));
   }
   return r;
 }
