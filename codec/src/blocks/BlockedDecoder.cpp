@@ -135,8 +135,11 @@ Decoder::Blocked::Blocked(const std::string& p) : path(p) {
   double held = 0;
   for (const std::vector<int64_t>& ids : table.pointIds) held += double(ids.size());
   heldPerPoint = held / double(table.numPoints);
+  // The user's options: the blocks' HEADs hold their scaled rates and targets.
   options = blocks.front()->options();
   options.targetError = table.targetError;
+  options.bitsPerVertex *= heldPerPoint;
+  options.referenceBitsPerVertex *= heldPerPoint;
   options.blocks = int32_t(table.numBlocks());
 
   // A point's owner: the first block whose own cells use it (not its halo).
