@@ -92,10 +92,16 @@ TEST(FileHandling, TemporariesOfKilledWritersAreRemoved) {
   ASSERT_EQ(::waitpid(child, &status, 0), child);
   const std::string stale = out + ".tmp." + std::to_string(child);
   const std::string alive = out + ".tmp.1";  // pid 1 exists: not touched
+  const std::string staleBlock = stale + ".block1";  // a blocked write's stream (format 8)
+  const std::string notOurs = stale + ".notes";      // not a name the writer makes
   std::ofstream(stale) << "half an encode";
+  std::ofstream(staleBlock) << "half a block";
+  std::ofstream(notOurs) << "someone's file";
   std::ofstream(alive) << "another writer";
   encodeSmall(out);
   EXPECT_FALSE(std::ifstream(stale).good()) << "the stale temporary is still there";
+  EXPECT_FALSE(std::ifstream(staleBlock).good()) << "the stale block stream is still there";
+  EXPECT_TRUE(std::ifstream(notOurs).good()) << "a file the writer does not make was removed";
   EXPECT_TRUE(std::ifstream(alive).good()) << "a live writer's temporary was removed";
   EXPECT_EQ(errorOpening(out), "");
 }

@@ -48,7 +48,8 @@ std::string resolveTarget(const std::string& path) {
 }
 
 // Temporary files of writers that were killed (their process is gone):
-// "NAME.tmp.PID" beside the target.
+// "NAME.tmp.PID" beside the target, and a blocked write's block streams,
+// "NAME.tmp.PID.blockK" (and "NAME.tmp.PID.blockK.tmp.PID" while written).
 void removeStaleTemporaries(const std::string& target) {
   const size_t slash = target.find_last_of('/');
   const std::string dir = slash == std::string::npos ? "." : target.substr(0, slash == 0 ? 1 : slash);
@@ -58,8 +59,10 @@ void removeStaleTemporaries(const std::string& target) {
   while (const dirent* e = ::readdir(d)) {
     const std::string name = e->d_name;
     if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
-    const std::string digits = name.substr(prefix.size());
-    if (digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    const std::string rest = name.substr(prefix.size());
+    const std::string digits = rest.substr(0, rest.find('.'));
+    if (digits.empty() || digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    if (digits.size() < rest.size() && rest.compare(digits.size(), 6, ".block") != 0) continue;
     const pid_t pid = pid_t(std::stol(digits));
     if (pid == ::getpid() || ::kill(pid, 0) == 0 || errno != ESRCH) continue;
     std::remove((dir + "/" + name).c_str());
