@@ -150,7 +150,7 @@ public:
   // and its cells on those points, the blocks' own first, block after
   // block, then the ghost cells (cellIds: their user indices); ghostPoint /
   // ghostCell flag what another piece owns (a point is owned by the first
-  // block holding it), empty without ghost levels.  `out` gets the
+  // block whose own cells use it), empty without ghost levels.  `out` gets the
   // positions and arrays on those points and cells, and the largest of the
   // blocks' bounds.  The layout is rebuilt only when the blocks or the
   // ghost levels change.
