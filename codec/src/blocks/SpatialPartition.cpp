@@ -73,29 +73,51 @@ SpatialPartition partitionCells(const double* positions, int64_t numPoints, cons
   for (int64_t k = 0; k < numCells; ++k) p.cellIds[size_t(blockOf[size_t(k)])].push_back(k);
   std::vector<uint8_t> used(static_cast<size_t>(numPoints), 0);
   for (int64_t v : cells.connectivity) used[size_t(v)] = 1;
-  // mark[v] == b + 1: block b's own cells use v; halo[v] == b + 1: its halo does.
-  std::vector<int32_t> mark(static_cast<size_t>(numPoints), 0), halo(static_cast<size_t>(numPoints), 0);
-  for (int b = 0; b < blocks; ++b) {
-    std::vector<int64_t>& ids = p.pointIds[size_t(b)];
+  // Each block's own points (mark[v] == b + 1 while block b is visited).
+  std::vector<int32_t> mark(static_cast<size_t>(numPoints), 0);
+  for (int b = 0; b < blocks; ++b)
     for (int64_t k : p.cellIds[size_t(b)])
       for (int64_t j = cells.offsets[size_t(k)]; j < cells.offsets[size_t(k) + 1]; ++j) {
         const int64_t v = cells.connectivity[size_t(j)];
-        if (mark[size_t(v)] != b + 1) mark[size_t(v)] = b + 1, ids.push_back(v);
+        if (mark[size_t(v)] != b + 1) mark[size_t(v)] = b + 1, p.pointIds[size_t(b)].push_back(v);
       }
-    if (blocks > 1)
-      for (int64_t k = 0; k < numCells; ++k) {
-        if (blockOf[size_t(k)] == b) continue;
-        bool touches = false;
-        for (int64_t j = cells.offsets[size_t(k)]; j < cells.offsets[size_t(k) + 1] && !touches; ++j)
-          touches = mark[size_t(cells.connectivity[size_t(j)])] == b + 1;
-        if (!touches) continue;
-        p.haloCellIds[size_t(b)].push_back(k);
-        for (int64_t j = cells.offsets[size_t(k)]; j < cells.offsets[size_t(k) + 1]; ++j) {
-          const int64_t v = cells.connectivity[size_t(j)];
-          if (mark[size_t(v)] != b + 1 && halo[size_t(v)] != b + 1) {
-            halo[size_t(v)] = b + 1;
-            p.haloPointIds[size_t(b)].push_back(v);
-          }
+  // The blocks whose own cells use each point (CSR; most points have one).
+  std::vector<int64_t> start(static_cast<size_t>(numPoints) + 1, 0);
+  for (const std::vector<int64_t>& ids : p.pointIds)
+    for (int64_t v : ids) ++start[size_t(v) + 1];
+  for (size_t v = 0; v < size_t(numPoints); ++v) start[v + 1] += start[v];
+  std::vector<int32_t> users(static_cast<size_t>(start.back()));
+  std::vector<int64_t> fill(start.begin(), start.end() - 1);
+  for (int b = 0; b < blocks; ++b)
+    for (int64_t v : p.pointIds[size_t(b)]) users[size_t(fill[size_t(v)]++)] = b;
+  const auto usedBy = [&](int64_t v, int b) {
+    return std::find(users.begin() + start[size_t(v)], users.begin() + start[size_t(v) + 1], b) !=
+           users.begin() + start[size_t(v) + 1];
+  };
+  // Halos: a cell is in the halo of every other block that uses one of its
+  // points, visited in cell order (so each halo is increasing).
+  if (blocks > 1) {
+    std::vector<int64_t> lastCell(static_cast<size_t>(blocks), -1);
+    for (int64_t k = 0; k < numCells; ++k)
+      for (int64_t j = cells.offsets[size_t(k)]; j < cells.offsets[size_t(k) + 1]; ++j) {
+        const int64_t v = cells.connectivity[size_t(j)];
+        for (int64_t u = start[size_t(v)]; u < start[size_t(v) + 1]; ++u) {
+          const int b = users[size_t(u)];
+          if (b == blockOf[size_t(k)] || lastCell[size_t(b)] == k) continue;
+          lastCell[size_t(b)] = k;
+          p.haloCellIds[size_t(b)].push_back(k);
+        }
+      }
+  }
+  std::vector<int32_t> halo(static_cast<size_t>(numPoints), 0);  // halo[v] == b + 1: block b's halo has v
+  for (int b = 0; b < blocks; ++b) {
+    std::vector<int64_t>& ids = p.pointIds[size_t(b)];
+    for (int64_t k : p.haloCellIds[size_t(b)])
+      for (int64_t j = cells.offsets[size_t(k)]; j < cells.offsets[size_t(k) + 1]; ++j) {
+        const int64_t v = cells.connectivity[size_t(j)];
+        if (halo[size_t(v)] != b + 1 && !usedBy(v, b)) {
+          halo[size_t(v)] = b + 1;
+          p.haloPointIds[size_t(b)].push_back(v);
         }
       }
     if (b == 0)
