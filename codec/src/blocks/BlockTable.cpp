@@ -73,7 +73,7 @@ std::vector<uint8_t> encodeBlockTable(const BlockTable& t) {
   return w.bytes();
 }
 
-BlockTable decodeBlockTable(const uint8_t* data, size_t size, uint64_t fileSize, uint64_t tableOffset,
+BlockTable decodeBlockTable(const uint8_t* data, size_t size, uint64_t tableOffset,
                             const std::string& what) {
   ByteReader r(data, size, what + ": section BLKS");
   BlockTable t;
@@ -164,7 +164,6 @@ BlockTable decodeBlockTable(const uint8_t* data, size_t size, uint64_t fileSize,
       throw Error(r.what() + ": a seam record lies outside the file (file corrupted)");
   }
   if (r.remaining() != 0) throw Error(r.what() + ": trailing bytes (file corrupted)");
-  (void)fileSize;
   return t;
 }
 

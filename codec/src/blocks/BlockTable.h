@@ -47,9 +47,10 @@ struct BlockTable {
 };
 
 std::vector<uint8_t> encodeBlockTable(const BlockTable& t);
-// Checks every count, offset and id against the file (size, where BLKS
-// starts) before it allocates by it; `what` names the file in messages.
-BlockTable decodeBlockTable(const uint8_t* data, size_t size, uint64_t fileSize, uint64_t tableOffset,
+// Checks every count, offset and id against the file (everything before
+// BLKS, which starts at tableOffset) before it allocates by it; `what`
+// names the file in messages.
+BlockTable decodeBlockTable(const uint8_t* data, size_t size, uint64_t tableOffset,
                             const std::string& what);
 
 // A frame's seam positions (3 per seam point): byte-shuffled, zstd.

@@ -11,6 +11,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <sys/stat.h>
 
 namespace awc {
@@ -101,7 +102,7 @@ Decoder::Blocked::Blocked(const std::string& p) : path(p) {
   if (cr.u32() != crc32(payload.data(), payload.size()))
     throw Error(path + ": section BLKS checksum mismatch (file corrupted)");
   tableBytes = len;
-  table = decodeBlockTable(payload.data(), payload.size(), fileSize, at, path);
+  table = decodeBlockTable(payload.data(), payload.size(), at, path);
 
   // Each block a whole stream of its own that agrees with the table and
   // with block 0 on frames, times and arrays.
@@ -213,45 +214,19 @@ void Decoder::Blocked::frame(int64_t i, const Budget& budget, DecodedFrame& out)
   WorkPool::shared().parallelFor(int64_t(blocks.size()), 1, [&](int64_t a, int64_t z) {
     for (int64_t b = a; b < z; ++b) blocks[size_t(b)]->frame(i, blockBudget(size_t(b), budget), scratchOf[size_t(b)]);
   });
-  // Every point has one owner and every cell one block: each tuple of the
-  // output is written exactly once, by its block, so the blocks scatter in
-  // parallel into arrays that need no clearing.
   out.positions.resize(size_t(3 * N));
-  const DecodedFrame& first = scratchOf.front();
-  out.arrays.resize(first.arrays.size());
-  for (size_t j = 0; j < first.arrays.size(); ++j) {
-    DataArray& a = out.arrays[j];
-    const DataArray& in = first.arrays[j];
-    a.name = in.name, a.association = in.association, a.type = in.type, a.components = in.components;
-    a.tuples = in.association == Association::Point ? N : table.numCells;
-    a.bytes.resize(size_t(a.tuples) * size_t(a.components) * size_t(valueTypeSize(a.type)));
-  }
-  WorkPool::shared().parallelFor(int64_t(blocks.size()), 1, [&](int64_t a, int64_t z) {
-    for (size_t b = size_t(a); b < size_t(z); ++b) {
-      const DecodedFrame& f = scratchOf[b];
-      const std::vector<int64_t>& ids = table.pointIds[b];
-      for (int64_t local : ownedLocal[b])
-        std::memcpy(&out.positions[3 * size_t(ids[size_t(local)])], &f.positions[3 * size_t(local)], 3 * sizeof(double));
-      for (size_t j = 0; j < f.arrays.size() && j < out.arrays.size(); ++j) {
-        const DataArray& in = f.arrays[j];
-        if (in.association == Association::Point) scatterTuples(in, ids, &ownedLocal[b], out.arrays[j]);
-        else scatterTuples(in, table.cellIds[b], nullptr, out.arrays[j]);
-      }
-    }
+  gatherArrays(out, [&](size_t b) {
+    const DecodedFrame& f = scratchOf[b];
+    const std::vector<int64_t>& ids = table.pointIds[b];
+    for (int64_t local : ownedLocal[b])
+      std::memcpy(&out.positions[3 * size_t(ids[size_t(local)])], &f.positions[3 * size_t(local)], 3 * sizeof(double));
   });
-  out.fieldReports = first.fieldReports;
   out.maxErrorBound = 0;
   out.bytesUsed = 0;
   out.drift = false;
   out.streamsDecoded = 0;
   double squares = 0;
-  for (size_t b = 0; b < blocks.size(); ++b) {
-    const DecodedFrame& f = scratchOf[b];
-    for (size_t j = 0; b > 0 && j < f.fieldReports.size() && j < out.fieldReports.size(); ++j) {
-      mergeReport(out.fieldReports[j], f.fieldReports[j]);
-    }
-    pool(b, f, squares, out);
-  }
+  for (size_t b = 0; b < blocks.size(); ++b) pool(b, scratchOf[b], squares, out);
   readSeams(i);
   for (size_t k = 0; k < table.seamPoints.size(); ++k)
     std::memcpy(&out.positions[3 * size_t(table.seamPoints[k])], &seamPositions[3 * k], 3 * sizeof(double));
@@ -266,31 +241,51 @@ void Decoder::Blocked::frame(int64_t i, const Budget& budget, DecodedFrame& out)
 }
 
 void Decoder::Blocked::arrays(int64_t i, DecodedFrame& out) {
-  for (size_t b = 0; b < blocks.size(); ++b) {
-    blocks[b]->arrays(i, scratch);
-    if (b == 0) {
-      out.arrays.resize(scratch.arrays.size());
-      out.fieldReports = scratch.fieldReports;
-      for (size_t j = 0; j < scratch.arrays.size(); ++j) {
-        DataArray& a = out.arrays[j];
-        const DataArray& in = scratch.arrays[j];
-        a.name = in.name, a.association = in.association, a.type = in.type, a.components = in.components;
-        a.tuples = in.association == Association::Point ? table.numPoints : table.numCells;
-        a.bytes.assign(size_t(a.tuples) * size_t(a.components) * size_t(valueTypeSize(a.type)), 0);
-      }
-    }
-    for (size_t j = 0; j < scratch.arrays.size(); ++j) {
-      const DataArray& in = scratch.arrays[j];
-      if (in.association == Association::Point) scatterTuples(in, table.pointIds[b], &ownedLocal[b], out.arrays[j]);
-      else scatterTuples(in, table.cellIds[b], nullptr, out.arrays[j]);
-      if (b > 0) mergeReport(out.fieldReports[j], scratch.fieldReports[j]);
-    }
+  scratchOf.resize(blocks.size());
+  WorkPool::shared().parallelFor(int64_t(blocks.size()), 1, [&](int64_t a, int64_t z) {
+    for (int64_t b = a; b < z; ++b) blocks[size_t(b)]->arrays(i, scratchOf[size_t(b)]);
+  });
+  gatherArrays(out, [](size_t) {});
+  out.time = scratchOf.front().time;
+}
+
+void Decoder::Blocked::gatherArrays(DecodedFrame& out, const std::function<void(size_t)>& alsoPerBlock) {
+  // Every point has one owner and every cell one block: each tuple of the
+  // output is written exactly once, by its block, so the blocks scatter in
+  // parallel into arrays that need no clearing.
+  const DecodedFrame& first = scratchOf.front();
+  out.arrays.resize(first.arrays.size());
+  for (size_t j = 0; j < first.arrays.size(); ++j) {
+    DataArray& a = out.arrays[j];
+    const DataArray& in = first.arrays[j];
+    a.name = in.name, a.association = in.association, a.type = in.type, a.components = in.components;
+    a.tuples = in.association == Association::Point ? table.numPoints : table.numCells;
+    a.bytes.resize(size_t(a.tuples) * size_t(a.components) * size_t(valueTypeSize(a.type)));
   }
-  out.time = scratch.time;
+  WorkPool::shared().parallelFor(int64_t(blocks.size()), 1, [&](int64_t a, int64_t z) {
+    for (size_t b = size_t(a); b < size_t(z); ++b) {
+      const DecodedFrame& f = scratchOf[b];
+      for (size_t j = 0; j < f.arrays.size() && j < out.arrays.size(); ++j) {
+        const DataArray& in = f.arrays[j];
+        if (in.association == Association::Point) scatterTuples(in, table.pointIds[b], &ownedLocal[b], out.arrays[j]);
+        else scatterTuples(in, table.cellIds[b], nullptr, out.arrays[j]);
+      }
+      alsoPerBlock(b);
+    }
+  });
+  out.fieldReports = first.fieldReports;
+  for (size_t b = 1; b < blocks.size(); ++b)
+    for (size_t j = 0; j < scratchOf[b].fieldReports.size() && j < out.fieldReports.size(); ++j)
+      mergeReport(out.fieldReports[j], scratchOf[b].fieldReports[j]);
 }
 
 void Decoder::Blocked::blockFrame(int64_t k, int64_t i, const Budget& budget, DecodedFrame& out) {
   if (k < 0 || k >= table.numBlocks()) throw Error("decoder: no block " + std::to_string(k));
+  readSeams(i);
+  blockFrameWithSeams(k, i, budget, out);
+}
+
+void Decoder::Blocked::blockFrameWithSeams(int64_t k, int64_t i, const Budget& budget, DecodedFrame& out) {
   blocks[size_t(k)]->frame(i, blockBudget(size_t(k), budget), out);
   double squares = 0;
   DecodedFrame pooled;
@@ -298,7 +293,6 @@ void Decoder::Blocked::blockFrame(int64_t k, int64_t i, const Budget& budget, De
   out.rmseBound = std::sqrt(squares / double(table.pointIds[size_t(k)].size()));
   out.maxErrorBound = pooled.maxErrorBound;
   out.kgBound = INFINITY;
-  readSeams(i);
   for (const auto& [local, seam] : seamsOf[size_t(k)])
     std::memcpy(&out.positions[3 * size_t(local)], &seamPositions[3 * size_t(seam)], 3 * sizeof(double));
 }
@@ -368,9 +362,10 @@ void Decoder::Blocked::piece(int64_t first, int64_t last, int ghostLevels, int64
   out.drift = false;
   out.streamsDecoded = 0;
   DecodedFrame& f = scratch;
+  readSeams(i);  // once for all the piece's blocks
   for (size_t p = 0; p < layout.parts.size(); ++p) {
     const PieceLayout::Part& part = layout.parts[p];
-    blockFrame(part.block, i, budget, f);  // seam points exact: any block's copy is the one
+    blockFrameWithSeams(part.block, i, budget, f);  // seam points exact: any block's copy is the one
     const std::vector<int64_t>& at = part.at;
     for (size_t v = 0; v < at.size(); ++v)
       if (at[v] >= 0) std::memcpy(&out.positions[3 * size_t(at[v])], &f.positions[3 * v], 3 * sizeof(double));

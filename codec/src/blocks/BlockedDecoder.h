@@ -11,6 +11,7 @@
 #include "blocks/BlockTable.h"
 
 #include <cstdio>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -39,7 +40,7 @@ struct Decoder::Blocked {
   std::vector<uint8_t> seamRecord;
   std::vector<double> seamPositions;
   DecodedFrame scratch;
-  std::vector<DecodedFrame> scratchOf;       // per block, for frame()
+  std::vector<DecodedFrame> scratchOf;       // per block, for frame() and arrays()
 
   explicit Blocked(const std::string& path);
   static bool isBlocked(const std::string& path);  // the header says major 8
@@ -50,6 +51,11 @@ struct Decoder::Blocked {
   void frame(int64_t i, const Budget& budget, DecodedFrame& out);
   void arrays(int64_t i, DecodedFrame& out);
   void blockFrame(int64_t k, int64_t i, const Budget& budget, DecodedFrame& out);
+  // blockFrame with frame i's seam record already read (readSeams(i)).
+  void blockFrameWithSeams(int64_t k, int64_t i, const Budget& budget, DecodedFrame& out);
+  // The user's arrays from the blocks' (scratchOf), and their reports
+  // merged; alsoPerBlock(b) runs beside block b's share, on its thread.
+  void gatherArrays(DecodedFrame& out, const std::function<void(size_t)>& alsoPerBlock);
   void piece(int64_t first, int64_t last, int ghostLevels, int64_t i, const Budget& budget, PieceLayout& layout,
              DecodedFrame& out);
   void buildLayout(int64_t first, int64_t last, int ghostLevels, PieceLayout& layout);
