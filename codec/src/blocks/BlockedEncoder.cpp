@@ -229,12 +229,6 @@ const EncoderStats& Encoder::Blocked::finish() {
   segment.diagonal = D;
   for (size_t b = 0; b < inner.size(); ++b) {
     const EncoderStats& s = *blockStats[b];
-    stats.staticBytes += s.staticBytes;
-    stats.connectivityBytes += s.connectivityBytes;
-    stats.parametricGeometryBytes += s.parametricGeometryBytes;
-    stats.hierarchyBytes += s.hierarchyBytes;
-    stats.baseVertices += s.baseVertices;
-    stats.levels = std::max(stats.levels, s.levels);
     segment.staticBytes += s.staticBytes;
     segment.connectivityBytes += s.connectivityBytes;
     segment.parametricGeometryBytes += s.parametricGeometryBytes;
@@ -242,6 +236,13 @@ const EncoderStats& Encoder::Blocked::finish() {
     segment.baseVertices += s.baseVertices;
     segment.levels = std::max(segment.levels, s.levels);
   }
+  // One segment: the file's static figures are its.
+  stats.staticBytes = segment.staticBytes;
+  stats.connectivityBytes = segment.connectivityBytes;
+  stats.parametricGeometryBytes = segment.parametricGeometryBytes;
+  stats.hierarchyBytes = segment.hierarchyBytes;
+  stats.baseVertices = segment.baseVertices;
+  stats.levels = segment.levels;
   stats.segments.push_back(segment);
   const EncoderStats& first = *blockStats[0];
   stats.frames = first.frames;
