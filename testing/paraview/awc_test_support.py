@@ -50,6 +50,13 @@ def load_plugin(test, ns):
             test.fail("LoadPlugin did not define " + proxy)
 
 
+def require_ranks(test, wanted):
+    """Fails unless this pvbatch runs as `wanted` MPI ranks (mpiexec -n)."""
+    from paraview import servermanager
+    ranks = servermanager.vtkProcessModule.GetProcessModule().GetNumberOfLocalPartitions()
+    test.check(ranks == wanted, "run under mpirun -np %d: this pvbatch has %d rank(s)" % (wanted, ranks))
+
+
 def shared_pvd(test, sequence, stem):
     """Path of a shared .pvd sequence; skips the test when it is absent.
     $AWC_SHARED_DATA wins over the directory CMake passes as argv[2]."""

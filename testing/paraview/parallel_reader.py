@@ -21,15 +21,13 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import awc_test_support as support  # noqa: E402
 
-from paraview import servermanager  # noqa: E402
 from paraview.simple import Delete, OpenDataFile, ProgrammableFilter, PVDReader  # noqa: E402
 
 test = support.Test("parallel_reader")
 if len(sys.argv) < 3:
     test.fail("usage: mpirun -np 2 pvbatch parallel_reader.py <plugin> <awc>")
 support.load_plugin(test, globals())
-ranks = servermanager.vtkProcessModule.GetProcessModule().GetNumberOfLocalPartitions()
-test.check(ranks == 2, "run under mpirun -np 2: this pvbatch has %d rank(s)" % ranks)
+support.require_ranks(test, 2)
 
 import numpy  # noqa: E402
 

@@ -30,8 +30,7 @@ test = support.Test("parallel_writer")
 if len(sys.argv) < 3:
     test.fail("usage: mpirun -np 2 pvbatch parallel_writer.py <plugin> <awc>")
 support.load_plugin(test, globals())
-ranks = servermanager.vtkProcessModule.GetProcessModule().GetNumberOfLocalPartitions()
-test.check(ranks == 2, "run under mpirun -np 2: this pvbatch has %d rank(s)" % ranks)
+support.require_ranks(test, 2)
 
 tmp = support.temp_dir("awc_parallel_")
 pvd = support.write_sheet_series(tmp)
