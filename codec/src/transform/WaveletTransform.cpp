@@ -98,8 +98,24 @@ WaveletTransform WaveletTransform::build(const TriangleMesh& parametric, const P
   w.scale_.resize(size_t(D));
   w.invScale_.resize(size_t(D));
   w.ringVertex_.resize(R);
-  w.ringAlpha_.resize(R);
-  w.ringBeta_.resize(R);
+  // One mask pair per distinct (ring size, open) pair, in order of first use.
+  w.maskStart_.resize(size_t(D));
+  {
+    std::vector<int32_t> startOf;  // index 2 * size + open, -1: not stored yet
+    std::vector<double> alpha, beta;
+    for (int32_t d = 0; d < D; ++d) {
+      const size_t i = size_t(source[size_t(d)]);
+      const size_t key = 2 * size_t(rings.ringSize(i)) + (rings.boundary(i) ? 1 : 0);
+      if (key >= startOf.size()) startOf.resize(key + 1, -1);
+      if (startOf[key] < 0) {
+        startOf[key] = int32_t(w.maskAlpha_.size());
+        ringMasks(size_t(rings.ringSize(i)), rings.boundary(i), alpha, beta);
+        w.maskAlpha_.insert(w.maskAlpha_.end(), alpha.begin(), alpha.end());
+        w.maskBeta_.insert(w.maskBeta_.end(), beta.begin(), beta.end());
+      }
+      w.maskStart_[size_t(d)] = startOf[key];
+    }
+  }
   constexpr int64_t kGrain = 2048;
   struct Chunk {
     std::vector<int32_t> counts, vertex;
@@ -111,7 +127,6 @@ WaveletTransform WaveletTransform::build(const TriangleMesh& parametric, const P
     Chunk& out = chunks[size_t(d0 / kGrain)];
     std::vector<int32_t> ring, across;
     std::vector<uint8_t> hinge;
-    std::vector<double> alpha, beta;
     StencilResult s;
     for (int64_t d = d0; d < d1; ++d) {
       const size_t i = size_t(source[size_t(d)]);
@@ -147,11 +162,8 @@ WaveletTransform WaveletTransform::build(const TriangleMesh& parametric, const P
       w.detailVertex_[size_t(d)] = c.vertex;
       w.scale_[size_t(d)] = scaleOf(c.vertex, a);
       w.invScale_[size_t(d)] = 1.0 / w.scale_[size_t(d)];
-      ringMasks(size_t(n), boundary, alpha, beta);
       const size_t at = size_t(w.ringOffsets_[size_t(d)]);
       std::copy(ring.begin(), ring.end(), w.ringVertex_.begin() + std::ptrdiff_t(at));
-      std::copy(alpha.begin(), alpha.end(), w.ringAlpha_.begin() + std::ptrdiff_t(at));
-      std::copy(beta.begin(), beta.end(), w.ringBeta_.begin() + std::ptrdiff_t(at));
     }
   });
   size_t total = 0;
@@ -173,7 +185,8 @@ WaveletTransform WaveletTransform::build(const TriangleMesh& parametric, const P
     double e[3][3];
     const int32_t r0 = w.ringOffsets_[size_t(i)], rn = w.ringOffsets_[size_t(i) + 1] - r0;
     w.frameTiny_[size_t(i)] = frameThreshold(&w.ringVertex_[size_t(r0)], rn, pos);
-    if (!localFrame(&w.ringVertex_[size_t(r0)], &w.ringAlpha_[size_t(r0)], &w.ringBeta_[size_t(r0)], rn, pos,
+    const size_t m0 = size_t(w.maskStart_[size_t(i)]);
+    if (!localFrame(&w.ringVertex_[size_t(r0)], w.maskAlpha_.data() + m0, w.maskBeta_.data() + m0, rn, pos,
                     w.frameTiny_[size_t(i)], e))
       ++w.stats_.fallbackFrames;
   }
@@ -205,7 +218,8 @@ void WaveletTransform::analyze(const double* X, double* base, double* details) c
     const double r[3] = {xv[0] - p[0], xv[1] - p[1], xv[2] - p[2]};
     double e[3][3];
     const int32_t r0 = ringOffsets_[size_t(i)];
-    localFrame(&ringVertex_[size_t(r0)], &ringAlpha_[size_t(r0)], &ringBeta_[size_t(r0)],
+    const size_t m0 = size_t(maskStart_[size_t(i)]);
+    localFrame(&ringVertex_[size_t(r0)], maskAlpha_.data() + m0, maskBeta_.data() + m0,
                ringOffsets_[size_t(i) + 1] - r0, X, frameTiny_[size_t(i)], e);
     const double s = scale_[size_t(i)];
     for (int a = 0; a < 3; ++a) details[3 * size_t(i) + a] = s * (e[a][0] * r[0] + e[a][1] * r[1] + e[a][2] * r[2]);
@@ -221,7 +235,8 @@ inline void WaveletTransform::synthesizeOne(int32_t i, const double* details, do
   }
   double e[3][3];
   const int32_t r0 = ringOffsets_[size_t(i)];
-  localFrame(&ringVertex_[size_t(r0)], &ringAlpha_[size_t(r0)], &ringBeta_[size_t(r0)],
+  const size_t m0 = size_t(maskStart_[size_t(i)]);
+  localFrame(&ringVertex_[size_t(r0)], maskAlpha_.data() + m0, maskBeta_.data() + m0,
              ringOffsets_[size_t(i) + 1] - r0, X, frameTiny_[size_t(i)], e);
   const double inv = invScale_[size_t(i)];
   const double* d = details + 3 * size_t(i);

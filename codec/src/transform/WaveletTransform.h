@@ -98,8 +98,13 @@ private:
   // frame masks: t1 = sum alpha_k p_k, t2 = sum beta_k p_k over the one-ring
   std::vector<int32_t> ringOffsets_{0};
   std::vector<int32_t> ringVertex_;
-  std::vector<double> ringAlpha_;
-  std::vector<double> ringBeta_;
+  // The masks depend on the ring's size and whether it is open only, so
+  // each distinct (size, boundary) pair is stored once and coefficient i's
+  // masks start at maskStart_[i] (16 bytes per ring entry per coefficient
+  // were a tenth of a million-vertex decoder's memory).
+  std::vector<int32_t> maskStart_;
+  std::vector<double> maskAlpha_;
+  std::vector<double> maskBeta_;
   std::vector<double> frameTiny_;  // per coefficient, see localFrame()
   TransformStatistics stats_;
 };
