@@ -216,12 +216,17 @@ namespace {
 
 // The decoder's passes; Snapping is a template parameter so that the plain
 // decode (the reader's path) carries no snapshot checks in its loops.
-template <bool Snapping>
+// Adding: the decoded values are added to `values` (v + 0.0 for a
+// coefficient the stream leaves out, as a separate sum would give).
+template <bool Snapping, bool Adding = false>
 void decodePasses(const uint8_t* data, size_t size, double maxAbs, const BitplaneLayout& layout, double* values,
                   const std::vector<size_t>& snapshots, const std::function<void(size_t, const double*)>& onSnapshot) {
   const size_t n = layout.size();
   if (!(maxAbs > 0) || !std::isfinite(maxAbs)) {
-    std::fill(values, values + n, 0.0);
+    if constexpr (Adding)
+      for (size_t i = 0; i < n; ++i) values[i] += 0.0;
+    else
+      std::fill(values, values + n, 0.0);
     for (size_t k = 0; k < snapshots.size(); ++k)
       if (onSnapshot) onSnapshot(k, values);
     return;
@@ -240,14 +245,17 @@ void decodePasses(const uint8_t* data, size_t size, double maxAbs, const Bitplan
   auto reconstruct = [&](double* out) {
     for (size_t i = 0; i < n; ++i) {
       const int lo = w.low[i];
-      if (lo == 31) {
-        out[i] = 0;
-        continue;
+      double v = 0;
+      if (lo != 31) {
+        // Middle of the interval the received bits leave open.
+        const double half = lo > 0 ? double(1u << (lo - 1)) : 0.5;
+        v = (double(w.mag[i]) + half) * unit;
+        if (w.negative[i]) v = -v;
       }
-      // Middle of the interval the received bits leave open.
-      const double half = lo > 0 ? double(1u << (lo - 1)) : 0.5;
-      const double v = (double(w.mag[i]) + half) * unit;
-      out[i] = w.negative[i] ? -v : v;
+      if constexpr (Adding)
+        out[i] += v;
+      else
+        out[i] = v;
     }
   };
 
@@ -363,6 +371,11 @@ void BitplaneDecoder::decode(const uint8_t* data, size_t size, double maxAbs, co
     decodePasses<false>(data, size, maxAbs, layout, values, snapshots, onSnapshot);
   else
     decodePasses<true>(data, size, maxAbs, layout, values, snapshots, onSnapshot);
+}
+
+void BitplaneDecoder::decodeAdding(const uint8_t* data, size_t size, double maxAbs, const BitplaneLayout& layout,
+                                   double* values) {
+  decodePasses<false, true>(data, size, maxAbs, layout, values, {}, {});
 }
 
 } // namespace awc

@@ -52,6 +52,11 @@ public:
   static void decode(const uint8_t* data, size_t size, double maxAbs, const BitplaneLayout& layout, double* values,
                      const std::vector<size_t>& snapshots = {},
                      const std::function<void(size_t, const double*)>& onSnapshot = {});
+  // The same, added to values (a predicted frame's residual onto its
+  // reference, in place): values[i] + decoded[i], bit for bit what a
+  // decode into a buffer of its own and a sum would give.
+  static void decodeAdding(const uint8_t* data, size_t size, double maxAbs, const BitplaneLayout& layout,
+                           double* values);
 };
 
 } // namespace awc

@@ -123,9 +123,9 @@ const std::vector<double>& FieldDecoder::referenceCoefficients() {
 }
 
 void FieldDecoder::adopt(const std::string& where) {
-  // Valid files cannot decode to NaN; a forged one could: never hand it on.
-  if (!allFinite(next_.data(), count_)) throw Error(where + ": decoded values are not finite (file corrupted)");
-  values_.swap(next_);
+  // Valid files cannot decode to NaN; a forged one could: never hand it on
+  // (the caller resets a decoder whose apply() threw).
+  if (!allFinite(values_.data(), count_)) throw Error(where + ": decoded values are not finite (file corrupted)");
   bytes_.resize(count_ * size_t(valueTypeSize(info_.type)));
   fromDoubles(values_.data(), info_.type, count_, bytes_.data());
   coefValid_ = false;
@@ -157,10 +157,12 @@ void FieldDecoder::apply(const FieldEntry& e, const uint8_t* data, size_t cut, c
   }
   case FieldEntry::WaveletIntra:
   case FieldEntry::WaveletPredicted: {
-    next_.resize(count_);
-    reconstructWavelet(data, std::min<size_t>(cut, e.size), e.scale,
-                       predicted ? referenceCoefficients().data() : nullptr, scratch_, next_.data());
-    coef_.swap(scratch_);
+    // In place: coef_ (the reference, when predicted) becomes this frame's
+    // coefficients and values_ their synthesis, with no buffer per array
+    // beside the state (at a million vertices each was 8 MB per component).
+    if (predicted) referenceCoefficients();
+    values_.resize(count_);
+    reconstructWavelet(data, std::min<size_t>(cut, e.size), e.scale, predicted, coef_, values_.data());
     adopt(where);
     coefValid_ = true;
     r.kind = 'W';
@@ -172,10 +174,12 @@ void FieldDecoder::apply(const FieldEntry& e, const uint8_t* data, size_t cut, c
     decodeIntegers(data, e.size, count_, ints_.data(), where);
     if (!(e.scale > 0) || !std::isfinite(e.scale)) throw Error(where + ": bad quantizer step (file corrupted)");
     const size_t k = size_t(info_.components);
-    next_.resize(count_);
+    // In place: value i reads its own previous value (predicted) or the
+    // new value k before it (intra).
+    values_.resize(count_);
     for (size_t i = 0; i < count_; ++i) {
-      const double p = predicted ? values_[i] : (i >= k ? next_[i - k] : 0.0);
-      next_[i] = castTo(info_.type, p + double(ints_[i]) * e.scale);
+      const double p = predicted ? values_[i] : (i >= k ? values_[i - k] : 0.0);
+      values_[i] = castTo(info_.type, p + double(ints_[i]) * e.scale);
     }
     adopt(where);
     r.kind = 'Q';
@@ -185,6 +189,7 @@ void FieldDecoder::apply(const FieldEntry& e, const uint8_t* data, size_t cut, c
   case FieldEntry::HierarchicalPredicted: {
     next_.resize(count_);
     reconstructHierarchical(e, data, cut, predicted ? values_.data() : nullptr, scratch_, next_.data());
+    values_.swap(next_);
     adopt(where);
     r.kind = 'H';
     break;
@@ -204,13 +209,16 @@ void FieldDecoder::apply(const FieldEntry& e, const uint8_t* data, size_t cut, c
   report_ = r;
 }
 
-void FieldDecoder::reconstructWavelet(const uint8_t* data, size_t cut, double scale, const double* reference,
+void FieldDecoder::reconstructWavelet(const uint8_t* data, size_t cut, double scale, bool predicted,
                                       std::vector<double>& coef, double* out) const {
   const size_t n = transform_->numCoefficients();
-  coef.resize(n);
-  BitplaneDecoder::decode(data, cut, scale, transform_->layout(), coef.data());
-  if (reference)
-    for (size_t i = 0; i < n; ++i) coef[i] += reference[i];
+  if (predicted) {
+    if (coef.size() != n) throw Error("field: internal error: the reference coefficients are missing");
+    BitplaneDecoder::decodeAdding(data, cut, scale, transform_->layout(), coef.data());
+  } else {
+    coef.resize(n);
+    BitplaneDecoder::decode(data, cut, scale, transform_->layout(), coef.data());
+  }
   transform_->synthesize(coef.data(), out);
   for (size_t i = 0; i < count_; ++i) out[i] = castTo(info_.type, out[i]);
 }
@@ -288,7 +296,8 @@ FieldEntry FieldEncoder::encodeWavelet(const double* x, double bound, bool predi
   trialValues_.resize(count_);
   double maxErr = 0, rmse = 0;
   auto probe = [&](size_t cut) {
-    model_.reconstructWavelet(stream.data(), cut, e.scale, ref ? ref->data() : nullptr, trial_, trialValues_.data());
+    if (ref) trial_ = *ref;
+    model_.reconstructWavelet(stream.data(), cut, e.scale, ref != nullptr, trial_, trialValues_.data());
     return meets(x, trialValues_.data(), bound, maxErr, rmse);
   };
   size_t hi = stream.size();

@@ -87,15 +87,17 @@ public:
 private:
   friend class FieldEncoder;
   void setFromBytes(const uint8_t* raw);
-  // next_ (this frame's decoded values) becomes the state.
+  // values_ (this frame's decoded values) become the state: checked, and
+  // copied in the array's type.
   void adopt(const std::string& where);
   // What a reader reconstructs from the first `cut` bytes of an entry's
   // stream: the decoder's own step, and the encoder's check of a candidate
-  // (so the two cannot differ).  coef receives the coefficients (wavelet:
-  // reference + decoded; hierarchical: the residuals), out the values in
-  // the array's type.  reference / previous: nullptr for intra entries.
-  void reconstructWavelet(const uint8_t* data, size_t cut, double scale, const double* reference,
-                          std::vector<double>& coef, double* out) const;
+  // (so the two cannot differ).  Wavelet: coef holds the reference
+  // coefficients when predicted and receives reference + decoded (in
+  // place).  Hierarchical: coef receives the residuals.  out: the values
+  // in the array's type.  previous: nullptr for intra entries.
+  void reconstructWavelet(const uint8_t* data, size_t cut, double scale, bool predicted, std::vector<double>& coef,
+                          double* out) const;
   void reconstructHierarchical(const FieldEntry& e, const uint8_t* data, size_t cut, const double* previous,
                                std::vector<double>& coef, double* out) const;
   FieldInfo info_;
@@ -107,7 +109,7 @@ private:
   std::vector<double> values_;   // the same as doubles (floating arrays)
   std::vector<double> coef_;     // wavelet coefficients of values_ when coefValid_
   bool coefValid_ = false;
-  std::vector<double> scratch_, next_;
+  std::vector<double> scratch_, next_;  // hierarchical entries only
   std::vector<int64_t> ints_;
   FieldReport report_;
 };
