@@ -25,6 +25,7 @@
 #include "vtkPolyData.h"
 #include "vtkSmartPointer.h"
 #include "vtkStreamingDemandDrivenPipeline.h"
+#include "vtkTypeInt32Array.h"
 #include "vtkTypeInt64Array.h"
 
 #include <sys/stat.h>
@@ -106,15 +107,34 @@ struct vtkAWCReader::Internals {
       return;
     }
     polysSegment = segment;
-    const awc::PolygonCells& cells = decoder->cells(step);
-    vtkNew<vtkTypeInt64Array> offsets, connectivity;
-    offsets->SetNumberOfValues(vtkIdType(cells.offsets.size()));
-    std::copy(cells.offsets.begin(), cells.offsets.end(), offsets->GetPointer(0));
-    connectivity->SetNumberOfValues(vtkIdType(cells.connectivity.size()));
-    std::copy(cells.connectivity.begin(), cells.connectivity.end(), connectivity->GetPointer(0));
+    polys = toCellArray(decoder->cells(step));
+  }
+
+  // VTK cells of `cells`, in 32-bit storage where every offset fits (half
+  // the memory of 64-bit ids: 32 MB less at two million triangles); VTK's
+  // filters read both storages.
+  static vtkSmartPointer<vtkCellArray> toCellArray(const awc::PolygonCells& cells) {
     auto array = vtkSmartPointer<vtkCellArray>::New();
-    array->SetData(offsets, connectivity);
-    polys = array;
+    // Offsets ascend, so the last bounds them all; the point ids are tested
+    // themselves.
+    const bool small = cells.offsets.back() <= std::numeric_limits<int32_t>::max() &&
+      std::all_of(cells.connectivity.begin(), cells.connectivity.end(),
+                  [](int64_t v) { return v <= std::numeric_limits<int32_t>::max(); });
+    auto fill = [&](auto* offsets, auto* connectivity) {
+      offsets->SetNumberOfValues(vtkIdType(cells.offsets.size()));
+      std::copy(cells.offsets.begin(), cells.offsets.end(), offsets->GetPointer(0));
+      connectivity->SetNumberOfValues(vtkIdType(cells.connectivity.size()));
+      std::copy(cells.connectivity.begin(), cells.connectivity.end(), connectivity->GetPointer(0));
+      array->SetData(offsets, connectivity);
+    };
+    if (small) {
+      vtkNew<vtkTypeInt32Array> offsets, connectivity;
+      fill(offsets.Get(), connectivity.Get());
+    } else {
+      vtkNew<vtkTypeInt64Array> offsets, connectivity;
+      fill(offsets.Get(), connectivity.Get());
+    }
+    return array;
   }
 
   // Under MPI, a file of spatial blocks: piece `piece` of `pieces` is the
@@ -131,13 +151,7 @@ struct vtkAWCReader::Internals {
       piecePolys && layout.first == first && layout.last == last && layout.ghostLevels == ghostLevels;
     decoder->piece(first, last, ghostLevels, step, budget, layout, frame);
     if (!same) {
-      vtkNew<vtkTypeInt64Array> offsets, connectivity;
-      offsets->SetNumberOfValues(vtkIdType(layout.cells.offsets.size()));
-      std::copy(layout.cells.offsets.begin(), layout.cells.offsets.end(), offsets->GetPointer(0));
-      connectivity->SetNumberOfValues(vtkIdType(layout.cells.connectivity.size()));
-      std::copy(layout.cells.connectivity.begin(), layout.cells.connectivity.end(), connectivity->GetPointer(0));
-      piecePolys = vtkSmartPointer<vtkCellArray>::New();
-      piecePolys->SetData(offsets, connectivity);
+      piecePolys = toCellArray(layout.cells);
     }
     return true;
   }
@@ -482,6 +496,11 @@ int vtkAWCReader::RequestData(vtkInformation*, vtkInformationVector**, vtkInform
       arrayDrift->SetComponentName(k, a.name.c_str());
       arrayBounds->SetComponent(0, k, boundOrNaN(f.fieldReports[size_t(k)].maxErrorBound));
       arrayDrift->SetComponent(0, k, f.fieldReports[size_t(k)].drift ? 1 : 0);
+    }
+    // The output holds the arrays now: the decoder's copies are not kept
+    // between steps (39 MB at a million vertices with five arrays).
+    for (awc::DataArray& a : s.frame.arrays) {
+      std::vector<uint8_t>().swap(a.bytes);
     }
 
     // Field data: the figures of this step a user plots against time (Plot

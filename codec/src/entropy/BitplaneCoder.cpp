@@ -122,6 +122,13 @@ struct DecoderWork {
   Models models{1};
 };
 
+// One per thread, shared by every instantiation of decodePasses (a
+// thread_local inside the template would be one per instantiation).
+DecoderWork& decoderWork() {
+  thread_local DecoderWork w;
+  return w;
+}
+
 } // namespace
 
 std::vector<uint8_t> BitplaneEncoder::encode(const double* c, const BitplaneLayout& layout, double& maxAbs,
@@ -231,7 +238,7 @@ void decodePasses(const uint8_t* data, size_t size, double maxAbs, const Bitplan
       if (onSnapshot) onSnapshot(k, values);
     return;
   }
-  thread_local DecoderWork w;
+  DecoderWork& w = decoderWork();
   w.mag.assign(n, 0);
   w.low.assign(n, 31);  // lowest plane known; 31: not significant
   w.negative.assign(n, 0);

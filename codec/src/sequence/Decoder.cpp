@@ -426,7 +426,11 @@ void Decoder::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
                              kept->det.data());
   }
   const bool shared = kept && chainCut == cut;
-  if (!shared) g.references.reconstruct(m, g.values.data(), g.base.data(), g.det.data());
+  if (!shared) {
+    g.base.resize(m.numBase3());
+    g.det.resize(m.numDetail3());
+    g.references.reconstruct(m, g.values.data(), g.base.data(), g.det.data());
+  }
   m.transform.synthesize(shared ? kept->base.data() : g.base.data(), shared ? kept->det.data() : g.det.data(),
                          out.positions.data());
   ahead.finish();

@@ -91,8 +91,8 @@ struct Decoder::Impl {
     uint64_t points = 0;
     size_t keep = 0;
     while (keep < held.size() && keep < kMaxHeld &&
-           (keep == 0 || points + held[keep]->model.mesh.numVertices() <= kHeldPoints))
-      points += uint64_t(held[keep++]->model.mesh.numVertices());
+           (keep == 0 || points + held[keep]->parametric.size() / 3 <= kHeldPoints))
+      points += uint64_t(held[keep++]->parametric.size() / 3);
     held.resize(keep);
     return *seg;
   }
@@ -188,13 +188,13 @@ struct Decoder::Impl {
     const SequenceModel& model = seg->model;
     readGeometry(i, payload);
     values.resize(model.numCoefficients());
-    chainValues.resize(model.numCoefficients());
     const size_t end = std::min(std::max(cut, chainCut), size_t(r.geometryBytes));
     if (cut == chainCut) {  // the usual case: one decode serves both
       BitplaneDecoder::decode(payload.data(), end, r.maxAbs, model.layout, values.data());
       checkCoefficients(i, end, values.data());
       return;
     }
+    chainValues.resize(model.numCoefficients());
     std::vector<double>& display = cut == end ? values : chainValues;
     std::vector<double>& other = cut == end ? chainValues : values;
     const size_t otherCut = cut == end ? chainCut : cut;

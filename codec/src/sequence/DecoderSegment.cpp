@@ -137,13 +137,19 @@ std::unique_ptr<DecoderSegment> DecoderSegment::load(AwcFileReader& file, size_t
     std::vector<double> positions;
     const bool coded = sp.source == ParametricSource::Coded;
     buildCoded(sp, int64_t(seg.numPoints), mesh, hierarchy, rings, coded ? &positions : nullptr);
-    if (!coded) positions = inheritPositions(sp, held ? previous->model.mesh.positions() : before.positions);
+    if (!coded) positions = inheritPositions(sp, held ? previous->parametric : before.positions);
     mesh.setPositions(positions.data());
     if (file.hasValueChecksums() &&
         valueChecksum(mesh.positions().data(), mesh.positions().size()) != seg.staticChecksum)
       throw Error(section + ": the decoded parametric frame does not match the index checksum (file corrupted)");
     s->model = makeSequenceModel(std::move(mesh), std::move(hierarchy), rings, h.options.transform, h.options.contexts);
     s->cells = std::move(sp.cells);
+    // From here on the decoder reads M_par's positions only (a later
+    // segment may inherit them): its triangles and the hierarchy served
+    // the model's build (about 60 MB at a million vertices).
+    s->parametric = s->model.mesh.positions();
+    s->model.mesh = TriangleMesh();
+    s->model.hierarchy = ProgressiveHierarchy();
   } catch (const Error& e) {
     const std::string msg = e.what();
     if (msg.rfind(file.path(), 0) == 0) throw;
@@ -161,10 +167,6 @@ std::unique_ptr<DecoderSegment> DecoderSegment::load(AwcFileReader& file, size_t
     while ((int64_t(1) << depth) < h.options.groupSize) ++depth;
     s->referenceCapacity = depth + 3;
   }
-  s->base.assign(m.numBase3(), 0);
-  s->det.assign(m.numDetail3(), 0);
-  s->values.assign(m.numCoefficients(), 0);
-  s->chainValues = s->values;
   for (const FieldInfo& f : h.fields) {
     FieldChain c;
     c.decoder = FieldDecoder(f, s->fieldTransforms.forField(m.transform, f),

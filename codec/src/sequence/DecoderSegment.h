@@ -30,7 +30,10 @@ struct DecoderSegment {
 
   size_t index = 0;  // in the file's segment table
   PolygonCells cells;
+  // The sequence model without its mesh and hierarchy (released once the
+  // transform and layout are built), and M_par's positions.
   SequenceModel model;
+  std::vector<double> parametric;
   FieldTransformSet fieldTransforms;  // the field decoders point into these
   std::vector<FieldChain> fieldChains;
   // Geometry: which frame is predicted from which (format 7; older files
@@ -41,7 +44,10 @@ struct DecoderSegment {
   ReferenceStore references;
   size_t referenceCapacity = 3;
   uint64_t useClock = 0;
-  std::vector<double> values, chainValues, base, det;  // base, det: a reconstruction (scratch)
+  // Scratch, sized on first use: the coefficients at the display and the
+  // chain cut (chainValues only where the two differ) and a reconstruction
+  // that is not kept (base, det).
+  std::vector<double> values, chainValues, base, det;
 
   // Reads and decodes segment `index`'s static part (STAT), checked against
   // the counts and checksum of its segment record.  A parametric frame

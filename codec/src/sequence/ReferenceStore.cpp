@@ -9,12 +9,13 @@ namespace awc {
 void ReferenceStore::init(const SequenceModel& m) {
   nb_ = m.numBase3(), nd_ = m.numDetail3();
   intraBase_ = m.parametricBase;
-  intraDetail_.assign(nd_, 0.0);
-  predBase_.assign(nb_, 0.0);
-  predDetail_.assign(nd_, 0.0);
+  // Only P-frames with a second-order part and B-frames compute a
+  // prediction: a plain chain never allocates one (25 MB at 1M vertices).
+  predBase_.clear();
+  predDetail_.clear();
   live_.clear();
   spare_.clear();
-  base_ = intraBase_.data(), detail_ = intraDetail_.data();
+  base_ = intraBase_.data(), detail_ = nullptr;
 }
 
 void ReferenceStore::clear() {
@@ -63,7 +64,7 @@ void ReferenceStore::release(StoredReference* r) {
   live_.erase(at);
 }
 
-void ReferenceStore::predictIntra(const SequenceModel&) { base_ = intraBase_.data(), detail_ = intraDetail_.data(); }
+void ReferenceStore::predictIntra(const SequenceModel&) { base_ = intraBase_.data(), detail_ = nullptr; }
 
 void ReferenceStore::predictP(const SequenceModel& m, const StoredReference& r0, const StoredReference* r00,
                               uint32_t mask, double factor) {
@@ -98,6 +99,8 @@ void ReferenceStore::predictB(const SequenceModel& m, const StoredReference& r0,
     else
       for (size_t i = from; i < to; ++i) out[i] = a[i] + ww * (b[i] - a[i]);
   };
+  predBase_.resize(nb_);
+  predDetail_.resize(nd_);
   blend(r0.base, r1.base, predBase_, 0, nb_, choice & 3u);
   const auto& lo = m.transform.levelOffsets();
   size_t done = 0;

@@ -65,7 +65,7 @@ public:
   static bool validBChoice(const SequenceModel& m, uint32_t choice);
   static constexpr int kBChoiceParts = 16;
   const double* base() const { return base_; }
-  const double* detail() const { return detail_; }
+  const double* detail() const { return detail_; }  // nullptr: zero details (I-frame)
   // base/det of the frame whose coefficients are c, on the predicted reference.
   void reconstruct(const SequenceModel& m, const double* c, double* base, double* det) const {
     m.fromCoefficients(c, base_, detail_, base, det);
@@ -73,8 +73,8 @@ public:
 
 private:
   std::vector<std::unique_ptr<StoredReference>> live_, spare_;
-  std::vector<double> intraBase_, intraDetail_;  // M_par's base, zero details
-  std::vector<double> predBase_, predDetail_;    // a computed prediction
+  std::vector<double> intraBase_;             // M_par's base (its details are zero)
+  std::vector<double> predBase_, predDetail_;  // a computed prediction, sized on first use
   const double* base_ = nullptr;
   const double* detail_ = nullptr;
   size_t nb_ = 0, nd_ = 0;

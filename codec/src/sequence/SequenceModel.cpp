@@ -77,14 +77,20 @@ void SequenceModel::toCoefficients(const double* base, const double* det, const 
                                    const double* refDet, double* c) const {
   motion.analyze(base, refBase, transform.baseScale().data(), c, c + numMotion3());
   double* cd = c + numMotion3() + numBase3();
-  for (size_t i = 0; i < numDetail3(); ++i) cd[i] = det[i] - refDet[i];
+  if (refDet)
+    for (size_t i = 0; i < numDetail3(); ++i) cd[i] = det[i] - refDet[i];
+  else
+    for (size_t i = 0; i < numDetail3(); ++i) cd[i] = det[i] - 0.0;
 }
 
 void SequenceModel::fromCoefficients(const double* c, const double* refBase, const double* refDet, double* base,
                                      double* det) const {
   motion.synthesize(c, c + numMotion3(), refBase, transform.baseScale().data(), base);
   const double* cd = c + numMotion3() + numBase3();
-  for (size_t i = 0; i < numDetail3(); ++i) det[i] = refDet[i] + cd[i];
+  if (refDet)
+    for (size_t i = 0; i < numDetail3(); ++i) det[i] = refDet[i] + cd[i];
+  else  // zero details (an I-frame's reference), summed as a zero array would be
+    for (size_t i = 0; i < numDetail3(); ++i) det[i] = 0.0 + cd[i];
 }
 
 } // namespace awc

@@ -35,6 +35,7 @@ struct SequenceModel {
   size_t numMotion3() const { return motion.numCoefficients(); }
   size_t numCoefficients() const { return numMotion3() + numBase3() + numDetail3(); }
 
+  // refDet nullptr: zero details (an I-frame's reference, not stored).
   void toCoefficients(const double* base, const double* det, const double* refBase, const double* refDet,
                       double* c) const;
   void fromCoefficients(const double* c, const double* refBase, const double* refDet, double* base,
