@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <random>
 
 using awc::BitplaneDecoder;
@@ -155,4 +156,33 @@ TEST(BitplaneCoder, ParentContextsPayOffOnTreeSparsityAndStillRoundTrip) {
     EXPECT_EQ(cut, viaBudget) << bytes << " bytes";
     for (double x : cut) ASSERT_TRUE(std::isfinite(x));
   }
+}
+
+// The field decoder adds a predicted entry's residual onto its reference in
+// place: bit for bit what a decode into a buffer of its own and a sum give,
+// at every cut and for the empty stream of an all-zero residual, signed
+// zeros included (they reach the output bytes of an array).
+TEST(BitplaneCoder, DecodeAddingIsTheDecodePlusTheReferenceBitForBit) {
+  const auto c = coefficients(700, 5);
+  const auto l = layout(c.size(), 3);
+  double maxAbs = 0;
+  const auto bytes = BitplaneEncoder::encode(c.data(), l, maxAbs);
+  std::vector<double> reference = coefficients(c.size(), 6);
+  reference[0] = -0.0;
+  reference[1] = 0.0;
+  auto bits = [](double x) {
+    uint64_t u;
+    std::memcpy(&u, &x, sizeof u);
+    return u;
+  };
+  for (size_t cut : {size_t(0), size_t(1), bytes.size() / 7, bytes.size() / 2, bytes.size()}) {
+    std::vector<double> decoded(c.size()), added = reference;
+    BitplaneDecoder::decode(bytes.data(), cut, maxAbs, l, decoded.data());
+    BitplaneDecoder::decodeAdding(bytes.data(), cut, maxAbs, l, added.data());
+    for (size_t i = 0; i < c.size(); ++i)
+      ASSERT_EQ(bits(added[i]), bits(decoded[i] + reference[i])) << "cut " << cut << ", coefficient " << i;
+  }
+  std::vector<double> added = reference;
+  BitplaneDecoder::decodeAdding(nullptr, 0, 0.0, l, added.data());  // an all-zero residual stores no bytes
+  for (size_t i = 0; i < c.size(); ++i) ASSERT_EQ(bits(added[i]), bits(0.0 + reference[i])) << i;
 }
