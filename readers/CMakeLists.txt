@@ -4,7 +4,9 @@ vtk_module_add_module(AWC::Readers
   # Static and bundled into AWC.so, for the reason given in filters/.
   FORCE_STATIC
   CLASSES
-    vtkAWCReader)
+    vtkAWCReader
+  PRIVATE_HEADERS
+    vtkAWCReaderInternals.h)
 
 # PRIVATE: the reader's header has no awc types; its implementation uses the
 # decoder and the array adapter of AWC::Filters.
