@@ -34,6 +34,7 @@ add_library(awc
   src/sequence/PredictionStructure.cpp
   src/sequence/FieldCoding.cpp
   src/sequence/FieldCoder.cpp
+  src/sequence/FieldEncoder.cpp
   src/sequence/EncoderChecks.cpp
   src/sequence/InheritedFrame.cpp
   src/sequence/Encoder.cpp
