@@ -51,6 +51,7 @@ add_library(awc
   src/container/Crc32.cpp
   src/container/StaticPart.cpp
   src/container/FileSystem.cpp
+  src/container/SequenceHeader.cpp
   src/container/SequenceIndex.cpp
   src/container/AwcFile.cpp
 )
