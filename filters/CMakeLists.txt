@@ -15,8 +15,9 @@ vtk_module_add_module(AWC::Filters
     vtkAWCArrayAdapter
     vtkAWCMeshAdapter
     vtkAWCSurfaceCells
-  # The writer's parallel step, a second file of vtkAWCWriter.
+  # The writer's parallel step and its options, more files of vtkAWCWriter.
   SOURCES
+    vtkAWCWriterOptions.cxx
     vtkAWCWriterPieces.cxx)
 
 # PUBLIC: the adapter headers expose awc types (PolygonCells, DataArray) to
