@@ -376,11 +376,6 @@ int vtkAWCReader::RequestData(vtkInformation*, vtkInformationVector**, vtkInform
       arrayBounds->SetComponent(0, k, boundOrNaN(f.fieldReports[size_t(k)].maxErrorBound));
       arrayDrift->SetComponent(0, k, f.fieldReports[size_t(k)].drift ? 1 : 0);
     }
-    // The output holds the arrays now: the decoder's copies are not kept
-    // between steps (39 MB at a million vertices with five arrays).
-    for (awc::DataArray& a : s.frame.arrays) {
-      std::vector<uint8_t>().swap(a.bytes);
-    }
 
     // Field data: the figures of this step a user plots against time (Plot
     // Global Variables Over Time), and nothing else, since ParaView lists
