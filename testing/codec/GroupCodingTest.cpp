@@ -2,6 +2,7 @@
 // itself, and what it buys end to end -- bounded random access, the same
 // frames in any order, fewer bytes on smooth motion, interpolation at the
 // frames' own times.
+#include "PlaybackChecks.h"
 #include "SequenceFixtures.h"
 
 #include "awc/Decoder.h"
@@ -21,6 +22,7 @@ using awc::FrameRole;
 using awc::FrameType;
 using awc::PredictionStructure;
 using awc_test::Sequence;
+using awc_test::playWithinTarget;
 using awc_test::TempDir;
 
 namespace {
@@ -40,20 +42,6 @@ EncoderOptions rmseTarget(double target, int32_t keyframeInterval, int32_t group
   o.keyframeInterval = keyframeInterval;
   o.groupSize = group;
   return o;
-}
-
-// Decodes every frame of `path` in order, each within `target` of `s`;
-// returns the positions.
-std::vector<std::vector<double>> playWithinTarget(const std::string& path, const Sequence& s, double target) {
-  Decoder d;
-  d.open(path);
-  std::vector<std::vector<double>> played;
-  for (int64_t i = 0; i < d.numFrames(); ++i) {
-    played.push_back(d.frame(i).positions);
-    const auto e = awc::frameError(s.frames[size_t(i)].data(), played.back().data(), s.mesh.numPoints());
-    EXPECT_LE(e.rmse / d.diagonal(), target * (1 + 1e-6)) << "frame " << i;
-  }
-  return played;
 }
 
 int ceilLog2(int64_t g) {

@@ -1,4 +1,5 @@
 // Encoder and Decoder end to end on generated sequences.
+#include "PlaybackChecks.h"
 #include "SequenceFixtures.h"
 
 #include "awc/Decoder.h"
@@ -165,15 +166,9 @@ TEST(SequenceCodec, SmoothMotionIsPredictedToSecondOrder) {
   // Measured 0.79: the coarse levels' residuals drop 2-4x, the finest
   // levels carry the coding noise either way.
   EXPECT_LT(second, 0.85 * first) << "P-frames: " << second << " vs " << first << " bytes";
-  Decoder d, r;
-  d.open(dir.file("second.awc"));
+  const std::vector<std::vector<double>> played = awc_test::playWithinTarget(dir.file("second.awc"), s, o.targetError);
+  Decoder r;
   r.open(dir.file("second.awc"));
-  std::vector<std::vector<double>> played;
-  for (int64_t i = 0; i < d.numFrames(); ++i) {
-    played.push_back(d.frame(i).positions);
-    const auto e = awc::frameError(s.frames[size_t(i)].data(), played.back().data(), s.mesh.numPoints());
-    EXPECT_LE(e.rmse / d.diagonal(), o.targetError) << "frame " << i;
-  }
   for (int64_t i : {37, 5, 22, 23, 2, 39, 10})
     EXPECT_EQ(r.frame(i).positions, played[size_t(i)]) << "frame " << i;
 }
