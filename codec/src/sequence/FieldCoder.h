@@ -123,6 +123,10 @@ public:
   // intra: the geometry frame is an I-frame (lossy entries refer to nothing
   // earlier, so random access stays within a keyframe interval).
   FieldEntry encode(const DataArray* a, bool intra, std::vector<uint8_t>& out, const std::string& where);
+  // An RMSE bound f x the coding's (a spatial block: the reader takes only
+  // the values it owns, see BlockedEncoder.cpp).  Not stored: the entries
+  // record what they measured.
+  void setRmseFactor(double f) { rmseFactor_ = f; }
   const FieldReport& lastReport() const { return model_.report(); }
 
 private:
@@ -138,6 +142,7 @@ private:
   size_t count_ = 0;
   FieldDecoder model_;  // what a reader has after each entry
   std::vector<double> x_, c_, trial_, trialValues_;
+  double rmseFactor_ = 1.0;
   std::vector<int64_t> q_;
   std::vector<uint8_t> previous_;  // the last frame's original bytes
   size_t lastCut_ = 0;              // bytes of the last wavelet entry

@@ -299,6 +299,7 @@ FieldEntry FieldEncoder::encode(const DataArray* a, bool intra, std::vector<uint
       const double range = runningRange_;
       double bound = info_.coding.target;
       if (mode == FieldMode::RelativeMax || mode == FieldMode::RelativeRmse) bound *= range;
+      if (mode == FieldMode::RelativeRmse) bound *= rmseFactor_;
       if (mode == FieldMode::BitsPerValue) bound = INFINITY;
       // Predict from the previous frame where its reconstruction is usable.
       const bool predict = !intra && model_.ready() && allFinite(model_.values().data(), model_.values().size());
