@@ -143,8 +143,7 @@ Decoder::Blocked::Blocked(const std::string& p) : path(p) {
   options.referenceBitsPerVertex *= heldPerPoint;
   options.blocks = int32_t(table.numBlocks());
 
-  // A point's owner: the first block whose own cells use it (not its halo).
-  owner.assign(size_t(table.numPoints), -1);
+  owner = pointOwners(table.pointIds, table.haloPointIds, table.numPoints);
   std::vector<int64_t> seamIndex(static_cast<size_t>(table.numPoints), -1);
   for (size_t k = 0; k < table.seamPoints.size(); ++k) seamIndex[size_t(table.seamPoints[k])] = int64_t(k);
   seamsOf.resize(blocks.size());
@@ -159,10 +158,7 @@ Decoder::Blocked::Blocked(const std::string& p) : path(p) {
       const int64_t v = ids[local];
       while (h < halo.size() && halo[h] < v) ++h;
       haloLocal[b][local] = h < halo.size() && halo[h] == v;
-      if (!haloLocal[b][local] && owner[size_t(v)] < 0) {
-        owner[size_t(v)] = int32_t(b);
-        ownedLocal[b].push_back(int64_t(local));
-      }
+      if (owner[size_t(v)] == int32_t(b)) ownedLocal[b].push_back(int64_t(local));
       if (seamIndex[size_t(v)] >= 0) seamsOf[b].push_back({int64_t(local), seamIndex[size_t(v)]});
     }
     streamCellIds.push_back(streamCells(table.cellIds[b], table.haloCellIds[b]));

@@ -127,17 +127,17 @@ Encoder::Blocked::Blocked(const std::string& target, const double* firstFrame, i
                      blockCells(cells, streamCellIds[b], ids, numPoints), innerOptions[b], fields);
     });
     // An RMSE target holds over what a reader takes from each block -- the
-    // points it owns (a point's first block) and its own cells -- not over
-    // all the block codes (its halo and seam copies too).  Each block's RMSE
-    // bound is tightened by sqrt(owned / coded): even with all of a block's
-    // error on what it owns, the whole array meets the target (the encoder
-    // fuzzer found a cell array 2.5 % over it without).  Max bounds hold
-    // value by value and need nothing.
-    std::vector<uint8_t> taken(size_t(numPoints), 0);
+    // points it owns (pointOwners, the decoder's choice) and its own cells --
+    // not over all the block codes (its halo and seam copies too).  Each
+    // block's RMSE bound is tightened by sqrt(owned / coded): even with all
+    // of a block's error on what it owns, the whole array meets the target
+    // (the encoder fuzzer found a cell array 2.5 % over it without).  Max
+    // bounds hold value by value and need nothing.
+    std::vector<double> owned(inner.size(), 0.0);
+    for (int32_t b : pointOwners(part.pointIds, part.haloPointIds, numPoints))
+      if (b >= 0) owned[size_t(b)] += 1;
     for (size_t b = 0; b < inner.size(); ++b) {
-      double owned = 0;
-      for (int64_t p : part.pointIds[b]) owned += taken[size_t(p)] ? 0 : 1, taken[size_t(p)] = 1;
-      const double pointFactor = std::sqrt(owned / double(std::max<size_t>(1, part.pointIds[b].size())));
+      const double pointFactor = std::sqrt(owned[b] / double(std::max<size_t>(1, part.pointIds[b].size())));
       const double cellFactor =
         std::sqrt(double(part.cellIds[b].size()) / double(std::max<size_t>(1, streamCellIds[b].size())));
       std::vector<FieldEncoder>& encoders = inner[b]->impl_->fieldEncoders;

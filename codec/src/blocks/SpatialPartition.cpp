@@ -51,6 +51,20 @@ std::vector<int64_t> seamPointsOf(const std::vector<std::vector<int64_t>>& point
   return seam;
 }
 
+std::vector<int32_t> pointOwners(const std::vector<std::vector<int64_t>>& pointIds,
+                                 const std::vector<std::vector<int64_t>>& haloPointIds, int64_t numPoints) {
+  std::vector<int32_t> owner(static_cast<size_t>(numPoints), -1);
+  for (size_t b = 0; b < pointIds.size(); ++b) {
+    const std::vector<int64_t>& halo = haloPointIds[b];
+    size_t h = 0;  // both lists increase: one merge
+    for (int64_t v : pointIds[b]) {
+      while (h < halo.size() && halo[h] < v) ++h;
+      if (!(h < halo.size() && halo[h] == v) && owner[size_t(v)] < 0) owner[size_t(v)] = int32_t(b);
+    }
+  }
+  return owner;
+}
+
 SpatialPartition partitionCells(const double* positions, int64_t numPoints, const PolygonCells& cells, int blocks) {
   const int64_t numCells = cells.numCells();
   std::vector<Centroid> c(static_cast<size_t>(numCells));

@@ -40,6 +40,12 @@ SpatialPartition partitionCells(const double* positions, int64_t numPoints, cons
 // The seam points of the blocks whose ids are given (the blocks' union).
 std::vector<int64_t> seamPointsOf(const std::vector<std::vector<int64_t>>& pointIds, int64_t numPoints);
 
+// Per user point, the block a reader takes it from: the first block whose
+// own cells use it (a halo's copy never owns it); -1 for a point no block's
+// own cells use.  pointIds and haloPointIds as in SpatialPartition.
+std::vector<int32_t> pointOwners(const std::vector<std::vector<int64_t>>& pointIds,
+                                 const std::vector<std::vector<int64_t>>& haloPointIds, int64_t numPoints);
+
 // A block's cells on its own points (cellIds and pointIds from a partition).
 PolygonCells blockCells(const PolygonCells& cells, const std::vector<int64_t>& cellIds,
                         const std::vector<int64_t>& pointIds, int64_t numPoints);
