@@ -18,8 +18,6 @@ namespace awc {
 
 namespace {
 
-const uint8_t kMagic[8] = {0x89, 'A', 'W', 'C', '\r', '\n', 0x1a, '\n'};
-
 void readAt(FILE* f, uint64_t offset, uint8_t* out, size_t n, const std::string& what) {
   if (std::fseek(f, long(offset), SEEK_SET) != 0 || (n && std::fread(out, 1, n, f) != n))
     throw Error(what + " is truncated");
@@ -57,17 +55,10 @@ void mergeReport(FieldReport& r, const FieldReport& q) {
 } // namespace
 
 bool Decoder::Blocked::isBlocked(const std::string& path) {
-  // Only a regular file is opened: a FIFO's open() would block (the stream
-  // reader then refuses the path with its reason).
-  struct stat st;
-  if (::stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) return false;
-  FILE* f = std::fopen(path.c_str(), "rb");
-  if (!f) return false;
+  // Anything else goes to the stream reader, which refuses it with its reason.
   uint8_t head[16];
-  const bool ok = std::fread(head, 1, 16, f) == 16 && std::memcmp(head, kMagic, 8) == 0 &&
-                  uint16_t(head[8] | (head[9] << 8)) == kBlockedFormatMajor;
-  std::fclose(f);
-  return ok;
+  return readFileStart(path, head, 16) && std::memcmp(head, kFileMagic, 8) == 0 &&
+         uint16_t(head[8] | (head[9] << 8)) == kBlockedFormatMajor;
 }
 
 Decoder::Blocked::Blocked(const std::string& p) : path(p) {
@@ -83,7 +74,7 @@ Decoder::Blocked::Blocked(const std::string& p) : path(p) {
     throw Error(path + ": file header has unknown flags or a newer minor version of format 8");
   if (fileSize < 16 + 16 + 16) throw Error(path + ": truncated file");
   readAt(file.get(), fileSize - 16, trailer, 16, path + ": trailer");
-  if (std::memcmp(trailer + 12, "AWCE", 4) != 0) throw Error(path + ": truncated or unfinished file (no trailer)");
+  if (std::memcmp(trailer + 12, kTrailerMagic, 4) != 0) throw Error(path + ": truncated or unfinished file (no trailer)");
   ByteReader tr(trailer, 16, path + ": trailer");
   const uint64_t at = tr.u64();
   if (tr.u32() != crc32(trailer, 8)) throw Error(path + ": trailer checksum mismatch (file corrupted)");

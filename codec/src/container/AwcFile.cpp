@@ -18,8 +18,6 @@
 namespace awc {
 namespace {
 
-const uint8_t kMagic[8] = {0x89, 'A', 'W', 'C', '\r', '\n', 0x1a, '\n'};
-const char kTrailerMagic[4] = {'A', 'W', 'C', 'E'};
 constexpr size_t kSectionOverhead = 4 + 8 + 4;  // tag, length, crc
 
 // A section tag as messages show it: the four letters when they are
@@ -36,15 +34,19 @@ std::string tagText(const uint8_t* t) {
 } // namespace
 
 
-bool looksLikeAwcFile(const std::string& path) {
+bool readFileStart(const std::string& path, uint8_t* out, size_t n) {
   struct stat st;
   if (::stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) return false;
   FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) return false;
-  uint8_t head[8];
-  const bool ok = std::fread(head, 1, 8, f) == 8 && std::memcmp(head, kMagic, 8) == 0;
+  const bool ok = std::fread(out, 1, n, f) == n;
   std::fclose(f);
   return ok;
+}
+
+bool looksLikeAwcFile(const std::string& path) {
+  uint8_t head[8];
+  return readFileStart(path, head, 8) && std::memcmp(head, kFileMagic, 8) == 0;
 }
 
 // ---------------------------------------------------------------- writer
@@ -65,7 +67,7 @@ AwcFileWriter::AwcFileWriter(const std::string& path, uint16_t major) : path_(pa
   file_ = std::fopen(temp_.c_str(), "wb");
   if (!file_) throw Error(path + ": cannot create (" + std::strerror(errno) + ")");
   uint8_t head[16] = {};
-  std::memcpy(head, kMagic, 8);
+  std::memcpy(head, kFileMagic, 8);
   head[8] = uint8_t(major), head[9] = uint8_t(major >> 8);
   head[10] = uint8_t(kFormatMinor), head[11] = uint8_t(kFormatMinor >> 8);
   try {
@@ -163,7 +165,7 @@ void AwcFileReader::openChecked() {
   if (length_ != UINT64_MAX && size_ != length_) throw Error(path + ": truncated file");
   uint8_t head[16];
   seek(0);
-  if (size_ < 16 || std::fread(head, 1, 16, file_) != 16 || std::memcmp(head, kMagic, 8) != 0)
+  if (size_ < 16 || std::fread(head, 1, 16, file_) != 16 || std::memcmp(head, kFileMagic, 8) != 0)
     throw Error(path + ": not an AWC file");
   const uint16_t major = uint16_t(head[8] | (head[9] << 8));
   minor_ = uint16_t(head[10] | (head[11] << 8));

@@ -53,6 +53,16 @@ constexpr uint16_t kFormatMinor = 0;
 constexpr uint16_t kBlockedFormatMajor = 8;
 constexpr uint16_t kOldestReadableMajor = 3;
 
+// What every version's file starts with, and the tag ending its trailer
+// (a stream's and a blocked file's alike).
+inline constexpr uint8_t kFileMagic[8] = {0x89, 'A', 'W', 'C', '\r', '\n', 0x1a, '\n'};
+inline constexpr char kTrailerMagic[4] = {'A', 'W', 'C', 'E'};
+
+// The first n bytes of the regular file at path into out; false where path
+// is not a regular file (a FIFO's open() would block), cannot be opened or
+// is shorter.
+bool readFileStart(const std::string& path, uint8_t* out, size_t n);
+
 // What format 3 files decode with: their HEAD does not store the
 // predictor's options, so these are constants of that version.
 inline TransformOptions format3TransformOptions(PredictorWeights weights) {
