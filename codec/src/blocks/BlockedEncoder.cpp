@@ -3,6 +3,7 @@
 #include "container/AwcFile.h"
 #include "container/Crc32.h"
 #include "container/FileSystem.h"
+#include "mesh/Vec3.h"
 #include "parallel/WorkPool.h"
 #include "sequence/EncoderImpl.h"
 #include "awc/Error.h"
@@ -20,15 +21,6 @@
 namespace awc {
 
 namespace {
-
-double diagonalOf(const double* X, const std::vector<int64_t>& ids) {
-  double lo[3], hi[3];
-  for (int a = 0; a < 3; ++a) lo[a] = std::numeric_limits<double>::infinity(), hi[a] = -lo[a];
-  for (int64_t v : ids)
-    for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], X[3 * v + a]), hi[a] = std::max(hi[a], X[3 * v + a]);
-  return std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
-                   (hi[2] - lo[2]) * (hi[2] - lo[2]));
-}
 
 bool relativeTarget(RateMode m) {
   return m == RateMode::RelativeRmse || m == RateMode::MaxError || m == RateMode::SequenceRmse;
@@ -80,9 +72,7 @@ Encoder::Blocked::Blocked(const std::string& target, const double* firstFrame, i
   part = partitionCells(firstFrame, numPoints, cells, blocks);
   table.numPoints = numPoints;
   table.numCells = cells.numCells();
-  std::vector<int64_t> all(static_cast<size_t>(numPoints));
-  for (int64_t v = 0; v < numPoints; ++v) all[size_t(v)] = v;
-  table.diagonal = diagonalOf(firstFrame, all);
+  table.diagonal = boundingBoxDiagonal(firstFrame, numPoints);
   if (!(table.diagonal > 0) || !std::isfinite(table.diagonal))
     throw Error("first frame: the points have no extent (bounding-box diagonal " + formatNumber(table.diagonal) + ")");
   table.targetError = o.targetError;
@@ -110,7 +100,7 @@ Encoder::Blocked::Blocked(const std::string& target, const double* firstFrame, i
       blockOptions.blocks = 1;
       blockOptions.bitsPerVertex = o.bitsPerVertex * rateScale;
       blockOptions.referenceBitsPerVertex = o.referenceBitsPerVertex * rateScale;
-      blockDiagonal.push_back(diagonalOf(firstFrame, part.pointIds[size_t(b)]));
+      blockDiagonal.push_back(boundingBoxDiagonal(firstFrame, part.pointIds[size_t(b)]));
       if (relativeTarget(o.rateMode) && blockDiagonal.back() > 0)
         blockOptions.targetError = o.targetError * table.diagonal / blockDiagonal.back();
       innerPaths.push_back(base + std::to_string(b));
