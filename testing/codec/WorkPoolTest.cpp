@@ -1,12 +1,15 @@
-// WorkPool: every index runs exactly once on any thread count, exceptions
+// WorkPool: every index runs exactly once on any thread count, each thread
+// runs its own share of a loop first, exceptions
 // reach the caller, a dropped speculation never runs, and nested loops on a
 // worker run inline instead of deadlocking.
 #include "parallel/WorkPool.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cstdio>
 #include <stdexcept>
 #include <thread>
 #include <vector>
@@ -85,6 +88,49 @@ TEST(WorkPool, ASpeculationEitherRanOrNeverWill) {
   single.speculate([&] { touched = true; }, s);
   EXPECT_FALSE(s.finish());
   EXPECT_FALSE(touched);
+}
+
+TEST(WorkPool, EachThreadRunsItsOwnShareFirstAndInOrder) {
+  // The synthesis relies on it: a thread keeps about the same part of a
+  // level from one level to the next (its writes stay in its own cache).
+  // Share 0 (chunks 0..31) is the caller's, share 1 the worker's; a thread
+  // runs chunks of its own share, ascending, before any of the other's.
+  WorkPool pool(2);
+  const std::thread::id caller = std::this_thread::get_id();
+  int workerRounds = 0;
+  for (int round = 0; round < 100; ++round) {
+    constexpr int64_t kChunks = 64;
+    std::vector<std::thread::id> who(kChunks);
+    std::vector<int64_t> when(kChunks);
+    std::atomic<int64_t> clock{0};
+    pool.parallelFor(kChunks, 1, [&](int64_t b, int64_t) {
+      who[size_t(b)] = std::this_thread::get_id();
+      when[size_t(b)] = clock++;
+      // Long enough (10 us a chunk) for the worker to wake and take part.
+      const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(10);
+      while (std::chrono::steady_clock::now() < until) {
+      }
+    });
+    for (int own = 0; own < 2; ++own) {
+      // Thread `own`'s chunks in the order it ran them.
+      std::vector<std::pair<int64_t, int64_t>> ran;  // (when, chunk)
+      for (int64_t c = 0; c < kChunks; ++c)
+        if ((who[size_t(c)] == caller) == (own == 0)) ran.push_back({when[size_t(c)], c});
+      std::sort(ran.begin(), ran.end());
+      bool left = false;  // took a chunk of the other share
+      int64_t previous = -1;
+      for (const auto& r : ran) {
+        const bool ownShare = (r.second < kChunks / 2) == (own == 0);
+        if (!ownShare) left = true;
+        ASSERT_FALSE(ownShare && left) << "round " << round << ": thread " << own << " went back to its share";
+        if (ownShare) ASSERT_GT(r.second, previous) << "round " << round << ": thread " << own << " out of order";
+        if (ownShare) previous = r.second;
+      }
+      if (own == 1 && !ran.empty()) ++workerRounds;
+    }
+  }
+  // (Not asserted: a loaded machine may never wake the worker in time.)
+  std::printf("the worker took part in %d of 100 loops\n", workerRounds);
 }
 
 TEST(WorkPool, ACallerFinishesAloneWhenTheWorkerIsBusy) {

@@ -9,6 +9,7 @@ namespace awc {
 namespace {
 
 thread_local bool tInWorker = false;
+thread_local int tWorkerIndex = 0;  // 0: a caller; k >= 1: the pool's worker k
 
 // A positive integer from the environment (OMP_NUM_THREADS may be a list:
 // its first entry), or 0.
@@ -48,26 +49,58 @@ int codecThreads() {
   return n;
 }
 
-// Chunks are claimed from `next`; `run` is called only for a claimed chunk,
-// so it may refer to the caller's stack: the caller returns only after
-// every claimed chunk has run.
+// A job's chunks are split into one contiguous share per thread; thread k
+// (the caller is 0) claims the chunks of share k from its front, then those
+// left in the other shares.  `run` is called only for a claimed chunk, so
+// it may refer to the caller's stack: the caller returns only after every
+// claimed chunk has run.
+//   Why shares, not one counter: the synthesis runs level after level, and
+// a level reads what the level before wrote nearby.  With one counter the
+// threads took alternate chunks, so which thread wrote a region changed
+// from level to level and half the reads came from the other core's cache:
+// a million-vertex synthesis took 42 ms on two threads against 46 ms on one.
+// With a share per thread each thread keeps (about) the same region from
+// level to level (24 ms; docs/BENCHMARKS.md).
 struct WorkPool::Job {
+  struct Share {
+    int64_t begin = 0, end = 0;
+    std::atomic<int64_t> next{0};
+  };
   std::function<void(int64_t)> run;  // chunk c
   int64_t chunks = 0;
-  std::atomic<int64_t> next{0};
+  std::vector<Share> shares;
   int64_t finished = 0;  // chunks run, under mu_
   std::exception_ptr error;
   std::mutex errorMu;
 
-  // Takes and runs chunks until none is left; returns how many it ran.
-  int64_t drain() {
+  Job(int64_t numChunks, int numShares) : chunks(numChunks), shares(size_t(std::max(1, numShares))) {
+    const int64_t S = int64_t(shares.size());
+    for (int64_t k = 0; k < S; ++k) {
+      shares[size_t(k)].begin = numChunks * k / S;
+      shares[size_t(k)].end = numChunks * (k + 1) / S;
+      shares[size_t(k)].next = shares[size_t(k)].begin;
+    }
+  }
+  // Chunks claimed so far (every one once each share's `next` passed its end).
+  int64_t taken() const {
+    int64_t t = 0;
+    for (const Share& s : shares) t += std::min(s.next.load(), s.end) - s.begin;
+    return t;
+  }
+  // Takes and runs chunks, its own share's first, until none is left;
+  // returns how many it ran.
+  int64_t drain(int thread) {
     int64_t ran = 0;
-    for (int64_t c; (c = next.fetch_add(1)) < chunks; ++ran) {
-      try {
-        run(c);
-      } catch (...) {
-        std::lock_guard<std::mutex> g(errorMu);
-        if (!error) error = std::current_exception();
+    const size_t S = shares.size();
+    for (size_t j = 0; j < S; ++j) {
+      Share& s = shares[(size_t(thread) + j) % S];
+      for (int64_t c; (c = s.next.fetch_add(1)) < s.end; ++ran) {
+        try {
+          run(c);
+        } catch (...) {
+          std::lock_guard<std::mutex> g(errorMu);
+          if (!error) error = std::current_exception();
+        }
       }
     }
     return ran;
@@ -80,7 +113,7 @@ WorkPool& WorkPool::shared() {
 }
 
 WorkPool::WorkPool(int threads) {
-  for (int k = 1; k < threads; ++k) workers_.emplace_back([this] { workerLoop(); });
+  for (int k = 1; k < threads; ++k) workers_.emplace_back([this, k] { workerLoop(k); });
 }
 
 WorkPool::~WorkPool() {
@@ -92,8 +125,9 @@ WorkPool::~WorkPool() {
   for (std::thread& t : workers_) t.join();
 }
 
-void WorkPool::workerLoop() {
+void WorkPool::workerLoop(int index) {
   tInWorker = true;
+  tWorkerIndex = index;
   std::unique_lock<std::mutex> lock(mu_);
   for (;;) {
     work_.wait(lock, [&] { return stop_ || !queue_.empty(); });
@@ -102,7 +136,7 @@ void WorkPool::workerLoop() {
     // Every chunk is (about to be) taken: no other worker needs to look.
     queue_.erase(queue_.begin());
     lock.unlock();
-    const int64_t ran = job->drain();
+    const int64_t ran = job->drain(tWorkerIndex);
     lock.lock();
     if (ran > 0) {
       job->finished += ran;
@@ -121,8 +155,8 @@ void WorkPool::enqueue(const std::shared_ptr<Job>& job) {
 
 void WorkPool::waitFor(Job& job) {
   std::unique_lock<std::mutex> lock(mu_);
-  // Taken chunks: all of them once `next` passed the end.
-  const int64_t taken = std::min(job.next.load(), job.chunks);
+  // Taken chunks: all of them once every share's `next` passed its end.
+  const int64_t taken = job.taken();
   done_.wait(lock, [&] { return job.finished >= taken; });
   // Copies no worker picked up: nobody needs to.
   queue_.erase(std::remove_if(queue_.begin(), queue_.end(), [&](const auto& p) { return p.get() == &job; }),
@@ -136,8 +170,7 @@ void WorkPool::parallelFor(int64_t n, int64_t grain, const std::function<void(in
     for (int64_t b = 0; b < n; b += grain) fn(b, std::min(n, b + grain));
     return;
   }
-  auto job = std::make_shared<Job>();
-  job->chunks = (n + grain - 1) / grain;
+  auto job = std::make_shared<Job>((n + grain - 1) / grain, threads());
   job->run = [&fn, n, grain](int64_t c) { fn(c * grain, std::min(n, (c + 1) * grain)); };
   // One job, offered to every worker (each takes chunks until none is left).
   {
@@ -145,7 +178,7 @@ void WorkPool::parallelFor(int64_t n, int64_t grain, const std::function<void(in
     for (size_t k = 0; k < workers_.size(); ++k) queue_.push_back(job);
   }
   work_.notify_all();
-  const int64_t ran = job->drain();
+  const int64_t ran = job->drain(0);
   {
     std::lock_guard<std::mutex> g(mu_);
     job->finished += ran;
@@ -158,9 +191,8 @@ void WorkPool::speculate(std::function<void()> fn, Speculation& handle) {
   handle.finish();
   if (workers_.empty() || tInWorker) return;  // nobody to run it: finish() says false
   handle.pool_ = this;
-  handle.job_ = std::make_shared<Job>();
+  handle.job_ = std::make_shared<Job>(1, 1);
   Job& job = *handle.job_;
-  job.chunks = 1;
   job.run = [f = std::move(fn)](int64_t) { f(); };
   enqueue(handle.job_);
 }
@@ -170,7 +202,7 @@ bool WorkPool::Speculation::finish() {
   Job& job = *job_;
   int64_t expected = 0;
   // Not started: claim it so that no worker will.
-  const bool dropped = job.next.compare_exchange_strong(expected, 1);
+  const bool dropped = job.shares[0].next.compare_exchange_strong(expected, 1);
   if (dropped) {  // the claim counts as its run: nothing to wait for
     std::lock_guard<std::mutex> g(pool_->mu_);
     job.finished = 1;

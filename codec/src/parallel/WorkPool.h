@@ -51,7 +51,10 @@ public:
 
   // fn(begin, end) over [0, n) in chunks of at most `grain`, on the caller
   // and idle workers (on the caller alone when n <= grain, the pool has one
-  // thread, or the caller is itself a pool worker).  The first
+  // thread, or the caller is itself a pool worker).  The chunks form one
+  // contiguous share per thread, the caller's first: a thread runs its own
+  // share's chunks in order, then helps with the others', so consecutive
+  // calls over the same range give each thread about the same part.  The first
   // exception a chunk throws is rethrown here once every chunk has run.
   void parallelFor(int64_t n, int64_t grain, const std::function<void(int64_t, int64_t)>& fn);
 
@@ -76,7 +79,7 @@ public:
   void speculate(std::function<void()> fn, Speculation& handle);
 
 private:
-  void workerLoop();
+  void workerLoop(int index);
   void enqueue(const std::shared_ptr<Job>& job);
   // Waits until every chunk of the job that was taken has run.  A worker
   // that woke too late to take any holds the job (shared) but is not
