@@ -3,6 +3,7 @@
 #include "awc/Error.h"
 
 #include <algorithm>
+#include <vector>
 
 namespace awc {
 
@@ -54,18 +55,30 @@ double FieldTransform::temporalWeight(const double* x, const double* prev) const
   const auto& sv = w_->stencilVertices();
   const auto& sw = w_->stencilWeights();
   const auto& dv = w_->detailVertex();
-  double xy = 0, yy = 0;
-  for (int32_t i = 0; i < w_->numDetails(); ++i)
-    for (size_t a = 0; a < k; ++a) {
-      double dx = x[k * size_t(dv[size_t(i)]) + a], dy = prev[k * size_t(dv[size_t(i)]) + a];
-      for (int32_t s = so[size_t(i)]; s < so[size_t(i) + 1]; ++s) {
-        const size_t at = k * size_t(sv[size_t(s)]) + a;
-        dx -= sw[size_t(s)] * x[at];
-        dy -= sw[size_t(s)] * prev[at];
+  // Sums per fixed run of details, added in order: the same bits on any
+  // thread count (a serial pass was a tenth of a million-vertex array's
+  // encode).
+  constexpr int32_t kRun = 4096;
+  const int32_t nd = w_->numDetails(), runs = (nd + kRun - 1) / kRun;
+  std::vector<double> xys(size_t(runs), 0.0), yys(size_t(runs), 0.0);
+#pragma omp parallel for schedule(static) if (runs > 1)
+  for (int32_t r = 0; r < runs; ++r) {
+    double xy = 0, yy = 0;
+    for (int32_t i = r * kRun; i < std::min(nd, (r + 1) * kRun); ++i)
+      for (size_t a = 0; a < k; ++a) {
+        double dx = x[k * size_t(dv[size_t(i)]) + a], dy = prev[k * size_t(dv[size_t(i)]) + a];
+        for (int32_t s = so[size_t(i)]; s < so[size_t(i) + 1]; ++s) {
+          const size_t at = k * size_t(sv[size_t(s)]) + a;
+          dx -= sw[size_t(s)] * x[at];
+          dy -= sw[size_t(s)] * prev[at];
+        }
+        xy += dx * dy;
+        yy += dy * dy;
       }
-      xy += dx * dy;
-      yy += dy * dy;
-    }
+    xys[size_t(r)] = xy, yys[size_t(r)] = yy;
+  }
+  double xy = 0, yy = 0;
+  for (int32_t r = 0; r < runs; ++r) xy += xys[size_t(r)], yy += yys[size_t(r)];
   return yy > 0 ? std::min(1.0, std::max(0.0, xy / yy)) : 0.0;
 }
 
