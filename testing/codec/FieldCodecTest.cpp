@@ -157,6 +157,44 @@ TEST(FieldCodec, GuaranteedBoundsHoldOnEveryValueOfEveryFrame) {
   }
 }
 
+TEST(FieldCodec, TheErrorsAFileRecordsAreThoseOfWhatItDecodesTo) {
+  // The encoder keeps one of two candidate entries (intra, predicted) and
+  // takes the values its check decoded as its state instead of decoding the
+  // kept entry again: the errors stored for each entry must be those of the
+  // values a reader gets, frame after frame (a mix-up of candidates or a
+  // stale state would show here or in a later frame).
+  const FieldSequence q = fieldSequence();
+  TempDir dir;
+  for (FieldMode mode : {FieldMode::RelativeMax, FieldMode::RelativeRmse}) {
+    EncoderOptions o;
+    o.arrays = {mode, 1e-3};
+    o.keyframeInterval = 6;
+    encode(q, dir.file("e.awc"), o);
+    Decoder d;
+    d.open(dir.file("e.awc"));
+    int lossy = 0;
+    for (int64_t i = 0; i < d.numFrames(); ++i) {
+      const auto fr = d.frame(i);
+      for (size_t k = 0; k < fr.arrays.size(); ++k) {
+        const awc::FieldReport& r = fr.fieldReports[k];
+        if (r.kind != 'H' && r.kind != 'W') continue;
+        ++lossy;
+        const std::vector<double> x = asDoubles(q.arrays[size_t(i)][k]), y = asDoubles(fr.arrays[k]);
+        double se = 0;
+        for (size_t j = 0; j < x.size(); ++j) se += (x[j] - y[j]) * (x[j] - y[j]);
+        const double maxErr = maxAbsDiff(x, y), rmse = std::sqrt(se / double(x.size()));
+        // Stored rounded up to bfloat16 (8 bits of mantissa).
+        const std::string what = q.arrays[size_t(i)][k].name + " frame " + std::to_string(i);
+        EXPECT_GE(r.maxError, maxErr) << what;
+        EXPECT_LE(r.maxError, maxErr * (1 + 1.0 / 128) + 1e-300) << what;
+        EXPECT_GE(r.rmse, std::min(rmse, r.maxError)) << what;
+        EXPECT_LE(r.rmse, rmse * (1 + 1.0 / 128) + 1e-300) << what;
+      }
+    }
+    EXPECT_GT(lossy, 10) << "the sequence should have lossy point entries";
+  }
+}
+
 TEST(FieldCodec, ExactCasesCostAlmostNothing) {
   // The at-rest first frame (velocity 0) and a constant array have range 0:
   // their relative bound is 0, so they must come back exactly.

@@ -83,7 +83,7 @@ void FieldDecoder::apply(const FieldEntry& e, const uint8_t* data, size_t cut, c
   if (e.pointKind() && !transform_)
     throw Error(where + ": lossy entry for an array the file codes losslessly (file corrupted)");
   const bool previousBelow = report_.drift || report_.bytesRead < report_.bytesStored;
-  FieldReport r;
+  char kind = 0;
   switch (e.kind) {
   case FieldEntry::Unchanged:
     report_.bytesRead = 0;
@@ -93,7 +93,7 @@ void FieldDecoder::apply(const FieldEntry& e, const uint8_t* data, size_t cut, c
     const size_t bytes = count_ * size_t(valueTypeSize(info_.type));
     const std::vector<uint8_t> raw = unshuffleZstd(data, e.size, bytes, size_t(valueTypeSize(info_.type)), where);
     setFromBytes(raw.data());
-    r.kind = 'L';
+    kind = 'L';
     break;
   }
   case FieldEntry::WaveletIntra:
@@ -106,7 +106,7 @@ void FieldDecoder::apply(const FieldEntry& e, const uint8_t* data, size_t cut, c
     reconstructWavelet(data, std::min<size_t>(cut, e.size), e.scale, predicted, coef_, values_.data());
     adopt(where);
     coefValid_ = true;
-    r.kind = 'W';
+    kind = 'W';
     break;
   }
   case FieldEntry::QuantizedIntra:
@@ -123,7 +123,7 @@ void FieldDecoder::apply(const FieldEntry& e, const uint8_t* data, size_t cut, c
       values_[i] = castTo(info_.type, p + double(ints_[i]) * e.scale);
     }
     adopt(where);
-    r.kind = 'Q';
+    kind = 'Q';
     break;
   }
   case FieldEntry::HierarchicalIntra:
@@ -132,11 +132,35 @@ void FieldDecoder::apply(const FieldEntry& e, const uint8_t* data, size_t cut, c
     reconstructHierarchical(e, data, cut, predicted ? values_.data() : nullptr, scratch_, next_.data());
     values_.swap(next_);
     adopt(where);
-    r.kind = 'H';
+    kind = 'H';
     break;
   }
   default: throw Error(where + ": unknown entry kind (file corrupted)");
   }
+  record(e, cut, previousBelow, kind);
+}
+
+void FieldDecoder::applyDecoded(const FieldEntry& e, std::vector<double>& values, std::vector<double>* coefficients,
+                                const std::string& where) {
+  const bool wavelet = e.kind == FieldEntry::WaveletIntra || e.kind == FieldEntry::WaveletPredicted;
+  const bool hierarchical = e.kind == FieldEntry::HierarchicalIntra || e.kind == FieldEntry::HierarchicalPredicted;
+  if (!(wavelet || hierarchical) || values.size() != count_ || wavelet != (coefficients != nullptr) ||
+      (e.predicted() && !ready_))
+    throw Error(where + ": internal error: decoded values that do not fit the entry");
+  const bool previousBelow = report_.drift || report_.bytesRead < report_.bytesStored;
+  values_.swap(values);
+  adopt(where);
+  if (wavelet) {
+    coef_.swap(*coefficients);
+    coefValid_ = true;
+  }
+  record(e, e.size, previousBelow, wavelet ? 'W' : 'H');
+}
+
+void FieldDecoder::record(const FieldEntry& e, size_t cut, bool previousBelow, char kind) {
+  const bool predicted = e.predicted();
+  FieldReport r;
+  r.kind = kind;
   ready_ = true;
   r.bytesStored = e.size;
   r.bytesRead = uint32_t(e.embedded() ? std::min<size_t>(cut, e.size) : e.size);

@@ -73,6 +73,13 @@ public:
   // Applies one frame's entry (`data`: its bytes, already checked against
   // its CRC).  cut: bytes of a wavelet stream to use (its size: all).
   void apply(const FieldEntry& e, const uint8_t* data, size_t cut, const std::string& where);
+  // The same for an entry whose decoded values the caller already has
+  // (the encoder's check of it: reconstructWavelet or
+  // reconstructHierarchical of its whole stream, which apply() would
+  // repeat): they become the state, swapped in.  coefficients: a wavelet
+  // entry's, else nullptr.
+  void applyDecoded(const FieldEntry& e, std::vector<double>& values, std::vector<double>* coefficients,
+                    const std::string& where);
   // No frame applied yet (the state before a series' first entry).
   void reset();
 
@@ -90,6 +97,8 @@ private:
   // values_ (this frame's decoded values) become the state: checked, and
   // copied in the array's type.
   void adopt(const std::string& where);
+  // The report and readiness after entry e (cut bytes of it) was applied.
+  void record(const FieldEntry& e, size_t cut, bool previousBelow, char kind);
   // What a reader reconstructs from the first `cut` bytes of an entry's
   // stream: the decoder's own step, and the encoder's check of a candidate
   // (so the two cannot differ).  Wavelet: coef holds the reference
@@ -132,7 +141,11 @@ public:
 private:
   FieldEntry encodeWavelet(const double* x, double bound, bool predict, std::vector<uint8_t>& out);
   FieldEntry encodeQuantized(const double* x, double bound, bool predict, std::vector<uint8_t>& out);
+  // A hierarchical entry and its stream (out, replaced), not yet checked:
+  // verifyHierarchical decodes it as a reader would (into trialValues_) and
+  // sets its measured errors.
   FieldEntry encodeHierarchical(const double* x, double bound, bool predict, std::vector<uint8_t>& out);
+  bool verifyHierarchical(FieldEntry& e, const std::vector<uint8_t>& stream, const double* x, double bound);
   FieldEntry encodeLossless(const DataArray& a, std::vector<uint8_t>& out);
   bool meets(const double* x, const double* y, double bound, double& maxErr, double& rmse) const;
 

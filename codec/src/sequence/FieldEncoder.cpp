@@ -102,7 +102,9 @@ FieldEntry FieldEncoder::encodeWavelet(const double* x, double bound, bool predi
   // The values a reader gets from the first `cut` bytes.
   trialValues_.resize(count_);
   double maxErr = 0, rmse = 0;
+  size_t probed = SIZE_MAX;  // the cut trial_ and trialValues_ hold
   auto probe = [&](size_t cut) {
+    probed = cut;
     if (ref) trial_ = *ref;
     model_.reconstructWavelet(stream.data(), cut, e.scale, ref != nullptr, trial_, trialValues_.data());
     return meets(x, trialValues_.data(), bound, maxErr, rmse);
@@ -130,7 +132,8 @@ FieldEntry FieldEncoder::encodeWavelet(const double* x, double bound, bool predi
       const size_t mid = lo + (hi - lo) / 2;
       (probe(mid) ? hi : lo) = mid;
     }
-    probe(hi);
+    // The stored cut's values and errors (the last probe's when it was hi).
+    if (probed != hi) probe(hi);
   }
   lastCut_ = hi;
   stream.resize(hi);
@@ -257,25 +260,35 @@ FieldEntry FieldEncoder::encodeHierarchical(const double* x, double bound, bool 
   for (size_t c = 0; c < n; ++c) c_[c] = double(q_[c]);
   const int lowest = maxQ == 0 ? 30 : std::max(0, std::min(30, int(std::floor(30.0 - std::log2(double(maxQ))))));
   double scale = 0;
-  const std::vector<uint8_t> stream = BitplaneEncoder::encode(c_.data(), transform_->layout(), scale, SIZE_MAX, lowest);
+  out = BitplaneEncoder::encode(c_.data(), transform_->layout(), scale, SIZE_MAX, lowest);
   e.scale = step;
   e.maxQ = maxQ;
-  e.size = uint32_t(stream.size());
-  // Verify what a reader reconstructs from these bytes.
-  model_.reconstructHierarchical(e, stream.data(), stream.size(), predict ? model_.values().data() : nullptr, trial_,
-                                 trialValues_.data());
+  e.size = uint32_t(out.size());
+  return e;
+}
+
+// What a reader reconstructs from a hierarchical entry's bytes, into
+// trialValues_, against the bound.  The state does not change: the
+// caller checks the candidate it keeps only.
+bool FieldEncoder::verifyHierarchical(FieldEntry& e, const std::vector<uint8_t>& stream, const double* x,
+                                      double bound) {
+  trialValues_.resize(count_);
+  model_.reconstructHierarchical(e, stream.data(), stream.size(), e.predicted() ? model_.values().data() : nullptr,
+                                 trial_, trialValues_.data());
   double maxErr = 0, rmse = 0;
-  if (!meets(x, trialValues_.data(), bound, maxErr, rmse)) {
-    e.kind = FieldEntry::Lossless;
-    return e;
-  }
-  return stored(e, stream, maxErr, rmse, out);
+  if (!meets(x, trialValues_.data(), bound, maxErr, rmse)) return false;
+  e.maxError = up(maxErr);
+  e.rmse = up(rmse);
+  return true;
 }
 
 FieldEntry FieldEncoder::encode(const DataArray* a, bool intra, std::vector<uint8_t>& out, const std::string& where) {
   FieldEntry e;
   const size_t start = out.size();
   const FieldMode mode = info_.coding.mode;
+  // trialValues_ (and trial_, the coefficients, for a wavelet entry) hold
+  // what a reader decodes from the entry: the state takes them as they are.
+  bool verified = false;
   const bool lossy = mode != FieldMode::Lossless && isFloatingPoint(info_.type);
   if (!a) {
     if (!model_.ready()) throw Error(where + ": missing from the first frame");
@@ -308,27 +321,44 @@ FieldEntry FieldEncoder::encode(const DataArray* a, bool intra, std::vector<uint
       // (a bound of 0 -- an array that has not varied yet -- is met only by
       // an exact reconstruction: an all-zero wavelet stream or a lossless
       // copy)
-      if (cell || (maxMode && bound > 0)) {
+      if (cell) {
         // Temporal prediction adds the previous frame's noise to a noisy
         // field's residuals: code the frame both ways, keep the smaller.
-        auto code = [&](bool p, std::vector<uint8_t>& bytes) {
-          return cell ? encodeQuantized(x_.data(), bound, p, bytes) : encodeHierarchical(x_.data(), bound, p, bytes);
-        };
         std::vector<uint8_t> intraBytes;
-        e = code(false, intraBytes);
+        e = encodeQuantized(x_.data(), bound, false, intraBytes);
         if (predict) {
           std::vector<uint8_t> predictedBytes;
-          const FieldEntry p = code(true, predictedBytes);
+          const FieldEntry p = encodeQuantized(x_.data(), bound, true, predictedBytes);
           if (p.kind != FieldEntry::Lossless && (e.kind == FieldEntry::Lossless || p.size <= e.size)) {
             e = p;
             intraBytes.swap(predictedBytes);
           }
         }
         if (e.kind != FieldEntry::Lossless) out.insert(out.end(), intraBytes.begin(), intraBytes.end());
+      } else if (maxMode && bound > 0) {
+        // Both ways as for cells; only the one kept is decoded to check it
+        // (the other, if the smaller one failed).  The check's values are
+        // what a reader decodes from the entry: they become the state.
+        std::vector<uint8_t> bytes[2];
+        FieldEntry c[2] = {encodeHierarchical(x_.data(), bound, false, bytes[0]), FieldEntry{}};
+        c[1].kind = FieldEntry::Lossless;
+        if (predict) c[1] = encodeHierarchical(x_.data(), bound, true, bytes[1]);
+        const int first =
+          c[1].kind != FieldEntry::Lossless && (c[0].kind == FieldEntry::Lossless || c[1].size <= c[0].size);
+        e.kind = FieldEntry::Lossless;
+        for (int k : {first, 1 - first})
+          if (c[k].kind != FieldEntry::Lossless && verifyHierarchical(c[k], bytes[k], x_.data(), bound)) {
+            e = c[k];
+            out.insert(out.end(), bytes[k].begin(), bytes[k].end());
+            verified = true;
+            break;
+          }
       } else {
         e = encodeWavelet(x_.data(), bound, predict, out);
+        verified = e.kind != FieldEntry::Lossless;
       }
       if (e.kind == FieldEntry::Lossless) {
+        verified = false;
         out.resize(start);
         e = encodeLossless(*a, out);
       } else {
@@ -342,7 +372,11 @@ FieldEntry FieldEncoder::encode(const DataArray* a, bool intra, std::vector<uint
   }
   if (a) previous_ = a->bytes;
   e.crc = crc32(out.data() + start, out.size() - start);
-  model_.apply(e, out.data() + start, e.size, where);
+  const bool wavelet = e.kind == FieldEntry::WaveletIntra || e.kind == FieldEntry::WaveletPredicted;
+  if (verified)
+    model_.applyDecoded(e, trialValues_, wavelet ? &trial_ : nullptr, where);
+  else
+    model_.apply(e, out.data() + start, e.size, where);
   return e;
 }
 
