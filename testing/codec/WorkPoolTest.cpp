@@ -1,5 +1,5 @@
-// WorkPool: every index runs exactly once on any thread count, each thread
-// runs its own share of a loop first, exceptions
+// WorkPool: every index runs exactly once on any thread count and split,
+// under Split::ByThread each thread runs its own share first, exceptions
 // reach the caller, a dropped speculation never runs, and nested loops on a
 // worker run inline instead of deadlocking.
 #include "parallel/WorkPool.h"
@@ -20,16 +20,20 @@ namespace {
 TEST(WorkPool, EveryIndexRunsOnceForAnyGrainAndThreadCount) {
   for (int threads : {1, 2, 4}) {
     WorkPool pool(threads);
-    for (int64_t n : {0, 1, 7, 1000, 4097})
-      for (int64_t grain : {1, 3, 64, 5000}) {
-        std::vector<std::atomic<int>> hits(static_cast<size_t>(n));
-        for (auto& h : hits) h = 0;
-        pool.parallelFor(n, grain, [&](int64_t b, int64_t e) {
-          ASSERT_LE(e - b, grain);
-          for (int64_t i = b; i < e; ++i) hits[size_t(i)]++;
-        });
-        for (int64_t i = 0; i < n; ++i) ASSERT_EQ(hits[size_t(i)], 1) << threads << " " << n << " " << grain;
-      }
+    for (WorkPool::Split split : {WorkPool::Split::FirstCome, WorkPool::Split::ByThread})
+      for (int64_t n : {0, 1, 7, 1000, 4097})
+        for (int64_t grain : {1, 3, 64, 5000}) {
+          std::vector<std::atomic<int>> hits(static_cast<size_t>(n));
+          for (auto& h : hits) h = 0;
+          pool.parallelFor(
+              n, grain,
+              [&](int64_t b, int64_t e) {
+                ASSERT_LE(e - b, grain);
+                for (int64_t i = b; i < e; ++i) hits[size_t(i)]++;
+              },
+              split);
+          for (int64_t i = 0; i < n; ++i) ASSERT_EQ(hits[size_t(i)], 1) << threads << " " << n << " " << grain;
+        }
   }
 }
 
@@ -90,7 +94,7 @@ TEST(WorkPool, ASpeculationEitherRanOrNeverWill) {
   EXPECT_FALSE(touched);
 }
 
-TEST(WorkPool, EachThreadRunsItsOwnShareFirstAndInOrder) {
+TEST(WorkPool, ByThreadEachThreadRunsItsOwnShareFirstAndInOrder) {
   // The synthesis relies on it: a thread keeps about the same part of a
   // level from one level to the next (its writes stay in its own cache).
   // Share 0 (chunks 0..31) is the caller's, share 1 the worker's; a thread
@@ -103,14 +107,17 @@ TEST(WorkPool, EachThreadRunsItsOwnShareFirstAndInOrder) {
     std::vector<std::thread::id> who(kChunks);
     std::vector<int64_t> when(kChunks);
     std::atomic<int64_t> clock{0};
-    pool.parallelFor(kChunks, 1, [&](int64_t b, int64_t) {
-      who[size_t(b)] = std::this_thread::get_id();
-      when[size_t(b)] = clock++;
-      // Long enough (10 us a chunk) for the worker to wake and take part.
-      const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(10);
-      while (std::chrono::steady_clock::now() < until) {
-      }
-    });
+    pool.parallelFor(
+        kChunks, 1,
+        [&](int64_t b, int64_t) {
+          who[size_t(b)] = std::this_thread::get_id();
+          when[size_t(b)] = clock++;
+          // Long enough (10 us a chunk) for the worker to wake and take part.
+          const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(10);
+          while (std::chrono::steady_clock::now() < until) {
+          }
+        },
+        WorkPool::Split::ByThread);
     for (int own = 0; own < 2; ++own) {
       // Thread `own`'s chunks in the order it ran them.
       std::vector<std::pair<int64_t, int64_t>> ran;  // (when, chunk)

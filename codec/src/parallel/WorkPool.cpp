@@ -49,12 +49,12 @@ int codecThreads() {
   return n;
 }
 
-// A job's chunks are split into one contiguous share per thread; thread k
-// (the caller is 0) claims the chunks of share k from its front, then those
-// left in the other shares.  `run` is called only for a claimed chunk, so
+// A job's chunks are split into shares (one, or one per thread: Split);
+// thread k (the caller is 0) claims the chunks of share k mod shares from
+// its front, then those left in the other shares.  `run` is called only for a claimed chunk, so
 // it may refer to the caller's stack: the caller returns only after every
 // claimed chunk has run.
-//   Why shares, not one counter: the synthesis runs level after level, and
+//   Why shares for the synthesis: it runs level after level, and
 // a level reads what the level before wrote nearby.  With one counter the
 // threads took alternate chunks, so which thread wrote a region changed
 // from level to level and half the reads came from the other core's cache:
@@ -163,14 +163,15 @@ void WorkPool::waitFor(Job& job) {
                queue_.end());
 }
 
-void WorkPool::parallelFor(int64_t n, int64_t grain, const std::function<void(int64_t, int64_t)>& fn) {
+void WorkPool::parallelFor(int64_t n, int64_t grain, const std::function<void(int64_t, int64_t)>& fn,
+                           Split split) {
   if (n <= 0) return;
   grain = std::max<int64_t>(1, grain);
   if (n <= grain || workers_.empty() || tInWorker) {
     for (int64_t b = 0; b < n; b += grain) fn(b, std::min(n, b + grain));
     return;
   }
-  auto job = std::make_shared<Job>((n + grain - 1) / grain, threads());
+  auto job = std::make_shared<Job>((n + grain - 1) / grain, split == Split::ByThread ? threads() : 1);
   job->run = [&fn, n, grain](int64_t c) { fn(c * grain, std::min(n, (c + 1) * grain)); };
   // One job, offered to every worker (each takes chunks until none is left).
   {

@@ -49,14 +49,21 @@ public:
 
   int threads() const { return int(workers_.size()) + 1; }
 
+  // How a loop's chunks go to the threads.
+  //   FirstCome: each thread takes the next chunk left; best for a few
+  //   uneven tasks (a frame's arrays, blocks), which it balances.
+  //   ByThread: one contiguous share per thread, the caller's first; a
+  //   thread runs its own share's chunks in order, then helps with the
+  //   others'.  Consecutive loops over the same range thus give each thread
+  //   about the same part: the synthesis's levels, each reading what the
+  //   coarser ones wrote nearby, keep their data in one core's cache.
+  enum class Split { FirstCome, ByThread };
   // fn(begin, end) over [0, n) in chunks of at most `grain`, on the caller
   // and idle workers (on the caller alone when n <= grain, the pool has one
-  // thread, or the caller is itself a pool worker).  The chunks form one
-  // contiguous share per thread, the caller's first: a thread runs its own
-  // share's chunks in order, then helps with the others', so consecutive
-  // calls over the same range give each thread about the same part.  The first
+  // thread, or the caller is itself a pool worker).  The first
   // exception a chunk throws is rethrown here once every chunk has run.
-  void parallelFor(int64_t n, int64_t grain, const std::function<void(int64_t, int64_t)>& fn);
+  void parallelFor(int64_t n, int64_t grain, const std::function<void(int64_t, int64_t)>& fn,
+                   Split split = Split::FirstCome);
 
   struct Job;
   // A task a worker may run while the caller does something else.

@@ -166,9 +166,12 @@ void FieldTransform::synthesize(const double* c, double* f) const {
       for (int32_t i = b; i < e; ++i) synthesizeOne(i, det, f);
       continue;
     }
-    pool.parallelFor(e - b, WaveletTransform::kParallelGrain, [&](int64_t s, int64_t t) {
-      for (int64_t i = b + s; i < b + t; ++i) synthesizeOne(int32_t(i), det, f);
-    });
+    pool.parallelFor(
+        e - b, WaveletTransform::kParallelGrain,
+        [&](int64_t s, int64_t t) {
+          for (int64_t i = b + s; i < b + t; ++i) synthesizeOne(int32_t(i), det, f);
+        },
+        WorkPool::Split::ByThread);
   }
 }
 

@@ -138,9 +138,12 @@ void FieldTransform::predictClosedLoop(const double* previous, double* out, Reco
       for (int32_t i = b; i < e; ++i) one(i);
       continue;
     }
-    WorkPool::shared().parallelFor(e - b, WaveletTransform::kParallelGrain, [&](int64_t s, int64_t t) {
-      for (int64_t i = b + s; i < b + t; ++i) one(int32_t(i));
-    });
+    WorkPool::shared().parallelFor(
+        e - b, WaveletTransform::kParallelGrain,
+        [&](int64_t s, int64_t t) {
+          for (int64_t i = b + s; i < b + t; ++i) one(int32_t(i));
+        },
+        WorkPool::Split::ByThread);
   }
 }
 

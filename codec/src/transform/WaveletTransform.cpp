@@ -249,7 +249,8 @@ void WaveletTransform::synthesize(const double* base, const double* details, dou
   for (int32_t i = 0; i < nb; ++i)
     for (int d = 0; d < 3; ++d) X[3 * size_t(baseVertex_[size_t(i)]) + d] = base[3 * i + d];
   // Levels grow from coarse to fine, and a level reads the coarser ones:
-  // one parallel loop per level.  The small coarse levels run on this
+  // one parallel loop per level, each thread on about the same region at
+  // every level (Split::ByThread).  The small coarse levels run on this
   // thread (handing them out costs more than they do); WorkPool.h says
   // why this is not an OpenMP region.
   WorkPool& pool = WorkPool::shared();
@@ -259,9 +260,12 @@ void WaveletTransform::synthesize(const double* base, const double* details, dou
       for (int32_t i = b; i < e; ++i) synthesizeOne(i, details, X);
       continue;
     }
-    pool.parallelFor(e - b, kParallelGrain, [&](int64_t s, int64_t t) {
-      for (int64_t i = b + s; i < b + t; ++i) synthesizeOne(int32_t(i), details, X);
-    });
+    pool.parallelFor(
+        e - b, kParallelGrain,
+        [&](int64_t s, int64_t t) {
+          for (int64_t i = b + s; i < b + t; ++i) synthesizeOne(int32_t(i), details, X);
+        },
+        WorkPool::Split::ByThread);
   }
 }
 
