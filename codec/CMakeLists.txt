@@ -38,6 +38,7 @@ add_library(awc
   src/sequence/EncoderChecks.cpp
   src/sequence/InheritedFrame.cpp
   src/sequence/Encoder.cpp
+  src/sequence/EncoderPredictors.cpp
   src/sequence/EncoderTargets.cpp
   src/sequence/DecoderSegment.cpp
   src/sequence/Decoder.cpp

@@ -1,0 +1,105 @@
+// Encoder::Impl's choice of a frame's temporal predictor, part by part
+// (base, each detail level): first or second order for a P-frame
+// (choosePredictor), the interpolation or one reference for a B-frame
+// (chooseBPredictor), both from estimated coding costs (partCosts); and a
+// P-frame's reference under the chosen mask (predictP).
+#include "sequence/EncoderImpl.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+namespace awc {
+
+// A P-frame's temporal predictor, part by part (base, each detail level):
+// second order (2 R(t-1) - R(t-2)) where it codes cheaper.  The cost of a
+// part is estimated as sum 1/2 log2(1 + (c / D)^2) over its residual
+// coefficients c, the rate of a Gaussian source at distortion D (D: the
+// previous frame's stored RMSE, what this frame will be coded to): a
+// residual below the coding noise costs nothing either way, so the
+// extrapolation, which doubles the previous frames' noise, wins only
+// where the motion it predicts is larger than that noise (smooth motion
+// at coarse levels).  It must be 5 % cheaper to be chosen.  Comparing plain
+// residual energies instead made chicken crossing 7 % larger at RMSE 1e-4
+// (alternating choices); this rule leaves it within 0.5 % of first order
+// and makes the simulated scenes 3-5 % smaller (docs/BENCHMARKS.md).
+// Leaves coef to be overwritten by the caller.
+uint32_t Encoder::Impl::choosePredictor(const FrameRole& role, double time) {
+  if (!options.secondOrderPrediction || role.type != FrameType::P || recordOf(role.ref0).type != FrameType::P) return 0;
+  const SequenceModel& m = model;
+  const uint32_t all = ReferenceStore::allParts(m);
+  const size_t parts = m.transform.levelOffsets().size();  // [0] base, [1 + l] level l
+  std::vector<double> first(parts), second(parts);
+  predictP(role, 0, time);
+  partCosts(role.ref0, parts, first.data());
+  predictP(role, all, time);
+  partCosts(role.ref0, parts, second.data());
+  uint32_t mask = 0;
+  for (size_t p = 0; p < first.size() && p < 32; ++p)
+    if (second[p] < 0.95 * first[p]) mask |= uint32_t(1) << p;
+  return mask & all;
+}
+
+// The coefficients of the analysed frame (base, det) on the predicted
+// reference, and the estimated cost of the first `parts` parts (base, then
+// each detail level): sum log(1 + (c / D)^2) over a part's coefficients,
+// D the stored RMSE of frame j (the reference; what this frame will be
+// coded to).  Natural units: costs are only compared.
+void Encoder::Impl::partCosts(int64_t j, size_t parts, double* out) {
+  const SequenceModel& m = model;
+  const size_t off = m.numMotion3() + m.numBase3();
+  const auto& lo = m.transform.levelOffsets();
+  const float stored = recordOf(j).table.back().rmse;
+  const double d = stored > 0 ? stored : 1e-12 * diagonal();
+  const double inv2 = 1.0 / (d * d);
+  m.toCoefficients(base.data(), det.data(), refs.base(), refs.detail(), coef.data());
+  auto cost = [&](double c) { return std::log1p(c * c * inv2); };
+  std::fill(out, out + parts, 0.0);
+  for (size_t i = 0; i < off; ++i) out[0] += cost(coef[i]);
+  for (size_t l = 0; l + 1 < parts; ++l)
+    for (size_t i = off + 3 * size_t(lo[l]); i < off + 3 * size_t(lo[l + 1]); ++i) out[l + 1] += cost(coef[i]);
+}
+
+// A P-frame's reference under `mask`: its reference frame R0, extrapolated
+// from R0's own reference on the masked parts (ReferenceStore.h).
+void Encoder::Impl::predictP(const FrameRole& role, uint32_t mask, double time) {
+  const StoredReference* r0 = refs.find(role.ref0);
+  if (!r0) throw Error("encoder: internal error: reference frame " + std::to_string(role.ref0) + " not kept");
+  const StoredReference* r00 = nullptr;
+  double factor = -1;
+  if (mask) {
+    const int64_t j00 = recordOf(role.ref0).reference;
+    r00 = refs.find(j00);
+    if (usesGroups(options)) factor = extrapolationFactor(time, recordOf(role.ref0).time, recordOf(j00).time);
+  }
+  refs.predictP(model, *r0, r00, mask, factor);
+}
+
+// A B-frame's predictor, part by part: the interpolation, or one of its
+// two references alone where that codes cheaper (motion that is not
+// smooth across the span: a limb that stops, a body that starts moving).
+// Costs as in choosePredictor, D the earlier reference's stored RMSE; a
+// single reference must be 5 % cheaper than the interpolation.  On the
+// five benchmark sequences this estimate put the B-frames' cost 1-12 %
+// lower (chicken crossing and the ball most).
+uint32_t Encoder::Impl::chooseBPredictor(const FrameRole& role, const StoredReference& r0, const StoredReference& r1,
+                                         double w) {
+  if (!options.secondOrderPrediction) return 0;
+  const SequenceModel& m = model;
+  const size_t parts = std::min<size_t>(m.transform.levelOffsets().size(), ReferenceStore::kBChoiceParts);
+  double cost[3][ReferenceStore::kBChoiceParts] = {};
+  for (uint32_t code = 0; code < 3; ++code) {
+    uint32_t all = 0;
+    for (size_t p = 0; p < parts; ++p) all |= code << (2 * p);
+    refs.predictB(m, r0, r1, w, all);
+    partCosts(role.ref0, parts, cost[code]);
+  }
+  uint32_t mask = 0;
+  for (size_t p = 0; p < parts; ++p) {
+    const uint32_t best = cost[1][p] <= cost[2][p] ? 1 : 2;
+    if (cost[best][p] < 0.95 * cost[0][p]) mask |= best << (2 * p);
+  }
+  return mask;
+}
+
+} // namespace awc
