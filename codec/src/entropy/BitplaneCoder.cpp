@@ -123,9 +123,18 @@ struct DecoderWork {
 };
 
 // One per thread, shared by every instantiation of decodePasses (a
-// thread_local inside the template would be one per instantiation).
-DecoderWork& decoderWork() {
+// thread_local inside the template would be one per instantiation).  Not
+// inlined: in the ParaView plugin (position-independent code) every
+// thread_local access is a call to __tls_get_addr, and inlined into the
+// passes the compiler redid that call in their loops instead of keeping
+// the address (4 % of a million-vertex step through the reader).
+[[gnu::noinline]] DecoderWork& decoderWork() {
   thread_local DecoderWork w;
+  return w;
+}
+
+[[gnu::noinline]] EncoderWork& encoderWork() {
+  thread_local EncoderWork w;
   return w;
 }
 
@@ -147,7 +156,7 @@ std::vector<uint8_t> BitplaneEncoder::encode(const double* c, const BitplaneLayo
     maxAbs = std::ldexp(1.0, m == 0.5 ? e - 1 : e);
   }
   if (maxAbs == 0 || maxBytes == 0) return {};
-  thread_local EncoderWork w;
+  EncoderWork& w = encoderWork();
   w.q.resize(n);
   w.msb.resize(n);
   for (size_t i = 0; i < n; ++i) {
