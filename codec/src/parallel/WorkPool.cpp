@@ -51,16 +51,16 @@ int codecThreads() {
 
 // A job's chunks are split into shares (one, or one per thread: Split);
 // thread k (the caller is 0) claims the chunks of share k mod shares from
-// its front, then those left in the other shares.  `run` is called only for a claimed chunk, so
-// it may refer to the caller's stack: the caller returns only after every
-// claimed chunk has run.
-//   Why shares for the synthesis: it runs level after level, and
-// a level reads what the level before wrote nearby.  With one counter the
-// threads took alternate chunks, so which thread wrote a region changed
-// from level to level and half the reads came from the other core's cache:
-// a million-vertex synthesis took 42 ms on two threads against 46 ms on one.
+// its front, then those left in the other shares.  `run` is called only
+// for a claimed chunk, so it may refer to the caller's stack: the caller
+// returns only after every claimed chunk has run.
+//   Why shares for the synthesis: it runs level after level, and a level
+// reads what the coarser ones wrote nearby.  With one counter the threads
+// took alternate chunks, so which thread wrote a region changed from level
+// to level and half the reads came from the other core's cache: a
+// million-vertex synthesis took 42 ms on two threads against 46 ms on one.
 // With a share per thread each thread keeps (about) the same region from
-// level to level (24 ms; docs/BENCHMARKS.md).
+// level to level (25 ms; docs/BENCHMARKS.md).
 struct WorkPool::Job {
   struct Share {
     int64_t begin = 0, end = 0;
