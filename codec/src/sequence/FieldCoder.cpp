@@ -142,9 +142,8 @@ void FieldDecoder::apply(const FieldEntry& e, const uint8_t* data, size_t cut, c
 
 void FieldDecoder::applyDecoded(const FieldEntry& e, std::vector<double>& values, std::vector<double>* coefficients,
                                 const std::string& where) {
-  const bool wavelet = e.kind == FieldEntry::WaveletIntra || e.kind == FieldEntry::WaveletPredicted;
-  const bool hierarchical = e.kind == FieldEntry::HierarchicalIntra || e.kind == FieldEntry::HierarchicalPredicted;
-  if (!(wavelet || hierarchical) || values.size() != count_ || wavelet != (coefficients != nullptr) ||
+  const bool wavelet = e.wavelet();
+  if (!(wavelet || e.hierarchical()) || values.size() != count_ || wavelet != (coefficients != nullptr) ||
       (e.predicted() && !ready_))
     throw Error(where + ": internal error: decoded values that do not fit the entry");
   const bool previousBelow = report_.drift || report_.bytesRead < report_.bytesStored;

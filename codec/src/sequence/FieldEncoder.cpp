@@ -286,9 +286,6 @@ FieldEntry FieldEncoder::encode(const DataArray* a, bool intra, std::vector<uint
   FieldEntry e;
   const size_t start = out.size();
   const FieldMode mode = info_.coding.mode;
-  // trialValues_ (and trial_, the coefficients, for a wavelet entry) hold
-  // what a reader decodes from the entry: the state takes them as they are.
-  bool verified = false;
   const bool lossy = mode != FieldMode::Lossless && isFloatingPoint(info_.type);
   if (!a) {
     if (!model_.ready()) throw Error(where + ": missing from the first frame");
@@ -350,15 +347,12 @@ FieldEntry FieldEncoder::encode(const DataArray* a, bool intra, std::vector<uint
           if (c[k].kind != FieldEntry::Lossless && verifyHierarchical(c[k], bytes[k], x_.data(), bound)) {
             e = c[k];
             out.insert(out.end(), bytes[k].begin(), bytes[k].end());
-            verified = true;
             break;
           }
       } else {
         e = encodeWavelet(x_.data(), bound, predict, out);
-        verified = e.kind != FieldEntry::Lossless;
       }
       if (e.kind == FieldEntry::Lossless) {
-        verified = false;
         out.resize(start);
         e = encodeLossless(*a, out);
       } else {
@@ -372,9 +366,11 @@ FieldEntry FieldEncoder::encode(const DataArray* a, bool intra, std::vector<uint
   }
   if (a) previous_ = a->bytes;
   e.crc = crc32(out.data() + start, out.size() - start);
-  const bool wavelet = e.kind == FieldEntry::WaveletIntra || e.kind == FieldEntry::WaveletPredicted;
-  if (verified)
-    model_.applyDecoded(e, trialValues_, wavelet ? &trial_ : nullptr, where);
+  // A wavelet or hierarchical entry comes only from the checks above, which
+  // leave in trialValues_ (and trial_, a wavelet entry's coefficients) what
+  // a reader decodes from it: the state takes them as they are.
+  if (e.wavelet() || e.hierarchical())
+    model_.applyDecoded(e, trialValues_, e.wavelet() ? &trial_ : nullptr, where);
   else
     model_.apply(e, out.data() + start, e.size, where);
   return e;
