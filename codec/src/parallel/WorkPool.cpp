@@ -8,8 +8,7 @@
 namespace awc {
 namespace {
 
-thread_local bool tInWorker = false;
-thread_local int tWorkerIndex = 0;  // 0: a caller; k >= 1: the pool's worker k
+thread_local int tWorkerIndex = 0;  // 0: not a pool worker; k >= 1: the pool's worker k
 
 // A positive integer from the environment (OMP_NUM_THREADS may be a list:
 // its first entry), or 0.
@@ -126,7 +125,6 @@ WorkPool::~WorkPool() {
 }
 
 void WorkPool::workerLoop(int index) {
-  tInWorker = true;
   tWorkerIndex = index;
   std::unique_lock<std::mutex> lock(mu_);
   for (;;) {
@@ -167,7 +165,7 @@ void WorkPool::parallelFor(int64_t n, int64_t grain, const std::function<void(in
                            Split split) {
   if (n <= 0) return;
   grain = std::max<int64_t>(1, grain);
-  if (n <= grain || workers_.empty() || tInWorker) {
+  if (n <= grain || workers_.empty() || tWorkerIndex > 0) {
     for (int64_t b = 0; b < n; b += grain) fn(b, std::min(n, b + grain));
     return;
   }
@@ -190,7 +188,7 @@ void WorkPool::parallelFor(int64_t n, int64_t grain, const std::function<void(in
 
 void WorkPool::speculate(std::function<void()> fn, Speculation& handle) {
   handle.finish();
-  if (workers_.empty() || tInWorker) return;  // nobody to run it: finish() says false
+  if (workers_.empty() || tWorkerIndex > 0) return;  // nobody to run it: finish() says false
   handle.pool_ = this;
   handle.job_ = std::make_shared<Job>(1, 1);
   Job& job = *handle.job_;
