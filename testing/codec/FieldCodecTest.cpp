@@ -82,6 +82,12 @@ double maxAbsDiff(const std::vector<double>& a, const std::vector<double>& b) {
   return m;
 }
 
+double rmsDiff(const std::vector<double>& a, const std::vector<double>& b) {
+  double se = 0;
+  for (size_t i = 0; i < a.size(); ++i) se += (a[i] - b[i]) * (a[i] - b[i]);
+  return a.empty() ? 0.0 : std::sqrt(se / double(a.size()));
+}
+
 double frameRange(const std::vector<double>& v, int k) {
   double r = 0;
   for (int a = 0; a < k; ++a) {
@@ -180,9 +186,7 @@ TEST(FieldCodec, TheErrorsAFileRecordsAreThoseOfWhatItDecodesTo) {
         if (r.kind != 'H' && r.kind != 'W') continue;
         ++lossy;
         const std::vector<double> x = asDoubles(q.arrays[size_t(i)][k]), y = asDoubles(fr.arrays[k]);
-        double se = 0;
-        for (size_t j = 0; j < x.size(); ++j) se += (x[j] - y[j]) * (x[j] - y[j]);
-        const double maxErr = maxAbsDiff(x, y), rmse = std::sqrt(se / double(x.size()));
+        const double maxErr = maxAbsDiff(x, y), rmse = rmsDiff(x, y);
         // Stored rounded up to bfloat16 (8 bits of mantissa).
         const std::string what = q.arrays[size_t(i)][k].name + " frame " + std::to_string(i);
         EXPECT_GE(r.maxError, maxErr) << what;
@@ -240,9 +244,7 @@ TEST(FieldCodec, RmseAndBitsPerValueModes) {
   for (int64_t i = 1; i < d.numFrames(); ++i) {
     const auto fr = d.frame(i);
     const std::vector<double> x = asDoubles(q.arrays[size_t(i)][0]), y = asDoubles(fr.arrays[0]);
-    double se = 0;
-    for (size_t j = 0; j < x.size(); ++j) se += (x[j] - y[j]) * (x[j] - y[j]);
-    EXPECT_LE(std::sqrt(se / double(x.size())), 1e-3 * range[size_t(i)]) << i;
+    EXPECT_LE(rmsDiff(x, y), 1e-3 * range[size_t(i)]) << i;
     EXPECT_LE(maxAbsDiff(x, y), fr.fieldReports[0].maxErrorBound) << "the reported bound is the measured max";
     EXPECT_EQ(fr.fieldReports[0].kind, 'W') << "an RMSE target: a wavelet stream";
   }
