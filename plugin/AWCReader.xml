@@ -238,6 +238,22 @@
         </Documentation>
       </DoubleVectorProperty>
 
+      <IntVectorProperty name="ReferenceMemoryMB"
+                         command="SetReferenceMemoryMB"
+                         number_of_elements="1"
+                         default_values="64"
+                         panel_visibility="advanced">
+        <IntRangeDomain name="range" min="0" max="4096"/>
+        <Documentation>
+          Megabytes of decoded reference frames kept between time steps
+          (default 64). A step whose references are kept decodes its own
+          stream only, so scrubbing the time slider back and forth replays
+          a chain of P-frames or a group once instead of at every jump.
+          The few frames playback needs are always kept; decoded values do
+          not depend on it.
+        </Documentation>
+      </IntVectorProperty>
+
       <Hints>
         <ReaderFactory extensions="awc"
                        file_description="AWC Compressed Mesh Sequence"/>

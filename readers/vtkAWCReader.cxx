@@ -121,6 +121,7 @@ static_assert(vtkAWCReader::FULL == int(awc::Budget::Full) &&
 
 vtkAWCReader::vtkAWCReader() : Internal(new Internals) {
   this->SetNumberOfInputPorts(0);
+  this->ReferenceMemoryMB = int(awc::Decoder::kDefaultReferenceMemory >> 20);
   // Toggling an array re-executes the reader, as for VTK's XML readers.
   Internals& s = *this->Internal;
   s.selectionObserver->SetClientData(this);
@@ -284,6 +285,7 @@ int vtkAWCReader::RequestData(vtkInformation*, vtkInformationVector**, vtkInform
       d.setFieldBudget(k, this->FieldBitsPerValue);
     }
     d.setFieldSelection(selected);
+    d.setReferenceMemory(uint64_t(this->ReferenceMemoryMB) << 20);
     if (byBlocks) {
       const int ghostLevels =
         outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_GHOST_LEVELS())
@@ -429,6 +431,7 @@ void vtkAWCReader::PrintSelf(ostream& os, vtkIndent indent) {
      << indent << "BitsPerVertex: " << this->BitsPerVertex << "\n"
      << indent << "TargetError: " << this->TargetError << "\n"
      << indent << "FieldBitsPerValue: " << this->FieldBitsPerValue << "\n"
+     << indent << "ReferenceMemoryMB: " << this->ReferenceMemoryMB << "\n"
      << indent << "BitsPerVertexRange: " << this->BitsPerVertexRange[0] << " "
      << this->BitsPerVertexRange[1] << "\n"
      << indent << "ReferenceBitsPerVertex: " << this->ReferenceBitsPerVertex << "\n"

@@ -100,6 +100,13 @@ public:
   vtkSetClampMacro(FieldBitsPerValue, double, 0.0, 64.0);
   vtkGetMacro(FieldBitsPerValue, double);
 
+  // Megabytes of decoded reference frames kept between steps (default 64):
+  // a step whose references are kept decodes its own stream only, so
+  // scrubbing back and forth replays a P-chain or a group once.  Playback's
+  // few frames are always kept.
+  vtkSetClampMacro(ReferenceMemoryMB, int, 0, 1 << 20);
+  vtkGetMacro(ReferenceMemoryMB, int);
+
 protected:
   vtkAWCReader();
   ~vtkAWCReader() override;
@@ -114,6 +121,7 @@ protected:
   double BitsPerVertex = 4.0;
   double TargetError = 1e-4;
   double FieldBitsPerValue = 0.0;
+  int ReferenceMemoryMB = 0;  // the constructor sets awc::Decoder::kDefaultReferenceMemory
   double BitsPerVertexRange[2] = {0.0, 0.0};
   double ReferenceBitsPerVertex = 0.0;
   int NumberOfTimeSteps = 0;

@@ -80,7 +80,7 @@ def vtp_zlib(ds):
 def summary_table(results):
     lines = ["| dataset | V x F | AWC bpvf at RMSE 1e-4 | Draco bpvf (RMSE) | AWC / Draco | zlib .vtp bpvf | "
              "AWC / .vtp | decode Mv/s (P, 4 bpv) | encode fps (P, 4 bpv) | decoder init ms | "
-             "pvbatch step .awc / .vtp | pvbatch random step .awc / .vtp |",
+             "pvbatch step .awc / .vtp (first pass) | pvbatch random step .awc / .vtp (first pass) |",
              "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for ds in results:
         a, d, v = awc_at_target(ds), draco_at_target(ds), vtp_zlib(ds)
@@ -122,14 +122,20 @@ def dataset_tables(ds):
             fmt(r["rmse"]), fmt(r["max"]), fmt(r["kg"], 4), fmt(r["normal_deg"], 3), r["encode_fps"],
             r["decoder_init_ms"], r["decode_ms"], r["decode_mvs"]))
     if ds.get("reader"):
-        out += ["", "### ParaView reader (pvbatch, one step through the reader proxy, median, warm cache)", "",
-                "| .awc | size .awc / .vtp | step in order .awc / .vtp | speed-up | random step .awc / .vtp | "
-                "speed-up |", "|---|---|---|---:|---|---:|"]
+        # reader_speed.py says what each column is: first pass, the same
+        # reader again (decoded references kept), ReferenceMemoryMB = 0.
+        def cell(ms, vtp):
+            return "%.2f ms (%.1fx)" % (ms, vtp / ms)
+        out += ["", "### ParaView reader (pvbatch, one step through the reader proxy, median; speed-up against the "
+                ".vtp step)", "",
+                "| .awc | size .awc / .vtp | .vtp step: in order, shuffled | in order, first pass | again | "
+                "shuffled, first pass | again | shuffled, memory 0 |", "|---|---|---|---:|---:|---:|---:|---:|"]
         for r in ds["reader"]:
-            out.append("| %s | %.2f / %.2f MB | %.2f / %.2f ms | %.2fx | %.2f / %.2f ms | %.2fx |" % (
-                r["config"], r["awc_bytes"] / 1e6, r["vtp_bytes"] / 1e6, r["awc_step_ms"], r["vtp_step_ms"],
-                r["vtp_step_ms"] / r["awc_step_ms"], r["awc_random_ms"], r["vtp_random_ms"],
-                r["vtp_random_ms"] / r["awc_random_ms"]))
+            out.append("| %s | %.2f / %.2f MB | %.2f, %.2f ms | %s | %s | %s | %s | %s |" % (
+                r["config"], r["awc_bytes"] / 1e6, r["vtp_bytes"] / 1e6, r["vtp_step_ms"], r["vtp_random_ms"],
+                cell(r["awc_step_ms"], r["vtp_step_ms"]), cell(r["awc_step_again_ms"], r["vtp_step_ms"]),
+                cell(r["awc_random_ms"], r["vtp_random_ms"]), cell(r["awc_random_again_ms"], r["vtp_random_ms"]),
+                cell(r["awc_random_replay_ms"], r["vtp_random_ms"])))
     if ds.get("plot"):
         out += ["", "![rate-distortion, %s](%s)" % (ds["dataset"], ds["plot"])]
     return out + [""]

@@ -167,6 +167,48 @@ TEST(GroupCoding, RandomAccessDecodesFewStreamsAndEqualsPlayback) {
   for (int64_t i = b.numFrames() - 1; i >= 0; --i) EXPECT_EQ(b.frame(i).positions, played[size_t(i)]) << "frame " << i;
 }
 
+// Scrubbing: steps revisited in a shuffled order decode their own stream
+// only once their references are kept (Decoder::setReferenceMemory), with
+// the values of playback; with no reference memory beyond playback's, a
+// revisit replays its chain or group again, to the same values.
+TEST(GroupCoding, KeptReferencesMakeARevisitDecodeOneStream) {
+  const Sequence s = smoothWave(45);
+  TempDir dir;
+  EncoderOptions o = rmseTarget(1e-4, 32, 8);
+  encode(s, dir.file("g.awc"), o);
+  o.groupSize = 0;
+  encode(s, dir.file("c.awc"), o);
+  for (const char* name : {"g.awc", "c.awc"}) {
+    Decoder play;
+    play.open(dir.file(name));
+    std::vector<std::vector<double>> played;
+    for (int64_t i = 0; i < play.numFrames(); ++i) played.push_back(play.frame(i).positions);
+    std::vector<int64_t> order(size_t(play.numFrames()));
+    for (size_t i = 0; i < order.size(); ++i) order[i] = int64_t(i);
+    std::shuffle(order.begin(), order.end(), std::mt19937(11));
+    for (const uint64_t memory : {Decoder::kDefaultReferenceMemory, uint64_t(0)}) {
+      Decoder d;
+      d.setReferenceMemory(memory);
+      d.open(dir.file(name));
+      EXPECT_EQ(d.referenceMemory(), memory);
+      int64_t firstPass = 0, secondPass = 0, worst = 0;
+      for (int pass = 0; pass < 2; ++pass)
+        for (int64_t i : order) {
+          const awc::DecodedFrame f = d.frame(i);
+          EXPECT_EQ(f.positions, played[size_t(i)]) << name << " frame " << i << " pass " << pass;
+          (pass == 0 ? firstPass : secondPass) += f.streamsDecoded;
+          if (pass == 1) worst = std::max(worst, f.streamsDecoded);
+        }
+      if (memory > 0) {
+        EXPECT_EQ(worst, 1) << name << ": a revisited step replayed its references";
+        EXPECT_LT(secondPass, firstPass) << name;
+      } else {
+        EXPECT_GT(worst, 2) << name << ": without reference memory a jump replays";
+      }
+    }
+  }
+}
+
 TEST(GroupCoding, BFramesCostLessThanAChainOnSmoothMotion) {
   const Sequence s = smoothWave(33);
   TempDir dir;

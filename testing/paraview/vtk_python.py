@@ -22,25 +22,36 @@ except ImportError as e:
     test.fail("cannot import awc_vtk (is build/python on PYTHONPATH?): %s" % e)
 
 
-# The writer proxy's XML defaults are the VTK class's, which come from the
-# codec's awc::EncoderOptions{}: one set of defaults, whichever layer a user
-# starts from (ParaView pushes the XML values onto the object).
+# The proxies' XML defaults are the VTK classes', which come from the
+# codec's awc::EncoderOptions{} and awc::Decoder: one set of defaults,
+# whichever layer a user starts from (ParaView pushes the XML values onto
+# the object).
 import xml.etree.ElementTree as ET  # noqa: E402
-xml_path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "plugin", "AWCWriter.xml")
-fresh = vtkAWCWriter()
-checked = 0
-for prop in ET.parse(xml_path).getroot().iter():
-    command, default = prop.get("command"), prop.get("default_values")
-    if default is None or command is None or not command.startswith("Set") or prop.get("information_only"):
-        continue
-    getter = getattr(fresh, "Get" + command[3:], None)
-    if getter is None or isinstance(getter(), str) or getter() is None:
-        continue
-    test.check(float(default) == float(getter()), "writer property %s: XML default %s, vtkAWCWriter default %r"
-               % (prop.get("name"), default, getter()))
-    checked += 1
-test.check(checked >= 10, "only %d writer defaults compared" % checked)
-del fresh
+
+
+def check_xml_defaults(xml_name, fresh, least, exempt=()):
+    xml_path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "plugin", xml_name)
+    checked = 0
+    for prop in ET.parse(xml_path).getroot().iter():
+        command, default = prop.get("command"), prop.get("default_values")
+        if default is None or command is None or not command.startswith("Set") or prop.get("information_only"):
+            continue
+        if prop.get("name") in exempt:
+            continue
+        getter = getattr(fresh, "Get" + command[3:], None)
+        if getter is None or isinstance(getter(), str) or getter() is None:
+            continue
+        test.check(float(default) == float(getter()), "%s property %s: XML default %s, %s default %r"
+                   % (xml_name, prop.get("name"), default, type(fresh).__name__, getter()))
+        checked += 1
+    test.check(checked >= least, "only %d %s defaults compared" % (checked, xml_name))
+
+
+check_xml_defaults("AWCWriter.xml", vtkAWCWriter(), 10)
+# The GUI opens a file with the bit-budget slider (BudgetMode 1, at the top
+# of the file's range: BitsPerVertex 0 given at creation); the VTK class
+# and pvbatch read the full budget (checked below).
+check_xml_defaults("AWCReader.xml", vtkAWCReader(), 3, exempt=("BudgetMode", "BitsPerVertex"))
 
 
 class SheetSource(VTKPythonAlgorithmBase):

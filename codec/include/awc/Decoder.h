@@ -127,6 +127,17 @@ public:
 
   void frame(int64_t i, const Budget& budget, DecodedFrame& out);
 
+  // Memory for the decoded references kept between calls (default
+  // kDefaultReferenceMemory).  A step whose references are kept decodes
+  // its own stream only, so scrubbing back and forth replays a chain or a
+  // group once instead of at every jump.  Never fewer references than
+  // playback needs (a few frames: a million-vertex file keeps just those);
+  // a file of spatial blocks shares it among its blocks.  Decoded bits do
+  // not depend on it.  May be set before or after open().
+  static constexpr uint64_t kDefaultReferenceMemory = uint64_t(64) << 20;
+  void setReferenceMemory(uint64_t bytes);
+  uint64_t referenceMemory() const { return referenceMemory_; }
+
   // Spatial blocks (format 8; one for every other file).  A block is a part
   // of the mesh that decodes alone, so that a parallel reader decodes only
   // the blocks it returns.  Block k holds the user's points blockPointIds(k)
@@ -182,6 +193,7 @@ private:
   void openStream(const std::string& path, uint64_t offset, uint64_t length, const std::string& name);
   std::unique_ptr<Impl> impl_;
   std::unique_ptr<Blocked> blocked_;
+  uint64_t referenceMemory_ = kDefaultReferenceMemory;
 };
 
 } // namespace awc

@@ -25,10 +25,22 @@ void Decoder::open(const std::string& path) {
     auto blocked = std::make_unique<Blocked>(path);
     *impl_ = Impl{};
     blocked_ = std::move(blocked);
+    setReferenceMemory(referenceMemory_);
     return;
   }
   openStream(path, 0, UINT64_MAX, path);
   blocked_.reset();
+  impl_->referenceMemory = referenceMemory_;
+}
+
+void Decoder::setReferenceMemory(uint64_t bytes) {
+  referenceMemory_ = bytes;
+  if (blocked_) {
+    for (auto& b : blocked_->blocks) b->setReferenceMemory(bytes / blocked_->blocks.size());
+    return;
+  }
+  impl_->referenceMemory = bytes;
+  if (impl_->seg) impl_->seg->setReferenceMemory(bytes);
 }
 
 void Decoder::openStream(const std::string& path, uint64_t offset, uint64_t length, const std::string& name) {

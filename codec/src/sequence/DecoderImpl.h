@@ -50,6 +50,7 @@ struct Decoder::Impl {
   std::vector<bool> selected;
   std::vector<double> fieldBudget;
   std::vector<uint8_t> payload;
+  uint64_t referenceMemory = Decoder::kDefaultReferenceMemory;  // Decoder::setReferenceMemory
   // The next frame's stream, decoded while this frame is synthesized
   // (playback asks for i + 1 after i, at the same budget); used only when
   // the next call matches, discarded otherwise.
@@ -88,6 +89,7 @@ struct Decoder::Impl {
     }
     if (seg) held.insert(held.begin(), std::move(seg));
     seg = std::move(current);
+    seg->setReferenceMemory(referenceMemory);
     uint64_t points = 0;
     size_t keep = 0;
     while (keep < held.size() && keep < kMaxHeld &&

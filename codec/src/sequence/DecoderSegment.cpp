@@ -165,8 +165,9 @@ std::unique_ptr<DecoderSegment> DecoderSegment::load(AwcFileReader& file, size_t
   if (s->structure.hierarchical()) {
     size_t depth = 0;
     while ((int64_t(1) << depth) < h.options.groupSize) ++depth;
-    s->referenceCapacity = depth + 3;
+    s->playbackCapacity = depth + 3;
   }
+  s->referenceCapacity = s->playbackCapacity;
   for (const FieldInfo& f : h.fields) {
     FieldChain c;
     c.decoder = FieldDecoder(f, s->fieldTransforms.forField(m.transform, f),
@@ -174,6 +175,13 @@ std::unique_ptr<DecoderSegment> DecoderSegment::load(AwcFileReader& file, size_t
     s->fieldChains.push_back(std::move(c));
   }
   return s;
+}
+
+void DecoderSegment::setReferenceMemory(uint64_t bytes) {
+  // A kept reference is the frame's base coordinates and details (doubles).
+  const uint64_t one = std::max<uint64_t>(1, sizeof(double) * uint64_t(model.numBase3() + model.numDetail3()));
+  const uint64_t held = std::min<uint64_t>(bytes / one, uint64_t(1) << 20);
+  referenceCapacity = std::max(playbackCapacity, size_t(held));
 }
 
 } // namespace awc

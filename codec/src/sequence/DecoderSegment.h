@@ -39,11 +39,17 @@ struct DecoderSegment {
   // Geometry: which frame is predicted from which (format 7; older files
   // have their chain's types in the index), and the decoded references
   // (coefficient domain, each at the cuts of one budget), the least
-  // recently used dropped first beyond `referenceCapacity`.
+  // recently used dropped first beyond `referenceCapacity`: what playback
+  // needs (`playbackCapacity`), or more where the decoder's reference
+  // memory holds more (setReferenceMemory).
   PredictionStructure structure;
   ReferenceStore references;
+  size_t playbackCapacity = 3;
   size_t referenceCapacity = 3;
   uint64_t useClock = 0;
+  // The references kept: as many as `bytes` holds, never fewer than
+  // playback needs.
+  void setReferenceMemory(uint64_t bytes);
   // Scratch, sized on first use: the coefficients at the display and the
   // chain cut (chainValues only where the two differ) and a reconstruction
   // that is not kept (base, det).
