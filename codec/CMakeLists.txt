@@ -31,6 +31,7 @@ add_library(awc
   src/sequence/SequenceModel.cpp
   src/sequence/RateControl.cpp
   src/sequence/ReferenceStore.cpp
+  src/sequence/ReferenceSlab.cpp
   src/sequence/PredictionStructure.cpp
   src/sequence/FieldCoding.cpp
   src/sequence/FieldCoder.cpp

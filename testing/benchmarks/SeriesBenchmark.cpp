@@ -8,7 +8,8 @@
 //   decoder init   open() + cells(): header, index and the static part
 //                  (connectivity, parametric frame, hierarchy, stencils)
 //   decode         Decoder::frame at the full stored budget, sequential
-//                  playback, median over all frames of `repeat` passes
+//                  playback, median over all frames of `repeat` passes,
+//                  each on a decoder just opened
 // and writes the decoded positions of every frame (float32, F x V x 3) to
 // WORKDIR/<tag>.f32 and one JSON summary to WORKDIR/awc.json.
 //
@@ -140,7 +141,14 @@ int main(int argc, char** argv) {
       awc::DecodedFrame fr;
       std::vector<double> times;
       std::vector<float> out(positions ? F * size_t(V) * 3 : 0);
-      for (int pass = 0; pass < repeat; ++pass)
+      // Each pass on a decoder just opened: a second pass on the same one
+      // would find every frame among its kept references (64 MB of them,
+      // Decoder::setReferenceMemory) and time synthesis alone.
+      for (int pass = 0; pass < repeat; ++pass) {
+        if (pass > 0) {
+          dec.open(path);
+          dec.cells();
+        }
         for (size_t f = 0; f < F; ++f) {
           const auto t = Clock::now();
           dec.frame(int64_t(f), {}, fr);
@@ -148,6 +156,7 @@ int main(int argc, char** argv) {
           if (pass == 0 && positions)
             for (size_t k = 0; k < 3 * size_t(V); ++k) out[f * 3 * size_t(V) + k] = float(fr.positions[k]);
         }
+      }
       const double decodeMs = 1e3 * awc_bench::median(times);
       if (positions) {
         std::ofstream pf(work + "/" + c.tag + ".f32", std::ios::binary);

@@ -9,6 +9,7 @@ add_executable(awc_codec_tests
   SequenceCodecTest.cpp
   SegmentTest.cpp
   GroupCodingTest.cpp
+  ReferenceSlabTest.cpp
   FieldCodecTest.cpp
   BadFileTest.cpp
   ForgedFileTest.cpp

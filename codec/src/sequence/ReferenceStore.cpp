@@ -15,6 +15,7 @@ void ReferenceStore::init(const SequenceModel& m) {
   predDetail_.clear();
   live_.clear();
   spare_.clear();
+  slab_.reset(nb_ + nd_);
   base_ = intraBase_.data(), detail_ = nullptr;
 }
 
@@ -46,9 +47,10 @@ StoredReference& ReferenceStore::acquire(int64_t frame) {
     spare_.pop_back();
   } else {
     r.reset(new StoredReference);
+    double* slot = slab_.take();
+    r->base = CoefficientSpan{slot, nb_};
+    r->det = CoefficientSpan{slot + nb_, nd_};
   }
-  r->base.resize(nb_);
-  r->det.resize(nd_);
   r->frame = frame;
   r->budget = Budget{};
   r->drift = r->referencesDrift = false;
@@ -72,16 +74,16 @@ void ReferenceStore::predictP(const SequenceModel& m, const StoredReference& r0,
   if (mask == 0) return;
   if (!r00 || (mask & ~allParts(m)))
     throw Error("reference: a second-order predictor needs two earlier frames and existing levels");
-  auto extrapolate = [&](const std::vector<double>& last, const std::vector<double>& before, std::vector<double>& out,
+  auto extrapolate = [&](const CoefficientSpan& last, const CoefficientSpan& before, std::vector<double>& out,
                          size_t from, size_t to) {
     if (factor < 0)
       for (size_t i = from; i < to; ++i) out[i] = 2.0 * last[i] - before[i];
     else
       for (size_t i = from; i < to; ++i) out[i] = last[i] + factor * (last[i] - before[i]);
   };
-  predBase_ = r0.base;
+  predBase_.assign(r0.base.begin(), r0.base.end());
   if (mask & 1u) extrapolate(r0.base, r00->base, predBase_, 0, nb_);
-  predDetail_ = r0.det;
+  predDetail_.assign(r0.det.begin(), r0.det.end());
   const auto& lo = m.transform.levelOffsets();
   for (int32_t l = 0; l + 1 < int32_t(lo.size()) && l < 31; ++l)
     if (mask & (uint32_t(1) << (l + 1)))
@@ -91,7 +93,7 @@ void ReferenceStore::predictP(const SequenceModel& m, const StoredReference& r0,
 
 void ReferenceStore::predictB(const SequenceModel& m, const StoredReference& r0, const StoredReference& r1, double w,
                               uint32_t choice) {
-  auto blend = [&](const std::vector<double>& a, const std::vector<double>& b, std::vector<double>& out, size_t from,
+  auto blend = [&](const CoefficientSpan& a, const CoefficientSpan& b, std::vector<double>& out, size_t from,
                    size_t to, uint32_t code) {
     const double ww = code == 1 ? 0.0 : code == 2 ? 1.0 : w;
     if (code == 1) std::copy(a.begin() + from, a.begin() + to, out.begin() + from);

@@ -13,11 +13,12 @@
 //     mask names (two bits per part p < 16 in the same order, 1: R0 alone,
 //     2: R1 alone), the nearer or farther reference itself, where the
 //     motion is not smooth across the span.
-// Entries are owned here and keep their buffers when released, so a run
+// Entries are owned here and keep their slots when released, so a run
 // of frames allocates nothing per frame.
 #pragma once
 
 #include "awc/Decoder.h"
+#include "sequence/ReferenceSlab.h"
 #include "sequence/SequenceModel.h"
 
 #include <cstdint>
@@ -26,13 +27,27 @@
 
 namespace awc {
 
+// A kept reference's coefficients: nb or nd doubles of its slot in the
+// store's slab (ReferenceSlab.h).
+struct CoefficientSpan {
+  double* p = nullptr;
+  size_t n = 0;
+  double* data() { return p; }
+  const double* data() const { return p; }
+  size_t size() const { return n; }
+  const double* begin() const { return p; }
+  const double* end() const { return p + n; }
+  double& operator[](size_t i) { return p[i]; }
+  const double& operator[](size_t i) const { return p[i]; }
+};
+
 struct StoredReference {
   int64_t frame = -1;
   Budget budget;       // decoder: the (normalized) budget its cuts came from
   bool drift = false;  // decoder: some cut on its way, its own included, was below a reference cut
   bool referencesDrift = false;  // decoder: ... on the way to its own reference
   uint64_t lastUse = 0;
-  std::vector<double> base, det;
+  CoefficientSpan base, det;  // valid while the store is (the slot stays with the entry)
 };
 
 class ReferenceStore {
@@ -73,6 +88,7 @@ public:
 
 private:
   std::vector<std::unique_ptr<StoredReference>> live_, spare_;
+  ReferenceSlab slab_;  // every entry's slot; freed by init()
   std::vector<double> intraBase_;             // M_par's base (its details are zero)
   std::vector<double> predBase_, predDetail_;  // a computed prediction, sized on first use
   const double* base_ = nullptr;
