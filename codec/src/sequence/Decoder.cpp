@@ -21,6 +21,7 @@ Decoder::Decoder() : impl_(new Impl) {}
 Decoder::~Decoder() = default;
 
 void Decoder::open(const std::string& path) {
+  impl_->settle();
   if (Blocked::isBlocked(path)) {
     auto blocked = std::make_unique<Blocked>(path);
     *impl_ = Impl{};
@@ -44,7 +45,9 @@ void Decoder::setReferenceMemory(uint64_t bytes) {
 }
 
 void Decoder::openStream(const std::string& path, uint64_t offset, uint64_t length, const std::string& name) {
+  impl_->settle();
   Impl fresh;
+  fresh.aheadOutlivesCall = offset == 0 && length == UINT64_MAX;  // not a spatial block's stream
   fresh.file.reset(offset == 0 && length == UINT64_MAX ? new AwcFileReader(path)
                                                        : new AwcFileReader(path, offset, length, name));
   for (const FrameRecord& r : fresh.file->frames()) fresh.times.push_back(r.time);
@@ -363,6 +366,7 @@ void Decoder::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
   s.requireFrame(i, numFrames());
   if (budget.kind > Budget::MaxError || !std::isfinite(budget.value) || budget.value < 0)
     throw Error("decoder: invalid budget");
+  s.settle();  // the previous call's task: its stream is s.next
   DecoderSegment& g = s.segmentFor(i);
   const Budget key = Impl::referenceKey(budget);
   const size_t cut = s.cutFor(i, budget), chainCut = s.chainCutFor(i, budget);
@@ -396,27 +400,36 @@ void Decoder::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
   }
 
   // Display: reference + this frame at the budget, while a second thread
-  // decodes the stream playback needs next (it touches only s.next and the
-  // file, which nothing else here reads): frame i + 1's, or in a group the
-  // first reference of frame i + 1 that is not kept (frame 5 of a group of
-  // 8 needs frame 6 first).  A failure there is dropped: the call that
+  // decodes the stream playback needs next: frame i + 1's, or in a group
+  // the first reference of frame i + 1 that is not kept (frame 5 of a
+  // group of 8 needs frame 6 first).  Its bytes are read here; the task
+  // touches only s.next and reads what no call changes before it settles
+  // (the index, the segment's model).  It runs on after this call returns
+  // (aheadOutlivesCall), beside what the caller does with the frame, until
+  // the next call settles it.  A failure there is dropped: the call that
   // needs that stream decodes it again and reports it.  A frame of another
   // segment needs that segment's model: it is not prefetched.  The worker
   // runs only if one is free (WorkPool.h): a worker that was not scheduled
   // in time is not waited for.
   WorkPool& pool = WorkPool::shared();
-  WorkPool::Speculation ahead;
   int64_t aheadFrame = -1;
   if (i + 1 < numFrames() && s.sameSegment(i, i + 1) && pool.threads() > 1) {
     const std::vector<int64_t> order = s.replayOrder(i + 1, budget, role.isReference ? i : -1);
     if (!order.empty()) aheadFrame = order.front();
     else if (!g.references.find(i + 1, key)) aheadFrame = i + 1;
   }
+  if (aheadFrame >= 0) {
+    try {
+      s.readGeometry(aheadFrame, s.next.payload);
+    } catch (...) {
+      aheadFrame = -1;  // reported by the call that needs it
+    }
+  }
   if (aheadFrame >= 0)
     pool.speculate(
         [&s, aheadFrame, budget] {
           try {
-            s.decodeStreamInto(aheadFrame, s.cutFor(aheadFrame, budget), s.chainCutFor(aheadFrame, budget),
+            s.decodeReadStream(aheadFrame, s.cutFor(aheadFrame, budget), s.chainCutFor(aheadFrame, budget),
                                s.next.payload, s.next.values, s.next.chainValues);
             s.next.frame = aheadFrame;
             s.next.budget = budget;
@@ -424,7 +437,7 @@ void Decoder::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
             s.next.frame = -1;
           }
         },
-        ahead);
+        *s.ahead);
   // A frame later frames refer to is kept at its chain cut (its reference
   // cut, or the budget below it); at equal cuts the display coefficients
   // are the chain's, reconstructed once.
@@ -445,7 +458,7 @@ void Decoder::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
   }
   m.transform.synthesize(shared ? kept->base.data() : g.base.data(), shared ? kept->det.data() : g.det.data(),
                          out.positions.data());
-  ahead.finish();
+  if (!s.aheadOutlivesCall) s.settle();
   // Valid files cannot produce this; a corrupted one whose checksums were
   // forged could (huge scales overflow).  Never hand NaN to a viewer.
   for (double x : out.positions)

@@ -60,6 +60,20 @@ struct Decoder::Impl {
     std::vector<uint8_t> payload;
     std::vector<double> values, chainValues;
   } next;
+  // Whether the task decoding `next` (`ahead`, declared last) may run on
+  // after frame() returns, beside what the caller does with the frame (a
+  // reader building its output): a whole file's stream, yes; a spatial
+  // block's, no, since the blocks of a frame decode side by side on the
+  // pool and a task left running would hold a worker from the next block.
+  bool aheadOutlivesCall = true;
+
+  // Waits for (or drops, if no worker started it) the task decoding
+  // `next`.  Every call that reads `next` or changes what the task reads
+  // (the current segment and its model, the Impl itself) settles first;
+  // the task reads no file (its bytes are read before it starts).
+  void settle() {
+    if (ahead) ahead->finish();
+  }
 
   const SequenceHeader& header() const { return file->header(); }
   const FrameRecord& record(int64_t i) const { return file->frames()[size_t(i)]; }
@@ -75,6 +89,7 @@ struct Decoder::Impl {
   DecoderSegment& segmentFor(int64_t i) {
     const size_t k = file->segmentOf(size_t(i));
     if (seg && seg->index == k) return *seg;
+    settle();
     next.frame = -1;
     auto found = std::find_if(held.begin(), held.end(), [&](const auto& h) { return h->index == k; });
     std::unique_ptr<DecoderSegment> current;
@@ -186,9 +201,14 @@ struct Decoder::Impl {
   // both need.
   void decodeStreamInto(int64_t i, size_t cut, size_t chainCut, std::vector<uint8_t>& payload,
                         std::vector<double>& values, std::vector<double>& chainValues) const {
+    readGeometry(i, payload);
+    decodeReadStream(i, cut, chainCut, payload, values, chainValues);
+  }
+  // The same, of the bytes readGeometry(i, payload) read.
+  void decodeReadStream(int64_t i, size_t cut, size_t chainCut, const std::vector<uint8_t>& payload,
+                        std::vector<double>& values, std::vector<double>& chainValues) const {
     const FrameRecord& r = record(i);
     const SequenceModel& model = seg->model;
-    readGeometry(i, payload);
     values.resize(model.numCoefficients());
     const size_t end = std::min(std::max(cut, chainCut), size_t(r.geometryBytes));
     if (cut == chainCut) {  // the usual case: one decode serves both
@@ -242,6 +262,12 @@ struct Decoder::Impl {
     if (i < 0 || i >= n)
       throw Error(file->path() + ": no time step " + std::to_string(i) + " (the file has " + std::to_string(n) + ")");
   }
+
+  // The task decoding `next` (settle()).  Declared last, so destroyed
+  // first: its destructor waits for the task before what the task uses
+  // goes.  Held by pointer so that Impl stays movable; open() settles
+  // before it replaces an Impl.
+  std::unique_ptr<WorkPool::Speculation> ahead = std::make_unique<WorkPool::Speculation>();
 };
 
 } // namespace awc
