@@ -313,8 +313,9 @@ int vtkAWCReader::RequestData(vtkInformation*, vtkInformationVector**, vtkInform
       c->SetNumberOfComponents(3);
       c->SetNumberOfTuples(numPoints);
       double largest = 0;
+      float* xyz = c->GetPointer(0);  // once: a call into VTK per value was 5 % of a small step
       for (size_t k = 0; k < f.positions.size(); ++k) {
-        c->GetPointer(0)[k] = float(f.positions[k]);
+        xyz[k] = float(f.positions[k]);
         largest = std::max(largest, std::fabs(f.positions[k]));
       }
       rounding = std::sqrt(3.0) * std::ldexp(largest, -24);
