@@ -1,6 +1,8 @@
 #include "MeshFixtures.h"
 
 #include "awc/Error.h"
+#include "container/ByteStream.h"
+#include "entropy/Zstd.h"
 #include "mesh/LevelMesh.h"
 #include "mesh/LevelRings.h"
 #include "awc/ProgressiveHierarchy.h"
@@ -233,4 +235,83 @@ TEST(ProgressiveHierarchy, BadRecordsGiveErrorsNotCrashes) {
   } catch (const awc::Error& e) {
     EXPECT_NE(std::string(e.what()).find("hierarchy record"), std::string::npos);
   }
+}
+
+// A record's large batches are checked on all threads (HierarchyRecord.cpp,
+// BatchCheck::parallel).  The result must be the order-by-order check's:
+// the same hierarchy and rings on a valid record, and on a record whose
+// large batch is wrong, that check's error for its first bad collapse.
+TEST(ProgressiveHierarchy, LargeBatchesCheckedOnAllThreadsGiveTheSameHierarchyRingsAndErrors) {
+  TriangleMesh m = awc_test::clothGrid(200, 200, false, 0.0, 0.3).triangulate();
+  ProgressiveHierarchy h = ProgressiveHierarchy::build(m);
+  ASSERT_GE(h.batchOffsets()[1] - h.batchOffsets()[0], 4096) << "the first batch must be checked in parallel";
+  const auto bytes = h.serialize();
+  awc::LevelRings fromRecord;
+  ProgressiveHierarchy r = ProgressiveHierarchy::deserialize(bytes.data(), bytes.size(), m, &fromRecord);
+  EXPECT_TRUE(r == h);
+  const awc::LevelRings fromReplay = awc::LevelRings::build(m, h);
+  EXPECT_EQ(fromRecord.offsets, fromReplay.offsets);
+  EXPECT_EQ(fromRecord.ring, fromReplay.ring);
+  EXPECT_EQ(fromRecord.across, fromReplay.across);
+  EXPECT_EQ(fromRecord.hinge, fromReplay.hinge);
+  EXPECT_EQ(fromRecord.triangleCode, fromReplay.triangleCode);
+  EXPECT_EQ(fromRecord.flags, fromReplay.flags);
+  EXPECT_EQ(fromRecord.boundaryEnds, fromReplay.boundaryEnds);
+
+  // The raw record: V, batch count, per vertex batch + 1, per collapse its
+  // target's index among the removed vertex's sorted neighbours.
+  const auto raw = awc::zstdUnpack(bytes.data() + 1, bytes.size() - 1, bytes.size() * 64, "test");
+  awc::ByteReader in(raw.data(), raw.size(), "test");
+  const uint32_t V = uint32_t(in.varint()), batches = uint32_t(in.varint());
+  std::vector<uint64_t> batchOf(V);
+  for (auto& b : batchOf) b = in.varint();
+  std::vector<uint64_t> targets;
+  while (in.remaining() > 0) targets.push_back(in.varint());
+  ASSERT_EQ(targets.size(), h.collapses().size());
+  auto record = [&](const std::vector<uint64_t>& batch, const std::vector<uint64_t>& target) {
+    awc::ByteWriter w;
+    w.varint(V);
+    w.varint(batches);
+    for (uint64_t b : batch) w.varint(b);
+    for (uint64_t t : target) w.varint(t);
+    std::vector<uint8_t> out{bytes[0]};
+    const auto packed = awc::zstdPack(w.bytes());
+    out.insert(out.end(), packed.begin(), packed.end());
+    return out;
+  };
+  auto errorOf = [&](const std::vector<uint8_t>& rec) -> std::string {
+    try {
+      ProgressiveHierarchy::deserialize(rec.data(), rec.size(), m);
+    } catch (const awc::Error& e) {
+      return e.what();
+    }
+    return "";
+  };
+  ASSERT_EQ(errorOf(record(batchOf, targets)), "");
+  // A target past the neighbour list, in the middle of batch 0.
+  const size_t middle = size_t(h.batchOffsets()[1]) / 2;
+  auto badTarget = targets;
+  badTarget[middle] = 40;
+  EXPECT_NE(errorOf(record(batchOf, badTarget)).find("target index = 40 exceeds"), std::string::npos);
+  // A vertex of batch 1 moved into batch 0, next to one of its collapses:
+  // its target goes where its vertex sorts among batch 0's.
+  const awc::Collapse late = h.collapses()[size_t(h.batchOffsets()[1])];
+  auto movedBatch = batchOf;
+  movedBatch[size_t(late.vertex)] = 1;
+  size_t at = 0;
+  for (int32_t i = 0; i < h.batchOffsets()[1]; ++i) at += h.collapses()[size_t(i)].vertex < late.vertex;
+  auto movedTargets = targets;
+  movedTargets.erase(movedTargets.begin() + h.batchOffsets()[1]);
+  movedTargets.insert(movedTargets.begin() + std::ptrdiff_t(at), 0);
+  const std::string moved = errorOf(record(movedBatch, movedTargets));
+  EXPECT_NE(moved.find("in batch 0"), std::string::npos) << moved;
+  EXPECT_TRUE(moved.find("overlaps another collapse") != std::string::npos ||
+              moved.find("invalid collapse") != std::string::npos)
+      << moved;
+  // The first bad collapse in batch order (increasing vertex) is the one
+  // named: the collapses before the moved vertex's are the valid record's,
+  // so it is the moved vertex's or a later one that it overlaps.
+  const size_t named = moved.find("vertex ");
+  ASSERT_NE(named, std::string::npos);
+  EXPECT_GE(std::stoll(moved.substr(named + 7)), int64_t(late.vertex)) << moved;
 }

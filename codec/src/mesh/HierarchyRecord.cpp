@@ -10,15 +10,115 @@
 #include "mesh/LevelRings.h"
 #include "container/ByteStream.h"
 #include "entropy/Zstd.h"
-
+#include "parallel/WorkPool.h"
 
 #include <algorithm>
+#include <atomic>
 
 namespace awc {
 
 namespace {
 constexpr uint8_t kRecordVersion = 1;
-}
+// Batches of at least this many collapses are checked on all threads, in
+// runs of kBatchGrain (a million-vertex record's first batches hold about
+// a quarter of its vertices; its last ones a few).
+constexpr int32_t kParallelBatch = 4096;
+constexpr int64_t kBatchGrain = 2048;
+
+// Checks one batch of the record's collapses against the level before it
+// (which the checks only read), resolves their targets and records their
+// rings; the caller then applies the batch.  Marks: a vertex the batch
+// touches (a removed vertex or a neighbour) holds 2b in the sequential
+// check and 2b + 1 in the parallel one, so that a batch checked again in
+// order after the parallel check gave up sees none of its marks.
+struct BatchCheck {
+  const LevelMesh& level;
+  const std::vector<uint8_t>& flags;
+  const std::vector<int32_t>& members;
+  ByteReader& r;
+  LevelRings* rings;
+  std::vector<int64_t> marked;
+  std::vector<Collapse> batch;
+  std::vector<uint32_t> targets;
+  std::vector<LevelRings> parts;  // the parallel check's rings, one per run
+
+  // In order; throws naming the first invalid collapse.
+  void sequential(const std::string& what, uint32_t b, int32_t i0, int32_t n) {
+    std::vector<int32_t> nb;
+    batch.clear();
+    targets.clear();
+    const int64_t tag = 2 * int64_t(b);
+    for (int32_t i = i0; i < i0 + n; ++i) {
+      const int32_t v = members[size_t(i)];
+      auto where = [&] { return what + ": vertex " + std::to_string(v) + " in batch " + std::to_string(b); };
+      if (flags[size_t(v)] & (kIsolated | kNonManifold)) throw Error(where() + " cannot be removed");
+      level.sortedNeighbours(v, nb);
+      if (nb.empty()) throw Error(where() + ": vertex has no neighbours");
+      const uint32_t k = uint32_t(r.varint(nb.size() - 1, "target index"));
+      const int32_t u = nb[k];
+      const char* reason = "";
+      if (!level.canCollapse(v, u, &reason)) throw Error(where() + ": invalid collapse (" + reason + ")");
+      bool disjoint = marked[size_t(v)] != tag;
+      for (int32_t x : nb) disjoint = disjoint && marked[size_t(x)] != tag;
+      if (!disjoint) throw Error(where() + ": overlaps another collapse of its batch");
+      marked[size_t(v)] = tag;
+      for (int32_t x : nb) marked[size_t(x)] = tag;
+      batch.push_back({v, u});
+      targets.push_back(k);
+      if (rings) rings->recordCollapse(level, v);
+    }
+  }
+
+  // On all threads, with the same result where the batch is valid; false
+  // (and nothing recorded) where any check fails or the targets cannot be
+  // read.  The targets' indices are read first: no check needs another's.
+  bool parallel(uint32_t b, int32_t i0, int32_t n) {
+    targets.resize(size_t(n));
+    try {
+      for (int32_t k = 0; k < n; ++k) targets[size_t(k)] = uint32_t(r.varint(UINT32_MAX, "target index"));
+    } catch (const Error&) {
+      return false;
+    }
+    batch.resize(size_t(n));
+    const int64_t runs = (n + kBatchGrain - 1) / kBatchGrain;
+    if (rings && parts.size() < size_t(runs)) parts.resize(size_t(runs));
+    const int64_t tag = 2 * int64_t(b) + 1;
+    std::atomic<bool> failed{false};
+    WorkPool::shared().parallelFor(
+        runs, 1,
+        [&](int64_t first, int64_t last) {
+          thread_local std::vector<int32_t> nb;
+          // A vertex two collapses touch: whichever marks it second sees the tag.
+          auto mark = [&](int32_t x) { return __atomic_exchange_n(&marked[size_t(x)], tag, __ATOMIC_RELAXED) != tag; };
+          for (int64_t run = first; run < last; ++run) {
+            LevelRings* part = rings ? &parts[size_t(run)] : nullptr;
+            if (part) part->clearCollapses();
+            for (int64_t k = run * kBatchGrain; k < std::min<int64_t>(n, (run + 1) * kBatchGrain); ++k) {
+              if (failed.load(std::memory_order_relaxed)) return;
+              const int32_t v = members[size_t(i0 + k)];
+              bool ok = !(flags[size_t(v)] & (kIsolated | kNonManifold));
+              if (ok) level.sortedNeighbours(v, nb);
+              ok = ok && targets[size_t(k)] < nb.size();
+              const int32_t u = ok ? nb[targets[size_t(k)]] : -1;
+              ok = ok && level.canCollapse(v, u) && mark(v);
+              for (size_t j = 0; ok && j < nb.size(); ++j) ok = mark(nb[j]);
+              if (!ok) {
+                failed.store(true, std::memory_order_relaxed);
+                return;
+              }
+              batch[size_t(k)] = {v, u};
+              if (part) part->recordCollapse(level, v);
+            }
+          }
+        },
+        WorkPool::Split::ByThread);
+    if (failed.load()) return false;
+    if (rings)
+      for (int64_t run = 0; run < runs; ++run) rings->append(parts[size_t(run)]);
+    return true;
+  }
+};
+} // namespace
 
 std::vector<uint8_t> ProgressiveHierarchy::serialize() const {
   ByteWriter raw;
@@ -68,31 +168,22 @@ ProgressiveHierarchy ProgressiveHierarchy::deserialize(const uint8_t* data, size
 
   LevelMesh level(mesh);
   if (rings) rings->reserve(members.size());
-  std::vector<int32_t> nb, marked(V, -1);
+  BatchCheck check{level, flags, members, r, rings, std::vector<int64_t>(V, -1), {}, {}, {}};
   res.targetIndex.reserve(V);
   for (uint32_t b = 0; b < numBatches; ++b) {
-    std::vector<Collapse> batch;
-    for (int32_t i = byBatch[b]; i < byBatch[b + 1]; ++i) {
-      const int32_t v = members[size_t(i)];
-      const std::string where = what + ": vertex " + std::to_string(v) + " in batch " + std::to_string(b);
-      if (flags[size_t(v)] & (kIsolated | kNonManifold)) throw Error(where + " cannot be removed");
-      level.sortedNeighbours(v, nb);
-      if (nb.empty()) throw Error(where + ": vertex has no neighbours");
-      const uint32_t k = uint32_t(r.varint(nb.size() - 1, "target index"));
-      const int32_t u = nb[k];
-      const char* reason = "";
-      if (!level.canCollapse(v, u, &reason)) throw Error(where + ": invalid collapse (" + reason + ")");
-      bool disjoint = marked[size_t(v)] != int32_t(b);
-      for (int32_t x : nb) disjoint = disjoint && marked[size_t(x)] != int32_t(b);
-      if (!disjoint) throw Error(where + ": overlaps another collapse of its batch");
-      marked[size_t(v)] = int32_t(b);
-      for (int32_t x : nb) marked[size_t(x)] = int32_t(b);
-      batch.push_back({v, u});
-      res.targetIndex.push_back(k);
-      if (rings) rings->recordCollapse(level, v);
+    const int32_t i0 = byBatch[b], n = byBatch[b + 1] - i0;
+    // A large batch on all threads; where that finds anything wrong, the
+    // batch again in order, which reports the first error as it always has.
+    bool checked = false;
+    if (n >= kParallelBatch && WorkPool::shared().threads() > 1) {
+      const ByteReader before = r;
+      checked = check.parallel(b, i0, n);
+      if (!checked) r = before;
     }
-    for (const Collapse& c : batch) level.collapse(c.vertex, c.target);
-    res.collapses.insert(res.collapses.end(), batch.begin(), batch.end());
+    if (!checked) check.sequential(what, b, i0, n);
+    res.targetIndex.insert(res.targetIndex.end(), check.targets.begin(), check.targets.end());
+    for (const Collapse& c : check.batch) level.collapse(c.vertex, c.target);
+    res.collapses.insert(res.collapses.end(), check.batch.begin(), check.batch.end());
     res.batchOffsets.push_back(int32_t(res.collapses.size()));
   }
   if (r.remaining() != 0) throw Error(what + ": trailing bytes");

@@ -97,6 +97,27 @@ void LevelRings::recordCollapse(const LevelMesh& level, int32_t v) {
   boundaryEnds.push_back(ends);
 }
 
+void LevelRings::clearCollapses() {
+  offsets.assign(1, 0);
+  ring.clear();
+  across.clear();
+  hinge.clear();
+  triangleCode.clear();
+  flags.clear();
+  boundaryEnds.clear();
+}
+
+void LevelRings::append(const LevelRings& part) {
+  const int32_t base = offsets.back();
+  ring.insert(ring.end(), part.ring.begin(), part.ring.end());
+  across.insert(across.end(), part.across.begin(), part.across.end());
+  hinge.insert(hinge.end(), part.hinge.begin(), part.hinge.end());
+  triangleCode.insert(triangleCode.end(), part.triangleCode.begin(), part.triangleCode.end());
+  for (size_t i = 1; i < part.offsets.size(); ++i) offsets.push_back(base + part.offsets[i]);
+  flags.insert(flags.end(), part.flags.begin(), part.flags.end());
+  boundaryEnds.insert(boundaryEnds.end(), part.boundaryEnds.begin(), part.boundaryEnds.end());
+}
+
 void LevelRings::recordBase(const LevelMesh& level, const std::vector<int32_t>& baseVertices) {
   for (int32_t v : baseVertices) {
     for (int32_t t : level.trianglesOf(v)) baseTriangles.push_back(level.triangle(t));

@@ -65,6 +65,11 @@ struct LevelRings {
   // Appends the next collapse, of removed vertex v, on the level before
   // its batch is applied.
   void recordCollapse(const LevelMesh& level, int32_t v);
+  // Empties the per-collapse arrays (keeping their room): a part that one
+  // thread records a run of a batch's collapses into.
+  void clearCollapses();
+  // Appends the collapses `part` recorded, after this one's.
+  void append(const LevelRings& part);
   // Records the base vertices' triangles on the base level.
   void recordBase(const LevelMesh& level, const std::vector<int32_t>& baseVertices);
   // One replay of a built hierarchy (the encoder's; the decoder gets them
