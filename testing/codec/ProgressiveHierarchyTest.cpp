@@ -257,6 +257,18 @@ TEST(ProgressiveHierarchy, LargeBatchesCheckedOnAllThreadsGiveTheSameHierarchyRi
   EXPECT_EQ(fromRecord.triangleCode, fromReplay.triangleCode);
   EXPECT_EQ(fromRecord.flags, fromReplay.flags);
   EXPECT_EQ(fromRecord.boundaryEnds, fromReplay.boundaryEnds);
+  // Both record batch 0 on all threads: check its rings against the level
+  // itself too.
+  const LevelMesh level0(m);
+  std::vector<int32_t> ring;
+  for (int32_t i = 0; i < h.batchOffsets()[1]; ++i) {
+    bool open = false;
+    ASSERT_TRUE(level0.orderedRing(h.collapses()[size_t(i)].vertex, ring, open));
+    const std::vector<int32_t> recorded(fromRecord.ring.begin() + fromRecord.offsets[size_t(i)],
+                                        fromRecord.ring.begin() + fromRecord.offsets[size_t(i) + 1]);
+    ASSERT_EQ(recorded, ring) << "collapse " << i;
+    ASSERT_EQ(fromRecord.boundary(size_t(i)), open) << "collapse " << i;
+  }
 
   // The raw record: V, batch count, per vertex batch + 1, per collapse its
   // target's index among the removed vertex's sorted neighbours.

@@ -2,6 +2,9 @@
 
 #include "awc/ProgressiveHierarchy.h"
 #include "mesh/LevelMesh.h"
+#include "parallel/WorkPool.h"
+
+#include <algorithm>
 
 namespace awc {
 
@@ -128,13 +131,36 @@ void LevelRings::recordBase(const LevelMesh& level, const std::vector<int32_t>& 
 LevelRings LevelRings::build(const TriangleMesh& mesh, const ProgressiveHierarchy& hierarchy) {
   LevelRings rings;
   rings.reserve(hierarchy.collapses().size());
+  // A batch's collapses only read its level: a large one in runs on all
+  // threads, each run into a part appended in order (the same arrays).
+  constexpr int32_t kParallelBatch = 4096;
+  constexpr int64_t kRun = 2048;
+  std::vector<LevelRings> parts;
+  WorkPool& pool = WorkPool::shared();
   hierarchy.replay(mesh, [&](int32_t b, const LevelMesh& level) {
     if (b == hierarchy.numBatches()) {
       rings.recordBase(level, hierarchy.baseVertices());
       return;
     }
-    for (int32_t i = hierarchy.batchOffsets()[size_t(b)]; i < hierarchy.batchOffsets()[size_t(b) + 1]; ++i)
-      rings.recordCollapse(level, hierarchy.collapses()[size_t(i)].vertex);
+    const int32_t i0 = hierarchy.batchOffsets()[size_t(b)], i1 = hierarchy.batchOffsets()[size_t(b) + 1];
+    if (i1 - i0 < kParallelBatch || pool.threads() == 1) {
+      for (int32_t i = i0; i < i1; ++i) rings.recordCollapse(level, hierarchy.collapses()[size_t(i)].vertex);
+      return;
+    }
+    const int64_t runs = (i1 - i0 + kRun - 1) / kRun;
+    if (parts.size() < size_t(runs)) parts.resize(size_t(runs));
+    pool.parallelFor(
+        runs, 1,
+        [&](int64_t first, int64_t last) {
+          for (int64_t run = first; run < last; ++run) {
+            LevelRings& part = parts[size_t(run)];
+            part.clearCollapses();
+            for (int64_t i = i0 + run * kRun; i < std::min<int64_t>(i1, i0 + (run + 1) * kRun); ++i)
+              part.recordCollapse(level, hierarchy.collapses()[size_t(i)].vertex);
+          }
+        },
+        WorkPool::Split::ByThread);
+    for (int64_t run = 0; run < runs; ++run) rings.append(parts[size_t(run)]);
   });
   return rings;
 }
