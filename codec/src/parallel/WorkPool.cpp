@@ -9,6 +9,13 @@ namespace awc {
 namespace {
 
 thread_local int tWorkerIndex = 0;  // 0: not a pool worker; k >= 1: the pool's worker k
+// The shared pool, and whether it has been destroyed (at exit, in reverse
+// order of construction): a decoder destroyed after it, one held in a
+// static, may still hold a speculation it started, which finish() must
+// then drop without touching the pool.  Constant-initialized, so alive
+// through every static destructor.
+std::atomic<const WorkPool*> gSharedPool{nullptr};
+std::atomic<bool> gSharedPoolGone{false};
 
 // A positive integer from the environment (OMP_NUM_THREADS may be a list:
 // its first entry), or 0.
@@ -108,6 +115,8 @@ struct WorkPool::Job {
 
 WorkPool& WorkPool::shared() {
   static WorkPool pool(codecThreads());
+  static const bool registered = (gSharedPool.store(&pool), true);
+  (void)registered;
   return pool;
 }
 
@@ -122,6 +131,9 @@ WorkPool::~WorkPool() {
   }
   work_.notify_all();
   for (std::thread& t : workers_) t.join();
+  // Joined: a worker finishes the job it runs before it leaves, so no task
+  // runs any more.
+  if (gSharedPool.load() == this) gSharedPoolGone.store(true);
 }
 
 void WorkPool::workerLoop(int index) {
@@ -198,6 +210,10 @@ void WorkPool::speculate(std::function<void()> fn, Speculation& handle) {
 
 bool WorkPool::Speculation::finish() {
   if (!job_) return false;
+  if (gSharedPoolGone.load() && pool_ == gSharedPool.load()) {  // at exit, the pool gone: nothing runs
+    job_.reset();
+    return false;
+  }
   Job& job = *job_;
   int64_t expected = 0;
   // Not started: claim it so that no worker will.
