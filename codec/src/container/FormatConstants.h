@@ -53,6 +53,10 @@ constexpr int kFinestLevelClasses = 4;
 // coded in steps of 1/kIndexErrorSteps of an octave above it.
 constexpr uint64_t kTruncationStep = 46341;
 constexpr int kIndexErrorSteps = 16;
+// The largest error an array entry's index record can hold: its max error
+// and RMSE are bfloat16s rounded up, whose largest finite value is 0x7f7f
+// (3.3895314e38); the decoder refuses infinite ones.
+constexpr float kLargestIndexError = 3.38953139e38f;
 inline uint64_t nextTruncationCut(uint64_t c) { return (c * kTruncationStep) >> 16; }
 
 } // namespace awc::format

@@ -352,15 +352,22 @@ FieldEntry FieldEncoder::encode(const DataArray* a, bool intra, std::vector<uint
       } else {
         e = encodeWavelet(x_.data(), bound, predict, out);
       }
-      if (e.kind == FieldEntry::Lossless) {
-        out.resize(start);
-        e = encodeLossless(*a, out);
-      } else {
+      if (e.kind != FieldEntry::Lossless) {
         e.range = float(range);
         // The promise: the target for max modes, else the measured max error.
         e.bound = mode == FieldMode::AbsoluteMax || mode == FieldMode::RelativeMax
                     ? std::max(up(bound), e.maxError)
                     : e.maxError;
+        // Errors the index cannot hold (a few bits per value of an array
+        // near float32's limit: its coefficients' scale beyond it) make
+        // the entry exact instead: the reader would refuse the file.
+        if (!(e.maxError <= format::kLargestIndexError) || !(e.rmse <= format::kLargestIndexError) ||
+            !(e.bound <= format::kLargestIndexError))
+          e.kind = FieldEntry::Lossless;
+      }
+      if (e.kind == FieldEntry::Lossless) {
+        out.resize(start);
+        e = encodeLossless(*a, out);
       }
     }
   }
