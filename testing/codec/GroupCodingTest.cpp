@@ -125,13 +125,31 @@ TEST(PredictionStructure, EveryFrameIsCodedOnceAfterItsReferences) {
   }
 }
 
-TEST(GroupCoding, RandomAccessDecodesFewStreamsAndEqualsPlayback) {
-  const Sequence s = smoothWave(45);
-  TempDir dir;
+namespace {
+
+// The random-access tests' files: smooth motion at RMSE 1e-4, keyframes
+// every 32, as groups of 8 (g.awc) and as the chain (c.awc).
+void encodeGroupsAndChain(const Sequence& s, const TempDir& dir) {
   EncoderOptions o = rmseTarget(1e-4, 32, 8);
   encode(s, dir.file("g.awc"), o);
   o.groupSize = 0;
   encode(s, dir.file("c.awc"), o);
+}
+
+// Frames 0 .. n-1 in a shuffled order (the same for a seed).
+std::vector<int64_t> shuffledFrames(int64_t n, unsigned seed) {
+  std::vector<int64_t> order(static_cast<size_t>(n));
+  for (size_t i = 0; i < order.size(); ++i) order[i] = int64_t(i);
+  std::shuffle(order.begin(), order.end(), std::mt19937(seed));
+  return order;
+}
+
+} // namespace
+
+TEST(GroupCoding, RandomAccessDecodesFewStreamsAndEqualsPlayback) {
+  const Sequence s = smoothWave(45);
+  TempDir dir;
+  encodeGroupsAndChain(s, dir);
   Decoder play;
   play.open(dir.file("g.awc"));
   std::vector<std::vector<double>> played;
@@ -155,12 +173,9 @@ TEST(GroupCoding, RandomAccessDecodesFewStreamsAndEqualsPlayback) {
   EXPECT_EQ(worstChain, 32) << "a chain replays every frame since its keyframe";
   EXPECT_LE(worstGroups, 8);
   // Shuffled on one decoder: the same frames.
-  std::vector<int64_t> order(size_t(play.numFrames()));
-  for (size_t i = 0; i < order.size(); ++i) order[i] = int64_t(i);
-  std::shuffle(order.begin(), order.end(), std::mt19937(7));
   Decoder r;
   r.open(dir.file("g.awc"));
-  for (int64_t i : order) EXPECT_EQ(r.frame(i).positions, played[size_t(i)]) << "frame " << i;
+  for (int64_t i : shuffledFrames(play.numFrames(), 7)) EXPECT_EQ(r.frame(i).positions, played[size_t(i)]) << "frame " << i;
   // Backward, frame by frame (scrubbing the slider to the left).
   Decoder b;
   b.open(dir.file("g.awc"));
@@ -174,18 +189,10 @@ TEST(GroupCoding, RandomAccessDecodesFewStreamsAndEqualsPlayback) {
 TEST(GroupCoding, KeptReferencesMakeARevisitDecodeOneStream) {
   const Sequence s = smoothWave(45);
   TempDir dir;
-  EncoderOptions o = rmseTarget(1e-4, 32, 8);
-  encode(s, dir.file("g.awc"), o);
-  o.groupSize = 0;
-  encode(s, dir.file("c.awc"), o);
+  encodeGroupsAndChain(s, dir);
   for (const char* name : {"g.awc", "c.awc"}) {
-    Decoder play;
-    play.open(dir.file(name));
-    std::vector<std::vector<double>> played;
-    for (int64_t i = 0; i < play.numFrames(); ++i) played.push_back(play.frame(i).positions);
-    std::vector<int64_t> order(size_t(play.numFrames()));
-    for (size_t i = 0; i < order.size(); ++i) order[i] = int64_t(i);
-    std::shuffle(order.begin(), order.end(), std::mt19937(11));
+    const std::vector<std::vector<double>> played = playWithinTarget(dir.file(name), s, 1e-4);
+    const std::vector<int64_t> order = shuffledFrames(int64_t(played.size()), 11);
     for (const uint64_t memory : {Decoder::kDefaultReferenceMemory, uint64_t(0)}) {
       Decoder d;
       d.setReferenceMemory(memory);

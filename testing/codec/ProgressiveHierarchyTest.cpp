@@ -46,6 +46,19 @@ double normalTurnCos(const double* p, const std::array<int32_t, 3>& before, cons
          std::sqrt((n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2]) * (n1[0] * n1[0] + n1[1] * n1[1] + n1[2] * n1[2]));
 }
 
+// Every array of two LevelRings equal (the decoder's and the encoder's).
+void expectSameRings(const awc::LevelRings& a, const awc::LevelRings& b) {
+  EXPECT_EQ(a.offsets, b.offsets);
+  EXPECT_EQ(a.ring, b.ring);
+  EXPECT_EQ(a.across, b.across);
+  EXPECT_EQ(a.hinge, b.hinge);
+  EXPECT_EQ(a.triangleCode, b.triangleCode);
+  EXPECT_EQ(a.flags, b.flags);
+  EXPECT_EQ(a.boundaryEnds, b.boundaryEnds);
+  EXPECT_EQ(a.baseTriangleOffsets, b.baseTriangleOffsets);
+  EXPECT_EQ(a.baseTriangles, b.baseTriangles);
+}
+
 } // namespace
 
 TEST(ProgressiveHierarchy, EveryNonBaseVertexIsRemovedExactlyOnce) {
@@ -134,14 +147,7 @@ TEST(ProgressiveHierarchy, RecordedRingsAreTheLevelsRings) {
     awc::LevelRings fromRecord;
     ProgressiveHierarchy r = ProgressiveHierarchy::deserialize(bytes.data(), bytes.size(), m, &fromRecord);
     const awc::LevelRings fromReplay = awc::LevelRings::build(m, h);
-    EXPECT_EQ(fromRecord.offsets, fromReplay.offsets);
-    EXPECT_EQ(fromRecord.ring, fromReplay.ring);
-    EXPECT_EQ(fromRecord.across, fromReplay.across);
-    EXPECT_EQ(fromRecord.hinge, fromReplay.hinge);
-    EXPECT_EQ(fromRecord.triangleCode, fromReplay.triangleCode);
-    EXPECT_EQ(fromRecord.flags, fromReplay.flags);
-    EXPECT_EQ(fromRecord.boundaryEnds, fromReplay.boundaryEnds);
-    EXPECT_EQ(fromRecord.baseTriangles, fromReplay.baseTriangles);
+    expectSameRings(fromRecord, fromReplay);
     ASSERT_EQ(fromRecord.numCollapses(), h.collapses().size());
     int64_t hinges = 0, boundaries = 0;
     h.replay(m, [&](int32_t b, const LevelMesh& level) {
@@ -250,13 +256,7 @@ TEST(ProgressiveHierarchy, LargeBatchesCheckedOnAllThreadsGiveTheSameHierarchyRi
   ProgressiveHierarchy r = ProgressiveHierarchy::deserialize(bytes.data(), bytes.size(), m, &fromRecord);
   EXPECT_TRUE(r == h);
   const awc::LevelRings fromReplay = awc::LevelRings::build(m, h);
-  EXPECT_EQ(fromRecord.offsets, fromReplay.offsets);
-  EXPECT_EQ(fromRecord.ring, fromReplay.ring);
-  EXPECT_EQ(fromRecord.across, fromReplay.across);
-  EXPECT_EQ(fromRecord.hinge, fromReplay.hinge);
-  EXPECT_EQ(fromRecord.triangleCode, fromReplay.triangleCode);
-  EXPECT_EQ(fromRecord.flags, fromReplay.flags);
-  EXPECT_EQ(fromRecord.boundaryEnds, fromReplay.boundaryEnds);
+  expectSameRings(fromRecord, fromReplay);
   // Both record batch 0 on all threads: check its rings against the level
   // itself too.
   const LevelMesh level0(m);
