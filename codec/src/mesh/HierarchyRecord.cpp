@@ -19,11 +19,10 @@ namespace awc {
 
 namespace {
 constexpr uint8_t kRecordVersion = 1;
-// Batches of at least this many collapses are checked on all threads, in
-// runs of kBatchGrain (a million-vertex record's first batches hold about
-// a quarter of its vertices; its last ones a few).
-constexpr int32_t kParallelBatch = 4096;
-constexpr int64_t kBatchGrain = 2048;
+// Large batches are checked on all threads as LevelRings::build records
+// them (LevelRings::kParallelBatch, in runs of LevelRings::kRun).
+constexpr int32_t kParallelBatch = LevelRings::kParallelBatch;
+constexpr int64_t kBatchGrain = LevelRings::kRun;
 
 // Checks one batch of the record's collapses against the level before it
 // (which the checks only read), resolves their targets and records their

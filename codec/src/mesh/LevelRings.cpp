@@ -132,9 +132,7 @@ LevelRings LevelRings::build(const TriangleMesh& mesh, const ProgressiveHierarch
   LevelRings rings;
   rings.reserve(hierarchy.collapses().size());
   // A batch's collapses only read its level: a large one in runs on all
-  // threads, each run into a part appended in order (the same arrays).
-  constexpr int32_t kParallelBatch = 4096;
-  constexpr int64_t kRun = 2048;
+  // threads (kParallelBatch, kRun).
   std::vector<LevelRings> parts;
   WorkPool& pool = WorkPool::shared();
   hierarchy.replay(mesh, [&](int32_t b, const LevelMesh& level) {

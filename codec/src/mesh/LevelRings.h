@@ -51,6 +51,13 @@ struct LevelRings {
   std::vector<std::array<int32_t, 3>> baseTriangles;
 
   static constexpr uint8_t kManifold = 1, kBoundary = 2;
+  // A batch of at least kParallelBatch collapses is recorded (by a record's
+  // replay also checked) on all threads, in runs of kRun collapses, each
+  // into a part appended in order: the same arrays as one thread's.  A
+  // million-vertex hierarchy's first batches hold about a quarter of its
+  // vertices, its last ones a few.
+  static constexpr int32_t kParallelBatch = 4096;
+  static constexpr int64_t kRun = 2048;
 
   size_t numCollapses() const { return flags.size(); }
   int32_t ringSize(size_t i) const { return offsets[i + 1] - offsets[i]; }

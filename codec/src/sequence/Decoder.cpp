@@ -26,12 +26,11 @@ void Decoder::open(const std::string& path) {
     auto blocked = std::make_unique<Blocked>(path);
     *impl_ = Impl{};
     blocked_ = std::move(blocked);
-    setReferenceMemory(referenceMemory_);
-    return;
+  } else {
+    openStream(path, 0, UINT64_MAX, path);
+    blocked_.reset();
   }
-  openStream(path, 0, UINT64_MAX, path);
-  blocked_.reset();
-  impl_->referenceMemory = referenceMemory_;
+  setReferenceMemory(referenceMemory_);
 }
 
 void Decoder::setReferenceMemory(uint64_t bytes) {
@@ -45,7 +44,6 @@ void Decoder::setReferenceMemory(uint64_t bytes) {
 }
 
 void Decoder::openStream(const std::string& path, uint64_t offset, uint64_t length, const std::string& name) {
-  impl_->settle();
   Impl fresh;
   fresh.aheadOutlivesCall = offset == 0 && length == UINT64_MAX;  // not a spatial block's stream
   fresh.file.reset(offset == 0 && length == UINT64_MAX ? new AwcFileReader(path)
