@@ -256,6 +256,44 @@ TEST(FieldCodec, RmseAndBitsPerValueModes) {
   EXPECT_GT(8.0 * double(stats.fields[0].bytes), 2.0 * values);
 }
 
+// A bits-per-value cell array takes, each frame, the finest power-of-two
+// step whose stream fits the budget.  Its noise changes by orders of
+// magnitude from frame to frame, so the step the encoder starts its search
+// from (the last frame's) is far off: a search that stopped early would
+// take a coarser step (fewer bits), one that overshot would not fit.
+TEST(FieldCodec, BitsPerValueCellArraysTakeTheFinestStepThatFits) {
+  FieldSequence q = fieldSequence(24, 20, 8);
+  const size_t C = size_t(q.s.mesh.cells.numCells());
+  const double amplitude[] = {1e-1, 1e-5, 1e-2, 1e-7, 1e-7, 1e-3, 1e-6, 1e-1};
+  for (size_t f = 0; f < q.arrays.size(); ++f) {
+    std::vector<float> v(C);
+    uint32_t h = 12345u + uint32_t(f);
+    for (size_t c = 0; c < C; ++c) {
+      h = h * 1664525u + 1013904223u;
+      v[c] = float(1.0 + std::sin(0.05 * double(c)) + amplitude[f] * (double(h >> 8) / double(1u << 24) - 0.5));
+    }
+    q.arrays[f] = {makeArray("Noise", Association::Cell, ValueType::Float32, 1, v)};
+  }
+  q.fields = {awc::fieldInfoOf(q.arrays[0][0])};
+  TempDir dir;
+  for (double bpv : {3.0, 6.0}) {
+    EncoderOptions o;
+    o.arrays = {FieldMode::BitsPerValue, bpv};
+    encode(q, dir.file("n.awc"), o);
+    Decoder d;
+    d.open(dir.file("n.awc"));
+    for (int64_t i = 0; i < d.numFrames(); ++i) {
+      const auto fr = d.frame(i);
+      const awc::FieldReport& r = fr.fieldReports[0];
+      ASSERT_EQ(r.kind, 'Q') << i;
+      const double bits = 8.0 * r.bytesStored / double(C);
+      EXPECT_LE(bits, bpv) << "frame " << i << ": over the budget";
+      // Half the step costs about one bit per value more and did not fit.
+      EXPECT_GT(bits, bpv - 1.5) << "frame " << i << ": a coarser step than fits";
+    }
+  }
+}
+
 TEST(FieldCodec, LosslessArraysAndNonFiniteValuesStayBitExact) {
   FieldSequence q = fieldSequence(12, 10, 6);
   // A NaN and an infinity in a lossy array, in one frame.

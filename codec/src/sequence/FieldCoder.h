@@ -159,6 +159,7 @@ private:
   std::vector<int64_t> q_;
   std::vector<uint8_t> previous_;  // the last frame's original bytes
   size_t lastCut_ = 0;              // bytes of the last wavelet entry
+  int lastStepExponent_[2] = {-41, -41};  // a bits-per-value quantized entry's step, intra and predicted
   double runningRange_ = 0;         // the largest frame range so far
 };
 

@@ -176,15 +176,48 @@ FieldEntry FieldEncoder::encodeQuantized(const double* x, double bound, bool pre
   std::vector<uint8_t> bytes;
   bool ok = false;
   if (mode == FieldMode::BitsPerValue) {
-    // The finest step (powers of two) whose stream fits the budget.
+    // The finest step range x 2^p (p in -40..4) whose stream fits the
+    // budget; 2^4 x the range, where every value quantizes to the
+    // prediction, is taken whatever its size.  The size shrinks as the step
+    // grows, so the step is bisected, starting next to the last frame's
+    // (a scan from the finest coded each array up to 45 times a frame).
     const double budget = info_.coding.target * double(count_) / 8.0;
     const double range = std::max(fieldRange(x, tuples_, info_.components), 1e-300);
-    for (int p = -40; p <= 4 && !ok; ++p) {
-      const double step = range * std::ldexp(1.0, p);
-      if (!quantize(step)) continue;
-      bytes = encodeIntegers(q_.data(), count_);
-      e.scale = step;
-      ok = double(bytes.size()) <= budget || p == 4;
+    constexpr int kFinest = -40, kCoarsest = 4;
+    // The finest step that fitted so far keeps its bytes and errors, so
+    // the one taken is not coded twice.
+    std::vector<uint8_t> trial;
+    int kept = kFinest - 1;
+    double keptMax = 0, keptRmse = 0;
+    auto fits = [&](int p) {
+      if (!quantize(range * std::ldexp(1.0, p))) return false;
+      trial = encodeIntegers(q_.data(), count_);
+      if (double(trial.size()) > budget && p != kCoarsest) return false;
+      kept = p, keptMax = maxErr, keptRmse = rmse;
+      bytes.swap(trial);
+      return true;
+    };
+    int lo = kFinest - 1, hi = kCoarsest;  // lo does not fit; hi fits, or is the coarsest
+    int& last = lastStepExponent_[predict ? 1 : 0];
+    if (last >= kFinest && last < kCoarsest) {
+      if (fits(last)) {
+        hi = last;
+        if (last > kFinest) (fits(last - 1) ? hi : lo) = last - 1;
+      } else {
+        lo = last;
+        (fits(last + 1) ? hi : lo) = last + 1;
+      }
+    }
+    while (hi - lo > 1) {
+      const int mid = lo + (hi - lo) / 2;
+      (fits(mid) ? hi : lo) = mid;
+    }
+    if (kept != hi) fits(hi);  // the coarsest, never probed
+    ok = kept == hi;           // false: even the coarsest step does not quantize
+    if (ok) {
+      e.scale = range * std::ldexp(1.0, hi);
+      maxErr = keptMax, rmse = keptRmse;
+      last = hi;
     }
   } else {
     // Max modes: half-width just under the bound; RMSE: a uniform
