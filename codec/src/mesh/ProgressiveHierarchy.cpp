@@ -36,24 +36,38 @@ public:
 
   Vec3 p(int32_t v) const { return load3(pos_, v); }
 
-  double meanEdgeLength() const {
-    double sum = 0;
-    int64_t count = 0;
-    for (int32_t v = 0; v < level_.numVertices(); ++v)
+  // Over the alive vertices in ascending order, each triangle once (at its
+  // first vertex), summed in that order: the terms are computed on all
+  // threads into slots, the sum is one thread's, so the mean is the same
+  // on any thread count.
+  double meanEdgeLength(const std::vector<int32_t>& alive, const std::vector<int64_t>& slot,
+                        std::vector<double>& terms) const {
+    const int64_t n = int64_t(alive.size());
+    constexpr double kNotOwn = -1.0;  // a triangle counted at another vertex (a sum of lengths is never < 0)
+#pragma omp parallel for schedule(static, 4096)
+    for (int64_t i = 0; i < n; ++i) {
+      const int32_t v = alive[size_t(i)];
+      double* out = terms.data() + slot[size_t(i)];
       for (int32_t t : level_.trianglesOf(v)) {
         const auto& tr = level_.triangle(t);
-        if (tr[0] != v) continue;  // each triangle once
-        sum += norm(p(tr[1]) - p(tr[0])) + norm(p(tr[2]) - p(tr[1])) + norm(p(tr[0]) - p(tr[2]));
-        count += 3;
+        *out++ = tr[0] != v ? kNotOwn : norm(p(tr[1]) - p(tr[0])) + norm(p(tr[2]) - p(tr[1])) + norm(p(tr[0]) - p(tr[2]));
       }
+    }
+    double sum = 0;
+    int64_t count = 0;
+    for (int64_t i = 0; i < n; ++i) {
+      const double* term = terms.data() + slot[size_t(i)];
+      for (size_t k = 0, m = level_.trianglesOf(alive[size_t(i)]).size(); k < m; ++k)
+        if (term[k] != kNotOwn) sum += term[k], count += 3;
+    }
     return count ? sum / double(count) : 0;
   }
 
-  // The cheapest valid collapse of v within the edge-length cap.
-  Proposal propose(int32_t v, double cap) const {
+  // The cheapest valid collapse of v within the edge-length cap; `sorted`
+  // gets v's neighbours in ascending order when there is one.
+  Proposal propose(int32_t v, double cap, std::vector<int32_t>& ring, std::vector<int32_t>& sorted) const {
     Proposal best;
     const auto& ts = level_.trianglesOf(v);
-    thread_local std::vector<int32_t> ring;
     bool boundary = false;
     if (ts.empty() || !level_.orderedRing(v, ring, boundary)) return best;
     // Memoryless quadric of v's current triangles, plus planes through the
@@ -102,8 +116,11 @@ public:
       candidates.emplace_back(q / area + 1e-3 * norm2(d), u);
     }
     std::sort(candidates.begin(), candidates.end());
+    // One fan, no neighbour repeated: its vertices are v's neighbours.
+    sorted.assign(ring.begin(), ring.end());
+    std::sort(sorted.begin(), sorted.end());
     for (const auto& [cost, u] : candidates) {
-      if (geometryValid(v, u, cap) && level_.canCollapse(v, u)) {
+      if (geometryValid(v, u, cap) && level_.canCollapse(v, u, sorted, boundary)) {
         best.cost = cost;
         best.target = u;
         break;
@@ -146,48 +163,74 @@ public:
 
     ProgressiveHierarchy::Result out;
     std::vector<Proposal> proposals(static_cast<size_t>(V));
-    std::vector<int32_t> order, marked(size_t(V), -1), ring;
+    std::vector<int32_t> marked(size_t(V), -1);
+    // The alive vertices in ascending order (every loop visits them in the
+    // order a scan of all vertices would), and per alive vertex a slot of
+    // its triangle count + 1 in `rings` (its sorted neighbours, written
+    // where it proposes) and in `terms` (meanEdgeLength's).
+    std::vector<int32_t> alive(static_cast<size_t>(V));
+    std::iota(alive.begin(), alive.end(), 0);
+    std::vector<int64_t> slot;
+    std::vector<int32_t> rings, ringSize(size_t(V), 0);
+    std::vector<double> terms;
+    std::vector<std::pair<double, int32_t>> order;
     const int32_t base = std::max<int32_t>(opt_.baseVerticesPerComponent, 4);
     for (int32_t batch = 0;; ++batch) {
-      double cap = opt_.edgeLengthCapFactor * meanEdgeLength();
+      const int64_t n = int64_t(alive.size());
+      slot.resize(size_t(n) + 1);
+      slot[0] = 0;
+      for (int64_t i = 0; i < n; ++i) slot[size_t(i) + 1] = slot[size_t(i)] + int64_t(level_.trianglesOf(alive[size_t(i)]).size()) + 1;
+      rings.resize(size_t(slot[size_t(n)]));
+      terms.resize(size_t(slot[size_t(n)]));
+      double cap = opt_.edgeLengthCapFactor * meanEdgeLength(alive, slot, terms);
       int32_t found = 0;
       // Relax the cap further when it blocks every collapse of this level.
       for (int attempt = 0; attempt < 4 && found == 0; ++attempt, cap *= 2) {
         if (attempt == 3) cap = std::numeric_limits<double>::infinity();
-#pragma omp parallel for schedule(dynamic, 256) reduction(+ : found)
-        for (int32_t v = 0; v < V; ++v) {
-          proposals[size_t(v)] = Proposal{};
-          if (!level_.alive(v) || (flags[size_t(v)] & (kIsolated | kNonManifold)) ||
-              compAlive[size_t(comp[size_t(v)])] <= base)
-            continue;
-          proposals[size_t(v)] = propose(v, cap);
-          found += proposals[size_t(v)].target >= 0;
+#pragma omp parallel reduction(+ : found)
+        {
+          std::vector<int32_t> ring, sorted;
+#pragma omp for schedule(dynamic, 256)
+          for (int64_t i = 0; i < n; ++i) {
+            const int32_t v = alive[size_t(i)];
+            proposals[size_t(v)] = Proposal{};
+            if ((flags[size_t(v)] & (kIsolated | kNonManifold)) || compAlive[size_t(comp[size_t(v)])] <= base) continue;
+            proposals[size_t(v)] = propose(v, cap, ring, sorted);
+            if (proposals[size_t(v)].target < 0) continue;
+            std::copy(sorted.begin(), sorted.end(), rings.begin() + slot[size_t(i)]);
+            ringSize[size_t(v)] = int32_t(sorted.size());
+            ++found;
+          }
         }
       }
       if (found == 0) break;
 
+      // By cost, ties by vertex: the same order on any thread count.
       order.clear();
-      for (int32_t v = 0; v < V; ++v)
-        if (proposals[size_t(v)].target >= 0) order.push_back(v);
-      std::sort(order.begin(), order.end(), [&](int32_t a, int32_t b) {
-        const double ca = proposals[size_t(a)].cost, cb = proposals[size_t(b)].cost;
-        return ca != cb ? ca < cb : a < b;
+      for (int64_t i = 0; i < n; ++i) {
+        const int32_t v = alive[size_t(i)];
+        if (proposals[size_t(v)].target >= 0) order.emplace_back(proposals[size_t(v)].cost, int32_t(i));
+      }
+      std::sort(order.begin(), order.end(), [&](const auto& a, const auto& b) {
+        return a.first != b.first ? a.first < b.first : a.second < b.second;
       });
       // Greedy selection with disjoint closed one-rings: no removed vertex is
       // then in another's ring or flaps, so stencils never meet.
       std::vector<Collapse> chosen;
       std::vector<std::pair<int32_t, uint32_t>> chosenIndex;
-      for (int32_t v : order) {
+      for (const auto& [cost, i] : order) {
+        const int32_t v = alive[size_t(i)];
         int32_t& left = compAlive[size_t(comp[size_t(v)])];
         if (left <= base) continue;
-        level_.sortedNeighbours(v, ring);
+        const int32_t* ring = rings.data() + slot[size_t(i)];
+        const int32_t* ringEnd = ring + ringSize[size_t(v)];
         bool free = marked[size_t(v)] != batch;
-        for (int32_t x : ring) free = free && marked[size_t(x)] != batch;
+        for (const int32_t* x = ring; x != ringEnd; ++x) free = free && marked[size_t(*x)] != batch;
         if (!free) continue;
         marked[size_t(v)] = batch;
-        for (int32_t x : ring) marked[size_t(x)] = batch;
+        for (const int32_t* x = ring; x != ringEnd; ++x) marked[size_t(*x)] = batch;
         chosen.push_back({v, proposals[size_t(v)].target});
-        chosenIndex.emplace_back(v, uint32_t(std::lower_bound(ring.begin(), ring.end(), chosen.back().target) - ring.begin()));
+        chosenIndex.emplace_back(v, uint32_t(std::lower_bound(ring, ringEnd, chosen.back().target) - ring));
         --left;
       }
       std::sort(chosen.begin(), chosen.end(), [](const Collapse& a, const Collapse& b) { return a.vertex < b.vertex; });
@@ -196,6 +239,7 @@ public:
       for (const Collapse& c : chosen) level_.collapse(c.vertex, c.target);
       out.collapses.insert(out.collapses.end(), chosen.begin(), chosen.end());
       out.batchOffsets.push_back(int32_t(out.collapses.size()));
+      alive.erase(std::remove_if(alive.begin(), alive.end(), [&](int32_t v) { return !level_.alive(v); }), alive.end());
     }
     return out;
   }
