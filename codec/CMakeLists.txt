@@ -48,6 +48,7 @@ add_library(awc
   src/blocks/BlockTable.cpp
   src/blocks/BlockedEncoder.cpp
   src/blocks/BlockedDecoder.cpp
+  src/memory/HugePages.cpp
   src/parallel/WorkPool.cpp
   src/container/Error.cpp
   src/container/Crc32.cpp

@@ -6,7 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 #include <string>
 
 using awc::PolygonCells;
@@ -151,4 +153,36 @@ TEST(TriangleMesh, FlagsIsolatedAndBowTieVertices) {
   EXPECT_EQ(m.vertexComponent()[5], -1);
   EXPECT_EQ(m.diagnostics().isolatedVertices, 1);
   EXPECT_EQ(m.diagnostics().nonManifoldVertices, 1);
+}
+
+// The distinct ids of a cell array, which bounds what a file's point count
+// may make a reader allocate: ids within 64 x the connectivity's length are
+// counted in a bitmap, any others (forged cells: negative or huge) sorted.
+// Both must give the distinct count, repeats and word edges included.
+TEST(TriangleMesh, CountsTheDistinctVerticesCellsUse) {
+  auto count = [](std::vector<int64_t> ids) {
+    PolygonCells c;
+    c.connectivity = ids;
+    for (size_t k = 3; k <= ids.size(); k += 3) c.offsets.push_back(int64_t(k));
+    return awc::countUsedVertices(c);
+  };
+  auto distinct = [](std::vector<int64_t> ids) {
+    std::sort(ids.begin(), ids.end());
+    return int64_t(std::unique(ids.begin(), ids.end()) - ids.begin());
+  };
+  std::vector<int64_t> ids;
+  uint64_t h = 7;
+  for (int k = 0; k < 3000; ++k) {
+    h = h * 6364136223846793005ull + 1442695040888963407ull;
+    ids.push_back(int64_t((h >> 33) % 5000));  // repeats, and words 0..78 of the bitmap
+  }
+  for (int64_t edge : {0, 63, 64, 127, 128, 4999}) ids.insert(ids.end(), {edge, edge, edge});
+  EXPECT_EQ(count(ids), distinct(ids));
+  std::vector<int64_t> huge = ids;
+  huge.insert(huge.end(), {int64_t(1) << 40, int64_t(1) << 40, 5});  // beyond the bitmap: sorted
+  EXPECT_EQ(count(huge), distinct(huge));
+  std::vector<int64_t> negative = ids;
+  negative.insert(negative.end(), {-1, -1, -7});
+  EXPECT_EQ(count(negative), distinct(negative));
+  EXPECT_EQ(count({}), 0);
 }

@@ -3,6 +3,7 @@
 
 #include "awc/Error.h"
 #include "entropy/RangeCoder.h"
+#include "memory/HugePages.h"
 
 #include <algorithm>
 
@@ -109,6 +110,11 @@ PolygonCells decodeCells(const uint8_t* data, size_t size, int64_t numPoints, in
   PolygonCells cells;
   int64_t maxSeen = -1, prevSize = 3, prev = 0;
   auto corrupt = [&](const char* why) { return Error(what + ": cells " + why); };
+  // Room for triangles, within what the data can hold (see below): no
+  // growing copies of a million-cell mesh's arrays.
+  const int64_t most = int64_t(std::min<uint64_t>(uint64_t(size) * 8 * 64 + 4096, uint64_t(INT64_MAX / 4)));
+  reserveLarge(cells.offsets, size_t(std::min<int64_t>(std::max<int64_t>(numCells, 0), most)) + 1);
+  reserveLarge(cells.connectivity, size_t(std::min<int64_t>(3 * std::max<int64_t>(std::min<int64_t>(numCells, most), 0), most)));
   for (int64_t c = 0; c < numCells; ++c) {
     int changed = 0;
     if (!d.decodeBit(m.sameSize, changed)) throw corrupt("truncated");

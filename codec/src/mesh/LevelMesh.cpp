@@ -1,5 +1,7 @@
 #include "mesh/LevelMesh.h"
 
+#include "memory/HugePages.h"
+
 #include <algorithm>
 
 namespace awc {
@@ -7,13 +9,13 @@ namespace awc {
 LevelMesh::LevelMesh(const TriangleMesh& mesh) {
   const int32_t V = mesh.numVertices(), T = mesh.numTriangles();
   const auto& tri = mesh.triangles();
-  triangles_.resize(size_t(T));
-  triangleAlive_.assign(size_t(T), 1);
-  count_.assign(size_t(V), 0);
+  resizeLarge(triangles_, size_t(T));
+  assignLarge(triangleAlive_, size_t(T), uint8_t(1));
+  assignLarge(count_, size_t(V), 0);
   for (int32_t t = 0; t < 3 * T; ++t) ++count_[size_t(tri[size_t(t)])];
   // Room for a few more than now: a collapse onto u adds v's triangles.
-  start_.resize(size_t(V));
-  capacity_.resize(size_t(V));
+  resizeLarge(start_, size_t(V));
+  resizeLarge(capacity_, size_t(V));
   int64_t at = 0;
   for (int32_t v = 0; v < V; ++v) {
     start_[size_t(v)] = at;
@@ -22,7 +24,7 @@ LevelMesh::LevelMesh(const TriangleMesh& mesh) {
   }
   // Lists that outgrow their room move to the end: reserved address space,
   // so that the pool is not copied as it grows.
-  pool_.reserve(2 * size_t(at));
+  reserveLarge(pool_, 2 * size_t(at));
   pool_.resize(size_t(at));
   std::fill(count_.begin(), count_.end(), 0);
   for (int32_t t = 0; t < T; ++t) {
@@ -32,7 +34,7 @@ LevelMesh::LevelMesh(const TriangleMesh& mesh) {
       pool_[size_t(start_[size_t(v)] + count_[size_t(v)]++)] = t;
     }
   }
-  alive_.assign(size_t(V), 1);
+  assignLarge(alive_, size_t(V), uint8_t(1));
   aliveCount_ = V;
 }
 

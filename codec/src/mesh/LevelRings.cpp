@@ -1,6 +1,7 @@
 #include "mesh/LevelRings.h"
 
 #include "awc/ProgressiveHierarchy.h"
+#include "memory/HugePages.h"
 #include "mesh/LevelMesh.h"
 #include "parallel/WorkPool.h"
 
@@ -57,13 +58,13 @@ std::array<int32_t, 3> LevelRings::triangle(size_t i, int32_t v, int32_t code) c
 
 void LevelRings::reserve(size_t collapses) {
   const size_t entries = 7 * collapses;
-  offsets.reserve(collapses + 1);
-  flags.reserve(collapses);
-  boundaryEnds.reserve(collapses);
-  ring.reserve(entries);
-  across.reserve(entries);
-  hinge.reserve(entries);
-  triangleCode.reserve(entries);
+  reserveLarge(offsets, collapses + 1);
+  reserveLarge(flags, collapses);
+  reserveLarge(boundaryEnds, collapses);
+  reserveLarge(ring, entries);
+  reserveLarge(across, entries);
+  reserveLarge(hinge, entries);
+  reserveLarge(triangleCode, entries);
 }
 
 void LevelRings::recordCollapse(const LevelMesh& level, int32_t v) {

@@ -5,6 +5,8 @@
 #include "awc/Error.h"
 #include "mesh/Vec3.h"
 
+#include "memory/HugePages.h"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -41,11 +43,15 @@ struct EdgeUse {
 // for sorts keyed by a vertex, where a global sort of millions was slow.
 template <class Item, class Make, class BucketOf, class Less>
 std::vector<Item> bucketSorted(size_t n, size_t numBuckets, Make item, BucketOf bucketOf, Less less) {
-  std::vector<int64_t> start(numBuckets + 1, 0);
+  std::vector<int64_t> start;
+  assignLarge(start, numBuckets + 1, int64_t(0));
   for (size_t i = 0; i < n; ++i) ++start[size_t(bucketOf(item(i))) + 1];
   for (size_t b = 0; b < numBuckets; ++b) start[b + 1] += start[b];
-  std::vector<int64_t> fill(start.begin(), start.end() - 1);
-  std::vector<Item> out(n);
+  std::vector<int64_t> fill;
+  reserveLarge(fill, numBuckets);
+  fill.assign(start.begin(), start.end() - 1);
+  std::vector<Item> out;
+  resizeLarge(out, n);
   for (size_t i = 0; i < n; ++i) {
     const Item x = item(i);
     out[size_t(fill[size_t(bucketOf(x))]++)] = x;
@@ -58,7 +64,24 @@ std::vector<Item> bucketSorted(size_t n, size_t numBuckets, Make item, BucketOf 
 } // namespace
 
 int64_t countUsedVertices(const PolygonCells& cells) {
-  std::vector<int64_t> ids(cells.connectivity);
+  const std::vector<int64_t>& c = cells.connectivity;
+  int64_t lo = 0, hi = -1;
+  for (int64_t x : c) lo = std::min(lo, x), hi = std::max(hi, x);
+  // Ids in [0, 64 n): a bitmap of at most 8 n bytes (the ids' own size);
+  // anything else (only forged cells) sorted.
+  if (lo >= 0 && hi < 64 * int64_t(c.size()) + 64) {
+    std::vector<uint64_t> seen;
+    assignLarge(seen, size_t(hi / 64 + 1), uint64_t(0));
+    int64_t used = 0;
+    for (int64_t x : c) {
+      uint64_t& word = seen[size_t(x >> 6)];
+      const uint64_t bit = uint64_t(1) << (x & 63);
+      used += (word & bit) == 0;
+      word |= bit;
+    }
+    return used;
+  }
+  std::vector<int64_t> ids(c);
   std::sort(ids.begin(), ids.end());
   return int64_t(std::unique(ids.begin(), ids.end()) - ids.begin());
 }
@@ -73,6 +96,7 @@ TriangleMesh TriangleMesh::fromPolygons(const double* points, int64_t numPoints,
     throw Error("mesh: cell offsets do not match the connectivity array");
 
   TriangleMesh m;
+  reserveLarge(m.positions_, size_t(3 * numPoints));
   m.positions_.assign(points, points + 3 * numPoints);
   for (int64_t i = 0; i < 3 * numPoints; ++i)
     if (!std::isfinite(points[i]))
@@ -82,7 +106,8 @@ TriangleMesh TriangleMesh::fromPolygons(const double* points, int64_t numPoints,
   // for the predictor), larger polygons as a fan from their first vertex.
   std::vector<int32_t> tris;
   std::vector<int64_t> triCell;
-  tris.reserve(size_t(numCells) * 6);
+  reserveLarge(tris, size_t(numCells) * 6);
+  reserveLarge(triCell, size_t(numCells) * 2);
   for (int64_t c = 0; c < numCells; ++c) {
     const int64_t b = cells.offsets[size_t(c)], e = cells.offsets[size_t(c) + 1];
     const int64_t n = e - b;
@@ -120,9 +145,10 @@ TriangleMesh TriangleMesh::fromPolygons(const double* points, int64_t numPoints,
   // Drop topologically degenerate and repeated triangles from the codec's
   // triangulation; the user's cells are kept untouched elsewhere.
   const int64_t T0 = int64_t(triCell.size());
-  std::vector<std::array<int32_t, 3>> sorted(static_cast<size_t>(T0));
+  std::vector<std::array<int32_t, 3>> sorted;
+  resizeLarge(sorted, size_t(T0));
   std::vector<int64_t> order;
-  order.reserve(size_t(T0));
+  reserveLarge(order, size_t(T0));
   for (int64_t t = 0; t < T0; ++t) {
     const int32_t a = tris[3 * t], b = tris[3 * t + 1], c = tris[3 * t + 2];
     if (a == b || b == c || a == c) {
@@ -139,7 +165,8 @@ TriangleMesh TriangleMesh::fromPolygons(const double* points, int64_t numPoints,
       order.size(), size_t(numPoints), [&](size_t i) { return order[i]; },
       [&](int64_t t) { return sorted[size_t(t)][0]; },
       [&](int64_t x, int64_t y) { return sorted[size_t(x)] < sorted[size_t(y)]; });
-  std::vector<char> keep(static_cast<size_t>(T0), 0);
+  std::vector<char> keep;
+  assignLarge(keep, size_t(T0), char(0));
   for (size_t i = 0; i < order.size(); ++i) {
     if (i > 0 && sorted[size_t(order[i])] == sorted[size_t(order[i - 1])]) {
       ++m.diagnostics_.skippedDuplicateTriangles;
@@ -147,6 +174,8 @@ TriangleMesh TriangleMesh::fromPolygons(const double* points, int64_t numPoints,
     }
     keep[size_t(order[i])] = 1;
   }
+  reserveLarge(m.triangles_, 3 * order.size());
+  reserveLarge(m.triangleToCell_, order.size());
   for (int64_t t = 0; t < T0; ++t) {
     if (!keep[size_t(t)]) continue;
     m.triangles_.insert(m.triangles_.end(), tris.begin() + 3 * t, tris.begin() + 3 * t + 3);
@@ -198,8 +227,9 @@ std::vector<int32_t> TriangleMesh::edgeAdjacency() {
       },
       [](const EdgeUse& u) { return u.key >> 32; }, [](const EdgeUse& a, const EdgeUse& b) { return a.key < b.key; });
   // Triangle adjacency across each slot (-1: boundary).
-  std::vector<int32_t> across(size_t(T) * 3, -1);
-  flags_.assign(size_t(V), 0);
+  std::vector<int32_t> across;
+  assignLarge(across, size_t(T) * 3, int32_t(-1));
+  assignLarge(flags_, size_t(V), uint8_t(0));
   for (size_t i = 0; i < uses.size();) {
     size_t j = i;
     while (j < uses.size() && uses[j].key == uses[i].key) ++j;
@@ -229,9 +259,10 @@ std::vector<int32_t> TriangleMesh::edgeAdjacency() {
 // Returns each triangle's component.
 std::vector<int32_t> TriangleMesh::orientComponents(std::vector<int32_t>& across) {
   const int32_t T = numTriangles();
-  std::vector<int32_t> triComponent(static_cast<size_t>(T), -1);
+  std::vector<int32_t> triComponent;
+  assignLarge(triComponent, size_t(T), int32_t(-1));
   std::vector<int32_t> queue;
-  queue.reserve(size_t(T));
+  reserveLarge(queue, size_t(T));
   int32_t numComponents = 0;
   auto hasDirected = [&](int32_t t, int32_t a, int32_t b) {
     for (int s = 0; s < 3; ++s)
@@ -279,7 +310,9 @@ std::vector<int32_t> TriangleMesh::orientComponents(std::vector<int32_t>& across
 void TriangleMesh::classifyVertices(const std::vector<int32_t>& across, const std::vector<int32_t>& triComponent) {
   const int32_t V = numVertices();
   const int32_t T = numTriangles();
-  std::vector<int32_t> vtOffsets(size_t(V) + 1, 0), vtList(size_t(T) * 3);
+  std::vector<int32_t> vtOffsets, vtList;
+  assignLarge(vtOffsets, size_t(V) + 1, int32_t(0));
+  resizeLarge(vtList, size_t(T) * 3);
   for (int32_t x : triangles_) ++vtOffsets[size_t(x) + 1];
   std::partial_sum(vtOffsets.begin(), vtOffsets.end(), vtOffsets.begin());
   {
@@ -287,7 +320,7 @@ void TriangleMesh::classifyVertices(const std::vector<int32_t>& across, const st
     for (int32_t t = 0; t < T; ++t)
       for (int s = 0; s < 3; ++s) vtList[size_t(fill[size_t(triangles_[3 * t + s])]++)] = t;
   }
-  component_.assign(size_t(V), -1);
+  assignLarge(component_, size_t(V), int32_t(-1));
   std::vector<int32_t> parent;
   for (int32_t v = 0; v < V; ++v) {
     const int32_t b = vtOffsets[size_t(v)], e = vtOffsets[size_t(v) + 1];

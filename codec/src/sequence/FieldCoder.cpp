@@ -8,6 +8,7 @@
 #include "entropy/StaticCodec.h"
 #include "entropy/BitplaneCoder.h"
 #include "awc/Error.h"
+#include "memory/HugePages.h"
 
 #include <algorithm>
 #include <cmath>
@@ -46,9 +47,10 @@ void FieldDecoder::reset() {
 }
 
 void FieldDecoder::setFromBytes(const uint8_t* raw) {
+  reserveLarge(bytes_, count_ * size_t(valueTypeSize(info_.type)));
   bytes_.assign(raw, raw + count_ * size_t(valueTypeSize(info_.type)));
   if (isFloatingPoint(info_.type)) {
-    values_.resize(count_);
+    resizeLarge(values_, count_);
     toDoubles(raw, info_.type, count_, values_.data());
   }
   coefValid_ = false;
@@ -56,7 +58,7 @@ void FieldDecoder::setFromBytes(const uint8_t* raw) {
 
 const std::vector<double>& FieldDecoder::referenceCoefficients() {
   if (!coefValid_) {
-    coef_.resize(transform_->numCoefficients());
+    resizeLarge(coef_, transform_->numCoefficients());
     transform_->analyze(values_.data(), coef_.data());
     coefValid_ = true;
   }
@@ -67,7 +69,7 @@ void FieldDecoder::adopt(const std::string& where) {
   // Valid files cannot decode to NaN; a forged one could: never hand it on
   // (the caller resets a decoder whose apply() threw).
   if (!allFinite(values_.data(), count_)) throw Error(where + ": decoded values are not finite (file corrupted)");
-  bytes_.resize(count_ * size_t(valueTypeSize(info_.type)));
+  resizeLarge(bytes_, count_ * size_t(valueTypeSize(info_.type)));
   fromDoubles(values_.data(), info_.type, count_, bytes_.data());
   coefValid_ = false;
 }
@@ -102,7 +104,7 @@ void FieldDecoder::apply(const FieldEntry& e, const uint8_t* data, size_t cut, c
     // coefficients and values_ their synthesis, with no buffer per array
     // beside the state (at a million vertices each was 8 MB per component).
     if (predicted) referenceCoefficients();
-    values_.resize(count_);
+    resizeLarge(values_, count_);
     reconstructWavelet(data, std::min<size_t>(cut, e.size), e.scale, predicted, coef_, values_.data());
     adopt(where);
     coefValid_ = true;
@@ -111,13 +113,13 @@ void FieldDecoder::apply(const FieldEntry& e, const uint8_t* data, size_t cut, c
   }
   case FieldEntry::QuantizedIntra:
   case FieldEntry::QuantizedPredicted: {
-    ints_.resize(count_);
+    resizeLarge(ints_, count_);
     decodeIntegers(data, e.size, count_, ints_.data(), where);
     if (!(e.scale > 0) || !std::isfinite(e.scale)) throw Error(where + ": bad quantizer step (file corrupted)");
     const size_t k = size_t(info_.components);
     // In place: value i reads its own previous value (predicted) or the
     // new value k before it (intra).
-    values_.resize(count_);
+    resizeLarge(values_, count_);
     for (size_t i = 0; i < count_; ++i) {
       const double p = predicted ? values_[i] : (i >= k ? values_[i - k] : 0.0);
       values_[i] = castTo(info_.type, p + double(ints_[i]) * e.scale);
@@ -128,7 +130,7 @@ void FieldDecoder::apply(const FieldEntry& e, const uint8_t* data, size_t cut, c
   }
   case FieldEntry::HierarchicalIntra:
   case FieldEntry::HierarchicalPredicted: {
-    next_.resize(count_);
+    resizeLarge(next_, count_);
     reconstructHierarchical(e, data, cut, predicted ? values_.data() : nullptr, scratch_, next_.data());
     values_.swap(next_);
     adopt(where);
@@ -180,7 +182,7 @@ void FieldDecoder::reconstructWavelet(const uint8_t* data, size_t cut, double sc
     if (coef.size() != n) throw Error("field: internal error: the reference coefficients are missing");
     BitplaneDecoder::decodeAdding(data, cut, scale, transform_->layout(), coef.data());
   } else {
-    coef.resize(n);
+    resizeLarge(coef, n);
     BitplaneDecoder::decode(data, cut, scale, transform_->layout(), coef.data());
   }
   transform_->synthesize(coef.data(), out);
@@ -192,7 +194,7 @@ void FieldDecoder::reconstructHierarchical(const FieldEntry& e, const uint8_t* d
   if (!(e.scale > 0) || !std::isfinite(e.scale) || e.maxQ > (uint64_t(1) << 52))
     throw Error("bad quantizer of a hierarchical entry (file corrupted)");
   const size_t n = transform_->numCoefficients();
-  coef.resize(n);  // the residuals, as integers once the stream is whole
+  resizeLarge(coef, n);  // the residuals, as integers once the stream is whole
   BitplaneDecoder::decode(data, std::min<size_t>(cut, e.size), double(e.maxQ), transform_->layout(), coef.data());
   if (cut >= e.size)
     for (double& q : coef) q = std::nearbyint(q);

@@ -2,6 +2,7 @@
 #include "container/FormatConstants.h"
 
 #include "awc/Error.h"
+#include "memory/HugePages.h"
 #include "mesh/LevelRings.h"
 #include "entropy/RangeCoder.h"
 
@@ -22,11 +23,15 @@ struct PredictionPlan {
 // Coarse to fine: the base vertices, then batch B-1 down to batch 0.
 PredictionPlan plan(const ProgressiveHierarchy& h, const LevelRings& rings) {
   PredictionPlan p;
+  const size_t V = size_t(h.numVertices());
+  reserveLarge(p.order, V);
+  reserveLarge(p.tripleOffsets, V + 1);
+  reserveLarge(p.ringOffsets, V + 1);
   p.order = h.baseVertices();
   p.tripleOffsets.assign(p.order.size() + 1, 0);
   p.ringOffsets.assign(p.order.size() + 1, 0);
-  p.triples.reserve(3 * rings.ring.size());
-  p.rings.reserve(rings.ring.size());
+  reserveLarge(p.triples, 3 * rings.ring.size());
+  reserveLarge(p.rings, rings.ring.size());
   for (int32_t b = h.numBatches() - 1; b >= 0; --b) {
     for (int32_t i = h.batchOffsets()[size_t(b)]; i < h.batchOffsets()[size_t(b) + 1]; ++i) {
       p.order.push_back(h.collapses()[size_t(i)].vertex);
@@ -154,7 +159,8 @@ std::vector<uint8_t> encodeParametricGeometry(const std::vector<int64_t>& q, con
 std::vector<int64_t> decodeParametricGeometry(const uint8_t* data, size_t size, const ProgressiveHierarchy& h,
                                               const LevelRings& rings, int32_t bits) {
   const PredictionPlan p = plan(h, rings);
-  std::vector<int64_t> q(3 * size_t(h.numVertices()), 0);
+  std::vector<int64_t> q;
+  assignLarge(q, 3 * size_t(h.numVertices()), int64_t(0));
   RangeDecoder dec(data, size);
   std::vector<AdaptiveModel> models(3, AdaptiveModel(bits + 2, format::kModelIncrement, format::kModelLimit));
   const int64_t top = (int64_t(1) << bits) - 1;

@@ -5,6 +5,7 @@
 #include "parallel/WorkPool.h"
 
 #include "awc/Error.h"
+#include "memory/HugePages.h"
 #include "mesh/LevelRings.h"
 #include "transform/LocalFrame.h"
 #include "transform/PredictionStencil.h"
@@ -94,12 +95,12 @@ WaveletTransform WaveletTransform::build(const TriangleMesh& parametric, const P
     w.levelOffsets_.push_back(int32_t(source.size()));
   }
   const size_t R = size_t(w.ringOffsets_.back());
-  w.detailVertex_.resize(size_t(D));
-  w.scale_.resize(size_t(D));
-  w.invScale_.resize(size_t(D));
-  w.ringVertex_.resize(R);
+  resizeLarge(w.detailVertex_, size_t(D));
+  resizeLarge(w.scale_, size_t(D));
+  resizeLarge(w.invScale_, size_t(D));
+  resizeLarge(w.ringVertex_, R);
   // One mask pair per distinct (ring size, open) pair, in order of first use.
-  w.maskStart_.resize(size_t(D));
+  resizeLarge(w.maskStart_, size_t(D));
   {
     std::vector<int32_t> startOf;  // index 2 * size + open, -1: not stored yet
     std::vector<double> alpha, beta;
@@ -168,9 +169,9 @@ WaveletTransform WaveletTransform::build(const TriangleMesh& parametric, const P
   });
   size_t total = 0;
   for (const Chunk& c : chunks) total += c.vertex.size();
-  w.stencilVertex_.reserve(total);
-  w.stencilWeight_.reserve(total);
-  w.stencilOffsets_.reserve(size_t(D) + 1);
+  reserveLarge(w.stencilVertex_, total);
+  reserveLarge(w.stencilWeight_, total);
+  reserveLarge(w.stencilOffsets_, size_t(D) + 1);
   for (const Chunk& c : chunks) {
     for (int32_t k : c.counts) w.stencilOffsets_.push_back(w.stencilOffsets_.back() + k);
     w.stencilVertex_.insert(w.stencilVertex_.end(), c.vertex.begin(), c.vertex.end());
@@ -180,16 +181,21 @@ WaveletTransform WaveletTransform::build(const TriangleMesh& parametric, const P
   }
   // Degeneracy thresholds, and frames that already degenerate on M_par
   // (reported, not an error).
-  w.frameTiny_.resize(size_t(w.numDetails()));
-  for (int32_t i = 0; i < w.numDetails(); ++i) {
-    double e[3][3];
-    const int32_t r0 = w.ringOffsets_[size_t(i)], rn = w.ringOffsets_[size_t(i) + 1] - r0;
-    w.frameTiny_[size_t(i)] = frameThreshold(&w.ringVertex_[size_t(r0)], rn, pos);
-    const size_t m0 = size_t(w.maskStart_[size_t(i)]);
-    if (!localFrame(&w.ringVertex_[size_t(r0)], w.maskAlpha_.data() + m0, w.maskBeta_.data() + m0, rn, pos,
-                    w.frameTiny_[size_t(i)], e))
-      ++w.stats_.fallbackFrames;
-  }
+  // (each detail alone, on all threads; the count summed per chunk)
+  resizeLarge(w.frameTiny_, size_t(w.numDetails()));
+  std::vector<int64_t> fallbackFrames(chunks.size(), 0);
+  WorkPool::shared().parallelFor(D, kGrain, [&](int64_t d0, int64_t d1) {
+    for (int64_t i = d0; i < d1; ++i) {
+      double e[3][3];
+      const int32_t r0 = w.ringOffsets_[size_t(i)], rn = w.ringOffsets_[size_t(i) + 1] - r0;
+      w.frameTiny_[size_t(i)] = frameThreshold(&w.ringVertex_[size_t(r0)], rn, pos);
+      const size_t m0 = size_t(w.maskStart_[size_t(i)]);
+      if (!localFrame(&w.ringVertex_[size_t(r0)], w.maskAlpha_.data() + m0, w.maskBeta_.data() + m0, rn, pos,
+                      w.frameTiny_[size_t(i)], e))
+        ++fallbackFrames[size_t(d0 / kGrain)];
+    }
+  });
+  for (int64_t f : fallbackFrames) w.stats_.fallbackFrames += f;
   return w;
 }
 
