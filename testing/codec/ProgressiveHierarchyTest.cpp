@@ -247,6 +247,20 @@ TEST(ProgressiveHierarchy, BadRecordsGiveErrorsNotCrashes) {
 // BatchCheck::parallel).  The result must be the order-by-order check's:
 // the same hierarchy and rings on a valid record, and on a record whose
 // large batch is wrong, that check's error for its first bad collapse.
+// The encoder records the rings while it builds (no replay): they must be
+// what a replay of the built hierarchy records, on a large grid (batches on
+// all threads) and on meshes with boundaries and several components.
+TEST(ProgressiveHierarchy, BuildRecordsTheRingsAReplayWould) {
+  for (const TriangleMesh& m : {awc_test::clothGrid(200, 200, false, 0.0, 0.3).triangulate(),
+                                awc_test::multiComponentMesh().triangulate(),
+                                awc_test::clothGrid(40, 30, true, 0.25).triangulate()}) {
+    awc::LevelRings built;
+    const ProgressiveHierarchy h = ProgressiveHierarchy::build(m, {}, &built);
+    EXPECT_TRUE(h == ProgressiveHierarchy::build(m)) << "recording rings changes nothing";
+    expectSameRings(built, awc::LevelRings::build(m, h));
+  }
+}
+
 TEST(ProgressiveHierarchy, LargeBatchesCheckedOnAllThreadsGiveTheSameHierarchyRingsAndErrors) {
   TriangleMesh m = awc_test::clothGrid(200, 200, false, 0.0, 0.3).triangulate();
   ProgressiveHierarchy h = ProgressiveHierarchy::build(m);

@@ -51,7 +51,10 @@ class ProgressiveHierarchy {
 public:
   ProgressiveHierarchy() = default;
 
-  static ProgressiveHierarchy build(const TriangleMesh& mesh, const HierarchyOptions& options = {});
+  // With rings, also records every level's rings as it builds (what
+  // LevelRings::build would get from a replay of the result).
+  static ProgressiveHierarchy build(const TriangleMesh& mesh, const HierarchyOptions& options = {},
+                                    LevelRings* rings = nullptr);
 
   // Compact deterministic record: per vertex its batch, per removed vertex its
   // target as an index into its sorted neighbour list; zstd-compressed.

@@ -129,37 +129,39 @@ void LevelRings::recordBase(const LevelMesh& level, const std::vector<int32_t>& 
   }
 }
 
+void LevelRings::recordBatch(const LevelMesh& level, const Collapse* batch, size_t n, std::vector<LevelRings>& parts) {
+  WorkPool& pool = WorkPool::shared();
+  if (n < size_t(kParallelBatch) || pool.threads() == 1) {
+    for (size_t k = 0; k < n; ++k) recordCollapse(level, batch[k].vertex);
+    return;
+  }
+  const int64_t runs = (int64_t(n) + kRun - 1) / kRun;
+  if (parts.size() < size_t(runs)) parts.resize(size_t(runs));
+  pool.parallelFor(
+      runs, 1,
+      [&](int64_t first, int64_t last) {
+        for (int64_t run = first; run < last; ++run) {
+          LevelRings& part = parts[size_t(run)];
+          part.clearCollapses();
+          for (int64_t k = run * kRun; k < std::min<int64_t>(int64_t(n), (run + 1) * kRun); ++k)
+            part.recordCollapse(level, batch[size_t(k)].vertex);
+        }
+      },
+      WorkPool::Split::ByThread);
+  for (int64_t run = 0; run < runs; ++run) append(parts[size_t(run)]);
+}
+
 LevelRings LevelRings::build(const TriangleMesh& mesh, const ProgressiveHierarchy& hierarchy) {
   LevelRings rings;
   rings.reserve(hierarchy.collapses().size());
-  // A batch's collapses only read its level: a large one in runs on all
-  // threads (kParallelBatch, kRun).
   std::vector<LevelRings> parts;
-  WorkPool& pool = WorkPool::shared();
   hierarchy.replay(mesh, [&](int32_t b, const LevelMesh& level) {
     if (b == hierarchy.numBatches()) {
       rings.recordBase(level, hierarchy.baseVertices());
       return;
     }
     const int32_t i0 = hierarchy.batchOffsets()[size_t(b)], i1 = hierarchy.batchOffsets()[size_t(b) + 1];
-    if (i1 - i0 < kParallelBatch || pool.threads() == 1) {
-      for (int32_t i = i0; i < i1; ++i) rings.recordCollapse(level, hierarchy.collapses()[size_t(i)].vertex);
-      return;
-    }
-    const int64_t runs = (i1 - i0 + kRun - 1) / kRun;
-    if (parts.size() < size_t(runs)) parts.resize(size_t(runs));
-    pool.parallelFor(
-        runs, 1,
-        [&](int64_t first, int64_t last) {
-          for (int64_t run = first; run < last; ++run) {
-            LevelRings& part = parts[size_t(run)];
-            part.clearCollapses();
-            for (int64_t i = i0 + run * kRun; i < std::min<int64_t>(i1, i0 + (run + 1) * kRun); ++i)
-              part.recordCollapse(level, hierarchy.collapses()[size_t(i)].vertex);
-          }
-        },
-        WorkPool::Split::ByThread);
-    for (int64_t run = 0; run < runs; ++run) rings.append(parts[size_t(run)]);
+    rings.recordBatch(level, hierarchy.collapses().data() + i0, size_t(i1 - i0), parts);
   });
   return rings;
 }

@@ -19,6 +19,7 @@
 namespace awc {
 
 class LevelMesh;
+struct Collapse;
 class ProgressiveHierarchy;
 class TriangleMesh;
 
@@ -77,10 +78,16 @@ struct LevelRings {
   void clearCollapses();
   // Appends the collapses `part` recorded, after this one's.
   void append(const LevelRings& part);
+  // Appends a batch's collapses (in the hierarchy's order) on the level
+  // before it is applied: a batch of kParallelBatch or more in runs of kRun
+  // on all threads, recorded into `parts` and appended in order (the same
+  // arrays).  `parts` is scratch the caller keeps between batches.
+  void recordBatch(const LevelMesh& level, const Collapse* batch, size_t n, std::vector<LevelRings>& parts);
   // Records the base vertices' triangles on the base level.
   void recordBase(const LevelMesh& level, const std::vector<int32_t>& baseVertices);
-  // One replay of a built hierarchy (the encoder's; the decoder gets them
-  // from ProgressiveHierarchy::deserialize).
+  // One replay of a built hierarchy (the encoder records them while it
+  // builds the hierarchy, the decoder gets them from
+  // ProgressiveHierarchy::deserialize).
   static LevelRings build(const TriangleMesh& mesh, const ProgressiveHierarchy& hierarchy);
 };
 

@@ -7,6 +7,7 @@
 
 #include "awc/Error.h"
 #include "mesh/LevelMesh.h"
+#include "mesh/LevelRings.h"
 #include "mesh/Vec3.h"
 
 #include <algorithm>
@@ -153,7 +154,11 @@ public:
     return true;
   }
 
-  ProgressiveHierarchy::Result run() {
+  const LevelMesh& level() const { return level_; }
+
+  // levelRings: each batch's rings recorded on its level before it is collapsed
+  // (what LevelRings::build's replay would record), or nullptr.
+  ProgressiveHierarchy::Result run(LevelRings* levelRings) {
     const int32_t V = mesh_.numVertices();
     const auto& flags = mesh_.vertexFlags();
     const auto& comp = mesh_.vertexComponent();
@@ -174,6 +179,8 @@ public:
     std::vector<int32_t> rings, ringSize(size_t(V), 0);
     std::vector<double> terms;
     std::vector<std::pair<double, int32_t>> order;
+    std::vector<LevelRings> parts;
+    if (levelRings) levelRings->reserve(size_t(V));
     const int32_t base = std::max<int32_t>(opt_.baseVerticesPerComponent, 4);
     for (int32_t batch = 0;; ++batch) {
       const int64_t n = int64_t(alive.size());
@@ -234,6 +241,7 @@ public:
         --left;
       }
       std::sort(chosen.begin(), chosen.end(), [](const Collapse& a, const Collapse& b) { return a.vertex < b.vertex; });
+      if (levelRings) levelRings->recordBatch(level_, chosen.data(), chosen.size(), parts);
       std::sort(chosenIndex.begin(), chosenIndex.end());
       for (const auto& vi : chosenIndex) out.targetIndex.push_back(vi.second);
       for (const Collapse& c : chosen) level_.collapse(c.vertex, c.target);
@@ -253,9 +261,13 @@ private:
 
 } // namespace
 
-ProgressiveHierarchy ProgressiveHierarchy::build(const TriangleMesh& mesh, const HierarchyOptions& options) {
+ProgressiveHierarchy ProgressiveHierarchy::build(const TriangleMesh& mesh, const HierarchyOptions& options,
+                                                 LevelRings* rings) {
   Simplifier s(mesh, options);
-  return fromCollapses(mesh.numVertices(), s.run());
+  if (rings) *rings = LevelRings{};
+  ProgressiveHierarchy h = fromCollapses(mesh.numVertices(), s.run(rings));
+  if (rings) rings->recordBase(s.level(), h.baseVertices());
+  return h;
 }
 
 ProgressiveHierarchy ProgressiveHierarchy::fromCollapses(int32_t numVertices, Result result) {

@@ -106,8 +106,8 @@ std::vector<uint8_t> Encoder::Impl::buildSegment(const double* firstFrame, int64
     q = sp.quantizer.quantize(firstFrame, numPoints);
     mesh.setPositions(sp.quantizer.dequantize(q).data());
   }
-  ProgressiveHierarchy hierarchy = ProgressiveHierarchy::build(mesh, o.hierarchy);
-  const LevelRings rings = LevelRings::build(mesh, hierarchy);
+  LevelRings rings;
+  ProgressiveHierarchy hierarchy = ProgressiveHierarchy::build(mesh, o.hierarchy, &rings);
   sp.cells = cells;
   sp.quadSplits = mesh.quadSplits();
   if (!inherits) sp.geometry = encodeParametricGeometry(q, hierarchy, rings, sp.quantizer.bits);
