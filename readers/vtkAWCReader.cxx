@@ -286,6 +286,13 @@ int vtkAWCReader::RequestData(vtkInformation*, vtkInformationVector**, vtkInform
     }
     d.setFieldSelection(selected);
     d.setReferenceMemory(uint64_t(this->ReferenceMemoryMB) << 20);
+    // A segment's first step builds its static part first (seconds at a
+    // million points): ParaView's progress bar follows its stages.
+    d.setProgressReport([this](double fraction, const char* stage) {
+      const std::string text = std::string("AWC start-up: ") + stage;
+      this->SetProgressText(text.c_str());
+      this->UpdateProgress(0.9 * fraction);
+    });
     if (byBlocks) {
       const int ghostLevels =
         outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_GHOST_LEVELS())
@@ -298,6 +305,8 @@ int vtkAWCReader::RequestData(vtkInformation*, vtkInformationVector**, vtkInform
       d.frame(step, budget, s.frame);
       s.loadStatic(step);
     }
+    d.setProgressReport({});
+    this->SetProgressText(nullptr);
     const awc::DecodedFrame& f = s.frame;
     const int64_t numPoints = int64_t(f.positions.size() / 3);
 

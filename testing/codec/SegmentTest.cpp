@@ -14,6 +14,9 @@
 #include <cmath>
 #include <fstream>
 #include <random>
+#include <string>
+#include <thread>
+#include <utility>
 
 using awc::Association;
 using awc::Budget;
@@ -113,6 +116,49 @@ TEST(Segment, EachFrameComesBackOnItsOwnMeshWithinTheReportedError) {
   EXPECT_EQ(g1.firstFrame, 5);
   EXPECT_EQ(g1.numFrames, 5);
   EXPECT_EQ(g1.staticBytes, st.segments[1].staticBytes);
+}
+
+// Each segment's start-up reports its progress: from 0 to 1 in order, once
+// per segment loaded, on the thread that asked only, and the frames are
+// what a decoder without reports gives.
+TEST(Segment, EachSegmentsStartUpReportsItsProgressInOrder) {
+  TempDir dir;
+  const ChangingSequence s = awc_test::changingMesh();
+  encode(s, dir.file("x.awc"), pFrames(6), true);
+  Decoder plain;
+  plain.open(dir.file("x.awc"));
+  std::vector<std::pair<double, std::string>> reports;
+  Decoder d;
+  d.setProgressReport([&](double f, const char* stage) { reports.emplace_back(f, stage); });
+  d.open(dir.file("x.awc"));
+  int64_t segments = 0;
+  for (int64_t i = 0; i < d.numFrames(); ++i) {
+    const size_t before = reports.size();
+    EXPECT_EQ(d.frame(i).positions, plain.frame(i).positions) << "frame " << i;
+    const bool starts = i == 0 || s.meshOf[size_t(i)] != s.meshOf[size_t(i) - 1];
+    segments += starts;
+    if (!starts) {
+      EXPECT_EQ(reports.size(), before) << "frame " << i << " reported a start-up it did not have";
+      continue;
+    }
+    ASSERT_GE(reports.size(), before + 4) << "frame " << i << ": too few stages";
+    EXPECT_EQ(reports[before].first, 0.0) << "frame " << i;
+    EXPECT_EQ(reports.back().first, 1.0) << "frame " << i;
+    for (size_t k = before + 1; k < reports.size(); ++k) {
+      EXPECT_GE(reports[k].first, reports[k - 1].first) << reports[k].second;
+      EXPECT_FALSE(reports[k].second.empty());
+    }
+  }
+  EXPECT_GE(segments, 3);
+  // Set on another thread: the decoder's thread gets none (a GUI's
+  // callback must not run on a worker).
+  reports.clear();
+  Decoder other;
+  std::thread([&] { other.setProgressReport([&](double f, const char* stage) { reports.emplace_back(f, stage); }); })
+    .join();
+  other.open(dir.file("x.awc"));
+  other.frame(0);
+  EXPECT_TRUE(reports.empty());
 }
 
 TEST(Segment, RandomAccessAcrossSegmentsEqualsPlayback) {

@@ -103,6 +103,21 @@ test.check(abs(reader.GetBitsPerVertexRange()[1] - 20) < 0.1, "range %s" % (read
 test.check(abs(reader.GetReferenceBitsPerVertex() - 5) < 0.1, "reference %s" % reader.GetReferenceBitsPerVertex())
 test.check(reader.GetBudgetMode() == vtkAWCReader.FULL, "the VTK class does not default to the full budget")
 
+# The first step builds the static part: ParaView's progress bar follows
+# its stages (more than VTK's own 0 and 1), in order, with their names.
+fresh = vtkAWCReader()
+fresh.SetFileName(path)
+progress = []
+fresh.AddObserver("ProgressEvent", lambda obj, event: progress.append((obj.GetProgress(), obj.GetProgressText())))
+fresh.UpdateTimeStep(support.TIMES[0])
+inner = [p for p, _ in progress if 0.0 < p < 1.0]
+test.check(len(inner) >= 3, "the first step reported progress %s" % (progress,))
+test.check(all(a[0] <= b[0] for a, b in zip(progress, progress[1:])), "progress went backwards: %s" % (progress,))
+test.check(any(t and t.startswith("AWC start-up: ") for _, t in progress), "no stage named: %s" % (progress,))
+progress.clear()
+fresh.UpdateTimeStep(support.TIMES[1])
+test.check(not [p for p, _ in progress if 0.0 < p < 1.0], "a later step reported a start-up: %s" % (progress,))
+
 compare = vtkAWCCompareFilter()
 compare.SetInputConnection(0, source.GetOutputPort())
 compare.SetInputConnection(1, reader.GetOutputPort())

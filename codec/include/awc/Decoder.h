@@ -20,8 +20,10 @@
 #include "awc/FieldCoding.h"
 #include "awc/TriangleMesh.h"
 
+#include <functional>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace awc {
@@ -138,6 +140,16 @@ public:
   void setReferenceMemory(uint64_t bytes);
   uint64_t referenceMemory() const { return referenceMemory_; }
 
+  // Start-up progress.  A segment's first frame decodes its static part
+  // and builds its model first (seconds at a million vertices): report is
+  // called as that goes, with the fraction done (0 to 1, in order) and
+  // the stage's name, on the thread that set it only (a reader hands it to
+  // its GUI).  Files of spatial blocks, whose blocks start up side by side
+  // on the pool, report nothing.  May be set before or after open(); an
+  // empty function stops the reports.
+  using ProgressReport = std::function<void(double fraction, const char* stage)>;
+  void setProgressReport(ProgressReport report);
+
   // Spatial blocks (format 8; one for every other file).  A block is a part
   // of the mesh that decodes alone, so that a parallel reader decodes only
   // the blocks it returns.  Block k holds the user's points blockPointIds(k)
@@ -194,6 +206,9 @@ private:
   std::unique_ptr<Impl> impl_;
   std::unique_ptr<Blocked> blocked_;
   uint64_t referenceMemory_ = kDefaultReferenceMemory;
+  ProgressReport progress_;
+  std::thread::id progressThread_;  // where setProgressReport was called
+  void applyProgressReport();
 };
 
 } // namespace awc

@@ -8,6 +8,7 @@
 #include "parallel/WorkPool.h"
 #include "awc/Error.h"
 
+#include <thread>
 #include <algorithm>
 #include <cmath>
 #include <exception>
@@ -31,6 +32,18 @@ void Decoder::open(const std::string& path) {
     blocked_.reset();
   }
   setReferenceMemory(referenceMemory_);
+  applyProgressReport();
+}
+
+void Decoder::setProgressReport(ProgressReport report) {
+  progress_ = std::move(report);
+  progressThread_ = std::this_thread::get_id();
+  applyProgressReport();
+}
+
+void Decoder::applyProgressReport() {
+  impl_->progress = blocked_ ? ProgressReport() : progress_;
+  impl_->progressThread = progressThread_;
 }
 
 void Decoder::setReferenceMemory(uint64_t bytes) {

@@ -23,6 +23,7 @@
 #include "parallel/WorkPool.h"
 #include "awc/Error.h"
 
+#include <thread>
 #include <algorithm>
 #include <cmath>
 #include <exception>
@@ -51,6 +52,8 @@ struct Decoder::Impl {
   std::vector<double> fieldBudget;
   std::vector<uint8_t> payload;
   uint64_t referenceMemory = Decoder::kDefaultReferenceMemory;  // Decoder::setReferenceMemory
+  Decoder::ProgressReport progress;  // Decoder::setProgressReport, called on progressThread only
+  std::thread::id progressThread;
   // The next frame's stream, decoded while this frame is synthesized
   // (playback asks for i + 1 after i, at the same budget); used only when
   // the next call matches, discarded otherwise.
@@ -100,7 +103,9 @@ struct Decoder::Impl {
       const DecoderSegment* previous = seg && seg->index + 1 == k ? seg.get() : nullptr;
       for (const auto& h : held)
         if (h->index + 1 == k) previous = h.get();
-      current = DecoderSegment::load(*file, k, previous);
+      current = DecoderSegment::load(*file, k, previous, [this](double fraction, const char* stage) {
+        if (progress && std::this_thread::get_id() == progressThread) progress(fraction, stage);
+      });
     }
     if (seg) held.insert(held.begin(), std::move(seg));
     seg = std::move(current);

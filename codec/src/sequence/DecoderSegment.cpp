@@ -56,10 +56,12 @@ StaticPart readStatic(AwcFileReader& file, size_t index, const PolygonCells* pre
 // decoded on them: connectivity first (placeholder positions), since the
 // hierarchy orders the frame's coding.
 void buildCoded(const StaticPart& sp, int64_t numPoints, TriangleMesh& mesh, ProgressiveHierarchy& hierarchy,
-                LevelRings& rings, std::vector<double>* positions) {
+                LevelRings& rings, std::vector<double>* positions, const DecoderSegment::Progress& progress = {}) {
   std::vector<double> zeros(3 * size_t(numPoints), 0.0);
   mesh = TriangleMesh::fromPolygons(zeros.data(), numPoints, sp.cells, &sp.quadSplits);
+  if (progress) progress(0.15, "hierarchy");
   hierarchy = ProgressiveHierarchy::deserialize(sp.hierarchyRecord.data(), sp.hierarchyRecord.size(), mesh, &rings);
+  if (progress) progress(0.6, "parametric frame");
   if (positions) {
     const std::vector<int64_t> q =
         decodeParametricGeometry(sp.geometry.data(), sp.geometry.size(), hierarchy, rings, sp.quantizer.bits);
@@ -116,8 +118,11 @@ Resolved resolve(AwcFileReader& file, size_t index) {
 
 } // namespace
 
-std::unique_ptr<DecoderSegment> DecoderSegment::load(AwcFileReader& file, size_t index,
-                                                     const DecoderSegment* previous) {
+// The progress fractions are each stage's share of a million-vertex
+// start-up (docs/BENCHMARKS.md, "decoder start-up").
+std::unique_ptr<DecoderSegment> DecoderSegment::load(AwcFileReader& file, size_t index, const DecoderSegment* previous,
+                                                     const Progress& progress) {
+  if (progress) progress(0.0, "static part");
   std::unique_ptr<DecoderSegment> s(new DecoderSegment);
   s->index = index;
   const SequenceHeader& h = file.header();
@@ -136,12 +141,14 @@ std::unique_ptr<DecoderSegment> DecoderSegment::load(AwcFileReader& file, size_t
     LevelRings rings;
     std::vector<double> positions;
     const bool coded = sp.source == ParametricSource::Coded;
-    buildCoded(sp, int64_t(seg.numPoints), mesh, hierarchy, rings, coded ? &positions : nullptr);
+    if (progress) progress(0.05, "mesh");
+    buildCoded(sp, int64_t(seg.numPoints), mesh, hierarchy, rings, coded ? &positions : nullptr, progress);
     if (!coded) positions = inheritPositions(sp, held ? previous->parametric : before.positions);
     mesh.setPositions(positions.data());
     if (file.hasValueChecksums() &&
         valueChecksum(mesh.positions().data(), mesh.positions().size()) != seg.staticChecksum)
       throw Error(section + ": the decoded parametric frame does not match the index checksum (file corrupted)");
+    if (progress) progress(0.7, "wavelet model");
     s->model = makeSequenceModel(std::move(mesh), std::move(hierarchy), rings, h.options.transform, h.options.contexts);
     s->cells = std::move(sp.cells);
     // From here on the decoder reads M_par's positions only (a later
@@ -156,6 +163,7 @@ std::unique_ptr<DecoderSegment> DecoderSegment::load(AwcFileReader& file, size_t
     throw Error(file.path() + ": " + (msg.rfind("section", 0) == 0 ? msg : section + ": " + msg));
   }
   const SequenceModel& m = s->model;
+  if (progress) progress(1.0, "first frame");
   s->references.init(m);
   const int64_t end = index + 1 < file.segments().size() ? file.segments()[index + 1].firstFrame
                                                          : int64_t(file.frames().size());

@@ -14,6 +14,7 @@
 #include "transform/FieldTransform.h"
 #include "awc/Decoder.h"
 
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -60,7 +61,10 @@ struct DecoderSegment {
   // inherited from the previous segment comes from `previous` when that is
   // the previous segment, else it is decoded from the file.  Not movable
   // once built: the field decoders refer to its transforms.
-  static std::unique_ptr<DecoderSegment> load(AwcFileReader& file, size_t index, const DecoderSegment* previous);
+  // progress(fraction, stage) as the start-up goes (Decoder::setProgressReport).
+  using Progress = std::function<void(double, const char*)>;
+  static std::unique_ptr<DecoderSegment> load(AwcFileReader& file, size_t index, const DecoderSegment* previous,
+                                              const Progress& progress = {});
 };
 
 } // namespace awc
