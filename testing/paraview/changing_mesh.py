@@ -134,7 +134,14 @@ test.check([s["points"] for s in info["segments"]] == [meshes[k].GetNumberOfPoin
 text = subprocess.run([awc, "info", out], capture_output=True, text=True, check=True).stdout
 test.check("segments       4" in text, "awc info does not list the segments:\n" + text)
 decoded = os.path.join(tmp, "decoded")
-subprocess.run([awc, "decode", out, decoded, "-q"], capture_output=True, text=True, check=True)
+run = subprocess.run([awc, "decode", out, decoded, "--progress"], capture_output=True, text=True)
+# --progress: each segment's start-up stages (the reader's progress text),
+# then one line per frame, the last one complete.
+lines = run.stderr.strip().splitlines()
+test.check(run.returncode == 0 and sum(l.endswith("AWC start-up: mesh") for l in lines) == 4 and
+           sum(l.endswith("AWC start-up: wavelet model") for l in lines) == 4 and
+           lines[-1].startswith("awc decode: %d of %d frames" % (len(times), len(times))),
+           "awc decode --progress wrote:\n" + run.stderr)
 back = PVDReader(FileName=os.path.join(decoded, "cli.pvd"))
 for k, t in enumerate(times):
     back.UpdatePipeline(t)

@@ -5,6 +5,8 @@
 
 #include "vtkAWCReader.h"
 
+#include "vtkCallbackCommand.h"
+#include "vtkCommand.h"
 #include "vtkInformation.h"
 #include "vtkNew.h"
 #include "vtkPolyData.h"
@@ -109,8 +111,8 @@ const char* const kDecodeHelp =
   "  --kg E           ... with KG error <= E percent\n"
   "\n"
   "  --name NAME      file name stem (default: IN's stem)\n"
-  "  --progress       report frames done on stderr (default: where stderr is a\n"
-  "                   terminal)\n"
+  "  --progress       report frames done, and each segment's start-up stages, on\n"
+  "                   stderr (default: where stderr is a terminal)\n"
   "  -q, --quiet      no summary line, no progress\n"
   "  -h, --help       this text\n";
 
@@ -211,6 +213,22 @@ int decodeCommand(const std::vector<std::string>& args) {
   writer->SetCompressorTypeToZLib();
   Progress progress("awc decode", times.size(),
                     quiet ? Progress::Mode::Never : progressFlag ? Progress::Mode::Always : Progress::Mode::Auto);
+  // A segment's first step builds its static part first (seconds at a
+  // million points): its stages, as the reader reports them.
+  struct StageWatch {
+    Progress* progress;
+    std::string last;
+  } watch{&progress, {}};
+  vtkNew<vtkCallbackCommand> onProgress;
+  onProgress->SetClientData(&watch);
+  onProgress->SetCallback([](vtkObject* caller, unsigned long, void* data, void*) {
+    auto* w = static_cast<StageWatch*>(data);
+    const char* text = static_cast<vtkAlgorithm*>(caller)->GetProgressText();
+    if (!text || std::string(text).rfind("AWC start-up: ", 0) != 0 || w->last == text) return;
+    w->last = text;
+    w->progress->note(text);
+  });
+  reader->AddObserver(vtkCommand::ProgressEvent, onProgress);
   for (size_t i = 0; i < times.size(); ++i) {
     std::ostringstream file;
     file << name << "_" << std::setw(4) << std::setfill('0') << i << ".vtp";
@@ -228,6 +246,7 @@ int decodeCommand(const std::vector<std::string>& args) {
     }
     collection << "    <DataSet timestep=\"" << times[i] << "\" group=\"\" part=\"0\" file=\"" << file.str()
                << "\"/>\n";
+    watch.last.clear();
     progress.update(i + 1);
   }
   progress.finish();

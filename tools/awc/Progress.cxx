@@ -30,6 +30,14 @@ void Progress::update(size_t done) {
   shown_ = true;
 }
 
+void Progress::note(const std::string& text) {
+  if (!enabled_) return;
+  std::fprintf(stderr, "%s%s: %zu of %zu frames, %s%s", ::isatty(STDERR_FILENO) ? "\r" : "", what_.c_str(), printed_,
+               total_, text.c_str(), ::isatty(STDERR_FILENO) ? "\033[K" : "\n");
+  std::fflush(stderr);
+  shown_ = true;
+}
+
 void Progress::finish() {
   if (shown_ && !ended_ && ::isatty(STDERR_FILENO)) std::fputc('\n', stderr);
   ended_ = true;

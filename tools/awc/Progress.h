@@ -18,6 +18,9 @@ public:
   ~Progress();
   // `done` of `total` frames finished.
   void update(size_t done);
+  // Shows what the current frame is waiting for (a segment's start-up
+  // stage) after the frames done so far.
+  void note(const std::string& text);
   // Ends the line (also done by the destructor).
   void finish();
   bool shown() const { return shown_; }
