@@ -56,7 +56,8 @@ struct BatchCheck {
       const uint32_t k = uint32_t(r.varint(nb.size() - 1, "target index"));
       const int32_t u = nb[k];
       const char* reason = "";
-      if (!level.canCollapse(v, u, &reason)) throw Error(where() + ": invalid collapse (" + reason + ")");
+      if (!level.canCollapse(v, u, nb, level.isBoundaryVertex(v), &reason))
+        throw Error(where() + ": invalid collapse (" + reason + ")");
       bool disjoint = marked[size_t(v)] != tag;
       for (int32_t x : nb) disjoint = disjoint && marked[size_t(x)] != tag;
       if (!disjoint) throw Error(where() + ": overlaps another collapse of its batch");
@@ -99,7 +100,7 @@ struct BatchCheck {
               if (ok) level.sortedNeighbours(v, nb);
               ok = ok && targets[size_t(k)] < nb.size();
               const int32_t u = ok ? nb[targets[size_t(k)]] : -1;
-              ok = ok && level.canCollapse(v, u) && mark(v);
+              ok = ok && level.canCollapse(v, u, nb, level.isBoundaryVertex(v)) && mark(v);
               for (size_t j = 0; ok && j < nb.size(); ++j) ok = mark(nb[j]);
               if (!ok) {
                 failed.store(true, std::memory_order_relaxed);

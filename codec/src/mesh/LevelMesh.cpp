@@ -197,25 +197,17 @@ namespace awc {
 
 bool LevelMesh::canCollapse(int32_t v, int32_t u, const char** reason) const {
   thread_local std::vector<int32_t> nv;
-  if (v == u || !alive(v) || !alive(u)) {
-    if (reason) *reason = "vertex not in the mesh";
-    return false;
-  }
   sortedNeighbours(v, nv);
-  return collapseRules(v, u, nv.data(), nv.size(), isBoundaryVertex(v), reason);
+  return canCollapse(v, u, nv, isBoundaryVertex(v), reason);
 }
 
-bool LevelMesh::canCollapse(int32_t v, int32_t u, const std::vector<int32_t>& neighboursOfV, bool vBoundary) const {
-  if (v == u || !alive(v) || !alive(u)) return false;
-  return collapseRules(v, u, neighboursOfV.data(), neighboursOfV.size(), vBoundary, nullptr);
-}
-
-bool LevelMesh::collapseRules(int32_t v, int32_t u, const int32_t* nv, size_t nvSize, bool vBoundary,
-                              const char** reason) const {
+bool LevelMesh::canCollapse(int32_t v, int32_t u, const std::vector<int32_t>& nv, bool vBoundary,
+                            const char** reason) const {
   auto fail = [&](const char* why) {
     if (reason) *reason = why;
     return false;
   };
+  if (v == u || !alive(v) || !alive(u)) return fail("vertex not in the mesh");
   int32_t opp[2];
   const int32_t nOpp = opposite(v, u, opp);
   if (nOpp == 0) return fail("target is not a neighbour");
@@ -229,7 +221,7 @@ bool LevelMesh::collapseRules(int32_t v, int32_t u, const int32_t* nv, size_t nv
   thread_local std::vector<int32_t> nu;
   sortedNeighbours(u, nu);
   int32_t common = 0;
-  for (size_t i = 0, j = 0; i < nvSize && j < nu.size();) {
+  for (size_t i = 0, j = 0; i < nv.size() && j < nu.size();) {
     if (nv[i] < nu[j]) ++i;
     else if (nu[j] < nv[i]) ++j;
     else {

@@ -57,8 +57,10 @@ public:
   // *reason names the rule that failed.
   bool canCollapse(int32_t v, int32_t u, const char** reason = nullptr) const;
   // The same test where v's neighbours (ascending) and whether v is on the
-  // boundary are known: the simplifier has them from v's ordered ring.
-  bool canCollapse(int32_t v, int32_t u, const std::vector<int32_t>& neighboursOfV, bool vBoundary) const;
+  // boundary are known (the simplifier has them from v's ordered ring, the
+  // record check from reading the target).
+  bool canCollapse(int32_t v, int32_t u, const std::vector<int32_t>& neighboursOfV, bool vBoundary,
+                   const char** reason = nullptr) const;
 
   // Half-edge collapse v -> u: triangles with both disappear, the others
   // replace v by u.  The caller has checked validity.
@@ -79,7 +81,6 @@ private:
   std::vector<int64_t> start_;
   std::vector<int32_t> count_, capacity_;
   void append(int32_t v, int32_t t);
-  bool collapseRules(int32_t v, int32_t u, const int32_t* nv, size_t nvSize, bool vBoundary, const char** reason) const;
   void remove(int32_t v, int32_t t);
   std::vector<uint8_t> alive_;
   int32_t aliveCount_ = 0;
