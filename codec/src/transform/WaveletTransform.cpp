@@ -121,9 +121,10 @@ WaveletTransform WaveletTransform::build(const TriangleMesh& parametric, const P
   struct Chunk {
     std::vector<int32_t> counts, vertex;
     std::vector<double> weight;
-    int64_t fallback = 0, boundary = 0;
+    int64_t fallback = 0, boundary = 0, fallbackFrames = 0;
   };
   std::vector<Chunk> chunks(size_t((D + kGrain - 1) / kGrain));
+  resizeLarge(w.frameTiny_, size_t(D));
   WorkPool::shared().parallelFor(D, kGrain, [&](int64_t d0, int64_t d1) {
     Chunk& out = chunks[size_t(d0 / kGrain)];
     std::vector<int32_t> ring, across;
@@ -165,6 +166,13 @@ WaveletTransform WaveletTransform::build(const TriangleMesh& parametric, const P
       w.invScale_[size_t(d)] = 1.0 / w.scale_[size_t(d)];
       const size_t at = size_t(w.ringOffsets_[size_t(d)]);
       std::copy(ring.begin(), ring.end(), w.ringVertex_.begin() + std::ptrdiff_t(at));
+      // Its degeneracy threshold, and whether its frame already degenerates
+      // on M_par (reported, not an error).
+      double e[3][3];
+      w.frameTiny_[size_t(d)] = frameThreshold(ring.data(), n, pos);
+      const size_t m0 = size_t(w.maskStart_[size_t(d)]);
+      out.fallbackFrames += !localFrame(ring.data(), w.maskAlpha_.data() + m0, w.maskBeta_.data() + m0, n, pos,
+                                        w.frameTiny_[size_t(d)], e);
     }
   });
   size_t total = 0;
@@ -177,25 +185,9 @@ WaveletTransform WaveletTransform::build(const TriangleMesh& parametric, const P
     w.stencilVertex_.insert(w.stencilVertex_.end(), c.vertex.begin(), c.vertex.end());
     w.stencilWeight_.insert(w.stencilWeight_.end(), c.weight.begin(), c.weight.end());
     w.stats_.fallbackStencils += c.fallback;
+    w.stats_.fallbackFrames += c.fallbackFrames;
     w.stats_.boundaryDetails += c.boundary;
   }
-  // Degeneracy thresholds, and frames that already degenerate on M_par
-  // (reported, not an error).
-  // (each detail alone, on all threads; the count summed per chunk)
-  resizeLarge(w.frameTiny_, size_t(w.numDetails()));
-  std::vector<int64_t> fallbackFrames(chunks.size(), 0);
-  WorkPool::shared().parallelFor(D, kGrain, [&](int64_t d0, int64_t d1) {
-    for (int64_t i = d0; i < d1; ++i) {
-      double e[3][3];
-      const int32_t r0 = w.ringOffsets_[size_t(i)], rn = w.ringOffsets_[size_t(i) + 1] - r0;
-      w.frameTiny_[size_t(i)] = frameThreshold(&w.ringVertex_[size_t(r0)], rn, pos);
-      const size_t m0 = size_t(w.maskStart_[size_t(i)]);
-      if (!localFrame(&w.ringVertex_[size_t(r0)], w.maskAlpha_.data() + m0, w.maskBeta_.data() + m0, rn, pos,
-                      w.frameTiny_[size_t(i)], e))
-        ++fallbackFrames[size_t(d0 / kGrain)];
-    }
-  });
-  for (int64_t f : fallbackFrames) w.stats_.fallbackFrames += f;
   return w;
 }
 
