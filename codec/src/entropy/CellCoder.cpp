@@ -113,8 +113,9 @@ PolygonCells decodeCells(const uint8_t* data, size_t size, int64_t numPoints, in
   // Room for triangles, within what the data can hold (see below): no
   // growing copies of a million-cell mesh's arrays.
   const int64_t most = int64_t(std::min<uint64_t>(uint64_t(size) * 8 * 64 + 4096, uint64_t(INT64_MAX / 4)));
-  reserveLarge(cells.offsets, size_t(std::min<int64_t>(std::max<int64_t>(numCells, 0), most)) + 1);
-  reserveLarge(cells.connectivity, size_t(std::min<int64_t>(3 * std::max<int64_t>(std::min<int64_t>(numCells, most), 0), most)));
+  const int64_t room = std::clamp<int64_t>(numCells, 0, most);
+  reserveLarge(cells.offsets, size_t(room) + 1);
+  reserveLarge(cells.connectivity, size_t(std::min(3 * room, most)));
   for (int64_t c = 0; c < numCells; ++c) {
     int changed = 0;
     if (!d.decodeBit(m.sameSize, changed)) throw corrupt("truncated");

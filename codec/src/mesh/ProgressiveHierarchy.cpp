@@ -58,7 +58,7 @@ public:
     int64_t count = 0;
     for (int64_t i = 0; i < n; ++i) {
       const double* term = terms.data() + slot[size_t(i)];
-      for (size_t k = 0, m = level_.trianglesOf(alive[size_t(i)]).size(); k < m; ++k)
+      for (int64_t k = 0, m = slot[size_t(i) + 1] - slot[size_t(i)] - 1; k < m; ++k)  // its triangle count
         if (term[k] != kNotOwn) sum += term[k], count += 3;
     }
     return count ? sum / double(count) : 0;
