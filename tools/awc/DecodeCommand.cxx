@@ -214,7 +214,7 @@ int decodeCommand(const std::vector<std::string>& args) {
   Progress progress("awc decode", times.size(),
                     quiet ? Progress::Mode::Never : progressFlag ? Progress::Mode::Always : Progress::Mode::Auto);
   // A segment's first step builds its static part first (seconds at a
-  // million points): its stages, as the reader reports them.
+  // million points): its stages, the only progress text the reader sets.
   struct StageWatch {
     Progress* progress;
     std::string last;
@@ -224,7 +224,7 @@ int decodeCommand(const std::vector<std::string>& args) {
   onProgress->SetCallback([](vtkObject* caller, unsigned long, void* data, void*) {
     auto* w = static_cast<StageWatch*>(data);
     const char* text = static_cast<vtkAlgorithm*>(caller)->GetProgressText();
-    if (!text || std::string(text).rfind("AWC start-up: ", 0) != 0 || w->last == text) return;
+    if (!text || w->last == text) return;
     w->last = text;
     w->progress->note(text);
   });

@@ -22,18 +22,22 @@ void Progress::update(size_t done) {
   printed_ = done;
   const double seconds = std::chrono::duration<double>(now - start_).count();
   const double rate = seconds > 0 ? double(done) / seconds : 0;
-  char left[64] = "";
-  if (rate > 0 && done < total_) std::snprintf(left, sizeof left, ", about %.0f s left", double(total_ - done) / rate);
-  std::fprintf(stderr, "%s%s: %zu of %zu frames, %.3g frames/s%s%s", ::isatty(STDERR_FILENO) ? "\r" : "",
-               what_.c_str(), done, total_, rate, left, ::isatty(STDERR_FILENO) ? "\033[K" : "\n");
-  std::fflush(stderr);
-  shown_ = true;
+  char tail[96];
+  const int n = std::snprintf(tail, sizeof tail, "%.3g frames/s", rate);
+  if (rate > 0 && done < total_)
+    std::snprintf(tail + n, sizeof tail - size_t(n), ", about %.0f s left", double(total_ - done) / rate);
+  show(tail);
 }
 
 void Progress::note(const std::string& text) {
-  if (!enabled_) return;
-  std::fprintf(stderr, "%s%s: %zu of %zu frames, %s%s", ::isatty(STDERR_FILENO) ? "\r" : "", what_.c_str(), printed_,
-               total_, text.c_str(), ::isatty(STDERR_FILENO) ? "\033[K" : "\n");
+  if (enabled_) show(text.c_str());
+}
+
+void Progress::show(const char* tail) {
+  // On a terminal one line redrawn in place, else a line per report.
+  const bool tty = ::isatty(STDERR_FILENO);
+  std::fprintf(stderr, "%s%s: %zu of %zu frames, %s%s", tty ? "\r" : "", what_.c_str(), printed_, total_, tail,
+               tty ? "\033[K" : "\n");
   std::fflush(stderr);
   shown_ = true;
 }

@@ -27,6 +27,7 @@ public:
   size_t total() const { return total_; }
 
 private:
+  void show(const char* tail);  // "WHAT: D of N frames, TAIL"
   std::string what_;
   size_t total_ = 0, printed_ = 0;
   bool enabled_ = false, shown_ = false, ended_ = false;

@@ -8,10 +8,10 @@
 #include "parallel/WorkPool.h"
 #include "awc/Error.h"
 
-#include <thread>
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <thread>
 #include <mutex>
 #include <string>
 
@@ -42,8 +42,11 @@ void Decoder::setProgressReport(ProgressReport report) {
 }
 
 void Decoder::applyProgressReport() {
-  impl_->progress = blocked_ ? ProgressReport() : progress_;
-  impl_->progressThread = progressThread_;
+  impl_->progress = nullptr;
+  if (blocked_ || !progress_) return;
+  impl_->progress = [report = progress_, thread = progressThread_](double fraction, const char* stage) {
+    if (std::this_thread::get_id() == thread) report(fraction, stage);
+  };
 }
 
 void Decoder::setReferenceMemory(uint64_t bytes) {

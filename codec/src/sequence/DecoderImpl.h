@@ -23,7 +23,6 @@
 #include "parallel/WorkPool.h"
 #include "awc/Error.h"
 
-#include <thread>
 #include <algorithm>
 #include <cmath>
 #include <exception>
@@ -52,8 +51,7 @@ struct Decoder::Impl {
   std::vector<double> fieldBudget;
   std::vector<uint8_t> payload;
   uint64_t referenceMemory = Decoder::kDefaultReferenceMemory;  // Decoder::setReferenceMemory
-  Decoder::ProgressReport progress;  // Decoder::setProgressReport, called on progressThread only
-  std::thread::id progressThread;
+  Decoder::ProgressReport progress;  // Decoder::setProgressReport's, on its thread only
   // The next frame's stream, decoded while this frame is synthesized
   // (playback asks for i + 1 after i, at the same budget); used only when
   // the next call matches, discarded otherwise.
@@ -103,9 +101,7 @@ struct Decoder::Impl {
       const DecoderSegment* previous = seg && seg->index + 1 == k ? seg.get() : nullptr;
       for (const auto& h : held)
         if (h->index + 1 == k) previous = h.get();
-      current = DecoderSegment::load(*file, k, previous, [this](double fraction, const char* stage) {
-        if (progress && std::this_thread::get_id() == progressThread) progress(fraction, stage);
-      });
+      current = DecoderSegment::load(*file, k, previous, progress);
     }
     if (seg) held.insert(held.begin(), std::move(seg));
     seg = std::move(current);

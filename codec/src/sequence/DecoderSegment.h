@@ -14,7 +14,6 @@
 #include "transform/FieldTransform.h"
 #include "awc/Decoder.h"
 
-#include <functional>
 #include <memory>
 #include <vector>
 
@@ -62,7 +61,7 @@ struct DecoderSegment {
   // the previous segment, else it is decoded from the file.  Not movable
   // once built: the field decoders refer to its transforms.
   // progress(fraction, stage) as the start-up goes (Decoder::setProgressReport).
-  using Progress = std::function<void(double, const char*)>;
+  using Progress = Decoder::ProgressReport;
   static std::unique_ptr<DecoderSegment> load(AwcFileReader& file, size_t index, const DecoderSegment* previous,
                                               const Progress& progress = {});
 };
