@@ -24,6 +24,7 @@ add_library(awc
   src/entropy/RangeCoder.cpp
   src/entropy/BitplaneCoder.cpp
   src/entropy/CellCoder.cpp
+  src/entropy/RecentVertexCells.cpp
   src/entropy/IntegerCoder.cpp
   src/entropy/StaticCodec.cpp
   src/entropy/Zstd.cpp

@@ -231,8 +231,7 @@ shapes the predictor, so a coarser grid makes the file smaller at the same error
                          panel_visibility="advanced">
         <IntRangeDomain name="range" min="0" max="256"/>
         <Documentation>Cut the mesh into this many spatial blocks, each coded on its own, so that
-ParaView under MPI gives each rank whole blocks and each rank decodes only its own (the file
-is then format 8). Seam points between blocks are stored exactly, once: blocks meet without
+ParaView under MPI gives each rank whole blocks and each rank decodes only its own. Seam points between blocks are stored exactly, once: blocks meet without
 cracks at every budget. 1, the default: one block. 0: one block per 524,288 points. A file
 of several blocks holds one mesh: a series whose mesh changes is refused.</Documentation>
       </IntVectorProperty>

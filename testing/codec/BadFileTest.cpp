@@ -136,10 +136,10 @@ TEST(BadFile, ForeignEmptyMissingAndNewerFiles) {
   EXPECT_NE(openAndDecode(dir.file("foreign.awc")).find("not an AWC file"), std::string::npos);
   EXPECT_NE(openAndDecode(dir.file("missing.awc")).find("cannot open"), std::string::npos);
   auto newer = smallFile(dir);
-  newer[8] = uint8_t(awc::kBlockedFormatMajor + 1);  // the next major version
+  newer[8] = uint8_t(awc::kFormatMajor + 1);  // the next major version
   write(dir.file("newer.awc"), newer);
   const std::string m = openAndDecode(dir.file("newer.awc"));
-  EXPECT_NE(m.find("version " + std::to_string(awc::kBlockedFormatMajor + 1)), std::string::npos) << m;
+  EXPECT_NE(m.find("version " + std::to_string(awc::kFormatMajor + 1)), std::string::npos) << m;
   EXPECT_NE(m.find("newer"), std::string::npos) << m;
   // Versions 1 and 2 (earlier layouts: arrays in STAT, no array entries in
   // INDX) are refused by name, not misread.

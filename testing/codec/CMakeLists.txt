@@ -5,6 +5,7 @@ add_executable(awc_codec_tests
   ProgressiveHierarchyTest.cpp
   WaveletTransformTest.cpp
   RangeCoderTest.cpp
+  CellCoderTest.cpp
   BitplaneCoderTest.cpp
   SequenceCodecTest.cpp
   SegmentTest.cpp

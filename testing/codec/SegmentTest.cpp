@@ -310,7 +310,18 @@ TEST(Segment, ATearIsCodedOnThePreviousParametricFrame) {
   EXPECT_LE(st.segments[2].parametricGeometryBytes, uint64_t(12 * twins + 4));
   EXPECT_TRUE(st.segments[1].editedCells);
   EXPECT_TRUE(st.segments[2].editedCells);
-  EXPECT_LT(st.segments[2].connectivityBytes, st.segments[0].connectivityBytes / 4);
+  // The edit: the cells the longer slit changed (their indices and the
+  // cells, a few bytes each), not the whole mesh again.
+  int64_t changed = 0;
+  const awc::PolygonCells& before = tear.meshes[1].cells;
+  const awc::PolygonCells& after = tear.meshes[2].cells;
+  for (int64_t c = 0; c < after.numCells(); ++c)
+    changed += c >= before.numCells() ||
+               !std::equal(after.connectivity.begin() + after.offsets[size_t(c)],
+                           after.connectivity.begin() + after.offsets[size_t(c) + 1],
+                           before.connectivity.begin() + before.offsets[size_t(c)]);
+  EXPECT_LT(st.segments[2].connectivityBytes, uint64_t(8 * changed + 16));
+  EXPECT_LT(st.segments[2].connectivityBytes, st.segments[0].connectivityBytes / 2);
   EXPECT_LT(st.segments[2].staticBytes, st.segments[0].staticBytes / 2)
       << "an edited, inherited segment costs little more than its hierarchy";
 

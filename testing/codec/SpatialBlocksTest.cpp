@@ -1,4 +1,4 @@
-// Spatial blocks (format 8): a mesh cut into blocks, each its own stream.
+// Spatial blocks (formats 8 and 9): a mesh cut into blocks, each its own stream.
 // A serial read gives back the user's mesh (points, cells in their order,
 // arrays) within the whole file's bounds; every block decodes alone; a seam
 // point decodes to one position in every block at every budget (no cracks);
@@ -110,7 +110,7 @@ TEST(SpatialBlocks, SerialReadIsTheUsersMeshWithinTheBounds) {
   const Written w = write(dir, s, 3, "blocked.awc");
   awc::Decoder d;
   d.open(w.path);
-  EXPECT_EQ(d.formatVersion(), 8);
+  EXPECT_EQ(d.formatVersion(), 9);  // format 9 with the blocks flag in the file header
   EXPECT_EQ(d.numBlocks(), 3);
   EXPECT_EQ(d.numPoints(), s.mesh.numPoints());
   EXPECT_EQ(d.numFrames(), int64_t(s.frames.size()));
@@ -303,6 +303,30 @@ TEST(SpatialBlocks, DamagedBlockedFilesAreRefusedByName) {
   b[good.size() - 16 - 4 - 10] ^= 0x01;
   writeBytes(bad, b);
   EXPECT_NE(awc_test::errorOf([&] { decodeAll(bad); }).find("BLKS"), std::string::npos);
+
+  // The file header (no checksum covers it): the blocks flag is the only
+  // one; a block that claims to hold blocks would nest; a format 8 header
+  // held format 7 streams, not these.
+  const auto refusal = [&](size_t at, uint8_t value, size_t at2 = 0, uint8_t value2 = 0) {
+    std::vector<uint8_t> h = good;
+    h[at] = value;
+    if (at2) h[at2] = value2;
+    writeBytes(bad, h);
+    return awc_test::errorOf([&] { decodeAll(bad); });
+  };
+  ASSERT_EQ(good[12], 1);
+  EXPECT_NE(refusal(12, 3).find("unknown flags"), std::string::npos);
+  size_t block1 = 0;
+  for (size_t at = 17; at + 8 < good.size() && !block1; ++at)
+    if (std::equal(good.begin(), good.begin() + 8, good.begin() + long(at))) block1 = at;
+  ASSERT_GT(block1, 16u);
+  EXPECT_EQ(good[block1 + 12], 0);
+  const std::string nested = refusal(block1 + 12, 1);
+  EXPECT_NE(nested.find("spatial block 1"), std::string::npos) << nested;
+  EXPECT_NE(nested.find("marked as holding spatial blocks"), std::string::npos) << nested;
+  EXPECT_NE(refusal(8, 8).find("unknown flags"), std::string::npos);
+  const std::string eight = refusal(8, 8, 12, 0);
+  EXPECT_NE(eight.find("a stream of format 9 in a file of format 8"), std::string::npos) << eight;
 }
 
 TEST(SpatialBlocks, WhatBlocksCannotHoldIsRefused) {

@@ -1,7 +1,7 @@
 // Writes small valid .awc files as the decoder fuzzer's seed corpus: I- and
 // P-frames, quads and triangles, integer (lossless) arrays, lossy point
 // arrays (wavelet streams), lossy cell arrays (quantized) and a mesh that
-// changes (two segments), and a file of three spatial blocks (format 8).
+// changes (two segments), and a file of three spatial blocks (format 9, or 8 before).
 // With --encoder: the encoder fuzzer's seeds instead, valid series in its
 // input encoding (EncoderInput.h), three of them with segments (a tear, a
 // remesh, the same mesh).
@@ -110,7 +110,7 @@ void writeEncoderSeeds(const std::string& dir) {
     s.arrays = {array(0, 0, 0, 0, 0, 0, 0), array(4, 7, 0, 0, 0, 0, 2)};
     seeds.push_back({"tris-default", s});
   }
-  {  // the same in three spatial blocks (format 8), an RMSE target
+  {  // the same in three spatial blocks, an RMSE target
     Spec s;
     s.meshKind = 0, s.nx = 7, s.ny = 6, s.rateMode = 1, s.noise = noise, s.blocks = 2;
     s.frames = {frame(0, 0), frame(5, 1), frame(8, 0)};
@@ -214,6 +214,6 @@ int main(int argc, char** argv) {
   write(dir + "/tris-i.awc", 5, 5, false, awc::FrameMode::IOnly, 3);
   write(dir + "/one-frame.awc", 4, 4, true, awc::FrameMode::PFrames, 1);
   write(dir + "/segments.awc", 4, 4, true, awc::FrameMode::PFrames, 5, 2);
-  write(dir + "/blocks.awc", 7, 6, false, awc::FrameMode::PFrames, 4, -1, 3);  // format 8
+  write(dir + "/blocks.awc", 7, 6, false, awc::FrameMode::PFrames, 4, -1, 3);  // blocks
   return 0;
 }

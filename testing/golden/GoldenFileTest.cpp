@@ -63,6 +63,8 @@ TEST(GoldenFiles, EachVersionCoversEveryKind) {
     if (std::stod(version.substr(1)) >= 6) EXPECT_TRUE(files.count("second_order.awc")) << version << " has no second_order.awc";
     // From format 7 on, hierarchical groups of B-frames.
     if (std::stod(version.substr(1)) >= 7) EXPECT_TRUE(files.count("b_frames.awc")) << version << " has no b_frames.awc";
+    // From format 8 on, spatial blocks.
+    if (std::stod(version.substr(1)) >= 8) EXPECT_TRUE(files.count("blocks.awc")) << version << " has no blocks.awc";
   }
 }
 

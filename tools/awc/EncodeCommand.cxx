@@ -112,7 +112,7 @@ const char* const kEncodeHelp =
   "                         order, or one reference alone, where it measures better)\n"
   "  --parametric-bits N    quantization of the first frame, bits per coordinate,\n"
   "                         8..30 (default 0: automatic, 10..20 from the edge lengths)\n"
-  "  --blocks K             K spatial blocks (format 8) that parallel readers decode\n"
+  "  --blocks K             K spatial blocks that parallel readers decode\n"
   "                         rank by rank; 0: one per 524,288 points (default 1)\n"
   "\n"
   "array coding (CODING: lossless, abs-max:E, rel-max:E, rel-rmse:E, bpv:B;\n"

@@ -206,7 +206,7 @@ int infoCommand(const std::vector<std::string>& args) {
     if (d.numSegments() == 1) {
       std::printf("points         %lld\ncells          %lld\n", (long long)V, (long long)d.numCells());
       if (d.numBlocks() > 1)
-        std::printf("blocks         %lld spatial blocks (format 8), %lld seam points stored exactly\n",
+        std::printf("blocks         %lld spatial blocks, %lld seam points stored exactly\n",
                     (long long)d.numBlocks(), (long long)seamPoints(d));
       std::printf("diagonal       %g (of the first frame's bounding box)\n", d.diagonal());
     } else {

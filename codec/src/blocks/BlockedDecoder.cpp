@@ -57,8 +57,9 @@ void mergeReport(FieldReport& r, const FieldReport& q) {
 bool Decoder::Blocked::isBlocked(const std::string& path) {
   // Anything else goes to the stream reader, which refuses it with its reason.
   uint8_t head[16];
-  return readFileStart(path, head, 16) && std::memcmp(head, kFileMagic, 8) == 0 &&
-         uint16_t(head[8] | (head[9] << 8)) == kBlockedFormatMajor;
+  if (!readFileStart(path, head, 16) || std::memcmp(head, kFileMagic, 8) != 0) return false;
+  const uint16_t major = uint16_t(head[8] | (head[9] << 8));
+  return major == kBlockedFormat8 || (major == kFormatMajor && (head[12] & kHeaderFlagBlocks));
 }
 
 Decoder::Blocked::Blocked(const std::string& p) : path(p) {
@@ -70,8 +71,9 @@ Decoder::Blocked::Blocked(const std::string& p) : path(p) {
   fileSize = end > 0 ? uint64_t(end) : 0;
   uint8_t head[16], trailer[16];
   readAt(file.get(), 0, head, 16, path + ": file header");
-  if (head[10] | head[11] | head[12] | head[13] | head[14] | head[15])
-    throw Error(path + ": file header has unknown flags or a newer minor version of format 8");
+  major = uint16_t(head[8] | (head[9] << 8));
+  if (head[10] | head[11] | (head[12] & ~(major >= 9 ? kHeaderFlagBlocks : 0)) | head[13] | head[14] | head[15])
+    throw Error(path + ": file header has unknown flags or a newer minor version of format " + std::to_string(major));
   if (fileSize < 16 + 16 + 16) throw Error(path + ": truncated file");
   readAt(file.get(), fileSize - 16, trailer, 16, path + ": trailer");
   if (std::memcmp(trailer + 12, kTrailerMagic, 4) != 0) throw Error(path + ": truncated or unfinished file (no trailer)");
@@ -101,6 +103,11 @@ Decoder::Blocked::Blocked(const std::string& p) : path(p) {
     const std::string name = path + " (spatial block " + std::to_string(b) + ")";
     auto d = std::make_unique<Decoder>();
     d->openStream(path, table.streams[b].offset, table.streams[b].length, name);
+    // Format 8 held format 7 streams; format 9 holds its own.
+    const uint16_t streamMajor = major == kBlockedFormat8 ? 7 : major;
+    if (d->formatVersion() != streamMajor)
+      throw Error(name + ": a stream of format " + std::to_string(d->formatVersion()) + " in a file of format " +
+                  std::to_string(major) + " (file corrupted)");
     if (d->numSegments() != 1) throw Error(name + ": a block has " + std::to_string(d->numSegments()) + " segments");
     const size_t streamCells = table.cellIds[b].size() + table.haloCellIds[b].size();
     if (d->numPoints() != int64_t(table.pointIds[b].size()) || d->numCells() != int64_t(streamCells))

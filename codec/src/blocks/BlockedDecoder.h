@@ -21,6 +21,7 @@ namespace awc {
 struct Decoder::Blocked {
   std::string path;
   uint64_t fileSize = 0, tableBytes = 0;
+  uint16_t major = 0;  // the file header's: 8 (format 7 streams) or 9
   BlockTable table;
   std::vector<std::unique_ptr<Decoder>> blocks;
   std::vector<double> blockDiagonal;

@@ -198,7 +198,7 @@ const EncoderStats& Encoder::Blocked::finish() {
   std::vector<const EncoderStats*> blockStats;
   for (size_t b = 0; b < inner.size(); ++b) blockStats.push_back(&inner[b]->finish());
 
-  AwcFileWriter writer(path, kBlockedFormatMajor);
+  AwcFileWriter writer(path, kHeaderFlagBlocks);
   std::vector<uint8_t> chunk(size_t(1) << 20);
   for (size_t b = 0; b < inner.size(); ++b) {
     FILE* f = std::fopen(innerPaths[b].c_str(), "rb");

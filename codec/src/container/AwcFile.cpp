@@ -51,7 +51,7 @@ bool looksLikeAwcFile(const std::string& path) {
 
 // ---------------------------------------------------------------- writer
 
-AwcFileWriter::AwcFileWriter(const std::string& path, uint16_t major) : path_(path) {
+AwcFileWriter::AwcFileWriter(const std::string& path, uint8_t headerFlags) : path_(path) {
   // Overwriting keeps what the user made of the file: a symlink stays a
   // link (the write goes to its target) and the target keeps its mode.
   target_ = resolveTarget(path);
@@ -68,8 +68,9 @@ AwcFileWriter::AwcFileWriter(const std::string& path, uint16_t major) : path_(pa
   if (!file_) throw Error(path + ": cannot create (" + std::strerror(errno) + ")");
   uint8_t head[16] = {};
   std::memcpy(head, kFileMagic, 8);
-  head[8] = uint8_t(major), head[9] = uint8_t(major >> 8);
+  head[8] = uint8_t(kFormatMajor), head[9] = uint8_t(kFormatMajor >> 8);
   head[10] = uint8_t(kFormatMinor), head[11] = uint8_t(kFormatMinor >> 8);
+  head[12] = headerFlags;
   try {
     write(head, 16);
   } catch (...) {
@@ -170,17 +171,17 @@ void AwcFileReader::openChecked() {
   const uint16_t major = uint16_t(head[8] | (head[9] << 8));
   minor_ = uint16_t(head[10] | (head[11] << 8));
   const std::string version = std::to_string(major) + "." + std::to_string(minor_);
-  if (major > kBlockedFormatMajor)
+  if (major > kFormatMajor)
     throw Error(path + ": written in AWC format version " + version + ", newer than this reader (version " +
-                std::to_string(kBlockedFormatMajor) + ".0); update AWC to read it");
+                std::to_string(kFormatMajor) + ".0); update AWC to read it");
   // A blocked file holds streams; it is not one (a block claiming to be one
   // would nest without end).
-  if (major == kBlockedFormatMajor)
-    throw Error(path + ": a stream of format version 8, which holds only spatial blocks (file corrupted)");
+  if (major == kBlockedFormat8 || (major >= 9 && head[12] == kHeaderFlagBlocks))
+    throw Error(path + ": a stream of format version " + version + " marked as holding spatial blocks (file corrupted)");
   if (major == 0) throw Error(path + ": not an AWC file (format version 0)");
   if (major < kOldestReadableMajor)
     throw Error(path + ": written in AWC format version " + version + " by an earlier AWC, which this reader (version " +
-                std::to_string(kBlockedFormatMajor) + ".0) does not read; encode the series again");
+                std::to_string(kFormatMajor) + ".0) does not read; encode the series again");
   if (head[12] | head[13] | head[14] | head[15])
     throw Error(path + ": file header has unknown flags (file corrupted or written by a newer AWC)");
 

@@ -42,15 +42,19 @@ namespace awc {
 // frame of geometry.
 // 7: hierarchical groups of B-frames (PredictionStructure.h): the group
 // size in HEAD, a B-frame flag in each frame's entry.
-// docs/FORMAT.md is the normative description; the reader also accepts 3,
-// 4 (one segment, described by HEAD), 5 and 6.
-constexpr uint16_t kFormatMajor = 7;
-constexpr uint16_t kFormatMinor = 0;
 // 8: spatial blocks -- a container of format 7 streams, one per block, with
-// the block table and the seams (blocks/BlockTable.h).  A series of one
-// block is still written as the format 7 stream it is, so that 7.0 readers
-// read every file without blocks.  The newest format this reader reads.
-constexpr uint16_t kBlockedFormatMajor = 8;
+// the block table and the seams (blocks/BlockTable.h); a series of one block
+// stayed a format 7 stream.
+// 9: cells predicted from the edges earlier cells left open (FORMAT.md
+// section 4.1); a file of spatial blocks is a format 9 file with the header
+// flag kHeaderFlagBlocks, holding format 9 streams, instead of a version of
+// its own.
+// docs/FORMAT.md is the normative description; the reader also accepts 3,
+// 4 (one segment, described by HEAD), 5, 6, 7 and 8.
+constexpr uint16_t kFormatMajor = 9;
+constexpr uint16_t kFormatMinor = 0;
+constexpr uint16_t kBlockedFormat8 = 8;  // blocks of format 7 streams
+constexpr uint8_t kHeaderFlagBlocks = 1; // file header byte 12, format 9 on
 constexpr uint16_t kOldestReadableMajor = 3;
 
 // What every version's file starts with, and the tag ending its trailer
@@ -161,8 +165,8 @@ std::vector<FrameRecord> decodeIndex(const uint8_t* data, size_t size, uint64_t 
 // target keeps its permission bits.
 class AwcFileWriter {
 public:
-  // major: the file header's version (kFormatMajor; 8 for a blocked file).
-  explicit AwcFileWriter(const std::string& path, uint16_t major = kFormatMajor);
+  // headerFlags: file header byte 12 (kHeaderFlagBlocks for a blocked file).
+  explicit AwcFileWriter(const std::string& path, uint8_t headerFlags = 0);
   ~AwcFileWriter();
   AwcFileWriter(const AwcFileWriter&) = delete;
   AwcFileWriter& operator=(const AwcFileWriter&) = delete;

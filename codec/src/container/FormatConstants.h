@@ -26,6 +26,8 @@ constexpr double kBitplaneScale = 2147483648.0;  // 2^31: magnitudes < 2^31
 
 // Cells (section 4.1) and integers (section 11).
 constexpr int kCellCache = 32;                // move-to-front list of recent vertices
+constexpr int kCellCandidates = 4;            // format 9: vertices the open edges offer per index
+constexpr int kCellOpenEdges = 4;             // ... open half-edges kept per vertex and direction
 constexpr int64_t kMaxCellSize = 1024;        // vertices of one polygon
 constexpr int kIntegerMaxLength = 62;         // |v| < 2^62
 constexpr int kIntegerClasses = 3;            // context classes of the integer coder

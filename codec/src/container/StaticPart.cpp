@@ -42,7 +42,8 @@ void writeEditedCells(ByteWriter& w, const PolygonCells& cells, const PolygonCel
   writeCells(w, edit);
 }
 
-PolygonCells readEditedCells(ByteReader& r, int64_t numPoints, int64_t numCells, const PolygonCells& previous) {
+PolygonCells readEditedCells(ByteReader& r, int64_t numPoints, int64_t numCells, const PolygonCells& previous,
+                             uint16_t major) {
   const int64_t common = std::min(numCells, previous.numCells());
   const size_t count = size_t(r.varint(uint64_t(common), "changed cells"));
   std::vector<int64_t> changed(count);
@@ -52,7 +53,7 @@ PolygonCells readEditedCells(ByteReader& r, int64_t numPoints, int64_t numCells,
     if (c >= common) throw Error("section STAT: changed cell " + std::to_string(c) + " beyond the previous cells");
     at = c;
   }
-  const PolygonCells edit = readCells(r, numPoints, int64_t(count) + (numCells - common));
+  const PolygonCells edit = readCells(r, numPoints, int64_t(count) + (numCells - common), major);
   PolygonCells out;
   out.offsets = {0};
   out.connectivity.reserve(previous.connectivity.size());
@@ -128,10 +129,10 @@ StaticPart decodeStaticPart(const uint8_t* data, size_t size, int64_t numPoints,
       throw Error("section STAT: the first segment refers to a previous one");
   }
   if (s.cellSource == CellSource::Coded) {
-    s.cells = readCells(r, numPoints, numCells);
+    s.cells = readCells(r, numPoints, numCells, major);
   } else {
     if (!previous.cells) throw Error("section STAT: edited cells need the previous segment's cells");
-    s.cells = readEditedCells(r, numPoints, numCells, *previous.cells);
+    s.cells = readEditedCells(r, numPoints, numCells, *previous.cells, major);
   }
   int64_t quads = 0;
   for (int64_t c = 0; c < s.cells.numCells(); ++c) quads += s.cells.offsets[size_t(c) + 1] - s.cells.offsets[size_t(c)] == 4;

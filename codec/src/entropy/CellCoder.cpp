@@ -1,102 +1,174 @@
 #include "entropy/CellCoder.h"
-#include "container/FormatConstants.h"
 
 #include "awc/Error.h"
-#include "entropy/RangeCoder.h"
+#include "entropy/CellCoding.h"
 #include "memory/HugePages.h"
-
-#include <algorithm>
 
 namespace awc {
 namespace {
 
-constexpr int kCache = format::kCellCache;
-constexpr int kNew = kCache;         // the next vertex never seen
-constexpr int kExplicit = kCache + 1;
-constexpr int64_t kMaxCellSize = format::kMaxCellSize;
+using namespace cells;
 
-int bitLength(uint64_t x) { return x ? 64 - __builtin_clzll(x) : 0; }
+// Symbols of an index (FORMAT.md section 4.1): a candidate the open edges
+// offer, a recent vertex, the lowest vertex not used yet, the previous index
+// plus one, or an explicit delta.
+constexpr int kCandidates = format::kCellCandidates;
+constexpr int kRecent = kCandidates;            // .. kRecent + kCache - 1
+constexpr int kLowest = kCandidates + kCache;   // the lowest vertex no cell used yet
+constexpr int kExplicit = kLowest + 1;
+constexpr int kNext = kLowest + 2;              // the previous index + 1
+constexpr int kSymbols = kLowest + 3;
+// Open half-edges remembered per vertex and direction, most recent first.
+constexpr int kSlots = format::kCellOpenEdges;
 
-// Move-to-front list of recent vertices.
-struct RecentVertices {
-  int64_t v[kCache];
-  int count = 0;
-  int find(int64_t x) const {
-    for (int i = 0; i < count; ++i)
-      if (v[i] == x) return i;
-    return -1;
+// The half-edges of the cells so far that no later cell has matched yet (in
+// a consistently oriented manifold, the edge a neighbour across it will use
+// reversed).  Per vertex, the kSlots most recent sources of open half-edges
+// into it and targets of those out of it; older ones drop out, the same way
+// on both sides.
+class OpenEdges {
+public:
+  explicit OpenEdges(int64_t numPoints) {
+    assignLarge(in_, size_t(kSlots) * size_t(numPoints), int32_t(-1));
+    assignLarge(out_, size_t(kSlots) * size_t(numPoints), int32_t(-1));
   }
-  void touch(int64_t x, int at) {
-    if (at < 0) {
-      at = std::min(count, kCache - 1);
-      if (count < kCache) ++count;
+  const int32_t* into(int64_t v) const { return &in_[size_t(kSlots) * size_t(v)]; }
+  const int32_t* outOf(int64_t v) const { return &out_[size_t(kSlots) * size_t(v)]; }
+
+  // Each edge u -> w of the cell closes the open w -> u, or opens u -> w.
+  void add(const int64_t* cell, int64_t n) {
+    for (int64_t k = 0; k < n; ++k) {
+      const int64_t u = cell[k], w = cell[k + 1 < n ? k + 1 : 0];
+      if (remove(slots(in_, u), int32_t(w))) {
+        remove(slots(out_, w), int32_t(u));
+      } else {
+        push(slots(in_, w), int32_t(u));
+        push(slots(out_, u), int32_t(w));
+      }
     }
-    for (int i = at; i > 0; --i) v[i] = v[i - 1];
-    v[0] = x;
   }
+
+private:
+  static int32_t* slots(std::vector<int32_t>& t, int64_t v) { return &t[size_t(kSlots) * size_t(v)]; }
+  static void push(int32_t* s, int32_t x) {
+    int at = kSlots - 1;
+    for (int i = 0; i < kSlots; ++i)
+      if (s[i] == x) {
+        at = i;
+        break;
+      }
+    for (int i = at; i > 0; --i) s[i] = s[i - 1];
+    s[0] = x;
+  }
+  static bool remove(int32_t* s, int32_t x) {
+    for (int i = 0; i < kSlots; ++i)
+      if (s[i] == x) {
+        for (int j = i; j + 1 < kSlots; ++j) s[j] = s[j + 1];
+        s[kSlots - 1] = -1;
+        return true;
+      }
+    return false;
+  }
+  std::vector<int32_t> in_, out_;
 };
 
+// The vertices the open edges offer for index k of a cell of n vertices:
+// those with an open edge into the previous index (the cell would close
+// it); for the last index, first those that also close the edge back to
+// the first vertex, then the rest of both sets.
+int candidates(const OpenEdges& open, const int64_t* cell, int64_t k, int64_t n, int32_t (&c)[kCandidates]) {
+  if (k == 0) return 0;
+  const int32_t* into = open.into(cell[k - 1]);
+  int count = 0;
+  auto add = [&](int32_t y) {
+    if (y < 0 || count == kCandidates) return;
+    for (int i = 0; i < count; ++i)
+      if (c[i] == y) return;
+    c[count++] = y;
+  };
+  if (k + 1 < n) {
+    for (int i = 0; i < kSlots; ++i) add(into[i]);
+    return count;
+  }
+  const int32_t* back = open.outOf(cell[0]);
+  auto closesBack = [&](int32_t y) {
+    for (int i = 0; i < kSlots; ++i)
+      if (back[i] == y) return true;
+    return false;
+  };
+  for (int i = 0; i < kSlots; ++i)
+    if (into[i] >= 0 && closesBack(into[i])) add(into[i]);
+  for (int i = 0; i < kSlots; ++i) add(into[i]);
+  for (int i = 0; i < kSlots; ++i) add(back[i]);
+  return count;
+}
+
 struct Models {
-  AdaptiveModel index[3] = {AdaptiveModel(kCache + 2), AdaptiveModel(kCache + 2), AdaptiveModel(kCache + 2)};
-  AdaptiveModel length{34};
+  // [min(k, 2)][min(candidates, 2)]
+  AdaptiveModel index[3][3] = {{AdaptiveModel(kSymbols), AdaptiveModel(kSymbols), AdaptiveModel(kSymbols)},
+                               {AdaptiveModel(kSymbols), AdaptiveModel(kSymbols), AdaptiveModel(kSymbols)},
+                               {AdaptiveModel(kSymbols), AdaptiveModel(kSymbols), AdaptiveModel(kSymbols)}};
+  AdaptiveModel length[3] = {AdaptiveModel(34), AdaptiveModel(34), AdaptiveModel(34)};
   AdaptiveModel sizeClass{12};
   BinaryModel sameSize;
 };
 
-// Explicit non-negative value: bit length, then the bits below the top one.
-void putValue(RangeEncoder& e, AdaptiveModel& m, uint64_t x) {
-  const int len = bitLength(x);
-  e.encode(m, len);
-  for (int done = len - 1; done > 0;) {
-    const int chunk = std::min(done, 24);
-    e.encodeBypass(uint32_t((x >> (done - chunk)) & ((1u << chunk) - 1)), chunk);
-    done -= chunk;
+// What the coder tracks besides the open edges, the same on both sides.
+struct State {
+  RecentVertices recent;
+  std::vector<uint8_t> used;  // per vertex: in a cell already
+  int64_t lowest = 0;         // the lowest vertex not used yet
+  int64_t prev = 0;           // the previous index
+  int64_t firstOfPrevious = 0;  // the previous cell's first index
+  explicit State(int64_t numPoints) { assignLarge(used, size_t(numPoints), uint8_t(0)); }
+  void take(int64_t x, int recentAt) {
+    prev = x;
+    used[size_t(x)] = 1;
+    while (lowest < int64_t(used.size()) && used[size_t(lowest)]) ++lowest;
+    recent.touch(x, recentAt);
   }
-}
-
-bool getValue(RangeDecoder& d, AdaptiveModel& m, uint64_t& x) {
-  int len = 0;
-  if (!d.decode(m, len)) return false;
-  x = len ? 1 : 0;
-  for (int done = len - 1; done > 0;) {
-    const int chunk = std::min(done, 24);
-    uint32_t bits = 0;
-    if (!d.decodeBypass(chunk, bits)) return false;
-    x = (x << chunk) | bits;
-    done -= chunk;
-  }
-  return true;
-}
+};
 
 } // namespace
 
 std::vector<uint8_t> encodeCells(const PolygonCells& cells) {
+  int64_t numPoints = 0;
+  for (int64_t x : cells.connectivity) {
+    if (x < 0 || x >= (int64_t(1) << 31) - 1) throw Error("cells: vertex index " + std::to_string(x) + " out of range");
+    numPoints = std::max(numPoints, x + 1);
+  }
   RangeEncoder e;
   Models m;
-  RecentVertices recent;
-  int64_t maxSeen = -1, prevSize = 3, prev = 0;
+  OpenEdges open(numPoints);
+  State st(numPoints);
+  int64_t prevSize = 3;
   for (int64_t c = 0; c < cells.numCells(); ++c) {
     const int64_t b = cells.offsets[size_t(c)], size = cells.offsets[size_t(c) + 1] - b;
+    const int64_t* cell = &cells.connectivity[size_t(b)];
     e.encodeBit(m.sameSize, size != prevSize);
     if (size != prevSize) putValue(e, m.sizeClass, uint64_t(size));
     prevSize = size;
     for (int64_t k = 0; k < size; ++k) {
-      const int64_t x = cells.connectivity[size_t(b + k)];
-      AdaptiveModel& im = m.index[std::min<int64_t>(k, 2)];
-      const int at = recent.find(x);
-      if (x == maxSeen + 1) e.encode(im, kNew);
-      else if (at >= 0) e.encode(im, at);
+      const int64_t x = cell[k];
+      int32_t cand[kCandidates];
+      const int n = candidates(open, cell, k, size, cand);
+      AdaptiveModel& im = m.index[std::min<int64_t>(k, 2)][std::min(n, 2)];
+      int symbol = -1;
+      for (int i = 0; i < n && symbol < 0; ++i)
+        if (cand[i] == x) symbol = i;
+      const int at = st.recent.find(x);
+      if (symbol >= 0) e.encode(im, symbol);
+      else if (x == st.lowest) e.encode(im, kLowest);
+      else if (at >= 0) e.encode(im, kRecent + at);
+      else if (x == st.prev + 1) e.encode(im, kNext);
       else {
-        // Explicit: zig-zag delta to the previous index (meshes often list
-        // cells in vertex order, so the delta is small).
         e.encode(im, kExplicit);
-        const int64_t delta = x - prev;
-        putValue(e, m.length, (uint64_t(delta) << 1) ^ uint64_t(delta >> 63));
+        putValue(e, m.length[std::min<int64_t>(k, 2)], zigzag(x - (k == 0 ? st.firstOfPrevious : st.prev)));
       }
-      prev = x;
-      maxSeen = std::max(maxSeen, x);
-      recent.touch(x, at);
+      st.take(x, at);
     }
+    open.add(cell, size);
+    if (size > 0) st.firstOfPrevious = cell[0];
   }
   e.finish();
   return e.bytes();
@@ -104,18 +176,23 @@ std::vector<uint8_t> encodeCells(const PolygonCells& cells) {
 
 PolygonCells decodeCells(const uint8_t* data, size_t size, int64_t numPoints, int64_t numCells,
                          const std::string& what) {
+  auto corrupt = [&](const std::string& why) { return Error(what + ": cells " + why); };
+  const int64_t most = mostIndices(size);
+  // Every point is in a cell (within maxPointsFor), so the data bounds the
+  // point count too, before the per-point tables are allocated.
+  if (numPoints < 0 || numPoints > maxPointsFor(most) || numPoints >= (int64_t(1) << 31) - 1)
+    throw corrupt("cannot use " + std::to_string(numPoints) + " points (file corrupted)");
   RangeDecoder d(data, size);
   Models m;
-  RecentVertices recent;
-  PolygonCells cells;
-  int64_t maxSeen = -1, prevSize = 3, prev = 0;
-  auto corrupt = [&](const char* why) { return Error(what + ": cells " + why); };
-  // Room for triangles, within what the data can hold (see below): no
-  // growing copies of a million-cell mesh's arrays.
-  const int64_t most = int64_t(std::min<uint64_t>(uint64_t(size) * 8 * 64 + 4096, uint64_t(INT64_MAX / 4)));
+  OpenEdges open(numPoints);
+  State st(numPoints);
+  PolygonCells out;
+  // Room for triangles, within what the data can hold: no growing copies of
+  // a million-cell mesh's arrays.
   const int64_t room = std::clamp<int64_t>(numCells, 0, most);
-  reserveLarge(cells.offsets, size_t(room) + 1);
-  reserveLarge(cells.connectivity, size_t(std::min(3 * room, most)));
+  reserveLarge(out.offsets, size_t(room) + 1);
+  reserveLarge(out.connectivity, size_t(std::min(3 * room, most)));
+  int64_t prevSize = 3;
   for (int64_t c = 0; c < numCells; ++c) {
     int changed = 0;
     if (!d.decodeBit(m.sameSize, changed)) throw corrupt("truncated");
@@ -127,33 +204,44 @@ PolygonCells decodeCells(const uint8_t* data, size_t size, int64_t numPoints, in
       cellSize = int64_t(v);
     }
     prevSize = cellSize;
-    // An index costs far more than 1/64 bit in any real mesh: bounds what
-    // corrupt data can make the decoder allocate.
-    if (int64_t(cells.connectivity.size()) + cellSize > int64_t(size) * 8 * 64 + 4096)
-      throw corrupt("are larger than their data");
+    if (int64_t(out.connectivity.size()) + cellSize > most) throw corrupt("are larger than their data");
+    const size_t b = out.connectivity.size();
+    out.connectivity.resize(b + size_t(cellSize));
+    int64_t* cell = &out.connectivity[b];
     for (int64_t k = 0; k < cellSize; ++k) {
+      int32_t cand[kCandidates];
+      const int n = candidates(open, cell, k, cellSize, cand);
       int s = 0;
-      if (!d.decode(m.index[std::min<int64_t>(k, 2)], s)) throw corrupt("truncated");
+      if (!d.decode(m.index[std::min<int64_t>(k, 2)][std::min(n, 2)], s)) throw corrupt("truncated");
       int64_t x;
-      if (s == kNew) x = maxSeen + 1;
-      else if (s == kExplicit) {
-        uint64_t v = 0;
-        if (!getValue(d, m.length, v)) throw corrupt("truncated");
-        x = prev + (int64_t(v >> 1) ^ -int64_t(v & 1));
+      int at = -1;
+      if (s < kCandidates) {
+        if (s >= n) throw corrupt("refer to an edge that is not open");
+        x = cand[s];
+      } else if (s < kLowest) {
+        at = s - kRecent;
+        if (at >= st.recent.count) throw corrupt("refer to an unknown recent vertex");
+        x = st.recent.v[at];
+      } else if (s == kLowest) {
+        x = st.lowest;
+      } else if (s == kNext) {
+        x = st.prev + 1;
       } else {
-        if (s >= recent.count) throw corrupt("refer to an unknown recent vertex");
-        x = recent.v[s];
+        uint64_t v = 0;
+        if (!getValue(d, m.length[std::min<int64_t>(k, 2)], v)) throw corrupt("truncated");
+        x = (k == 0 ? st.firstOfPrevious : st.prev) + unzigzag(v);
       }
       if (x < 0 || x >= numPoints)
         throw Error(what + ": cells refer to vertex " + std::to_string(x) + " of " + std::to_string(numPoints));
-      cells.connectivity.push_back(x);
-      prev = x;
-      maxSeen = std::max(maxSeen, x);
-      recent.touch(x, s < kCache ? s : recent.find(x));
+      if (at < 0) at = st.recent.find(x);
+      cell[k] = x;
+      st.take(x, at);
     }
-    cells.offsets.push_back(int64_t(cells.connectivity.size()));
+    open.add(cell, cellSize);
+    st.firstOfPrevious = cell[0];
+    out.offsets.push_back(int64_t(out.connectivity.size()));
   }
-  return cells;
+  return out;
 }
 
 } // namespace awc

@@ -29,9 +29,11 @@ void writeCells(ByteWriter& w, const PolygonCells& cells) {
   w.raw(bytes.data(), bytes.size());
 }
 
-PolygonCells readCells(ByteReader& r, int64_t numPoints, int64_t numCells) {
+PolygonCells readCells(ByteReader& r, int64_t numPoints, int64_t numCells, uint16_t major) {
   const size_t n = size_t(r.varint(r.remaining(), "cells size"));
-  return decodeCells(r.raw(n), n, numPoints, numCells, r.what());
+  const uint8_t* data = r.raw(n);
+  return major >= 9 ? decodeCells(data, n, numPoints, numCells, r.what())
+                    : decodeRecentVertexCells(data, n, numPoints, numCells, r.what());
 }
 
 void writeBits(ByteWriter& w, const std::vector<uint8_t>& bits) {

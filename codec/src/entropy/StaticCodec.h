@@ -17,7 +17,8 @@ class ByteReader;
 class ByteWriter;
 
 void writeCells(ByteWriter& w, const PolygonCells& cells);
-PolygonCells readCells(ByteReader& r, int64_t numPoints, int64_t numCells);
+// major: the stream's format version (its cells coder).
+PolygonCells readCells(ByteReader& r, int64_t numPoints, int64_t numCells, uint16_t major);
 
 void writeBits(ByteWriter& w, const std::vector<uint8_t>& bits);
 std::vector<uint8_t> readBits(ByteReader& r, size_t maxCount);

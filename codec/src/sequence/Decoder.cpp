@@ -192,7 +192,7 @@ uint64_t Decoder::indexBytes() const {
   return impl_->file->indexBytes();
 }
 uint16_t Decoder::formatVersion() const {
-  if (blocked_) return kBlockedFormatMajor;
+  if (blocked_) return blocked_->major;
   impl_->requireOpen();
   return impl_->file->majorVersion();
 }

@@ -1,0 +1,72 @@
+// What both cell coders share (CellCoder.cpp, format 9; RecentVertexCells.cpp,
+// formats 3-8): the move-to-front list of recent vertices, explicit values as
+// a bit length and raw bits, and the bound on what a stream can hold.
+#pragma once
+
+#include "container/FormatConstants.h"
+#include "entropy/RangeCoder.h"
+
+#include <algorithm>
+#include <cstdint>
+
+namespace awc::cells {
+
+constexpr int kCache = format::kCellCache;
+constexpr int64_t kMaxCellSize = format::kMaxCellSize;
+
+inline int bitLength(uint64_t x) { return x ? 64 - __builtin_clzll(x) : 0; }
+inline uint64_t zigzag(int64_t d) { return (uint64_t(d) << 1) ^ uint64_t(d >> 63); }
+inline int64_t unzigzag(uint64_t u) { return int64_t(u >> 1) ^ -int64_t(u & 1); }
+
+// An index costs far more than 1/64 bit in any real mesh: bounds what corrupt
+// data can make a decoder allocate.
+inline int64_t mostIndices(size_t streamBytes) {
+  return int64_t(std::min<uint64_t>(uint64_t(streamBytes) * 8 * 64 + 4096, uint64_t(INT64_MAX / 4)));
+}
+
+// Move-to-front list of recent vertices.
+struct RecentVertices {
+  int64_t v[kCache];
+  int count = 0;
+  int find(int64_t x) const {
+    for (int i = 0; i < count; ++i)
+      if (v[i] == x) return i;
+    return -1;
+  }
+  void touch(int64_t x, int at) {
+    if (at < 0) {
+      at = std::min(count, kCache - 1);
+      if (count < kCache) ++count;
+    }
+    for (int i = at; i > 0; --i) v[i] = v[i - 1];
+    v[0] = x;
+  }
+};
+
+// Explicit non-negative value: bit length from m, then the bits below the
+// top one, raw.
+inline void putValue(RangeEncoder& e, AdaptiveModel& m, uint64_t x) {
+  const int len = bitLength(x);
+  e.encode(m, len);
+  for (int done = len - 1; done > 0;) {
+    const int chunk = std::min(done, 24);
+    e.encodeBypass(uint32_t((x >> (done - chunk)) & ((1u << chunk) - 1)), chunk);
+    done -= chunk;
+  }
+}
+
+inline bool getValue(RangeDecoder& d, AdaptiveModel& m, uint64_t& x) {
+  int len = 0;
+  if (!d.decode(m, len)) return false;
+  x = len ? 1 : 0;
+  for (int done = len - 1; done > 0;) {
+    const int chunk = std::min(done, 24);
+    uint32_t bits = 0;
+    if (!d.decodeBypass(chunk, bits)) return false;
+    x = (x << chunk) | bits;
+    done -= chunk;
+  }
+  return true;
+}
+
+} // namespace awc::cells
