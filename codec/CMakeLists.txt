@@ -57,6 +57,7 @@ add_library(awc
   src/container/FileSystem.cpp
   src/container/SequenceHeader.cpp
   src/container/SequenceIndex.cpp
+  src/container/IndexErrors.cpp
   src/container/AwcFile.cpp
 )
 add_library(AWC::awc ALIAS awc)

@@ -6,6 +6,7 @@ add_executable(awc_codec_tests
   WaveletTransformTest.cpp
   RangeCoderTest.cpp
   CellCoderTest.cpp
+  IndexErrorsTest.cpp
   BitplaneCoderTest.cpp
   SequenceCodecTest.cpp
   SegmentTest.cpp

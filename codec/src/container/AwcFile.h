@@ -46,7 +46,9 @@ namespace awc {
 // the block table and the seams (blocks/BlockTable.h); a series of one block
 // stayed a format 7 stream.
 // 9: cells predicted from the edges earlier cells left open (FORMAT.md
-// section 4.1); a file of spatial blocks is a format 9 file with the header
+// section 4.1); in INDX, a flag for a time exactly as predicted and the
+// truncation points as one-byte differences (IndexErrors.h); a file of
+// spatial blocks is a format 9 file with the header
 // flag kHeaderFlagBlocks, holding format 9 streams, instead of a version of
 // its own.
 // docs/FORMAT.md is the normative description; the reader also accepts 3,

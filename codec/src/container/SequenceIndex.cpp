@@ -6,6 +6,7 @@
 
 #include "container/ByteStream.h"
 #include "container/FormatConstants.h"
+#include "container/IndexErrors.h"
 #include "sequence/PredictionStructure.h"
 #include "awc/Error.h"
 
@@ -18,65 +19,7 @@ namespace awc {
 
 namespace {
 
-// Truncation-point errors are bounds the reader promises, so the points
-// below the stored frame are kept rounded *up* to bfloat16 (the upper half
-// of the float32, 0.8 % relative step): a stored bound is never below the
-// measured error, and such a point costs 6 instead of 12 bytes.  The last
-// point (the whole stored frame, what an error-target encoder aimed at)
-// keeps its float32 errors.
-uint16_t boundDown(float x) {
-  uint32_t b;
-  std::memcpy(&b, &x, 4);
-  return uint16_t(b >> 16);
-}
-
-uint16_t boundUp(float x) {
-  uint32_t b;
-  std::memcpy(&b, &x, 4);
-  if (x > 0 && (b & 0xffffu) != 0 && (b >> 16) < 0x7f7fu) b += 0x10000u;
-  return uint16_t(b >> 16);
-}
-
-float fromBound(uint16_t h) {
-  const uint32_t b = uint32_t(h) << 16;
-  float x;
-  std::memcpy(&x, &b, 4);
-  return x;
-}
-
-// Format 6 error codes: an error e below the stored frame's is sent as q =
-// ceil(kIndexErrorSteps * log2(e / base)) (0 for e <= base), read back as
-// base * 2^(q / kIndexErrorSteps) >= e: a bound stays a bound, at most
-// 4.4 % high.  q = 255 (an error 2^16 or more times the base, or a base of
-// 0) escapes to a bfloat16 rounded up.
-constexpr unsigned kErrorEscape = 255;
 constexpr int64_t kZeroScale = 4096;  // the exponent that stands for a scale of 0 (an all-zero frame)
-
-float errorFromCode(unsigned q, float base) {
-  return float(double(base) * std::exp2(double(q) / format::kIndexErrorSteps));
-}
-
-// Returns what the reader gets back.
-float putError(ByteWriter& w, float e, float base) {
-  if (base > 0 && std::isfinite(base)) {
-    unsigned q = 0;
-    if (e > base) q = unsigned(std::min(254.0, std::ceil(format::kIndexErrorSteps * std::log2(double(e) / double(base)))));
-    // float rounding of the reader's product: step up until it bounds e.
-    while (q < kErrorEscape && errorFromCode(q, base) < e) ++q;
-    if (q < kErrorEscape) {
-      w.u8(uint8_t(q));
-      return errorFromCode(q, base);
-    }
-  }
-  w.u8(uint8_t(kErrorEscape));
-  w.u16(boundUp(e));
-  return fromBound(boundUp(e));
-}
-
-float getError(ByteReader& r, float base) {
-  const unsigned q = r.u8();
-  return q == kErrorEscape ? fromBound(r.u16()) : errorFromCode(q, base);
-}
 
 // Frame flags (format 6).
 enum : uint8_t {
@@ -87,8 +30,10 @@ enum : uint8_t {
   kOffsetJump = 16,      // the section does not follow the previous frame's
   kSecondOrder = 32,     // a predictor mask follows (ReferenceStore.h: P second order, B single references)
   kBFrame = 64,          // format 7: a B-frame (PredictionStructure.h)
+  kTimePredicted = 128,  // format 9: the time is exactly the prediction (no residual)
   kFrameFlagsKnown6 = 63,
-  kFrameFlagsKnown = 127,
+  kFrameFlagsKnown7 = 127,
+  kFrameFlagsKnown = 255,
 };
 
 // The time predicted from the two before (exact for evenly spaced steps in
@@ -209,6 +154,7 @@ std::vector<uint8_t> encodeIndex(const std::vector<FrameRecord>& frames, const s
     uint8_t flags = 0;
     const uint64_t tx = timeBits(f.time) ^ timeBits(predictedTime(frames, i));
     if (i < 2 || tx >= (uint64_t(1) << 42)) flags |= kTimeExplicit;
+    else if (tx == 0) flags |= kTimePredicted;  // evenly spaced steps
     if (f.type == FrameType::P) flags |= kPFrame;
     if (f.type == FrameType::B) flags |= kBFrame;
     if (ownReference) flags |= kReferenceCut;
@@ -217,7 +163,7 @@ std::vector<uint8_t> encodeIndex(const std::vector<FrameRecord>& frames, const s
     if (f.predictorMask) flags |= kSecondOrder;
     w.u8(flags);
     if (flags & kTimeExplicit) w.f64(f.time);
-    else w.varint(tx);
+    else if (!(flags & kTimePredicted)) w.varint(tx);
     if (flags & kOffsetJump) w.varint(f.offset - expectedOffset);
     expectedOffset = f.offset + f.payloadSize + 16;  // tag, length, payload, CRC
     w.varint(f.geometryBytes);
@@ -235,11 +181,12 @@ std::vector<uint8_t> encodeIndex(const std::vector<FrameRecord>& frames, const s
     w.f32(stored.rmse);
     // Format 7: the stored frame's max error as a step above its RMSE (a
     // bound, at most 4.4 % high; float32 before).
-    putError(w, stored.maxError, stored.rmse);
-    // Each point's rmse above the stored rmse, its max above its own rmse bound.
-    auto putPoint = [&](const TruncationPoint& t) { putError(w, t.maxError, putError(w, t.rmse, stored.rmse)); };
-    for (const TruncationPoint* t : series) putPoint(*t);
-    if (referencePoint) putPoint(*referencePoint);
+    unsigned storedMaxCode = 0;
+    putError(w, stored.maxError, stored.rmse, &storedMaxCode);
+    // Each point's rmse above the stored rmse, its max above its own rmse
+    // bound (format 9: the series as differences, IndexErrors.h).
+    putTruncationPoints(w, series, stored.rmse, storedMaxCode);
+    if (referencePoint) putError(w, referencePoint->maxError, putError(w, referencePoint->rmse, stored.rmse));
     w.u32(f.geometryCrc);
     w.u32(f.coefficientChecksum);
     for (const FieldEntry& e : f.fields) {
@@ -265,13 +212,16 @@ void decodeFrameEntry(ByteReader& r, std::vector<FrameRecord>& frames, size_t i,
                       uint64_t expectedOffset, uint16_t major, const std::string& where) {
   FrameRecord& f = frames[i];
   const uint8_t flags = r.u8();
-  if (flags & ~(major >= 7 ? kFrameFlagsKnown : kFrameFlagsKnown6)) throw Error(where + ": unknown frame flags");
+  if (flags & ~(major >= 9 ? kFrameFlagsKnown : major >= 7 ? kFrameFlagsKnown7 : kFrameFlagsKnown6))
+    throw Error(where + ": unknown frame flags");
+  if ((flags & kTimePredicted) && ((flags & kTimeExplicit) || i < 2))
+    throw Error(where + ": a predicted time with an explicit one, or for a first frame");
   if ((flags & kPFrame) && (flags & kBFrame)) throw Error(where + ": both a P- and a B-frame");
   if (i < 2 && !(flags & kTimeExplicit)) throw Error(where + ": the time of a first frame is not predicted");
   if (flags & kTimeExplicit) {
     f.time = r.finite("time value");
   } else {
-    const uint64_t x = r.varint(uint64_t(1) << 42, "time residual");
+    const uint64_t x = flags & kTimePredicted ? 0 : r.varint(uint64_t(1) << 42, "time residual");
     const uint64_t b = timeBits(predictedTime(frames, i)) ^ x;
     std::memcpy(&f.time, &b, 8);
     if (!std::isfinite(f.time)) throw Error(where + ": time value is not finite");
@@ -314,7 +264,8 @@ void decodeFrameEntry(ByteReader& r, std::vector<FrameRecord>& frames, size_t i,
   TruncationPoint stored;
   stored.bytes = f.geometryBytes;
   stored.rmse = r.f32();
-  stored.maxError = major >= 7 ? getError(r, stored.rmse) : r.f32();
+  unsigned storedMaxCode = 0;
+  stored.maxError = major >= 7 ? getError(r, stored.rmse, &storedMaxCode) : r.f32();
   auto point = [&](uint32_t bytes) {
     TruncationPoint t;
     t.bytes = bytes;
@@ -322,8 +273,9 @@ void decodeFrameEntry(ByteReader& r, std::vector<FrameRecord>& frames, size_t i,
     t.maxError = getError(r, t.rmse);
     return t;
   };
-  f.table.clear();
-  for (uint32_t c : cuts) f.table.push_back(point(c));
+  f.table.assign(cuts.size(), TruncationPoint{});
+  for (size_t k = 0; k < cuts.size(); ++k) f.table[k].bytes = cuts[k];
+  getTruncationPoints(r, f.table, stored.rmse, storedMaxCode, major);
   const bool ownReference = f.referenceBytes < f.geometryBytes &&
                             std::find(cuts.begin(), cuts.end(), f.referenceBytes) == cuts.end();
   if (ownReference) {
