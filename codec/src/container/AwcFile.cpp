@@ -155,6 +155,26 @@ int AwcFileReader::seek(uint64_t offset) {
   return std::fseek(file_, long(base_ + offset), SEEK_SET);
 }
 
+bool AwcFileReader::readAt(uint64_t offset, void* out, size_t n) {
+  // Small frames are served from one read of the frames after them; a
+  // large part (a million-vertex geometry stream) is read directly.
+  constexpr size_t kWindow = size_t(64) << 10;
+  if (n == 0) return offset <= size_;
+  if (offset >= windowStart_ && offset - windowStart_ + n <= window_.size()) {
+    std::memcpy(out, window_.data() + (offset - windowStart_), n);
+    return true;
+  }
+  if (offset > size_ || n > size_ - offset) return false;
+  if (n > kWindow / 4) return seek(offset) == 0 && std::fread(out, 1, n, file_) == n;
+  window_.resize(size_t(std::min<uint64_t>(kWindow, size_ - offset)));
+  windowStart_ = offset;
+  const size_t got = seek(offset) == 0 ? std::fread(window_.data(), 1, window_.size(), file_) : 0;
+  window_.resize(got);
+  if (got < n) return false;
+  std::memcpy(out, window_.data(), n);
+  return true;
+}
+
 void AwcFileReader::openChecked() {
   const std::string& path = path_;
   std::fseek(file_, 0, SEEK_END);
@@ -282,9 +302,7 @@ void AwcFileReader::readFramePart(size_t i, uint64_t offset, uint64_t size, uint
   if (offset > f.payloadSize || size > f.payloadSize - offset)
     throw Error(at + " lies outside its frame (file corrupted)");
   out.resize(size_t(size));
-  if (seek(f.offset + 12 + offset) != 0 ||
-      (size && std::fread(out.data(), 1, size_t(size), file_) != size))
-    throw Error(at + " is truncated");
+  if (!readAt(f.offset + 12 + offset, out.data(), size_t(size))) throw Error(at + " is truncated");
   if (crc32(out.data(), out.size()) != crc) throw Error(at + ": checksum mismatch (file corrupted)");
 }
 
@@ -293,8 +311,7 @@ void AwcFileReader::checkFrameSection(size_t i) {
   const FrameRecord& f = frames_[i];
   const std::string name = "section FRAM of " + describeStep(int64_t(i), f.time);
   uint8_t head[12], tail[4];
-  if (seek(f.offset) != 0 || std::fread(head, 1, 12, file_) != 12 ||
-      seek(f.offset + 12 + f.payloadSize) != 0 || std::fread(tail, 1, 4, file_) != 4)
+  if (!readAt(f.offset, head, 12) || !readAt(f.offset + 12 + f.payloadSize, tail, 4))
     throw Error(path_ + ": " + name + " is truncated");
   ByteReader h(head + 4, 8, path_), t(tail, 4, path_);
   if (std::memcmp(head, "FRAM", 4) != 0 || h.u64() != f.payloadSize)

@@ -229,12 +229,19 @@ public:
 private:
   void openChecked();
   int seek(uint64_t offset);  // within the stream
+  // n bytes at offset (within the stream) through a read-ahead window:
+  // playback reads each frame's section header, parts and CRC in turn,
+  // and through stdio every one cost a seek (6 system calls a frame).
+  // False where the stream has fewer bytes.
+  bool readAt(uint64_t offset, void* out, size_t n);
   // Reads the section at offset; tag must match.  Returns the payload.
   void readSection(uint64_t offset, const char tag[4], std::vector<uint8_t>& payload, uint64_t* next = nullptr);
   std::string path_;
   FILE* file_ = nullptr;
   uint64_t base_ = 0, length_ = UINT64_MAX;  // the stream's range in the file
   uint64_t size_ = 0, indexBytes_ = 0;
+  std::vector<uint8_t> window_;  // bytes [windowStart_, windowStart_ + window_.size()) of the stream
+  uint64_t windowStart_ = 0;
   uint16_t minor_ = 0;
   SequenceHeader header_;
   std::vector<FrameRecord> frames_;

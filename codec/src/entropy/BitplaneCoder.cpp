@@ -88,7 +88,7 @@ void encodeOffset(RangeEncoder& e, Models& md, int ctx, const Group& g, int s) {
   }
 }
 
-bool decodeOffset(RangeDecoder& d, Models& md, int ctx, const Group& g, int& s) {
+[[gnu::always_inline]] inline bool decodeOffset(RangeDecoder& d, Models& md, int ctx, const Group& g, int& s) {
   const int k = g.kind();
   if (k == 0) {
     int hi = 0, lo = 0;
@@ -258,16 +258,23 @@ void decodePasses(const uint8_t* data, size_t size, double maxAbs, const Bitplan
   const uint8_t* ctx = layout.context.data();
   const double unit = maxAbs / kScale;
 
+  // The middle of the interval the received bits leave open, times the
+  // signed unit; 0 for a coefficient not significant (31).  Branch-free
+  // over local pointers: the loop was a fifth of a frame's decoding, with a
+  // mispredicted branch per coefficient and the arrays reloaded after each
+  // store.  -(a * u) == a * -u exactly, so the values are the same bits.
+  double halfOf[32];
+  for (int lo = 0; lo < 31; ++lo) halfOf[lo] = lo > 0 ? double(1u << (lo - 1)) : 0.5;
+  halfOf[31] = 0;
+  const double signedUnit[2] = {unit, -unit};
   auto reconstruct = [&](double* out) {
+    const int8_t* low = w.low.data();
+    const uint32_t* mag = w.mag.data();
+    const uint8_t* negative = w.negative.data();
     for (size_t i = 0; i < n; ++i) {
-      const int lo = w.low[i];
-      double v = 0;
-      if (lo != 31) {
-        // Middle of the interval the received bits leave open.
-        const double half = lo > 0 ? double(1u << (lo - 1)) : 0.5;
-        v = (double(w.mag[i]) + half) * unit;
-        if (w.negative[i]) v = -v;
-      }
+      const int lo = low[i];
+      const double f = lo == 31 ? 0.0 : signedUnit[negative[i]];
+      const double v = (double(mag[i]) + halfOf[lo]) * f;
       if constexpr (Adding)
         out[i] += v;
       else

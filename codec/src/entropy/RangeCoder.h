@@ -97,8 +97,10 @@ public:
     const uint32_t mask = 0u - b;
     code_ -= bound & mask;
     range_ = (bound & ~mask) | ((range_ - bound) & mask);
+    // The adaptation too: p - p/32 after a 1, p + (1 - p)/32 after a 0.
     const uint32_t p = m.p0;
-    m.p0 = uint16_t(b ? p - (p >> format::kAdaptShift) : p + ((format::kProbabilityOne - p) >> format::kAdaptShift));
+    const uint32_t up = (format::kProbabilityOne - p) >> format::kAdaptShift, down = p >> format::kAdaptShift;
+    m.p0 = uint16_t(p + (up & ~mask) - (down & mask));
     bit = int(b);
     normalize();
     return true;
@@ -107,8 +109,10 @@ public:
   bool decodeBypassBit(uint32_t& bit) {
     if (exhausted_) return false;
     range_ >>= 1;
-    bit = code_ >= range_;
-    if (bit) code_ -= range_;
+    // Branch-free: refinement bits are random.
+    const uint32_t b = code_ >= range_;
+    code_ -= range_ & (0u - b);
+    bit = b;
     normalize();
     return true;
   }
