@@ -301,24 +301,38 @@ void decodePasses(const uint8_t* data, size_t size, double maxAbs, const Bitplan
   // Significance pass over one flagged block of group g: each coefficient
   // not yet significant sends whether it becomes so, its plane and its sign.
   // False when the stream ends.
+  // The passes work through local pointers: a store through an int8_t or
+  // uint8_t array may alias anything, so the vectors' data pointers would
+  // be reloaded after every one.
+  int8_t* const low = w.low.data();
+  uint32_t* const mag = w.mag.data();
+  uint8_t* const negative = w.negative.data();
+  const int32_t* const parent = layout.parent.empty() ? nullptr : layout.parent.data();
+  const int32_t* const sibling = layout.sibling.empty() ? nullptr : layout.sibling.data();
+  // significanceModel's choice, on the local pointers.
+  auto whichModel = [&](size_t i) {
+    if (!parent) return int(Models::kSig);
+    const bool p = parent[i] >= 0 && low[parent[i]] != 31;
+    const bool s = sibling[i] >= 0 && low[sibling[i]] != 31;
+    return int(p ? (s ? Models::kSigBoth : Models::kSigParentSignificant) : (s ? Models::kSigSibling : Models::kSig));
+  };
   auto significancePass = [&](const Group& g, int kind, size_t i0, size_t i1) {
     for (size_t i = i0; i < i1; ++i) {
-      if (w.low[i] != 31) continue;
+      if (low[i] != 31) continue;
       int sig = 0, s = 0;
       uint32_t sign = 0;
       // Significance, plane and sign arrive together for reconstruction:
       // a cut inside them leaves the coefficient insignificant.
-      const int which = significanceModel(layout, i, [&](size_t j) { return w.low[j] != 31; });
-      if (!dec.decodeBit(w.models.at(ctx[i], which + kind), sig)) return false;
+      if (!dec.decodeBit(w.models.at(ctx[i], whichModel(i) + kind), sig)) return false;
       if (sig) {
         if (!decodeOffset(dec, w.models, ctx[i], g, s)) return false;
         // A cut that ends before the sign leaves this coefficient out.
         if constexpr (Snapping) takeSnapshotsAt(false, dec.position());
         if (!dec.decodeBypassBit(sign)) return false;
         const int m = g.lo + s - 1;
-        w.mag[i] = 1u << m;
-        w.low[i] = int8_t(m);
-        w.negative[i] = uint8_t(sign);
+        mag[i] = 1u << m;
+        low[i] = int8_t(m);
+        negative[i] = uint8_t(sign);
         w.sigList.push_back(uint32_t(i));
       }
       if constexpr (Snapping) takeSnapshots(false);
@@ -326,7 +340,7 @@ void decodePasses(const uint8_t* data, size_t size, double maxAbs, const Bitplan
     // Only a flagged block can have changed: the others keep their state
     // (this loop over every block of every group was a fifth of decoding).
     bool allSig = true;
-    for (size_t i = i0; i < i1; ++i) allSig &= w.low[i] != 31;
+    for (size_t i = i0; i < i1; ++i) allSig &= low[i] != 31;
     w.blockDone[i0 / kBlock] = allSig;
     return true;
   };
@@ -334,13 +348,16 @@ void decodePasses(const uint8_t* data, size_t size, double maxAbs, const Bitplan
   // Refinement pass of group g: one raw bit per plane for every coefficient
   // significant above it.  False when the stream ends.
   auto refinementPass = [&](const Group& g) {
+    const uint32_t* const sigList = w.sigList.data();
+    const size_t numSig = w.sigList.size();
     for (int p = g.hi; p >= g.lo; --p)
-      for (uint32_t i : w.sigList) {
-        if (w.low[i] <= p) continue;  // msb at or below p: nothing to refine
+      for (size_t k = 0; k < numSig; ++k) {
+        const uint32_t i = sigList[k];
+        if (low[i] <= p) continue;  // msb at or below p: nothing to refine
         uint32_t bit = 0;
         if (!dec.decodeBypassBit(bit)) return false;
-        w.mag[i] |= bit << p;
-        w.low[i] = int8_t(p);
+        mag[i] |= bit << p;
+        low[i] = int8_t(p);
         if constexpr (Snapping) takeSnapshots(false);
       }
     return true;
