@@ -14,6 +14,8 @@
 #include <random>
 #include <string>
 
+#include <sys/resource.h>
+
 using awc::PolygonCells;
 using awc_test::PolyMesh;
 
@@ -126,6 +128,20 @@ TEST(CellCoder, CorruptCellsAreRefusedWithTheirReason) {
   // per-point tables are allocated.
   const std::string huge = errorOf(bytes, 8, int64_t(1) << 30, C);
   EXPECT_NE(huge.find("cannot use 1073741824 points"), std::string::npos) << huge;
+  // A point count the data could hold but no real cells would (2^30 points
+  // for 2.2 MB of noise): refused, and its per-point tables (32 GB if
+  // written) cost only what the decoded cells touch.
+  {
+    std::mt19937 rng(5);
+    std::vector<uint8_t> noise(size_t(2200) << 10);
+    for (uint8_t& b : noise) b = uint8_t(rng());
+    rusage before{}, after{};
+    getrusage(RUSAGE_SELF, &before);
+    const std::string m = errorOf(noise, noise.size(), (int64_t(1) << 30) - 5, 1000);
+    getrusage(RUSAGE_SELF, &after);
+    EXPECT_NE(m.find("test: cells"), std::string::npos) << m;
+    EXPECT_LT(after.ru_maxrss - before.ru_maxrss, 256L << 10) << "KiB more at peak";
+  }
   // Flipped bytes never crash and never read past the data.
   for (size_t i = 0; i < bytes.size(); ++i) {
     std::vector<uint8_t> bad = bytes;

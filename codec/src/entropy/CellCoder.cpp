@@ -4,6 +4,8 @@
 #include "entropy/CellCoding.h"
 #include "memory/HugePages.h"
 
+#include <cstdlib>
+
 namespace awc {
 namespace {
 
@@ -21,36 +23,58 @@ constexpr int kSymbols = kLowest + 3;
 // Open half-edges remembered per vertex and direction, most recent first.
 constexpr int kSlots = format::kCellOpenEdges;
 
+// A zero-filled table from calloc: the kernel's zero pages, committed only
+// where written.  The per-point tables are sized by the point count a file
+// claims before any cell is decoded; so a forged count costs what the cells
+// actually touch, as the cells themselves do, and one no memory can hold is
+// refused instead of faulted in.
+template <class T>
+class ZeroedTable {
+public:
+  ZeroedTable(size_t n, bool hugePages, const std::string& what)
+      : p_(n ? static_cast<T*>(std::calloc(n, sizeof(T))) : nullptr) {
+    if (n && !p_) throw Error(what + ": cells: no memory for the tables of their points (file corrupted?)");
+    if (hugePages) adviseHugePages(p_, n * sizeof(T));
+  }
+  ~ZeroedTable() { std::free(p_); }
+  ZeroedTable(const ZeroedTable&) = delete;
+  ZeroedTable& operator=(const ZeroedTable&) = delete;
+  T* data() { return p_; }
+  const T* data() const { return p_; }
+
+private:
+  T* p_;
+};
+
 // The half-edges of the cells so far that no later cell has matched yet (in
 // a consistently oriented manifold, the edge a neighbour across it will use
 // reversed).  Per vertex, the kSlots most recent sources of open half-edges
-// into it and targets of those out of it; older ones drop out, the same way
-// on both sides.
+// into it and targets of those out of it, as vertex + 1 (0: empty); older
+// ones drop out, the same way on both sides.
 class OpenEdges {
 public:
-  explicit OpenEdges(int64_t numPoints) {
-    assignLarge(in_, size_t(kSlots) * size_t(numPoints), int32_t(-1));
-    assignLarge(out_, size_t(kSlots) * size_t(numPoints), int32_t(-1));
-  }
-  const int32_t* into(int64_t v) const { return &in_[size_t(kSlots) * size_t(v)]; }
-  const int32_t* outOf(int64_t v) const { return &out_[size_t(kSlots) * size_t(v)]; }
+  OpenEdges(int64_t numPoints, bool hugePages, const std::string& what)
+      : in_(size_t(kSlots) * size_t(numPoints), hugePages, what),
+        out_(size_t(kSlots) * size_t(numPoints), hugePages, what) {}
+  const uint32_t* into(int64_t v) const { return in_.data() + size_t(kSlots) * size_t(v); }
+  const uint32_t* outOf(int64_t v) const { return out_.data() + size_t(kSlots) * size_t(v); }
 
   // Each edge u -> w of the cell closes the open w -> u, or opens u -> w.
   void add(const int64_t* cell, int64_t n) {
     for (int64_t k = 0; k < n; ++k) {
       const int64_t u = cell[k], w = cell[k + 1 < n ? k + 1 : 0];
-      if (remove(slots(in_, u), int32_t(w))) {
-        remove(slots(out_, w), int32_t(u));
+      if (remove(slots(in_, u), uint32_t(w + 1))) {
+        remove(slots(out_, w), uint32_t(u + 1));
       } else {
-        push(slots(in_, w), int32_t(u));
-        push(slots(out_, u), int32_t(w));
+        push(slots(in_, w), uint32_t(u + 1));
+        push(slots(out_, u), uint32_t(w + 1));
       }
     }
   }
 
 private:
-  static int32_t* slots(std::vector<int32_t>& t, int64_t v) { return &t[size_t(kSlots) * size_t(v)]; }
-  static void push(int32_t* s, int32_t x) {
+  static uint32_t* slots(ZeroedTable<uint32_t>& t, int64_t v) { return t.data() + size_t(kSlots) * size_t(v); }
+  static void push(uint32_t* s, uint32_t x) {
     int at = kSlots - 1;
     for (int i = 0; i < kSlots; ++i)
       if (s[i] == x) {
@@ -60,16 +84,16 @@ private:
     for (int i = at; i > 0; --i) s[i] = s[i - 1];
     s[0] = x;
   }
-  static bool remove(int32_t* s, int32_t x) {
+  static bool remove(uint32_t* s, uint32_t x) {
     for (int i = 0; i < kSlots; ++i)
       if (s[i] == x) {
         for (int j = i; j + 1 < kSlots; ++j) s[j] = s[j + 1];
-        s[kSlots - 1] = -1;
+        s[kSlots - 1] = 0;
         return true;
       }
     return false;
   }
-  std::vector<int32_t> in_, out_;
+  ZeroedTable<uint32_t> in_, out_;
 };
 
 // The vertices the open edges offer for index k of a cell of n vertices:
@@ -78,10 +102,11 @@ private:
 // the first vertex, then the rest of both sets.
 int candidates(const OpenEdges& open, const int64_t* cell, int64_t k, int64_t n, int32_t (&c)[kCandidates]) {
   if (k == 0) return 0;
-  const int32_t* into = open.into(cell[k - 1]);
+  const uint32_t* into = open.into(cell[k - 1]);  // vertex + 1, 0: empty
   int count = 0;
-  auto add = [&](int32_t y) {
-    if (y < 0 || count == kCandidates) return;
+  auto add = [&](uint32_t slot) {
+    if (slot == 0 || count == kCandidates) return;
+    const int32_t y = int32_t(slot - 1);
     for (int i = 0; i < count; ++i)
       if (c[i] == y) return;
     c[count++] = y;
@@ -90,14 +115,14 @@ int candidates(const OpenEdges& open, const int64_t* cell, int64_t k, int64_t n,
     for (int i = 0; i < kSlots; ++i) add(into[i]);
     return count;
   }
-  const int32_t* back = open.outOf(cell[0]);
-  auto closesBack = [&](int32_t y) {
+  const uint32_t* back = open.outOf(cell[0]);
+  auto closesBack = [&](uint32_t slot) {
     for (int i = 0; i < kSlots; ++i)
-      if (back[i] == y) return true;
+      if (back[i] == slot) return true;
     return false;
   };
   for (int i = 0; i < kSlots; ++i)
-    if (into[i] >= 0 && closesBack(into[i])) add(into[i]);
+    if (into[i] != 0 && closesBack(into[i])) add(into[i]);
   for (int i = 0; i < kSlots; ++i) add(into[i]);
   for (int i = 0; i < kSlots; ++i) add(back[i]);
   return count;
@@ -116,15 +141,16 @@ struct Models {
 // What the coder tracks besides the open edges, the same on both sides.
 struct State {
   RecentVertices recent;
-  std::vector<uint8_t> used;  // per vertex: in a cell already
+  ZeroedTable<uint8_t> used;  // per vertex: in a cell already
+  int64_t numPoints;
   int64_t lowest = 0;         // the lowest vertex not used yet
   int64_t prev = 0;           // the previous index
   int64_t firstOfPrevious = 0;  // the previous cell's first index
-  explicit State(int64_t numPoints) { assignLarge(used, size_t(numPoints), uint8_t(0)); }
+  State(int64_t n, bool hugePages, const std::string& what) : used(size_t(n), hugePages, what), numPoints(n) {}
   void take(int64_t x, int recentAt) {
     prev = x;
-    used[size_t(x)] = 1;
-    while (lowest < int64_t(used.size()) && used[size_t(lowest)]) ++lowest;
+    used.data()[x] = 1;
+    while (lowest < numPoints && used.data()[lowest]) ++lowest;
     recent.touch(x, recentAt);
   }
 };
@@ -139,8 +165,8 @@ std::vector<uint8_t> encodeCells(const PolygonCells& cells) {
   }
   RangeEncoder e;
   Models m;
-  OpenEdges open(numPoints);
-  State st(numPoints);
+  OpenEdges open(numPoints, true, "encoder");
+  State st(numPoints, true, "encoder");
   int64_t prevSize = 3;
   for (int64_t c = 0; c < cells.numCells(); ++c) {
     const int64_t b = cells.offsets[size_t(c)], size = cells.offsets[size_t(c) + 1] - b;
@@ -182,10 +208,14 @@ PolygonCells decodeCells(const uint8_t* data, size_t size, int64_t numPoints, in
   // point count too, before the per-point tables are allocated.
   if (numPoints < 0 || numPoints > maxPointsFor(most) || numPoints >= (int64_t(1) << 31) - 1)
     throw corrupt("cannot use " + std::to_string(numPoints) + " points (file corrupted)");
+  // Huge pages only for a point count real cells of this size have (a few
+  // bits a point; 64 points a byte is far beyond any surface): advice
+  // commits 2 MiB wherever a forged file touches.
+  const bool plausible = numPoints <= 64 * int64_t(size) + (int64_t(1) << 20);
   RangeDecoder d(data, size);
   Models m;
-  OpenEdges open(numPoints);
-  State st(numPoints);
+  OpenEdges open(numPoints, plausible, what);
+  State st(numPoints, plausible, what);
   PolygonCells out;
   // Room for triangles, within what the data can hold: no growing copies of
   // a million-cell mesh's arrays.
