@@ -12,6 +12,7 @@
 #include "container/AwcFile.h"
 #include "container/ByteStream.h"
 #include "container/Crc32.h"
+#include "container/StaticPart.h"
 
 #include <gtest/gtest.h>
 
@@ -319,4 +320,38 @@ TEST(ForgedFile, FrameTypesThatContradictTheGroupStructureAreRefused) {
   writeAll(dir.file("b.awc"), forged);
   m = decodeAll(dir.file("b.awc"));
   EXPECT_NE(m.find("frame 8 is stored as a B-frame"), std::string::npos) << m;
+}
+
+// An inherited segment's STAT read with a point count it does not hold: its
+// added points' coordinates are refused by what the bytes can hold, before
+// they are allocated (a forged count had sized them first).
+TEST(ForgedFile, AnInheritedFrameWithForgedPointsIsRefusedBeforeItsCoordinates) {
+  const awc_test::PolyMesh grid = awc_test::clothGrid(20, 15, false);
+  awc::StaticPart s;
+  s.cells = grid.cells;
+  s.source = awc::ParametricSource::Inherited;
+  s.quantizer.bits = 12;
+  s.quantizer.step = 1.0 / 4095;
+  s.keptVertices = grid.numPoints();
+  s.hierarchyRecord = {1};
+  awc::StaticPartSizes sizes;
+  const std::vector<uint8_t> bytes = awc::encodeStaticPart(s, sizes, nullptr);
+  awc::PreviousSegment previous;
+  previous.numPoints = grid.numPoints();
+  previous.numCells = grid.cells.numCells();
+  previous.cells = &grid.cells;
+  const awc::StaticPart back = awc::decodeStaticPart(bytes.data(), bytes.size(), grid.numPoints(),
+                                                     grid.cells.numCells(), awc::kFormatMajor, previous);
+  EXPECT_EQ(back.keptVertices, grid.numPoints());
+  EXPECT_TRUE(back.added.empty());
+  // As many points as the cells' bytes allow: 3 coordinates each, none there.
+  const int64_t forged = 100000;
+  try {
+    awc::decodeStaticPart(bytes.data(), bytes.size(), forged, grid.cells.numCells(), awc::kFormatMajor, previous);
+    ADD_FAILURE() << "a forged point count was accepted";
+  } catch (const awc::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("bytes for " + std::to_string(forged - grid.numPoints()) + " added points"),
+              std::string::npos)
+        << e.what();
+  }
 }

@@ -153,7 +153,14 @@ StaticPart decodeStaticPart(const uint8_t* data, size_t size, int64_t numPoints,
     ByteReader sr(gp, g, "section STAT: inherited parametric frame");
     s.keptVertices = int64_t(sr.varint(uint64_t(std::min(numPoints, previous.numPoints)), "kept vertices"));
     const uint64_t top = (uint64_t(1) << s.quantizer.bits) - 1;
-    s.added.resize(3 * size_t(numPoints - s.keptVertices));
+    // A coordinate takes a byte at least: a forged point count is refused
+    // here, before its coordinates are allocated (the check of the count
+    // against the cells comes after the whole STAT).
+    const uint64_t coordinates = 3 * uint64_t(numPoints - s.keptVertices);
+    if (coordinates > sr.remaining())
+      throw Error("section STAT: the inherited parametric frame has " + std::to_string(sr.remaining()) +
+                  " bytes for " + std::to_string(numPoints - s.keptVertices) + " added points (file corrupted)");
+    s.added.resize(size_t(coordinates));
     for (int64_t& q : s.added) q = int64_t(sr.varint(top, "added vertex coordinate"));
     if (sr.remaining() != 0) throw Error("section STAT: trailing bytes in the inherited parametric frame");
   }
