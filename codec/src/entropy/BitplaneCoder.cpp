@@ -66,14 +66,18 @@ struct Models {
 // contexts (ContextModel::Parent) it depends on whether the parent and the
 // sibling are significant so far; encoder and decoder ask this one function,
 // each with its own record of significance, so they cannot disagree.
+// parent, sibling: the layout's arrays (null without those contexts), as
+// pointers so that the decoder's passes keep them in registers.
 template <class IsSignificant>
-int significanceModel(const BitplaneLayout& layout, size_t i, IsSignificant isSignificant) {
-  if (layout.parent.empty()) return Models::kSig;
-  const bool parent = layout.parent[i] >= 0 && isSignificant(size_t(layout.parent[i]));
-  const bool sibling = layout.sibling[i] >= 0 && isSignificant(size_t(layout.sibling[i]));
-  return parent ? (sibling ? Models::kSigBoth : Models::kSigParentSignificant)
-                : (sibling ? Models::kSigSibling : Models::kSig);
+int significanceModel(const int32_t* parent, const int32_t* sibling, size_t i, IsSignificant isSignificant) {
+  if (!parent) return Models::kSig;
+  const bool p = parent[i] >= 0 && isSignificant(size_t(parent[i]));
+  const bool s = sibling[i] >= 0 && isSignificant(size_t(sibling[i]));
+  return p ? (s ? Models::kSigBoth : Models::kSigParentSignificant) : (s ? Models::kSigSibling : Models::kSig);
 }
+
+const int32_t* parentsOf(const BitplaneLayout& layout) { return layout.parent.empty() ? nullptr : layout.parent.data(); }
+const int32_t* siblingsOf(const BitplaneLayout& layout) { return layout.parent.empty() ? nullptr : layout.sibling.data(); }
 
 // Encodes the plane offset s (1 .. group size) of a newly significant
 // coefficient; returns nothing to decode for a single-plane group.
@@ -200,7 +204,8 @@ std::vector<uint8_t> BitplaneEncoder::encode(const double* c, const BitplaneLayo
         for (size_t i = i0; i < i1; ++i) {
           if (w.significant[i]) continue;
           const bool sig = w.msb[i] >= g.lo;
-          const int which = significanceModel(layout, i, [&](size_t j) { return w.significant[j] != 0; });
+          const int which =
+              significanceModel(parentsOf(layout), siblingsOf(layout), i, [&](size_t j) { return w.significant[j] != 0; });
           enc.encodeBit(w.models.at(ctx[i], which + kind), sig);
           if (sig) {
             encodeOffset(enc, w.models, ctx[i], g, w.msb[i] - g.lo + 1);
@@ -307,15 +312,9 @@ void decodePasses(const uint8_t* data, size_t size, double maxAbs, const Bitplan
   int8_t* const low = w.low.data();
   uint32_t* const mag = w.mag.data();
   uint8_t* const negative = w.negative.data();
-  const int32_t* const parent = layout.parent.empty() ? nullptr : layout.parent.data();
-  const int32_t* const sibling = layout.sibling.empty() ? nullptr : layout.sibling.data();
-  // significanceModel's choice, on the local pointers.
-  auto whichModel = [&](size_t i) {
-    if (!parent) return int(Models::kSig);
-    const bool p = parent[i] >= 0 && low[parent[i]] != 31;
-    const bool s = sibling[i] >= 0 && low[sibling[i]] != 31;
-    return int(p ? (s ? Models::kSigBoth : Models::kSigParentSignificant) : (s ? Models::kSigSibling : Models::kSig));
-  };
+  const int32_t* const parent = parentsOf(layout);
+  const int32_t* const sibling = siblingsOf(layout);
+  auto whichModel = [&](size_t i) { return significanceModel(parent, sibling, i, [&](size_t j) { return low[j] != 31; }); };
   auto significancePass = [&](const Group& g, int kind, size_t i0, size_t i1) {
     for (size_t i = i0; i < i1; ++i) {
       if (low[i] != 31) continue;
