@@ -92,7 +92,7 @@ void encodeOffset(RangeEncoder& e, Models& md, int ctx, const Group& g, int s) {
   }
 }
 
-[[gnu::always_inline]] inline bool decodeOffset(RangeDecoder& d, Models& md, int ctx, const Group& g, int& s) {
+bool decodeOffset(RangeDecoder& d, Models& md, int ctx, const Group& g, int& s) {
   const int k = g.kind();
   if (k == 0) {
     int hi = 0, lo = 0;
@@ -263,19 +263,25 @@ void decodePasses(const uint8_t* data, size_t size, double maxAbs, const Bitplan
   const uint8_t* ctx = layout.context.data();
   const double unit = maxAbs / kScale;
 
+  // Everything below works through local pointers: a store through an
+  // int8_t or uint8_t array may alias anything, so the vectors' data
+  // pointers would be reloaded after every one.
+  int8_t* const low = w.low.data();
+  uint32_t* const mag = w.mag.data();
+  uint8_t* const negative = w.negative.data();
+  const int32_t* const parent = parentsOf(layout);
+  const int32_t* const sibling = siblingsOf(layout);
+
   // The middle of the interval the received bits leave open, times the
-  // signed unit; 0 for a coefficient not significant (31).  Branch-free
-  // over local pointers: the loop was a fifth of a frame's decoding, with a
-  // mispredicted branch per coefficient and the arrays reloaded after each
-  // store.  -(a * u) == a * -u exactly, so the values are the same bits.
+  // signed unit; 0 for a coefficient not significant (31).  Branch-free:
+  // the loop was a fifth of a frame's decoding, with a mispredicted branch
+  // per coefficient.  -(a * u) == a * -u exactly, so the values are the
+  // same bits.
   double halfOf[32];
   for (int lo = 0; lo < 31; ++lo) halfOf[lo] = lo > 0 ? double(1u << (lo - 1)) : 0.5;
   halfOf[31] = 0;
   const double signedUnit[2] = {unit, -unit};
   auto reconstruct = [&](double* out) {
-    const int8_t* low = w.low.data();
-    const uint32_t* mag = w.mag.data();
-    const uint8_t* negative = w.negative.data();
     for (size_t i = 0; i < n; ++i) {
       const int lo = low[i];
       const double f = lo == 31 ? 0.0 : signedUnit[negative[i]];
@@ -303,18 +309,10 @@ void decodePasses(const uint8_t* data, size_t size, double maxAbs, const Bitplan
   };
   auto takeSnapshots = [&](bool atEnd) { takeSnapshotsAt(atEnd, dec.position()); };
 
+  auto whichModel = [&](size_t i) { return significanceModel(parent, sibling, i, [&](size_t j) { return low[j] != 31; }); };
   // Significance pass over one flagged block of group g: each coefficient
   // not yet significant sends whether it becomes so, its plane and its sign.
   // False when the stream ends.
-  // The passes work through local pointers: a store through an int8_t or
-  // uint8_t array may alias anything, so the vectors' data pointers would
-  // be reloaded after every one.
-  int8_t* const low = w.low.data();
-  uint32_t* const mag = w.mag.data();
-  uint8_t* const negative = w.negative.data();
-  const int32_t* const parent = parentsOf(layout);
-  const int32_t* const sibling = siblingsOf(layout);
-  auto whichModel = [&](size_t i) { return significanceModel(parent, sibling, i, [&](size_t j) { return low[j] != 31; }); };
   auto significancePass = [&](const Group& g, int kind, size_t i0, size_t i1) {
     for (size_t i = i0; i < i1; ++i) {
       if (low[i] != 31) continue;
