@@ -56,12 +56,16 @@ unsigned errorCode(float e, float base) {
   return q;
 }
 
+// What the reader gets back for error e sent as code q.
+float codeBound(unsigned q, float e, float base) {
+  return q < kErrorEscape ? errorFromCode(q, base) : fromBound(boundUp(e));
+}
+
 // A code as its byte (and the escape's bfloat16); returns the bound.
 float putCode(ByteWriter& w, unsigned q, float e, float base) {
   w.u8(uint8_t(q));
-  if (q < kErrorEscape) return errorFromCode(q, base);
-  w.u16(boundUp(e));
-  return fromBound(boundUp(e));
+  if (q == kErrorEscape) w.u16(boundUp(e));
+  return codeBound(q, e, base);
 }
 
 float getCode(ByteReader& r, unsigned q, float base) {
@@ -95,7 +99,7 @@ void putTruncationPoints(ByteWriter& w, const std::vector<const TruncationPoint*
   for (size_t k = points.size(); k-- > 0;) {
     const TruncationPoint& t = *points[k];
     const unsigned q = errorCode(t.rmse, storedRmse);
-    const float rmseBound = q < kErrorEscape ? errorFromCode(q, storedRmse) : fromBound(boundUp(t.rmse));
+    const float rmseBound = codeBound(q, t.rmse, storedRmse);
     const unsigned m = errorCode(t.maxError, rmseBound);
     const int a = int(q) - int(previousQ), b = int(m) - int(previousM) + 8;
     if (q < kErrorEscape && m < kErrorEscape && a >= 0 && a < int(kPackedEscape) && b >= 0 && b <= 15) {
