@@ -217,24 +217,10 @@ PolygonCells decodeCells(const uint8_t* data, size_t size, int64_t numPoints, in
   OpenEdges open(numPoints, plausible, what);
   State st(numPoints, plausible, what);
   PolygonCells out;
-  // Room for triangles, within what the data can hold: no growing copies of
-  // a million-cell mesh's arrays.
-  const int64_t room = std::clamp<int64_t>(numCells, 0, most);
-  reserveLarge(out.offsets, size_t(room) + 1);
-  reserveLarge(out.connectivity, size_t(std::min(3 * room, most)));
+  reserveCells(out, numCells, most);
   int64_t prevSize = 3;
   for (int64_t c = 0; c < numCells; ++c) {
-    int changed = 0;
-    if (!d.decodeBit(m.sameSize, changed)) throw corrupt("truncated");
-    int64_t cellSize = prevSize;
-    if (changed) {
-      uint64_t v = 0;
-      if (!getValue(d, m.sizeClass, v)) throw corrupt("truncated");
-      if (v < 3 || v > uint64_t(kMaxCellSize)) throw corrupt("have an impossible cell size");
-      cellSize = int64_t(v);
-    }
-    prevSize = cellSize;
-    if (int64_t(out.connectivity.size()) + cellSize > most) throw corrupt("are larger than their data");
+    const int64_t cellSize = decodeCellSize(d, m.sameSize, m.sizeClass, prevSize, out, most, what);
     const size_t b = out.connectivity.size();
     out.connectivity.resize(b + size_t(cellSize));
     int64_t* cell = &out.connectivity[b];

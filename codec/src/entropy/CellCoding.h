@@ -3,11 +3,15 @@
 // a bit length and raw bits, and the bound on what a stream can hold.
 #pragma once
 
+#include "awc/Error.h"
+#include "awc/TriangleMesh.h"
 #include "container/FormatConstants.h"
 #include "entropy/RangeCoder.h"
+#include "memory/HugePages.h"
 
 #include <algorithm>
 #include <cstdint>
+#include <string>
 
 namespace awc::cells {
 
@@ -67,6 +71,33 @@ inline bool getValue(RangeDecoder& d, AdaptiveModel& m, uint64_t& x) {
     done -= chunk;
   }
   return true;
+}
+
+// A cell's size, as both decoders read it: a bit "differs from the previous
+// cell's", then its value from sizeClass (3 .. kMaxCellSize).  The size once
+// the cell fits what the data can hold (`most` indices in all), or throws
+// awc::Error what + ": cells ...".
+inline int64_t decodeCellSize(RangeDecoder& d, BinaryModel& sameSize, AdaptiveModel& sizeClass, int64_t& prevSize,
+                              const PolygonCells& out, int64_t most, const std::string& what) {
+  int changed = 0;
+  if (!d.decodeBit(sameSize, changed)) throw Error(what + ": cells truncated");
+  if (changed) {
+    uint64_t v = 0;
+    if (!getValue(d, sizeClass, v)) throw Error(what + ": cells truncated");
+    if (v < 3 || v > uint64_t(kMaxCellSize)) throw Error(what + ": cells have an impossible cell size");
+    prevSize = int64_t(v);
+  }
+  if (int64_t(out.connectivity.size()) + prevSize > most) throw Error(what + ": cells are larger than their data");
+  return prevSize;
+}
+
+// Room for numCells triangles, within what the data can hold (`most`
+// indices): no growing copies of a million-cell mesh's arrays, and no more
+// than the data allows whatever count a file claims.
+inline void reserveCells(PolygonCells& out, int64_t numCells, int64_t most) {
+  const int64_t room = std::clamp<int64_t>(numCells, 0, most);
+  reserveLarge(out.offsets, size_t(room) + 1);
+  reserveLarge(out.connectivity, size_t(std::min(3 * room, most)));
 }
 
 } // namespace awc::cells

@@ -25,24 +25,10 @@ PolygonCells decodeRecentVertexCells(const uint8_t* data, size_t size, int64_t n
   PolygonCells out;
   int64_t maxSeen = -1, prevSize = 3, prev = 0;
   auto corrupt = [&](const char* why) { return Error(what + ": cells " + why); };
-  // Room for triangles, within what the data can hold: no growing copies of
-  // a million-cell mesh's arrays.
   const int64_t most = mostIndices(size);
-  const int64_t room = std::clamp<int64_t>(numCells, 0, most);
-  reserveLarge(out.offsets, size_t(room) + 1);
-  reserveLarge(out.connectivity, size_t(std::min(3 * room, most)));
+  reserveCells(out, numCells, most);
   for (int64_t c = 0; c < numCells; ++c) {
-    int changed = 0;
-    if (!d.decodeBit(sameSize, changed)) throw corrupt("truncated");
-    int64_t cellSize = prevSize;
-    if (changed) {
-      uint64_t v = 0;
-      if (!getValue(d, sizeClass, v)) throw corrupt("truncated");
-      if (v < 3 || v > uint64_t(kMaxCellSize)) throw corrupt("have an impossible cell size");
-      cellSize = int64_t(v);
-    }
-    prevSize = cellSize;
-    if (int64_t(out.connectivity.size()) + cellSize > most) throw corrupt("are larger than their data");
+    const int64_t cellSize = decodeCellSize(d, sameSize, sizeClass, prevSize, out, most, what);
     for (int64_t k = 0; k < cellSize; ++k) {
       int s = 0;
       if (!d.decode(index[std::min<int64_t>(k, 2)], s)) throw corrupt("truncated");
