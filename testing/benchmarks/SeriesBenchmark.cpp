@@ -8,8 +8,11 @@
 //   decoder init   open() + cells(): header, index and the static part
 //                  (connectivity, parametric frame, hierarchy, stencils)
 //   decode         Decoder::frame at the full stored budget, sequential
-//                  playback, median over all frames of `repeat` passes,
-//                  each on a decoder just opened
+//                  playback, mean over all frames of `repeat` passes, each
+//                  on a decoder just opened (not the median: a call that
+//                  finds its stream decoded ahead is quick, one that decodes
+//                  a stream the worker has not reached slow, so only the
+//                  mean is the rate of playback)
 // and writes the decoded positions of every frame (float32, F x V x 3) to
 // WORKDIR/<tag>.f32 and one JSON summary to WORKDIR/awc.json.
 //
@@ -157,7 +160,9 @@ int main(int argc, char** argv) {
             for (size_t k = 0; k < 3 * size_t(V); ++k) out[f * 3 * size_t(V) + k] = float(fr.positions[k]);
         }
       }
-      const double decodeMs = 1e3 * awc_bench::median(times);
+      double total = 0;
+      for (double t : times) total += t;
+      const double decodeMs = 1e3 * total / double(times.size());
       if (positions) {
         std::ofstream pf(work + "/" + c.tag + ".f32", std::ios::binary);
         pf.write(reinterpret_cast<const char*>(out.data()), std::streamsize(out.size() * sizeof(float)));

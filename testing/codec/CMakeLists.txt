@@ -9,6 +9,7 @@ add_executable(awc_codec_tests
   IndexErrorsTest.cpp
   BitplaneCoderTest.cpp
   SequenceCodecTest.cpp
+  DecodeAheadTest.cpp
   SegmentTest.cpp
   GroupCodingTest.cpp
   ReferenceSlabTest.cpp

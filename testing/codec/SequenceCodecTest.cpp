@@ -349,41 +349,6 @@ TEST(SequenceCodec, RandomAccessEqualsSequentialPlayback) {
   }
 }
 
-// With two threads the decoder decodes frame i + 1's stream while it
-// synthesizes frame i, and uses it only if the next call asks for that frame
-// at that budget.  Any order of calls and budgets must give exactly what one
-// thread gives.
-TEST(SequenceCodec, DecodingTheNextFrameAheadChangesNoResult) {
-  const Sequence s = awc_test::wavingCloth();
-  TempDir dir;
-  EncoderOptions o;
-  o.bitsPerVertex = 6;
-  o.referenceBitsPerVertex = 3;
-  o.keyframeInterval = 5;
-  encode(s, dir.file("ahead.awc"), o);
-  const int64_t F = int64_t(s.frames.size());
-  // Playback, a budget change mid-way, a jump back, a repeated frame.
-  std::vector<std::pair<int64_t, Budget>> calls;
-  for (int64_t i = 0; i < F; ++i) calls.push_back({i, i < F / 2 ? Budget{} : Budget{Budget::BitsPerVertex, 2.0}});
-  calls.push_back({2, Budget{}});
-  calls.push_back({3, Budget{Budget::RelativeRmse, 1e-3}});
-  calls.push_back({3, Budget{Budget::RelativeRmse, 1e-3}});
-  calls.push_back({4, Budget{}});
-  auto decodeAll = [&](int threads) {
-    const int saved = omp_get_max_threads();
-    omp_set_num_threads(threads);
-    Decoder d;
-    d.open(dir.file("ahead.awc"));
-    std::vector<std::vector<double>> out;
-    for (const auto& [i, b] : calls) out.push_back(d.frame(i, b).positions);
-    omp_set_num_threads(saved);
-    return out;
-  };
-  const auto one = decodeAll(1), two = decodeAll(2);
-  ASSERT_EQ(one.size(), two.size());
-  for (size_t k = 0; k < one.size(); ++k) EXPECT_EQ(one[k], two[k]) << "call " << k;
-}
-
 // Skipping forward continues the chain from where it is (and decodes the
 // skipped streams on all threads); the result must be what a decoder that
 // starts from the keyframe gives.

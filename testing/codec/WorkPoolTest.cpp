@@ -1,7 +1,8 @@
 // WorkPool: every index runs exactly once on any thread count and split,
 // under Split::ByThread each thread runs its own share first, exceptions
-// reach the caller, a dropped speculation never runs, and nested loops on a
-// worker run inline instead of deadlocking.
+// reach the caller, a dropped speculation never runs, a caller may run a
+// queued one itself, and nested loops on a worker run inline instead of
+// deadlocking.
 #include "parallel/WorkPool.h"
 
 #include <gtest/gtest.h>
@@ -157,6 +158,40 @@ TEST(WorkPool, ACallerFinishesAloneWhenTheWorkerIsBusy) {
   EXPECT_EQ(sum, 1000);
   release = true;
   EXPECT_TRUE(s.finish());
+}
+
+TEST(WorkPool, ACallerRunsAQueuedSpeculationNoWorkerStarted) {
+  // The worker is held by one speculation; a second one queued behind it is
+  // run by the caller (runHere), exactly once, and the worker never runs it.
+  WorkPool pool(2);
+  std::atomic<bool> release{false}, started{false};
+  std::atomic<int> second{0};
+  WorkPool::Speculation held, queued;
+  pool.speculate(
+      [&] {
+        started = true;
+        while (!release) std::this_thread::yield();
+      },
+      held);
+  while (!started) std::this_thread::yield();
+  pool.speculate([&] { ++second; }, queued);
+  EXPECT_FALSE(held.done());
+  EXPECT_FALSE(held.runHere());  // a worker has it
+  EXPECT_FALSE(queued.done());
+  EXPECT_TRUE(queued.runHere());
+  EXPECT_EQ(second, 1);
+  EXPECT_TRUE(queued.done());
+  EXPECT_FALSE(queued.runHere());  // once only
+  release = true;
+  EXPECT_TRUE(held.finish());
+  EXPECT_TRUE(queued.finish());  // it ran (on the caller)
+  // The worker, free again, finds nothing left of it.
+  std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  EXPECT_EQ(second, 1);
+  // A finished or empty handle has nothing to run.
+  WorkPool::Speculation none;
+  EXPECT_TRUE(none.done());
+  EXPECT_FALSE(none.runHere());
 }
 
 } // namespace

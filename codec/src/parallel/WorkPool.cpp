@@ -227,6 +227,26 @@ bool WorkPool::Speculation::finish() {
   return !dropped;
 }
 
+bool WorkPool::Speculation::runHere() {
+  if (!job_) return false;
+  Job& job = *job_;
+  int64_t expected = 0;
+  if (!job.shares[0].next.compare_exchange_strong(expected, 1)) return false;
+  try {
+    job.run(0);  // the task must catch what it throws; if it does not, it is dropped here
+  } catch (...) {
+  }
+  std::lock_guard<std::mutex> g(pool_->mu_);
+  job.finished = 1;
+  return true;
+}
+
+bool WorkPool::Speculation::done() const {
+  if (!job_) return true;
+  std::lock_guard<std::mutex> g(pool_->mu_);
+  return job_->finished >= 1;
+}
+
 WorkPool::Speculation::~Speculation() { finish(); }
 
 } // namespace awc

@@ -76,6 +76,12 @@ public:
     // True if the task ran (to completion or to an exception, which it must
     // catch itself); false if no worker had started it, and now none will.
     bool finish();
+    // Runs the task on the caller if no worker has started it (true: it
+    // ran); false if a worker has it or it already finished or was dropped.
+    // A caller that would wait for one task does another's work.
+    bool runHere();
+    // Whether the task ran to its end (false while it runs or waits).
+    bool done() const;
 
   private:
     friend class WorkPool;

@@ -380,7 +380,6 @@ void Decoder::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
   s.requireFrame(i, numFrames());
   if (budget.kind > Budget::MaxError || !std::isfinite(budget.value) || budget.value < 0)
     throw Error("decoder: invalid budget");
-  s.settle();  // the previous call's task: its stream is s.next
   DecoderSegment& g = s.segmentFor(i);
   const Budget key = Impl::referenceKey(budget);
   const size_t cut = s.cutFor(i, budget), chainCut = s.chainCutFor(i, budget);
@@ -396,62 +395,94 @@ void Decoder::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
   const bool decoded = kept != nullptr;
   int64_t replayed = 0;
   bool drift = false;
+  // In playback (the frame after the previous call's, at its budget) the
+  // slots this call reads are settled (frame i's stream, its missing
+  // references') and a slot decoding a later stream runs on.  Any other
+  // call settles them all first, so that the workers can help its replay.
+  const bool playback = i == s.lastFrame + 1 && budget == s.lastBudget;
+  if (playback) {
+    std::vector<int64_t> needs = decoded ? std::vector<int64_t>{} : s.replayOrder(i, budget);
+    needs.push_back(i);
+    auto needed = [&](const Impl::Prefetched& p) {
+      return p.running && std::find(needs.begin(), needs.end(), p.planned) != needs.end();
+    };
+    for (Impl::Prefetched& p : s.ahead)
+      if (needed(p)) {
+        // Rather than wait for a worker still on it, decode a later stream
+        // no worker has started (the workers are behind: on small meshes a
+        // stream takes longer than a synthesis).
+        if (!p.task->done())
+          for (Impl::Prefetched& q : s.ahead)
+            if (&q != &p && !needed(q) && q.running && q.task->runHere()) break;
+        p.settle();
+      }
+  } else {
+    s.settle();
+  }
+  s.lastFrame = i;
+  s.lastBudget = budget;
   if (decoded) {
     kept->lastUse = ++g.useClock;
     drift = kept->referencesDrift;
-    s.next.frame = -1;
   } else {
     replayed = s.prepareReferences(i, budget);
     drift = s.predict(i, key);
-    if (s.next.frame == i && s.next.budget == budget) {
-      s.payload.swap(s.next.payload);
-      g.values.swap(s.next.values);
-      g.chainValues.swap(s.next.chainValues);
+    if (Impl::Prefetched* p = s.prefetched(i, budget)) {
+      s.payload.swap(p->payload);
+      g.values.swap(p->values);
+      g.chainValues.swap(p->chainValues);
+      p->clear();
     } else {
       s.decodeStreamInto(i, cut, chainCut, s.payload, g.values, g.chainValues);
     }
-    s.next.frame = -1;
   }
 
-  // Display: reference + this frame at the budget, while a second thread
-  // decodes the stream playback needs next: frame i + 1's, or in a group
-  // the first reference of frame i + 1 that is not kept (frame 5 of a
-  // group of 8 needs frame 6 first).  Its bytes are read here; the task
-  // touches only s.next and reads what no call changes before it settles
-  // (the index, the segment's model).  It runs on after this call returns
-  // (aheadOutlivesCall), beside what the caller does with the frame, until
-  // the next call settles it.  A failure there is dropped: the call that
-  // needs that stream decodes it again and reports it.  A frame of another
-  // segment needs that segment's model: it is not prefetched.  The worker
-  // runs only if one is free (WorkPool.h): a worker that was not scheduled
-  // in time is not waited for.
+  // Display: reference + this frame at the budget, while a worker decodes
+  // the streams playback needs next (Impl::playbackStreams): frame i + 1's,
+  // or in a group the first reference of frame i + 1 that is not kept
+  // (frame 5 of a group of 8 needs frame 6 first), and in playback on small
+  // meshes the two after it.  Their bytes are read here.  The tasks run on
+  // after this call returns (aheadOutlivesCall), beside what the caller
+  // does with the frame, until a call that reads them settles them.  A
+  // failure there is dropped: the call that needs that stream decodes it
+  // again and reports it.  A frame of another segment needs that segment's
+  // model: it is not decoded ahead.  A task runs only if a worker is free
+  // (WorkPool.h): one that no worker started in time is not waited for.
   WorkPool& pool = WorkPool::shared();
-  int64_t aheadFrame = -1;
-  if (i + 1 < numFrames() && s.sameSegment(i, i + 1) && pool.threads() > 1) {
-    const std::vector<int64_t> order = s.replayOrder(i + 1, budget, role.isReference ? i : -1);
-    if (!order.empty()) aheadFrame = order.front();
-    else if (!g.references.find(i + 1, key)) aheadFrame = i + 1;
-  }
-  if (aheadFrame >= 0) {
+  std::vector<int64_t> plan;
+  // One stream after a jump (the next call may jump again: what is decoded
+  // ahead and not asked for holds the worker and is waited for), more once
+  // the calls follow playback.
+  if (pool.threads() > 1) plan = s.playbackStreams(i, budget, role.isReference, playback ? s.aheadDepth(V) : 1);
+  for (Impl::Prefetched& p : s.ahead)
+    if (p.stream() >= 0 && !(p.budget == budget && std::find(plan.begin(), plan.end(), p.stream()) != plan.end()))
+      p.clear();
+  for (int64_t j : plan) {
+    if (std::any_of(s.ahead.begin(), s.ahead.end(), [&](const Impl::Prefetched& p) { return p.stream() == j; }))
+      continue;
+    auto free = std::find_if(s.ahead.begin(), s.ahead.end(), [](const Impl::Prefetched& p) { return p.stream() < 0; });
+    if (free == s.ahead.end()) break;
+    Impl::Prefetched& p = *free;
     try {
-      s.readGeometry(aheadFrame, s.next.payload);
+      s.readGeometry(j, p.payload);
     } catch (...) {
-      aheadFrame = -1;  // reported by the call that needs it
+      break;  // reported by the call that needs it
     }
-  }
-  if (aheadFrame >= 0)
+    p.planned = j;
+    p.budget = budget;
+    p.running = true;
     pool.speculate(
-        [&s, aheadFrame, budget] {
+        [&s, &p, j, budget] {
           try {
-            s.decodeReadStream(aheadFrame, s.cutFor(aheadFrame, budget), s.chainCutFor(aheadFrame, budget),
-                               s.next.payload, s.next.values, s.next.chainValues);
-            s.next.frame = aheadFrame;
-            s.next.budget = budget;
+            s.decodeReadStream(j, s.cutFor(j, budget), s.chainCutFor(j, budget), p.payload, p.values,
+                               p.chainValues);
+            p.frame = j;
           } catch (...) {
-            s.next.frame = -1;
+            p.frame = -1;
           }
         },
-        *s.ahead);
+        *p.task);
+  }
   // A frame later frames refer to is kept at its chain cut (its reference
   // cut, or the budget below it); at equal cuts the display coefficients
   // are the chain's, reconstructed once.

@@ -24,6 +24,7 @@
 #include "awc/Error.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <exception>
 #include <mutex>
@@ -52,28 +53,70 @@ struct Decoder::Impl {
   std::vector<uint8_t> payload;
   uint64_t referenceMemory = Decoder::kDefaultReferenceMemory;  // Decoder::setReferenceMemory
   Decoder::ProgressReport progress;  // Decoder::setProgressReport's, on its thread only
-  // The next frame's stream, decoded while this frame is synthesized
-  // (playback asks for i + 1 after i, at the same budget); used only when
-  // the next call matches, discarded otherwise.
+  // Streams decoded ahead on a worker while this frame is synthesized
+  // (playback asks for i + 1 after i, at the same budget): the next ones
+  // playback needs (playbackStreams), used only when a call matches, and
+  // dropped once the plan no longer holds them.  A slot's task touches only
+  // the slot and reads what no call changes before it settles (the index,
+  // the segment's model); its bytes are read on the caller's thread.
   struct Prefetched {
-    int64_t frame = -1;
+    int64_t planned = -1;  // the stream its task decodes, set before it starts
+    int64_t frame = -1;    // that stream, once the task decoded it
     Budget budget;
     std::vector<uint8_t> payload;
     std::vector<double> values, chainValues;
-  } next;
-  // Whether the task decoding `next` (`ahead`, declared last) may run on
+    // Declared last, so destroyed first: waits for the task before the
+    // buffers it writes go.  By pointer so that Impl stays movable.
+    std::unique_ptr<WorkPool::Speculation> task = std::make_unique<WorkPool::Speculation>();
+    bool running = false;  // launched and not settled (the caller's view)
+    // Waits for (or drops, if no worker started it) the slot's task.
+    void settle() {
+      task->finish();
+      running = false;
+    }
+    void clear() {
+      settle();
+      planned = frame = -1;
+    }
+    // The stream the slot holds or is decoding (-1: free).
+    int64_t stream() const { return running ? planned : frame; }
+    bool holds(int64_t j, const Budget& b) const { return !running && frame == j && budget == b; }
+  };
+  // Three slots on meshes of up to 65,536 vertices, one above.  On a small
+  // mesh a worker's wake-up (tens of microseconds) is a large part of a
+  // frame, and a stream takes longer to decode than a synthesis: with the
+  // next streams queued, the worker goes from one to the next without
+  // sleeping, and the caller decodes one no worker has started instead of
+  // waiting (frame()).  A slot costs 48 bytes a vertex, 9 MB at the limit.
+  // Measured at 4 bits per vertex (docs/BENCHMARKS.md, "Decoding speed"):
+  // one slot 13.5-20 M vertices/s on the five benchmark meshes, two 18-22,
+  // three with the caller's help 23-26, four 1-3 % more.
+  static constexpr size_t kAheadSlots = 3;
+  static constexpr int64_t kDeepAheadPoints = int64_t(1) << 16;
+  size_t aheadDepth(int64_t numPoints) const {
+    return aheadOutlivesCall && numPoints <= kDeepAheadPoints ? kAheadSlots : 1;
+  }
+  // The previous call's frame and budget (playback asks for the next frame).
+  int64_t lastFrame = -2;
+  Budget lastBudget;
+  // The slot holding stream j at budget b, decoded (its task settled), or null.
+  Prefetched* prefetched(int64_t j, const Budget& b) {
+    for (Prefetched& p : ahead)
+      if (p.holds(j, b)) return &p;
+    return nullptr;
+  }
+  // Whether the tasks decoding ahead (`ahead`, declared last) may run on
   // after frame() returns, beside what the caller does with the frame (a
   // reader building its output): a whole file's stream, yes; a spatial
   // block's, no, since the blocks of a frame decode side by side on the
   // pool and a task left running would hold a worker from the next block.
   bool aheadOutlivesCall = true;
 
-  // Waits for (or drops, if no worker started it) the task decoding
-  // `next`.  Every call that reads `next` or changes what the task reads
-  // (the current segment and its model, the Impl itself) settles first;
-  // the task reads no file (its bytes are read before it starts).
+  // Waits for (or drops) every task decoding ahead.  Every call that
+  // changes what the tasks read (the current segment and its model, the
+  // Impl itself) settles first; frame() settles the slots it reads.
   void settle() {
-    if (ahead) ahead->finish();
+    for (Prefetched& p : ahead) p.settle();
   }
 
   const SequenceHeader& header() const { return file->header(); }
@@ -90,8 +133,7 @@ struct Decoder::Impl {
   DecoderSegment& segmentFor(int64_t i) {
     const size_t k = file->segmentOf(size_t(i));
     if (seg && seg->index == k) return *seg;
-    settle();
-    next.frame = -1;
+    for (Prefetched& p : ahead) p.clear();
     auto found = std::find_if(held.begin(), held.end(), [&](const auto& h) { return h->index == k; });
     std::unique_ptr<DecoderSegment> current;
     if (found != held.end()) {
@@ -252,9 +294,14 @@ struct Decoder::Impl {
   // Decodes into the kept references what frame i's reference needs and
   // they lack at budget b; returns the streams decoded.
   int64_t prepareReferences(int64_t i, const Budget& b);
-  // What prepareReferences(i, b) would decode, in order, if frame
+  // What prepareReferences(i, b) would decode, in order, if the frames in
   // assumeKept were kept too.
-  std::vector<int64_t> replayOrder(int64_t i, const Budget& b, int64_t assumeKept) const;
+  std::vector<int64_t> replayOrder(int64_t i, const Budget& b, const std::vector<int64_t>& assumeKept = {}) const;
+  // The first `count` streams playback needs after frame i (decoded and
+  // kept if iKept) at budget b, in the order it needs them: what to decode
+  // ahead.  Assumes the kept references stay kept (a hint: a stream decoded
+  // ahead and not asked for is dropped).
+  std::vector<int64_t> playbackStreams(int64_t i, const Budget& b, bool iKept, size_t count) const;
   static constexpr int64_t kChainBatch = 4;
   std::vector<std::vector<uint8_t>> batchPayload = std::vector<std::vector<uint8_t>>(kChainBatch);
   std::vector<std::vector<double>> batchValues = std::vector<std::vector<double>>(kChainBatch);
@@ -264,11 +311,8 @@ struct Decoder::Impl {
       throw Error(file->path() + ": no time step " + std::to_string(i) + " (the file has " + std::to_string(n) + ")");
   }
 
-  // The task decoding `next` (settle()).  Declared last, so destroyed
-  // first: its destructor waits for the task before what the task uses
-  // goes.  Held by pointer so that Impl stays movable; open() settles
-  // before it replaces an Impl.
-  std::unique_ptr<WorkPool::Speculation> ahead = std::make_unique<WorkPool::Speculation>();
+  // Declared last, so destroyed first (each slot waits for its task).
+  std::array<Prefetched, kAheadSlots> ahead;
 };
 
 } // namespace awc

@@ -97,10 +97,12 @@ StoredReference& Decoder::Impl::keepReference(int64_t j, const Budget& key, bool
 // The frames frame i's reference needs that are not kept at budget b
 // (frame `assumeKept` counted as kept), references before the frames
 // predicted from them: depth first from i.
-std::vector<int64_t> Decoder::Impl::replayOrder(int64_t i, const Budget& b, int64_t assumeKept) const {
+std::vector<int64_t> Decoder::Impl::replayOrder(int64_t i, const Budget& b, const std::vector<int64_t>& assumeKept) const {
   const DecoderSegment& g = *seg;
   const Budget key = referenceKey(b);
-  auto missing = [&](int64_t j) { return j != assumeKept && !g.references.find(j, key); };
+  auto missing = [&](int64_t j) {
+    return std::find(assumeKept.begin(), assumeKept.end(), j) == assumeKept.end() && !g.references.find(j, key);
+  };
   std::vector<int64_t> order;
   std::vector<std::pair<int64_t, bool>> stack;
   int64_t d[3];
@@ -121,10 +123,31 @@ std::vector<int64_t> Decoder::Impl::replayOrder(int64_t i, const Budget& b, int6
   return order;
 }
 
+std::vector<int64_t> Decoder::Impl::playbackStreams(int64_t i, const Budget& b, bool iKept, size_t count) const {
+  const Budget key = referenceKey(b);
+  std::vector<int64_t> streams, kept;
+  if (iKept) kept.push_back(i);
+  const int64_t n = int64_t(times.size());
+  for (int64_t k = i + 1; k < n && sameSegment(i, k) && streams.size() < count; ++k) {
+    // Frame k's missing references, then its own stream unless it was
+    // among them (a reference is displayed from what is kept).
+    for (int64_t j : replayOrder(k, b, kept)) {
+      streams.push_back(j);
+      kept.push_back(j);
+    }
+    if (std::find(kept.begin(), kept.end(), k) == kept.end() && !seg->references.find(k, key)) {
+      streams.push_back(k);
+      if (roleOf(k).isReference) kept.push_back(k);
+    }
+  }
+  if (streams.size() > count) streams.resize(count);
+  return streams;
+}
+
 int64_t Decoder::Impl::prepareReferences(int64_t i, const Budget& b) {
   DecoderSegment& g = *seg;
   const Budget key = referenceKey(b);
-  const std::vector<int64_t> order = replayOrder(i, b, -1);
+  const std::vector<int64_t> order = replayOrder(i, b);
   int64_t d[3];
   // What the frames after position t still need.
   auto neededAfter = [&](size_t t) {
@@ -135,9 +158,9 @@ int64_t Decoder::Impl::prepareReferences(int64_t i, const Budget& b) {
     }
     return keep;
   };
-  // A stream decoded ahead during the previous call (playback: the next
-  // frame's first missing reference) is not decoded again.
-  auto prefetched = [&](int64_t j) { return next.frame == j && next.budget == b; };
+  // A stream decoded ahead during an earlier call (playback: the next
+  // frame's missing references) is not decoded again.
+  auto prefetched = [&](int64_t j) { return this->prefetched(j, b) != nullptr; };
   for (size_t j0 = 0; j0 < order.size(); j0 += kChainBatch) {
     const size_t n = std::min<size_t>(order.size() - j0, kChainBatch);
     for (size_t t = 0; t < n; ++t)
@@ -163,10 +186,11 @@ int64_t Decoder::Impl::prepareReferences(int64_t i, const Budget& b) {
       if (!errors[t].empty()) throw Error(errors[t]);
       const bool drift = predict(j, key);
       StoredReference& e = keepReference(j, key, drift, chainCutFor(j, b) < record(j).referenceBytes, neededAfter(j0 + t));
-      const std::vector<double>& v =
-          prefetched(j) ? chainSide(cutFor(j, b), chainCutFor(j, b), next.values, next.chainValues) : batchValues[t];
+      Prefetched* p = this->prefetched(j, b);
+      const std::vector<double>& v = p ? chainSide(cutFor(j, b), chainCutFor(j, b), p->values, p->chainValues)
+                                       : batchValues[t];
       g.references.reconstruct(g.model, v.data(), e.base.data(), e.det.data());
-      if (prefetched(j)) next.frame = -1;
+      if (p) p->clear();
     }
   }
   return int64_t(order.size());
