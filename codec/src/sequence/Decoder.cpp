@@ -437,10 +437,10 @@ void Decoder::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
     }
   }
 
-  // Display: reference + this frame at the budget, while a worker decodes
-  // the streams playback needs next (Impl::playbackStreams): frame i + 1's,
-  // or in a group the first reference of frame i + 1 that is not kept
-  // (frame 5 of a group of 8 needs frame 6 first), and in playback on small
+  // Display: reference + this frame at the budget, while in playback a
+  // worker decodes the streams the next calls need (Impl::playbackStreams):
+  // frame i + 1's, or in a group the first reference of frame i + 1 that is
+  // not kept (frame 5 of a group of 8 needs frame 6 first), and on small
   // meshes the two after it.  Their bytes are read here.  The tasks run on
   // after this call returns (aheadOutlivesCall), beside what the caller
   // does with the frame, until a call that reads them settles them.  A
@@ -450,10 +450,10 @@ void Decoder::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
   // (WorkPool.h): one that no worker started in time is not waited for.
   WorkPool& pool = WorkPool::shared();
   std::vector<int64_t> plan;
-  // One stream after a jump (the next call may jump again: what is decoded
-  // ahead and not asked for holds the worker and is waited for), more once
-  // the calls follow playback.
-  if (pool.threads() > 1) plan = s.playbackStreams(i, budget, role.isReference, playback ? s.aheadDepth(V) : 1);
+  // None after a jump: the next call may jump again, and a stream decoded
+  // ahead and not asked for holds the worker that call's replay could use
+  // (or is waited for).  The calls after the first of a playback get them.
+  if (pool.threads() > 1) plan = s.playbackStreams(i, budget, role.isReference, playback ? s.aheadDepth(V) : 0);
   for (Impl::Prefetched& p : s.ahead)
     if (p.stream() >= 0 && !(p.budget == budget && std::find(plan.begin(), plan.end(), p.stream()) != plan.end()))
       p.clear();
