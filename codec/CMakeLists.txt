@@ -49,6 +49,7 @@ add_library(awc
   src/blocks/BlockTable.cpp
   src/blocks/BlockedEncoder.cpp
   src/blocks/BlockedDecoder.cpp
+  src/blocks/GhostRings.cpp
   src/memory/HugePages.cpp
   src/parallel/WorkPool.cpp
   src/container/Error.cpp

@@ -296,7 +296,7 @@ int vtkAWCReader::RequestData(vtkInformation*, vtkInformationVector**, vtkInform
     if (byBlocks) {
       const int ghostLevels =
         outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_GHOST_LEVELS())
-          ? std::clamp(outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_GHOST_LEVELS()), 0, 1)
+          ? std::clamp(outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_GHOST_LEVELS()), 0, 16)
           : 0;
       if (!s.readPiece(step, budget, piece, pieces, ghostLevels)) {
         return 1;

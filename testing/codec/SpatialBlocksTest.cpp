@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -261,6 +262,85 @@ TEST(SpatialBlocks, APieceOfBlocksIsTheirPointsOnceWithTheUsersIds) {
     if (!ownPoints.count(layout.pointIds[v])) ASSERT_EQ(layout.ghostPoint[v], 1) << "point " << layout.pointIds[v];
   }
   ASSERT_EQ(piece.arrays[1].tuples, int64_t(layout.cellIds.size()));
+}
+
+// Two ghost levels and more: the cells that share a point with the levels
+// inside them, from the other blocks (decoded for them), exactly as a ring
+// search over the user's mesh finds them; flagged, at the serial read's
+// positions, with the cells' own values.
+TEST(SpatialBlocks, GhostLevelsBeyondTheHaloAreTheRingsAroundThePiece) {
+  awc_test::TempDir dir;
+  const Sequence s = awc_test::wavingCloth(40, 30, 3);
+  const Written w = write(dir, s, 4, "rings.awc");
+  awc::Decoder d;
+  d.open(w.path);
+  const awc::Budget budget{awc::Budget::BitsPerVertex, 2.0};
+  const awc::DecodedFrame whole = d.frame(2, budget);
+  const awc::PolygonCells& user = d.cells();
+  const int64_t C = user.numCells();
+  // Point -> cells of the user's mesh, for the reference ring search.
+  std::vector<std::vector<int64_t>> cellsOfPoint(size_t(s.mesh.numPoints()));
+  for (int64_t c = 0; c < C; ++c)
+    for (int64_t q = user.offsets[size_t(c)]; q < user.offsets[size_t(c) + 1]; ++q)
+      cellsOfPoint[size_t(user.connectivity[size_t(q)])].push_back(c);
+  awc::Decoder::PieceLayout layout;
+  awc::DecodedFrame piece;
+  for (const auto& [first, last] : {std::pair<int64_t, int64_t>{0, 1}, {1, 3}, {3, 4}})
+    for (int levels : {1, 2, 3}) {
+      std::vector<int> level(size_t(C), -1);
+      std::vector<int64_t> inside;
+      for (int64_t k = first; k < last; ++k)
+        for (int64_t j = 0; j < d.blockOwnCells(k); ++j) {
+          level[size_t(d.blockCellIds(k)[size_t(j)])] = 0;
+          inside.push_back(d.blockCellIds(k)[size_t(j)]);
+        }
+      for (int l = 1; l <= levels; ++l) {
+        std::vector<int64_t> next;
+        for (int64_t c : inside)
+          for (int64_t q = user.offsets[size_t(c)]; q < user.offsets[size_t(c) + 1]; ++q)
+            for (int64_t n : cellsOfPoint[size_t(user.connectivity[size_t(q)])])
+              if (level[size_t(n)] < 0) level[size_t(n)] = l, next.push_back(n);
+        inside = next;
+      }
+      d.piece(first, last, levels, 2, budget, layout, piece);
+      const std::string where = "blocks " + std::to_string(first) + ".." + std::to_string(last - 1) + ", " +
+                                std::to_string(levels) + " levels";
+      ASSERT_EQ(layout.ghostLevels, levels) << where;
+      std::set<int64_t> want, got, points;
+      for (int64_t c = 0; c < C; ++c)
+        if (level[size_t(c)] >= 0) want.insert(c);
+      ASSERT_EQ(layout.ghostCell.size(), layout.cellIds.size()) << where;
+      size_t ghostCells = 0;
+      for (size_t c = 0; c < layout.cellIds.size(); ++c) {
+        const int64_t u = layout.cellIds[c];
+        ASSERT_TRUE(got.insert(u).second) << where << ": cell " << u << " twice";
+        ASSERT_EQ(layout.ghostCell[c], level[size_t(u)] > 0 ? 1 : 0) << where << ": cell " << u;
+        ghostCells += layout.ghostCell[c];
+        for (int64_t q = 0; q < layout.cells.offsets[c + 1] - layout.cells.offsets[c]; ++q) {
+          const int64_t p = layout.pointIds[size_t(layout.cells.connectivity[size_t(layout.cells.offsets[c] + q)])];
+          ASSERT_EQ(p, user.connectivity[size_t(user.offsets[size_t(u)] + q)]) << where << ": cell " << u;
+          points.insert(p);
+        }
+        // The cell array (lossless Int32) as the serial read has it.
+        int32_t a, b;
+        std::memcpy(&a, &piece.arrays[1].bytes[4 * c], 4);
+        std::memcpy(&b, &whole.arrays[1].bytes[4 * size_t(u)], 4);
+        ASSERT_EQ(a, b) << where << ": cell " << u;
+      }
+      EXPECT_EQ(got, want) << where;
+      EXPECT_GT(ghostCells, 0u) << where;
+      ASSERT_EQ(std::vector<int64_t>(points.begin(), points.end()), layout.pointIds) << where;
+      ASSERT_EQ(layout.ghostPoint.size(), layout.pointIds.size()) << where;
+      for (size_t v = 0; v < layout.pointIds.size(); ++v)
+        for (int a = 0; a < 3; ++a)
+          ASSERT_EQ(piece.positions[3 * v + size_t(a)], whole.positions[3 * size_t(layout.pointIds[v]) + size_t(a)])
+              << where << ": point " << layout.pointIds[v];
+      ASSERT_EQ(piece.arrays[0].tuples, int64_t(layout.pointIds.size())) << where;
+    }
+  // Two levels around every block: nothing is a ghost.
+  d.piece(0, 4, 2, 2, budget, layout, piece);
+  EXPECT_EQ(std::count(layout.ghostCell.begin(), layout.ghostCell.end(), 1), 0);
+  EXPECT_EQ(int64_t(layout.cellIds.size()), C);
 }
 
 TEST(SpatialBlocks, DamagedBlockedFilesAreRefusedByName) {

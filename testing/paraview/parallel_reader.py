@@ -10,8 +10,9 @@
 #     position on both ranks, at a low and the full budget, and it is the
 #     input's exact position; every point lies within the file's error
 #     bound of the input's;
-#  4. with one ghost level asked for: a flagged ring of the other rank's
-#     cells, the unflagged cells every cell once;
+#  4. with one and two ghost levels asked for: exactly the other rank's
+#     cells within that many point rings, flagged, the unflagged cells
+#     every cell once;
 #  5. a file of one block still reads whole on rank 0 (rank 1 empty).
 import json
 import os
@@ -82,20 +83,20 @@ with open("%s/rank%%d.json" %% rank, "w") as f:
 """ % tmp
 
 
-# Asks its input for one ghost level, as filters that need neighbours do.
+# Asks its input for ghost levels, as filters that need neighbours do.
 GHOSTS = """
 import vtk
-self.GetExecutive().GetInputInformation(0, 0).Set(vtk.vtkStreamingDemandDrivenPipeline.UPDATE_NUMBER_OF_GHOST_LEVELS(), 1)
+self.GetExecutive().GetInputInformation(0, 0).Set(vtk.vtkStreamingDemandDrivenPipeline.UPDATE_NUMBER_OF_GHOST_LEVELS(), %d)
 """
 
 
-def pieces(path, t, budget, ghosts=False):
+def pieces(path, t, budget, ghosts=0):
     reader = OpenDataFile(path)
     for k, v in budget.items():
         setattr(reader, k, v)
     dump = ProgrammableFilter(Input=reader, Script=DUMP)
     if ghosts:
-        dump.RequestUpdateExtentScript = GHOSTS
+        dump.RequestUpdateExtentScript = GHOSTS % ghosts
     for r in range(2):
         if os.path.exists(os.path.join(tmp, "rank%d.json" % r)):
             os.remove(os.path.join(tmp, "rank%d.json" % r))
@@ -163,28 +164,49 @@ def check_pieces():
 
 check_pieces()
 
-# 4. One ghost level: each rank's own cells plus a ring of the other's,
-# flagged; the unflagged cells of both ranks are every cell once, and a
-# ghost copy of a point is where the other rank has it.
-def check_ghosts():
-    got = pieces(BLOCKED_FILE, support.TIMES[3], {"BudgetMode": "Full"}, ghosts=True)
+# 4. Ghost levels (1: the blocks' halos; 2: a second ring, from the other
+# rank's block): each rank's own cells plus exactly the cells within that
+# many point rings of them, flagged; the unflagged cells of both ranks are
+# every cell once, and a ghost copy of a point is where the other rank has it.
+def check_ghosts(levels):
+    source = support.output_at(original, support.TIMES[3])
+    offsets, connectivity = support.cells_of(source)
+    cells_of_point = {}
+    for c in range(len(offsets) - 1):
+        for v in connectivity[offsets[c]:offsets[c + 1]]:
+            cells_of_point.setdefault(int(v), []).append(c)
+    got = pieces(BLOCKED_FILE, support.TIMES[3], {"BudgetMode": "Full"}, ghosts=levels)
     own = []
     where = {}
     for r, p in enumerate(got):
         flags = p.get("ghostCells")
-        # (len of a list, not sum(): the programmable filters' scripts put
-        # numpy's sum into this module's namespace)
-        ghosts = None if flags is None else len([g for g in flags if g])
-        test.check(flags is not None and 0 < ghosts < len(flags),
-                   "rank %d: one ghost level asked for, ghost cells %s" % (r, ghosts))
-        own += [cid for cid, g in zip(p["cids"], flags or []) if not g]
+        test.check(flags is not None, "rank %d: %d ghost levels asked for, no vtkGhostType" % (r, levels))
+        mine = [cid for cid, g in zip(p["cids"], flags or []) if not g]
+        ghosts = set(cid for cid, g in zip(p["cids"], flags or []) if g)
+        # The rings around this rank's own cells, searched on the input mesh.
+        inside, ring, frontier = set(mine), set(), list(mine)
+        for _ in range(levels):
+            nxt = []
+            for c in frontier:
+                for v in connectivity[offsets[c]:offsets[c + 1]]:
+                    for n in cells_of_point[int(v)]:
+                        if n not in inside:
+                            inside.add(n)
+                            ring.add(n)
+                            nxt.append(n)
+            frontier = nxt
+        test.check(len(ring) > 0 and ghosts == ring,
+                   "rank %d, %d ghost levels: %d ghost cells, the rings around its cells hold %d (%d in common)" %
+                   (r, levels, len(ghosts), len(ring), len(ghosts & ring)))
+        own += mine
         for gid, x in zip(p["gids"], p["xyz"]):
             test.check(where.setdefault(gid, x) == x, "rank %d: point %d is not where the other rank has it" % (r, gid))
     test.check(sorted(own) == list(range(len(own))) and len(own) == len(set(own)),
-               "the ranks' own (unflagged) cells are not every cell once")
+               "%d ghost levels: the ranks' own (unflagged) cells are not every cell once" % levels)
 
 
-check_ghosts()
+check_ghosts(1)
+check_ghosts(2)
 
 # 5. One block: rank 0 reads it all.
 def check_single():

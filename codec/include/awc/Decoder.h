@@ -167,11 +167,12 @@ public:
   // as frame()'s.
   void blockFrame(int64_t k, int64_t i, const Budget& budget, DecodedFrame& out);
   // Blocks [first, last) of frame i as one mesh (a parallel reader's
-  // piece), with at most one ring of the other blocks' cells around it
-  // (ghostLevels > 0: the blocks' halos; layout.ghostLevels says what it got):
-  // `layout` gets its points once each (pointIds, increasing user indices)
-  // and its cells on those points, the blocks' own first, block after
-  // block, then the ghost cells (cellIds: their user indices); ghostPoint /
+  // piece), with `ghostLevels` rings (0 to 16) of the other blocks' cells
+  // around it: a ring is the cells that share a point with the cells inside
+  // it.  The first ring is the blocks' halos; the rings beyond decode the
+  // other blocks they reach.  `layout` gets its points once each (pointIds,
+  // increasing user indices) and its cells on those points, block after
+  // block (cellIds: their user indices); ghostPoint /
   // ghostCell flag what another piece owns (a point is owned by the first
   // block whose own cells use it), empty without ghost levels.  `out` gets the
   // positions and arrays on those points and cells, and the largest of the

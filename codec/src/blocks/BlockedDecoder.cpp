@@ -13,6 +13,7 @@
 #include <cstring>
 #include <functional>
 #include <sys/stat.h>
+#include <unordered_set>
 
 namespace awc {
 
@@ -292,10 +293,11 @@ void Decoder::Blocked::blockFrameWithSeams(int64_t k, int64_t i, const Budget& b
 }
 
 void Decoder::Blocked::buildLayout(int64_t first, int64_t last, int ghostLevels, PieceLayout& layout) {
-  layout = PieceLayout{};
   // One ghost level is each block's halo, stored with it: nothing of the
-  // other blocks is decoded.  (More levels are not stored; one is what
-  // ParaView asks for.)
+  // other blocks is decoded.  More levels are not stored: they come from
+  // the blocks they reach (GhostRings.cpp).
+  if (ghostLevels > 1) return buildRingLayout(first, last, ghostLevels, layout);
+  layout = PieceLayout{};
   const bool ghosts = ghostLevels > 0;
   const auto inPiece = [&](int64_t k) { return k >= first && k < last; };
   for (int64_t k = first; k < last; ++k) {
@@ -305,6 +307,7 @@ void Decoder::Blocked::buildLayout(int64_t first, int64_t last, int ghostLevels,
   }
   std::sort(layout.pointIds.begin(), layout.pointIds.end());
   layout.pointIds.erase(std::unique(layout.pointIds.begin(), layout.pointIds.end()), layout.pointIds.end());
+  std::unordered_set<int64_t> ghostTaken;
   for (int64_t k = first; k < last; ++k) {
     PieceLayout::Part part;
     part.block = k;
@@ -319,8 +322,11 @@ void Decoder::Blocked::buildLayout(int64_t first, int64_t last, int ghostLevels,
     const PolygonCells& c = blocks[size_t(k)]->cells();
     for (int64_t cell = 0; cell < c.numCells(); ++cell) {
       const bool halo = cell >= own;
-      // A halo cell another block of this piece owns is that block's cell here.
-      if (halo && (!ghosts || inPiece(cellOwner[size_t(cellIds[size_t(cell)])]))) continue;
+      // A halo cell another block of this piece owns is that block's cell
+      // here; one in the halos of two of the piece's blocks is taken once.
+      if (halo && (!ghosts || inPiece(cellOwner[size_t(cellIds[size_t(cell)])]) ||
+                   !ghostTaken.insert(cellIds[size_t(cell)]).second))
+        continue;
       for (int64_t q = c.offsets[size_t(cell)]; q < c.offsets[size_t(cell) + 1]; ++q)
         layout.cells.connectivity.push_back(part.at[size_t(c.connectivity[size_t(q)])]);
       layout.cells.offsets.push_back(int64_t(layout.cells.connectivity.size()));
@@ -345,7 +351,6 @@ void Decoder::Blocked::piece(int64_t first, int64_t last, int ghostLevels, int64
                              PieceLayout& layout, DecodedFrame& out) {
   if (first < 0 || last > table.numBlocks() || first >= last)
     throw Error("decoder: no blocks " + std::to_string(first) + " to " + std::to_string(last - 1));
-  ghostLevels = std::min(ghostLevels, 1);
   if (layout.first != first || layout.last != last || layout.ghostLevels != ghostLevels)
     buildLayout(first, last, ghostLevels, layout);
   const size_t n = layout.pointIds.size();

@@ -60,6 +60,9 @@ struct Decoder::Blocked {
   void piece(int64_t first, int64_t last, int ghostLevels, int64_t i, const Budget& budget, PieceLayout& layout,
              DecodedFrame& out);
   void buildLayout(int64_t first, int64_t last, int ghostLevels, PieceLayout& layout);
+  // Two ghost levels or more (GhostRings.cpp): the piece's blocks' own
+  // cells, then the other blocks' cells within the rings, from their streams.
+  void buildRingLayout(int64_t first, int64_t last, int ghostLevels, PieceLayout& layout);
   const PolygonCells& userCells();
   FieldReport storedField(int64_t i, size_t k) const;
   // Geometry reports of one block's frame in units of the whole diagonal,
