@@ -425,9 +425,12 @@ void Decoder::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
     kept->lastUse = ++g.useClock;
     drift = kept->referencesDrift;
   } else {
-    replayed = s.prepareReferences(i, budget);
+    Impl::OwnStream own{cut, chainCut, &s.payload, &g.values, &g.chainValues};
+    replayed = s.prepareReferences(i, budget, s.prefetched(i, budget) ? nullptr : &own);
     drift = s.predict(i, key);
-    if (Impl::Prefetched* p = s.prefetched(i, budget)) {
+    if (own.decoded) {
+      // decoded beside the references
+    } else if (Impl::Prefetched* p = s.prefetched(i, budget)) {
       s.payload.swap(p->payload);
       g.values.swap(p->values);
       g.chainValues.swap(p->chainValues);

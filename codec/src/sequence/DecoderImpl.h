@@ -293,7 +293,15 @@ struct Decoder::Impl {
                                  const std::vector<int64_t>& keep);
   // Decodes into the kept references what frame i's reference needs and
   // they lack at budget b; returns the streams decoded.
-  int64_t prepareReferences(int64_t i, const Budget& b);
+  // With `own`, frame i's stream is decoded too, beside the last batch of
+  // references (a jump's streams side by side), when any is missing.
+  struct OwnStream {
+    size_t cut = 0, chainCut = 0;
+    std::vector<uint8_t>* payload = nullptr;
+    std::vector<double>*values = nullptr, *chainValues = nullptr;
+    bool decoded = false;
+  };
+  int64_t prepareReferences(int64_t i, const Budget& b, OwnStream* own = nullptr);
   // What prepareReferences(i, b) would decode, in order, if the frames in
   // assumeKept were kept too.
   std::vector<int64_t> replayOrder(int64_t i, const Budget& b, const std::vector<int64_t>& assumeKept = {}) const;

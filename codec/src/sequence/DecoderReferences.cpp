@@ -144,7 +144,7 @@ std::vector<int64_t> Decoder::Impl::playbackStreams(int64_t i, const Budget& b, 
   return streams;
 }
 
-int64_t Decoder::Impl::prepareReferences(int64_t i, const Budget& b) {
+int64_t Decoder::Impl::prepareReferences(int64_t i, const Budget& b, OwnStream* own) {
   DecoderSegment& g = *seg;
   const Budget key = referenceKey(b);
   const std::vector<int64_t> order = replayOrder(i, b);
@@ -161,13 +161,25 @@ int64_t Decoder::Impl::prepareReferences(int64_t i, const Budget& b) {
   // A stream decoded ahead during an earlier call (playback: the next
   // frame's missing references) is not decoded again.
   auto prefetched = [&](int64_t j) { return this->prefetched(j, b) != nullptr; };
+  std::string ownError;
   for (size_t j0 = 0; j0 < order.size(); j0 += kChainBatch) {
     const size_t n = std::min<size_t>(order.size() - j0, kChainBatch);
     for (size_t t = 0; t < n; ++t)
       if (!prefetched(order[j0 + t])) readGeometry(order[j0 + t], batchPayload[t]);
+    // Frame i's own stream joins the last batch: it depends on no reference.
+    const bool withOwn = own && j0 + n == order.size();
+    if (withOwn) readGeometry(i, *own->payload);
     std::vector<std::string> errors(n);
-    WorkPool::shared().parallelFor(int64_t(n), 1, [&](int64_t t0, int64_t t1) {
+    WorkPool::shared().parallelFor(int64_t(n + withOwn), 1, [&](int64_t t0, int64_t t1) {
       for (int64_t t = t0; t < t1; ++t) {
+        if (size_t(t) == n) {
+          try {
+            decodeReadStream(i, own->cut, own->chainCut, *own->payload, *own->values, *own->chainValues);
+          } catch (const std::exception& e) {
+            ownError = e.what();
+          }
+          continue;
+        }
         const int64_t j = order[j0 + size_t(t)];
         if (prefetched(j)) continue;
         try {
@@ -191,6 +203,11 @@ int64_t Decoder::Impl::prepareReferences(int64_t i, const Budget& b) {
                                        : batchValues[t];
       g.references.reconstruct(g.model, v.data(), e.base.data(), e.det.data());
       if (p) p->clear();
+    }
+    if (withOwn) {
+      // Reported after the references' errors, as the call would without it.
+      if (!ownError.empty()) throw Error(ownError);
+      own->decoded = true;
     }
   }
   return int64_t(order.size());
