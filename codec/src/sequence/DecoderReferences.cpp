@@ -95,7 +95,7 @@ StoredReference& Decoder::Impl::keepReference(int64_t j, const Budget& key, bool
 // into the references is sequential.  Returns the streams decoded.
 
 // The frames frame i's reference needs that are not kept at budget b
-// (frame `assumeKept` counted as kept), references before the frames
+// (the frames in `assumeKept` counted as kept), references before the frames
 // predicted from them: depth first from i.
 std::vector<int64_t> Decoder::Impl::replayOrder(int64_t i, const Budget& b, const std::vector<int64_t>& assumeKept) const {
   const DecoderSegment& g = *seg;
