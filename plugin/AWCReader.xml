@@ -246,9 +246,12 @@
         <IntRangeDomain name="range" min="0" max="4096"/>
         <Documentation>
           Megabytes of decoded reference frames kept between time steps
-          (default 64). A step whose references are kept decodes its own
-          stream only, so scrubbing the time slider back and forth replays
-          a chain of P-frames or a group once instead of at every jump.
+          (default 64), and as much again for the arrays' decoded states. A
+          step whose references are kept decodes its own stream only, so
+          scrubbing the time slider back and forth replays a chain of
+          P-frames or a group once instead of at every jump; with arrays
+          selected, a jump goes on from the nearest kept state of their
+          chains.
           The few frames playback needs are always kept; decoded values do
           not depend on it.
         </Documentation>

@@ -10,6 +10,7 @@ add_executable(awc_codec_tests
   BitplaneCoderTest.cpp
   SequenceCodecTest.cpp
   DecodeAheadTest.cpp
+  KeptArrayStatesTest.cpp
   SegmentTest.cpp
   GroupCodingTest.cpp
   ReferenceSlabTest.cpp

@@ -132,7 +132,9 @@ public:
   // Memory for the decoded references kept between calls (default
   // kDefaultReferenceMemory).  A step whose references are kept decodes
   // its own stream only, so scrubbing back and forth replays a chain or a
-  // group once instead of at every jump.  Never fewer references than
+  // group once instead of at every jump.  The arrays' decoders keep states
+  // of their chains in as much again (shared by the arrays), so that a jump
+  // with arrays selected goes on from the nearest one.  Never fewer references than
   // playback needs (a few frames: a million-vertex file keeps just those);
   // a file of spatial blocks shares it among its blocks.  Decoded bits do
   // not depend on it.  May be set before or after open().

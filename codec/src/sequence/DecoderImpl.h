@@ -173,8 +173,17 @@ struct Decoder::Impl {
     const double b = fieldBudget[k];
     const int64_t start = chainStart[k][size_t(i)];
     int64_t from = start;
-    if (c.at >= start && c.at <= i && c.budget == b && c.decoder.ready()) from = c.at + 1;
-    else c.decoder.reset();
+    const bool live = c.at >= start && c.at <= i && c.budget == b && c.decoder.ready();
+    const bool playback = live && c.at == i - 1;
+    const DecoderSegment::FieldChain::Kept* kept = playback ? nullptr : c.nearest(start, i, b);
+    if (kept && (!live || kept->frame > c.at)) {
+      c.decoder = kept->state;
+      from = kept->frame + 1;
+    } else if (live) {
+      from = c.at + 1;
+    } else {
+      c.decoder.reset();
+    }
     c.at = -1;  // stays invalid if anything below throws
     const FieldInfo& f = header().fields[k];
     const SegmentRecord& sr = segmentRecord(i);
@@ -186,6 +195,7 @@ struct Decoder::Impl {
       if (e.kind != FieldEntry::Unchanged) read([&] { file->readFramePart(size_t(j), r.fieldOffset(k), e.size, e.crc, c.bytes, part); });
       const size_t cut = e.embedded() && b > 0 ? std::min<size_t>(e.size, budgetBytes(b, count)) : size_t(e.size);
       c.decoder.apply(e, c.bytes.data(), cut, file->path() + ": " + part);
+      if (!playback && (j == i || (j - start) % DecoderSegment::FieldChain::kKeepStride == 0)) c.keep(j, b);
     }
     c.at = i;
     c.budget = b;

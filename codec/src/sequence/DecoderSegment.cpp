@@ -7,6 +7,7 @@
 #include "transform/ParametricGeometry.h"
 #include "awc/Error.h"
 
+#include <algorithm>
 #include <string>
 
 namespace awc {
@@ -185,11 +186,41 @@ std::unique_ptr<DecoderSegment> DecoderSegment::load(AwcFileReader& file, size_t
   return s;
 }
 
+const DecoderSegment::FieldChain::Kept* DecoderSegment::FieldChain::nearest(int64_t start, int64_t i, double b) {
+  Kept* best = nullptr;
+  for (Kept& k : kept)
+    if (k.budget == b && k.frame >= start && k.frame <= i && (!best || k.frame > best->frame)) best = &k;
+  if (best) best->lastUse = ++clock;
+  return best;
+}
+
+void DecoderSegment::FieldChain::keep(int64_t j, double b) {
+  const uint64_t one = std::max<uint64_t>(1, decoder.memoryBytes());
+  const size_t capacity = size_t(std::min<uint64_t>(keptLimit / one, 4096));
+  if (capacity == 0) return;
+  for (const Kept& k : kept)
+    if (k.frame == j && k.budget == b) return;
+  Kept* slot = nullptr;
+  if (kept.size() < capacity) {
+    slot = &kept.emplace_back();
+  } else {
+    slot = &*std::min_element(kept.begin(), kept.end(), [](const Kept& x, const Kept& y) { return x.lastUse < y.lastUse; });
+  }
+  slot->frame = j;
+  slot->budget = b;
+  slot->lastUse = ++clock;
+  slot->state = decoder;  // a copy: an evicted slot's buffers are reused
+}
+
 void DecoderSegment::setReferenceMemory(uint64_t bytes) {
   // A kept reference is the frame's base coordinates and details (doubles).
   const uint64_t one = std::max<uint64_t>(1, sizeof(double) * uint64_t(model.numBase3() + model.numDetail3()));
   const uint64_t held = std::min<uint64_t>(bytes / one, uint64_t(1) << 20);
   referenceCapacity = std::max(playbackCapacity, size_t(held));
+  for (FieldChain& c : fieldChains) {
+    c.keptLimit = bytes / std::max<uint64_t>(1, fieldChains.size());
+    c.kept.clear();
+  }
 }
 
 } // namespace awc

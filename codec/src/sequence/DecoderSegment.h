@@ -20,12 +20,32 @@
 namespace awc {
 
 struct DecoderSegment {
-  // Field k's chain: the frame it last decoded, at which budget.
+  // Field k's chain: the frame it last decoded, at which budget, and
+  // states it passed through.  An array's entries form a chain from its
+  // keyframe (an I-frame or lossless entry), so a jump with arrays selected
+  // would replay up to a keyframe interval of entries: it goes on from the
+  // nearest kept state of the chain before it instead (Impl::decodeField).
+  // Kept: every kKeepStride-th frame of a chain, and the frame a jump asked
+  // for; `keptLimit` bytes of them, the least recently used dropped first.
   struct FieldChain {
     FieldDecoder decoder;
     int64_t at = -1;
     double budget = 0;
     std::vector<uint8_t> bytes;
+    struct Kept {
+      int64_t frame = -1;
+      double budget = 0;
+      uint64_t lastUse = 0;
+      FieldDecoder state;
+    };
+    static constexpr int64_t kKeepStride = 4;
+    std::vector<Kept> kept;
+    uint64_t keptLimit = 0, clock = 0;
+    // The kept state nearest before or at frame i among frames [start, i]
+    // at budget b, or null.
+    const Kept* nearest(int64_t start, int64_t i, double b);
+    // Keeps the decoder's state as frame j's at budget b, where it fits.
+    void keep(int64_t j, double b);
   };
 
   size_t index = 0;  // in the file's segment table
@@ -48,7 +68,7 @@ struct DecoderSegment {
   size_t referenceCapacity = 3;
   uint64_t useClock = 0;
   // The references kept: as many as `bytes` holds, never fewer than
-  // playback needs.
+  // playback needs; the arrays' kept states: `bytes` shared by the arrays.
   void setReferenceMemory(uint64_t bytes);
   // Scratch, sized on first use: the coefficients at the display and the
   // chain cut (chainValues only where the two differ) and a reconstruction

@@ -84,6 +84,10 @@ public:
   void reset();
 
   bool ready() const { return ready_; }
+  // The bytes its state holds (what a kept copy of it costs).
+  uint64_t memoryBytes() const {
+    return bytes_.size() + 8 * (values_.size() + coef_.size() + scratch_.size() + next_.size() + ints_.size());
+  }
   const std::vector<double>& values() const { return values_; }  // floating arrays
   void output(DataArray& out) const;
   const FieldReport& report() const { return report_; }

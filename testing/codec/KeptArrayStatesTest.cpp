@@ -1,0 +1,112 @@
+// The arrays' kept states (DecoderSegment::FieldChain::kept): a jump with
+// arrays selected goes on from the nearest state of the chain it kept
+// instead of the chain's keyframe.  Whatever the order of calls, the field
+// budgets and the memory they may take, every frame's arrays must be
+// exactly what a fresh decoder asked for that one frame gives.
+#include "ArrayFixtures.h"
+#include "SequenceFixtures.h"
+
+#include "awc/Decoder.h"
+#include "awc/Encoder.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+#include <utility>
+#include <vector>
+
+using awc::Association;
+using awc::Decoder;
+using awc::ValueType;
+using awc_test::Sequence;
+using awc_test::TempDir;
+
+namespace {
+
+// The waving cloth with a lossy point array (its heights), a lossy cell
+// array and a lossless integer one, keyframes every 16 frames.
+std::string writeFile(const TempDir& dir, const Sequence& s) {
+  awc::EncoderOptions o;
+  o.bitsPerVertex = 4;
+  o.keyframeInterval = 16;
+  const std::vector<awc::FieldInfo> fields = {{"Height", Association::Point, ValueType::Float32, 1, {}},
+                                              {"Area", Association::Cell, ValueType::Float64, 1, {}},
+                                              {"Label", Association::Cell, ValueType::Int32, 1, {}}};
+  const std::string path = dir.file("arrays.awc");
+  awc::Encoder e;
+  e.open(path, s.frames[0].data(), s.mesh.numPoints(), s.mesh.cells, o, fields);
+  for (size_t f = 0; f < s.frames.size(); ++f) {
+    std::vector<float> height;
+    for (int64_t v = 0; v < s.mesh.numPoints(); ++v) height.push_back(float(s.frames[f][3 * size_t(v) + 2]));
+    std::vector<double> area;
+    std::vector<int32_t> label;
+    for (int64_t c = 0; c < s.mesh.cells.numCells(); ++c) {
+      const int64_t a = s.mesh.cells.connectivity[size_t(s.mesh.cells.offsets[size_t(c)])];
+      area.push_back(std::sin(0.3 * double(f) + 0.01 * double(c)) + s.frames[f][3 * size_t(a) + 2]);
+      label.push_back(int32_t(3 * c + int64_t(f) / 5));
+    }
+    e.addFrame(s.times[f], s.frames[f].data(),
+               {awc_test::makeArray("Height", Association::Point, ValueType::Float32, 1, height),
+                awc_test::makeArray("Area", Association::Cell, ValueType::Float64, 1, area),
+                awc_test::makeArray("Label", Association::Cell, ValueType::Int32, 1, label)});
+  }
+  e.finish();
+  return path;
+}
+
+// Jumps into every chain, back and forth, the same frames again, a field
+// budget change, playback, and a random walk.
+struct Call {
+  int64_t frame;
+  double heightBudget;  // bits per value, 0: the stored budget
+};
+std::vector<Call> callsFor(int64_t F) {
+  std::vector<Call> calls;
+  for (int64_t i : {int64_t(13), int64_t(5), int64_t(29), int64_t(13), int64_t(14), int64_t(30), int64_t(2)})
+    calls.push_back({i, 0});
+  for (int64_t i : {int64_t(13), int64_t(9), int64_t(27)}) calls.push_back({i, 2.0});
+  for (int64_t i = 20; i < 26; ++i) calls.push_back({i, 0});
+  std::mt19937 rng(17);
+  for (int k = 0; k < 24; ++k) calls.push_back({int64_t(rng() % uint32_t(F)), k % 5 == 4 ? 2.0 : 0.0});
+  return calls;
+}
+
+void expectEveryCallAsAlone(const std::string& path, uint64_t referenceMemory) {
+  Decoder d;
+  d.open(path);
+  d.setReferenceMemory(referenceMemory);
+  ASSERT_GE(d.numFrames(), 32);
+  size_t k = 0;
+  for (const Call& c : callsFor(d.numFrames())) {
+    d.setFieldBudget(0, c.heightBudget);
+    Decoder alone;
+    alone.open(path);
+    alone.setFieldBudget(0, c.heightBudget);
+    const awc::DecodedFrame got = d.frame(c.frame), want = alone.frame(c.frame);
+    ASSERT_EQ(got.arrays.size(), want.arrays.size());
+    for (size_t j = 0; j < got.arrays.size(); ++j) {
+      EXPECT_TRUE(got.arrays[j] == want.arrays[j]) << "call " << k << ": frame " << c.frame << ", array " << j;
+      EXPECT_EQ(got.fieldReports[j].drift, want.fieldReports[j].drift) << "call " << k << ": frame " << c.frame;
+    }
+    ++k;
+  }
+}
+
+} // namespace
+
+TEST(KeptArrayStates, JumpsGiveWhatAFreshDecoderGives) {
+  const Sequence s = awc_test::wavingCloth(24, 20, 40);
+  TempDir dir;
+  const std::string path = writeFile(dir, s);
+  expectEveryCallAsAlone(path, Decoder::kDefaultReferenceMemory);
+}
+
+TEST(KeptArrayStates, FewKeptStatesDroppedLeastRecentlyUsedGiveTheSame) {
+  // Room for about two states per array: the calls keep evicting them.
+  const Sequence s = awc_test::wavingCloth(24, 20, 40);
+  TempDir dir;
+  const std::string path = writeFile(dir, s);
+  const uint64_t perState = 8 * uint64_t(s.mesh.cells.numCells()) * 3;
+  expectEveryCallAsAlone(path, 3 * 2 * perState);
+  expectEveryCallAsAlone(path, 0);  // none kept: every jump from the keyframe
+}
