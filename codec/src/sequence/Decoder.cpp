@@ -400,6 +400,7 @@ void Decoder::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
   // references') and a slot decoding a later stream runs on.  Any other
   // call settles them all first, so that the workers can help its replay.
   const bool playback = i == s.lastFrame + 1 && budget == s.lastBudget;
+  const bool firstCall = s.lastFrame == Impl::kNoCall;
   if (playback) {
     std::vector<int64_t> needs = decoded ? std::vector<int64_t>{} : s.replayOrder(i, budget);
     needs.push_back(i);
@@ -455,8 +456,11 @@ void Decoder::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
   std::vector<int64_t> plan;
   // None after a jump: the next call may jump again, and a stream decoded
   // ahead and not asked for holds the worker that call's replay could use
-  // (or is waited for).  The calls after the first of a playback get them.
-  if (pool.threads() > 1) plan = s.playbackStreams(i, budget, role.isReference, playback ? s.aheadDepth(V) : 0);
+  // (or is waited for).  The calls after the first of a playback get them,
+  // and the first call on a file one (a viewer shows a file's first step,
+  // then often plays it).
+  if (pool.threads() > 1)
+    plan = s.playbackStreams(i, budget, role.isReference, playback ? s.aheadDepth(V) : firstCall ? 1 : 0);
   for (Impl::Prefetched& p : s.ahead)
     if (p.stream() >= 0 && !(p.budget == budget && std::find(plan.begin(), plan.end(), p.stream()) != plan.end()))
       p.clear();

@@ -97,7 +97,8 @@ struct Decoder::Impl {
     return aheadOutlivesCall && numPoints <= kDeepAheadPoints ? kAheadSlots : 1;
   }
   // The previous call's frame and budget (playback asks for the next frame).
-  int64_t lastFrame = -2;
+  static constexpr int64_t kNoCall = -2;
+  int64_t lastFrame = kNoCall;
   Budget lastBudget;
   // The slot holding stream j at budget b, decoded (its task settled), or null.
   Prefetched* prefetched(int64_t j, const Budget& b) {
