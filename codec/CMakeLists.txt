@@ -45,6 +45,7 @@ add_library(awc
   src/sequence/DecoderSegment.cpp
   src/sequence/Decoder.cpp
   src/sequence/DecoderReferences.cpp
+  src/sequence/DecoderAhead.cpp
   src/blocks/SpatialPartition.cpp
   src/blocks/BlockTable.cpp
   src/blocks/BlockedEncoder.cpp

@@ -395,33 +395,8 @@ void Decoder::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
   const bool decoded = kept != nullptr;
   int64_t replayed = 0;
   bool drift = false;
-  // In playback (the frame after the previous call's, at its budget) the
-  // slots this call reads are settled (frame i's stream, its missing
-  // references') and a slot decoding a later stream runs on.  Any other
-  // call settles them all first, so that the workers can help its replay.
-  const bool playback = i == s.lastFrame + 1 && budget == s.lastBudget;
-  const bool firstCall = s.lastFrame == Impl::kNoCall;
-  if (playback) {
-    std::vector<int64_t> needs = decoded ? std::vector<int64_t>{} : s.replayOrder(i, budget);
-    needs.push_back(i);
-    auto needed = [&](const Impl::Prefetched& p) {
-      return p.running && std::find(needs.begin(), needs.end(), p.planned) != needs.end();
-    };
-    for (Impl::Prefetched& p : s.ahead)
-      if (needed(p)) {
-        // Rather than wait for a worker still on it, decode a later stream
-        // no worker has started (the workers are behind: on small meshes a
-        // stream takes longer than a synthesis).
-        if (!p.task->done())
-          for (Impl::Prefetched& q : s.ahead)
-            if (&q != &p && !needed(q) && q.running && q.task->runHere()) break;
-        p.settle();
-      }
-  } else {
-    s.settle();
-  }
-  s.lastFrame = i;
-  s.lastBudget = budget;
+  // The streams decoded ahead that this call reads (DecoderAhead.cpp).
+  const Impl::CallKind call = s.settleAheadFor(i, budget, decoded);
   if (decoded) {
     kept->lastUse = ++g.useClock;
     drift = kept->referencesDrift;
@@ -441,55 +416,9 @@ void Decoder::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
     }
   }
 
-  // Display: reference + this frame at the budget, while in playback a
-  // worker decodes the streams the next calls need (Impl::playbackStreams):
-  // frame i + 1's, or in a group the first reference of frame i + 1 that is
-  // not kept (frame 5 of a group of 8 needs frame 6 first), and on small
-  // meshes the two after it.  Their bytes are read here.  The tasks run on
-  // after this call returns (aheadOutlivesCall), beside what the caller
-  // does with the frame, until a call that reads them settles them.  A
-  // failure there is dropped: the call that needs that stream decodes it
-  // again and reports it.  A frame of another segment needs that segment's
-  // model: it is not decoded ahead.  A task runs only if a worker is free
-  // (WorkPool.h): one that no worker started in time is not waited for.
-  WorkPool& pool = WorkPool::shared();
-  std::vector<int64_t> plan;
-  // None after a jump: the next call may jump again, and a stream decoded
-  // ahead and not asked for holds the worker that call's replay could use
-  // (or is waited for).  The calls after the first of a playback get them,
-  // and the first call on a file one (a viewer shows a file's first step,
-  // then often plays it).
-  if (pool.threads() > 1)
-    plan = s.playbackStreams(i, budget, role.isReference, playback ? s.aheadDepth(V) : firstCall ? 1 : 0);
-  for (Impl::Prefetched& p : s.ahead)
-    if (p.stream() >= 0 && !(p.budget == budget && std::find(plan.begin(), plan.end(), p.stream()) != plan.end()))
-      p.clear();
-  for (int64_t j : plan) {
-    if (std::any_of(s.ahead.begin(), s.ahead.end(), [&](const Impl::Prefetched& p) { return p.stream() == j; }))
-      continue;
-    auto free = std::find_if(s.ahead.begin(), s.ahead.end(), [](const Impl::Prefetched& p) { return p.stream() < 0; });
-    if (free == s.ahead.end()) break;
-    Impl::Prefetched& p = *free;
-    try {
-      s.readGeometry(j, p.payload);
-    } catch (...) {
-      break;  // reported by the call that needs it
-    }
-    p.planned = j;
-    p.budget = budget;
-    p.running = true;
-    pool.speculate(
-        [&s, &p, j, budget] {
-          try {
-            s.decodeReadStream(j, s.cutFor(j, budget), s.chainCutFor(j, budget), p.payload, p.values,
-                               p.chainValues);
-            p.frame = j;
-          } catch (...) {
-            p.frame = -1;
-          }
-        },
-        *p.task);
-  }
+  // Display: reference + this frame at the budget, while a worker decodes
+  // the streams the next calls need (DecoderAhead.cpp).
+  s.decodeAhead(i, budget, role.isReference, call);
   // A frame later frames refer to is kept at its chain cut (its reference
   // cut, or the budget below it); at equal cuts the display coefficients
   // are the chain's, reconstructed once.

@@ -100,6 +100,17 @@ struct Decoder::Impl {
   static constexpr int64_t kNoCall = -2;
   int64_t lastFrame = kNoCall;
   Budget lastBudget;
+  // What a frame() call is to the streams decoded ahead: the frame after
+  // the previous call's at its budget (playback), or the first call.
+  struct CallKind {
+    bool playback = false, first = false;
+  };
+  // Settles the slots frame i at budget b reads (in playback; every slot
+  // otherwise) and notes the call (DecoderAhead.cpp); kept: frame i is shown
+  // from a kept reference.
+  CallKind settleAheadFor(int64_t i, const Budget& b, bool kept);
+  // Starts decoding ahead the streams the calls after frame i need.
+  void decodeAhead(int64_t i, const Budget& b, bool iKept, const CallKind& call);
   // The slot holding stream j at budget b, decoded (its task settled), or null.
   Prefetched* prefetched(int64_t j, const Budget& b) {
     for (Prefetched& p : ahead)
