@@ -65,10 +65,10 @@ struct Decoder::Impl {
     Budget budget;
     std::vector<uint8_t> payload;
     std::vector<double> values, chainValues;
+    bool running = false;  // launched and not settled (the caller's view)
     // Declared last, so destroyed first: waits for the task before the
     // buffers it writes go.  By pointer so that Impl stays movable.
     std::unique_ptr<WorkPool::Speculation> task = std::make_unique<WorkPool::Speculation>();
-    bool running = false;  // launched and not settled (the caller's view)
     // Waits for (or drops, if no worker started it) the slot's task.
     void settle() {
       task->finish();
@@ -87,10 +87,10 @@ struct Decoder::Impl {
   // frame, and a stream takes longer to decode than a synthesis: with the
   // next streams queued, the worker goes from one to the next without
   // sleeping, and the caller decodes one no worker has started instead of
-  // waiting (frame()).  A slot costs 48 bytes a vertex, 9 MB at the limit.
-  // Measured at 4 bits per vertex (docs/BENCHMARKS.md, "Decoding speed"):
-  // one slot 13.5-20 M vertices/s on the five benchmark meshes, two 18-22,
-  // three with the caller's help 23-26, four 1-3 % more.
+  // waiting (settleAheadFor).  A slot costs 48 bytes a vertex, 9 MB at the
+  // limit.  Measured at 4 bits per vertex (docs/BENCHMARKS.md, "Decoding
+  // speed"): one slot 11.7-20.1 M vertices/s on the five benchmark meshes,
+  // two 18-22, three with the caller's help 23-26, four 1-3 % more.
   static constexpr size_t kAheadSlots = 3;
   static constexpr int64_t kDeepAheadPoints = int64_t(1) << 16;
   size_t aheadDepth(int64_t numPoints) const {
