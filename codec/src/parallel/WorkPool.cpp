@@ -87,6 +87,12 @@ struct WorkPool::Job {
       shares[size_t(k)].next = shares[size_t(k)].begin;
     }
   }
+  // A one-chunk job (a speculation) taken by the caller before any worker:
+  // false if a worker, or an earlier claim, has it.
+  bool claim() {
+    int64_t expected = 0;
+    return shares[0].next.compare_exchange_strong(expected, 1);
+  }
   // Chunks claimed so far (every one once each share's `next` passed its end).
   int64_t taken() const {
     int64_t t = 0;
@@ -215,9 +221,8 @@ bool WorkPool::Speculation::finish() {
     return false;
   }
   Job& job = *job_;
-  int64_t expected = 0;
   // Not started: claim it so that no worker will.
-  const bool dropped = job.shares[0].next.compare_exchange_strong(expected, 1);
+  const bool dropped = job.claim();
   if (dropped) {  // the claim counts as its run: nothing to wait for
     std::lock_guard<std::mutex> g(pool_->mu_);
     job.finished = 1;
@@ -230,8 +235,7 @@ bool WorkPool::Speculation::finish() {
 bool WorkPool::Speculation::runHere() {
   if (!job_) return false;
   Job& job = *job_;
-  int64_t expected = 0;
-  if (!job.shares[0].next.compare_exchange_strong(expected, 1)) return false;
+  if (!job.claim()) return false;
   try {
     job.run(0);  // the task must catch what it throws; if it does not, it is dropped here
   } catch (...) {

@@ -401,17 +401,17 @@ void Decoder::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
     kept->lastUse = ++g.useClock;
     drift = kept->referencesDrift;
   } else {
+    // Its stream: decoded ahead, else beside its references' (a jump), else here.
+    Impl::Prefetched* decodedAhead = s.prefetched(i, budget);
     Impl::OwnStream own{cut, chainCut, &s.payload, &g.values, &g.chainValues};
-    replayed = s.prepareReferences(i, budget, s.prefetched(i, budget) ? nullptr : &own);
+    replayed = s.prepareReferences(i, budget, decodedAhead ? nullptr : &own);
     drift = s.predict(i, key);
-    if (own.decoded) {
-      // decoded beside the references
-    } else if (Impl::Prefetched* p = s.prefetched(i, budget)) {
-      s.payload.swap(p->payload);
-      g.values.swap(p->values);
-      g.chainValues.swap(p->chainValues);
-      p->clear();
-    } else {
+    if (decodedAhead) {
+      s.payload.swap(decodedAhead->payload);
+      g.values.swap(decodedAhead->values);
+      g.chainValues.swap(decodedAhead->chainValues);
+      decodedAhead->clear();
+    } else if (!own.decoded) {
       s.decodeStreamInto(i, cut, chainCut, s.payload, g.values, g.chainValues);
     }
   }
