@@ -313,10 +313,7 @@ void Decoder::Blocked::buildLayout(int64_t first, int64_t last, int ghostLevels,
     part.block = k;
     const std::vector<int64_t>& ids = table.pointIds[size_t(k)];
     part.at.resize(ids.size());
-    for (size_t v = 0; v < ids.size(); ++v) {
-      const auto it = std::lower_bound(layout.pointIds.begin(), layout.pointIds.end(), ids[v]);
-      part.at[v] = it != layout.pointIds.end() && *it == ids[v] ? int64_t(it - layout.pointIds.begin()) : -1;
-    }
+    for (size_t v = 0; v < ids.size(); ++v) part.at[v] = layoutIndex(layout, ids[v]);
     const std::vector<int64_t>& cellIds = streamCellIds[size_t(k)];
     const int64_t own = int64_t(table.cellIds[size_t(k)].size());
     const PolygonCells& c = blocks[size_t(k)]->cells();
@@ -336,11 +333,22 @@ void Decoder::Blocked::buildLayout(int64_t first, int64_t last, int ghostLevels,
     }
     layout.parts.push_back(std::move(part));
   }
-  if (ghosts) {
+  if (!ghosts) layout.ghostCell.clear();
+  finishLayout(first, last, ghostLevels, layout);
+}
+
+int64_t Decoder::Blocked::layoutIndex(const PieceLayout& layout, int64_t id) {
+  const auto it = std::lower_bound(layout.pointIds.begin(), layout.pointIds.end(), id);
+  return it != layout.pointIds.end() && *it == id ? int64_t(it - layout.pointIds.begin()) : -1;
+}
+
+void Decoder::Blocked::finishLayout(int64_t first, int64_t last, int ghostLevels, PieceLayout& layout) const {
+  if (ghostLevels > 0) {
     layout.ghostPoint.resize(layout.pointIds.size());
-    for (size_t v = 0; v < layout.pointIds.size(); ++v) layout.ghostPoint[v] = inPiece(owner[size_t(layout.pointIds[v])]) ? 0 : 1;
-  } else {
-    layout.ghostCell.clear();
+    for (size_t v = 0; v < layout.pointIds.size(); ++v) {
+      const int32_t k = owner[size_t(layout.pointIds[v])];
+      layout.ghostPoint[v] = k >= first && k < last ? 0 : 1;
+    }
   }
   layout.first = first;
   layout.last = last;

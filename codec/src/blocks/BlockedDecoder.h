@@ -63,6 +63,11 @@ struct Decoder::Blocked {
   // Two ghost levels or more (GhostRings.cpp): the piece's blocks' own
   // cells, then the other blocks' cells within the rings, from their streams.
   void buildRingLayout(int64_t first, int64_t last, int ghostLevels, PieceLayout& layout);
+  // What both layouts end with: with ghost levels, the points other pieces
+  // own flagged (layout.ghostPoint); the request noted.
+  void finishLayout(int64_t first, int64_t last, int ghostLevels, PieceLayout& layout) const;
+  // Point id's index in the sorted layout.pointIds, or -1.
+  static int64_t layoutIndex(const PieceLayout& layout, int64_t id);
   const PolygonCells& userCells();
   FieldReport storedField(int64_t i, size_t k) const;
   // Geometry reports of one block's frame in units of the whole diagonal,

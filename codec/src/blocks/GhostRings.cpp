@@ -121,23 +121,21 @@ void Decoder::Blocked::buildRingLayout(int64_t first, int64_t last, int ghostLev
   }
   std::sort(layout.pointIds.begin(), layout.pointIds.end());
   layout.pointIds.erase(std::unique(layout.pointIds.begin(), layout.pointIds.end()), layout.pointIds.end());
+  std::vector<int64_t> where;  // per block point: its index in the layout, or -1
   for (auto& [b, cells] : taken) {
     PieceLayout::Part part;
     part.block = b;
     const std::vector<int64_t>& ids = table.pointIds[size_t(b)];
+    where.resize(ids.size());
     part.at.resize(ids.size());
     for (size_t v = 0; v < ids.size(); ++v) {
-      const auto it = std::lower_bound(layout.pointIds.begin(), layout.pointIds.end(), ids[v]);
-      const bool in = it != layout.pointIds.end() && *it == ids[v];
-      part.at[v] = in && (inPiece(b) || !held[size_t(ids[v])]) ? int64_t(it - layout.pointIds.begin()) : -1;
+      where[v] = layoutIndex(layout, ids[v]);
+      part.at[v] = inPiece(b) || !held[size_t(ids[v])] ? where[v] : -1;
     }
     const PolygonCells& c = blocks[size_t(b)]->cells();
     for (int64_t cell : cells) {
-      for (int64_t q = c.offsets[size_t(cell)]; q < c.offsets[size_t(cell) + 1]; ++q) {
-        const int64_t p = ids[size_t(c.connectivity[size_t(q)])];
-        layout.cells.connectivity.push_back(
-            int64_t(std::lower_bound(layout.pointIds.begin(), layout.pointIds.end(), p) - layout.pointIds.begin()));
-      }
+      for (int64_t q = c.offsets[size_t(cell)]; q < c.offsets[size_t(cell) + 1]; ++q)
+        layout.cells.connectivity.push_back(where[size_t(c.connectivity[size_t(q)])]);
       layout.cells.offsets.push_back(int64_t(layout.cells.connectivity.size()));
       layout.cellIds.push_back(table.cellIds[size_t(b)][size_t(cell)]);
       layout.ghostCell.push_back(inPiece(b) ? 0 : 1);
@@ -145,11 +143,7 @@ void Decoder::Blocked::buildRingLayout(int64_t first, int64_t last, int ghostLev
     part.cells = std::move(cells);
     layout.parts.push_back(std::move(part));
   }
-  layout.ghostPoint.resize(layout.pointIds.size());
-  for (size_t v = 0; v < layout.pointIds.size(); ++v) layout.ghostPoint[v] = inPiece(owner[size_t(layout.pointIds[v])]) ? 0 : 1;
-  layout.first = first;
-  layout.last = last;
-  layout.ghostLevels = ghostLevels;
+  finishLayout(first, last, ghostLevels, layout);
 }
 
 } // namespace awc
