@@ -49,6 +49,9 @@ add_library(awc
   src/blocks/SpatialPartition.cpp
   src/blocks/BlockTable.cpp
   src/blocks/BlockedEncoder.cpp
+  src/blocks/BlockedFileEncoder.cpp
+  src/blocks/BlockStreamEncoder.cpp
+  src/blocks/BlockMessages.cpp
   src/blocks/BlockedDecoder.cpp
   src/blocks/GhostRings.cpp
   src/memory/HugePages.cpp

@@ -104,6 +104,7 @@ public:
   const EncoderStats& stats() const;
 
 private:
+  friend class BlockStreamEncoder;  // sets its arrays' RMSE factors
   struct Impl;
   struct Blocked;  // EncoderOptions::blocks > 1 (blocks/BlockedEncoder.h)
   std::unique_ptr<Impl> impl_;

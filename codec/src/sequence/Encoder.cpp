@@ -224,8 +224,8 @@ void Encoder::open(const std::string& path, const double* firstFrame, int64_t nu
 void Encoder::startSegment(const double* firstFrame, int64_t numPoints, const PolygonCells& cells,
                            bool inheritParametricFrame) {
   if (blocked_)
-    throw Error("spatial blocks: the mesh changes after time step " + std::to_string(blocked_->frames - 1) + " (" +
-                std::to_string(numPoints) + " points); a file of " + std::to_string(blocked_->inner.size()) +
+    throw Error("spatial blocks: the mesh changes after time step " + std::to_string(blocked_->file.frames() - 1) + " (" +
+                std::to_string(numPoints) + " points); a file of " + std::to_string(blocked_->file.numBlocks()) +
                 " spatial blocks holds one mesh for the whole run: write it with one block");
   Impl& s = *impl_;
   if (!s.writer || s.finished) throw Error("encoder: startSegment() needs an open encoder");
@@ -421,6 +421,6 @@ const EncoderStats& Encoder::finish() {
   return s.stats;
 }
 
-const EncoderStats& Encoder::stats() const { return blocked_ ? blocked_->stats : impl_->stats; }
+const EncoderStats& Encoder::stats() const { return blocked_ ? blocked_->stats() : impl_->stats; }
 
 } // namespace awc

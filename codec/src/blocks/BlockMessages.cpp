@@ -1,0 +1,263 @@
+#include "blocks/BlockMessages.h"
+
+#include "container/AwcFile.h"
+#include "container/ByteStream.h"
+#include "awc/Error.h"
+
+#include <cstring>
+#include <limits>
+
+namespace awc {
+
+namespace {
+
+enum Tag : uint8_t { kOpening = 1, kFrame = 2, kStats = 3 };
+constexpr uint32_t kMessageMagic = 0x4d435741;  // "AWCM"
+constexpr const char* kWhat = "spatial block message";
+
+void start(ByteWriter& w, Tag tag, int block) {
+  w.u32(kMessageMagic);
+  w.u16(kFormatMajor);
+  w.u8(tag);
+  w.varint(uint64_t(block));
+}
+
+int expect(ByteReader& r, Tag tag) {
+  if (r.u32() != kMessageMagic || r.u16() != kFormatMajor || r.u8() != tag)
+    throw Error(std::string(kWhat) + ": not the message expected here (another build of AWC on another process?)");
+  return int(r.varint(255, "block"));
+}
+
+// n values of `size` bytes each, within what is left of the message.
+size_t countOf(ByteReader& r, size_t size, const char* field) {
+  return size_t(r.varint(r.remaining() / size, field));
+}
+
+void writeDoubles(ByteWriter& w, const double* p, size_t n) {
+  w.varint(n);
+  w.raw(reinterpret_cast<const uint8_t*>(p), n * sizeof(double));
+}
+
+std::vector<double> readDoubles(ByteReader& r, const char* field) {
+  std::vector<double> out(countOf(r, sizeof(double), field));
+  std::memcpy(out.data(), r.raw(out.size() * sizeof(double)), out.size() * sizeof(double));
+  return out;
+}
+
+void writeIds(ByteWriter& w, const std::vector<int64_t>& ids) {
+  w.varint(ids.size());
+  w.raw(reinterpret_cast<const uint8_t*>(ids.data()), ids.size() * sizeof(int64_t));
+}
+
+std::vector<int64_t> readIds(ByteReader& r, const char* field) {
+  std::vector<int64_t> out(countOf(r, sizeof(int64_t), field));
+  std::memcpy(out.data(), r.raw(out.size() * sizeof(int64_t)), out.size() * sizeof(int64_t));
+  return out;
+}
+
+void writeField(ByteWriter& w, const FieldInfo& f) {
+  w.string(f.name);
+  w.u8(uint8_t(f.association));
+  w.u8(uint8_t(f.type));
+  w.varint(uint64_t(f.components));
+  w.u8(uint8_t(f.coding.mode));
+  w.f64(f.coding.target);
+}
+
+FieldInfo readField(ByteReader& r) {
+  FieldInfo f;
+  f.name = r.string();
+  const uint8_t association = r.u8(), type = r.u8();
+  if (association > 1 || type > uint8_t(ValueType::Float64)) throw Error(std::string(kWhat) + ": unknown array kind");
+  f.association = Association(association);
+  f.type = ValueType(type);
+  f.components = int32_t(r.varint(1024, "array components"));
+  const uint8_t mode = r.u8();
+  if (mode > uint8_t(FieldMode::BitsPerValue)) throw Error(std::string(kWhat) + ": unknown array coding");
+  f.coding.mode = FieldMode(mode);
+  f.coding.target = r.f64();
+  return f;
+}
+
+void done(const ByteReader& r) {
+  if (r.remaining() != 0) throw Error(std::string(kWhat) + ": " + std::to_string(r.remaining()) + " bytes too many");
+}
+
+} // namespace
+
+std::vector<uint8_t> encodeBlockOpening(const BlockOpening& o) {
+  ByteWriter w;
+  start(w, kOpening, o.block);
+  // The options as HEAD stores them: every option, in the file's own
+  // checked encoding.  The arrays' codings travel with the arrays.
+  SequenceHeader h;
+  h.options = o.options;
+  h.numPoints = uint64_t(o.positions.size() / 3);
+  h.numCells = uint64_t(o.cells.numCells());
+  h.diagonal = 1;  // not an option: HEAD's own field, which must be positive
+  const std::vector<uint8_t> head = encodeHeader(h);
+  w.varint(head.size());
+  w.raw(head.data(), head.size());
+  w.varint(o.fields.size());
+  for (const FieldInfo& f : o.fields) writeField(w, f);
+  w.f64(o.pointRmseFactor);
+  w.f64(o.cellRmseFactor);
+  writeDoubles(w, o.positions.data(), o.positions.size());
+  writeIds(w, o.cells.offsets);
+  writeIds(w, o.cells.connectivity);
+  return std::move(w.bytes());
+}
+
+BlockOpening decodeBlockOpening(const std::vector<uint8_t>& bytes) {
+  ByteReader r(bytes.data(), bytes.size(), kWhat);
+  BlockOpening o;
+  o.block = expect(r, kOpening);
+  const size_t headSize = size_t(r.varint(r.remaining(), "options"));
+  const SequenceHeader h = decodeHeader(r.raw(headSize), headSize, kFormatMajor);
+  o.options = h.options;
+  o.options.blocks = 1;
+  const size_t numFields = size_t(r.varint(4096, "array count"));
+  for (size_t k = 0; k < numFields; ++k) {
+    o.fields.push_back(readField(r));
+    // Each array's coding by name: what codingFor() gave it on the first process.
+    NamedFieldCoding n;
+    n.name = o.fields.back().name;
+    n.association = o.fields.back().association;
+    n.anyAssociation = false;
+    n.coding = o.fields.back().coding;
+    o.options.arrayCodings.push_back(n);
+  }
+  o.pointRmseFactor = r.f64();
+  o.cellRmseFactor = r.f64();
+  o.positions = readDoubles(r, "positions");
+  o.cells.offsets = readIds(r, "cell offsets");
+  o.cells.connectivity = readIds(r, "cells");
+  done(r);
+  if (o.positions.size() != 3 * h.numPoints || uint64_t(o.cells.numCells()) != h.numCells)
+    throw Error(std::string(kWhat) + ": the block's counts do not match its mesh");
+  return o;
+}
+
+std::vector<uint8_t> encodeBlockFrame(int block, double time, const double* positions,
+                                      const std::vector<int64_t>& pointIds, const std::vector<DataArray>& arrays,
+                                      const std::vector<int64_t>& cellIds) {
+  size_t size = 64 + pointIds.size() * 3 * sizeof(double);
+  for (const DataArray& a : arrays) {
+    const std::vector<int64_t>& ids = a.association == Association::Point ? pointIds : cellIds;
+    size += 64 + a.name.size() + ids.size() * size_t(a.components) * size_t(valueTypeSize(a.type));
+  }
+  ByteWriter w;
+  w.bytes().reserve(size);
+  start(w, kFrame, block);
+  w.f64(time);
+  w.varint(3 * pointIds.size());
+  for (int64_t p : pointIds) w.raw(reinterpret_cast<const uint8_t*>(positions + 3 * p), 3 * sizeof(double));
+  w.varint(arrays.size());
+  for (const DataArray& a : arrays) {
+    const std::vector<int64_t>& ids = a.association == Association::Point ? pointIds : cellIds;
+    const size_t tuple = size_t(a.components) * size_t(valueTypeSize(a.type));
+    w.string(a.name);
+    w.u8(uint8_t(a.association));
+    w.u8(uint8_t(a.type));
+    w.varint(uint64_t(a.components));
+    w.varint(ids.size());
+    for (int64_t id : ids) {
+      if (id >= a.tuples) throw Error("arrays: " + quoteName(a.name) + " has " + std::to_string(a.tuples) + " tuples");
+      w.raw(a.bytes.data() + size_t(id) * tuple, tuple);
+    }
+  }
+  return std::move(w.bytes());
+}
+
+BlockFrame decodeBlockFrame(const std::vector<uint8_t>& bytes) {
+  ByteReader r(bytes.data(), bytes.size(), kWhat);
+  BlockFrame f;
+  f.block = expect(r, kFrame);
+  f.time = r.f64();
+  f.positions = readDoubles(r, "positions");
+  const size_t numArrays = size_t(r.varint(4096, "array count"));
+  for (size_t k = 0; k < numArrays; ++k) {
+    DataArray a;
+    a.name = r.string();
+    const uint8_t association = r.u8(), type = r.u8();
+    if (association > 1 || type > uint8_t(ValueType::Float64)) throw Error(std::string(kWhat) + ": unknown array kind");
+    a.association = Association(association);
+    a.type = ValueType(type);
+    a.components = int32_t(r.varint(1024, "array components"));
+    const size_t tuple = size_t(a.components) * size_t(valueTypeSize(a.type));
+    a.tuples = int64_t(countOf(r, tuple == 0 ? 1 : tuple, "tuples"));
+    a.bytes.resize(size_t(a.tuples) * tuple);
+    std::memcpy(a.bytes.data(), r.raw(a.bytes.size()), a.bytes.size());
+    f.arrays.push_back(std::move(a));
+  }
+  done(r);
+  return f;
+}
+
+std::vector<uint8_t> encodeBlockStats(int block, const EncoderStats& s) {
+  ByteWriter w;
+  start(w, kStats, block);
+  for (uint64_t v : {s.fileBytes, s.staticBytes, s.connectivityBytes, s.parametricGeometryBytes, s.hierarchyBytes})
+    w.u64(v);
+  for (int64_t v : {s.numPoints, s.baseVertices, s.levels}) w.svarint(v);
+  w.f64(s.diagonal);
+  // A block stream holds one segment; its figures are the stream's above.
+  w.varint(s.frames.size());
+  for (const EncodedFrameStats& f : s.frames) {
+    w.f64(f.time);
+    w.u8(uint8_t(f.type));
+    w.u32(f.geometryBytes);
+    w.f64(f.rmse);
+    w.f64(f.maxError);
+    w.f64(f.kg);
+    w.u32(f.predictorMask);
+  }
+  w.varint(s.fields.size());
+  for (const EncodedFieldStats& f : s.fields) {
+    writeField(w, f.info);
+    w.u64(f.bytes);
+    w.f64(f.maxError);
+    w.f64(f.maxBound);
+    for (int64_t v : {f.lossyFrames, f.losslessFrames, f.unchangedFrames}) w.svarint(v);
+  }
+  return std::move(w.bytes());
+}
+
+EncoderStats decodeBlockStats(const std::vector<uint8_t>& bytes, int& block) {
+  ByteReader r(bytes.data(), bytes.size(), kWhat);
+  EncoderStats s;
+  block = expect(r, kStats);
+  s.fileBytes = r.u64();
+  s.staticBytes = r.u64();
+  s.connectivityBytes = r.u64();
+  s.parametricGeometryBytes = r.u64();
+  s.hierarchyBytes = r.u64();
+  s.numPoints = r.svarint();
+  s.baseVertices = r.svarint();
+  s.levels = r.svarint();
+  s.diagonal = r.f64();
+  s.frames.resize(countOf(r, 45, "frames"));
+  for (EncodedFrameStats& f : s.frames) {
+    f.time = r.f64();
+    f.type = char(r.u8());
+    f.geometryBytes = r.u32();
+    f.rmse = r.f64();
+    f.maxError = r.f64();
+    f.kg = r.f64();
+    f.predictorMask = r.u32();
+  }
+  s.fields.resize(countOf(r, 40, "arrays"));
+  for (EncodedFieldStats& f : s.fields) {
+    f.info = readField(r);
+    f.bytes = r.u64();
+    f.maxError = r.f64();
+    f.maxBound = r.f64();
+    f.lossyFrames = r.svarint();
+    f.losslessFrames = r.svarint();
+    f.unchangedFrames = r.svarint();
+  }
+  done(r);
+  return s;
+}
+
+} // namespace awc
