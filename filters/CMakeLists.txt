@@ -13,6 +13,7 @@ vtk_module_add_module(AWC::Filters
   # ParaView client-server wrapper to expose (and it could not parse awc/).
   NOWRAP_CLASSES
     vtkAWCArrayAdapter
+    vtkAWCBlocksOnRanks
     vtkAWCMeshAdapter
     vtkAWCSurfaceCells
   # The writer's parallel step and its options, more files of vtkAWCWriter.

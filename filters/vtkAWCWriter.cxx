@@ -1,6 +1,8 @@
 #include "vtkAWCWriter.h"
+#include "vtkAWCWriterInternals.h"
 
 #include "vtkAWCArrayAdapter.h"
+#include "vtkAWCBlocksOnRanks.h"
 #include "vtkAWCMeshAdapter.h"
 #include "vtkAWCSurfaceCells.h"
 
@@ -31,29 +33,6 @@
 #include <vector>
 
 vtkStandardNewMacro(vtkAWCWriter);
-
-// State of one write: the steps to visit and the open encoder.  Everything
-// the later steps are checked against comes from the first step.
-struct vtkAWCWriter::Internals {
-  std::vector<double> timeSteps; // empty: only the step the pipeline gives
-  size_t next = 0;               // step the next RequestData receives
-  std::unique_ptr<awc::Encoder> encoder;
-  awc::PolygonCells cells;       // first step's kept cells
-  int64_t numPoints = 0;
-  std::vector<awc::FieldInfo> fields; // the first step's arrays
-  std::set<std::string> missingWarned, extraWarned;
-  vtkNew<vtkDataArraySelection> pointSelection, cellSelection;
-
-  void reset() {
-    encoder.reset(); // an unfinished encoder leaves no file behind
-    next = 0;
-    cells = awc::PolygonCells{};
-    numPoints = 0;
-    fields.clear();
-    missingWarned.clear();
-    extraWarned.clear();
-  }
-};
 
 namespace {
 
@@ -231,12 +210,21 @@ void vtkAWCWriter::StartSeries(const std::string& where, double time, const awc_
     s.fields.push_back(awc::fieldInfoOf(a));
   }
   const int64_t numPoints = int64_t(positions.size() / 3);
-  s.encoder.reset(new awc::Encoder);
   awc::EncoderOptions options = this->CodecOptions();
   options.float32Points = float32Points;
-  s.encoder->open(this->FileName, positions.data(), numPoints, surface.cells, options, s.fields);
   s.cells = surface.cells;
   s.numPoints = numPoints;
+  // Under MPI the ranks encode the blocks (rank 0 only cuts, stores the
+  // seams and puts the file together): the same bytes as one process.
+  if (const int blocks = awc::resolvedBlocks(options, numPoints); s.ranks > 1 && blocks > 1) {
+    s.blocksOnRanks.reset(new awc_vtk::BlocksOnRanks(this->FileName, positions.data(), numPoints, surface.cells,
+                                                     options, s.fields, blocks, s.ranks));
+    s.rankBlocks.reset(new awc_vtk::RankBlocks(this->FileName));
+    s.blocksOnRanks->AddFrame(time, positions.data(), arrays);
+    return;
+  }
+  s.encoder.reset(new awc::Encoder);
+  s.encoder->open(this->FileName, positions.data(), numPoints, surface.cells, options, s.fields);
   s.encoder->addFrame(time, positions.data(), arrays);
 }
 
@@ -247,7 +235,7 @@ void vtkAWCWriter::ContinueSeries(const std::string& where, double time, const a
                                   const std::vector<double>& positions, std::vector<awc::DataArray>& arrays) {
   Internals& s = *this->Internal;
   const int64_t numPoints = int64_t(positions.size() / 3);
-  if (!s.encoder) {
+  if (!s.encoder && !s.blocksOnRanks) {
     throw awc::Error(where + ": the write was not started at the first step");
   }
   if (numPoints == 0) {
@@ -273,6 +261,11 @@ void vtkAWCWriter::ContinueSeries(const std::string& where, double time, const a
   }
   const int step = int(s.next);
   const bool asked = std::find(this->SegmentSteps.begin(), this->SegmentSteps.end(), step) != this->SegmentSteps.end();
+  if ((changed || asked) && s.blocksOnRanks) {
+    throw awc::Error("spatial blocks: the mesh changes at " + where + " (" + std::to_string(numPoints) +
+                     " points); a file of " + std::to_string(s.blocksOnRanks->numBlocks()) +
+                     " spatial blocks holds one mesh for the whole run: write it with one block");
+  }
   if (changed || asked) {
     if (surface.cells.numCells() == 0) {
       throw awc::Error(where + " has no polygons; .awc files store surfaces");
@@ -306,7 +299,11 @@ void vtkAWCWriter::ContinueSeries(const std::string& where, double time, const a
                                      << "; readers show its previous values there.");
     }
   }
-  s.encoder->addFrame(time, positions.data(), kept);
+  if (s.blocksOnRanks) {
+    s.blocksOnRanks->AddFrame(time, positions.data(), kept);
+  } else {
+    s.encoder->addFrame(time, positions.data(), kept);
+  }
 }
 
 void vtkAWCWriter::WriteStep(const std::string& where, double time, const awc_vtk::SurfaceCells& surface,
@@ -343,6 +340,7 @@ void vtkAWCWriter::StepFailed(vtkInformation* request, const std::string& messag
   this->NumberOfWrittenFrames = 0;
   this->NumberOfWrittenSegments = 0;
   this->WrittenFileBytes = 0;
+  this->NumberOfBlocksFromOtherRanks = 0;
   this->Internal->reset();
   if (report) {
     this->ReportWriteError(message);
@@ -374,6 +372,7 @@ int vtkAWCWriter::RequestData(vtkInformation* request, vtkInformationVector** in
   this->SetErrorCode(vtkErrorCode::NoError);
   if (s.next == 0) {
     this->ErrorMessage.clear();
+    this->NumberOfBlocksFromOtherRanks = 0;
   }
   const std::string fileName = this->FileName ? this->FileName : "";
   if (this->NumberOfPieces > 1) {

@@ -193,6 +193,8 @@ public:
   vtkGetMacro(NumberOfWrittenFrames, int);
   vtkGetMacro(NumberOfWrittenSegments, int);
   vtkGetMacro(WrittenFileBytes, vtkTypeInt64);
+  // Under MPI with spatial blocks: the blocks the other ranks encoded.
+  vtkGetMacro(NumberOfBlocksFromOtherRanks, int);
   // After a failed write: why, in one line naming the file and time step
   // ("" after a successful one).  ParaView shows it as the ErrorMessage
   // information property, so a pvbatch script can stop on it
@@ -235,6 +237,8 @@ protected:
   // write there, and the same outcome on every rank.
   int RequestDataInParallel(vtkInformation* request, vtkInformationVector** inputVector,
                             vtkMultiProcessController* controller);
+  // With spatial blocks, each rank's share of the step (every rank).
+  void EncodeBlocksOnRanks(vtkMultiProcessController* controller, bool last, int& failed, std::string& message);
   // A gathered piece as the codec's merge takes it (ghost cells dropped).
   awc::MeshPiece PieceOf(vtkPolyData* mesh, awc_vtk::SurfaceCells& totals, std::vector<std::string>& skipped,
                          bool& float32Points);
@@ -273,6 +277,7 @@ protected:
   int NumberOfWrittenFrames = 0;
   int NumberOfWrittenSegments = 0;
   vtkTypeInt64 WrittenFileBytes = 0;
+  int NumberOfBlocksFromOtherRanks = 0;
 
 private:
   vtkAWCWriter(const vtkAWCWriter&) = delete;

@@ -2,14 +2,21 @@
 // rank 0 merges the pieces into the one mesh they were cut from and encodes
 // it, and every rank then takes rank 0's outcome, so that all of them stop,
 // continue and report alike (no rank waits for a step the others left).
+// A file of spatial blocks is encoded on the ranks instead: rank 0 sends
+// each rank its blocks' share of the step, every rank encodes its blocks,
+// and at the last step sends rank 0 their streams (vtkAWCBlocksOnRanks.h).
 //
-// The order on every rank and every step is the same two collective calls:
-// Gather (each rank's input, or an empty mesh carrying the rank's own error)
-// and Broadcast (rank 0's outcome).  Nothing before them may throw or
-// return early on one rank only.
+// The order on every rank and every step is the same: each rank's input
+// (or an empty mesh carrying the rank's own error) to rank 0, Broadcast (rank
+// 0's outcome of the merge, and whether the ranks encode blocks); with
+// blocks, rank 0 sends each rank its bundle and receives each rank's result
+// (its error, or at the last step its streams); Broadcast (the outcome).
+// Nothing between them may throw or return early on one rank only.
 #include "vtkAWCWriter.h"
+#include "vtkAWCWriterInternals.h"
 
 #include "vtkAWCArrayAdapter.h"
+#include "vtkAWCBlocksOnRanks.h"
 #include "vtkAWCMeshAdapter.h"
 #include "vtkAWCSurfaceCells.h"
 
@@ -56,6 +63,39 @@ std::vector<int64_t> idsOf(vtkDataArray* ids, const std::vector<int64_t>& tupleI
 }
 
 bool ghostArray(const awc::DataArray& a) { return a.name == vtkDataSetAttributes::GhostArrayName(); }
+
+// Bundles and results travel as a length, then chunks small enough for any
+// MPI's int counts.
+const int BytesTag = 47810;
+const int PieceTag = 47812;
+const vtkIdType Chunk = vtkIdType(1) << 28;
+
+bool sendBytes(vtkMultiProcessController* c, const std::vector<char>& bytes, int to) {
+  const long long n = static_cast<long long>(bytes.size());
+  if (!c->Send(&n, 1, to, BytesTag)) return false;
+  for (vtkIdType at = 0; at < vtkIdType(n); at += Chunk) {
+    if (!c->Send(bytes.data() + at, std::min(Chunk, vtkIdType(n) - at), to, BytesTag + 1)) return false;
+  }
+  return true;
+}
+
+bool receiveBytes(vtkMultiProcessController* c, std::vector<char>& bytes, int from) {
+  long long n = 0;
+  if (!c->Receive(&n, 1, from, BytesTag) || n < 0) return false;
+  bytes.resize(size_t(n));
+  for (vtkIdType at = 0; at < vtkIdType(n); at += Chunk) {
+    if (!c->Receive(bytes.data() + at, std::min(Chunk, vtkIdType(n) - at), from, BytesTag + 1)) return false;
+  }
+  return true;
+}
+
+// A rank's result: 1 and its finished blocks, or 0 and its error.
+std::vector<char> resultOf(const std::string& error, const std::vector<char>& finished) {
+  std::vector<char> out(1, error.empty() ? 1 : 0);
+  const std::vector<char>& rest = error.empty() ? finished : std::vector<char>(error.begin(), error.end());
+  out.insert(out.end(), rest.begin(), rest.end());
+  return out;
+}
 
 } // namespace
 
@@ -116,6 +156,8 @@ awc::MeshPiece vtkAWCWriter::PieceOf(vtkPolyData* mesh, awc_vtk::SurfaceCells& t
 
 int vtkAWCWriter::RequestDataInParallel(vtkInformation* request, vtkInformationVector** inputVector,
                                         vtkMultiProcessController* controller) {
+  Internals& s = *this->Internal;
+  s.ranks = controller->GetNumberOfProcesses();
   const int rank = controller->GetLocalProcessId();
   const size_t step = this->CurrentStep();
   const size_t total = this->StepCount();
@@ -135,8 +177,22 @@ int vtkAWCWriter::RequestDataInParallel(vtkInformation* request, vtkInformationV
                            "; .awc files store surface meshes (vtkPolyData): apply Extract Surface first");
     send->GetFieldData()->AddArray(error);
   }
+  // To rank 0: its own piece as it is, the others' sent.  (A Gather of
+  // data objects marshals rank 0's piece too: 5.5 s a step for a
+  // million-vertex cloth held by rank 0.)
   std::vector<vtkSmartPointer<vtkDataObject>> received;
-  const bool gathered = controller->Gather(send, received, 0) != 0;
+  bool gathered = true;
+  if (rank == 0) {
+    received.push_back(send.Get());
+    for (int r = 1; r < controller->GetNumberOfProcesses(); ++r) {
+      vtkSmartPointer<vtkDataObject> piece;
+      piece.TakeReference(controller->ReceiveDataObject(r, PieceTag));
+      gathered = gathered && piece != nullptr;
+      received.push_back(piece);
+    }
+  } else {
+    gathered = controller->Send(send, 0, PieceTag) != 0;
+  }
 
   // Rank 0 merges and writes; its outcome goes to every rank.
   int failed = 0;
@@ -175,10 +231,31 @@ int vtkAWCWriter::RequestDataInParallel(vtkInformation* request, vtkInformationV
       }
       totals.cells = std::move(merged.cells);
       this->WriteStep(where, time, totals, merged.positions, merged.arrays, skipped, float32Points);
-      this->StepDone(request, step, total);
+      if (!s.blocksOnRanks) {
+        this->StepDone(request, step, total);
+      }
     } catch (const std::exception& e) {
       failed = 1;
       message = fileName + ": " + e.what();
+    }
+  }
+  // Whether the ranks encode blocks: rank 0 knows from the first step's mesh.
+  int onRanks = 0;
+  vtkMultiProcessStream merge;
+  if (rank == 0) {
+    onRanks = s.blocksOnRanks ? 1 : 0;
+    merge << failed << onRanks;
+  }
+  if (!controller->Broadcast(merge, 0)) {
+    failed = 1;
+    message = fileName + ": rank 0's outcome of the merge did not arrive";
+  } else if (rank != 0) {
+    merge >> failed >> onRanks;
+  }
+  if (!failed && onRanks) {
+    this->EncodeBlocksOnRanks(controller, step + 1 >= total, failed, message);
+    if (!failed && rank == 0) {
+      this->StepDone(request, step, total);  // at the last step, after the file is whole
     }
   }
   vtkMultiProcessStream outcome;
@@ -200,7 +277,78 @@ int vtkAWCWriter::RequestDataInParallel(vtkInformation* request, vtkInformationV
     // Rank 0 reports it; the others keep the same message for their callers.
     this->StepFailed(request, message, rank == 0);
   } else if (rank != 0) {
-    this->StepDone(request, step, total); // no encoder here: only the step advances
+    this->StepDone(request, step, total); // the file is rank 0's: only the step advances
   }
   return 1;
+}
+
+// Every rank: rank 0 sends each rank its blocks' share of the step; each
+// encodes its blocks; each sends rank 0 its result (its error, or at the
+// last step its blocks' figures and streams), from which rank 0 puts the
+// file together.  `failed` and `message` are rank 0's outcome on rank 0.
+void vtkAWCWriter::EncodeBlocksOnRanks(vtkMultiProcessController* controller, bool last, int& failed,
+                                       std::string& message) {
+  Internals& s = *this->Internal;
+  const int rank = controller->GetLocalProcessId();
+  const int ranks = controller->GetNumberOfProcesses();
+  const std::string fileName = this->FileName ? this->FileName : "";
+  std::string error;
+  std::vector<char> bundle;
+  if (rank == 0) {
+    for (int r = 1; r < ranks; ++r) {
+      if (!sendBytes(controller, s.blocksOnRanks->TakeBundle(r), r) && error.empty()) {
+        error = "the blocks' share of MPI rank " + std::to_string(r) + " could not be sent";
+      }
+    }
+    bundle = s.blocksOnRanks->TakeBundle(0);
+  } else if (!receiveBytes(controller, bundle, 0)) {
+    error = "this rank's share of the blocks did not arrive from rank 0";
+  }
+  std::vector<char> finished;
+  try {
+    if (!s.rankBlocks) {
+      s.rankBlocks.reset(new awc_vtk::RankBlocks(fileName));
+    }
+    if (error.empty()) {
+      s.rankBlocks->Take(bundle);
+      if (last) {
+        finished = s.rankBlocks->Finish(rank != 0);
+      }
+    }
+  } catch (const std::exception& e) {
+    error = e.what();
+  }
+  bundle = std::vector<char>{};
+  if (rank != 0) {
+    sendBytes(controller, resultOf(error, finished), 0);
+    return;
+  }
+  std::string first = error.empty() ? "" : "MPI rank 0: " + error;
+  std::vector<std::vector<char>> results(static_cast<size_t>(ranks));
+  results[0] = std::move(finished);
+  for (int r = 1; r < ranks; ++r) {
+    std::vector<char> result;
+    if (!receiveBytes(controller, result, r) || result.empty()) {
+      if (first.empty()) first = "MPI rank " + std::to_string(r) + "'s result did not arrive";
+    } else if (result[0] != 1) {
+      if (first.empty()) first = "MPI rank " + std::to_string(r) + ": " + std::string(result.begin() + 1, result.end());
+    } else {
+      results[size_t(r)].assign(result.begin() + 1, result.end());
+    }
+  }
+  try {
+    if (first.empty() && last) {
+      const awc::EncoderStats& stats = s.blocksOnRanks->Finish(results);
+      this->NumberOfWrittenFrames = int(stats.frames.size());
+      this->NumberOfWrittenSegments = int(stats.segments.size());
+      this->WrittenFileBytes = vtkTypeInt64(stats.fileBytes);
+      this->NumberOfBlocksFromOtherRanks = s.blocksOnRanks->FromOtherRanks();
+    }
+  } catch (const std::exception& e) {
+    first = e.what();
+  }
+  if (!first.empty()) {
+    failed = 1;
+    message = fileName + ": " + first;
+  }
 }

@@ -344,6 +344,19 @@ of several blocks holds one mesh: a series whose mesh changes is refused.</Docum
         </Hints>
       </StringVectorProperty>
 
+      <IntVectorProperty name="NumberOfBlocksFromOtherRanks"
+                         command="GetNumberOfBlocksFromOtherRanks"
+                         information_only="1"
+                         panel_visibility="never">
+        <SimpleIntInformationHelper/>
+        <Documentation>
+          After a write under MPI with spatial blocks: how many of the
+          file's blocks the other ranks encoded (each rank encodes its
+          share of the blocks; rank 0 puts the file together).  0 where
+          rank 0 encoded everything: serially, or with one block.
+        </Documentation>
+      </IntVectorProperty>
+
       <StringVectorProperty name="ErrorMessage"
                             command="GetErrorMessage"
                             information_only="1"

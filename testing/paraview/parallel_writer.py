@@ -47,6 +47,26 @@ subprocess.run([sys.argv[2], "encode", pvd, serial], check=True, stdout=subproce
 with open(whole, "rb") as a, open(serial, "rb") as b:
     test.check(a.read() == b.read(), "the parallel write of rank 0's series differs from `awc encode`'s file")
 
+# With spatial blocks the ranks encode the blocks (rank 0 cuts, stores the
+# seams and assembles): the bytes of the serial `awc encode --blocks 2`, and
+# no block stream left beside the file.
+whole_blocks = os.path.join(tmp, "whole_blocks.awc")
+writer = servermanager.writers.AWCWriter(Input=original, FileName=whole_blocks, SpatialBlocks=2)
+writer.UpdatePipeline()
+test.check(support.info(writer, "ErrorMessage") == "", "SpatialBlocks=2: %s" % support.info(writer, "ErrorMessage"))
+test.check(support.info(writer, "NumberOfBlocksFromOtherRanks") == 1,
+           "rank 1 did not encode its block (blocks from other ranks: %r)" %
+           support.info(writer, "NumberOfBlocksFromOtherRanks"))
+Delete(writer)
+serial_blocks = os.path.join(tmp, "serial_blocks.awc")
+subprocess.run([sys.argv[2], "encode", pvd, serial_blocks, "--blocks", "2"], check=True, stdout=subprocess.DEVNULL)
+test.check(os.path.isfile(whole_blocks), "SaveData with SpatialBlocks=2 under mpirun wrote no file")
+with open(whole_blocks, "rb") as a, open(serial_blocks, "rb") as b:
+    test.check(a.read() == b.read(),
+               "the blocks encoded on the ranks differ from `awc encode --blocks 2`'s file")
+left = [f for f in os.listdir(tmp) if ".tmp." in f]
+test.check(not left, "block streams left beside the files: %s" % left)
+
 # Global ids the way a user's solver writes them: the serial point and cell indices.
 GLOBAL_IDS = """
 import vtk
@@ -164,18 +184,26 @@ for t, got, want in zip(support.TIMES, steps_of(no_ids), originals):
     support.check_within_bounds(test, where, moved, got)
 
 # 4. Refusals reach the user on every rank, and leave no file.
-for name, source, expect in [
+changing = support.write_pvd(os.path.join(tmp, "changing"), "changing",
+                             [support.sheet_step(t, extra_point=(k >= 2)) for k, t in enumerate(support.TIMES)],
+                             support.TIMES)
+for name, source, expect, options in [
     # Ids that restart on each rank, put on after the data was shared out.
     ("local ids", ProgrammableFilter(Input=distributed(original), Script=GLOBAL_IDS % "i"),
-     "point ids are not global"),
-    ("unstructured grid", RedistributeDataSet(Input=original), "MPI rank 0: the input is vtkUnstructuredGrid"),
+     "point ids are not global", {}),
+    ("unstructured grid", RedistributeDataSet(Input=original), "MPI rank 0: the input is vtkUnstructuredGrid", {}),
+    # A mesh that changes, once the ranks encode blocks: refused at its step.
+    ("blocks, changing mesh", PVDReader(FileName=changing), "spatial blocks: the mesh changes at time step 2",
+     dict(SpatialBlocks=2)),
 ]:
     target = os.path.join(tmp, "refused.awc")
-    writer = servermanager.writers.AWCWriter(Input=source, FileName=target)
+    writer = servermanager.writers.AWCWriter(Input=source, FileName=target, **options)
     writer.UpdatePipeline()
     message = support.info(writer, "ErrorMessage")
     test.check(expect in message, "%s: the error does not say what is wrong: %r" % (name, message))
     test.check(not os.path.exists(target), "%s: a refused write left %s" % (name, target))
+    left = [f for f in os.listdir(tmp) if ".tmp." in f]
+    test.check(not left, "%s: a refused write left %s" % (name, left))
     test.log("%s refused: %s" % (name, message))
     Delete(writer)
 

@@ -14,6 +14,7 @@
 #include "container/FileSystem.h"
 #include "mesh/Vec3.h"
 #include "parallel/WorkPool.h"
+#include "sequence/EncoderChecks.h"
 #include "awc/Encoder.h"
 #include "awc/Error.h"
 
@@ -66,6 +67,7 @@ BlockedFileEncoder::BlockedFileEncoder(const std::string& target, const double* 
     : impl_(new Impl) {
   Impl& s = *impl_;
   s.path = target;
+  validateOptions(o);
   // The cut reads every cell and coordinate before any block's encoder can
   // check them: the one-stream encoder's checks, first, in its words.
   if (numPoints <= 0) throw Error("mesh: no points");

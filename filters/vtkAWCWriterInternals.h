@@ -1,0 +1,46 @@
+// vtkAWCWriter's state of one write, shared by its files (vtkAWCWriter.cxx,
+// vtkAWCWriterPieces.cxx).
+#pragma once
+
+#include "vtkAWCBlocksOnRanks.h"
+#include "vtkAWCWriter.h"
+
+#include "awc/Encoder.h"
+
+#include "vtkDataArraySelection.h"
+#include "vtkNew.h"
+
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+// State of one write: the steps to visit and the open encoder.  Everything
+// the later steps are checked against comes from the first step.
+struct vtkAWCWriter::Internals {
+  std::vector<double> timeSteps; // empty: only the step the pipeline gives
+  size_t next = 0;               // step the next RequestData receives
+  std::unique_ptr<awc::Encoder> encoder;
+  // Under MPI with spatial blocks, instead of `encoder`: rank 0's side of
+  // the file, and on every rank the blocks it encodes (vtkAWCBlocksOnRanks.h).
+  int ranks = 1;
+  std::unique_ptr<awc_vtk::BlocksOnRanks> blocksOnRanks;
+  std::unique_ptr<awc_vtk::RankBlocks> rankBlocks;
+  awc::PolygonCells cells;       // first step's kept cells
+  int64_t numPoints = 0;
+  std::vector<awc::FieldInfo> fields; // the first step's arrays
+  std::set<std::string> missingWarned, extraWarned;
+  vtkNew<vtkDataArraySelection> pointSelection, cellSelection;
+
+  void reset() {
+    encoder.reset(); // an unfinished encoder leaves no file behind
+    rankBlocks.reset();
+    blocksOnRanks.reset();
+    next = 0;
+    cells = awc::PolygonCells{};
+    numPoints = 0;
+    fields.clear();
+    missingWarned.clear();
+    extraWarned.clear();
+  }
+};
