@@ -14,6 +14,7 @@ add_library(awc
   src/mesh/ProgressiveHierarchy.cpp
   src/mesh/HierarchyRecord.cpp
   src/mesh/MeshPieces.cpp
+  src/mesh/MeshPieceBytes.cpp
   src/transform/SecondDifference.cpp
   src/transform/PredictionStencil.cpp
   src/transform/LocalFrame.cpp

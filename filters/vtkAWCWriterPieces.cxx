@@ -37,7 +37,6 @@
 #include "vtkPolyData.h"
 #include "vtkSmartPointer.h"
 #include "vtkStreamingDemandDrivenPipeline.h"
-#include "vtkStringArray.h"
 #include "vtkUnsignedCharArray.h"
 
 #include <algorithm>
@@ -46,9 +45,6 @@
 #include <vector>
 
 namespace {
-
-// The field array through which a rank tells rank 0 why it has no piece.
-const char* const PieceErrorName = "AWCWriterPieceError";
 
 std::vector<int64_t> idsOf(vtkDataArray* ids, const std::vector<int64_t>& tupleIds, int64_t count) {
   std::vector<int64_t> out;
@@ -70,13 +66,17 @@ const int BytesTag = 47810;
 const int PieceTag = 47812;
 const vtkIdType Chunk = vtkIdType(1) << 28;
 
-bool sendBytes(vtkMultiProcessController* c, const std::vector<char>& bytes, int to) {
-  const long long n = static_cast<long long>(bytes.size());
+bool sendBytes(vtkMultiProcessController* c, const char* data, size_t size, int to) {
+  const long long n = static_cast<long long>(size);
   if (!c->Send(&n, 1, to, BytesTag)) return false;
   for (vtkIdType at = 0; at < vtkIdType(n); at += Chunk) {
-    if (!c->Send(bytes.data() + at, std::min(Chunk, vtkIdType(n) - at), to, BytesTag + 1)) return false;
+    if (!c->Send(data + at, std::min(Chunk, vtkIdType(n) - at), to, BytesTag + 1)) return false;
   }
   return true;
+}
+
+bool sendBytes(vtkMultiProcessController* c, const std::vector<char>& bytes, int to) {
+  return sendBytes(c, bytes.data(), bytes.size(), to);
 }
 
 bool receiveBytes(vtkMultiProcessController* c, std::vector<char>& bytes, int from) {
@@ -85,6 +85,61 @@ bool receiveBytes(vtkMultiProcessController* c, std::vector<char>& bytes, int fr
   bytes.resize(size_t(n));
   for (vtkIdType at = 0; at < vtkIdType(n); at += Chunk) {
     if (!c->Receive(bytes.data() + at, std::min(Chunk, vtkIdType(n) - at), from, BytesTag + 1)) return false;
+  }
+  return true;
+}
+
+// A rank's piece as the merge takes it, what its conversion reported, or
+// why it has none.
+struct RankPiece {
+  awc::MeshPiece piece;
+  awc_vtk::SurfaceCells totals;  // the counts only
+  std::vector<std::string> skipped;
+  bool float32Points = true;
+  std::string error;
+};
+
+bool sendPiece(vtkMultiProcessController* c, const RankPiece& p) {
+  vtkMultiProcessStream head;
+  head << p.error << static_cast<long long>(p.totals.numStrips) << static_cast<long long>(p.totals.stripTriangles)
+       << static_cast<long long>(p.totals.droppedVertexCells) << static_cast<long long>(p.totals.droppedLineCells)
+       << int(p.float32Points ? 1 : 0) << int(p.skipped.size());
+  for (const std::string& name : p.skipped) head << name;
+  if (!c->Send(head, 0, PieceTag)) return false;
+  if (!p.error.empty()) return true;
+  const std::vector<uint8_t> bytes = awc::encodeMeshPiece(p.piece);
+  return sendBytes(c, reinterpret_cast<const char*>(bytes.data()), bytes.size(), 0);
+}
+
+bool receivePiece(vtkMultiProcessController* c, int from, RankPiece& p) {
+  vtkMultiProcessStream head;
+  if (!c->Receive(head, from, PieceTag)) {
+    p.error = "no piece arrived";
+    return false;
+  }
+  long long strips = 0, triangles = 0, vertexCells = 0, lineCells = 0;
+  int float32 = 1, numSkipped = 0;
+  head >> p.error >> strips >> triangles >> vertexCells >> lineCells >> float32 >> numSkipped;
+  p.totals.numStrips = strips;
+  p.totals.stripTriangles = triangles;
+  p.totals.droppedVertexCells = vertexCells;
+  p.totals.droppedLineCells = lineCells;
+  p.float32Points = float32 != 0;
+  for (int k = 0; k < numSkipped; ++k) {
+    std::string name;
+    head >> name;
+    p.skipped.push_back(name);
+  }
+  if (!p.error.empty()) return true;
+  std::vector<char> bytes;
+  if (!receiveBytes(c, bytes, from)) {
+    p.error = "its piece did not arrive";
+    return false;
+  }
+  try {
+    p.piece = awc::decodeMeshPiece(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size());
+  } catch (const std::exception& e) {
+    p.error = e.what();
   }
   return true;
 }
@@ -166,32 +221,32 @@ int vtkAWCWriter::RequestDataInParallel(vtkInformation* request, vtkInformationV
   const std::string where = awc::describeStep(int64_t(step), time);
   const std::string fileName = this->FileName ? this->FileName : "";
 
-  // This rank's piece, or an empty mesh saying why there is none.
-  vtkNew<vtkPolyData> send;
+  // This rank's piece in the codec's terms (every rank converts its own),
+  // or why there is none.
+  RankPiece own;
   if (vtkPolyData* mesh = vtkPolyData::SafeDownCast(input)) {
-    send->ShallowCopy(mesh);
-  } else {
-    vtkNew<vtkStringArray> error;
-    error->SetName(PieceErrorName);
-    error->InsertNextValue(std::string("the input is ") + (input ? input->GetClassName() : "missing") +
-                           "; .awc files store surface meshes (vtkPolyData): apply Extract Surface first");
-    send->GetFieldData()->AddArray(error);
-  }
-  // To rank 0: its own piece as it is, the others' sent.  (A Gather of
-  // data objects marshals rank 0's piece too: 5.5 s a step for a
-  // million-vertex cloth held by rank 0.)
-  std::vector<vtkSmartPointer<vtkDataObject>> received;
-  bool gathered = true;
-  if (rank == 0) {
-    received.push_back(send.Get());
-    for (int r = 1; r < controller->GetNumberOfProcesses(); ++r) {
-      vtkSmartPointer<vtkDataObject> piece;
-      piece.TakeReference(controller->ReceiveDataObject(r, PieceTag));
-      gathered = gathered && piece != nullptr;
-      received.push_back(piece);
+    try {
+      own.piece = this->PieceOf(mesh, own.totals, own.skipped, own.float32Points);
+    } catch (const std::exception& e) {
+      own.error = e.what();
     }
   } else {
-    gathered = controller->Send(send, 0, PieceTag) != 0;
+    own.error = std::string("the input is ") + (input ? input->GetClassName() : "missing") +
+                "; .awc files store surface meshes (vtkPolyData): apply Extract Surface first";
+  }
+  // To rank 0: its own piece as it is, the others' as bytes.  (ParaView's
+  // data-object Gather marshals every piece through VTK's legacy format,
+  // rank 0's too: 5.5 s a step for a million-vertex cloth on rank 0.)
+  std::vector<RankPiece> received;
+  bool gathered = true;
+  if (rank == 0) {
+    received.push_back(std::move(own));
+    for (int r = 1; r < controller->GetNumberOfProcesses(); ++r) {
+      received.emplace_back();
+      gathered = receivePiece(controller, r, received.back()) && gathered;
+    }
+  } else {
+    gathered = sendPiece(controller, own);
   }
 
   // Rank 0 merges and writes; its outcome goes to every rank.
@@ -210,16 +265,17 @@ int vtkAWCWriter::RequestDataInParallel(vtkInformation* request, vtkInformationV
       std::vector<std::string> skipped;
       bool float32Points = true;
       for (size_t r = 0; r < received.size(); ++r) {
-        vtkPolyData* mesh = vtkPolyData::SafeDownCast(received[r]);
-        vtkStringArray* error =
-          mesh ? vtkStringArray::SafeDownCast(mesh->GetFieldData()->GetAbstractArray(PieceErrorName)) : nullptr;
-        if (!mesh || error) {
-          throw awc::Error(where + ", MPI rank " + std::to_string(r) + ": " +
-                           (error && error->GetNumberOfValues() > 0 ? error->GetValue(0) : "no piece arrived"));
+        RankPiece& got = received[r];
+        if (!got.error.empty()) {
+          throw awc::Error(where + ", MPI rank " + std::to_string(r) + ": " + got.error);
         }
-        std::vector<std::string> pieceSkipped;
-        pieces[r] = this->PieceOf(mesh, totals, pieceSkipped, float32Points);
-        for (const std::string& name : pieceSkipped) {
+        pieces[r] = std::move(got.piece);
+        totals.numStrips += got.totals.numStrips;
+        totals.stripTriangles += got.totals.stripTriangles;
+        totals.droppedVertexCells += got.totals.droppedVertexCells;
+        totals.droppedLineCells += got.totals.droppedLineCells;
+        float32Points = float32Points && got.float32Points;
+        for (const std::string& name : got.skipped) {
           if (std::find(skipped.begin(), skipped.end(), name) == skipped.end()) skipped.push_back(name);
         }
       }

@@ -236,4 +236,35 @@ TEST(MeshPieces, OnePieceInOrderIsTheMeshAsItIs) {
   EXPECT_TRUE(awc::mergePieces(none).empty());
 }
 
+// What a rank sends the merging rank: the piece back field for field, and a
+// short or doctored buffer refused by name rather than read past its end.
+TEST(MeshPieces, PiecesTravelAsBytes) {
+  awc::MeshPiece p = cut(wholeGrid(), [](int64_t c) { return c % 3 != 0; });
+  p.ghostPoint.assign(p.positions.size() / 3, 0);
+  p.ghostPoint[1] = 1;
+  const std::vector<uint8_t> bytes = awc::encodeMeshPiece(p);
+  const awc::MeshPiece q = awc::decodeMeshPiece(bytes.data(), bytes.size());
+  EXPECT_EQ(q.positions, p.positions);
+  EXPECT_EQ(q.cells.offsets, p.cells.offsets);
+  EXPECT_EQ(q.cells.connectivity, p.cells.connectivity);
+  EXPECT_EQ(q.globalPointIds, p.globalPointIds);
+  EXPECT_EQ(q.globalCellIds, p.globalCellIds);
+  EXPECT_EQ(q.ghostPoint, p.ghostPoint);
+  EXPECT_EQ(q.arrays, p.arrays);
+  for (size_t n : {size_t(0), size_t(1), bytes.size() / 2, bytes.size() - 1}) {
+    try {
+      awc::decodeMeshPiece(bytes.data(), n);
+      ADD_FAILURE() << "a piece cut to " << n << " of " << bytes.size() << " bytes was taken";
+    } catch (const awc::Error& e) {
+      EXPECT_NE(std::string(e.what()).find("mesh piece"), std::string::npos) << e.what();
+    }
+  }
+  std::vector<uint8_t> longer = bytes;
+  longer.push_back(0);
+  EXPECT_THROW(awc::decodeMeshPiece(longer.data(), longer.size()), awc::Error);
+  // A count far beyond the buffer (the positions' count is the first varint).
+  std::vector<uint8_t> huge = {0xff, 0xff, 0xff, 0xff, 0x0f};
+  EXPECT_THROW(awc::decodeMeshPiece(huge.data(), huge.size()), awc::Error);
+}
+
 } // namespace

@@ -50,4 +50,11 @@ struct MergeReport {
 // consumed: its arrays are moved from.
 MeshPiece mergePieces(std::vector<MeshPiece>& pieces, MergeReport* report = nullptr);
 
+// A piece as bytes, for the rank that merges (the writer under MPI sends
+// them instead of VTK data objects, which VTK marshals through its legacy
+// format).  decodeMeshPiece checks every count against the bytes and names
+// a short or inconsistent buffer; mergePieces checks what the piece says.
+std::vector<uint8_t> encodeMeshPiece(const MeshPiece& piece);
+MeshPiece decodeMeshPiece(const uint8_t* data, size_t size);
+
 } // namespace awc
