@@ -25,11 +25,12 @@
 //
 // Under MPI (ParaView's writer proxy sets NumberOfPieces to the number of
 // ranks and Piece to this rank's), every rank asks its input for its piece,
-// the pieces are gathered on rank 0 and merged into the one mesh they are
+// the pieces are sent to rank 0 and merged into the one mesh they are
 // (awc::mergePieces: seams by global point ids or coincident points, the
-// user's order back where global ids say it), and rank 0 encodes and writes
-// the one file; every rank then reports the same success or error
-// (vtkAWCWriterPieces.cxx).  Created directly under mpirun, the writer is
+// user's order back where global ids say it), and rank 0 writes the one
+// file; with spatial blocks each rank encodes its share of the blocks
+// (vtkAWCBlocksOnRanks.h).  Every rank then reports the same success or
+// error (vtkAWCWriterPieces.cxx).  Created directly under mpirun, the writer is
 // serial unless the script sets both on every rank.
 //
 // The class only moves data between VTK and awc::Encoder; the codec does

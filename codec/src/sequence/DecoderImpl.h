@@ -189,7 +189,7 @@ struct Decoder::Impl {
     const bool playback = live && c.at == i - 1;
     const DecoderSegment::FieldChain::Kept* kept = playback ? nullptr : c.nearest(start, i, b);
     if (kept && (!live || kept->frame > c.at)) {
-      c.decoder = kept->state;
+      c.decoder.copyStateFrom(kept->state);
       from = kept->frame + 1;
     } else if (live) {
       from = c.at + 1;

@@ -209,7 +209,7 @@ void DecoderSegment::FieldChain::keep(int64_t j, double b) {
   slot->frame = j;
   slot->budget = b;
   slot->lastUse = ++clock;
-  slot->state = decoder;  // a copy: an evicted slot's buffers are reused
+  slot->state.copyStateFrom(decoder);  // an evicted slot's buffers are reused
 }
 
 void DecoderSegment::setReferenceMemory(uint64_t bytes) {

@@ -142,6 +142,19 @@ void FieldDecoder::apply(const FieldEntry& e, const uint8_t* data, size_t cut, c
   record(e, cut, previousBelow, kind);
 }
 
+void FieldDecoder::copyStateFrom(const FieldDecoder& o) {
+  info_ = o.info_;
+  transform_ = o.transform_;
+  tuples_ = o.tuples_;
+  count_ = o.count_;
+  ready_ = o.ready_;
+  bytes_ = o.bytes_;
+  values_ = o.values_;
+  coef_ = o.coef_;
+  coefValid_ = o.coefValid_;
+  report_ = o.report_;
+}
+
 void FieldDecoder::applyDecoded(const FieldEntry& e, std::vector<double>& values, std::vector<double>* coefficients,
                                 const std::string& where) {
   const bool wavelet = e.wavelet();

@@ -84,10 +84,12 @@ public:
   void reset();
 
   bool ready() const { return ready_; }
-  // The bytes its state holds (what a kept copy of it costs).
-  uint64_t memoryBytes() const {
-    return bytes_.size() + 8 * (values_.size() + coef_.size() + scratch_.size() + next_.size() + ints_.size());
-  }
+  // The bytes its state holds (what a kept copy of it costs; the work
+  // buffers of one entry's decoding are not state).
+  uint64_t memoryBytes() const { return bytes_.size() + 8 * (values_.size() + coef_.size()); }
+  // Becomes o's state (a kept copy, or one restored), reusing its own
+  // buffers and leaving out o's work buffers.
+  void copyStateFrom(const FieldDecoder& o);
   const std::vector<double>& values() const { return values_; }  // floating arrays
   void output(DataArray& out) const;
   const FieldReport& report() const { return report_; }
@@ -122,7 +124,9 @@ private:
   std::vector<double> values_;   // the same as doubles (floating arrays)
   std::vector<double> coef_;     // wavelet coefficients of values_ when coefValid_
   bool coefValid_ = false;
-  std::vector<double> scratch_, next_;  // hierarchical entries only
+  // Work buffers of one entry, not state: a hierarchical entry's residuals
+  // and output, a quantized entry's integers.
+  std::vector<double> scratch_, next_;
   std::vector<int64_t> ints_;
   FieldReport report_;
 };
