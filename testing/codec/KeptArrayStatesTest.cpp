@@ -101,6 +101,35 @@ TEST(KeptArrayStates, JumpsGiveWhatAFreshDecoderGives) {
   expectEveryCallAsAlone(path, Decoder::kDefaultReferenceMemory);
 }
 
+// The reader sets the reference memory again before every step: the kept
+// states must survive that (they did not: every jump replayed its arrays'
+// chain from the keyframe through the reader).
+TEST(KeptArrayStates, SurviveTheMemoryBeingSetAgain) {
+  const Sequence s = awc_test::wavingCloth(24, 20, 40);
+  TempDir dir;
+  const std::string path = writeFile(dir, s);
+  // The array entries frame 29 decodes after a jump to frame 30, with the
+  // memory set again between them as `memory` says (0: not set).
+  auto entriesFor29 = [&](int memory) {
+    Decoder d;
+    d.open(path);
+    d.frame(30);  // a jump into the chains, keeping states on the way
+    if (memory == 1) d.setReferenceMemory(d.referenceMemory());
+    if (memory == 2) d.setReferenceMemory(d.referenceMemory() / 2);  // less room: the states go
+    const int64_t before = d.fieldEntriesDecoded();
+    d.frame(29);
+    return d.fieldEntriesDecoded() - before;
+  };
+  Decoder fresh;
+  fresh.open(path);
+  fresh.frame(29);
+  const int64_t fromStarts = fresh.fieldEntriesDecoded();
+  const int64_t kept = entriesFor29(0);
+  EXPECT_LT(kept, fromStarts) << "frame 29 did not go on from the states kept by the jump to 30";
+  EXPECT_EQ(entriesFor29(1), kept) << "setting the same reference memory again dropped the kept states";
+  EXPECT_EQ(entriesFor29(2), fromStarts) << "states kept in a room that changed";
+}
+
 TEST(KeptArrayStates, FewKeptStatesDroppedLeastRecentlyUsedGiveTheSame) {
   // Room for about two states per array: the calls keep evicting them.
   const Sequence s = awc_test::wavingCloth(24, 20, 40);

@@ -141,6 +141,9 @@ public:
   static constexpr uint64_t kDefaultReferenceMemory = uint64_t(64) << 20;
   void setReferenceMemory(uint64_t bytes);
   uint64_t referenceMemory() const { return referenceMemory_; }
+  // Array entries decoded since open() (diagnostics: how far the arrays'
+  // chains were replayed; a file of spatial blocks counts its blocks').
+  int64_t fieldEntriesDecoded() const;
 
   // Start-up progress.  A segment's first frame decodes its static part
   // and builds its model first (seconds at a million vertices): report is

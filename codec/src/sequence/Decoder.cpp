@@ -319,6 +319,13 @@ void Decoder::arrays(int64_t i, DecodedFrame& out) {
   out.time = s.record(i).time;
 }
 
+int64_t Decoder::fieldEntriesDecoded() const {
+  if (!blocked_) return impl_->fieldEntries.n.load();
+  int64_t n = 0;
+  for (const auto& b : blocked_->blocks) n += b->fieldEntriesDecoded();
+  return n;
+}
+
 int64_t Decoder::numBlocks() const { return blocked_ ? blocked_->table.numBlocks() : 1; }
 
 const std::vector<int64_t>& Decoder::blockPointIds(int64_t k) const {

@@ -25,6 +25,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <exception>
 #include <mutex>
@@ -34,6 +35,17 @@ namespace awc {
 
 struct Decoder::Impl {
   std::unique_ptr<AwcFileReader> file;
+  // fieldEntriesDecoded(): atomic, since arrays decode side by side; a
+  // fresh Impl (open()) counts from 0 again.
+  struct Count {
+    std::atomic<int64_t> n{0};
+    Count() = default;
+    Count(const Count&) {}
+    Count& operator=(const Count&) {
+      n = 0;
+      return *this;
+    }
+  } fieldEntries;
   std::vector<double> times;
   // The segment being decoded (seg), and the ones decoded before it, most
   // recent first (held): scrubbing across mesh changes decodes a static
@@ -207,6 +219,7 @@ struct Decoder::Impl {
       if (e.kind != FieldEntry::Unchanged) read([&] { file->readFramePart(size_t(j), r.fieldOffset(k), e.size, e.crc, c.bytes, part); });
       const size_t cut = e.embedded() && b > 0 ? std::min<size_t>(e.size, budgetBytes(b, count)) : size_t(e.size);
       c.decoder.apply(e, c.bytes.data(), cut, file->path() + ": " + part);
+      ++fieldEntries.n;
       if (!playback && (j == i || (j - start) % DecoderSegment::FieldChain::kKeepStride == 0)) c.keep(j, b);
     }
     c.at = i;

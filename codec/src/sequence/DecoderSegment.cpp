@@ -217,8 +217,12 @@ void DecoderSegment::setReferenceMemory(uint64_t bytes) {
   const uint64_t one = std::max<uint64_t>(1, sizeof(double) * uint64_t(model.numBase3() + model.numDetail3()));
   const uint64_t held = std::min<uint64_t>(bytes / one, uint64_t(1) << 20);
   referenceCapacity = std::max(playbackCapacity, size_t(held));
+  // The arrays' kept states stay unless their room changes: the reader
+  // sets the memory again at every step (it cleared them all before).
+  const uint64_t limit = bytes / std::max<uint64_t>(1, fieldChains.size());
   for (FieldChain& c : fieldChains) {
-    c.keptLimit = bytes / std::max<uint64_t>(1, fieldChains.size());
+    if (c.keptLimit == limit) continue;
+    c.keptLimit = limit;
     c.kept.clear();
   }
 }
