@@ -100,14 +100,23 @@ struct RankPiece {
 };
 
 bool sendPiece(vtkMultiProcessController* c, const RankPiece& p) {
+  // The bytes first, so that a failure to make them travels as the error.
+  std::string error = p.error;
+  std::vector<uint8_t> bytes;
+  if (error.empty()) {
+    try {
+      bytes = awc::encodeMeshPiece(p.piece);
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+  }
   vtkMultiProcessStream head;
-  head << p.error << static_cast<long long>(p.totals.numStrips) << static_cast<long long>(p.totals.stripTriangles)
+  head << error << static_cast<long long>(p.totals.numStrips) << static_cast<long long>(p.totals.stripTriangles)
        << static_cast<long long>(p.totals.droppedVertexCells) << static_cast<long long>(p.totals.droppedLineCells)
        << int(p.float32Points ? 1 : 0) << int(p.skipped.size());
   for (const std::string& name : p.skipped) head << name;
   if (!c->Send(head, 0, PieceTag)) return false;
-  if (!p.error.empty()) return true;
-  const std::vector<uint8_t> bytes = awc::encodeMeshPiece(p.piece);
+  if (!error.empty()) return true;
   return sendBytes(c, reinterpret_cast<const char*>(bytes.data()), bytes.size(), 0);
 }
 
