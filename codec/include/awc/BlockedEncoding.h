@@ -14,9 +14,9 @@
 //            at the end: stats = e.finish(); send stats and the stream file's bytes
 //   rank 0:  put block b's stream at file.streamPath(b); file.finish(allStats)
 //
-// Encoder with EncoderOptions::blocks > 1 runs both sides in one process
-// through the same messages, so a file encoded across processes has the
-// bytes of the one-process file.
+// Encoder with EncoderOptions::blocks > 1 runs both sides in one process,
+// opened by the same messages and fed the same shares (frameShare), so a
+// file encoded across processes has the bytes of the one-process file.
 #pragma once
 
 #include "awc/DataArray.h"
@@ -59,6 +59,11 @@ public:
   // Block b's share of that frame.
   std::vector<uint8_t> frameMessage(int block, double time, const double* positions,
                                     const std::vector<DataArray>& arrays) const;
+  // The same share for an encoder in this process, without the message:
+  // the block's positions and its tuples of each array, into buffers the
+  // caller reuses.
+  void frameShare(int block, const double* positions, const std::vector<DataArray>& arrays,
+                  std::vector<double>& blockPositions, std::vector<DataArray>& blockArrays) const;
   int64_t frames() const;
   // Where block b's finished stream must be when finish() is called.
   const std::string& streamPath(int block) const;
@@ -81,6 +86,8 @@ public:
 
   int block() const;
   void addFrame(const std::vector<uint8_t>& frameMessage);
+  // A share from frameShare() in this process.
+  void addFrame(double time, const std::vector<double>& positions, const std::vector<DataArray>& arrays);
   // Finishes the stream (then at path) and returns its statistics as a message.
   std::vector<uint8_t> finish();
 

@@ -33,10 +33,15 @@ void BlockStreamEncoder::addFrame(const std::vector<uint8_t>& message) {
   const BlockFrame f = decodeBlockFrame(message);
   if (f.block != block_)
     throw Error("spatial block " + std::to_string(block_) + ": handed a frame of block " + std::to_string(f.block));
-  if (f.positions.size() != size_t(3 * numPoints_))
-    throw Error("spatial block " + std::to_string(block_) + ": a frame of " + std::to_string(f.positions.size() / 3) +
+  addFrame(f.time, f.positions, f.arrays);
+}
+
+void BlockStreamEncoder::addFrame(double time, const std::vector<double>& positions,
+                                  const std::vector<DataArray>& arrays) {
+  if (positions.size() != size_t(3 * numPoints_))
+    throw Error("spatial block " + std::to_string(block_) + ": a frame of " + std::to_string(positions.size() / 3) +
                 " points for its " + std::to_string(numPoints_));
-  encoder_->addFrame(f.time, f.positions.data(), f.arrays);
+  encoder_->addFrame(time, positions.data(), arrays);
 }
 
 std::vector<uint8_t> BlockStreamEncoder::finish() { return encodeBlockStats(block_, encoder_->finish()); }

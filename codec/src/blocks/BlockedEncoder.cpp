@@ -36,7 +36,14 @@ void Encoder::Blocked::forEachBlock(const std::function<void(size_t)>& fn) {
 
 void Encoder::Blocked::addFrame(double time, const double* X, const std::vector<DataArray>& arrays) {
   file.addFrame(time, X, arrays);
-  forEachBlock([&](size_t b) { streams[b]->addFrame(file.frameMessage(int(b), time, X, arrays)); });
+  // In this process the shares go straight to the blocks' encoders (the
+  // messages would copy them twice); they are what the messages carry.
+  positionsOf.resize(streams.size());
+  arraysOf.resize(streams.size());
+  forEachBlock([&](size_t b) {
+    file.frameShare(int(b), X, arrays, positionsOf[b], arraysOf[b]);
+    streams[b]->addFrame(time, positionsOf[b], arraysOf[b]);
+  });
 }
 
 const EncoderStats& Encoder::Blocked::finish() {

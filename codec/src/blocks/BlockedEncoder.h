@@ -2,8 +2,9 @@
 // BlockTable.h) encoded in one process: the file's side
 // (BlockedFileEncoder: the cut, the seams, the assembly) and each block's
 // stream encoder (BlockStreamEncoder) side by side on the pool's threads,
-// through the same messages a parallel writer carries between processes
-// (awc/BlockedEncoding.h), so both write the same bytes.
+// opened by the messages a parallel writer carries between processes
+// (awc/BlockedEncoding.h) and fed the shares its frame messages carry, so
+// both write the same bytes (BlockedEncodingTest compares them).
 #pragma once
 
 #include "awc/BlockedEncoding.h"
@@ -31,6 +32,9 @@ struct Encoder::Blocked {
 
 private:
   EncoderStats stats_;
+  // Per block, reused from frame to frame: its share of the frame.
+  std::vector<std::vector<double>> positionsOf;
+  std::vector<std::vector<DataArray>> arraysOf;
 };
 
 } // namespace awc

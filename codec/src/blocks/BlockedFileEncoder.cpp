@@ -202,6 +202,31 @@ std::vector<uint8_t> BlockedFileEncoder::frameMessage(int block, double time, co
   return encodeBlockFrame(block, time, X, s.part.pointIds.at(size_t(block)), arrays, s.streamCellIds[size_t(block)]);
 }
 
+void BlockedFileEncoder::frameShare(int block, const double* X, const std::vector<DataArray>& arrays,
+                                    std::vector<double>& positions, std::vector<DataArray>& share) const {
+  const Impl& s = *impl_;
+  const std::vector<int64_t>& ids = s.part.pointIds.at(size_t(block));
+  positions.resize(3 * ids.size());
+  for (size_t k = 0; k < ids.size(); ++k) std::memcpy(&positions[3 * k], &X[3 * ids[k]], 3 * sizeof(double));
+  share.resize(arrays.size());
+  for (size_t j = 0; j < arrays.size(); ++j) {
+    const DataArray& a = arrays[j];
+    const std::vector<int64_t>& tuples = a.association == Association::Point ? ids : s.streamCellIds[size_t(block)];
+    DataArray& out = share[j];
+    out.name = a.name;
+    out.association = a.association;
+    out.type = a.type;
+    out.components = a.components;
+    out.tuples = int64_t(tuples.size());
+    const size_t tuple = size_t(a.components) * size_t(valueTypeSize(a.type));
+    out.bytes.resize(tuples.size() * tuple);
+    for (size_t k = 0; k < tuples.size(); ++k) {
+      if (tuples[k] >= a.tuples) throw Error("arrays: " + quoteName(a.name) + " has " + std::to_string(a.tuples) + " tuples");
+      std::memcpy(out.bytes.data() + k * tuple, a.bytes.data() + size_t(tuples[k]) * tuple, tuple);
+    }
+  }
+}
+
 const EncoderStats& BlockedFileEncoder::finish(const std::vector<std::vector<uint8_t>>& statsMessages) {
   Impl& s = *impl_;
   if (s.finished) throw Error("encoder: finish() needs an open encoder");
