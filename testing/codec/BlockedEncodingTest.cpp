@@ -142,6 +142,12 @@ TEST(BlockedEncoding, BadMessagesAndMissingStreamsAreRefusedByName) {
   zero.addFrame(file.frameMessage(0, s.times[0], s.frames[0].data(), arraysOf(s, 0)));
   one.addFrame(m1);
   const std::vector<std::vector<uint8_t>> figures = {zero.finish(), one.finish()};
+  try {
+    file.finish({figures[0], figures[0]});
+    ADD_FAILURE() << "finish() took block 0's figures twice";
+  } catch (const awc::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("twice"), std::string::npos) << e.what();
+  }
   // Block 1's stream never arrived where the file looks for it.
   writeBytes(file.streamPath(0), bytesOf(dir.file("zero.awc")));
   try {

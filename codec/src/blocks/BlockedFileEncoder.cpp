@@ -236,11 +236,14 @@ const EncoderStats& BlockedFileEncoder::finish(const std::vector<std::vector<uin
     throw Error("spatial blocks: " + std::to_string(statsMessages.size()) + " blocks' figures for " +
                 std::to_string(K) + " blocks");
   std::vector<EncoderStats> blockStats(K);
+  std::vector<bool> seen(K, false);
   for (size_t k = 0; k < K; ++k) {
     int block = -1;
     EncoderStats st = decodeBlockStats(statsMessages[k], block);
-    if (block < 0 || size_t(block) >= K)
-      throw Error("spatial blocks: figures of block " + std::to_string(block) + " of " + std::to_string(K));
+    if (block < 0 || size_t(block) >= K || seen[size_t(block)])
+      throw Error("spatial blocks: figures of block " + std::to_string(block) + " of " + std::to_string(K) +
+                  (block >= 0 && size_t(block) < K ? " twice" : ""));
+    seen[size_t(block)] = true;
     if (st.frames.size() != size_t(s.frames))
       throw Error("spatial block " + std::to_string(block) + " holds " + std::to_string(st.frames.size()) +
                   " frames, the file " + std::to_string(s.frames));
