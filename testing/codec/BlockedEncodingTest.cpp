@@ -108,6 +108,44 @@ TEST(BlockedEncoding, AcrossProcessesGivesTheOneProcessBytes) {
   EXPECT_EQ(d.numBlocks(), K);
 }
 
+// One frame, no arrays: the least a blocked file holds (the blocks'
+// figures are then at their smallest, and were refused once as too short).
+TEST(BlockedEncoding, OneFrameWithoutArrays) {
+  const Sequence s = awc_test::wavingCloth(20, 16, 1);
+  awc_test::TempDir dir;
+  awc::EncoderOptions o;
+  o.blocks = 2;
+  awc::Encoder e;
+  e.open(dir.file("one.awc"), s.frames[0].data(), s.mesh.numPoints(), s.mesh.cells, o);
+  e.addFrame(s.times[0], s.frames[0].data());
+  EXPECT_EQ(e.finish().frames.size(), 1u);
+  awc::Decoder d;
+  d.open(dir.file("one.awc"));
+  EXPECT_EQ(d.numBlocks(), 2);
+  EXPECT_EQ(d.frame(0).positions.size(), s.frames[0].size());
+}
+
+// Format 10 orders a block's points as its own cells' first, then its
+// halo's: the cells coder's "lowest unused point" then follows the own
+// cells.  With the halo points among them the blocks' cells cost 2.8x the
+// whole mesh's here (3x at a million vertices), now 1.5x (1.0x there; a
+// small grid's halos and seams are a larger share).
+TEST(BlockedEncoding, BlocksCellsCostAboutTheWholeMeshs) {
+  const Sequence s = awc_test::wavingCloth(96, 64, 1);
+  awc_test::TempDir dir;
+  uint64_t cellBytes[2] = {0, 0};
+  for (int blocks : {1, 2}) {
+    awc::EncoderOptions o;
+    o.blocks = blocks;
+    awc::Encoder e;
+    e.open(dir.file("c.awc"), s.frames[0].data(), s.mesh.numPoints(), s.mesh.cells, o);
+    e.addFrame(s.times[0], s.frames[0].data());
+    cellBytes[blocks - 1] = e.finish().connectivityBytes;
+  }
+  EXPECT_LT(double(cellBytes[1]), 2.0 * double(cellBytes[0]))
+    << "two blocks' cells " << cellBytes[1] << " bytes, the whole mesh's " << cellBytes[0];
+}
+
 TEST(BlockedEncoding, BadMessagesAndMissingStreamsAreRefusedByName) {
   const Sequence s = awc_test::wavingCloth(20, 16, 2);
   awc_test::TempDir dir;

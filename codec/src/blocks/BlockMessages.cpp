@@ -14,6 +14,10 @@ namespace {
 enum Tag : uint8_t { kOpening = 1, kFrame = 2, kStats = 3 };
 constexpr uint32_t kMessageMagic = 0x4d435741;  // "AWCM"
 constexpr const char* kWhat = "spatial block message";
+// What one frame's figures take in a stats message (encodeBlockStats), and
+// the least an array's take: the bounds a count is checked against.
+constexpr size_t kFrameStatsBytes = 8 + 1 + 4 + 3 * 8 + 4;
+constexpr size_t kFieldStatsMinBytes = 1 + 1 + 1 + 1 + 1 + 8 + 8 + 8 + 8 + 3;
 
 void start(ByteWriter& w, Tag tag, int block) {
   w.u32(kMessageMagic);
@@ -236,7 +240,7 @@ EncoderStats decodeBlockStats(const std::vector<uint8_t>& bytes, int& block) {
   s.baseVertices = r.svarint();
   s.levels = r.svarint();
   s.diagonal = r.f64();
-  s.frames.resize(countOf(r, 45, "frames"));
+  s.frames.resize(countOf(r, kFrameStatsBytes, "frames"));
   for (EncodedFrameStats& f : s.frames) {
     f.time = r.f64();
     f.type = char(r.u8());
@@ -246,7 +250,7 @@ EncoderStats decodeBlockStats(const std::vector<uint8_t>& bytes, int& block) {
     f.kg = r.f64();
     f.predictorMask = r.u32();
   }
-  s.fields.resize(countOf(r, 40, "arrays"));
+  s.fields.resize(countOf(r, kFieldStatsMinBytes, "arrays"));
   for (EncodedFieldStats& f : s.fields) {
     f.info = readField(r);
     f.bytes = r.u64();

@@ -204,4 +204,35 @@ void decodeSeamRecord(const uint8_t* data, size_t size, size_t numSeamPoints, ui
   }
 }
 
+void orderBlockPoints(BlockTable& t, bool ownPointsFirst) {
+  t.ownPointsFirst = ownPointsFirst;
+  t.localPointIds.assign(t.pointIds.size(), {});
+  for (size_t b = 0; b < t.pointIds.size(); ++b) {
+    std::vector<int64_t>& out = t.localPointIds[b];
+    if (!ownPointsFirst) {
+      out = t.pointIds[b];
+      continue;
+    }
+    const std::vector<int64_t>& halo = t.haloPointIds[b];
+    out.reserve(t.pointIds[b].size());
+    size_t h = 0;  // both increase: one merge
+    for (int64_t v : t.pointIds[b]) {
+      while (h < halo.size() && halo[h] < v) ++h;
+      if (!(h < halo.size() && halo[h] == v)) out.push_back(v);
+    }
+    out.insert(out.end(), halo.begin(), halo.end());
+  }
+}
+
+int64_t localPointIndex(const BlockTable& t, size_t b, int64_t p) {
+  const std::vector<int64_t>& ids = t.pointIds[b];
+  const int64_t rank = int64_t(std::lower_bound(ids.begin(), ids.end(), p) - ids.begin());
+  if (!t.ownPointsFirst) return rank;
+  const std::vector<int64_t>& halo = t.haloPointIds[b];
+  const auto h = std::lower_bound(halo.begin(), halo.end(), p);
+  const int64_t below = int64_t(h - halo.begin());
+  if (h != halo.end() && *h == p) return int64_t(ids.size() - halo.size()) + below;
+  return rank - below;
+}
+
 } // namespace awc

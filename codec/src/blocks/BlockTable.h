@@ -43,6 +43,14 @@ struct BlockTable {
   std::vector<std::vector<int64_t>> haloPointIds;  // per block: the points only its halo uses, increasing
   std::vector<SeamRecord> seams;               // one per frame
   std::vector<int64_t> seamPoints;             // derived when decoded: held by >= 2 blocks, increasing
+  // Derived (orderBlockPoints): per block, its points in its stream's
+  // order, the user point of each local index.  Format 10: the points its
+  // own cells use, then haloPointIds, each increasing (the cells coder's
+  // "lowest unused point" then follows the own cells; halo points among
+  // them stayed unused until the halo, which tripled a block's cells);
+  // before: pointIds.
+  std::vector<std::vector<int64_t>> localPointIds;
+  bool ownPointsFirst = false;
   int64_t numBlocks() const { return int64_t(streams.size()); }
 };
 
@@ -52,6 +60,11 @@ std::vector<uint8_t> encodeBlockTable(const BlockTable& t);
 // names the file in messages.
 BlockTable decodeBlockTable(const uint8_t* data, size_t size, uint64_t tableOffset,
                             const std::string& what);
+
+// Sets t.localPointIds (and ownPointsFirst) from pointIds and haloPointIds.
+void orderBlockPoints(BlockTable& t, bool ownPointsFirst);
+// Block b's local index of user point p, one of its points.
+int64_t localPointIndex(const BlockTable& t, size_t b, int64_t p);
 
 // A frame's seam positions (3 per seam point): byte-shuffled, zstd.
 std::vector<uint8_t> encodeSeamRecord(const double* positions, size_t numSeamPoints, uint8_t seamBytes);

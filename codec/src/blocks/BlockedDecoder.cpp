@@ -60,7 +60,7 @@ bool Decoder::Blocked::isBlocked(const std::string& path) {
   uint8_t head[16];
   if (!readFileStart(path, head, 16) || std::memcmp(head, kFileMagic, 8) != 0) return false;
   const uint16_t major = uint16_t(head[8] | (head[9] << 8));
-  return major == kBlockedFormat8 || (major == kFormatMajor && (head[12] & kHeaderFlagBlocks));
+  return major == kBlockedFormat8 || (major >= 9 && major <= kFormatMajor && (head[12] & kHeaderFlagBlocks));
 }
 
 Decoder::Blocked::Blocked(const std::string& p) : path(p) {
@@ -97,6 +97,7 @@ Decoder::Blocked::Blocked(const std::string& p) : path(p) {
     throw Error(path + ": section BLKS checksum mismatch (file corrupted)");
   tableBytes = len;
   table = decodeBlockTable(payload.data(), payload.size(), at, path);
+  orderBlockPoints(table, major >= 10);
 
   // Each block a whole stream of its own that agrees with the table and
   // with block 0 on frames, times and arrays.
@@ -149,14 +150,12 @@ Decoder::Blocked::Blocked(const std::string& p) : path(p) {
   ownedLocal.resize(blocks.size());
   haloLocal.resize(blocks.size());
   for (size_t b = 0; b < blocks.size(); ++b) {
-    const std::vector<int64_t>& ids = table.pointIds[b];
+    const std::vector<int64_t>& ids = table.localPointIds[b];
     const std::vector<int64_t>& halo = table.haloPointIds[b];
     haloLocal[b].assign(ids.size(), 0);
-    size_t h = 0;
     for (size_t local = 0; local < ids.size(); ++local) {
       const int64_t v = ids[local];
-      while (h < halo.size() && halo[h] < v) ++h;
-      haloLocal[b][local] = h < halo.size() && halo[h] == v;
+      haloLocal[b][local] = std::binary_search(halo.begin(), halo.end(), v);
       if (owner[size_t(v)] == int32_t(b)) ownedLocal[b].push_back(int64_t(local));
       if (seamIndex[size_t(v)] >= 0) seamsOf[b].push_back({int64_t(local), seamIndex[size_t(v)]});
     }
@@ -212,7 +211,7 @@ void Decoder::Blocked::frame(int64_t i, const Budget& budget, DecodedFrame& out)
   out.positions.resize(size_t(3 * N));
   gatherArrays(out, [&](size_t b) {
     const DecodedFrame& f = scratchOf[b];
-    const std::vector<int64_t>& ids = table.pointIds[b];
+    const std::vector<int64_t>& ids = table.localPointIds[b];
     for (int64_t local : ownedLocal[b])
       std::memcpy(&out.positions[3 * size_t(ids[size_t(local)])], &f.positions[3 * size_t(local)], 3 * sizeof(double));
   });
@@ -262,7 +261,7 @@ void Decoder::Blocked::gatherArrays(DecodedFrame& out, const std::function<void(
       const DecodedFrame& f = scratchOf[b];
       for (size_t j = 0; j < f.arrays.size() && j < out.arrays.size(); ++j) {
         const DataArray& in = f.arrays[j];
-        if (in.association == Association::Point) scatterTuples(in, table.pointIds[b], &ownedLocal[b], out.arrays[j]);
+        if (in.association == Association::Point) scatterTuples(in, table.localPointIds[b], &ownedLocal[b], out.arrays[j]);
         else scatterTuples(in, table.cellIds[b], nullptr, out.arrays[j]);
       }
       alsoPerBlock(b);
@@ -301,7 +300,7 @@ void Decoder::Blocked::buildLayout(int64_t first, int64_t last, int ghostLevels,
   const bool ghosts = ghostLevels > 0;
   const auto inPiece = [&](int64_t k) { return k >= first && k < last; };
   for (int64_t k = first; k < last; ++k) {
-    const std::vector<int64_t>& ids = table.pointIds[size_t(k)];
+    const std::vector<int64_t>& ids = table.localPointIds[size_t(k)];
     for (size_t v = 0; v < ids.size(); ++v)
       if (ghosts || !haloLocal[size_t(k)][v]) layout.pointIds.push_back(ids[v]);
   }
@@ -311,7 +310,7 @@ void Decoder::Blocked::buildLayout(int64_t first, int64_t last, int ghostLevels,
   for (int64_t k = first; k < last; ++k) {
     PieceLayout::Part part;
     part.block = k;
-    const std::vector<int64_t>& ids = table.pointIds[size_t(k)];
+    const std::vector<int64_t>& ids = table.localPointIds[size_t(k)];
     part.at.resize(ids.size());
     for (size_t v = 0; v < ids.size(); ++v) part.at[v] = layoutIndex(layout, ids[v]);
     const std::vector<int64_t>& cellIds = streamCellIds[size_t(k)];
@@ -425,7 +424,7 @@ const PolygonCells& Decoder::Blocked::userCells() {
   cells.connectivity.assign(size_t(size.back()), 0);
   for (size_t b = 0; b < blocks.size(); ++b) {
     const PolygonCells& c = blocks[b]->cells();
-    const std::vector<int64_t>& ids = table.pointIds[b];
+    const std::vector<int64_t>& ids = table.localPointIds[b];
     for (size_t j = 0; j < table.cellIds[b].size(); ++j) {
       int64_t at = cells.offsets[size_t(table.cellIds[b][j])];
       for (int64_t q = c.offsets[j]; q < c.offsets[j + 1]; ++q) cells.connectivity[size_t(at++)] = ids[size_t(c.connectivity[size_t(q)])];

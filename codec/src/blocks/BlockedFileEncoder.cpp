@@ -107,6 +107,9 @@ BlockedFileEncoder::BlockedFileEncoder(const std::string& target, const double* 
   for (size_t b = 0; b < part.cellIds.size(); ++b)
     s.streamCellIds.push_back(streamCells(part.cellIds[b], part.haloCellIds[b]));
   table.seamPoints = part.seamPoints;
+  // Format 10: each block's points in its stream are its own cells' points
+  // first, then those only its halo uses (BlockTable.h says why).
+  orderBlockPoints(table, true);
 
   // Rates are per user vertex: the blocks hold seam and halo points twice,
   // so each block's rate is scaled by the user's points over the points the
@@ -148,7 +151,7 @@ BlockedFileEncoder::BlockedFileEncoder(const std::string& target, const double* 
   WorkPool::shared().parallelFor(int64_t(blocks), 1, [&](int64_t a, int64_t z) {
     for (size_t b = size_t(a); b < size_t(z); ++b) {
       BlockOpening& p = plans[b];
-      const std::vector<int64_t>& ids = part.pointIds[b];
+      const std::vector<int64_t>& ids = table.localPointIds[b];
       p.positions.resize(3 * ids.size());
       for (size_t k = 0; k < ids.size(); ++k)
         std::memcpy(&p.positions[3 * k], &firstFrame[3 * ids[k]], 3 * sizeof(double));
@@ -199,13 +202,14 @@ void BlockedFileEncoder::addFrame(double time, const double* X, const std::vecto
 std::vector<uint8_t> BlockedFileEncoder::frameMessage(int block, double time, const double* X,
                                                       const std::vector<DataArray>& arrays) const {
   const Impl& s = *impl_;
-  return encodeBlockFrame(block, time, X, s.part.pointIds.at(size_t(block)), arrays, s.streamCellIds[size_t(block)]);
+  return encodeBlockFrame(block, time, X, s.table.localPointIds.at(size_t(block)), arrays,
+                          s.streamCellIds[size_t(block)]);
 }
 
 void BlockedFileEncoder::frameShare(int block, const double* X, const std::vector<DataArray>& arrays,
                                     std::vector<double>& positions, std::vector<DataArray>& share) const {
   const Impl& s = *impl_;
-  const std::vector<int64_t>& ids = s.part.pointIds.at(size_t(block));
+  const std::vector<int64_t>& ids = s.table.localPointIds.at(size_t(block));
   positions.resize(3 * ids.size());
   for (size_t k = 0; k < ids.size(); ++k) std::memcpy(&positions[3 * k], &X[3 * ids[k]], 3 * sizeof(double));
   share.resize(arrays.size());

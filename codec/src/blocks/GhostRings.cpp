@@ -9,10 +9,7 @@ namespace awc {
 namespace {
 
 // Block b's local point index of user point p (p is one of its points).
-int64_t localPoint(const BlockTable& t, size_t b, int64_t p) {
-  const std::vector<int64_t>& ids = t.pointIds[b];
-  return int64_t(std::lower_bound(ids.begin(), ids.end(), p) - ids.begin());
-}
+int64_t localPoint(const BlockTable& t, size_t b, int64_t p) { return localPointIndex(t, b, p); }
 
 // Local point -> the block's own cells using it (CSR), built when a ring
 // first reaches the block.
@@ -56,7 +53,7 @@ std::vector<std::vector<int64_t>> ghostRings(const BlockTable& t, int64_t first,
   auto addPoints = [&](size_t b, int64_t cell) {
     const PolygonCells& c = blockCells(b);
     for (int64_t q = c.offsets[size_t(cell)]; q < c.offsets[size_t(cell) + 1]; ++q) {
-      const int64_t p = t.pointIds[b][size_t(c.connectivity[size_t(q)])];
+      const int64_t p = t.localPointIds[b][size_t(c.connectivity[size_t(q)])];
       if (!seen[size_t(p)]) {
         seen[size_t(p)] = 1;
         frontier.push_back(p);
@@ -117,7 +114,7 @@ void Decoder::Blocked::buildRingLayout(int64_t first, int64_t last, int ghostLev
     const PolygonCells& c = blocks[size_t(b)]->cells();
     for (int64_t cell : cells)
       for (int64_t q = c.offsets[size_t(cell)]; q < c.offsets[size_t(cell) + 1]; ++q)
-        layout.pointIds.push_back(table.pointIds[size_t(b)][size_t(c.connectivity[size_t(q)])]);
+        layout.pointIds.push_back(table.localPointIds[size_t(b)][size_t(c.connectivity[size_t(q)])]);
   }
   std::sort(layout.pointIds.begin(), layout.pointIds.end());
   layout.pointIds.erase(std::unique(layout.pointIds.begin(), layout.pointIds.end()), layout.pointIds.end());
@@ -125,7 +122,7 @@ void Decoder::Blocked::buildRingLayout(int64_t first, int64_t last, int ghostLev
   for (auto& [b, cells] : taken) {
     PieceLayout::Part part;
     part.block = b;
-    const std::vector<int64_t>& ids = table.pointIds[size_t(b)];
+    const std::vector<int64_t>& ids = table.localPointIds[size_t(b)];
     where.resize(ids.size());
     part.at.resize(ids.size());
     for (size_t v = 0; v < ids.size(); ++v) {

@@ -51,9 +51,12 @@ namespace awc {
 // spatial blocks is a format 9 file with the header
 // flag kHeaderFlagBlocks, holding format 9 streams, instead of a version of
 // its own.
+// Format 10: a block's points are in its stream's order, its own cells'
+// points first and then the points only its halo uses (BlockTable.h); the
+// streams are format 9's.
 // docs/FORMAT.md is the normative description; the reader also accepts 3,
-// 4 (one segment, described by HEAD), 5, 6, 7 and 8.
-constexpr uint16_t kFormatMajor = 9;
+// 4 (one segment, described by HEAD), 5, 6, 7, 8 and 9.
+constexpr uint16_t kFormatMajor = 10;
 constexpr uint16_t kFormatMinor = 0;
 constexpr uint16_t kBlockedFormat8 = 8;  // blocks of format 7 streams
 constexpr uint8_t kHeaderFlagBlocks = 1; // file header byte 12, format 9 on

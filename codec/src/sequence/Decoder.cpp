@@ -331,7 +331,7 @@ int64_t Decoder::numBlocks() const { return blocked_ ? blocked_->table.numBlocks
 const std::vector<int64_t>& Decoder::blockPointIds(int64_t k) const {
   static const std::vector<int64_t> identity;
   if (k < 0 || k >= numBlocks()) throw Error("decoder: no block " + std::to_string(k));
-  return blocked_ ? blocked_->table.pointIds[size_t(k)] : identity;
+  return blocked_ ? blocked_->table.localPointIds[size_t(k)] : identity;
 }
 
 const std::vector<int64_t>& Decoder::blockCellIds(int64_t k) const {
