@@ -158,7 +158,9 @@ public:
   // Spatial blocks (format 8; one for every other file).  A block is a part
   // of the mesh that decodes alone, so that a parallel reader decodes only
   // the blocks it returns.  Block k holds the user's points blockPointIds(k)
-  // (increasing), and the cells blockCellIds(k), as blockCells(k) on those
+  // (in its stream's order: format 10 on, the points its own cells use,
+  // then those only its halo uses, each increasing; before, all of them
+  // increasing), and the cells blockCellIds(k), as blockCells(k) on those
   // points: its own blockOwnCells(k) cells, then its halo (the other
   // blocks' cells that share a point with its own: a reader's ghost cells).
   // Both lists are empty for a file of one block (the identity).
