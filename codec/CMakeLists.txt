@@ -65,6 +65,7 @@ add_library(awc
   src/container/SequenceIndex.cpp
   src/container/IndexErrors.cpp
   src/container/AwcFile.cpp
+  src/container/ArrayBytes.cpp
 )
 add_library(AWC::awc ALIAS awc)
 # The codec's internal headers, for its own unit tests and benchmarks only:

@@ -1,5 +1,6 @@
 #include "blocks/BlockMessages.h"
 
+#include "container/ArrayBytes.h"
 #include "container/AwcFile.h"
 #include "container/ByteStream.h"
 #include "awc/Error.h"
@@ -37,78 +38,44 @@ size_t countOf(ByteReader& r, size_t size, const char* field) {
   return size_t(r.varint(r.remaining() / size, field));
 }
 
-void writeDoubles(ByteWriter& w, const double* p, size_t n) {
-  w.varint(n);
-  w.raw(reinterpret_cast<const uint8_t*>(p), n * sizeof(double));
-}
-
-std::vector<double> readDoubles(ByteReader& r, const char* field) {
-  std::vector<double> out(countOf(r, sizeof(double), field));
-  std::memcpy(out.data(), r.raw(out.size() * sizeof(double)), out.size() * sizeof(double));
-  return out;
-}
-
-void writeIds(ByteWriter& w, const std::vector<int64_t>& ids) {
-  w.varint(ids.size());
-  w.raw(reinterpret_cast<const uint8_t*>(ids.data()), ids.size() * sizeof(int64_t));
-}
-
-std::vector<int64_t> readIds(ByteReader& r, const char* field) {
-  std::vector<int64_t> out(countOf(r, sizeof(int64_t), field));
-  std::memcpy(out.data(), r.raw(out.size() * sizeof(int64_t)), out.size() * sizeof(int64_t));
-  return out;
-}
-
-void writeField(ByteWriter& w, const FieldInfo& f) {
-  w.string(f.name);
-  w.u8(uint8_t(f.association));
-  w.u8(uint8_t(f.type));
-  w.varint(uint64_t(f.components));
-  w.u8(uint8_t(f.coding.mode));
-  w.f64(f.coding.target);
-}
-
-FieldInfo readField(ByteReader& r) {
-  FieldInfo f;
-  f.name = r.string();
-  const uint8_t association = r.u8(), type = r.u8();
-  if (association > 1 || type > uint8_t(ValueType::Float64)) throw Error(std::string(kWhat) + ": unknown array kind");
-  f.association = Association(association);
-  f.type = ValueType(type);
-  f.components = int32_t(r.varint(1024, "array components"));
-  const uint8_t mode = r.u8();
-  if (mode > uint8_t(FieldMode::BitsPerValue)) throw Error(std::string(kWhat) + ": unknown array coding");
-  f.coding.mode = FieldMode(mode);
-  f.coding.target = r.f64();
-  return f;
-}
-
 void done(const ByteReader& r) {
   if (r.remaining() != 0) throw Error(std::string(kWhat) + ": " + std::to_string(r.remaining()) + " bytes too many");
 }
 
 } // namespace
 
+void copyTuples(const DataArray& a, const std::vector<int64_t>& ids, uint8_t* out) {
+  const size_t tuple = size_t(a.components) * size_t(valueTypeSize(a.type));
+  for (size_t k = 0; k < ids.size(); ++k) {
+    if (ids[k] < 0 || ids[k] >= a.tuples)
+      throw Error("arrays: " + quoteName(a.name) + " has " + std::to_string(a.tuples) + " tuples");
+    std::memcpy(out + k * tuple, a.bytes.data() + size_t(ids[k]) * tuple, tuple);
+  }
+}
+
+void copyPoints(const double* X, const std::vector<int64_t>& ids, double* out) {
+  for (size_t k = 0; k < ids.size(); ++k) std::memcpy(out + 3 * k, X + 3 * ids[k], 3 * sizeof(double));
+}
+
 std::vector<uint8_t> encodeBlockOpening(const BlockOpening& o) {
   ByteWriter w;
   start(w, kOpening, o.block);
-  // The options as HEAD stores them: every option, in the file's own
-  // checked encoding.  The arrays' codings travel with the arrays.
+  // The options and the arrays (with their codings) as HEAD stores them:
+  // every option, in the file's own checked encoding.
   SequenceHeader h;
   h.options = o.options;
+  h.fields = o.fields;
   h.numPoints = uint64_t(o.positions.size() / 3);
   h.numCells = uint64_t(o.cells.numCells());
   h.diagonal = 1;  // not an option: HEAD's own field, which must be positive
   const std::vector<uint8_t> head = encodeHeader(h);
   w.varint(head.size());
   w.raw(head.data(), head.size());
-  w.varint(o.fields.size());
-  for (const FieldInfo& f : o.fields) writeField(w, f);
   w.f64(o.pointRmseFactor);
   w.f64(o.cellRmseFactor);
-  writeDoubles(w, o.positions.data(), o.positions.size());
-  writeIds(w, o.cells.offsets);
-  writeIds(w, o.cells.connectivity);
+  writeRawVector(w, o.positions);
+  writeRawVector(w, o.cells.offsets);
+  writeRawVector(w, o.cells.connectivity);
   return std::move(w.bytes());
 }
 
@@ -120,22 +87,14 @@ BlockOpening decodeBlockOpening(const std::vector<uint8_t>& bytes) {
   const SequenceHeader h = decodeHeader(r.raw(headSize), headSize, kFormatMajor);
   o.options = h.options;
   o.options.blocks = 1;
-  const size_t numFields = size_t(r.varint(4096, "array count"));
-  for (size_t k = 0; k < numFields; ++k) {
-    o.fields.push_back(readField(r));
-    // Each array's coding by name: what codingFor() gave it on the first process.
-    NamedFieldCoding n;
-    n.name = o.fields.back().name;
-    n.association = o.fields.back().association;
-    n.anyAssociation = false;
-    n.coding = o.fields.back().coding;
-    o.options.arrayCodings.push_back(n);
-  }
+  o.fields = h.fields;
+  // Each array's coding by name: what codingFor() gave it on the first process.
+  for (const FieldInfo& f : o.fields) o.options.arrayCodings.push_back({f.name, f.association, false, f.coding});
   o.pointRmseFactor = r.f64();
   o.cellRmseFactor = r.f64();
-  o.positions = readDoubles(r, "positions");
-  o.cells.offsets = readIds(r, "cell offsets");
-  o.cells.connectivity = readIds(r, "cells");
+  o.positions = readRawVector<double>(r, "positions");
+  o.cells.offsets = readRawVector<int64_t>(r, "cell offsets");
+  o.cells.connectivity = readRawVector<int64_t>(r, "cells");
   done(r);
   if (o.positions.size() != 3 * h.numPoints || uint64_t(o.cells.numCells()) != h.numCells)
     throw Error(std::string(kWhat) + ": the block's counts do not match its mesh");
@@ -159,16 +118,12 @@ std::vector<uint8_t> encodeBlockFrame(int block, double time, const double* posi
   w.varint(arrays.size());
   for (const DataArray& a : arrays) {
     const std::vector<int64_t>& ids = a.association == Association::Point ? pointIds : cellIds;
-    const size_t tuple = size_t(a.components) * size_t(valueTypeSize(a.type));
-    w.string(a.name);
-    w.u8(uint8_t(a.association));
-    w.u8(uint8_t(a.type));
-    w.varint(uint64_t(a.components));
-    w.varint(ids.size());
-    for (int64_t id : ids) {
-      if (id >= a.tuples) throw Error("arrays: " + quoteName(a.name) + " has " + std::to_string(a.tuples) + " tuples");
-      w.raw(a.bytes.data() + size_t(id) * tuple, tuple);
-    }
+    encodeArrayShape(w, a, int64_t(ids.size()));
+    const size_t n = ids.size() * size_t(a.components) * size_t(valueTypeSize(a.type));
+    w.varint(n);
+    std::vector<uint8_t>& out = w.bytes();
+    out.resize(out.size() + n);
+    copyTuples(a, ids, out.data() + out.size() - n);
   }
   return std::move(w.bytes());
 }
@@ -178,22 +133,9 @@ BlockFrame decodeBlockFrame(const std::vector<uint8_t>& bytes) {
   BlockFrame f;
   f.block = expect(r, kFrame);
   f.time = r.f64();
-  f.positions = readDoubles(r, "positions");
+  f.positions = readRawVector<double>(r, "positions");
   const size_t numArrays = size_t(r.varint(4096, "array count"));
-  for (size_t k = 0; k < numArrays; ++k) {
-    DataArray a;
-    a.name = r.string();
-    const uint8_t association = r.u8(), type = r.u8();
-    if (association > 1 || type > uint8_t(ValueType::Float64)) throw Error(std::string(kWhat) + ": unknown array kind");
-    a.association = Association(association);
-    a.type = ValueType(type);
-    a.components = int32_t(r.varint(1024, "array components"));
-    const size_t tuple = size_t(a.components) * size_t(valueTypeSize(a.type));
-    a.tuples = int64_t(countOf(r, tuple == 0 ? 1 : tuple, "tuples"));
-    a.bytes.resize(size_t(a.tuples) * tuple);
-    std::memcpy(a.bytes.data(), r.raw(a.bytes.size()), a.bytes.size());
-    f.arrays.push_back(std::move(a));
-  }
+  for (size_t k = 0; k < numArrays; ++k) f.arrays.push_back(decodeDataArray(r));
   done(r);
   return f;
 }
@@ -218,7 +160,7 @@ std::vector<uint8_t> encodeBlockStats(int block, const EncoderStats& s) {
   }
   w.varint(s.fields.size());
   for (const EncodedFieldStats& f : s.fields) {
-    writeField(w, f.info);
+    encodeFieldInfo(w, f.info);
     w.u64(f.bytes);
     w.f64(f.maxError);
     w.f64(f.maxBound);
@@ -251,8 +193,9 @@ EncoderStats decodeBlockStats(const std::vector<uint8_t>& bytes, int& block) {
     f.predictorMask = r.u32();
   }
   s.fields.resize(countOf(r, kFieldStatsMinBytes, "arrays"));
-  for (EncodedFieldStats& f : s.fields) {
-    f.info = readField(r);
+  for (size_t k = 0; k < s.fields.size(); ++k) {
+    EncodedFieldStats& f = s.fields[k];
+    f.info = decodeFieldInfo(r, k);
     f.bytes = r.u64();
     f.maxError = r.f64();
     f.maxBound = r.f64();

@@ -42,6 +42,12 @@ struct BlockFrame {
 };
 BlockFrame decodeBlockFrame(const std::vector<uint8_t>& bytes);
 
+// The tuples `ids` of `a` into out (ids.size() tuples): a block's share of
+// a user array, for a message or for an encoder in the same process.
+void copyTuples(const DataArray& a, const std::vector<int64_t>& ids, uint8_t* out);
+// The same of positions (3 per point): the points `ids` of X into out.
+void copyPoints(const double* X, const std::vector<int64_t>& ids, double* out);
+
 std::vector<uint8_t> encodeBlockStats(int block, const EncoderStats& s);
 EncoderStats decodeBlockStats(const std::vector<uint8_t>& bytes, int& block);
 

@@ -153,8 +153,7 @@ BlockedFileEncoder::BlockedFileEncoder(const std::string& target, const double* 
       BlockOpening& p = plans[b];
       const std::vector<int64_t>& ids = table.localPointIds[b];
       p.positions.resize(3 * ids.size());
-      for (size_t k = 0; k < ids.size(); ++k)
-        std::memcpy(&p.positions[3 * k], &firstFrame[3 * ids[k]], 3 * sizeof(double));
+      copyPoints(firstFrame, ids, p.positions.data());
       p.cells = blockCells(cells, s.streamCellIds[b], ids, numPoints);
       s.openings[b] = encodeBlockOpening(p);
       p = BlockOpening{};
@@ -211,7 +210,7 @@ void BlockedFileEncoder::frameShare(int block, const double* X, const std::vecto
   const Impl& s = *impl_;
   const std::vector<int64_t>& ids = s.table.localPointIds.at(size_t(block));
   positions.resize(3 * ids.size());
-  for (size_t k = 0; k < ids.size(); ++k) std::memcpy(&positions[3 * k], &X[3 * ids[k]], 3 * sizeof(double));
+  copyPoints(X, ids, positions.data());
   share.resize(arrays.size());
   for (size_t j = 0; j < arrays.size(); ++j) {
     const DataArray& a = arrays[j];
@@ -222,12 +221,8 @@ void BlockedFileEncoder::frameShare(int block, const double* X, const std::vecto
     out.type = a.type;
     out.components = a.components;
     out.tuples = int64_t(tuples.size());
-    const size_t tuple = size_t(a.components) * size_t(valueTypeSize(a.type));
-    out.bytes.resize(tuples.size() * tuple);
-    for (size_t k = 0; k < tuples.size(); ++k) {
-      if (tuples[k] >= a.tuples) throw Error("arrays: " + quoteName(a.name) + " has " + std::to_string(a.tuples) + " tuples");
-      std::memcpy(out.bytes.data() + k * tuple, a.bytes.data() + size_t(tuples[k]) * tuple, tuple);
-    }
+    out.bytes.resize(tuples.size() * size_t(a.components) * size_t(valueTypeSize(a.type)));
+    copyTuples(a, tuples, out.bytes.data());
   }
 }
 

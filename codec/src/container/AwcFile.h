@@ -84,6 +84,9 @@ inline TransformOptions format3TransformOptions(PredictorWeights weights) {
   return t;
 }
 
+class ByteReader;
+class ByteWriter;
+
 struct SequenceHeader {
   uint16_t major = kFormatMajor;  // the file's format version (what it stores)
   // Of the first segment (format 5: repeated in the segment table).
@@ -153,6 +156,11 @@ struct FrameRecord {
 };
 
 std::vector<uint8_t> encodeHeader(const SequenceHeader& h);
+// One entry of HEAD's field table (§3); the block messages carry arrays'
+// descriptions the same way.  decodeFieldInfo names the k-th entry of
+// r's section in its messages.
+void encodeFieldInfo(ByteWriter& w, const FieldInfo& f);
+FieldInfo decodeFieldInfo(ByteReader& r, size_t k);
 // major: the file's format version (3 or 4).
 SequenceHeader decodeHeader(const uint8_t* data, size_t size, uint16_t major);
 // The index of the current format: the segment table, then the frames.

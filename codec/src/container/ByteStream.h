@@ -145,4 +145,21 @@ private:
   std::string what_;
 };
 
+// A vector of plain values as it is in memory: a varint count, then the raw
+// bytes.  For the messages between processes of one build (a mesh piece,
+// a block's frame), not for files: the layout is the machine's.  The count
+// is checked against what is left before anything is allocated by it.
+template <class T>
+void writeRawVector(ByteWriter& w, const std::vector<T>& v) {
+  w.varint(v.size());
+  w.raw(reinterpret_cast<const uint8_t*>(v.data()), v.size() * sizeof(T));
+}
+
+template <class T>
+std::vector<T> readRawVector(ByteReader& r, const char* field) {
+  std::vector<T> v(size_t(r.varint(r.remaining() / sizeof(T), field)));
+  std::memcpy(v.data(), r.raw(v.size() * sizeof(T)), v.size() * sizeof(T));
+  return v;
+}
+
 } // namespace awc

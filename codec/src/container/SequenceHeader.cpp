@@ -48,18 +48,37 @@ std::vector<uint8_t> encodeHeader(const SequenceHeader& h) {
   w.f64(h.diagonal);
   w.u32(h.numBlocks);
   w.varint(h.fields.size());
-  for (const FieldInfo& f : h.fields) {
-    w.string(f.name);
-    w.u8(uint8_t(f.association));
-    w.u8(uint8_t(f.type));
-    w.varint(uint64_t(f.components));
-    w.u8(uint8_t(f.coding.mode));
-    w.f64(f.coding.target);
-  }
+  for (const FieldInfo& f : h.fields) encodeFieldInfo(w, f);
   w.u8(o.secondOrderPrediction ? 1 : 0);  // format 6
   w.u16(uint16_t(o.groupSize));            // format 7
   w.u8(o.float32Points ? 1 : 0);           // format 7
   return std::move(w.bytes());
+}
+
+void encodeFieldInfo(ByteWriter& w, const FieldInfo& f) {
+  w.string(f.name);
+  w.u8(uint8_t(f.association));
+  w.u8(uint8_t(f.type));
+  w.varint(uint64_t(f.components));
+  w.u8(uint8_t(f.coding.mode));
+  w.f64(f.coding.target);
+}
+
+FieldInfo decodeFieldInfo(ByteReader& r, size_t k) {
+  FieldInfo f;
+  f.name = r.string();
+  const std::string where = r.what() + ": array " + std::to_string(k) + " (" + quoteName(f.name) + ")";
+  const uint8_t assoc = r.u8(), type = r.u8();
+  if (assoc > 1 || type > uint8_t(ValueType::Float64)) throw Error(where + ": unknown association or type");
+  f.association = Association(assoc);
+  f.type = ValueType(type);
+  f.components = int32_t(r.varint(1024, "array components"));
+  if (f.components < 1 || f.name.empty()) throw Error(where + ": no name or no components");
+  const uint8_t mode = r.u8();
+  if (mode > uint8_t(FieldMode::BitsPerValue)) throw Error(where + ": unknown coding mode");
+  f.coding.mode = FieldMode(mode);
+  f.coding.target = r.finite("array target");
+  return f;
 }
 
 SequenceHeader decodeHeader(const uint8_t* data, size_t size, uint16_t major) {
@@ -133,21 +152,10 @@ SequenceHeader decodeHeader(const uint8_t* data, size_t size, uint16_t major) {
                 " spatial blocks; this reader decodes files with one block");
   const size_t numFields = size_t(r.varint(4096, "array count"));
   for (size_t k = 0; k < numFields; ++k) {
-    FieldInfo f;
-    f.name = r.string();
-    const std::string where = "section HEAD: array " + std::to_string(k) + " (" + quoteName(f.name) + ")";
-    const uint8_t assoc = r.u8(), type = r.u8();
-    if (assoc > 1 || type > uint8_t(ValueType::Float64)) throw Error(where + ": unknown association or type");
-    f.association = Association(assoc);
-    f.type = ValueType(type);
-    f.components = int32_t(r.varint(1024, "array components"));
-    if (f.components < 1 || f.name.empty()) throw Error(where + ": no name or no components");
-    const uint8_t mode = r.u8();
-    if (mode > uint8_t(FieldMode::BitsPerValue)) throw Error(where + ": unknown coding mode");
-    f.coding.mode = FieldMode(mode);
-    f.coding.target = r.finite("array target");
+    FieldInfo f = decodeFieldInfo(r, k);
     for (const FieldInfo& g : h.fields)
-      if (g.name == f.name && g.association == f.association) throw Error(where + ": listed twice");
+      if (g.name == f.name && g.association == f.association)
+        throw Error("section HEAD: array " + std::to_string(k) + " (" + quoteName(f.name) + "): listed twice");
     h.fields.push_back(std::move(f));
   }
   h.options.secondOrderPrediction = false;
