@@ -355,3 +355,33 @@ TEST(ForgedFile, AnInheritedFrameWithForgedPointsIsRefusedBeforeItsCoordinates) 
         << e.what();
   }
 }
+
+// Format 11's I-frame masks (the levels predicted from M_par's details):
+// one naming the base, or one in a file of an older version, is refused by
+// name rather than decoded on a reference the writer did not use.
+TEST(ForgedFile, IFrameMasksWhereTheyCannotBeAreRefused) {
+  awc_test::TempDir dir;
+  const std::string path = clothFile(dir, 12, 8);  // a curved first frame: its I-frame takes M_par's details
+  const Bytes original = readAll(path);
+  Bytes forged = original;
+  uint32_t mask = 0;
+  editIndex(forged, [&](std::vector<awc::FrameRecord>& f) {
+    mask = f[0].predictorMask;
+    f[0].predictorMask |= 1u;  // the same varint length: bit 0 was clear
+  });
+  ASSERT_NE(mask, 0u) << "the fixture's I-frame should predict from M_par's details";
+  writeAll(dir.file("base.awc"), forged);
+  std::string m = decodeAll(dir.file("base.awc"));
+  EXPECT_NE(m.find("frame 0: an I-frame with a predictor mask naming the base"), std::string::npos) << m;
+  // The same file as format 10, which had no such masks.
+  forged = original;
+  ASSERT_EQ(forged[8] | (forged[9] << 8), 11);
+  forged[8] = 10;
+  const Section head = find(sections(forged), "HEAD");  // HEAD repeats the version first
+  ASSERT_EQ(forged[head.offset + 12] | (forged[head.offset + 13] << 8), 11);
+  forged[head.offset + 12] = 10;
+  fixSectionCrc(forged, head);
+  writeAll(dir.file("ten.awc"), forged);
+  m = decodeAll(dir.file("ten.awc"));
+  EXPECT_NE(m.find("an I-frame with a predictor mask (format 10 has none)"), std::string::npos) << m;
+}

@@ -226,7 +226,11 @@ TEST(Segment, ErrorTargetsKeepTheFirstFramesDiagonalAcrossSegments) {
     const auto e = awc::frameError(s.frames[size_t(i)].data(), fr.positions.data(), d.numPoints(i));
     // One unit for the whole run: a target means the same after a change.
     EXPECT_LE(e.rmse / d.diagonal(), 5e-4 * (1 + 1e-6)) << "frame " << i;
-    EXPECT_GT(e.rmse / d.diagonal(), 5e-4 * 0.3) << "frame " << i << ": far below the target (a wrong unit?)";
+    // A segment's first frame is M_par rounded (format 11: its details
+    // predict it), so a few bytes put it below any coarser target.
+    if (fr.bitsPerVertex > 0.5)
+      EXPECT_GT(e.rmse / d.diagonal(), 5e-4 * 0.3) << "frame " << i << ": far below the target (a wrong unit?) at "
+                                                   << fr.bitsPerVertex << " bits per vertex";
   }
 }
 

@@ -284,7 +284,10 @@ TEST(SequenceCodec, RigidMotionCostsAlmostNothingPerPFrame) {
   o.rateMode = awc::RateMode::RelativeRmse;
   o.targetError = 3e-5;
   const auto stats = encode(s, dir.file("rigid.awc"), o);
+  // Against I-frames that code their details (format 11's I-frames take
+  // M_par's, which a rigid motion leaves as they are: IntraPredictionTest).
   o.frameMode = awc::FrameMode::IOnly;
+  o.parametricDetails = false;
   const auto intra = encode(s, dir.file("rigid-i.awc"), o);
   double pBytes = 0, iBytes = 0;
   for (size_t f = 1; f < stats.frames.size(); ++f) {

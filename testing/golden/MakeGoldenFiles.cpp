@@ -2,7 +2,7 @@
 // and prints their manifest lines (file, budget, checksum of the decoded
 // output).  Run it only for a deliberate format change:
 //
-//   build/testing/golden/awc_make_golden testing/golden/v10.0 >> testing/golden/MANIFEST
+//   build/testing/golden/awc_make_golden testing/golden/v11.0 >> testing/golden/MANIFEST
 //
 // then commit the files beside the older versions' (docs/FORMAT.md,
 // "Versioning").  Older golden files are never regenerated: they pin what
@@ -27,8 +27,8 @@ using awc::ValueType;
 using awc_test::Sequence;
 using awc_test::makeArray;
 
-void encode(const std::string& path, const Sequence& s, const EncoderOptions& o,
-            const std::vector<std::vector<DataArray>>& arrays = {}) {
+awc::EncoderStats encode(const std::string& path, const Sequence& s, const EncoderOptions& o,
+                         const std::vector<std::vector<DataArray>>& arrays = {}) {
   std::vector<awc::FieldInfo> fields;
   if (!arrays.empty())
     for (const DataArray& a : arrays[0]) fields.push_back(awc::fieldInfoOf(a));
@@ -36,7 +36,7 @@ void encode(const std::string& path, const Sequence& s, const EncoderOptions& o,
   e.open(path, s.frames[0].data(), s.mesh.numPoints(), s.mesh.cells, o, fields);
   for (size_t f = 0; f < s.frames.size(); ++f)
     e.addFrame(s.times[f], s.frames[f].data(), arrays.empty() ? std::vector<DataArray>{} : arrays[f]);
-  e.finish();
+  return e.finish();
 }
 
 // A cloth that bends, with what a solver writes: a velocity (zero at rest
@@ -83,7 +83,7 @@ void line(const std::string& dir, const std::string& name, const std::string& bu
 
 int main(int argc, char** argv) {
   if (argc != 2) {
-    std::cerr << "usage: awc_make_golden DIR  (DIR named after the format version, e.g. v10.0)\n";
+    std::cerr << "usage: awc_make_golden DIR  (DIR named after the format version, e.g. v11.0)\n";
     return 2;
   }
   const std::string dir = argv[1];
@@ -125,7 +125,10 @@ int main(int argc, char** argv) {
       o.frameMode = awc::FrameMode::IOnly;
       o.rateMode = awc::RateMode::MaxError;
       o.targetError = 1e-3;
-      encode(dir + "/multi_component.awc", s, o);
+      // Format 11: in rigid motion every I-frame takes M_par's details.
+      for (const auto& fs : encode(dir + "/multi_component.awc", s, o).frames)
+        if (fs.predictorMask == 0)
+          throw awc::Error("multi_component.awc: an I-frame does not predict from M_par's details");
       line(dir, "multi_component.awc", "full");
       line(dir, "multi_component.awc", "max:0.01");
     }

@@ -55,8 +55,18 @@ REFERENCE = "%.3g" % (math.ceil(reference * 100 - 1e-9) / 100)
 # What a user plots against time (the rest is in the reader's properties).
 FIELD_DATA = ["AWCBitsPerVertex", "AWCDiagonal", "AWCRelativeRMSEBound", "AWCRelativeMaxErrorBound",
               "AWCKGErrorBound", "AWCDrift", "AWCArrayMaxErrorBound", "AWCArrayDrift"]
+# A truncation point: the cut two steps of 46341/2^16 below the stored 24
+# bits per vertex (FORMAT.md, the truncation series), in bits per vertex
+# (12 bpv itself is a byte above it, where the recorded figures are the
+# point's: an estimate, which more bytes nearly always but not provably
+# improve on).
+points = originals[0].GetNumberOfPoints()
+cut = (24 * points) // 8
+for _ in range(2):
+    cut = (cut * 46341) >> 16
+TABLE_BPV = (cut + 0.5) * 8.0 / points  # the reader takes floor(bpv x points / 8) bytes
 budgets = [("Full", {"BudgetMode": "Full"}, False),
-           ("12 bpv (table point)", {"BudgetMode": "Bits per vertex", "BitsPerVertex": 12}, False),
+           ("12 bpv (table point)", {"BudgetMode": "Bits per vertex", "BitsPerVertex": TABLE_BPV}, False),
            ("6 bpv (reference)", {"BudgetMode": "Bits per vertex", "BitsPerVertex": 6}, False),
            ("RMSE 1e-3", {"BudgetMode": "Relative RMSE", "TargetError": 1e-3}, False),
            ("3 bpv (drifts)", {"BudgetMode": "Bits per vertex", "BitsPerVertex": 3}, True),

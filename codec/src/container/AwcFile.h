@@ -54,9 +54,12 @@ namespace awc {
 // Format 10: a block's points are in its stream's order, its own cells'
 // points first and then the points only its halo uses (BlockTable.h); the
 // streams are format 9's.
+// Format 11: an I-frame may predict detail levels from M_par's own details
+// (its predictor mask in INDX, ReferenceStore.h); everything else is
+// format 10's.
 // docs/FORMAT.md is the normative description; the reader also accepts 3,
-// 4 (one segment, described by HEAD), 5, 6, 7, 8 and 9.
-constexpr uint16_t kFormatMajor = 10;
+// 4 (one segment, described by HEAD), 5, 6, 7, 8, 9 and 10.
+constexpr uint16_t kFormatMajor = 11;
 constexpr uint16_t kFormatMinor = 0;
 constexpr uint16_t kBlockedFormat8 = 8;  // blocks of format 7 streams
 constexpr uint8_t kHeaderFlagBlocks = 1; // file header byte 12, format 9 on

@@ -239,7 +239,12 @@ void decodeFrameEntry(ByteReader& r, std::vector<FrameRecord>& frames, size_t i,
     // (format 7 checks the references against the prediction structure).
     f.predictorMask = uint32_t(r.varint(UINT32_MAX, "predictor mask"));
     // Format 7: a B-frame's mask picks a single reference per part.
-    if (f.predictorMask == 0 || f.type == FrameType::I ||
+    // Format 11: an I-frame's, the levels predicted from M_par's details
+    // (never the base, bit 0).
+    if (f.type == FrameType::I && (major < 11 || (f.predictorMask & 1u)))
+      throw Error(where + ": an I-frame with a predictor mask " +
+                  (major < 11 ? "(format " + std::to_string(major) + " has none)" : "naming the base"));
+    if (f.predictorMask == 0 ||
         (major < 7 && (f.type != FrameType::P || frames[i - 1].type != FrameType::P)))
       throw Error(where + ": a second-order predictor without two earlier frames on its chain");
   }

@@ -31,11 +31,12 @@ bool Decoder::Impl::predict(int64_t i, const Budget& key) {
   DecoderSegment& g = *seg;
   const FrameRecord& rec = record(i);
   const FrameRole r = roleOf(i);
-  if (r.type == FrameType::B ? !ReferenceStore::validBChoice(g.model, rec.predictorMask)
-                             : (rec.predictorMask & ~ReferenceStore::allParts(g.model)) != 0)
+  if (r.type == FrameType::B   ? !ReferenceStore::validBChoice(g.model, rec.predictorMask)
+      : r.type == FrameType::I ? !ReferenceStore::validIntraMask(g.model, rec.predictorMask)
+                               : (rec.predictorMask & ~ReferenceStore::allParts(g.model)) != 0)
     throw Error(frameWhere(i) + ": the predictor mask names hierarchy levels the segment does not have (file corrupted)");
   if (r.type == FrameType::I) {
-    g.references.predictIntra(g.model);
+    g.references.predictIntra(g.model, rec.predictorMask);
     return false;
   }
   auto kept = [&](int64_t j) -> StoredReference& {

@@ -58,6 +58,30 @@ Encoder::~Encoder() = default;
 // `where` starts messages about the mesh ("first frame", "segment 2 ...").
 // inherit: the segment may take the previous segment's parametric frame
 // (InheritedFrame.h) where its mesh continues that one.
+// The coarsest grid the error target allows M_par (format 11): its
+// rounding is what an I-frame predicted from M_par's details cannot
+// predict, and where it exceeds the target every I-frame codes it as noise
+// (chicken crossing at RMSE 1e-4 on 13 bits: its first frame 5.2 bits per
+// vertex, on 14 bits 0.02).  Rounding to a step h moves a vertex by h / 2
+// RMS (at most sqrt(3) h / 2): a step of 0.7 x an RMSE target keeps it at
+// 0.35 of the target, 0.3 x a max-error target at a quarter of it.  Of the
+// factors measured (0.5, 0.7, 1) 0.7 gave the smallest files on all five
+// benchmark sequences (docs/BENCHMARKS.md).  Fixed rates and KG targets
+// leave the grid to the mesh's edges.
+double Encoder::Impl::largestParametricStep(const SegmentRecord& seg) const {
+  const double unit = segments.empty() ? seg.diagonal : diagonal();  // every target's unit: frame 0's diagonal
+  const double e = options.targetError * unit;
+  switch (options.rateMode) {
+  case RateMode::RelativeRmse:
+  case RateMode::SequenceRmse:
+    return 0.7 * e;
+  case RateMode::MaxError:
+    return 0.3 * e;
+  default:
+    return 0;
+  }
+}
+
 std::vector<uint8_t> Encoder::Impl::buildSegment(const double* firstFrame, int64_t numPoints,
                                                  const PolygonCells& cells, const std::string& where, bool inherit) {
   const EncoderOptions& o = options;
@@ -101,8 +125,8 @@ std::vector<uint8_t> Encoder::Impl::buildSegment(const double* firstFrame, int64
     sp.added = std::move(inherited.added);
     mesh.setPositions(inherited.positions.data());
   } else {
-    sp.quantizer = ParametricQuantizer::fit(firstFrame, numPoints,
-                                            o.parametricBits ? o.parametricBits : automaticParametricBits(mesh));
+    sp.quantizer = ParametricQuantizer::fit(
+      firstFrame, numPoints, o.parametricBits ? o.parametricBits : automaticParametricBits(mesh, largestParametricStep(seg)));
     q = sp.quantizer.quantize(firstFrame, numPoints);
     mesh.setPositions(sp.quantizer.dequantize(q).data());
   }
@@ -126,7 +150,7 @@ std::vector<uint8_t> Encoder::Impl::buildSegment(const double* firstFrame, int64
   segmentFirst = seg.firstFrame;
   std::fill(std::begin(lastTargetBytes), std::end(lastTargetBytes), 0);
   const size_t nb = model.numBase3(), nd = model.numDetail3(), n = model.numCoefficients();
-  refs.init(model);
+  refs.init(model, model.mesh.positions().data());
   base.assign(nb, 0), det.assign(nd, 0);
   recBase.assign(nb, 0), recDet.assign(nd, 0), coef.assign(n, 0), values.assign(n, 0);
   positions.assign(3 * size_t(numPoints), 0);
@@ -320,7 +344,8 @@ void Encoder::Impl::codeFrame(const PredictionStructure& ps, int64_t j) {
   m.transform.analyze(p.X.data(), base.data(), det.data());
   uint32_t mask = 0;
   if (role.type == FrameType::I) {
-    refs.predictIntra(m);
+    mask = chooseIntraPredictor();
+    refs.predictIntra(m, mask);
   } else if (role.type == FrameType::P) {
     mask = choosePredictor(role, rec.time);
     predictP(role, mask, rec.time);

@@ -88,6 +88,7 @@ struct Encoder::Impl {
     model.transform.synthesize(recBase.data(), recDet.data(), positions.data());
     return positions;
   }
+  double largestParametricStep(const SegmentRecord& seg) const;
   std::vector<uint8_t> buildSegment(const double* firstFrame, int64_t numPoints, const PolygonCells& cells,
                                     const std::string& where, bool inherit);
   void checkFrame(size_t index, double time, const double* X, const std::vector<DataArray>& arrays,
@@ -100,7 +101,9 @@ struct Encoder::Impl {
   uint32_t choosePredictor(const FrameRole& role, double time);
   void predictP(const FrameRole& role, uint32_t mask, double time);
   uint32_t chooseBPredictor(const FrameRole& role, const StoredReference& r0, const StoredReference& r1, double w);
+  uint32_t chooseIntraPredictor();
   void partCosts(int64_t j, size_t parts, double* out);
+  void partCosts(double d, size_t parts, double* out);
   void codeFrame(const PredictionStructure& ps, int64_t j);
   void codePending(int64_t end);
   void writeFrame(PendingFrame& p);

@@ -1,7 +1,8 @@
-// Encoder::Impl's choice of a frame's temporal predictor, part by part
-// (base, each detail level): first or second order for a P-frame
-// (choosePredictor), the interpolation or one reference for a B-frame
-// (chooseBPredictor), both from estimated coding costs (partCosts); and a
+// Encoder::Impl's choice of a frame's predictor, part by part (base, each
+// detail level): first or second order for a P-frame (choosePredictor),
+// the interpolation or one reference for a B-frame (chooseBPredictor),
+// zero or M_par's details for an I-frame (chooseIntraPredictor), all from
+// estimated coding costs (partCosts); and a
 // P-frame's reference under the chosen mask (predictP).
 #include "sequence/EncoderImpl.h"
 
@@ -46,11 +47,14 @@ uint32_t Encoder::Impl::choosePredictor(const FrameRole& role, double time) {
 // D the stored RMSE of frame j (the reference; what this frame will be
 // coded to).  Natural units: costs are only compared.
 void Encoder::Impl::partCosts(int64_t j, size_t parts, double* out) {
+  const float stored = recordOf(j).table.back().rmse;
+  partCosts(stored > 0 ? double(stored) : 1e-12 * diagonal(), parts, out);
+}
+
+void Encoder::Impl::partCosts(double d, size_t parts, double* out) {
   const SequenceModel& m = model;
   const size_t off = m.numMotion3() + m.numBase3();
   const auto& lo = m.transform.levelOffsets();
-  const float stored = recordOf(j).table.back().rmse;
-  const double d = stored > 0 ? stored : 1e-12 * diagonal();
   const double inv2 = 1.0 / (d * d);
   m.toCoefficients(base.data(), det.data(), refs.base(), refs.detail(), coef.data());
   auto cost = [&](double c) { return std::log1p(c * c * inv2); };
@@ -58,6 +62,44 @@ void Encoder::Impl::partCosts(int64_t j, size_t parts, double* out) {
   for (size_t i = 0; i < off; ++i) out[0] += cost(coef[i]);
   for (size_t l = 0; l + 1 < parts; ++l)
     for (size_t i = off + 3 * size_t(lo[l]); i < off + 3 * size_t(lo[l + 1]); ++i) out[l + 1] += cost(coef[i]);
+}
+
+// An I-frame's reference, part by part (each detail level; the base is
+// always M_par's): M_par's own details where they code cheaper than zero
+// details (format 11).  A surface's details in local frames are what a
+// deformation leaves of its shape, so the parametric frame's predict a
+// later pose's, and the segment's first frame, of which M_par is the
+// quantized copy, costs little more than M_par's rounding (horse gallop:
+// 6.0 -> 0.01 bits per vertex).  Costs as in choosePredictor, D the stored
+// RMSE of the segment's last coded frame (the first frame: half M_par's
+// grid step, its rounding); M_par's details must be 5 % cheaper.  Flat
+// parametric frames (the simulated cloths) have zero details and keep the
+// zero mask.
+uint32_t Encoder::Impl::chooseIntraPredictor() {
+  const SequenceModel& m = model;
+  const int32_t levels = m.transform.numLevels();
+  if (!options.parametricDetails || levels == 0) return 0;
+  const size_t parts = size_t(levels) + 1;
+  const bool earlier = int64_t(records.size()) > segmentFirst;
+  const double d = earlier && records.back().table.back().rmse > 0 ? double(records.back().table.back().rmse)
+                                                                   : 0.5 * quantizer.step;
+  uint32_t all = 0;
+  for (int32_t l = 0; l < levels; ++l) all |= ReferenceStore::intraPart(l);
+  std::vector<double> zero(parts), parametric(parts);
+  refs.predictIntra(m, 0);
+  partCosts(d, parts, zero.data());
+  refs.predictIntra(m, all);
+  partCosts(d, parts, parametric.data());
+  // Levels 30 and finer share the mask's last bit: their costs add up.
+  double zeroPart[32] = {}, parametricPart[32] = {};
+  for (int32_t l = 0; l < levels; ++l) {
+    const int bit = 1 + std::min<int32_t>(l, 30);
+    zeroPart[bit] += zero[size_t(l) + 1], parametricPart[bit] += parametric[size_t(l) + 1];
+  }
+  uint32_t mask = 0;
+  for (int bit = 1; bit < 32; ++bit)
+    if (parametricPart[bit] < 0.95 * zeroPart[bit]) mask |= uint32_t(1) << bit;
+  return mask & all;
 }
 
 // A P-frame's reference under `mask`: its reference frame R0, extrapolated

@@ -6,9 +6,11 @@
 
 namespace awc {
 
-void ReferenceStore::init(const SequenceModel& m) {
+void ReferenceStore::init(const SequenceModel& m, const double* parametric) {
   nb_ = m.numBase3(), nd_ = m.numDetail3();
   intraBase_ = m.parametricBase;
+  parametric_ = parametric;
+  parametricDetail_.clear();
   // Only P-frames with a second-order part and B-frames compute a
   // prediction: a plain chain never allocates one (25 MB at 1M vertices).
   predBase_.clear();
@@ -66,7 +68,31 @@ void ReferenceStore::release(StoredReference* r) {
   live_.erase(at);
 }
 
-void ReferenceStore::predictIntra(const SequenceModel&) { base_ = intraBase_.data(), detail_ = nullptr; }
+void ReferenceStore::predictIntra(const SequenceModel& m, uint32_t mask) {
+  base_ = intraBase_.data(), detail_ = nullptr;
+  if (mask == 0) return;
+  if (!validIntraMask(m, mask))
+    throw Error("reference: an I-frame's mask names the base or hierarchy levels the model does not have");
+  if (parametricDetail_.empty() && nd_ > 0) {
+    std::vector<double> base(nb_);
+    parametricDetail_.resize(nd_);
+    m.transform.analyze(parametric_, base.data(), parametricDetail_.data());
+  }
+  const auto& lo = m.transform.levelOffsets();
+  const int32_t levels = m.transform.numLevels();
+  bool all = true;
+  for (int32_t l = 0; l < levels; ++l) all = all && (mask & intraPart(l));
+  if (all) {
+    detail_ = parametricDetail_.data();
+    return;
+  }
+  predDetail_.assign(nd_, 0.0);
+  for (int32_t l = 0; l < levels; ++l)
+    if (mask & intraPart(l))
+      std::copy(parametricDetail_.begin() + 3 * ptrdiff_t(lo[size_t(l)]),
+                parametricDetail_.begin() + 3 * ptrdiff_t(lo[size_t(l) + 1]), predDetail_.begin() + 3 * ptrdiff_t(lo[size_t(l)]));
+  detail_ = predDetail_.data();
+}
 
 void ReferenceStore::predictP(const SequenceModel& m, const StoredReference& r0, const StoredReference* r00,
                               uint32_t mask, double factor) {

@@ -3,7 +3,9 @@
 // the encoder and the decoder (DESIGN, "Frame coding"), so the two sides
 // cannot drift apart.  A reference is kept in the coefficient domain (base
 // coordinates and details in local frames), where prediction is linear:
-//   I-frame: M_par's base coordinates and zero details.
+//   I-frame: M_par's base coordinates and zero details; from format 11,
+//     on the parts its mask names (bit 1 + l for level l < 30, bit 31 for
+//     level 30 and every finer one), M_par's own details.
 //   P-frame: its reference frame R0 (PredictionStructure.h), or on the
 //     parts its predictor mask names (bit 0 the base, bit 1 + l detail
 //     level l, coarse to fine) the extrapolation from R0's own reference
@@ -21,6 +23,7 @@
 #include "sequence/ReferenceSlab.h"
 #include "sequence/SequenceModel.h"
 
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -52,8 +55,10 @@ struct StoredReference {
 
 class ReferenceStore {
 public:
-  // Sizes for the model; empties the store.
-  void init(const SequenceModel& m);
+  // Sizes for the model; empties the store.  parametric: M_par's positions
+  // (3 per vertex), which I-frames' masks predict from; they must stay
+  // valid while the store is used.
+  void init(const SequenceModel& m, const double* parametric);
   void clear();
   // The bits a predictor mask may use for this model (base, then each level).
   static uint32_t allParts(const SequenceModel& m);
@@ -70,7 +75,15 @@ public:
 
   // The predicted reference of the next frame.  `factor` < 0 selects the
   // chain's exact 2 R0 - R00.
-  void predictIntra(const SequenceModel& m);
+  // An I-frame's reference: M_par's base, and (format 11) on the parts in
+  // `mask` M_par's own details (bit intraPart(l) for level l; bit 0, the
+  // base, never set).  Details in local frames are what a deformation
+  // leaves of a surface's shape, so M_par's predict a later pose's; they
+  // are computed on first use (a file whose I-frames do not use them never
+  // pays for them: 24 MB at a million vertices).
+  void predictIntra(const SequenceModel& m, uint32_t mask = 0);
+  static uint32_t intraPart(int32_t level) { return uint32_t(1) << (1 + std::min<int32_t>(level, 30)); }
+  static bool validIntraMask(const SequenceModel& m, uint32_t mask) { return (mask & (~allParts(m) | 1u)) == 0; }
   void predictP(const SequenceModel& m, const StoredReference& r0, const StoredReference* r00, uint32_t mask,
                 double factor);
   void predictB(const SequenceModel& m, const StoredReference& r0, const StoredReference& r1, double w,
@@ -89,7 +102,9 @@ public:
 private:
   std::vector<std::unique_ptr<StoredReference>> live_, spare_;
   ReferenceSlab slab_;  // every entry's slot; freed by init()
-  std::vector<double> intraBase_;             // M_par's base (its details are zero)
+  std::vector<double> intraBase_;             // M_par's base
+  const double* parametric_ = nullptr;        // M_par's positions (the caller's, outlive the store)
+  std::vector<double> parametricDetail_;      // M_par's details, on first use by an I-frame's mask
   std::vector<double> predBase_, predDetail_;  // a computed prediction, sized on first use
   const double* base_ = nullptr;
   const double* detail_ = nullptr;

@@ -87,7 +87,7 @@ ParametricQuantizer ParametricQuantizer::fit(const double* pts, int64_t V, int32
   return q;
 }
 
-int32_t automaticParametricBits(const TriangleMesh& mesh) {
+int32_t automaticParametricBits(const TriangleMesh& mesh, double largestStep) {
   const std::vector<double>& P = mesh.positions();
   const std::vector<int32_t>& T = mesh.triangles();
   std::vector<double> lengths;
@@ -111,7 +111,8 @@ int32_t automaticParametricBits(const TriangleMesh& mesh) {
     return *at;
   };
   const double median = quantile(0.5), p1 = quantile(0.01);
-  const double need = std::max(std::log2(extent / median) + 7, std::log2(extent / p1) + 2);
+  double need = std::max(std::log2(extent / median) + 7, std::log2(extent / p1) + 2);
+  if (largestStep > 0) need = std::max(need, std::log2(extent / largestStep + 1));
   return int32_t(std::clamp(std::ceil(need), double(kMinAutomaticParametricBits), double(kMaxAutomaticParametricBits)));
 }
 

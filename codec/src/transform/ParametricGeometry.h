@@ -32,11 +32,15 @@ struct ParametricQuantizer {
 // buys nothing once the stencils see the triangles' shapes.  Measured on
 // the five benchmark sequences (docs/BENCHMARKS.md, "Static part"), 12-14
 // bits made whole files 1-5 % smaller than 20; 9-10 bits lost on most.
-// The rule: a median edge spans at least 2^6 steps and the 1st-percentile
-// edge 2^2, from the largest extent of the bounding box.
+// The rule: a median edge spans at least 2^7 steps and the 1st-percentile
+// edge 2^2, from the largest extent of the bounding box.  Format 11's
+// I-frames predict their details from M_par's, so under an error target
+// M_par's rounding should stay below what the frames are coded to: the
+// encoder also asks for a step of at most `largestStep` (0: no bound;
+// DESIGN.md, "Static part").
 constexpr int32_t kMinAutomaticParametricBits = 10;
 constexpr int32_t kMaxAutomaticParametricBits = 20;
-int32_t automaticParametricBits(const TriangleMesh& mesh);  // mesh: the first frame's positions
+int32_t automaticParametricBits(const TriangleMesh& mesh, double largestStep = 0);  // mesh: the first frame's positions
 
 // rings: the hierarchy's levels (LevelRings.h), which order and predict
 // the coding (coarse to fine, parallelograms across each ring edge).
