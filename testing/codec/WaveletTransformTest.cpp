@@ -119,6 +119,19 @@ TEST(WaveletTransform, BatchParallelSynthesisEqualsOneVertexAtATime) {
   omp_set_num_threads(threads);
 }
 
+TEST(WaveletTransform, DetailsOnThePoolEqualTheAnalysis) {
+  // The decoder analyses M_par on its pool (format 11's I-frames); the
+  // encoder's frames go through OpenMP: the same details, bit for bit.
+  Built b = buildAll(awc_test::clothGrid(120, 100, true, 0.3));
+  const WaveletTransform& w = b.transform;
+  const std::vector<double> X = deform(b.mesh.positions(), 0.7);
+  std::vector<double> base(3 * size_t(w.numBase())), det(3 * size_t(w.numDetails()));
+  w.analyze(X.data(), base.data(), det.data());
+  std::vector<double> pooled(det.size(), NAN);
+  w.analyzeDetailsOnPool(X.data(), pooled.data());
+  EXPECT_EQ(pooled, det);
+}
+
 TEST(WaveletTransform, StencilsReadOnlyCoarserVerticesAndAreAffine) {
   for (const auto& pm : meshes()) {
     Built b = buildAll(pm);

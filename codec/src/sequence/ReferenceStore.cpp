@@ -73,11 +73,7 @@ void ReferenceStore::predictIntra(const SequenceModel& m, uint32_t mask) {
   if (mask == 0) return;
   if (!validIntraMask(m, mask))
     throw Error("reference: an I-frame's mask names the base or hierarchy levels the model does not have");
-  if (parametricDetail_.empty() && nd_ > 0) {
-    std::vector<double> base(nb_);
-    parametricDetail_.resize(nd_);
-    m.transform.analyze(parametric_, base.data(), parametricDetail_.data());
-  }
+  ensureParametricDetail(m);
   const auto& lo = m.transform.levelOffsets();
   const int32_t levels = m.transform.numLevels();
   bool all = true;
@@ -148,6 +144,13 @@ bool ReferenceStore::validBChoice(const SequenceModel& m, uint32_t choice) {
     if (code == 3 || (code != 0 && p >= parts)) return false;
   }
   return true;
+}
+
+void ReferenceStore::ensureParametricDetail(const SequenceModel& m) {
+  if (parametricDetail_.empty() && nd_ > 0) {
+    parametricDetail_.resize(nd_);
+    m.transform.analyzeDetailsOnPool(parametric_, parametricDetail_.data());
+  }
 }
 
 } // namespace awc

@@ -100,6 +100,7 @@ public:
   }
 
 private:
+  void ensureParametricDetail(const SequenceModel& m);
   std::vector<std::unique_ptr<StoredReference>> live_, spare_;
   ReferenceSlab slab_;  // every entry's slot; freed by init()
   std::vector<double> intraBase_;             // M_par's base

@@ -47,6 +47,9 @@ public:
   // base vertices in baseVertex() order).  details: 3 * numDetails, each
   // (tangent1, tangent2, normal) in the local frame, times scale.
   void analyze(const double* positions, double* base, double* details) const;
+  // The details alone, the same values, on the WorkPool instead of OpenMP
+  // (the decoder's threads never spin: DESIGN.md, "Threads").
+  void analyzeDetailsOnPool(const double* positions, double* details) const;
   // Inverse of analyze; vertices of a level in any order, levels of at least
   // kMinParallelLevel coefficients split across the WorkPool's threads in
   // chunks of kParallelGrain.
@@ -83,6 +86,7 @@ public:
 
 private:
   void synthesizeOne(int32_t i, const double* details, double* positions) const;
+  void analyzeOne(int32_t i, const double* positions, double* details) const;
 
   int32_t numVertices_ = 0;
   std::vector<int32_t> baseVertex_;
