@@ -69,22 +69,30 @@ void fixSectionCrc(Bytes& b, const Section& s) {
 }
 
 // Rewrites the index through the codec's own index coder after `edit`
-// changed its frame and segment records (same size: only fixed-width fields
-// may change).
+// changed its frame and segment records.  INDX is the last section, so
+// one of another size is written in its place with the trailer after it
+// (FORMAT.md section 2.4; a frame's type decides how many masks it has).
 template <class Edit>
 void editIndexRecords(Bytes& b, Edit edit) {
   const auto all = sections(b);
   const Section& head = find(all, "HEAD");
-  const Section& index = find(all, "INDX");
+  const Section index = find(all, "INDX");
+  ASSERT_EQ(index.offset + 12 + index.length + 4 + 16, b.size()) << "INDX is not the last section";
   const uint16_t major = uint16_t(b[8] | (b[9] << 8));
   const awc::SequenceHeader h = awc::decodeHeader(&b[head.offset + 12], head.length, major);
   std::vector<awc::SegmentRecord> segments;
   auto frames = awc::decodeIndex(&b[index.offset + 12], index.length, b.size(), h, segments);
   edit(frames, segments);
   const Bytes payload = awc::encodeIndex(frames, segments);
-  ASSERT_EQ(payload.size(), index.length);
-  std::memcpy(&b[index.offset + 12], payload.data(), payload.size());
-  fixSectionCrc(b, index);
+  Bytes out(b.begin(), b.begin() + long(index.offset) + 4);  // up to the tag
+  for (int k = 0; k < 8; ++k) out.push_back(uint8_t(uint64_t(payload.size()) >> (8 * k)));
+  out.insert(out.end(), payload.begin(), payload.end());
+  out.resize(out.size() + 4);
+  putU32(out, out.size() - 4, awc::crc32(payload.data(), payload.size()));
+  const size_t trailer = out.size();
+  out.insert(out.end(), b.end() - 16, b.end());  // index offset, its CRC, AWCE: unchanged
+  ASSERT_EQ(out.size(), trailer + 16);
+  b = std::move(out);
 }
 
 template <class Edit>
@@ -316,7 +324,10 @@ TEST(ForgedFile, FrameTypesThatContradictTheGroupStructureAreRefused) {
             std::string::npos) << m;
   // An anchor flagged as a B-frame.
   forged = original;
-  editIndex(forged, [](std::vector<awc::FrameRecord>& f) { f[8].type = awc::FrameType::B; });
+  editIndex(forged, [](std::vector<awc::FrameRecord>& f) {
+    f[8].type = awc::FrameType::B;
+    f[8].parametricMask = 0;  // a B-frame has none
+  });
   writeAll(dir.file("b.awc"), forged);
   m = decodeAll(dir.file("b.awc"));
   EXPECT_NE(m.find("frame 8 is stored as a B-frame"), std::string::npos) << m;
@@ -366,13 +377,27 @@ TEST(ForgedFile, IFrameMasksWhereTheyCannotBeAreRefused) {
   Bytes forged = original;
   uint32_t mask = 0;
   editIndex(forged, [&](std::vector<awc::FrameRecord>& f) {
-    mask = f[0].predictorMask;
-    f[0].predictorMask |= 1u;  // the same varint length: bit 0 was clear
+    mask = f[0].parametricMask;
+    f[0].parametricMask |= 1u;  // the same varint length: bit 0 was clear
   });
   ASSERT_NE(mask, 0u) << "the fixture's I-frame should predict from M_par's details";
   writeAll(dir.file("base.awc"), forged);
   std::string m = decodeAll(dir.file("base.awc"));
-  EXPECT_NE(m.find("frame 0: an I-frame with a predictor mask naming the base"), std::string::npos) << m;
+  EXPECT_NE(m.find("frame 0: a parametric mask naming the base"), std::string::npos) << m;
+  // A P-frame's levels on M_par (the high half of its mask) naming the base.
+  forged = original;
+  int64_t pFrame = -1;
+  editIndex(forged, [&](std::vector<awc::FrameRecord>& f) {
+    for (size_t i = 0; i < f.size() && pFrame < 0; ++i)
+      if (f[i].type == awc::FrameType::P && f[i].parametricMask) {
+        pFrame = int64_t(i);
+        f[i].parametricMask |= 1u;
+      }
+  });
+  ASSERT_GE(pFrame, 0) << "the fixture should have a P-frame on M_par's details";
+  writeAll(dir.file("p.awc"), forged);
+  m = decodeAll(dir.file("p.awc"));
+  EXPECT_NE(m.find("frame " + std::to_string(pFrame) + ": a parametric mask naming the base"), std::string::npos) << m;
   // The same file as format 10, which had no such masks.
   forged = original;
   ASSERT_EQ(forged[8] | (forged[9] << 8), 11);

@@ -12,6 +12,7 @@
 
 #include <gtest/gtest.h>
 
+#include <random>
 #include <string>
 #include <vector>
 
@@ -53,9 +54,9 @@ TEST(IntraPrediction, IFramesOfARigidlyMovingShapeCostLittle) {
   ASSERT_EQ(with.frames.size(), s.frames.size());
   for (size_t i = 0; i < s.frames.size(); ++i) {
     EXPECT_EQ(with.frames[i].type, 'I');
-    EXPECT_NE(with.frames[i].predictorMask, 0u) << "frame " << i;
-    EXPECT_EQ(with.frames[i].predictorMask & 1u, 0u) << "frame " << i << ": the base is always M_par's";
-    EXPECT_EQ(without.frames[i].predictorMask, 0u) << "frame " << i;
+    EXPECT_NE(with.frames[i].parametricMask, 0u) << "frame " << i;
+    EXPECT_EQ(with.frames[i].parametricMask & 1u, 0u) << "frame " << i << ": the base is always M_par's";
+    EXPECT_EQ(without.frames[i].parametricMask, 0u) << "frame " << i;
     EXPECT_LT(4.0 * with.frames[i].geometryBytes, double(without.frames[i].geometryBytes))
       << "frame " << i << ": " << with.frames[i].geometryBytes << " bytes with M_par's details, "
       << without.frames[i].geometryBytes << " without";
@@ -82,7 +83,7 @@ TEST(IntraPrediction, KeyframesOfAChainAndOfGroupsUseTheirMasksInAnyOrder) {
     const std::string path = dir.file("g" + std::to_string(group) + ".awc");
     const awc::EncoderStats st = encode(s, path, o);
     int masked = 0;
-    for (const auto& f : st.frames) masked += f.type == 'I' && f.predictorMask != 0;
+    for (const auto& f : st.frames) masked += f.type == 'I' && f.parametricMask != 0;
     EXPECT_EQ(masked, 3) << "group " << group << ": keyframes 0, 4 and 8";
     const auto played = playWithinTarget(path, s, o.targetError);
     Decoder d;
@@ -110,7 +111,7 @@ TEST(IntraPrediction, AFlatParametricFrameKeepsZeroDetails) {
   o.parametricDetails = false;
   const awc::EncoderStats without = encode(s, dir.file("without.awc"), o);
   for (size_t i = 0; i < s.frames.size(); ++i) {
-    EXPECT_EQ(with.frames[i].predictorMask, 0u) << "frame " << i;
+    EXPECT_EQ(with.frames[i].parametricMask, 0u) << "frame " << i;
     EXPECT_EQ(with.frames[i].geometryBytes, without.frames[i].geometryBytes) << "frame " << i;
   }
   EXPECT_EQ(with.fileBytes, without.fileBytes);
@@ -129,7 +130,7 @@ TEST(IntraPrediction, BoundsHoldAtEveryBudgetOfMaskedIFrames) {
   o.referenceBitsPerVertex = 6;
   o.keyframeInterval = 5;
   const awc::EncoderStats st = encode(s, dir.file("bulge.awc"), o);
-  ASSERT_NE(st.frames[5].predictorMask, 0u);
+  ASSERT_NE(st.frames[5].parametricMask, 0u);
   // The stored rate and the truncation series below it (cuts of 46341/2^16
   // of the one before, FORMAT.md), where the bounds are the encoder's
   // measurements; the reference budget is one of them.
@@ -153,4 +154,34 @@ TEST(IntraPrediction, BoundsHoldAtEveryBudgetOfMaskedIFrames) {
       EXPECT_LE(e.maxError / d.diagonal(), fr.maxErrorBound * (1 + 1e-6)) << bpv << " bpv, frame " << i;
     }
   }
+}
+
+TEST(IntraPrediction, PFramesTakeMParsDetailsWhereTheirReferenceWobbled) {
+  // A turning sphere whose odd frames carry bumps that the even frames do
+  // not: an even P-frame's reference (the bumpy frame before it) is
+  // farther from its shape than M_par, so its finer levels take M_par's
+  // details (the frame's parametric mask), and the file is smaller.
+  Sequence s = awc_test::rigidlyMoving(awc_test::icosphere(3), 9);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> bump(-0.02, 0.02);
+  for (size_t f = 1; f < s.frames.size(); f += 2)
+    for (double& x : s.frames[f]) x += bump(rng);
+  TempDir dir;
+  EncoderOptions o = rmseTarget(1e-4);
+  o.groupSize = 0;  // the I/P chain: each frame refers to the one before
+  const awc::EncoderStats with = encode(s, dir.file("with.awc"), o);
+  o.parametricDetails = false;
+  const awc::EncoderStats without = encode(s, dir.file("without.awc"), o);
+  int evenMasked = 0;
+  for (size_t f = 2; f < s.frames.size(); f += 2) {
+    ASSERT_EQ(with.frames[f].type, 'P');
+    evenMasked += with.frames[f].parametricMask != 0;
+    EXPECT_EQ(without.frames[f].parametricMask, 0u);
+  }
+  EXPECT_GE(evenMasked, 3) << "of 4 even P-frames";
+  EXPECT_LT(with.fileBytes, without.fileBytes);
+  const auto played = playWithinTarget(dir.file("with.awc"), s, o.targetError);
+  Decoder d;
+  d.open(dir.file("with.awc"));
+  for (int64_t i : {6, 3, 8, 1, 4, 7, 0, 2, 5}) EXPECT_EQ(d.frame(i).positions, played[size_t(i)]) << "frame " << i;
 }

@@ -127,7 +127,7 @@ int main(int argc, char** argv) {
       o.targetError = 1e-3;
       // Format 11: in rigid motion every I-frame takes M_par's details.
       for (const auto& fs : encode(dir + "/multi_component.awc", s, o).frames)
-        if (fs.predictorMask == 0)
+        if (fs.parametricMask == 0)
           throw awc::Error("multi_component.awc: an I-frame does not predict from M_par's details");
       line(dir, "multi_component.awc", "full");
       line(dir, "multi_component.awc", "max:0.01");

@@ -37,6 +37,7 @@ struct EncodedFrameStats {
   uint32_t geometryBytes = 0;
   double rmse = 0, maxError = 0, kg = 0;  // of the stored frame; rmse/max relative to the diagonal
   uint32_t predictorMask = 0;  // the parts predicted to second order (ReferenceStore.h)
+  uint32_t parametricMask = 0; // format 11: the levels predicted from M_par's details
 };
 
 struct EncodedFieldStats {

@@ -17,7 +17,7 @@ constexpr uint32_t kMessageMagic = 0x4d435741;  // "AWCM"
 constexpr const char* kWhat = "spatial block message";
 // What one frame's figures take in a stats message (encodeBlockStats), and
 // the least an array's take: the bounds a count is checked against.
-constexpr size_t kFrameStatsBytes = 8 + 1 + 4 + 3 * 8 + 4;
+constexpr size_t kFrameStatsBytes = 8 + 1 + 4 + 3 * 8 + 4 + 4;
 constexpr size_t kFieldStatsMinBytes = 1 + 1 + 1 + 1 + 1 + 8 + 8 + 8 + 8 + 3;
 
 void start(ByteWriter& w, Tag tag, int block) {
@@ -157,6 +157,7 @@ std::vector<uint8_t> encodeBlockStats(int block, const EncoderStats& s) {
     w.f64(f.maxError);
     w.f64(f.kg);
     w.u32(f.predictorMask);
+    w.u32(f.parametricMask);
   }
   w.varint(s.fields.size());
   for (const EncodedFieldStats& f : s.fields) {
@@ -191,6 +192,7 @@ EncoderStats decodeBlockStats(const std::vector<uint8_t>& bytes, int& block) {
     f.maxError = r.f64();
     f.kg = r.f64();
     f.predictorMask = r.u32();
+    f.parametricMask = r.u32();
   }
   s.fields.resize(countOf(r, kFieldStatsMinBytes, "arrays"));
   for (size_t k = 0; k < s.fields.size(); ++k) {

@@ -134,6 +134,10 @@ struct FrameRecord {
   // Format 6: the parts of a P-frame predicted to second order
   // (ReferenceChain.h: bit 0 base, bit 1 + l detail level l); 0 otherwise.
   uint32_t predictorMask = 0;
+  // Format 11: the detail levels of an I- or P-frame predicted from M_par's
+  // own details (ReferenceStore.h: bit 1 + l for level l < 30, bit 31 for
+  // the finer ones; bit 0 never); 0 otherwise.
+  uint32_t parametricMask = 0;
   double maxAbs = 0;         // the bit-plane coder's scale (format 6: a power of two, or 0)
   float spread = 0;          // RMS distance of the frame's vertices to their centroid (for KG error;
                              // format 6: bfloat16, rounded down, so KG bounds stay bounds)

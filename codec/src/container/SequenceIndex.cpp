@@ -160,14 +160,20 @@ std::vector<uint8_t> encodeIndex(const std::vector<FrameRecord>& frames, const s
     if (ownReference) flags |= kReferenceCut;
     if (f.tableAnchor && f.tableAnchor != f.geometryBytes) flags |= kOwnAnchor;
     if (f.offset != expectedOffset) flags |= kOffsetJump;
-    if (f.predictorMask) flags |= kSecondOrder;
+    if (f.predictorMask || f.parametricMask) flags |= kSecondOrder;
     w.u8(flags);
     if (flags & kTimeExplicit) w.f64(f.time);
     else if (!(flags & kTimePredicted)) w.varint(tx);
     if (flags & kOffsetJump) w.varint(f.offset - expectedOffset);
     expectedOffset = f.offset + f.payloadSize + 16;  // tag, length, payload, CRC
     w.varint(f.geometryBytes);
-    if (f.predictorMask) w.varint(f.predictorMask);
+    // Format 11: an I-frame's mask is its parametric levels; a P-frame's
+    // its second-order parts in the low 32 bits and its parametric levels
+    // in the high ones (the same bytes as before where it has none).
+    if (flags & kSecondOrder)
+      w.varint(f.type == FrameType::I   ? uint64_t(f.parametricMask)
+               : f.type == FrameType::P ? uint64_t(f.predictorMask) | uint64_t(f.parametricMask) << 32
+                                        : uint64_t(f.predictorMask));
     // A power of two (or 0): its exponent.
     int e = 0;
     const double m = std::frexp(f.maxAbs, &e);  // maxAbs = 0.5 * 2^e
@@ -237,15 +243,18 @@ void decodeFrameEntry(ByteReader& r, std::vector<FrameRecord>& frames, size_t i,
   if (flags & kSecondOrder) {
     // Two frames before it on the chain: the previous one is a P-frame
     // (format 7 checks the references against the prediction structure).
-    f.predictorMask = uint32_t(r.varint(UINT32_MAX, "predictor mask"));
     // Format 7: a B-frame's mask picks a single reference per part.
-    // Format 11: an I-frame's, the levels predicted from M_par's details
-    // (never the base, bit 0).
-    if (f.type == FrameType::I && (major < 11 || (f.predictorMask & 1u)))
-      throw Error(where + ": an I-frame with a predictor mask " +
-                  (major < 11 ? "(format " + std::to_string(major) + " has none)" : "naming the base"));
-    if (f.predictorMask == 0 ||
-        (major < 7 && (f.type != FrameType::P || frames[i - 1].type != FrameType::P)))
+    // Format 11: an I-frame's is the levels predicted from M_par's details
+    // (never the base, bit 0); a P-frame's carries them in its high 32 bits.
+    if (f.type == FrameType::I && major < 11)
+      throw Error(where + ": an I-frame with a predictor mask (format " + std::to_string(major) + " has none)");
+    const uint64_t mask = r.varint(f.type == FrameType::P && major >= 11 ? UINT64_MAX : UINT32_MAX, "predictor mask");
+    if (f.type == FrameType::I) f.parametricMask = uint32_t(mask);
+    else f.predictorMask = uint32_t(mask);
+    if (f.type == FrameType::P) f.parametricMask = uint32_t(mask >> 32);
+    if (f.parametricMask & 1u) throw Error(where + ": a parametric mask naming the base");
+    if (mask == 0 && f.type == FrameType::I) throw Error(where + ": an empty predictor mask");
+    if (mask == 0 || (major < 7 && (f.type != FrameType::P || frames[i - 1].type != FrameType::P)))
       throw Error(where + ": a second-order predictor without two earlier frames on its chain");
   }
   const int64_t e = r.svarint();

@@ -31,12 +31,12 @@ bool Decoder::Impl::predict(int64_t i, const Budget& key) {
   DecoderSegment& g = *seg;
   const FrameRecord& rec = record(i);
   const FrameRole r = roleOf(i);
-  if (r.type == FrameType::B   ? !ReferenceStore::validBChoice(g.model, rec.predictorMask)
-      : r.type == FrameType::I ? !ReferenceStore::validIntraMask(g.model, rec.predictorMask)
-                               : (rec.predictorMask & ~ReferenceStore::allParts(g.model)) != 0)
+  if ((r.type == FrameType::B ? !ReferenceStore::validBChoice(g.model, rec.predictorMask)
+                              : (rec.predictorMask & ~ReferenceStore::allParts(g.model)) != 0) ||
+      !ReferenceStore::validIntraMask(g.model, rec.parametricMask))
     throw Error(frameWhere(i) + ": the predictor mask names hierarchy levels the segment does not have (file corrupted)");
   if (r.type == FrameType::I) {
-    g.references.predictIntra(g.model, rec.predictorMask);
+    g.references.predictIntra(g.model, rec.parametricMask);
     return false;
   }
   auto kept = [&](int64_t j) -> StoredReference& {
@@ -61,6 +61,7 @@ bool Decoder::Impl::predict(int64_t i, const Budget& key) {
       factor = extrapolationFactor(times[size_t(i)], times[size_t(r.ref0)], times[size_t(j00)]);
   }
   g.references.predictP(g.model, r0, r00, rec.predictorMask, factor);
+  g.references.takeParametricLevels(g.model, rec.parametricMask);
   return r0.drift || (r00 && r00->drift);
 }
 

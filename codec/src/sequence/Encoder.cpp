@@ -313,6 +313,7 @@ EncodedFrameStats Encoder::Impl::frameStats(const FrameRecord& rec) const {
   fs.maxError = full.maxError / diagonal();
   fs.kg = rec.spread > 0 ? 100.0 * full.rmse / rec.spread : 0;
   fs.predictorMask = rec.predictorMask;
+  fs.parametricMask = rec.parametricMask;
   return fs;
 }
 
@@ -342,13 +343,22 @@ void Encoder::Impl::codeFrame(const PredictionStructure& ps, int64_t j) {
   const std::string where = describeStep(j, rec.time);
   SequenceModel& m = model;
   m.transform.analyze(p.X.data(), base.data(), det.data());
-  uint32_t mask = 0;
+  uint32_t mask = 0, parametric = 0;
   if (role.type == FrameType::I) {
-    mask = chooseIntraPredictor();
-    refs.predictIntra(m, mask);
+    parametric = chooseIntraPredictor();
+    refs.predictIntra(m, parametric);
   } else if (role.type == FrameType::P) {
     mask = choosePredictor(role, rec.time);
     predictP(role, mask, rec.time);
+    parametric = chooseParametricLevels(role);
+    if (parametric) {
+      // The levels M_par predicts need no second order.
+      mask &= ~parametric;
+      predictP(role, mask, rec.time);
+      refs.takeParametricLevels(m, parametric);
+    } else {
+      predictP(role, mask, rec.time);
+    }
   } else {
     const StoredReference* r0 = refs.find(role.ref0);
     const StoredReference* r1 = refs.find(role.ref1);
@@ -359,6 +369,7 @@ void Encoder::Impl::codeFrame(const PredictionStructure& ps, int64_t j) {
   }
   m.toCoefficients(base.data(), det.data(), refs.base(), refs.detail(), coef.data());
   rec.predictorMask = mask;
+  rec.parametricMask = parametric;
   rec.type = role.type;
   rec.reference = role.ref0;
   targetClass = role.type == FrameType::I ? 0 : role.type == FrameType::P ? 1 : 1 + std::min(role.level, 14);

@@ -102,6 +102,7 @@ struct Encoder::Impl {
   void predictP(const FrameRole& role, uint32_t mask, double time);
   uint32_t chooseBPredictor(const FrameRole& role, const StoredReference& r0, const StoredReference& r1, double w);
   uint32_t chooseIntraPredictor();
+  uint32_t chooseParametricLevels(const FrameRole& role);
   void partCosts(int64_t j, size_t parts, double* out);
   void partCosts(double d, size_t parts, double* out);
   void codeFrame(const PredictionStructure& ps, int64_t j);

@@ -12,6 +12,9 @@
 
 namespace awc {
 
+uint32_t parametricLevels(const SequenceModel& m);
+uint32_t cheaperLevels(int32_t levels, const double* without, const double* with);
+
 // A P-frame's temporal predictor, part by part (base, each detail level):
 // second order (2 R(t-1) - R(t-2)) where it codes cheaper.  The cost of a
 // part is estimated as sum 1/2 log2(1 + (c / D)^2) over its residual
@@ -83,23 +86,55 @@ uint32_t Encoder::Impl::chooseIntraPredictor() {
   const bool earlier = int64_t(records.size()) > segmentFirst;
   const double d = earlier && records.back().table.back().rmse > 0 ? double(records.back().table.back().rmse)
                                                                    : 0.5 * quantizer.step;
-  uint32_t all = 0;
-  for (int32_t l = 0; l < levels; ++l) all |= ReferenceStore::intraPart(l);
   std::vector<double> zero(parts), parametric(parts);
   refs.predictIntra(m, 0);
   partCosts(d, parts, zero.data());
-  refs.predictIntra(m, all);
+  refs.predictIntra(m, parametricLevels(m));
   partCosts(d, parts, parametric.data());
-  // Levels 30 and finer share the mask's last bit: their costs add up.
-  double zeroPart[32] = {}, parametricPart[32] = {};
+  return cheaperLevels(levels, zero.data(), parametric.data());
+}
+
+// A P-frame's levels on M_par's details (format 11), on top of its
+// temporal prediction (refs holds it, as choosePredictor left it): where
+// the rate estimate is 5 % lower than the temporal one's, D the reference
+// frame's stored RMSE.  Where the previous anchor is farther from the
+// frame's shape than M_par is, which on the ball (a soft body that keeps
+// its shape while its last anchor wobbled) saved 9 % of the file, horse
+// gallop 2.7 % (its anchors are 8 frames apart), and nothing where the
+// motion is smooth.  Leaves refs to be predicted again by the caller.
+uint32_t Encoder::Impl::chooseParametricLevels(const FrameRole& role) {
+  const SequenceModel& m = model;
+  const int32_t levels = m.transform.numLevels();
+  if (!options.parametricDetails || levels == 0) return 0;
+  const size_t parts = size_t(levels) + 1;
+  std::vector<double> temporal(parts), parametric(parts);
+  partCosts(role.ref0, parts, temporal.data());
+  refs.takeParametricLevels(m, parametricLevels(m));
+  partCosts(role.ref0, parts, parametric.data());
+  return cheaperLevels(levels, temporal.data(), parametric.data());
+}
+
+// Every level's bit of a parametric mask (levels 30 and finer share bit 31).
+uint32_t parametricLevels(const SequenceModel& m) {
+  uint32_t all = 0;
+  for (int32_t l = 0; l < m.transform.numLevels(); ++l) all |= ReferenceStore::intraPart(l);
+  return all;
+}
+
+// The mask bits whose levels cost 5 % less on M_par's details (costs of
+// parts: [0] the base, [1 + l] level l; levels sharing a bit add up).
+uint32_t cheaperLevels(int32_t levels, const double* without, const double* with) {
+  double off[32] = {}, on[32] = {};
+  uint32_t used = 0;
   for (int32_t l = 0; l < levels; ++l) {
     const int bit = 1 + std::min<int32_t>(l, 30);
-    zeroPart[bit] += zero[size_t(l) + 1], parametricPart[bit] += parametric[size_t(l) + 1];
+    off[bit] += without[size_t(l) + 1], on[bit] += with[size_t(l) + 1];
+    used |= uint32_t(1) << bit;
   }
   uint32_t mask = 0;
   for (int bit = 1; bit < 32; ++bit)
-    if (parametricPart[bit] < 0.95 * zeroPart[bit]) mask |= uint32_t(1) << bit;
-  return mask & all;
+    if (on[bit] < 0.95 * off[bit]) mask |= uint32_t(1) << bit;
+  return mask & used;
 }
 
 // A P-frame's reference under `mask`: its reference frame R0, extrapolated

@@ -146,6 +146,22 @@ bool ReferenceStore::validBChoice(const SequenceModel& m, uint32_t choice) {
   return true;
 }
 
+void ReferenceStore::takeParametricLevels(const SequenceModel& m, uint32_t mask) {
+  if (!mask) return;
+  if (!validIntraMask(m, mask))
+    throw Error("reference: a parametric mask names the base or hierarchy levels the model does not have");
+  ensureParametricDetail(m);
+  if (detail_ != predDetail_.data()) {
+    predDetail_.assign(detail_, detail_ + nd_);
+    detail_ = predDetail_.data();
+  }
+  const auto& lo = m.transform.levelOffsets();
+  for (int32_t l = 0; l < m.transform.numLevels(); ++l)
+    if (mask & intraPart(l))
+      std::copy(parametricDetail_.begin() + 3 * ptrdiff_t(lo[size_t(l)]),
+                parametricDetail_.begin() + 3 * ptrdiff_t(lo[size_t(l) + 1]), predDetail_.begin() + 3 * ptrdiff_t(lo[size_t(l)]));
+}
+
 void ReferenceStore::ensureParametricDetail(const SequenceModel& m) {
   if (parametricDetail_.empty() && nd_ > 0) {
     parametricDetail_.resize(nd_);

@@ -11,6 +11,8 @@
 //     level l, coarse to fine) the extrapolation from R0's own reference
 //     R00: 2 R0 - R00 on the chain (format 6), R0 + a (R0 - R00) with a
 //     from the time values between anchors (format 7).
+//     From format 11 the levels its parametric mask names (as an I-frame's)
+//     take M_par's details instead.
 //   B-frame: R0 + w (R1 - R0), w = (t - t0) / (t1 - t0); on the parts its
 //     mask names (two bits per part p < 16 in the same order, 1: R0 alone,
 //     2: R1 alone), the nearer or farther reference itself, where the
@@ -98,6 +100,12 @@ public:
   void reconstruct(const SequenceModel& m, const double* c, double* base, double* det) const {
     m.fromCoefficients(c, base_, detail_, base, det);
   }
+
+  // Format 11: after predictP, the details of the levels in `mask` (as an
+  // I-frame's) replaced by M_par's own: where a P-frame's reference frame
+  // is farther from its shape than the parametric frame is (a pose that
+  // comes back, a body that keeps its shape while its last frame wobbled).
+  void takeParametricLevels(const SequenceModel& m, uint32_t mask);
 
 private:
   void ensureParametricDetail(const SequenceModel& m);
