@@ -54,9 +54,9 @@ namespace awc {
 // Format 10: a block's points are in its stream's order, its own cells'
 // points first and then the points only its halo uses (BlockTable.h); the
 // streams are format 9's.
-// Format 11: an I-frame may predict detail levels from M_par's own details
-// (its predictor mask in INDX, ReferenceStore.h); everything else is
-// format 10's.
+// Format 11: I- and P-frames may predict detail levels from M_par's own
+// details (their parametric masks in INDX, ReferenceStore.h); everything
+// else is format 10's.
 // docs/FORMAT.md is the normative description; the reader also accepts 3,
 // 4 (one segment, described by HEAD), 5, 6, 7, 8, 9 and 10.
 constexpr uint16_t kFormatMajor = 11;
