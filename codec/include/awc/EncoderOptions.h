@@ -42,10 +42,10 @@ struct EncoderOptions {
   // P-frames: predict each part (base, each detail level) to second order,
   // 2 R(t-1) - R(t-2), where that leaves smaller residuals (format 6).
   bool secondOrderPrediction = true;
-  // I-frames: predict each detail level from the parametric frame's own
+  // I- and P-frames: predict a detail level from the parametric frame's own
   // details where that codes cheaper (format 11; the frames' masks in the
-  // index say where, so the header stores nothing).  Off: zero details, as
-  // format 10 coded every I-frame.
+  // index say where, so the header stores nothing).  Off: I-frames on zero
+  // details and P-frames on their reference alone, as format 10 coded them.
   bool parametricDetails = true;
   // Format 7: frames between anchors every groupSize frames are B-frames,
   // predicted from the decoded frames on both sides in bisection order

@@ -74,7 +74,6 @@ void ReferenceStore::predictIntra(const SequenceModel& m, uint32_t mask) {
   if (!validIntraMask(m, mask))
     throw Error("reference: an I-frame's mask names the base or hierarchy levels the model does not have");
   ensureParametricDetail(m);
-  const auto& lo = m.transform.levelOffsets();
   const int32_t levels = m.transform.numLevels();
   bool all = true;
   for (int32_t l = 0; l < levels; ++l) all = all && (mask & intraPart(l));
@@ -83,10 +82,7 @@ void ReferenceStore::predictIntra(const SequenceModel& m, uint32_t mask) {
     return;
   }
   predDetail_.assign(nd_, 0.0);
-  for (int32_t l = 0; l < levels; ++l)
-    if (mask & intraPart(l))
-      std::copy(parametricDetail_.begin() + 3 * ptrdiff_t(lo[size_t(l)]),
-                parametricDetail_.begin() + 3 * ptrdiff_t(lo[size_t(l) + 1]), predDetail_.begin() + 3 * ptrdiff_t(lo[size_t(l)]));
+  copyParametricLevels(m, mask);
   detail_ = predDetail_.data();
 }
 
@@ -151,10 +147,14 @@ void ReferenceStore::takeParametricLevels(const SequenceModel& m, uint32_t mask)
   if (!validIntraMask(m, mask))
     throw Error("reference: a parametric mask names the base or hierarchy levels the model does not have");
   ensureParametricDetail(m);
-  if (detail_ != predDetail_.data()) {
+  if (detail_ != predDetail_.data()) {  // a kept reference's own details: not to be changed
     predDetail_.assign(detail_, detail_ + nd_);
     detail_ = predDetail_.data();
   }
+  copyParametricLevels(m, mask);
+}
+
+void ReferenceStore::copyParametricLevels(const SequenceModel& m, uint32_t mask) {
   const auto& lo = m.transform.levelOffsets();
   for (int32_t l = 0; l < m.transform.numLevels(); ++l)
     if (mask & intraPart(l))

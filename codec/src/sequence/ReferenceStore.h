@@ -109,6 +109,7 @@ public:
 
 private:
   void ensureParametricDetail(const SequenceModel& m);
+  void copyParametricLevels(const SequenceModel& m, uint32_t mask);  // into predDetail_
   std::vector<std::unique_ptr<StoredReference>> live_, spare_;
   ReferenceSlab slab_;  // every entry's slot; freed by init()
   std::vector<double> intraBase_;             // M_par's base
