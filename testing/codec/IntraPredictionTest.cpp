@@ -185,3 +185,21 @@ TEST(IntraPrediction, PFramesTakeMParsDetailsWhereTheirReferenceWobbled) {
   d.open(dir.file("with.awc"));
   for (int64_t i : {6, 3, 8, 1, 4, 7, 0, 2, 5}) EXPECT_EQ(d.frame(i).positions, played[size_t(i)]) << "frame " << i;
 }
+
+TEST(IntraPrediction, LevelsBeyondThirtyShareTheMasksLastBit) {
+  // A mesh of more than 31 levels (a million vertices has about 100): bit
+  // 31 of a mask stands for level 30 and every finer one, on both sides.
+  const Sequence s = awc_test::rigidlyMoving(awc_test::clothGrid(90, 80, false, 0.2, 0.1), 3);
+  TempDir dir;
+  EncoderOptions o = rmseTarget(1e-4);
+  o.frameMode = awc::FrameMode::IOnly;
+  const awc::EncoderStats with = encode(s, dir.file("with.awc"), o);
+  ASSERT_GT(with.levels, 31) << "the fixture needs more levels than the mask has bits";
+  o.parametricDetails = false;
+  const awc::EncoderStats without = encode(s, dir.file("without.awc"), o);
+  for (size_t i = 0; i < s.frames.size(); ++i) {
+    EXPECT_TRUE(with.frames[i].parametricMask & (1u << 31)) << "frame " << i << " mask " << with.frames[i].parametricMask;
+    EXPECT_LT(2.0 * with.frames[i].geometryBytes, double(without.frames[i].geometryBytes)) << "frame " << i;
+  }
+  playWithinTarget(dir.file("with.awc"), s, o.targetError);
+}
