@@ -384,6 +384,12 @@ TEST(ForgedFile, IFrameMasksWhereTheyCannotBeAreRefused) {
   writeAll(dir.file("base.awc"), forged);
   std::string m = decodeAll(dir.file("base.awc"));
   EXPECT_NE(m.find("frame 0: a parametric mask naming the base"), std::string::npos) << m;
+  // A level the segment does not have (the cloth has fewer than 31).
+  forged = original;
+  editIndex(forged, [](std::vector<awc::FrameRecord>& f) { f[0].parametricMask |= 1u << 31; });
+  writeAll(dir.file("level.awc"), forged);
+  m = decodeAll(dir.file("level.awc"));
+  EXPECT_NE(m.find("names hierarchy levels the segment does not have"), std::string::npos) << m;
   // A P-frame's levels on M_par (the high half of its mask) naming the base.
   forged = original;
   int64_t pFrame = -1;
