@@ -22,17 +22,11 @@ using awc::FrameRole;
 using awc::FrameType;
 using awc::PredictionStructure;
 using awc_test::Sequence;
+using awc_test::encode;
 using awc_test::playWithinTarget;
 using awc_test::TempDir;
 
 namespace {
-
-awc::EncoderStats encode(const Sequence& s, const std::string& path, const EncoderOptions& o) {
-  awc::Encoder e;
-  e.open(path, s.frames[0].data(), s.mesh.numPoints(), s.mesh.cells, o);
-  for (size_t f = 0; f < s.frames.size(); ++f) e.addFrame(s.times[f], s.frames[f].data());
-  return e.finish();
-}
 
 // Every frame at relative RMSE `target`, groups of `group` (0: the chain).
 EncoderOptions rmseTarget(double target, int32_t keyframeInterval, int32_t group) {

@@ -19,23 +19,30 @@
 using awc::Decoder;
 using awc::EncoderOptions;
 using awc_test::Sequence;
+using awc_test::encode;
 using awc_test::TempDir;
 using awc_test::playWithinTarget;
 
 namespace {
-
-awc::EncoderStats encode(const Sequence& s, const std::string& path, const EncoderOptions& o) {
-  awc::Encoder e;
-  e.open(path, s.frames[0].data(), s.mesh.numPoints(), s.mesh.cells, o);
-  for (size_t f = 0; f < s.frames.size(); ++f) e.addFrame(s.times[f], s.frames[f].data());
-  return e.finish();
-}
 
 EncoderOptions rmseTarget(double target) {
   EncoderOptions o;
   o.rateMode = awc::RateMode::RelativeRmse;
   o.targetError = target;
   return o;
+}
+
+// The same sequence and options encoded twice, into dir's "with.awc" and
+// (parametricDetails off, as format 10 coded it) "without.awc".
+struct WithAndWithout {
+  awc::EncoderStats with, without;
+};
+WithAndWithout encodeWithAndWithout(const Sequence& s, const TempDir& dir, EncoderOptions o) {
+  WithAndWithout r;
+  r.with = encode(s, dir.file("with.awc"), o);
+  o.parametricDetails = false;
+  r.without = encode(s, dir.file("without.awc"), o);
+  return r;
 }
 
 } // namespace
@@ -48,9 +55,7 @@ TEST(IntraPrediction, IFramesOfARigidlyMovingShapeCostLittle) {
   TempDir dir;
   EncoderOptions o = rmseTarget(1e-4);
   o.frameMode = awc::FrameMode::IOnly;
-  const awc::EncoderStats with = encode(s, dir.file("with.awc"), o);
-  o.parametricDetails = false;
-  const awc::EncoderStats without = encode(s, dir.file("without.awc"), o);
+  const auto [with, without] = encodeWithAndWithout(s, dir, o);
   ASSERT_EQ(with.frames.size(), s.frames.size());
   for (size_t i = 0; i < s.frames.size(); ++i) {
     EXPECT_EQ(with.frames[i].type, 'I');
@@ -107,9 +112,7 @@ TEST(IntraPrediction, AFlatParametricFrameKeepsZeroDetails) {
   TempDir dir;
   EncoderOptions o = rmseTarget(1e-4);
   o.frameMode = awc::FrameMode::IOnly;
-  const awc::EncoderStats with = encode(s, dir.file("with.awc"), o);
-  o.parametricDetails = false;
-  const awc::EncoderStats without = encode(s, dir.file("without.awc"), o);
+  const auto [with, without] = encodeWithAndWithout(s, dir, o);
   for (size_t i = 0; i < s.frames.size(); ++i) {
     EXPECT_EQ(with.frames[i].parametricMask, 0u) << "frame " << i;
     EXPECT_EQ(with.frames[i].geometryBytes, without.frames[i].geometryBytes) << "frame " << i;
@@ -169,9 +172,7 @@ TEST(IntraPrediction, PFramesTakeMParsDetailsWhereTheirReferenceWobbled) {
   TempDir dir;
   EncoderOptions o = rmseTarget(1e-4);
   o.groupSize = 0;  // the I/P chain: each frame refers to the one before
-  const awc::EncoderStats with = encode(s, dir.file("with.awc"), o);
-  o.parametricDetails = false;
-  const awc::EncoderStats without = encode(s, dir.file("without.awc"), o);
+  const auto [with, without] = encodeWithAndWithout(s, dir, o);
   int evenMasked = 0;
   for (size_t f = 2; f < s.frames.size(); f += 2) {
     ASSERT_EQ(with.frames[f].type, 'P');
@@ -193,10 +194,8 @@ TEST(IntraPrediction, LevelsBeyondThirtyShareTheMasksLastBit) {
   TempDir dir;
   EncoderOptions o = rmseTarget(1e-4);
   o.frameMode = awc::FrameMode::IOnly;
-  const awc::EncoderStats with = encode(s, dir.file("with.awc"), o);
+  const auto [with, without] = encodeWithAndWithout(s, dir, o);
   ASSERT_GT(with.levels, 31) << "the fixture needs more levels than the mask has bits";
-  o.parametricDetails = false;
-  const awc::EncoderStats without = encode(s, dir.file("without.awc"), o);
   for (size_t i = 0; i < s.frames.size(); ++i) {
     EXPECT_TRUE(with.frames[i].parametricMask & (1u << 31)) << "frame " << i << " mask " << with.frames[i].parametricMask;
     EXPECT_LT(2.0 * with.frames[i].geometryBytes, double(without.frames[i].geometryBytes)) << "frame " << i;

@@ -1,10 +1,12 @@
-// A check the sequence tests share: playback of a file coded at an RMSE
-// target, every frame within the target of the sequence it was coded from.
+// What the sequence tests share: a sequence encoded into a file, and
+// playback of a file coded at an RMSE target, every frame within the
+// target of the sequence it was coded from.
 #pragma once
 
 #include "SequenceFixtures.h"
 
 #include "awc/Decoder.h"
+#include "awc/Encoder.h"
 #include "awc/Metrics.h"
 
 #include <gtest/gtest.h>
@@ -13,6 +15,18 @@
 #include <vector>
 
 namespace awc_test {
+
+// Every frame of `s` into `path` (with `fields`, and frameArrays[f] for
+// frame f where given); the encoder's figures.
+inline awc::EncoderStats encode(const Sequence& s, const std::string& path, const awc::EncoderOptions& o,
+                                const std::vector<awc::FieldInfo>& fields = {},
+                                const std::vector<std::vector<awc::DataArray>>& frameArrays = {}) {
+  awc::Encoder e;
+  e.open(path, s.frames[0].data(), s.mesh.numPoints(), s.mesh.cells, o, fields);
+  for (size_t f = 0; f < s.frames.size(); ++f)
+    e.addFrame(s.times[f], s.frames[f].data(), frameArrays.empty() ? std::vector<awc::DataArray>{} : frameArrays[f]);
+  return e.finish();
+}
 
 // Decodes every frame of `path` in order, each within `target` x the
 // file's diagonal of `s` (RMSE); returns the positions.

@@ -20,19 +20,10 @@ using awc::Encoder;
 using awc::EncoderOptions;
 using awc_test::Sequence;
 using awc_test::TempDir;
+using awc_test::encode;
 using awc_test::errorOf;
 
 namespace {
-
-awc::EncoderStats encode(const Sequence& s, const std::string& path, const EncoderOptions& o,
-                         const std::vector<awc::FieldInfo>& fields = {},
-                         const std::vector<std::vector<awc::DataArray>>& frameArrays = {}) {
-  Encoder e;
-  e.open(path, s.frames[0].data(), s.mesh.numPoints(), s.mesh.cells, o, fields);
-  for (size_t f = 0; f < s.frames.size(); ++f)
-    e.addFrame(s.times[f], s.frames[f].data(), frameArrays.empty() ? std::vector<awc::DataArray>{} : frameArrays[f]);
-  return e.finish();
-}
 
 std::vector<uint8_t> readFile(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
