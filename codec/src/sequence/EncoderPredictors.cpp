@@ -12,8 +12,25 @@
 
 namespace awc {
 
-uint32_t parametricLevels(const SequenceModel& m);
-uint32_t cheaperLevels(int32_t levels, const double* without, const double* with);
+namespace {
+
+// The mask bits whose levels cost 5 % less on M_par's details (costs of
+// parts: [0] the base, [1 + l] level l; levels sharing a bit add up).
+uint32_t cheaperLevels(int32_t levels, const double* without, const double* with) {
+  double off[32] = {}, on[32] = {};
+  uint32_t used = 0;
+  for (int32_t l = 0; l < levels; ++l) {
+    const int bit = ReferenceStore::intraBit(l);
+    off[bit] += without[size_t(l) + 1], on[bit] += with[size_t(l) + 1];
+    used |= uint32_t(1) << bit;
+  }
+  uint32_t mask = 0;
+  for (int bit = 1; bit < 32; ++bit)
+    if (on[bit] < 0.95 * off[bit]) mask |= uint32_t(1) << bit;
+  return mask & used;
+}
+
+} // namespace
 
 // A P-frame's temporal predictor, part by part (base, each detail level):
 // second order (2 R(t-1) - R(t-2)) where it codes cheaper.  The cost of a
@@ -89,7 +106,7 @@ uint32_t Encoder::Impl::chooseIntraPredictor() {
   std::vector<double> zero(parts), parametric(parts);
   refs.predictIntra(m, 0);
   partCosts(d, parts, zero.data());
-  refs.predictIntra(m, parametricLevels(m));
+  refs.predictIntra(m, ReferenceStore::allLevels(m));
   partCosts(d, parts, parametric.data());
   return cheaperLevels(levels, zero.data(), parametric.data());
 }
@@ -109,32 +126,9 @@ uint32_t Encoder::Impl::chooseParametricLevels(const FrameRole& role) {
   const size_t parts = size_t(levels) + 1;
   std::vector<double> temporal(parts), parametric(parts);
   partCosts(role.ref0, parts, temporal.data());
-  refs.takeParametricLevels(m, parametricLevels(m));
+  refs.takeParametricLevels(m, ReferenceStore::allLevels(m));
   partCosts(role.ref0, parts, parametric.data());
   return cheaperLevels(levels, temporal.data(), parametric.data());
-}
-
-// Every level's bit of a parametric mask (levels 30 and finer share bit 31).
-uint32_t parametricLevels(const SequenceModel& m) {
-  uint32_t all = 0;
-  for (int32_t l = 0; l < m.transform.numLevels(); ++l) all |= ReferenceStore::intraPart(l);
-  return all;
-}
-
-// The mask bits whose levels cost 5 % less on M_par's details (costs of
-// parts: [0] the base, [1 + l] level l; levels sharing a bit add up).
-uint32_t cheaperLevels(int32_t levels, const double* without, const double* with) {
-  double off[32] = {}, on[32] = {};
-  uint32_t used = 0;
-  for (int32_t l = 0; l < levels; ++l) {
-    const int bit = 1 + std::min<int32_t>(l, 30);
-    off[bit] += without[size_t(l) + 1], on[bit] += with[size_t(l) + 1];
-    used |= uint32_t(1) << bit;
-  }
-  uint32_t mask = 0;
-  for (int bit = 1; bit < 32; ++bit)
-    if (on[bit] < 0.95 * off[bit]) mask |= uint32_t(1) << bit;
-  return mask & used;
 }
 
 // A P-frame's reference under `mask`: its reference frame R0, extrapolated

@@ -74,10 +74,7 @@ void ReferenceStore::predictIntra(const SequenceModel& m, uint32_t mask) {
   if (!validIntraMask(m, mask))
     throw Error("reference: an I-frame's mask names the base or hierarchy levels the model does not have");
   ensureParametricDetail(m);
-  const int32_t levels = m.transform.numLevels();
-  bool all = true;
-  for (int32_t l = 0; l < levels; ++l) all = all && (mask & intraPart(l));
-  if (all) {
+  if ((mask & allLevels(m)) == allLevels(m)) {
     detail_ = parametricDetail_.data();
     return;
   }
@@ -160,6 +157,12 @@ void ReferenceStore::copyParametricLevels(const SequenceModel& m, uint32_t mask)
     if (mask & intraPart(l))
       std::copy(parametricDetail_.begin() + 3 * ptrdiff_t(lo[size_t(l)]),
                 parametricDetail_.begin() + 3 * ptrdiff_t(lo[size_t(l) + 1]), predDetail_.begin() + 3 * ptrdiff_t(lo[size_t(l)]));
+}
+
+uint32_t ReferenceStore::allLevels(const SequenceModel& m) {
+  uint32_t all = 0;
+  for (int32_t l = 0; l < m.transform.numLevels(); ++l) all |= intraPart(l);
+  return all;
 }
 
 void ReferenceStore::ensureParametricDetail(const SequenceModel& m) {

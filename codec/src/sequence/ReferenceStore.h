@@ -84,7 +84,10 @@ public:
   // are computed on first use (a file whose I-frames do not use them never
   // pays for them: 24 MB at a million vertices).
   void predictIntra(const SequenceModel& m, uint32_t mask = 0);
-  static uint32_t intraPart(int32_t level) { return uint32_t(1) << (1 + std::min<int32_t>(level, 30)); }
+  static int intraBit(int32_t level) { return 1 + std::min<int32_t>(level, 30); }
+  static uint32_t intraPart(int32_t level) { return uint32_t(1) << intraBit(level); }
+  // Every level's bit of such a mask (levels 30 and finer share bit 31).
+  static uint32_t allLevels(const SequenceModel& m);
   static bool validIntraMask(const SequenceModel& m, uint32_t mask) { return (mask & (~allParts(m) | 1u)) == 0; }
   void predictP(const SequenceModel& m, const StoredReference& r0, const StoredReference* r00, uint32_t mask,
                 double factor);

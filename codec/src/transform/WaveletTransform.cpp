@@ -214,36 +214,33 @@ void WaveletTransform::analyzeDetailsOnPool(const double* X, double* details) co
   });
 }
 
-inline void WaveletTransform::analyzeOne(int32_t i, const double* X, double* details) const {
-  double p[3] = {0, 0, 0};
+// Coefficient i's prediction p from its stencil and its local frame e, both
+// from the coarser vertices of X: what analysis and synthesis share.
+inline void WaveletTransform::predictionAndFrame(int32_t i, const double* X, double p[3], double e[3][3]) const {
+  p[0] = p[1] = p[2] = 0;
   for (int32_t k = stencilOffsets_[size_t(i)]; k < stencilOffsets_[size_t(i) + 1]; ++k) {
     const double* x = X + 3 * size_t(stencilVertex_[size_t(k)]);
     const double wk = stencilWeight_[size_t(k)];
     p[0] += wk * x[0], p[1] += wk * x[1], p[2] += wk * x[2];
   }
-  const double* xv = X + 3 * size_t(detailVertex_[size_t(i)]);
-  const double r[3] = {xv[0] - p[0], xv[1] - p[1], xv[2] - p[2]};
-  double e[3][3];
   const int32_t r0 = ringOffsets_[size_t(i)];
   const size_t m0 = size_t(maskStart_[size_t(i)]);
   localFrame(&ringVertex_[size_t(r0)], maskAlpha_.data() + m0, maskBeta_.data() + m0,
              ringOffsets_[size_t(i) + 1] - r0, X, frameTiny_[size_t(i)], e);
+}
+
+inline void WaveletTransform::analyzeOne(int32_t i, const double* X, double* details) const {
+  double p[3], e[3][3];
+  predictionAndFrame(i, X, p, e);
+  const double* xv = X + 3 * size_t(detailVertex_[size_t(i)]);
+  const double r[3] = {xv[0] - p[0], xv[1] - p[1], xv[2] - p[2]};
   const double s = scale_[size_t(i)];
   for (int a = 0; a < 3; ++a) details[3 * size_t(i) + a] = s * (e[a][0] * r[0] + e[a][1] * r[1] + e[a][2] * r[2]);
 }
 
 inline void WaveletTransform::synthesizeOne(int32_t i, const double* details, double* X) const {
-  double p[3] = {0, 0, 0};
-  for (int32_t k = stencilOffsets_[size_t(i)]; k < stencilOffsets_[size_t(i) + 1]; ++k) {
-    const double* x = X + 3 * size_t(stencilVertex_[size_t(k)]);
-    const double wk = stencilWeight_[size_t(k)];
-    p[0] += wk * x[0], p[1] += wk * x[1], p[2] += wk * x[2];
-  }
-  double e[3][3];
-  const int32_t r0 = ringOffsets_[size_t(i)];
-  const size_t m0 = size_t(maskStart_[size_t(i)]);
-  localFrame(&ringVertex_[size_t(r0)], maskAlpha_.data() + m0, maskBeta_.data() + m0,
-             ringOffsets_[size_t(i) + 1] - r0, X, frameTiny_[size_t(i)], e);
+  double p[3], e[3][3];
+  predictionAndFrame(i, X, p, e);
   const double inv = invScale_[size_t(i)];
   const double* d = details + 3 * size_t(i);
   double* xv = X + 3 * size_t(detailVertex_[size_t(i)]);

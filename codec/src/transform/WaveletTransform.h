@@ -87,6 +87,7 @@ public:
 private:
   void synthesizeOne(int32_t i, const double* details, double* positions) const;
   void analyzeOne(int32_t i, const double* positions, double* details) const;
+  void predictionAndFrame(int32_t i, const double* positions, double p[3], double e[3][3]) const;
 
   int32_t numVertices_ = 0;
   std::vector<int32_t> baseVertex_;
