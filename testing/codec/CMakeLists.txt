@@ -13,6 +13,7 @@ add_executable(awc_codec_tests
   KeptArrayStatesTest.cpp
   SegmentTest.cpp
   GroupCodingTest.cpp
+  QuadraticBFramesTest.cpp
   IntraPredictionTest.cpp
   ReferenceSlabTest.cpp
   FieldCodecTest.cpp

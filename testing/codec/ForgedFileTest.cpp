@@ -406,13 +406,43 @@ TEST(ForgedFile, IFrameMasksWhereTheyCannotBeAreRefused) {
   EXPECT_NE(m.find("frame " + std::to_string(pFrame) + ": a parametric mask naming the base"), std::string::npos) << m;
   // The same file as format 10, which had no such masks.
   forged = original;
-  ASSERT_EQ(forged[8] | (forged[9] << 8), 11);
+  ASSERT_EQ(forged[8] | (forged[9] << 8), 12);
   forged[8] = 10;
   const Section head = find(sections(forged), "HEAD");  // HEAD repeats the version first
-  ASSERT_EQ(forged[head.offset + 12] | (forged[head.offset + 13] << 8), 11);
+  ASSERT_EQ(forged[head.offset + 12] | (forged[head.offset + 13] << 8), 12);
   forged[head.offset + 12] = 10;
   fixSectionCrc(forged, head);
   writeAll(dir.file("ten.awc"), forged);
   m = decodeAll(dir.file("ten.awc"));
   EXPECT_NE(m.find("an I-frame with a predictor mask (format 10 has none)"), std::string::npos) << m;
+}
+
+// Format 12's quadratic B-frame parts (code 3, through the frame's third
+// reference): in a file of an older version, or on the middle of a group
+// that starts at a keyframe (no anchor before it), they are refused by name.
+TEST(ForgedFile, QuadraticBFramePartsWhereTheyCannotBeAreRefused) {
+  awc_test::TempDir dir;
+  const std::string path = clothFile(dir, 12, 8);  // I 0, B 1-7, P 8, B 9-10, P 11
+  const Bytes original = readAll(path);
+  Bytes forged = original;
+  editIndex(forged, [](std::vector<awc::FrameRecord>& f) {
+    ASSERT_EQ(f[4].type, awc::FrameType::B);
+    f[4].predictorMask = (f[4].predictorMask & ~3u) | 3u;  // the base part on the quadratic
+  });
+  writeAll(dir.file("first.awc"), forged);
+  std::string m = decodeAll(dir.file("first.awc"));
+  EXPECT_NE(m.find("time step 4 (t = 0.41000000000000003): a B-frame part on the quadratic where the frame has "
+                   "no third reference"),
+            std::string::npos)
+      << m;
+  // Frame 2 has one (frame 8), but not in format 11.
+  forged = original;
+  editIndex(forged, [](std::vector<awc::FrameRecord>& f) { f[2].predictorMask = (f[2].predictorMask & ~3u) | 3u; });
+  forged[8] = 11;
+  const Section head = find(sections(forged), "HEAD");
+  forged[head.offset + 12] = 11;
+  fixSectionCrc(forged, head);
+  writeAll(dir.file("eleven.awc"), forged);
+  m = decodeAll(dir.file("eleven.awc"));
+  EXPECT_NE(m.find("time step 2 (t = 0.33): a B-frame part on the quadratic (format 11 has none)"), std::string::npos) << m;
 }

@@ -111,6 +111,20 @@ TEST(PredictionStructure, EveryFrameIsCodedOnceAfterItsReferences) {
           EXPECT_LE(r.level, ceilLog2(g)) << "frame " << i;
           // No keyframe lies inside the span it interpolates over.
           for (int64_t j = r.ref0 + 1; j < r.ref1; ++j) EXPECT_NE((j - first) % k, 0) << "frame " << i;
+          // Format 12's third reference: outside the span, on the frame's
+          // way from its keyframe (a reference of a reference), absent
+          // only for the middle of a group that starts at a keyframe.
+          EXPECT_EQ(r.ref2 < 0, r.level == 1 && (r.ref0 - first) % k == 0) << "frame " << i;
+          if (r.ref2 >= 0) {
+            EXPECT_TRUE(r.ref2 < r.ref0 || r.ref2 > r.ref1) << "frame " << i;
+            std::vector<int64_t> way{r.ref0, r.ref1};
+            for (size_t w = 0; w < way.size(); ++w) {
+              const FrameRole up = ps.role(way[w]);
+              for (int64_t j : {up.ref0, up.ref1, up.ref2})
+                if (j >= 0 && std::find(way.begin(), way.end(), j) == way.end()) way.push_back(j);
+            }
+            EXPECT_NE(std::find(way.begin(), way.end(), r.ref2), way.end()) << "frame " << i << "'s third reference";
+          }
         }
         for (int64_t i = first; i < end; ++i)
           if (ps.role(i).type == FrameType::B) EXPECT_EQ(ps.role(i).isReference, referredTo[size_t(i)]) << "frame " << i;

@@ -2,7 +2,7 @@
 // and prints their manifest lines (file, budget, checksum of the decoded
 // output).  Run it only for a deliberate format change:
 //
-//   build/testing/golden/awc_make_golden testing/golden/v11.0 >> testing/golden/MANIFEST
+//   build/testing/golden/awc_make_golden testing/golden/v12.0 >> testing/golden/MANIFEST
 //
 // then commit the files beside the older versions' (docs/FORMAT.md,
 // "Versioning").  Older golden files are never regenerated: they pin what
@@ -83,7 +83,7 @@ void line(const std::string& dir, const std::string& name, const std::string& bu
 
 int main(int argc, char** argv) {
   if (argc != 2) {
-    std::cerr << "usage: awc_make_golden DIR  (DIR named after the format version, e.g. v11.0)\n";
+    std::cerr << "usage: awc_make_golden DIR  (DIR named after the format version, e.g. v12.0)\n";
     return 2;
   }
   const std::string dir = argv[1];
@@ -229,9 +229,14 @@ int main(int argc, char** argv) {
       awc::Encoder e;
       e.open(dir + "/b_frames.awc", s.frames[0].data(), s.mesh.numPoints(), s.mesh.cells, o);
       for (size_t f = 0; f < s.frames.size(); ++f) e.addFrame(s.times[f], s.frames[f].data());
-      int b = 0;
-      for (const auto& fs : e.finish().frames) b += fs.type == 'B';
+      int b = 0, quadratic = 0;
+      for (const auto& fs : e.finish().frames) {
+        b += fs.type == 'B';
+        for (int p = 0; p < 16 && fs.type == 'B'; ++p) quadratic += ((fs.predictorMask >> (2 * p)) & 3u) == 3u;
+      }
       if (b != 16) throw awc::Error("b_frames.awc: expected 16 B-frames, got " + std::to_string(b));
+      // Format 12: some B-frame parts on the quadratic through a third reference.
+      if (quadratic == 0) throw awc::Error("b_frames.awc: no B-frame part takes the quadratic");
       line(dir, "b_frames.awc", "full");
       line(dir, "b_frames.awc", "bpv:2");  // below the references' cuts: drift
     }

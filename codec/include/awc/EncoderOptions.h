@@ -47,6 +47,12 @@ struct EncoderOptions {
   // index say where, so the header stores nothing).  Off: I-frames on zero
   // details and P-frames on their reference alone, as format 10 coded them.
   bool parametricDetails = true;
+  // Format 12: B-frames may predict a level from the quadratic through
+  // their two references and a third on their way from the keyframe (the
+  // far end of the interval bisection halved), where that codes cheaper
+  // than the interpolation: motion that curves across the span.  Off
+  // only to measure what it gives.
+  bool quadraticInterpolation = true;
   // Format 7: frames between anchors every groupSize frames are B-frames,
   // predicted from the decoded frames on both sides in bisection order
   // (PredictionStructure.h): a random-access step decodes the anchors from

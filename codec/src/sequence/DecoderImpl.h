@@ -316,6 +316,7 @@ struct Decoder::Impl {
   FrameRole roleOf(int64_t i) const;
   // The reconstructions frame i's reference is built of (at most three).
   int directReferences(int64_t i, int64_t out[3]) const;
+  bool quadraticAllowed(const FrameRole& r) const;
   // References are kept per budget; every budget but a bit budget reads
   // each reference at its reference cut (chainCutFor), so they share one.
   static Budget referenceKey(const Budget& b) { return b.kind == Budget::BitsPerVertex ? b : Budget{}; }

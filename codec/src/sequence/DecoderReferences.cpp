@@ -15,12 +15,19 @@ FrameRole Decoder::Impl::roleOf(int64_t i) const {
   r.ref0 = record(i).reference;
   return r;
 }
+// Whether B-frame role r may predict from its third reference (code 3).
+bool Decoder::Impl::quadraticAllowed(const FrameRole& r) const { return file->majorVersion() >= 12 && r.ref2 >= 0; }
+
 // The reconstructions frame i's reference is built of (at most three).
 int Decoder::Impl::directReferences(int64_t i, int64_t out[3]) const {
   const FrameRole r = roleOf(i);
   if (r.type == FrameType::I) return 0;
   out[0] = r.ref0;
-  if (r.type == FrameType::B) return out[1] = r.ref1, 2;
+  if (r.type == FrameType::B) {
+    out[1] = r.ref1;
+    if (quadraticAllowed(r) && ReferenceStore::usesQuadratic(record(i).predictorMask)) return out[2] = r.ref2, 3;
+    return 2;
+  }
   if (record(i).predictorMask) return out[1] = roleOf(r.ref0).ref0, 2;
   return 1;
 }
@@ -31,7 +38,13 @@ bool Decoder::Impl::predict(int64_t i, const Budget& key) {
   DecoderSegment& g = *seg;
   const FrameRecord& rec = record(i);
   const FrameRole r = roleOf(i);
-  if ((r.type == FrameType::B ? !ReferenceStore::validBChoice(g.model, rec.predictorMask)
+  if (r.type == FrameType::B && ReferenceStore::usesQuadratic(rec.predictorMask) && !quadraticAllowed(r))
+    throw Error(frameWhere(i) + ": a B-frame part on the quadratic " +
+                (file->majorVersion() < 12
+                     ? "(format " + std::to_string(file->majorVersion()) + " has none)"
+                     : std::string("where the frame has no third reference (the middle of a group after a keyframe)")) +
+                " (file corrupted)");
+  if ((r.type == FrameType::B ? !g.references.validBChoice(g.model, rec.predictorMask, true)
                               : (rec.predictorMask & ~ReferenceStore::allParts(g.model)) != 0) ||
       !ReferenceStore::validIntraMask(g.model, rec.parametricMask))
     throw Error(frameWhere(i) + ": the predictor mask names hierarchy levels the segment does not have (file corrupted)");
@@ -48,9 +61,15 @@ bool Decoder::Impl::predict(int64_t i, const Budget& key) {
   StoredReference& r0 = kept(r.ref0);
   if (r.type == FrameType::B) {
     StoredReference& r1 = kept(r.ref1);
+    StoredReference* r2 = nullptr;
+    double q[3] = {};
+    if (ReferenceStore::usesQuadratic(rec.predictorMask)) {  // validBChoice: format 12, a third reference
+      r2 = &kept(r.ref2);
+      quadraticWeights(times[size_t(i)], times[size_t(r.ref0)], times[size_t(r.ref1)], times[size_t(r.ref2)], q);
+    }
     g.references.predictB(g.model, r0, r1, interpolationWeight(times[size_t(i)], times[size_t(r.ref0)], times[size_t(r.ref1)]),
-                          rec.predictorMask);
-    return r0.drift || r1.drift;
+                          rec.predictorMask, r2, q);
+    return r0.drift || r1.drift || (r2 && r2->drift);
   }
   StoredReference* r00 = nullptr;
   double factor = -1;  // the chain's 2 R0 - R00

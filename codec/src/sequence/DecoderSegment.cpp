@@ -165,7 +165,7 @@ std::unique_ptr<DecoderSegment> DecoderSegment::load(AwcFileReader& file, size_t
   }
   const SequenceModel& m = s->model;
   if (progress) progress(1.0, "first frame");
-  s->references.init(m, s->parametric.data());
+  s->references.init(m, s->parametric.data(), file.majorVersion() >= 12);
   const int64_t end = index + 1 < file.segments().size() ? file.segments()[index + 1].firstFrame
                                                          : int64_t(file.frames().size());
   s->structure = PredictionStructure(h.options, seg.firstFrame, end);

@@ -150,7 +150,7 @@ std::vector<uint8_t> Encoder::Impl::buildSegment(const double* firstFrame, int64
   segmentFirst = seg.firstFrame;
   std::fill(std::begin(lastTargetBytes), std::end(lastTargetBytes), 0);
   const size_t nb = model.numBase3(), nd = model.numDetail3(), n = model.numCoefficients();
-  refs.init(model, model.mesh.positions().data());
+  refs.init(model, model.mesh.positions().data(), true);
   base.assign(nb, 0), det.assign(nd, 0);
   recBase.assign(nb, 0), recDet.assign(nd, 0), coef.assign(n, 0), values.assign(n, 0);
   positions.assign(3 * size_t(numPoints), 0);
@@ -364,8 +364,13 @@ void Encoder::Impl::codeFrame(const PredictionStructure& ps, int64_t j) {
     const StoredReference* r1 = refs.find(role.ref1);
     if (!r0 || !r1) throw Error("encoder: internal error: B-frame references not kept");
     const double w = interpolationWeight(rec.time, recordOf(role.ref0).time, recordOf(role.ref1).time);
-    mask = chooseBPredictor(role, *r0, *r1, w);
-    refs.predictB(m, *r0, *r1, w, mask);
+    const bool quadratic = options.quadraticInterpolation && role.ref2 >= 0;
+    const StoredReference* r2 = quadratic ? refs.find(role.ref2) : nullptr;
+    if (quadratic && !r2) throw Error("encoder: internal error: B-frame's third reference not kept");
+    double q[3] = {};
+    if (r2) quadraticWeights(rec.time, recordOf(role.ref0).time, recordOf(role.ref1).time, recordOf(role.ref2).time, q);
+    mask = chooseBPredictor(role, *r0, *r1, w, r2, q);
+    refs.predictB(m, *r0, *r1, w, mask, r2, q);
   }
   m.toCoefficients(base.data(), det.data(), refs.base(), refs.detail(), coef.data());
   rec.predictorMask = mask;

@@ -100,7 +100,8 @@ struct Encoder::Impl {
   EncodedFrameStats frameStats(const FrameRecord& rec) const;
   uint32_t choosePredictor(const FrameRole& role, double time);
   void predictP(const FrameRole& role, uint32_t mask, double time);
-  uint32_t chooseBPredictor(const FrameRole& role, const StoredReference& r0, const StoredReference& r1, double w);
+  uint32_t chooseBPredictor(const FrameRole& role, const StoredReference& r0, const StoredReference& r1, double w,
+                            const StoredReference* r2, const double* q);
   uint32_t chooseIntraPredictor();
   uint32_t chooseParametricLevels(const FrameRole& role);
   void partCosts(int64_t j, size_t parts, double* out);

@@ -146,29 +146,40 @@ void Encoder::Impl::predictP(const FrameRole& role, uint32_t mask, double time) 
   refs.predictP(model, *r0, r00, mask, factor);
 }
 
-// A B-frame's predictor, part by part: the interpolation, or one of its
-// two references alone where that codes cheaper (motion that is not
-// smooth across the span: a limb that stops, a body that starts moving).
-// Costs as in choosePredictor, D the earlier reference's stored RMSE; a
-// single reference must be 5 % cheaper than the interpolation.  On the
-// five benchmark sequences this estimate put the B-frames' cost 1-12 %
-// lower (chicken crossing and the ball most).
+// A B-frame's predictor, part by part (bPart: from format 12 the finest
+// levels one by one): the interpolation, one of its two references alone
+// where that codes cheaper (motion that is not smooth across the span: a
+// limb that stops, a body that starts moving), or (format 12) the
+// quadratic through its third reference r2 (weights q) where the motion
+// curves.  Costs as in choosePredictor, D the earlier reference's stored
+// RMSE; another code must be 5 % cheaper than the interpolation.  On the
+// five benchmark sequences the single references put the B-frames' cost
+// 1-12 % lower (chicken crossing and the ball most); the finest levels'
+// parts and the quadratic took a whole file at RMSE 1e-4 0.6-13.7 % lower
+// (docs/BENCHMARKS.md).
 uint32_t Encoder::Impl::chooseBPredictor(const FrameRole& role, const StoredReference& r0, const StoredReference& r1,
-                                         double w) {
+                                         double w, const StoredReference* r2, const double* q) {
   if (!options.secondOrderPrediction) return 0;
   const SequenceModel& m = model;
-  const size_t parts = std::min<size_t>(m.transform.levelOffsets().size(), ReferenceStore::kBChoiceParts);
-  double cost[3][ReferenceStore::kBChoiceParts] = {};
-  for (uint32_t code = 0; code < 3; ++code) {
+  const int32_t L = m.transform.numLevels();
+  const uint32_t codes = r2 ? 4 : 3;
+  double cost[4][ReferenceStore::kBChoiceParts] = {};
+  std::vector<double> levelCost(size_t(L) + 1);
+  for (uint32_t code = 0; code < codes; ++code) {
     uint32_t all = 0;
-    for (size_t p = 0; p < parts; ++p) all |= code << (2 * p);
-    refs.predictB(m, r0, r1, w, all);
-    partCosts(role.ref0, parts, cost[code]);
+    for (int p = 0; p < ReferenceStore::kBChoiceParts; ++p) all |= code << (2 * p);
+    refs.predictB(m, r0, r1, w, all, r2, q);
+    partCosts(role.ref0, size_t(L) + 1, levelCost.data());
+    cost[code][0] = levelCost[0];
+    for (int32_t l = 0; l < L; ++l)
+      if (const int32_t part = refs.bPart(l, L); part >= 0) cost[code][part] += levelCost[size_t(l) + 1];
   }
   uint32_t mask = 0;
-  for (size_t p = 0; p < parts; ++p) {
-    const uint32_t best = cost[1][p] <= cost[2][p] ? 1 : 2;
-    if (cost[best][p] < 0.95 * cost[0][p]) mask |= best << (2 * p);
+  for (int p = 0; p < ReferenceStore::kBChoiceParts; ++p) {
+    uint32_t best = 0;
+    for (uint32_t code = 1; code < codes; ++code)
+      if (cost[code][p] < 0.95 * cost[0][p] && cost[code][p] < cost[best][p]) best = code;
+    mask |= best << (2 * p);
   }
   return mask;
 }

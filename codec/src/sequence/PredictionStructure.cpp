@@ -49,13 +49,16 @@ FrameRole PredictionStructure::role(int64_t i) const {
   int64_t lo = anchorAtOrBefore(i), hi = lo + 1;
   while (!isAnchor(hi)) ++hi;  // at most G - 1 steps
   r.type = FrameType::B;
+  // The group's middle: the anchor before lo, unless lo is a keyframe.
+  int64_t outer = (lo - first_) % keyframe_ == 0 ? -1 : anchorAtOrBefore(lo - 1);
   for (int level = 1;; ++level) {
     const int64_t mid = lo + (hi - lo) / 2;
     if (mid == i) {
-      r.ref0 = lo, r.ref1 = hi, r.level = level;
+      r.ref0 = lo, r.ref1 = hi, r.ref2 = outer, r.level = level;
       r.isReference = mid - lo >= 2 || hi - mid >= 2;
       return r;
     }
+    outer = i < mid ? hi : lo;  // the end of [lo, hi] the half to bisect next leaves
     (i < mid ? hi : lo) = mid;
   }
 }

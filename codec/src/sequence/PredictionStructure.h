@@ -32,6 +32,12 @@ struct FrameRole {
   FrameType type = FrameType::I;
   int64_t ref0 = -1;      // P: the frame it is predicted from; B: the earlier reference
   int64_t ref1 = -1;      // B: the later reference
+  // B (format 12): the far end of the interval the bisection halved to
+  // reach [ref0, ref1] (for the middle of a group, the anchor before
+  // ref0), through which a quadratic interpolates; -1 where there is none
+  // (the middle of a group that starts at a keyframe).  Always on the
+  // frame's way from its keyframe, so using it replays no other stream.
+  int64_t ref2 = -1;
   bool isReference = true;  // some frame is predicted from it
   int level = 0;          // B: depth of the bisection (1: the middle of a group)
 };
@@ -67,6 +73,13 @@ namespace awc {
 
 // A B-frame's weight of its later reference, from the time values.
 inline double interpolationWeight(double t, double t0, double t1) { return (t - t0) / (t1 - t0); }
+// A B-frame's quadratic through its references (t0, t1) and the third
+// (t2), at t: the weights of R0, R1 and R2 (Lagrange).
+inline void quadraticWeights(double t, double t0, double t1, double t2, double out[3]) {
+  out[0] = (t - t1) * (t - t2) / ((t0 - t1) * (t0 - t2));
+  out[1] = (t - t0) * (t - t2) / ((t1 - t0) * (t1 - t2));
+  out[2] = (t - t0) * (t - t1) / ((t2 - t0) * (t2 - t1));
+}
 // A second-order P-anchor's extrapolation factor R0 + a (R0 - R00).
 inline double extrapolationFactor(double t, double t0, double t00) { return (t - t0) / (t0 - t00); }
 

@@ -6,8 +6,9 @@
 
 namespace awc {
 
-void ReferenceStore::init(const SequenceModel& m, const double* parametric) {
+void ReferenceStore::init(const SequenceModel& m, const double* parametric, bool finestBParts) {
   nb_ = m.numBase3(), nd_ = m.numDetail3();
+  finestBParts_ = finestBParts;
   intraBase_ = m.parametricBase;
   parametric_ = parametric;
   parametricDetail_.clear();
@@ -107,36 +108,40 @@ void ReferenceStore::predictP(const SequenceModel& m, const StoredReference& r0,
 }
 
 void ReferenceStore::predictB(const SequenceModel& m, const StoredReference& r0, const StoredReference& r1, double w,
-                              uint32_t choice) {
-  auto blend = [&](const CoefficientSpan& a, const CoefficientSpan& b, std::vector<double>& out, size_t from,
-                   size_t to, uint32_t code) {
-    const double ww = code == 1 ? 0.0 : code == 2 ? 1.0 : w;
+                              uint32_t choice, const StoredReference* r2, const double* q) {
+  if (usesQuadratic(choice) && (!r2 || !q)) throw Error("reference: a quadratic B-frame part needs a third reference");
+  auto blend = [&](const CoefficientSpan& a, const CoefficientSpan& b, const CoefficientSpan* c, std::vector<double>& out,
+                   size_t from, size_t to, uint32_t code) {
     if (code == 1) std::copy(a.begin() + from, a.begin() + to, out.begin() + from);
     else if (code == 2) std::copy(b.begin() + from, b.begin() + to, out.begin() + from);
+    else if (code == 3)
+      for (size_t i = from; i < to; ++i) out[i] = q[0] * a[i] + q[1] * b[i] + q[2] * (*c)[i];
     else
-      for (size_t i = from; i < to; ++i) out[i] = a[i] + ww * (b[i] - a[i]);
+      for (size_t i = from; i < to; ++i) out[i] = a[i] + w * (b[i] - a[i]);
   };
   predBase_.resize(nb_);
   predDetail_.resize(nd_);
-  blend(r0.base, r1.base, predBase_, 0, nb_, choice & 3u);
+  blend(r0.base, r1.base, r2 ? &r2->base : nullptr, predBase_, 0, nb_, choice & 3u);
   const auto& lo = m.transform.levelOffsets();
   size_t done = 0;
   for (int32_t l = 0; l + 1 < int32_t(lo.size()); ++l) {
-    const uint32_t code = l + 1 < kBChoiceParts ? (choice >> (2 * (l + 1))) & 3u : 0u;
-    blend(r0.det, r1.det, predDetail_, 3 * size_t(lo[size_t(l)]), 3 * size_t(lo[size_t(l) + 1]), code);
+    const int32_t part = bPart(l, m.transform.numLevels());
+    const uint32_t code = part >= 0 ? (choice >> (2 * part)) & 3u : 0u;  // part < 16
+    blend(r0.det, r1.det, r2 ? &r2->det : nullptr, predDetail_, 3 * size_t(lo[size_t(l)]),
+          3 * size_t(lo[size_t(l) + 1]), code);
     done = 3 * size_t(lo[size_t(l) + 1]);
   }
-  blend(r0.det, r1.det, predDetail_, done, nd_, 0);
+  blend(r0.det, r1.det, nullptr, predDetail_, done, nd_, 0);
   base_ = predBase_.data(), detail_ = predDetail_.data();
 }
 
-bool ReferenceStore::validBChoice(const SequenceModel& m, uint32_t choice) {
-  const int32_t parts = std::min<int32_t>(1 + m.transform.numLevels(), kBChoiceParts);
-  for (int32_t p = 0; p < kBChoiceParts; ++p) {
-    const uint32_t code = (choice >> (2 * p)) & 3u;
-    if (code == 3 || (code != 0 && p >= parts)) return false;
-  }
-  return true;
+bool ReferenceStore::validBChoice(const SequenceModel& m, uint32_t choice, bool quadratic) const {
+  const int32_t L = m.transform.numLevels();
+  uint32_t used = 3u;  // the base
+  for (int32_t l = 0; l < L; ++l)
+    if (const int32_t p = bPart(l, L); p >= 0) used |= 3u << (2 * p);
+  if (choice & ~used) return false;
+  return quadratic || !usesQuadratic(choice);
 }
 
 void ReferenceStore::takeParametricLevels(const SequenceModel& m, uint32_t mask) {

@@ -14,9 +14,12 @@
 //     From format 11 the levels its parametric mask names (as an I-frame's)
 //     take M_par's details instead.
 //   B-frame: R0 + w (R1 - R0), w = (t - t0) / (t1 - t0); on the parts its
-//     mask names (two bits per part p < 16 in the same order, 1: R0 alone,
-//     2: R1 alone), the nearer or farther reference itself, where the
-//     motion is not smooth across the span.
+//     mask names (two bits per part, 1: R0 alone,
+//     2: R1 alone; from format 12 the parts are the finest levels, see
+//     bPart), the nearer or farther reference itself, where the
+//     motion is not smooth across the span; from format 12, 3: the
+//     quadratic through R0, R1 and the frame's third reference R2
+//     (PredictionStructure.h), where it is smooth enough to curve.
 // Entries are owned here and keep their slots when released, so a run
 // of frames allocates nothing per frame.
 #pragma once
@@ -60,7 +63,8 @@ public:
   // Sizes for the model; empties the store.  parametric: M_par's positions
   // (3 per vertex), which I-frames' masks predict from; they must stay
   // valid while the store is used.
-  void init(const SequenceModel& m, const double* parametric);
+  // finestBParts: B-frame masks as format 12 reads them (bPart).
+  void init(const SequenceModel& m, const double* parametric, bool finestBParts);
   void clear();
   // The bits a predictor mask may use for this model (base, then each level).
   static uint32_t allParts(const SequenceModel& m);
@@ -91,11 +95,30 @@ public:
   static bool validIntraMask(const SequenceModel& m, uint32_t mask) { return (mask & (~allParts(m) | 1u)) == 0; }
   void predictP(const SequenceModel& m, const StoredReference& r0, const StoredReference* r00, uint32_t mask,
                 double factor);
+  // Code 3 of `choice` (format 12) takes q[0] R0 + q[1] R1 + q[2] R2,
+  // the quadratic through the third reference r2 (quadraticWeights).
   void predictB(const SequenceModel& m, const StoredReference& r0, const StoredReference& r1, double w,
-                uint32_t choice = 0);
-  // The largest B-frame choice mask for this model (2 bits per part, the
-  // first 16 parts), and whether a mask is one (no code 3, no part beyond).
-  static bool validBChoice(const SequenceModel& m, uint32_t choice);
+                uint32_t choice = 0, const StoredReference* r2 = nullptr, const double* q = nullptr);
+  // The part of a B-frame's choice mask (2 bits each, kBChoiceParts of
+  // them, part 0 the base) that detail level l of L is predicted under, -1
+  // for none (interpolated).  Before format 12 the parts are levels 0..14,
+  // the coarsest, which hold a few dozen of a mesh's details; from format
+  // 12 the finest 14 levels have a part each (15 the finest) and part 1
+  // holds every coarser level: there the choice reaches the details.
+  int32_t bPart(int32_t l, int32_t L) const {
+    if (!finestBParts_) return l + 1 < kBChoiceParts ? l + 1 : -1;
+    const int32_t fromFinest = L - 1 - l;
+    return fromFinest < kBChoiceParts - 2 ? kBChoiceParts - 1 - fromFinest : 1;
+  }
+  // Whether a B-frame choice mask is one for this model (no code on a part
+  // no level uses; code 3 only where `quadratic`: a format-12 frame that
+  // has a third reference).
+  bool validBChoice(const SequenceModel& m, uint32_t choice, bool quadratic) const;
+  static bool usesQuadratic(uint32_t choice) {
+    for (int p = 0; p < kBChoiceParts; ++p)
+      if (((choice >> (2 * p)) & 3u) == 3u) return true;
+    return false;
+  }
   static constexpr int kBChoiceParts = 16;
   const double* base() const { return base_; }
   const double* detail() const { return detail_; }  // nullptr: zero details (I-frame)
@@ -122,6 +145,7 @@ private:
   const double* base_ = nullptr;
   const double* detail_ = nullptr;
   size_t nb_ = 0, nd_ = 0;
+  bool finestBParts_ = true;
 };
 
 } // namespace awc
