@@ -82,6 +82,34 @@ TEST(SecondDifference, VanishesOnLinearFunctionsOfTheFlattenedBentHinge) {
   }
 }
 
+// The stencils' hinges share their cross products between the coefficients
+// and the dihedral angle: the same values as each computed on its own (the
+// cotangent at a corner: dot(u, w) / |u x w| of the edges from it).
+TEST(SecondDifference, SharedCrossProductsGiveTheSameHinge) {
+  auto cotAt = [](const P3& a, const P3& b, const P3& c) {
+    const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    const double x = u[1] * w[2] - u[2] * w[1], y = u[2] * w[0] - u[0] * w[2], z = u[0] * w[1] - u[1] * w[0];
+    return (u[0] * w[0] + u[1] * w[1] + u[2] * w[2]) / std::sqrt(x * x + y * y + z * z);
+  };
+  std::mt19937 rng(11);
+  int valid = 0;
+  for (int trial = 0; trial < 1000; ++trial) {
+    P3 j = randomPoint(rng), k = randomPoint(rng), l1 = randomPoint(rng), l2 = randomPoint(rng);
+    const auto plain = awc::hingeCoefficients(j.data(), k.data(), l1.data(), l2.data());
+    const auto both = awc::hingeCoefficients(j.data(), k.data(), l1.data(), l2.data(), true);
+    ASSERT_EQ(plain.valid, both.valid);
+    if (!both.valid) continue;
+    ++valid;
+    EXPECT_EQ(both.angle, awc::hingeDihedralAngle(j.data(), k.data(), l1.data(), l2.data()));
+    EXPECT_EQ(plain.j, both.j);
+    EXPECT_EQ(plain.k, both.k);
+    const double L = std::sqrt((k[0] - j[0]) * (k[0] - j[0]) + (k[1] - j[1]) * (k[1] - j[1]) + (k[2] - j[2]) * (k[2] - j[2]));
+    EXPECT_DOUBLE_EQ(both.j, -(cotAt(k, j, l1) + cotAt(k, j, l2)) / L);
+    EXPECT_DOUBLE_EQ(both.k, -(cotAt(j, k, l1) + cotAt(j, k, l2)) / L);
+  }
+  EXPECT_GT(valid, 900);
+}
+
 TEST(SecondDifference, SliverHingesAreReportedInvalid) {
   const P3 j = {0, 0, 0}, k = {1, 0, 0}, l1 = {0.5, 1e-9, 0}, l2 = {0.5, -1, 0};
   EXPECT_FALSE(awc::hingeCoefficients(j.data(), k.data(), l1.data(), l2.data()).valid);

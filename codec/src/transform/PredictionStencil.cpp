@@ -47,12 +47,10 @@ void buildPredictionStencil(const RingView& r, const double* positions, const Tr
   // A second difference across interior edge (a, b): l1 opposite in the
   // triangle that runs a -> b, l2 in the one that runs b -> a.
   auto addHinge = [&](int32_t a, int32_t b, int32_t l1, int32_t l2) {
-    const HingeCoefficients c = hingeCoefficients(P(positions, a), P(positions, b), P(positions, l1), P(positions, l2));
+    const HingeCoefficients c =
+        hingeCoefficients(P(positions, a), P(positions, b), P(positions, l1), P(positions, l2), aniso);
     if (!c.valid) return;
-    const double w = aniso ? anisotropicWeight(hingeDihedralAngle(P(positions, a), P(positions, b), P(positions, l1),
-                                                                  P(positions, l2)),
-                                               options.epsilonW, options.sigmaW)
-                           : 1.0;
+    const double w = aniso ? anisotropicWeight(c.angle, options.epsilonW, options.sigmaW) : 1.0;
     const int32_t ids[4] = {a, b, l1, l2};
     const double cs[4] = {c.j, c.k, c.l1, c.l2};
     const double cv = a == v ? c.j : b == v ? c.k : l1 == v ? c.l1 : c.l2;

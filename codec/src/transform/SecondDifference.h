@@ -12,10 +12,14 @@ namespace awc {
 struct HingeCoefficients {
   double j = 0, k = 0, l1 = 0, l2 = 0;
   bool valid = false;  // false when a triangle of the hinge is a sliver
+  double angle = 0;    // hingeDihedralAngle's, where asked for and valid
 };
 
-// Points are 3 doubles each (positions in M_par).
-HingeCoefficients hingeCoefficients(const double* pj, const double* pk, const double* pl1, const double* pl2);
+// Points are 3 doubles each (positions in M_par).  withAngle: also the
+// dihedral angle, from the same cross products (bit for bit
+// hingeDihedralAngle's).
+HingeCoefficients hingeCoefficients(const double* pj, const double* pk, const double* pl1, const double* pl2,
+                                    bool withAngle = false);
 
 // Angle (radians) between the normals of t1 = (j, k, l1) and t2 = (k, j, l2),
 // both in the orientation of a consistently oriented mesh: 0 for a flat hinge.
