@@ -16,6 +16,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <fstream>
 
@@ -203,6 +204,7 @@ TEST(ForgedFile, PredictorOptionsAreStoredAndUsed) {
   o.transform.sigmaW = 0.7;
   o.transform.maxStencilMass = 3.0;
   o.transform.normalization = awc::TransformOptions::Normalization::GlobalArea;
+  o.transform.scaleExponent = 0.6;
   for (const bool custom : {false, true}) {
     const std::string path = dir.file(custom ? "custom.awc" : "default.awc");
     awc::Encoder e;
@@ -217,6 +219,7 @@ TEST(ForgedFile, PredictorOptionsAreStoredAndUsed) {
   EXPECT_EQ(d.options().transform.sigmaW, 0.7);
   EXPECT_EQ(d.options().transform.maxStencilMass, 3.0);
   EXPECT_EQ(d.options().transform.normalization, awc::TransformOptions::Normalization::GlobalArea);
+  EXPECT_EQ(d.options().transform.scaleExponent, 0.6);
   for (int64_t i = 0; i < d.numFrames(); ++i) {
     const auto fr = d.frame(i);
     double worst = 0;
@@ -303,6 +306,36 @@ TEST(ForgedFile, ForgedSegmentTablesAreRefused) {
   EXPECT_NE(m.find("a segment starts with a P- or B-frame"), std::string::npos) << m;
 }
 
+// Format 13: HEAD's last field, the detail scale exponent, changes every
+// scale of the transform; one out of (0, 1] or not a number is refused by
+// name, and the stored one is what the decoder builds its transform with.
+TEST(ForgedFile, DetailScaleExponentsOutOfRangeAreRefused) {
+  awc_test::TempDir dir;
+  const std::string path = clothFile(dir, 12, 8);
+  const Bytes original = readAll(path);
+  {
+    awc::Decoder d;
+    d.open(path);
+    EXPECT_EQ(d.options().transform.scaleExponent, awc::TransformOptions{}.scaleExponent);
+  }
+  for (const double e : {0.0, -0.5, 1.5, std::nan("")}) {
+    Bytes forged = original;
+    const Section head = find(sections(forged), "HEAD");
+    const size_t at = head.offset + 12 + head.length - 8;
+    double stored;
+    std::memcpy(&stored, forged.data() + at, 8);
+    ASSERT_EQ(stored, awc::TransformOptions{}.scaleExponent);
+    std::memcpy(forged.data() + at, &e, 8);
+    fixSectionCrc(forged, head);
+    writeAll(dir.file("e.awc"), forged);
+    const std::string m = decodeAll(dir.file("e.awc"));
+    EXPECT_NE(m.find(std::isnan(e) ? "section HEAD: detail scale exponent is not a finite number"
+                                   : "section HEAD: detail scale exponent " + awc::formatNumber(e) + " out of range"),
+              std::string::npos)
+        << m;
+  }
+}
+
 // Format 7: which frame is predicted from which follows from HEAD's group
 // size and keyframe interval; the index's frame types must agree with it,
 // or a B-frame would be interpolated between the wrong frames.
@@ -310,11 +343,11 @@ TEST(ForgedFile, FrameTypesThatContradictTheGroupStructureAreRefused) {
   awc_test::TempDir dir;
   const std::string path = clothFile(dir, 12, 8);  // anchors 0 (I), 8 and 11 (P)
   const Bytes original = readAll(path);
-  // HEAD's group size (before its last field, the point precision) 8 -> 4,
-  // HEAD's CRC recomputed.
+  // HEAD's group size (before the point precision and, format 13, the
+  // detail scale exponent: 1 + 8 bytes) 8 -> 4, HEAD's CRC recomputed.
   Bytes forged = original;
   const Section head = find(sections(forged), "HEAD");
-  const size_t at = head.offset + 12 + head.length - 3;
+  const size_t at = head.offset + 12 + head.length - 11;
   ASSERT_EQ(forged[at] | (forged[at + 1] << 8), 8);
   forged[at] = 4;
   fixSectionCrc(forged, head);
@@ -406,10 +439,10 @@ TEST(ForgedFile, IFrameMasksWhereTheyCannotBeAreRefused) {
   EXPECT_NE(m.find("frame " + std::to_string(pFrame) + ": a parametric mask naming the base"), std::string::npos) << m;
   // The same file as format 10, which had no such masks.
   forged = original;
-  ASSERT_EQ(forged[8] | (forged[9] << 8), 12);
+  ASSERT_EQ(forged[8] | (forged[9] << 8), 13);
   forged[8] = 10;
   const Section head = find(sections(forged), "HEAD");  // HEAD repeats the version first
-  ASSERT_EQ(forged[head.offset + 12] | (forged[head.offset + 13] << 8), 12);
+  ASSERT_EQ(forged[head.offset + 12] | (forged[head.offset + 13] << 8), 13);
   forged[head.offset + 12] = 10;
   fixSectionCrc(forged, head);
   writeAll(dir.file("ten.awc"), forged);

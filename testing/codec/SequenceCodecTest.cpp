@@ -429,6 +429,10 @@ TEST(SequenceCodec, BadInputToTheEncoderIsRefusedWithAClearMessage) {
   EncoderOptions o;
   o.keyframeInterval = 0;
   EXPECT_NE(errorOf([&] { encode(s, path, o); }).find("KeyframeInterval"), std::string::npos);
+  o = EncoderOptions{};
+  o.transform.scaleExponent = 0;
+  EXPECT_NE(errorOf([&] { encode(s, path, o); }).find("detail scale exponent must be in (0, 1], got 0"),
+            std::string::npos);
   Encoder e;
   e.open(path, s.frames[0].data(), s.mesh.numPoints(), s.mesh.cells);
   e.addFrame(1.0, s.frames[0].data());

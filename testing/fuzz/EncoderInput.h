@@ -134,6 +134,9 @@ inline awc::EncoderOptions options(const Spec& s) {
   case 11:  // invalid
     if (!skip("normalization")) o.transform.normalization = awc::TransformOptions::Normalization(3 + s.transform / 16);
     break;
+  case 12: o.transform.scaleExponent = 0.5; break;  // format 12's square root
+  case 13: o.transform.scaleExponent = 1.0; break;
+  case 14: o.transform.scaleExponent = 0.0; break;  // invalid
   default: break;
   }
   switch (skip("hierarchy") && s.hierarchy % 12 >= 6 ? 0 : s.hierarchy % 12) {

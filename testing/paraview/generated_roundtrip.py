@@ -65,6 +65,7 @@ cut = (24 * points) // 8
 for _ in range(2):
     cut = (cut * 46341) >> 16
 TABLE_BPV = (cut + 0.5) * 8.0 / points  # the reader takes floor(bpv x points / 8) bytes
+BETWEEN_POINTS = ("3 bpv (drifts)", "2 bpv (drifts)")
 budgets = [("Full", {"BudgetMode": "Full"}, False),
            ("12 bpv (table point)", {"BudgetMode": "Bits per vertex", "BitsPerVertex": TABLE_BPV}, False),
            ("6 bpv (reference)", {"BudgetMode": "Bits per vertex", "BitsPerVertex": 6}, False),
@@ -98,7 +99,13 @@ for label, settings, drifts in budgets:
         test.check(status == STATUS[label], where + ": Drift says %r, expected %r" % (status, STATUS[label]))
         any_drift |= drift
         if not drift:
-            ratios = support.check_within_bounds(test, where, expected, got)
+            # Exact where the figures are a truncation point's own (the full
+            # budget, a table point, the reference cut, an error target);
+            # between two points they are the lower point's, an estimate
+            # (docs/DESIGN.md, "Reported error bounds": up to 1.25x in max
+            # error on such small cloths).
+            exact = label not in BETWEEN_POINTS
+            ratios = support.check_within_bounds(test, where, expected, got, slack=1e-3 if exact else 0.3)
             worst = [max(worst[0], ratios[0]), max(worst[1], ratios[1])]
         if label == "Full":
             full_steps.append(got)

@@ -228,9 +228,10 @@ int infoCommand(const std::vector<std::string>& args) {
                   o.referenceBitsPerVertex > 0 ? (std::to_string(o.referenceBitsPerVertex) + " bits per vertex").c_str()
                                                : "full stored frame");
     }
-    std::printf("predictor      %s, parametric bits %s\n",
+    std::printf("predictor      %s, parametric bits %s, detail scale (area ratio)^%g\n",
                 o.transform.weights == awc::PredictorWeights::Anisotropic ? "anisotropic" : "isotropic",
-                o.parametricBits ? std::to_string(o.parametricBits).c_str() : "automatic (per segment, 10-20)");
+                o.parametricBits ? std::to_string(o.parametricBits).c_str() : "automatic (per segment, 10-20)",
+                o.transform.scaleExponent);
     const std::vector<ArraySummary> arrays = summarizeArrays(d);
     std::printf("arrays         %zu\n", arrays.size());
     if (!arrays.empty()) {

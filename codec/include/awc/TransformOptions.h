@@ -30,6 +30,13 @@ struct TransformOptions {
   //  None: no scaling.
   enum class Normalization : uint8_t { LocalArea = 0, GlobalArea = 1, None = 2 };
   Normalization normalization = Normalization::LocalArea;
+  // The scale is (area ratio)^scaleExponent (format 13; 0.5, the square
+  // root, before).  0.5 weighs a coefficient by the number of vertices it
+  // moves as if each moved as far as the coefficient; a detail's synthesis
+  // basis falls off across its support, so the coarser levels' errors cost
+  // less than that.  0.35 measured best over the five benchmark sequences
+  // (0.3, 0.35, 0.4, 0.5, 0.6 tried; docs/DESIGN.md).  In (0, 1].
+  double scaleExponent = 0.35;
 };
 
 } // namespace awc

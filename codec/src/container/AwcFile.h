@@ -59,7 +59,7 @@ namespace awc {
 // else is format 10's.
 // docs/FORMAT.md is the normative description; the reader also accepts 3,
 // 4 (one segment, described by HEAD), 5, 6, 7, 8, 9 and 10.
-constexpr uint16_t kFormatMajor = 12;
+constexpr uint16_t kFormatMajor = 13;
 constexpr uint16_t kFormatMinor = 0;
 constexpr uint16_t kBlockedFormat8 = 8;  // blocks of format 7 streams
 constexpr uint8_t kHeaderFlagBlocks = 1; // file header byte 12, format 9 on
@@ -84,6 +84,7 @@ inline TransformOptions format3TransformOptions(PredictorWeights weights) {
   t.sigmaW = 0.3;
   t.maxStencilMass = 8.0;
   t.normalization = TransformOptions::Normalization::LocalArea;
+  t.scaleExponent = 0.5;
   return t;
 }
 

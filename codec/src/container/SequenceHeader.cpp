@@ -52,6 +52,7 @@ std::vector<uint8_t> encodeHeader(const SequenceHeader& h) {
   w.u8(o.secondOrderPrediction ? 1 : 0);  // format 6
   w.u16(uint16_t(o.groupSize));            // format 7
   w.u8(o.float32Points ? 1 : 0);           // format 7
+  w.f64(o.transform.scaleExponent);        // format 13
   return std::move(w.bytes());
 }
 
@@ -172,6 +173,13 @@ SequenceHeader decodeHeader(const uint8_t* data, size_t size, uint16_t major) {
     const uint8_t precision = r.u8();
     if (precision > 1) throw Error("section HEAD: unknown point precision " + std::to_string(precision));
     h.options.float32Points = precision == 1;
+  }
+  h.options.transform.scaleExponent = 0.5;  // the square root before format 13
+  if (major >= 13) {
+    const double e = r.finite("detail scale exponent");
+    if (!(e > 0 && e <= 1))
+      throw Error("section HEAD: detail scale exponent " + formatNumber(e) + " out of range (0, 1]");
+    h.options.transform.scaleExponent = e;
   }
   return h;
 }

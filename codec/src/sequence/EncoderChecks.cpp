@@ -72,6 +72,8 @@ void validateOptions(const EncoderOptions& o) {
       uint8_t(t.weights) > 1)
     throw Error("encoder options: predictor options out of range (epsilon " + formatNumber(t.epsilonW) + ", sigma " +
                 formatNumber(t.sigmaW) + ", stencil mass cap " + formatNumber(t.maxStencilMass) + ")");
+  if (!(t.scaleExponent > 0 && t.scaleExponent <= 1))
+    throw Error("encoder options: detail scale exponent must be in (0, 1], got " + formatNumber(t.scaleExponent));
   validateFieldCoding(o.arrays, "encoder options: default array coding");
   for (const NamedFieldCoding& n : o.arrayCodings) validateFieldCoding(n.coding, "encoder options: array " + quoteName(n.name));
   if (o.parametricBits != 0 && (o.parametricBits < 8 || o.parametricBits > 30))

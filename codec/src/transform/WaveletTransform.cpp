@@ -67,7 +67,10 @@ WaveletTransform WaveletTransform::build(const TriangleMesh& parametric, const P
     using N = TransformOptions::Normalization;
     if (options.normalization == N::None || !(a > 0)) return 1.0;
     const double unit = options.normalization == N::GlobalArea ? finestMeanArea : ringArea[size_t(v)];
-    const double s = unit > 0 ? std::sqrt(a / unit) : 1.0;
+    // The square root as such for 0.5 (files before format 13): pow is not
+    // guaranteed to round it the same way.
+    const double s = !(unit > 0) ? 1.0 : options.scaleExponent == 0.5 ? std::sqrt(a / unit)
+                                                                      : std::pow(a / unit, options.scaleExponent);
     return options.normalization == N::GlobalArea ? s : std::max(1.0, s);
   };
   w.baseScale_.assign(w.baseVertex_.size(), 1.0);
