@@ -72,6 +72,7 @@ vtkAWCWriter::vtkAWCWriter() : Internal(new Internals) {
   this->SecondOrderPrediction = defaults.secondOrderPrediction;
   this->GroupSize = defaults.groupSize;
   this->ParametricBits = defaults.parametricBits;
+  this->DetailScaleExponent = defaults.transform.scaleExponent;
   this->SpatialBlocks = defaults.blocks;
   this->ArrayErrorMode = int(defaults.arrays.mode);
   this->ArrayErrorTarget = defaults.arrays.target;
@@ -449,6 +450,7 @@ void vtkAWCWriter::PrintSelf(ostream& os, vtkIndent indent) {
      << indent << "SecondOrderPrediction: " << this->SecondOrderPrediction << "\n"
      << indent << "GroupSize: " << this->GroupSize << "\n"
      << indent << "ParametricBits: " << this->ParametricBits << "\n"
+     << indent << "DetailScaleExponent: " << this->DetailScaleExponent << "\n"
      << indent << "SpatialBlocks: " << this->SpatialBlocks << "\n"
      << indent << "ChooseArraysToWrite: " << this->ChooseArraysToWrite << "\n"
      << indent << "ArrayErrorMode: " << this->ArrayErrorMode << "\n"

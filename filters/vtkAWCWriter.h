@@ -148,6 +148,11 @@ public:
   vtkSetMacro(ParametricBits, int);
   vtkGetMacro(ParametricBits, int);
 
+  // Detail scales: the area a coefficient moves to this power (format 13;
+  // 0.35 by default, 0.5 the square root of earlier formats), in (0, 1].
+  vtkSetMacro(DetailScaleExponent, double);
+  vtkGetMacro(DetailScaleExponent, double);
+
   // Spatial blocks (format 8): 1 (default) one stream; K > 1 the mesh cut
   // into K blocks that a parallel reader decodes rank by rank; 0 one block
   // per 2^19 points.  A blocked file holds one mesh (no segments).
@@ -265,6 +270,7 @@ protected:
   bool SecondOrderPrediction;
   int GroupSize;
   int ParametricBits;
+  double DetailScaleExponent;
   int SpatialBlocks;
   bool ChooseArraysToWrite = false;
   int ArrayErrorMode;

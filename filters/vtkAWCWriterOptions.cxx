@@ -71,6 +71,7 @@ awc::EncoderOptions vtkAWCWriter::CodecOptions() const {
   options.secondOrderPrediction = this->SecondOrderPrediction;
   options.groupSize = this->GroupSize;
   options.parametricBits = this->ParametricBits;
+  options.transform.scaleExponent = this->DetailScaleExponent;
   options.blocks = this->SpatialBlocks;
   if (this->LosslessArrays) {
     options.arrays.mode = awc::FieldMode::Lossless;

@@ -224,6 +224,17 @@ previous frame only.</Documentation>
 shapes the predictor, so a coarser grid makes the file smaller at the same error.</Documentation>
       </IntVectorProperty>
 
+      <DoubleVectorProperty name="DetailScaleExponent"
+                            command="SetDetailScaleExponent"
+                            number_of_elements="1"
+                            default_values="0.35"
+                            panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0.05" max="1"/>
+        <Documentation>The wavelet details are scaled by the area each one moves to this power
+before the bit planes share out the bits: 0.35, the default, measured best over the benchmark
+sequences; 0.5, the square root of AWC formats before 13, weighs coarse levels more.</Documentation>
+      </DoubleVectorProperty>
+
       <IntVectorProperty name="SpatialBlocks"
                          command="SetSpatialBlocks"
                          number_of_elements="1"

@@ -111,6 +111,9 @@ test.check("a directory" in text, "awc info on a directory said: " + text)
 text = run("encode", pvd, os.path.join(tmp, "wrap.awc"), "--keyframe-interval", "4294967297", status=2)
 test.check("4294967297" in text and "out of range" in text, "--keyframe-interval 4294967297 said: " + text)
 test.check(not os.path.exists(os.path.join(tmp, "wrap.awc")), "a refused encode left a file")
+text = run("encode", pvd, os.path.join(tmp, "wrap.awc"), "--scale-exponent", "0", status=2)
+test.check("--scale-exponent needs a number in (0, 1], got 0" in text, "--scale-exponent 0 said: " + text)
+test.check(not os.path.exists(os.path.join(tmp, "wrap.awc")), "a refused encode left a file")
 # A huge budget reads everything (it used to overflow to 0 bits per vertex).
 huge_dir = os.path.join(tmp, "huge")
 run("decode", out, huge_dir, "--bpv", "2e16", "-q")
@@ -154,10 +157,14 @@ test.check("gappy_0002.vtp is missing" in text and "data set 2" in text, "a miss
 
 # Writer properties through SaveData, read back by awc info.
 iso = os.path.join(tmp, "iso.awc")
-SaveData(iso, proxy=original, Anisotropic=0, ParametricBits=12, FrameMode="I-frames only")
+SaveData(iso, proxy=original, Anisotropic=0, ParametricBits=12, FrameMode="I-frames only", DetailScaleExponent=0.5)
 info = run("info", iso, "--no-frames")
-test.check("isotropic, parametric bits 12" in info and "I-frames only" in info,
+test.check("isotropic, parametric bits 12, detail scale (area ratio)^0.5" in info and "I-frames only" in info,
            "SaveData options not in the file:\n" + info)
+# The command line's exponent reaches the file too.
+run("encode", pvd, os.path.join(tmp, "exponent.awc"), "--scale-exponent", "0.6", "-q")
+info = run("info", os.path.join(tmp, "exponent.awc"), "--no-frames")
+test.check("detail scale (area ratio)^0.6" in info, "--scale-exponent 0.6 not in the file:\n" + info)
 for proxy in (decoded, original):
     Delete(proxy)
 test.done()

@@ -112,6 +112,8 @@ const char* const kEncodeHelp =
   "                         order, or one reference alone, where it measures better)\n"
   "  --parametric-bits N    quantization of the first frame, bits per coordinate,\n"
   "                         8..30 (default 0: automatic, 10..20 from the edge lengths)\n"
+  "  --scale-exponent E     detail scales: the area a coefficient moves to the\n"
+  "                         power E, in (0, 1] (default 0.35; 0.5 before format 13)\n"
   "  --blocks K             K spatial blocks that parallel readers decode\n"
   "                         rank by rank; 0: one per 524,288 points (default 1)\n"
   "\n"
@@ -229,6 +231,14 @@ int encodeCommand(const std::vector<std::string>& args) {
         return kUsage;
       }
       writer->SetParametricBits(integer);
+    } else if (a == "--scale-exponent") {
+      if (!takeNumber(args, i, number)) {
+        return kUsage;
+      }
+      if (!(number > 0 && number <= 1)) {
+        return usageError("encode", "--scale-exponent needs a number in (0, 1], got " + args[i]);
+      }
+      writer->SetDetailScaleExponent(number);
     } else if (a == "--blocks") {
       if (!takeInt(args, i, integer)) {
         return kUsage;
