@@ -66,7 +66,8 @@ Encoder::~Encoder() = default;
 // RMS (at most sqrt(3) h / 2): a step of 0.7 x an RMSE target keeps it at
 // 0.35 of the target, 0.3 x a max-error target at a quarter of it.  Of the
 // factors measured (0.5, 0.7, 1) 0.7 gave the smallest files on all five
-// benchmark sequences (docs/BENCHMARKS.md).  Fixed rates and KG targets
+// benchmark sequences (docs/BENCHMARKS.md); again with format 13's scales
+// (0.6 the same files, 0.85 the ball +1.3 %, 1 chicken +13.7 %).  Fixed rates and KG targets
 // leave the grid to the mesh's edges.
 double Encoder::Impl::largestParametricStep(const SegmentRecord& seg) const {
   const double unit = segments.empty() ? seg.diagonal : diagonal();  // every target's unit: frame 0's diagonal
