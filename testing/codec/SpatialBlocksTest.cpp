@@ -428,4 +428,27 @@ TEST(SpatialBlocks, WhatBlocksCannotHoldIsRefused) {
   EXPECT_FALSE(std::ifstream(dir.file("changing.awc")).good());
 }
 
+// A non-finite coordinate in a blocked file's frame is refused naming the
+// user's point (the whole frame is checked before it is cut; a block's own
+// encoder would name its stream's vertex), whichever block holds it.
+TEST(SpatialBlocks, NonFinitePointsAreRefusedByTheUsersIndex) {
+  awc_test::TempDir dir;
+  const Sequence s = awc_test::wavingCloth(16, 12, 3);
+  for (const int64_t bad : {int64_t(0), s.mesh.numPoints() / 2, s.mesh.numPoints() - 1}) {
+    awc::EncoderOptions o;
+    o.blocks = 3;
+    awc::Encoder e;
+    e.open(dir.file("nan.awc"), s.frames[0].data(), s.mesh.numPoints(), s.mesh.cells, o);
+    e.addFrame(s.times[0], s.frames[0].data());
+    std::vector<double> frame = s.frames[1];
+    frame[3 * size_t(bad) + 1] = std::nan("");
+    const std::string why = awc_test::errorOf([&] { e.addFrame(s.times[1], frame.data()); });
+    EXPECT_NE(why.find("time step 1 (t = " + awc::formatNumber(s.times[1]) + "): vertex " + std::to_string(bad) +
+                       " has a non-finite coordinate"),
+              std::string::npos)
+        << why;
+  }
+  EXPECT_FALSE(std::ifstream(dir.file("nan.awc")).good());
+}
+
 } // namespace

@@ -12,8 +12,9 @@
 #     file's error bounds of the original point with the same label;
 #     with SpatialBlocks=2 as well, read back by blocks (rank 0's block, by
 #     its global ids, is the input's cells within the bounds);
-#  4. pieces that cannot be one mesh (local ids posing as global ones) and
-#     input that is not a surface: a clear error on every rank, no file,
+#  4. pieces that cannot be one mesh (local ids posing as global ones),
+#     input that is not a surface, a mesh that changes under blocks and a
+#     point that is not a number: a clear error on every rank, no file,
 #     no hang.
 import os
 import subprocess
@@ -187,6 +188,13 @@ for t, got, want in zip(support.TIMES, steps_of(no_ids), originals):
 changing = support.write_pvd(os.path.join(tmp, "changing"), "changing",
                              [support.sheet_step(t, extra_point=(k >= 2)) for k, t in enumerate(support.TIMES)],
                              support.TIMES)
+# A point that is not a number at step 2, on the block rank 1 encodes: named
+# by the user's point index (rank 0 checks the whole frame before it cuts it).
+nan_steps = [support.sheet_step(t) for t in support.TIMES]
+last = nan_steps[2].GetNumberOfPoints() - 1
+x, y, _ = nan_steps[2].GetPoints().GetPoint(last)
+nan_steps[2].GetPoints().SetPoint(last, x, y, float("nan"))
+nan_pvd = support.write_pvd(os.path.join(tmp, "nan"), "nan", nan_steps, support.TIMES)
 for name, source, expect, options in [
     # Ids that restart on each rank, put on after the data was shared out.
     ("local ids", ProgrammableFilter(Input=distributed(original), Script=GLOBAL_IDS % "i"),
@@ -195,6 +203,8 @@ for name, source, expect, options in [
     # A mesh that changes, once the ranks encode blocks: refused at its step.
     ("blocks, changing mesh", PVDReader(FileName=changing), "spatial blocks: the mesh changes at time step 2",
      dict(SpatialBlocks=2)),
+    ("blocks, a point not a number", distributed(PVDReader(FileName=nan_pvd)),
+     "time step 2 (t = %s): vertex %d has a non-finite coordinate" % (support.TIMES[2], last), dict(SpatialBlocks=2)),
 ]:
     target = os.path.join(tmp, "refused.awc")
     writer = servermanager.writers.AWCWriter(Input=source, FileName=target, **options)

@@ -190,6 +190,7 @@ void BlockedFileEncoder::addFrame(double time, const double* X, const std::vecto
                   " tuples, the mesh " + std::to_string(expected) +
                   (a.association == Association::Point ? " points" : " cells"));
   }
+  checkCoordinates(X, s.table.numPoints, describeStep(s.frames, time));
   const std::vector<int64_t>& seamPoints = s.part.seamPoints;
   s.seam.resize(3 * seamPoints.size());
   for (size_t k = 0; k < seamPoints.size(); ++k)

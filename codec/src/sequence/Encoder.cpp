@@ -15,8 +15,6 @@
 namespace awc {
 namespace {
 
-constexpr double kMaxCoordinate = 1e36;
-
 // RMS distance of the vertices to their centroid: the unit of KG errors,
 // stored per frame for the reader.
 double frameSpread(const double* X, int64_t V) {
@@ -274,14 +272,7 @@ void Encoder::Impl::checkFrame(size_t index, double time, const double* X, const
   if (!std::isfinite(time)) throw Error(where + ": time value is not finite");
   if (index > 0 && !(time > recordOf(int64_t(index) - 1).time))
     throw Error(where + ": time values must increase (previous " + formatNumber(recordOf(int64_t(index) - 1).time) + ")");
-  // The index stores errors and spreads as float32: coordinates must keep
-  // them finite (1e36 leaves room for differences and sums).
-  for (int64_t i = 0; i < 3 * V; ++i) {
-    if (!std::isfinite(X[i])) throw Error(where + ": vertex " + std::to_string(i / 3) + " has a non-finite coordinate");
-    if (std::fabs(X[i]) > kMaxCoordinate)
-      throw Error(where + ": vertex " + std::to_string(i / 3) + " has the coordinate " + formatNumber(X[i]) +
-                  ", beyond the +-1e36 AWC can store errors for");
-  }
+  checkCoordinates(X, V, where);
   // Every array must be a declared field, at most once; the first frame
   // carries them all.
   const std::vector<FieldInfo>& table = header.fields;

@@ -30,6 +30,18 @@ void refuseDegenerateFirstFrame(const TriangleMesh& mesh, const double* X, doubl
                 " triangles have no area (the points lie on a line or coincide)" + advice);
 }
 
+void checkCoordinates(const double* X, int64_t V, const std::string& where) {
+  // The index stores errors and spreads as float32: coordinates must keep
+  // them finite (1e36 leaves room for differences and sums).
+  constexpr double kMaxCoordinate = 1e36;
+  for (int64_t i = 0; i < 3 * V; ++i) {
+    if (!std::isfinite(X[i])) throw Error(where + ": vertex " + std::to_string(i / 3) + " has a non-finite coordinate");
+    if (std::fabs(X[i]) > kMaxCoordinate)
+      throw Error(where + ": vertex " + std::to_string(i / 3) + " has the coordinate " + formatNumber(X[i]) +
+                  ", beyond the +-1e36 AWC can store errors for");
+  }
+}
+
 // Options the codec cannot honour are refused with the value, before
 // anything is built or written.
 int32_t resolvedBlocks(const EncoderOptions& o, int64_t numPoints) {
