@@ -152,7 +152,11 @@ void Encoder::Impl::predictP(const FrameRole& role, uint32_t mask, double time) 
 // limb that stops, a body that starts moving), or (format 12) the
 // quadratic through its third reference r2 (weights q) where the motion
 // curves.  Costs as in choosePredictor, D the earlier reference's stored
-// RMSE; another code must be 5 % cheaper than the interpolation.  On the
+// RMSE; another code must be 1 % cheaper than the interpolation (5 %
+// before; since format 12 the parts are single fine levels, whose many
+// coefficients make the estimate close: at RMSE 1e-4, 0.99 against 0.95 took every
+// benchmark sequence 0.1-1.7 % lower; 0.90, 0.97, 0.98 and 1.0 measured
+// worse, docs/DESIGN.md).  On the
 // five benchmark sequences the single references put the B-frames' cost
 // 1-12 % lower (chicken crossing and the ball most); the finest levels'
 // parts and the quadratic took a whole file at RMSE 1e-4 0.6-13.7 % lower
@@ -178,7 +182,7 @@ uint32_t Encoder::Impl::chooseBPredictor(const FrameRole& role, const StoredRefe
   for (int p = 0; p < ReferenceStore::kBChoiceParts; ++p) {
     uint32_t best = 0;
     for (uint32_t code = 1; code < codes; ++code)
-      if (cost[code][p] < 0.95 * cost[0][p] && cost[code][p] < cost[best][p]) best = code;
+      if (cost[code][p] < 0.99 * cost[0][p] && cost[code][p] < cost[best][p]) best = code;
     mask |= best << (2 * p);
   }
   return mask;
