@@ -152,15 +152,14 @@ void Encoder::Impl::predictP(const FrameRole& role, uint32_t mask, double time) 
 // limb that stops, a body that starts moving), or (format 12) the
 // quadratic through its third reference r2 (weights q) where the motion
 // curves.  Costs as in choosePredictor, D the earlier reference's stored
-// RMSE; another code must be 1 % cheaper than the interpolation (5 %
+// RMSE.  Another code must be 1 % cheaper than the interpolation (5 %
 // before; since format 12 the parts are single fine levels, whose many
-// coefficients make the estimate close: at RMSE 1e-4, 0.99 against 0.95 took every
-// benchmark sequence 0.1-1.7 % lower; 0.90, 0.97, 0.98 and 1.0 measured
-// worse, docs/DESIGN.md).  On the
-// five benchmark sequences the single references put the B-frames' cost
-// 1-12 % lower (chicken crossing and the ball most); the finest levels'
-// parts and the quadratic took a whole file at RMSE 1e-4 0.6-13.7 % lower
-// (docs/BENCHMARKS.md).
+// coefficients make the estimate close): at RMSE 1e-4, 0.99 against 0.95
+// took every benchmark sequence 0.1-1.7 % lower, and 0.90, 0.97, 0.98 and
+// 1.0 measured worse (docs/DESIGN.md).  On the five benchmark sequences the
+// single references put the B-frames' cost 1-12 % lower (chicken crossing
+// and the ball most); the finest levels' parts and the quadratic took a
+// whole file at RMSE 1e-4 0.6-13.7 % lower (docs/BENCHMARKS.md).
 uint32_t Encoder::Impl::chooseBPredictor(const FrameRole& role, const StoredReference& r0, const StoredReference& r1,
                                          double w, const StoredReference* r2, const double* q) {
   if (!options.secondOrderPrediction) return 0;
