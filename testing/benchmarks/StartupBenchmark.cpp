@@ -74,7 +74,7 @@ int main(int argc, char** argv) {
         t[3].push_back(since(at));
         at = Clock::now();
         const std::vector<double> pos = sp.quantizer.dequantize(
-            awc::decodeParametricGeometry(sp.geometry.data(), sp.geometry.size(), h, rings, sp.quantizer.bits));
+            awc::decodeParametricGeometry(sp.geometry.data(), sp.geometry.size(), h, rings, sp.quantizer.bits, sp.formatMajor));
         mesh.setPositions(pos.data());
         t[4].push_back(since(at));
         at = Clock::now();

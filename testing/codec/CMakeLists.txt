@@ -24,6 +24,7 @@ add_executable(awc_codec_tests
   MeshPiecesTest.cpp
   SpatialBlocksTest.cpp
   BlockedEncodingTest.cpp
+  ParametricGeometryTest.cpp
   ${PROJECT_SOURCE_DIR}/testing/golden/GoldenFileTest.cpp
 )
 target_link_libraries(awc_codec_tests PRIVATE AWC::awc awc_internal GTest::gtest GTest::gtest_main)

@@ -437,8 +437,10 @@ TEST(ForgedFile, IFrameMasksWhereTheyCannotBeAreRefused) {
   writeAll(dir.file("p.awc"), forged);
   m = decodeAll(dir.file("p.awc"));
   EXPECT_NE(m.find("frame " + std::to_string(pFrame) + ": a parametric mask naming the base"), std::string::npos) << m;
-  // The same file as format 10, which had no such masks.
-  forged = original;
+  // A format 13 file as format 10, which had no such masks (a file of 14 on
+  // cannot be relabelled: its parametric frame has 14's coder).
+  forged = readAll(std::string(AWC_GOLDEN_DIR) + "/v13.0/b_frames.awc");
+  editIndex(forged, [](std::vector<awc::FrameRecord>& f) { f[0].parametricMask |= 2u; });
   ASSERT_EQ(forged[8] | (forged[9] << 8), 13);
   forged[8] = 10;
   const Section head = find(sections(forged), "HEAD");  // HEAD repeats the version first
@@ -468,14 +470,22 @@ TEST(ForgedFile, QuadraticBFramePartsWhereTheyCannotBeAreRefused) {
                    "no third reference"),
             std::string::npos)
       << m;
-  // Frame 2 has one (frame 8), but not in format 11.
-  forged = original;
-  editIndex(forged, [](std::vector<awc::FrameRecord>& f) { f[2].predictorMask = (f[2].predictorMask & ~3u) | 3u; });
+  // In a format 13 file (I 0, B 1-3, P 4, B 5-7, P 8, ...), frame 6 has one
+  // (frame 0, the anchor before its group), but not as format 11 (which
+  // refuses the first such part, wherever it is).  A file
+  // of 14 on cannot be relabelled: its parametric frame has 14's coder.
+  forged = readAll(std::string(AWC_GOLDEN_DIR) + "/v13.0/b_frames.awc");
+  editIndex(forged, [](std::vector<awc::FrameRecord>& f) {
+    ASSERT_EQ(f[6].type, awc::FrameType::B);
+    f[6].predictorMask = (f[6].predictorMask & ~3u) | 3u;
+  });
+  writeAll(dir.file("thirteen.awc"), forged);
+  EXPECT_EQ(decodeAll(dir.file("thirteen.awc")), "") << "format 13 allows the quadratic where a third reference is";
   forged[8] = 11;
   const Section head = find(sections(forged), "HEAD");
   forged[head.offset + 12] = 11;
   fixSectionCrc(forged, head);
   writeAll(dir.file("eleven.awc"), forged);
   m = decodeAll(dir.file("eleven.awc"));
-  EXPECT_NE(m.find("time step 2 (t = 0.33): a B-frame part on the quadratic (format 11 has none)"), std::string::npos) << m;
+  EXPECT_NE(m.find("a B-frame part on the quadratic (format 11 has none)"), std::string::npos) << m;
 }

@@ -111,7 +111,7 @@ TEST(SpatialBlocks, SerialReadIsTheUsersMeshWithinTheBounds) {
   const Written w = write(dir, s, 3, "blocked.awc");
   awc::Decoder d;
   d.open(w.path);
-  EXPECT_EQ(d.formatVersion(), 13);  // format 13 (9 on) with the blocks flag in the file header
+  EXPECT_EQ(d.formatVersion(), 14);  // format 14 (9 on) with the blocks flag in the file header
   EXPECT_EQ(d.numBlocks(), 3);
   EXPECT_EQ(d.numPoints(), s.mesh.numPoints());
   EXPECT_EQ(d.numFrames(), int64_t(s.frames.size()));
@@ -406,7 +406,7 @@ TEST(SpatialBlocks, DamagedBlockedFilesAreRefusedByName) {
   EXPECT_NE(nested.find("marked as holding spatial blocks"), std::string::npos) << nested;
   EXPECT_NE(refusal(8, 8).find("unknown flags"), std::string::npos);
   const std::string eight = refusal(8, 8, 12, 0);
-  EXPECT_NE(eight.find("a stream of format 13 in a file of format 8"), std::string::npos) << eight;
+  EXPECT_NE(eight.find("a stream of format 14 in a file of format 8"), std::string::npos) << eight;
 }
 
 TEST(SpatialBlocks, WhatBlocksCannotHoldIsRefused) {

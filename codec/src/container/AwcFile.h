@@ -57,9 +57,13 @@ namespace awc {
 // Format 11: I- and P-frames may predict detail levels from M_par's own
 // details (their parametric masks in INDX, ReferenceStore.h); everything
 // else is format 10's.
+// Format 12: B-frame parts on the quadratic through a third reference.
+// Format 13: the detail scales' exponent in HEAD.
+// Format 14: the parametric frame coded in its rings' tangent planes with
+// fitted weights, the hierarchy record range-coded (STAT only).
 // docs/FORMAT.md is the normative description; the reader also accepts 3,
 // 4 (one segment, described by HEAD), 5, 6, 7, 8, 9 and 10.
-constexpr uint16_t kFormatMajor = 13;
+constexpr uint16_t kFormatMajor = 14;
 constexpr uint16_t kFormatMinor = 0;
 constexpr uint16_t kBlockedFormat8 = 8;  // blocks of format 7 streams
 constexpr uint8_t kHeaderFlagBlocks = 1; // file header byte 12, format 9 on

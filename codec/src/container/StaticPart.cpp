@@ -122,6 +122,7 @@ StaticPart decodeStaticPart(const uint8_t* data, size_t size, int64_t numPoints,
                             const PreviousSegment& previous) {
   ByteReader r(data, size, "section STAT");
   StaticPart s;
+  s.formatMajor = major;
   if (major >= 5) {
     peekSources(data, size, s.cellSource, s.source);
     r.u8(), r.u8();

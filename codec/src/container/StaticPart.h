@@ -28,6 +28,7 @@ enum class ParametricSource : uint8_t {
 };
 
 struct StaticPart {
+  uint16_t formatMajor = 0;  // the file's format version, set by decodeStaticPart (the geometry's coder follows it)
   CellSource cellSource = CellSource::Coded;
   ParametricSource source = ParametricSource::Coded;
   PolygonCells cells;  // the segment's cells, whichever way they were stored

@@ -65,7 +65,7 @@ void buildCoded(const StaticPart& sp, int64_t numPoints, TriangleMesh& mesh, Pro
   if (progress) progress(0.6, "parametric frame");
   if (positions) {
     const std::vector<int64_t> q =
-        decodeParametricGeometry(sp.geometry.data(), sp.geometry.size(), hierarchy, rings, sp.quantizer.bits);
+        decodeParametricGeometry(sp.geometry.data(), sp.geometry.size(), hierarchy, rings, sp.quantizer.bits, sp.formatMajor);
     *positions = sp.quantizer.dequantize(q);
   }
 }

@@ -5,8 +5,10 @@
 #include "memory/HugePages.h"
 #include "mesh/LevelRings.h"
 #include "entropy/RangeCoder.h"
+#include "parallel/WorkPool.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 
 namespace awc {
@@ -18,6 +20,8 @@ struct PredictionPlan {
   std::vector<int32_t> order;
   std::vector<int32_t> tripleOffsets{0}, triples;  // 3 per triple
   std::vector<int32_t> ringOffsets{0}, rings;
+  std::vector<int32_t> targets;  // per collapse in coding order: the vertex it collapsed onto
+  std::vector<size_t> batchStarts;  // where each batch starts in `order`, then order.size()
 };
 
 // Coarse to fine: the base vertices, then batch B-1 down to batch 0.
@@ -27,14 +31,17 @@ PredictionPlan plan(const ProgressiveHierarchy& h, const LevelRings& rings) {
   reserveLarge(p.order, V);
   reserveLarge(p.tripleOffsets, V + 1);
   reserveLarge(p.ringOffsets, V + 1);
+  reserveLarge(p.targets, V);
   p.order = h.baseVertices();
   p.tripleOffsets.assign(p.order.size() + 1, 0);
   p.ringOffsets.assign(p.order.size() + 1, 0);
   reserveLarge(p.triples, 3 * rings.ring.size());
   reserveLarge(p.rings, rings.ring.size());
   for (int32_t b = h.numBatches() - 1; b >= 0; --b) {
+    p.batchStarts.push_back(p.order.size());
     for (int32_t i = h.batchOffsets()[size_t(b)]; i < h.batchOffsets()[size_t(b) + 1]; ++i) {
       p.order.push_back(h.collapses()[size_t(i)].vertex);
+      p.targets.push_back(h.collapses()[size_t(i)].target);
       const int32_t r0 = rings.offsets[size_t(i)], n = rings.ringSize(size_t(i));
       const int32_t* r = rings.ring.data() + r0;
       for (int32_t k = 0; k < n; ++k)
@@ -45,6 +52,7 @@ PredictionPlan plan(const ProgressiveHierarchy& h, const LevelRings& rings) {
       p.ringOffsets.push_back(int32_t(p.rings.size()));
     }
   }
+  p.batchStarts.push_back(p.order.size());
   return p;
 }
 
@@ -130,36 +138,12 @@ std::vector<double> ParametricQuantizer::dequantize(const std::vector<int64_t>& 
   return out;
 }
 
-std::vector<uint8_t> encodeParametricGeometry(const std::vector<int64_t>& q, const ProgressiveHierarchy& h,
-                                              const LevelRings& rings, int32_t bits) {
-  const PredictionPlan p = plan(h, rings);
-  RangeEncoder enc;
-  std::vector<AdaptiveModel> models(3, AdaptiveModel(bits + 2, format::kModelIncrement, format::kModelLimit));
-  int32_t prevBase = -1;
-  const size_t nb = h.baseVertices().size();
-  for (size_t i = 0; i < p.order.size(); ++i) {
-    const int32_t v = p.order[i];
-    for (int k = 0; k < 3; ++k) {
-      const int64_t r = q[3 * size_t(v) + size_t(k)] - predict(p, i, k, q, prevBase);
-      const uint64_t a = uint64_t(r < 0 ? -r : r);
-      const int len = bitLength(a);
-      enc.encode(models[size_t(k)], len);
-      for (int done = len - 1; done > 0;) {
-        const int chunk = std::min(done, 24);
-        enc.encodeBypass(uint32_t((a >> (done - chunk)) & ((1u << chunk) - 1)), chunk);
-        done -= chunk;
-      }
-      if (a) enc.encodeBypass(r < 0, 1);
-    }
-    if (i < nb) prevBase = v;
-  }
-  enc.finish();
-  return enc.bytes();
-}
+namespace {
 
-std::vector<int64_t> decodeParametricGeometry(const uint8_t* data, size_t size, const ProgressiveHierarchy& h,
-                                              const LevelRings& rings, int32_t bits) {
-  const PredictionPlan p = plan(h, rings);
+// Before format 14 (the only coder then): every coordinate against
+// predict(), one bit-length model per axis.
+std::vector<int64_t> decodeXyz(const uint8_t* data, size_t size, const ProgressiveHierarchy& h, const PredictionPlan& p,
+                               int32_t bits) {
   std::vector<int64_t> q;
   assignLarge(q, 3 * size_t(h.numVertices()), int64_t(0));
   RangeDecoder dec(data, size);
@@ -188,6 +172,268 @@ std::vector<int64_t> decodeParametricGeometry(const uint8_t* data, size_t size, 
       q[3 * size_t(v) + size_t(k)] = value;
     }
     if (i < nb) prevBase = v;
+  }
+  return q;
+}
+
+
+// Format 14 (DESIGN.md, "Static part").  A vertex with a ring of three or
+// more is predicted at P = m + alpha (s - m) + beta (u - m): m the ring's
+// mean, s the mean of its parallelograms (m where it has none), u the
+// vertex it collapsed onto, alpha and beta in sixteenths, fitted by the
+// encoder and stored.  Its residual is coded in the ring's tangent plane:
+// the two axes across the dominant axis d of the ring's normal first, then
+// d against the plane through P, which a smooth surface's vertex is close
+// to; the bit lengths' models take the ring's extent as context (a
+// residual scales with the edges around it).  Base vertices and rings of
+// two keep predict() with per-axis models.
+struct Weights {
+  int32_t alpha16 = 4, beta16 = 0;
+};
+constexpr int32_t kContexts = 32;
+
+struct Local {
+  double P[3], n[3];
+  int d = -1;    // -1: no normal (the axes in order, against P)
+  int ctx = 0;
+};
+
+// false: no ring of three (the vertex goes through predict()).
+bool localPrediction(const PredictionPlan& p, size_t i, size_t nb, const std::vector<int64_t>& q, Weights w, Local& L) {
+  const int32_t r0 = p.ringOffsets[i], r1 = p.ringOffsets[i + 1], m = r1 - r0;
+  if (i < nb || m < 3) return false;
+  double mean[3] = {0, 0, 0}, para[3] = {0, 0, 0};
+  int64_t lo[3] = {INT64_MAX, INT64_MAX, INT64_MAX}, hi[3] = {INT64_MIN, INT64_MIN, INT64_MIN};
+  for (int32_t r = r0; r < r1; ++r)
+    for (int k = 0; k < 3; ++k) {
+      const int64_t x = q[3 * size_t(p.rings[size_t(r)]) + size_t(k)];
+      mean[k] += double(x), lo[k] = std::min(lo[k], x), hi[k] = std::max(hi[k], x);
+    }
+  for (double& x : mean) x /= double(m);
+  const int32_t t0 = p.tripleOffsets[i], t1 = p.tripleOffsets[i + 1];
+  for (int k = 0; k < 3; ++k) {
+    if (t1 == t0) {
+      para[k] = mean[k];
+      continue;
+    }
+    for (int32_t t = t0; t < t1; t += 3)
+      para[k] += double(q[3 * size_t(p.triples[size_t(t)]) + size_t(k)] + q[3 * size_t(p.triples[size_t(t) + 1]) + size_t(k)] -
+                        q[3 * size_t(p.triples[size_t(t) + 2]) + size_t(k)]);
+    para[k] /= double((t1 - t0) / 3);
+  }
+  const int64_t* u = &q[3 * size_t(p.targets[i - nb])];
+  for (int k = 0; k < 3; ++k)
+    L.P[k] = mean[k] + (double(w.alpha16) * (para[k] - mean[k]) + double(w.beta16) * (double(u[k]) - mean[k])) / 16.0;
+  // Newell's normal of the ring about its mean.
+  L.n[0] = L.n[1] = L.n[2] = 0;
+  for (int32_t a = 0; a < m; ++a) {
+    const int64_t* A = &q[3 * size_t(p.rings[size_t(r0 + a)])];
+    const int64_t* B = &q[3 * size_t(p.rings[size_t(r0 + (a + 1) % m)])];
+    const double ax = double(A[0]) - mean[0], ay = double(A[1]) - mean[1], az = double(A[2]) - mean[2];
+    const double bx = double(B[0]) - mean[0], by = double(B[1]) - mean[1], bz = double(B[2]) - mean[2];
+    L.n[0] += ay * bz - az * by, L.n[1] += az * bx - ax * bz, L.n[2] += ax * by - ay * bx;
+  }
+  L.d = 0;
+  for (int k = 1; k < 3; ++k)
+    if (std::fabs(L.n[k]) > std::fabs(L.n[L.d])) L.d = k;
+  if (!(std::fabs(L.n[L.d]) > 0)) L.d = -1;
+  const int64_t extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
+  L.ctx = std::min(bitLength(uint64_t(extent)), kContexts - 1);
+  return true;
+}
+
+int64_t onGrid(double x, int64_t top) { return std::clamp<int64_t>(int64_t(std::llround(std::clamp(x, -1.0, double(top) + 1))), 0, top); }
+
+// The axis order of a vertex and the prediction of axis j of it given the
+// values `x` of the axes before it in that order.
+int axisAt(const Local& L, int j) { return L.d < 0 ? j : (L.d + 1 + j) % 3; }
+int64_t predictAxis(const Local& L, int j, const int64_t* x, int64_t top) {
+  if (L.d < 0 || j < 2) return onGrid(L.P[axisAt(L, j)], top);
+  const int a1 = (L.d + 1) % 3, a2 = (L.d + 2) % 3;
+  return onGrid(L.P[L.d] - (L.n[a1] * (double(x[a1]) - L.P[a1]) + L.n[a2] * (double(x[a2]) - L.P[a2])) / L.n[L.d], top);
+}
+
+// Least squares over every ring-predicted coordinate, then sixteenths.
+Weights fitWeights(const PredictionPlan& p, size_t nb, const std::vector<int64_t>& q) {
+  const Weights zero{0, 0}, para{16, 0}, target{0, 16};
+  double aa = 0, ab = 0, bb = 0, ay = 0, by = 0;
+  Local L0, La, Lb;
+  for (size_t i = nb; i < p.order.size(); ++i) {
+    if (!localPrediction(p, i, nb, q, zero, L0)) continue;
+    localPrediction(p, i, nb, q, para, La);
+    localPrediction(p, i, nb, q, target, Lb);
+    for (int k = 0; k < 3; ++k) {
+      const double A = La.P[k] - L0.P[k], B = Lb.P[k] - L0.P[k], y = double(q[3 * size_t(p.order[i]) + size_t(k)]) - L0.P[k];
+      aa += A * A, ab += A * B, bb += B * B, ay += A * y, by += B * y;
+    }
+  }
+  const double det = aa * bb - ab * ab;
+  Weights w{0, 0};
+  if (det > 1e-9 * std::max(1.0, aa * bb)) {
+    const double alpha = (ay * bb - by * ab) / det, beta = (aa * by - ab * ay) / det;
+    w.alpha16 = int32_t(std::clamp(std::lround(16 * alpha), -16L, 32L));
+    w.beta16 = int32_t(std::clamp(std::lround(16 * beta), -16L, 16L));
+  } else if (aa > 0) {
+    w.alpha16 = int32_t(std::clamp(std::lround(16 * ay / aa), -16L, 32L));
+  }
+  return w;
+}
+
+struct Models {
+  std::vector<AdaptiveModel> axis, tangent, normal;
+  explicit Models(int32_t bits)
+      : axis(3, AdaptiveModel(bits + 2, format::kModelIncrement, format::kModelLimit)),
+        tangent(kContexts, AdaptiveModel(bits + 1, format::kModelIncrement, format::kModelLimit)),
+        normal(kContexts, AdaptiveModel(bits + 1, format::kModelIncrement, format::kModelLimit)) {}
+  AdaptiveModel& forAxis(const Local& L, int j) { return L.d >= 0 && j == 2 ? normal[size_t(L.ctx)] : tangent[size_t(L.ctx)]; }
+};
+
+void putResidual(RangeEncoder& enc, AdaptiveModel& model, int64_t r) {
+  const uint64_t a = uint64_t(r < 0 ? -r : r);
+  const int len = bitLength(a);
+  enc.encode(model, len);
+  for (int done = len - 1; done > 0;) {
+    const int chunk = std::min(done, 24);
+    enc.encodeBypass(uint32_t((a >> (done - chunk)) & ((1u << chunk) - 1)), chunk);
+    done -= chunk;
+  }
+  if (a) enc.encodeBypass(r < 0, 1);
+}
+
+int64_t getResidual(RangeDecoder& dec, AdaptiveModel& model) {
+  int len = 0;
+  uint32_t sign = 0;
+  if (!dec.decode(model, len)) throw Error("parametric frame: truncated geometry");
+  uint64_t a = len ? 1 : 0;
+  for (int done = len - 1; done > 0;) {
+    const int chunk = std::min(done, 24);
+    uint32_t bitsRead = 0;
+    if (!dec.decodeBypass(chunk, bitsRead)) throw Error("parametric frame: truncated geometry");
+    a = (a << chunk) | bitsRead;
+    done -= chunk;
+  }
+  if (a && !dec.decodeBypass(1, sign)) throw Error("parametric frame: truncated geometry");
+  return sign ? -int64_t(a) : int64_t(a);
+}
+
+} // namespace
+
+namespace {
+std::vector<uint8_t> encodeWith(const PredictionPlan& p, size_t nb, const std::vector<int64_t>& q, Weights w, int32_t bits) {
+  RangeEncoder enc;
+  Models models(bits);
+  const int64_t top = (int64_t(1) << bits) - 1;
+  int32_t prevBase = -1;
+  Local L;
+  for (size_t i = 0; i < p.order.size(); ++i) {
+    const int64_t* x = &q[3 * size_t(p.order[i])];
+    if (!localPrediction(p, i, nb, q, w, L)) {
+      for (int k = 0; k < 3; ++k)
+        putResidual(enc, models.axis[size_t(k)], x[k] - std::clamp<int64_t>(predict(p, i, k, q, prevBase), 0, top));
+      if (i < nb) prevBase = p.order[i];
+      continue;
+    }
+    for (int j = 0; j < 3; ++j) putResidual(enc, models.forAxis(L, j), x[axisAt(L, j)] - predictAxis(L, j, x, top));
+  }
+  enc.finish();
+  const std::vector<uint8_t>& coded = enc.bytes();
+  std::vector<uint8_t> out(coded.size() + 2);
+  out[0] = uint8_t(int8_t(w.alpha16)), out[1] = uint8_t(int8_t(w.beta16));
+  std::copy(coded.begin(), coded.end(), out.begin() + 2);
+  return out;
+}
+} // namespace
+
+// The least-squares weights, or the ring's mean alone where that codes
+// smaller: least squares weighs the large residuals, the bits their
+// logarithm, and on meshes made from regular grids the mean alone codes
+// much smaller (the Bullet cloth at 14 bits: 11.2 bits per vertex with the
+// mean, 14.0 with its fit of 2/16 and 4/16).
+std::vector<uint8_t> encodeParametricGeometry(const std::vector<int64_t>& q, const ProgressiveHierarchy& h,
+                                              const LevelRings& rings, int32_t bits) {
+  const PredictionPlan p = plan(h, rings);
+  const size_t nb = h.baseVertices().size();
+  const Weights fit = fitWeights(p, nb, q);
+  std::vector<uint8_t> best = encodeWith(p, nb, q, fit, bits);
+  if (fit.alpha16 != 0 || fit.beta16 != 0) {
+    std::vector<uint8_t> mean = encodeWith(p, nb, q, Weights{0, 0}, bits);
+    if (mean.size() < best.size()) best.swap(mean);
+  }
+  return best;
+}
+
+// A batch's vertices only read coarser levels (their rings do not hold
+// each other), so each batch is decoded in three passes: the predictions'
+// geometry (normal, context) on all threads, the residuals in order (the
+// range decoder's part, which the models' choice needs and nothing else),
+// then the values on all threads.  At a million vertices 0.27-0.31 s in
+// one pass, now (DESIGN.md, "Static part").
+std::vector<int64_t> decodeParametricGeometry(const uint8_t* data, size_t size, const ProgressiveHierarchy& h,
+                                              const LevelRings& rings, int32_t bits, uint16_t major) {
+  const PredictionPlan p = plan(h, rings);
+  if (major < 14) return decodeXyz(data, size, h, p, bits);
+  if (size < 2) throw Error("parametric frame: truncated geometry (no prediction weights)");
+  const Weights w{int32_t(int8_t(data[0])), int32_t(int8_t(data[1]))};
+  if (w.alpha16 < -16 || w.alpha16 > 32 || w.beta16 < -16 || w.beta16 > 16)
+    throw Error("parametric frame: corrupted geometry (prediction weights " + std::to_string(w.alpha16) + "/16, " +
+                std::to_string(w.beta16) + "/16 out of range)");
+  std::vector<int64_t> q;
+  assignLarge(q, 3 * size_t(h.numVertices()), int64_t(0));
+  RangeDecoder dec(data + 2, size - 2);
+  Models models(bits);
+  const int64_t top = (int64_t(1) << bits) - 1;
+  const size_t nb = h.baseVertices().size();
+  auto offGrid = [](int32_t v) { return Error("parametric frame: corrupted geometry (vertex " + std::to_string(v) + " off the grid)"); };
+  int32_t prevBase = -1;
+  for (size_t i = 0; i < nb; ++i) {
+    const int32_t v = p.order[i];
+    for (int k = 0; k < 3; ++k) {
+      const int64_t value = std::clamp<int64_t>(predict(p, i, k, q, prevBase), 0, top) + getResidual(dec, models.axis[size_t(k)]);
+      if (value < 0 || value > top) throw offGrid(v);
+      q[3 * size_t(v) + size_t(k)] = value;
+    }
+    prevBase = v;
+  }
+  size_t largest = 0;
+  for (size_t b = 0; b + 1 < p.batchStarts.size(); ++b) largest = std::max(largest, p.batchStarts[b + 1] - p.batchStarts[b]);
+  std::vector<Local> locals(largest);
+  std::vector<uint8_t> isLocal(largest);
+  std::vector<int64_t> residuals(3 * largest);
+  for (size_t b = 0; b + 1 < p.batchStarts.size(); ++b) {
+    const size_t i0 = p.batchStarts[b], n = p.batchStarts[b + 1] - i0;
+    WorkPool::shared().parallelFor(int64_t(n), 1024, [&](int64_t first, int64_t last) {
+      for (int64_t j = first; j < last; ++j) isLocal[size_t(j)] = localPrediction(p, i0 + size_t(j), nb, q, w, locals[size_t(j)]);
+    });
+    for (size_t j = 0; j < n; ++j)
+      for (int a = 0; a < 3; ++a)
+        residuals[3 * j + size_t(a)] = getResidual(dec, isLocal[j] ? models.forAxis(locals[j], a) : models.axis[size_t(a)]);
+    std::atomic<bool> failed{false};
+    WorkPool::shared().parallelFor(int64_t(n), 1024, [&](int64_t first, int64_t last) {
+      for (int64_t j = first; j < last; ++j) {
+        const size_t i = i0 + size_t(j);
+        int64_t* x = &q[3 * size_t(p.order[i])];
+        const Local& L = locals[size_t(j)];
+        for (int a = 0; a < 3; ++a) {
+          const int k = isLocal[size_t(j)] ? axisAt(L, a) : a;
+          const int64_t predicted = isLocal[size_t(j)] ? predictAxis(L, a, x, top) : std::clamp<int64_t>(predict(p, i, k, q, prevBase), 0, top);
+          const int64_t value = predicted + residuals[3 * size_t(j) + size_t(a)];
+          if (value < 0 || value > top) failed.store(true, std::memory_order_relaxed);
+          x[k] = std::clamp<int64_t>(value, 0, top);
+        }
+      }
+    });
+    if (failed.load()) {
+      // The first vertex off the grid, in coding order (what one pass named).
+      for (size_t j = 0; j < n; ++j) {
+        const int64_t* x = &q[3 * size_t(p.order[i0 + j])];
+        for (int a = 0; a < 3; ++a) {
+          const int k = isLocal[j] ? axisAt(locals[j], a) : a;
+          const int64_t predicted = isLocal[j] ? predictAxis(locals[j], a, x, top) : std::clamp<int64_t>(predict(p, i0 + j, k, q, prevBase), 0, top);
+          const int64_t value = predicted + residuals[3 * j + size_t(a)];
+          if (value < 0 || value > top) throw offGrid(p.order[i0 + j]);
+        }
+      }
+    }
   }
   return q;
 }

@@ -1,10 +1,13 @@
 // The parametric frame's geometry (DESIGN 2): quantized to `bits` per
 // coordinate on a uniform grid over frame 0's bounding box, then coded vertex
 // by vertex in hierarchy order -- base vertices first, then each level from
-// coarse to fine -- each predicted from vertices already sent: the mean of the
-// parallelogram predictions across its one-ring edges (ring + flap vertices
-// of its level), the ring mean where it has none.  Residuals go through the
-// range coder (adaptive bit-length symbol per axis, raw low bits and sign).
+// coarse to fine -- each predicted from vertices already sent.  From format
+// 14 a blend of its ring's mean, its parallelograms and the vertex it
+// collapsed onto, with the residual in the ring's tangent plane (the normal
+// axis against the plane through the prediction); before, the mean of the
+// parallelogram predictions (the ring's mean where it has none), axis by
+// axis.  Residuals go through the range coder (adaptive bit-length
+// symbols, raw low bits and sign).  docs/FORMAT.md section 4.3.
 #pragma once
 
 #include "awc/ProgressiveHierarchy.h"
@@ -46,7 +49,8 @@ int32_t automaticParametricBits(const TriangleMesh& mesh, double largestStep = 0
 // the coding (coarse to fine, parallelograms across each ring edge).
 std::vector<uint8_t> encodeParametricGeometry(const std::vector<int64_t>& q, const ProgressiveHierarchy& hierarchy,
                                               const LevelRings& rings, int32_t bits);
+// major: the file's format version (14 changed the prediction and models).
 std::vector<int64_t> decodeParametricGeometry(const uint8_t* data, size_t size, const ProgressiveHierarchy& hierarchy,
-                                              const LevelRings& rings, int32_t bits);
+                                              const LevelRings& rings, int32_t bits, uint16_t major);
 
 } // namespace awc
