@@ -13,6 +13,7 @@ add_library(awc
   src/mesh/LevelRings.cpp
   src/mesh/ProgressiveHierarchy.cpp
   src/mesh/HierarchyRecord.cpp
+  src/mesh/HierarchyRecordCoder.cpp
   src/mesh/MeshPieces.cpp
   src/mesh/MeshPieceBytes.cpp
   src/transform/SecondDifference.cpp

@@ -3,6 +3,7 @@
 #include "awc/Error.h"
 #include "container/ByteStream.h"
 #include "entropy/Zstd.h"
+#include "mesh/HierarchyRecordCoder.h"
 #include "mesh/LevelMesh.h"
 #include "mesh/LevelRings.h"
 #include "awc/ProgressiveHierarchy.h"
@@ -284,26 +285,18 @@ TEST(ProgressiveHierarchy, LargeBatchesCheckedOnAllThreadsGiveTheSameHierarchyRi
     ASSERT_EQ(fromRecord.boundary(size_t(i)), open) << "collapse " << i;
   }
 
-  // The raw record: V, batch count, per vertex batch + 1, per collapse its
-  // target's index among the removed vertex's sorted neighbours.
-  const auto raw = awc::zstdUnpack(bytes.data() + 1, bytes.size() - 1, bytes.size() * 64, "test");
-  awc::ByteReader in(raw.data(), raw.size(), "test");
-  const uint32_t V = uint32_t(in.varint()), batches = uint32_t(in.varint());
-  std::vector<uint64_t> batchOf(V);
-  for (auto& b : batchOf) b = in.varint();
-  std::vector<uint64_t> targets;
-  while (in.remaining() > 0) targets.push_back(in.varint());
+  // The record's symbols: per vertex batch + 1, per collapse its target's
+  // index among the removed vertex's sorted neighbours (HierarchyRecordCoder.h).
+  const awc::RecordSymbols symbols = awc::decodeRecordSymbols(bytes.data(), bytes.size(), uint32_t(m.numVertices()), "test");
+  ASSERT_EQ(bytes[0], awc::kRecordVersionRange);
+  const std::vector<uint32_t>& batchOf = symbols.batchPlusOne;
+  const std::vector<uint32_t>& targets = symbols.targets;
   ASSERT_EQ(targets.size(), h.collapses().size());
-  auto record = [&](const std::vector<uint64_t>& batch, const std::vector<uint64_t>& target) {
-    awc::ByteWriter w;
-    w.varint(V);
-    w.varint(batches);
-    for (uint64_t b : batch) w.varint(b);
-    for (uint64_t t : target) w.varint(t);
-    std::vector<uint8_t> out{bytes[0]};
-    const auto packed = awc::zstdPack(w.bytes());
-    out.insert(out.end(), packed.begin(), packed.end());
-    return out;
+  auto record = [&](const std::vector<uint32_t>& batch, const std::vector<uint32_t>& target) {
+    awc::RecordSymbols edited = symbols;
+    edited.batchPlusOne = batch;
+    edited.targets = target;
+    return awc::encodeRecordSymbols(edited);
   };
   auto errorOf = [&](const std::vector<uint8_t>& rec) -> std::string {
     try {
@@ -314,6 +307,25 @@ TEST(ProgressiveHierarchy, LargeBatchesCheckedOnAllThreadsGiveTheSameHierarchyRi
     return "";
   };
   ASSERT_EQ(errorOf(record(batchOf, targets)), "");
+  // The same symbols in version 1 (formats 3 to 13: varints through zstd)
+  // give the same hierarchy.
+  {
+    awc::ByteWriter w;
+    w.varint(symbols.numVertices);
+    w.varint(symbols.numBatches);
+    for (uint32_t b : batchOf) w.varint(b);
+    for (uint32_t t : targets) w.varint(t);
+    std::vector<uint8_t> v1{awc::kRecordVersionZstd};
+    const auto packed = awc::zstdPack(w.bytes());
+    v1.insert(v1.end(), packed.begin(), packed.end());
+    EXPECT_TRUE(ProgressiveHierarchy::deserialize(v1.data(), v1.size(), m) == h);
+    EXPECT_LT(bytes.size(), v1.size()) << "version 2 should be the smaller";
+    w.varint(0);  // one target too many
+    v1.resize(1);
+    const auto longer = awc::zstdPack(w.bytes());
+    v1.insert(v1.end(), longer.begin(), longer.end());
+    EXPECT_NE(errorOf(v1).find("trailing bytes"), std::string::npos) << errorOf(v1);
+  }
   // A target past the neighbour list, in the middle of batch 0.
   const size_t middle = size_t(h.batchOffsets()[1]) / 2;
   auto badTarget = targets;

@@ -1,15 +1,12 @@
-// The stored form of a ProgressiveHierarchy: a few bits per removed vertex.
-// Layout before zstd: varint V, varint numBatches, then per vertex varint
-// (batch + 1, 0 = base), then per collapse in order the target's index in the
-// removed vertex's ascending neighbour list at its level.  The targets are
+// The stored form of a ProgressiveHierarchy: a few bits per removed vertex
+// (its symbols and their coding: HierarchyRecordCoder.h).  The targets are
 // resolved by replaying the collapses, which also validates the record.
 #include "awc/ProgressiveHierarchy.h"
 
 #include "awc/Error.h"
+#include "mesh/HierarchyRecordCoder.h"
 #include "mesh/LevelMesh.h"
 #include "mesh/LevelRings.h"
-#include "container/ByteStream.h"
-#include "entropy/Zstd.h"
 #include "parallel/WorkPool.h"
 
 #include <algorithm>
@@ -18,7 +15,6 @@
 namespace awc {
 
 namespace {
-constexpr uint8_t kRecordVersion = 1;
 // Large batches are checked on all threads as LevelRings::build records
 // them (LevelRings::kParallelBatch, in runs of LevelRings::kRun).
 constexpr int32_t kParallelBatch = LevelRings::kParallelBatch;
@@ -34,7 +30,7 @@ struct BatchCheck {
   const LevelMesh& level;
   const std::vector<uint8_t>& flags;
   const std::vector<int32_t>& members;
-  ByteReader& r;
+  const std::vector<uint32_t>& recordTargets;  // the record's, all batches in order
   LevelRings* rings;
   std::vector<int64_t> marked;
   std::vector<Collapse> batch;
@@ -53,7 +49,9 @@ struct BatchCheck {
       if (flags[size_t(v)] & (kIsolated | kNonManifold)) throw Error(where() + " cannot be removed");
       level.sortedNeighbours(v, nb);
       if (nb.empty()) throw Error(where() + ": vertex has no neighbours");
-      const uint32_t k = uint32_t(r.varint(nb.size() - 1, "target index"));
+      const uint32_t k = recordTargets[size_t(i)];
+      if (k >= nb.size())
+        throw Error(where() + ": target index = " + std::to_string(k) + " exceeds " + std::to_string(nb.size() - 1));
       const int32_t u = nb[k];
       const char* reason = "";
       if (!level.canCollapse(v, u, nb, level.isBoundaryVertex(v), &reason))
@@ -70,15 +68,9 @@ struct BatchCheck {
   }
 
   // On all threads, with the same result where the batch is valid; false
-  // (and nothing recorded) where any check fails or the targets cannot be
-  // read.  The targets' indices are read first: no check needs another's.
+  // (and nothing recorded) where any check fails.
   bool parallel(uint32_t b, int32_t i0, int32_t n) {
-    targets.resize(size_t(n));
-    try {
-      for (int32_t k = 0; k < n; ++k) targets[size_t(k)] = uint32_t(r.varint(UINT32_MAX, "target index"));
-    } catch (const Error&) {
-      return false;
-    }
+    targets.assign(recordTargets.begin() + i0, recordTargets.begin() + i0 + n);
     batch.resize(size_t(n));
     const int64_t runs = (n + kBatchGrain - 1) / kBatchGrain;
     if (rings && parts.size() < size_t(runs)) parts.resize(size_t(runs));
@@ -121,34 +113,25 @@ struct BatchCheck {
 } // namespace
 
 std::vector<uint8_t> ProgressiveHierarchy::serialize() const {
-  ByteWriter raw;
-  raw.varint(uint64_t(numVertices_));
-  raw.varint(uint64_t(numBatches()));
-  for (int32_t v = 0; v < numVertices_; ++v) raw.varint(uint64_t(batchOf_[size_t(v)] + 1));
-  for (uint32_t k : targetIndex_) raw.varint(k);
-
-  std::vector<uint8_t> out{kRecordVersion};
-  const std::vector<uint8_t> packed = zstdPack(raw.bytes());
-  out.insert(out.end(), packed.begin(), packed.end());
-  return out;
+  RecordSymbols s;
+  s.numVertices = uint32_t(numVertices_);
+  s.numBatches = uint32_t(numBatches());
+  s.batchPlusOne.resize(size_t(numVertices_));
+  for (int32_t v = 0; v < numVertices_; ++v) s.batchPlusOne[size_t(v)] = uint32_t(batchOf_[size_t(v)] + 1);
+  s.targets = targetIndex_;
+  return encodeRecordSymbols(s);
 }
 
 ProgressiveHierarchy ProgressiveHierarchy::deserialize(const uint8_t* data, size_t size, const TriangleMesh& mesh,
                                                        LevelRings* rings) {
   const std::string what = "hierarchy record";
-  ByteReader head(data, size, what);
-  if (head.u8() != kRecordVersion) throw Error(what + ": unknown version");
   const uint32_t V = uint32_t(mesh.numVertices());
-  // V varints of at most 5 bytes, one target varint per collapse, the counts.
-  const std::vector<uint8_t> raw = zstdUnpack(data + 1, size - 1, size_t(V) * 10 + 32, what);
-  ByteReader r(raw.data(), raw.size(), what);
-  if (r.varint() != V)
-    throw Error(what + ": written for a different mesh (vertex count does not match " + std::to_string(V) + ")");
-  const uint32_t numBatches = uint32_t(r.varint(V, "batch count"));
+  const RecordSymbols symbols = decodeRecordSymbols(data, size, V, what);
+  const uint32_t numBatches = symbols.numBatches;
   std::vector<int32_t> batchOf(V);
   std::vector<int32_t> perBatch(numBatches, 0);
   for (uint32_t v = 0; v < V; ++v) {
-    batchOf[v] = int32_t(r.varint(numBatches, "vertex batch")) - 1;
+    batchOf[v] = int32_t(symbols.batchPlusOne[v]) - 1;
     if (batchOf[v] >= 0) ++perBatch[size_t(batchOf[v])];
   }
   const auto& flags = mesh.vertexFlags();
@@ -168,25 +151,20 @@ ProgressiveHierarchy ProgressiveHierarchy::deserialize(const uint8_t* data, size
 
   LevelMesh level(mesh);
   if (rings) rings->reserve(members.size());
-  BatchCheck check{level, flags, members, r, rings, std::vector<int64_t>(V, -1), {}, {}, {}};
+  BatchCheck check{level, flags, members, symbols.targets, rings, std::vector<int64_t>(V, -1), {}, {}, {}};
   res.targetIndex.reserve(V);
   for (uint32_t b = 0; b < numBatches; ++b) {
     const int32_t i0 = byBatch[b], n = byBatch[b + 1] - i0;
     // A large batch on all threads; where that finds anything wrong, the
     // batch again in order, which reports the first error as it always has.
     bool checked = false;
-    if (n >= kParallelBatch && WorkPool::shared().threads() > 1) {
-      const ByteReader before = r;
-      checked = check.parallel(b, i0, n);
-      if (!checked) r = before;
-    }
+    if (n >= kParallelBatch && WorkPool::shared().threads() > 1) checked = check.parallel(b, i0, n);
     if (!checked) check.sequential(what, b, i0, n);
     res.targetIndex.insert(res.targetIndex.end(), check.targets.begin(), check.targets.end());
     for (const Collapse& c : check.batch) level.collapse(c.vertex, c.target);
     res.collapses.insert(res.collapses.end(), check.batch.begin(), check.batch.end());
     res.batchOffsets.push_back(int32_t(res.collapses.size()));
   }
-  if (r.remaining() != 0) throw Error(what + ": trailing bytes");
   ProgressiveHierarchy h = fromCollapses(int32_t(V), std::move(res));
   if (rings) rings->recordBase(level, h.baseVertices());
   return h;
