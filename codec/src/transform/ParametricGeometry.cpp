@@ -14,62 +14,70 @@
 namespace awc {
 namespace {
 
-// Coding order and, per vertex, the triples (a, b, f) of its parallelogram
-// predictions a + b - f and its ring (for the fallback mean).
+// Coding order, and per position in it the collapse whose ring predicts
+// it (LevelRings' arrays are read in place: the parallelogram across ring
+// entry e is ring[e], the next ring vertex and across[e], where across[e]
+// >= 0).
 struct PredictionPlan {
+  const LevelRings* rings = nullptr;
   std::vector<int32_t> order;
-  std::vector<int32_t> tripleOffsets{0}, triples;  // 3 per triple
-  std::vector<int32_t> ringOffsets{0}, rings;
-  std::vector<int32_t> targets;  // per collapse in coding order: the vertex it collapsed onto
+  std::vector<int32_t> collapse;  // per position: the collapse index, -1 for a base vertex
+  std::vector<int32_t> targets;   // per collapse in coding order: the vertex it collapsed onto
   std::vector<size_t> batchStarts;  // where each batch starts in `order`, then order.size()
+  int32_t ringBegin(size_t i) const { return collapse[i] < 0 ? 0 : rings->offsets[size_t(collapse[i])]; }
+  int32_t ringEnd(size_t i) const { return collapse[i] < 0 ? 0 : rings->offsets[size_t(collapse[i]) + 1]; }
+  int32_t ringVertex(int32_t e) const { return rings->ring[size_t(e)]; }
+  int32_t across(int32_t e) const { return rings->across[size_t(e)]; }
 };
 
 // Coarse to fine: the base vertices, then batch B-1 down to batch 0.
 PredictionPlan plan(const ProgressiveHierarchy& h, const LevelRings& rings) {
   PredictionPlan p;
+  p.rings = &rings;
   const size_t V = size_t(h.numVertices());
   reserveLarge(p.order, V);
-  reserveLarge(p.tripleOffsets, V + 1);
-  reserveLarge(p.ringOffsets, V + 1);
+  reserveLarge(p.collapse, V);
   reserveLarge(p.targets, V);
   p.order = h.baseVertices();
-  p.tripleOffsets.assign(p.order.size() + 1, 0);
-  p.ringOffsets.assign(p.order.size() + 1, 0);
-  reserveLarge(p.triples, 3 * rings.ring.size());
-  reserveLarge(p.rings, rings.ring.size());
+  p.collapse.assign(p.order.size(), -1);
   for (int32_t b = h.numBatches() - 1; b >= 0; --b) {
     p.batchStarts.push_back(p.order.size());
     for (int32_t i = h.batchOffsets()[size_t(b)]; i < h.batchOffsets()[size_t(b) + 1]; ++i) {
       p.order.push_back(h.collapses()[size_t(i)].vertex);
+      p.collapse.push_back(i);
       p.targets.push_back(h.collapses()[size_t(i)].target);
-      const int32_t r0 = rings.offsets[size_t(i)], n = rings.ringSize(size_t(i));
-      const int32_t* r = rings.ring.data() + r0;
-      for (int32_t k = 0; k < n; ++k)
-        if (rings.across[size_t(r0 + k)] >= 0)
-          p.triples.insert(p.triples.end(), {r[k], r[(k + 1) % n], rings.across[size_t(r0 + k)]});
-      p.tripleOffsets.push_back(int32_t(p.triples.size()));
-      p.rings.insert(p.rings.end(), r, r + n);
-      p.ringOffsets.push_back(int32_t(p.rings.size()));
     }
   }
   p.batchStarts.push_back(p.order.size());
   return p;
 }
 
+// The mean over coordinate k of the parallelograms across the ring of
+// order[i]; false where it has none.
+bool parallelogramMean(const PredictionPlan& p, size_t i, int k, const std::vector<int64_t>& q, double& mean) {
+  const int32_t r0 = p.ringBegin(i), r1 = p.ringEnd(i);
+  double s = 0;
+  int32_t count = 0;
+  for (int32_t e = r0; e < r1; ++e) {
+    const int32_t f = p.across(e);
+    if (f < 0) continue;
+    const int32_t a = p.ringVertex(e), b = p.ringVertex(e + 1 < r1 ? e + 1 : r0);
+    s += double(q[3 * size_t(a) + size_t(k)] + q[3 * size_t(b) + size_t(k)] - q[3 * size_t(f) + size_t(k)]);
+    ++count;
+  }
+  if (count == 0) return false;
+  mean = s / double(count);
+  return true;
+}
+
 // Prediction of coordinate k of order[i]; prevBase: previous base vertex or -1.
 int64_t predict(const PredictionPlan& p, size_t i, int k, const std::vector<int64_t>& q, int32_t prevBase) {
-  const int32_t t0 = p.tripleOffsets[i], t1 = p.tripleOffsets[i + 1];
-  if (t1 > t0) {
-    double s = 0;
-    for (int32_t t = t0; t < t1; t += 3)
-      s += double(q[3 * size_t(p.triples[size_t(t)]) + size_t(k)] + q[3 * size_t(p.triples[size_t(t) + 1]) + size_t(k)] -
-                  q[3 * size_t(p.triples[size_t(t) + 2]) + size_t(k)]);
-    return int64_t(std::llround(s / double((t1 - t0) / 3)));
-  }
-  const int32_t r0 = p.ringOffsets[i], r1 = p.ringOffsets[i + 1];
+  double para = 0;
+  if (parallelogramMean(p, i, k, q, para)) return int64_t(std::llround(para));
+  const int32_t r0 = p.ringBegin(i), r1 = p.ringEnd(i);
   if (r1 > r0) {
     double s = 0;
-    for (int32_t r = r0; r < r1; ++r) s += double(q[3 * size_t(p.rings[size_t(r)]) + size_t(k)]);
+    for (int32_t e = r0; e < r1; ++e) s += double(q[3 * size_t(p.ringVertex(e)) + size_t(k)]);
     return int64_t(std::llround(s / double(r1 - r0)));
   }
   return prevBase >= 0 ? q[3 * size_t(prevBase) + size_t(k)] : 0;
@@ -200,35 +208,26 @@ struct Local {
 
 // false: no ring of three (the vertex goes through predict()).
 bool localPrediction(const PredictionPlan& p, size_t i, size_t nb, const std::vector<int64_t>& q, Weights w, Local& L) {
-  const int32_t r0 = p.ringOffsets[i], r1 = p.ringOffsets[i + 1], m = r1 - r0;
+  const int32_t r0 = p.ringBegin(i), r1 = p.ringEnd(i), m = r1 - r0;
   if (i < nb || m < 3) return false;
   double mean[3] = {0, 0, 0}, para[3] = {0, 0, 0};
   int64_t lo[3] = {INT64_MAX, INT64_MAX, INT64_MAX}, hi[3] = {INT64_MIN, INT64_MIN, INT64_MIN};
-  for (int32_t r = r0; r < r1; ++r)
+  for (int32_t e = r0; e < r1; ++e)
     for (int k = 0; k < 3; ++k) {
-      const int64_t x = q[3 * size_t(p.rings[size_t(r)]) + size_t(k)];
+      const int64_t x = q[3 * size_t(p.ringVertex(e)) + size_t(k)];
       mean[k] += double(x), lo[k] = std::min(lo[k], x), hi[k] = std::max(hi[k], x);
     }
   for (double& x : mean) x /= double(m);
-  const int32_t t0 = p.tripleOffsets[i], t1 = p.tripleOffsets[i + 1];
-  for (int k = 0; k < 3; ++k) {
-    if (t1 == t0) {
-      para[k] = mean[k];
-      continue;
-    }
-    for (int32_t t = t0; t < t1; t += 3)
-      para[k] += double(q[3 * size_t(p.triples[size_t(t)]) + size_t(k)] + q[3 * size_t(p.triples[size_t(t) + 1]) + size_t(k)] -
-                        q[3 * size_t(p.triples[size_t(t) + 2]) + size_t(k)]);
-    para[k] /= double((t1 - t0) / 3);
-  }
+  for (int k = 0; k < 3; ++k)
+    if (!parallelogramMean(p, i, k, q, para[k])) para[k] = mean[k];
   const int64_t* u = &q[3 * size_t(p.targets[i - nb])];
   for (int k = 0; k < 3; ++k)
     L.P[k] = mean[k] + (double(w.alpha16) * (para[k] - mean[k]) + double(w.beta16) * (double(u[k]) - mean[k])) / 16.0;
   // Newell's normal of the ring about its mean.
   L.n[0] = L.n[1] = L.n[2] = 0;
   for (int32_t a = 0; a < m; ++a) {
-    const int64_t* A = &q[3 * size_t(p.rings[size_t(r0 + a)])];
-    const int64_t* B = &q[3 * size_t(p.rings[size_t(r0 + (a + 1) % m)])];
+    const int64_t* A = &q[3 * size_t(p.ringVertex(r0 + a))];
+    const int64_t* B = &q[3 * size_t(p.ringVertex(r0 + (a + 1) % m))];
     const double ax = double(A[0]) - mean[0], ay = double(A[1]) - mean[1], az = double(A[2]) - mean[2];
     const double bx = double(B[0]) - mean[0], by = double(B[1]) - mean[1], bz = double(B[2]) - mean[2];
     L.n[0] += ay * bz - az * by, L.n[1] += az * bx - ax * bz, L.n[2] += ax * by - ay * bx;
