@@ -218,8 +218,19 @@ bool localPrediction(const PredictionPlan& p, size_t i, size_t nb, const std::ve
       mean[k] += double(x), lo[k] = std::min(lo[k], x), hi[k] = std::max(hi[k], x);
     }
   for (double& x : mean) x /= double(m);
-  for (int k = 0; k < 3; ++k)
-    if (!parallelogramMean(p, i, k, q, para[k])) para[k] = mean[k];
+  // The parallelograms' mean, the three axes in one pass (each axis's sum
+  // in parallelogramMean's order).
+  int32_t count = 0;
+  for (int32_t e = r0; e < r1; ++e) {
+    const int32_t f = p.across(e);
+    if (f < 0) continue;
+    const int64_t* A = &q[3 * size_t(p.ringVertex(e))];
+    const int64_t* B = &q[3 * size_t(p.ringVertex(e + 1 < r1 ? e + 1 : r0))];
+    const int64_t* F = &q[3 * size_t(f)];
+    for (int k = 0; k < 3; ++k) para[k] += double(A[k] + B[k] - F[k]);
+    ++count;
+  }
+  for (int k = 0; k < 3; ++k) para[k] = count ? para[k] / double(count) : mean[k];
   const int64_t* u = &q[3 * size_t(p.targets[i - nb])];
   for (int k = 0; k < 3; ++k)
     L.P[k] = mean[k] + (double(w.alpha16) * (para[k] - mean[k]) + double(w.beta16) * (double(u[k]) - mean[k])) / 16.0;
