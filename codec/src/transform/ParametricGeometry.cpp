@@ -278,13 +278,17 @@ Weights fitWeights(const PredictionPlan& p, size_t nb, const std::vector<int64_t
     }
   }
   const double det = aa * bb - ab * ab;
+  // In sixteenths within the stored range (clamped before rounding: a
+  // near-singular fit can ask for any value).
+  auto sixteenths = [](double x, double lo, double hi) {
+    return std::isfinite(x) ? int32_t(std::lround(std::clamp(16 * x, lo, hi))) : 0;
+  };
   Weights w{0, 0};
   if (det > 1e-9 * std::max(1.0, aa * bb)) {
-    const double alpha = (ay * bb - by * ab) / det, beta = (aa * by - ab * ay) / det;
-    w.alpha16 = int32_t(std::clamp(std::lround(16 * alpha), -16L, 32L));
-    w.beta16 = int32_t(std::clamp(std::lround(16 * beta), -16L, 16L));
+    w.alpha16 = sixteenths((ay * bb - by * ab) / det, -16, 32);
+    w.beta16 = sixteenths((aa * by - ab * ay) / det, -16, 16);
   } else if (aa > 0) {
-    w.alpha16 = int32_t(std::clamp(std::lround(16 * ay / aa), -16L, 32L));
+    w.alpha16 = sixteenths(ay / aa, -16, 32);
   }
   return w;
 }
