@@ -327,20 +327,25 @@ void vtkAWCWriter::StepDone(vtkInformation* request, size_t step, size_t total) 
   }
   request->Remove(vtkStreamingDemandDrivenPipeline::CONTINUE_EXECUTING());
   if (s.encoder) { // in parallel, only rank 0 has one
-    const awc::EncoderStats& stats = s.encoder->finish();
-    this->NumberOfWrittenFrames = int(stats.frames.size());
-    this->NumberOfWrittenSegments = int(stats.segments.size());
-    this->WrittenFileBytes = vtkTypeInt64(stats.fileBytes);
+    this->RecordWritten(&s.encoder->finish());
   }
   s.reset();
+}
+
+void vtkAWCWriter::RecordWritten(const awc::EncoderStats* stats) {
+  this->NumberOfWrittenFrames = stats ? int(stats->frames.size()) : 0;
+  this->NumberOfWrittenSegments = stats ? int(stats->segments.size()) : 0;
+  this->WrittenFileBytes = stats ? vtkTypeInt64(stats->fileBytes) : 0;
+  this->WrittenStaticBytes = stats ? vtkTypeInt64(stats->staticBytes) : 0;
+  this->WrittenCellBytes = stats ? vtkTypeInt64(stats->connectivityBytes) : 0;
+  this->WrittenParametricFrameBytes = stats ? vtkTypeInt64(stats->parametricGeometryBytes) : 0;
+  this->WrittenHierarchyBytes = stats ? vtkTypeInt64(stats->hierarchyBytes) : 0;
 }
 
 void vtkAWCWriter::StepFailed(vtkInformation* request, const std::string& message, bool report) {
   request->Remove(vtkStreamingDemandDrivenPipeline::CONTINUE_EXECUTING());
   this->SetErrorCode(vtkErrorCode::UserError);
-  this->NumberOfWrittenFrames = 0;
-  this->NumberOfWrittenSegments = 0;
-  this->WrittenFileBytes = 0;
+  this->RecordWritten(nullptr);
   this->NumberOfBlocksFromOtherRanks = 0;
   this->Internal->reset();
   if (report) {

@@ -50,6 +50,7 @@ class vtkPolyData;
 namespace awc {
 struct DataArray;
 struct EncoderOptions;
+struct EncoderStats;
 struct MeshPiece;
 }
 namespace awc_vtk {
@@ -199,6 +200,13 @@ public:
   vtkGetMacro(NumberOfWrittenFrames, int);
   vtkGetMacro(NumberOfWrittenSegments, int);
   vtkGetMacro(WrittenFileBytes, vtkTypeInt64);
+  // ... and of those bytes, every segment's static part (its STAT sections),
+  // in which the cells with their quad diagonals, the parametric frames and
+  // the hierarchy records (what `awc encode` reports).
+  vtkGetMacro(WrittenStaticBytes, vtkTypeInt64);
+  vtkGetMacro(WrittenCellBytes, vtkTypeInt64);
+  vtkGetMacro(WrittenParametricFrameBytes, vtkTypeInt64);
+  vtkGetMacro(WrittenHierarchyBytes, vtkTypeInt64);
   // Under MPI with spatial blocks: the blocks the other ranks encoded.
   vtkGetMacro(NumberOfBlocksFromOtherRanks, int);
   // After a failed write: why, in one line naming the file and time step
@@ -254,6 +262,8 @@ protected:
   // After a step: continue, or finish the file at the last step.
   void StepDone(vtkInformation* request, size_t step, size_t total);
   void StepFailed(vtkInformation* request, const std::string& message, bool report);
+  // The Written* figures of a finished file (zero: none).
+  void RecordWritten(const awc::EncoderStats* stats);
 
   char* FileName = nullptr;
   std::string ErrorMessage;
@@ -284,6 +294,7 @@ protected:
   int NumberOfWrittenFrames = 0;
   int NumberOfWrittenSegments = 0;
   vtkTypeInt64 WrittenFileBytes = 0;
+  vtkTypeInt64 WrittenStaticBytes = 0, WrittenCellBytes = 0, WrittenParametricFrameBytes = 0, WrittenHierarchyBytes = 0;
   int NumberOfBlocksFromOtherRanks = 0;
 
 private:

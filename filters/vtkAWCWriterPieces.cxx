@@ -326,16 +326,23 @@ int vtkAWCWriter::RequestDataInParallel(vtkInformation* request, vtkInformationV
   vtkMultiProcessStream outcome;
   if (rank == 0) {
     outcome << failed << this->NumberOfWrittenFrames << this->NumberOfWrittenSegments
-            << static_cast<long long>(this->WrittenFileBytes) << message;
+            << static_cast<long long>(this->WrittenFileBytes) << static_cast<long long>(this->WrittenStaticBytes)
+            << static_cast<long long>(this->WrittenCellBytes)
+            << static_cast<long long>(this->WrittenParametricFrameBytes)
+            << static_cast<long long>(this->WrittenHierarchyBytes) << message;
   }
   if (!controller->Broadcast(outcome, 0)) {
     failed = 1;
     message = fileName + ": rank 0's outcome of the write did not arrive";
   } else if (rank != 0) {
-    long long bytes = 0;
-    outcome >> failed >> this->NumberOfWrittenFrames >> this->NumberOfWrittenSegments >> bytes >>
-      message;
+    long long bytes = 0, statics = 0, cells = 0, frame = 0, hierarchy = 0;
+    outcome >> failed >> this->NumberOfWrittenFrames >> this->NumberOfWrittenSegments >> bytes >> statics >>
+      cells >> frame >> hierarchy >> message;
     this->WrittenFileBytes = vtkTypeInt64(bytes);
+    this->WrittenStaticBytes = vtkTypeInt64(statics);
+    this->WrittenCellBytes = vtkTypeInt64(cells);
+    this->WrittenParametricFrameBytes = vtkTypeInt64(frame);
+    this->WrittenHierarchyBytes = vtkTypeInt64(hierarchy);
   }
 
   if (failed) {
@@ -403,10 +410,7 @@ void vtkAWCWriter::EncodeBlocksOnRanks(vtkMultiProcessController* controller, bo
   }
   try {
     if (first.empty() && last) {
-      const awc::EncoderStats& stats = s.blocksOnRanks->Finish(results);
-      this->NumberOfWrittenFrames = int(stats.frames.size());
-      this->NumberOfWrittenSegments = int(stats.segments.size());
-      this->WrittenFileBytes = vtkTypeInt64(stats.fileBytes);
+      this->RecordWritten(&s.blocksOnRanks->Finish(results));
       this->NumberOfBlocksFromOtherRanks = s.blocksOnRanks->FromOtherRanks();
     }
   } catch (const std::exception& e) {

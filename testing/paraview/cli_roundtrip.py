@@ -8,6 +8,7 @@
 # ParametricBits, set through SaveData, reach the file (awc info shows them).
 import os
 import re
+import json
 import subprocess
 import sys
 
@@ -53,6 +54,18 @@ pvd = support.write_sheet_series(tmp)
 out = os.path.join(tmp, "sheet.awc")
 text = run("encode", pvd, out, "--bpv", "12", "--keyframe-interval", "4", "--reference-bpv", "6")
 test.check("12 frames" in text, "encode summary: " + text)
+# The summary's static part: its pieces within it, and the STAT sections
+# that awc info reads from the file (an independent count).
+pieces = re.search(r"(\d+) bytes\n\s+static part (\d+) bytes: cells (\d+), parametric frame (\d+), hierarchy (\d+)", text)
+test.check(pieces, "encode summary has no static part line:\n" + text)
+if pieces:
+    file_bytes, static, cells, frame, hierarchy = (int(g) for g in pieces.groups())
+    test.check(file_bytes == os.path.getsize(out), "summary %d bytes, file %d" % (file_bytes, os.path.getsize(out)))
+    test.check(0 < cells and 0 < frame and 0 < hierarchy and cells + frame + hierarchy < static < file_bytes,
+               "static part pieces: " + text)
+    as_json = json.loads(run("info", out, "--json"))
+    test.check(static == sum(s["staticBytes"] for s in as_json["segments"]),
+               "summary static part %d, awc info's STATs %s" % (static, [s["staticBytes"] for s in as_json["segments"]]))
 info = run("info", out, "--bounds")
 for fragment in ("frames         12", "points         154", "12 bits per vertex", "keyframe interval 4",
                  "Temperature", "Material"):

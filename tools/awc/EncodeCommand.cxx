@@ -130,7 +130,8 @@ const char* const kEncodeHelp =
   "\n"
   "  --progress             report frames done on stderr (default: where stderr\n"
   "                         is a terminal)\n"
-  "  -q, --quiet            no summary line, no progress\n"
+  "  -q, --quiet            no summary (the file's size, its static part's pieces),\n"
+  "                         no progress\n"
   "  -h, --help             this text\n";
 
 namespace {
@@ -348,6 +349,11 @@ int encodeCommand(const std::vector<std::string>& args) {
     std::printf("%s: %d frames%s, %lld bytes\n", out.c_str(), writer->GetNumberOfWrittenFrames(),
                 segments > 1 ? (" in " + std::to_string(segments) + " segments").c_str() : "",
                 static_cast<long long>(writer->GetWrittenFileBytes()));
+    std::printf("  static part %lld bytes: cells %lld, parametric frame %lld, hierarchy %lld\n",
+                static_cast<long long>(writer->GetWrittenStaticBytes()),
+                static_cast<long long>(writer->GetWrittenCellBytes()),
+                static_cast<long long>(writer->GetWrittenParametricFrameBytes()),
+                static_cast<long long>(writer->GetWrittenHierarchyBytes()));
   }
   return kOk;
 }
