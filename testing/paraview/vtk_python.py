@@ -91,6 +91,9 @@ test.check(writer.Write() == 1, "Write() failed")
 test.check(source.requests == support.TIMES, "the writer asked for times %s" % source.requests)
 test.check(writer.GetNumberOfWrittenFrames() == len(support.TIMES) and
            writer.GetWrittenFileBytes() == os.path.getsize(path), "written frames / bytes are wrong")
+pieces = (writer.GetWrittenCellBytes(), writer.GetWrittenParametricFrameBytes(), writer.GetWrittenHierarchyBytes())
+test.check(min(pieces) > 0 and sum(pieces) < writer.GetWrittenStaticBytes() < writer.GetWrittenFileBytes(),
+           "static part %d bytes, pieces %s" % (writer.GetWrittenStaticBytes(), pieces))
 
 reader = vtkAWCReader()
 test.check(reader.CanReadFile(path) == 1, "CanReadFile refuses the file")
