@@ -196,7 +196,7 @@ std::vector<int64_t> decodeXyz(const uint8_t* data, size_t size, const Progressi
 // residual scales with the edges around it).  Base vertices and rings of
 // two keep predict() with per-axis models.
 struct Weights {
-  int32_t alpha16 = 4, beta16 = 0;
+  int32_t alpha16 = 0, beta16 = 0;  // 0, 0: the ring's mean alone
 };
 constexpr int32_t kContexts = 32;
 
