@@ -1,11 +1,12 @@
 // What both cell coders share (CellCoder.cpp, format 9; RecentVertexCells.cpp,
-// formats 3-8): the move-to-front list of recent vertices, explicit values as
-// a bit length and raw bits, and the bound on what a stream can hold.
+// formats 3-8): the move-to-front list of recent vertices and the bound on
+// what a stream can hold (explicit values: LengthCodedValue.h).
 #pragma once
 
 #include "awc/Error.h"
 #include "awc/TriangleMesh.h"
 #include "container/FormatConstants.h"
+#include "entropy/LengthCodedValue.h"
 #include "entropy/RangeCoder.h"
 #include "memory/HugePages.h"
 
@@ -18,7 +19,6 @@ namespace awc::cells {
 constexpr int kCache = format::kCellCache;
 constexpr int64_t kMaxCellSize = format::kMaxCellSize;
 
-inline int bitLength(uint64_t x) { return x ? 64 - __builtin_clzll(x) : 0; }
 inline uint64_t zigzag(int64_t d) { return (uint64_t(d) << 1) ^ uint64_t(d >> 63); }
 inline int64_t unzigzag(uint64_t u) { return int64_t(u >> 1) ^ -int64_t(u & 1); }
 
@@ -47,31 +47,6 @@ struct RecentVertices {
   }
 };
 
-// Explicit non-negative value: bit length from m, then the bits below the
-// top one, raw.
-inline void putValue(RangeEncoder& e, AdaptiveModel& m, uint64_t x) {
-  const int len = bitLength(x);
-  e.encode(m, len);
-  for (int done = len - 1; done > 0;) {
-    const int chunk = std::min(done, 24);
-    e.encodeBypass(uint32_t((x >> (done - chunk)) & ((1u << chunk) - 1)), chunk);
-    done -= chunk;
-  }
-}
-
-inline bool getValue(RangeDecoder& d, AdaptiveModel& m, uint64_t& x) {
-  int len = 0;
-  if (!d.decode(m, len)) return false;
-  x = len ? 1 : 0;
-  for (int done = len - 1; done > 0;) {
-    const int chunk = std::min(done, 24);
-    uint32_t bits = 0;
-    if (!d.decodeBypass(chunk, bits)) return false;
-    x = (x << chunk) | bits;
-    done -= chunk;
-  }
-  return true;
-}
 
 // A cell's size, as both decoders read it: a bit "differs from the previous
 // cell's", then its value from sizeClass (3 .. kMaxCellSize).  The size once

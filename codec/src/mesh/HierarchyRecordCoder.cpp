@@ -3,6 +3,7 @@
 #include "awc/Error.h"
 #include "container/ByteStream.h"
 #include "container/FormatConstants.h"
+#include "entropy/LengthCodedValue.h"
 #include "entropy/RangeCoder.h"
 #include "entropy/Zstd.h"
 
@@ -14,8 +15,6 @@ namespace {
 constexpr int kLengths = 33;      // bit lengths 0..32
 constexpr int kTreeBits = 6;      // bits below the leading one in the models' tree
 constexpr int kDirectTargets = 16;  // target indices 0..15 as symbols, then an escape
-
-int bitLength(uint32_t x) { return x ? 32 - __builtin_clz(x) : 0; }
 
 struct Models {
   std::vector<AdaptiveModel> length;            // by the previous vertex's length

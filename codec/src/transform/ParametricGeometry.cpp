@@ -4,6 +4,7 @@
 #include "awc/Error.h"
 #include "memory/HugePages.h"
 #include "mesh/LevelRings.h"
+#include "entropy/LengthCodedValue.h"
 #include "entropy/RangeCoder.h"
 #include "parallel/WorkPool.h"
 
@@ -83,7 +84,6 @@ int64_t predict(const PredictionPlan& p, size_t i, int k, const std::vector<int6
   return prevBase >= 0 ? q[3 * size_t(prevBase) + size_t(k)] : 0;
 }
 
-int bitLength(uint64_t x) { return x ? 64 - __builtin_clzll(x) : 0; }
 
 } // namespace
 
@@ -148,6 +148,21 @@ std::vector<double> ParametricQuantizer::dequantize(const std::vector<int64_t>& 
 
 namespace {
 
+// A residual: its magnitude as a length-coded value, then its sign (a
+// bypass bit, 1 = negative) where it is not 0.
+void putResidual(RangeEncoder& enc, AdaptiveModel& model, int64_t r) {
+  const uint64_t a = uint64_t(r < 0 ? -r : r);
+  putValue(enc, model, a);
+  if (a) enc.encodeBypass(r < 0, 1);
+}
+
+int64_t getResidual(RangeDecoder& dec, AdaptiveModel& model) {
+  uint64_t a = 0;
+  uint32_t sign = 0;
+  if (!getValue(dec, model, a) || (a && !dec.decodeBypass(1, sign))) throw Error("parametric frame: truncated geometry");
+  return sign ? -int64_t(a) : int64_t(a);
+}
+
 // Before format 14 (the only coder then): every coordinate against
 // predict(), one bit-length model per axis.
 std::vector<int64_t> decodeXyz(const uint8_t* data, size_t size, const ProgressiveHierarchy& h, const PredictionPlan& p,
@@ -162,19 +177,7 @@ std::vector<int64_t> decodeXyz(const uint8_t* data, size_t size, const Progressi
   for (size_t i = 0; i < p.order.size(); ++i) {
     const int32_t v = p.order[i];
     for (int k = 0; k < 3; ++k) {
-      int len = 0;
-      uint32_t sign = 0;
-      if (!dec.decode(models[size_t(k)], len)) throw Error("parametric frame: truncated geometry");
-      uint64_t a = len ? 1 : 0;
-      for (int done = len - 1; done > 0;) {
-        const int chunk = std::min(done, 24);
-        uint32_t bitsRead = 0;
-        if (!dec.decodeBypass(chunk, bitsRead)) throw Error("parametric frame: truncated geometry");
-        a = (a << chunk) | bitsRead;
-        done -= chunk;
-      }
-      if (a && !dec.decodeBypass(1, sign)) throw Error("parametric frame: truncated geometry");
-      const int64_t value = predict(p, i, k, q, prevBase) + (sign ? -int64_t(a) : int64_t(a));
+      const int64_t value = predict(p, i, k, q, prevBase) + getResidual(dec, models[size_t(k)]);
       if (value < 0 || value > top)
         throw Error("parametric frame: corrupted geometry (vertex " + std::to_string(v) + " off the grid)");
       q[3 * size_t(v) + size_t(k)] = value;
@@ -302,33 +305,6 @@ struct Models {
   AdaptiveModel& forAxis(const Local& L, int j) { return L.d >= 0 && j == 2 ? normal[size_t(L.ctx)] : tangent[size_t(L.ctx)]; }
 };
 
-void putResidual(RangeEncoder& enc, AdaptiveModel& model, int64_t r) {
-  const uint64_t a = uint64_t(r < 0 ? -r : r);
-  const int len = bitLength(a);
-  enc.encode(model, len);
-  for (int done = len - 1; done > 0;) {
-    const int chunk = std::min(done, 24);
-    enc.encodeBypass(uint32_t((a >> (done - chunk)) & ((1u << chunk) - 1)), chunk);
-    done -= chunk;
-  }
-  if (a) enc.encodeBypass(r < 0, 1);
-}
-
-int64_t getResidual(RangeDecoder& dec, AdaptiveModel& model) {
-  int len = 0;
-  uint32_t sign = 0;
-  if (!dec.decode(model, len)) throw Error("parametric frame: truncated geometry");
-  uint64_t a = len ? 1 : 0;
-  for (int done = len - 1; done > 0;) {
-    const int chunk = std::min(done, 24);
-    uint32_t bitsRead = 0;
-    if (!dec.decodeBypass(chunk, bitsRead)) throw Error("parametric frame: truncated geometry");
-    a = (a << chunk) | bitsRead;
-    done -= chunk;
-  }
-  if (a && !dec.decodeBypass(1, sign)) throw Error("parametric frame: truncated geometry");
-  return sign ? -int64_t(a) : int64_t(a);
-}
 
 } // namespace
 
@@ -421,32 +397,32 @@ std::vector<int64_t> decodeParametricGeometry(const uint8_t* data, size_t size, 
     for (size_t j = 0; j < n; ++j)
       for (int a = 0; a < 3; ++a)
         residuals[3 * j + size_t(a)] = getResidual(dec, isLocal[j] ? models.forAxis(locals[j], a) : models.axis[size_t(a)]);
+    // Axis a of the batch's vertex j (the a-th in its coding order): which
+    // coordinate it is, and its value given those decoded before it in x.
+    auto axisOf = [&](size_t j, int a) { return isLocal[j] ? axisAt(locals[j], a) : a; };
+    auto valueOf = [&](size_t j, int a, const int64_t* x) {
+      const int64_t predicted = isLocal[j] ? predictAxis(locals[j], a, x, top)
+                                           : std::clamp<int64_t>(predict(p, i0 + j, axisOf(j, a), q, prevBase), 0, top);
+      return predicted + residuals[3 * j + size_t(a)];
+    };
     std::atomic<bool> failed{false};
     WorkPool::shared().parallelFor(int64_t(n), 1024, [&](int64_t first, int64_t last) {
-      for (int64_t j = first; j < last; ++j) {
-        const size_t i = i0 + size_t(j);
-        int64_t* x = &q[3 * size_t(p.order[i])];
-        const Local& L = locals[size_t(j)];
+      for (size_t j = size_t(first); j < size_t(last); ++j) {
+        int64_t* x = &q[3 * size_t(p.order[i0 + j])];
         for (int a = 0; a < 3; ++a) {
-          const int k = isLocal[size_t(j)] ? axisAt(L, a) : a;
-          const int64_t predicted = isLocal[size_t(j)] ? predictAxis(L, a, x, top) : std::clamp<int64_t>(predict(p, i, k, q, prevBase), 0, top);
-          const int64_t value = predicted + residuals[3 * size_t(j) + size_t(a)];
+          const int64_t value = valueOf(j, a, x);
           if (value < 0 || value > top) failed.store(true, std::memory_order_relaxed);
-          x[k] = std::clamp<int64_t>(value, 0, top);
+          x[axisOf(j, a)] = std::clamp<int64_t>(value, 0, top);
         }
       }
     });
     if (failed.load()) {
       // The first vertex off the grid, in coding order (what one pass named).
-      for (size_t j = 0; j < n; ++j) {
-        const int64_t* x = &q[3 * size_t(p.order[i0 + j])];
+      for (size_t j = 0; j < n; ++j)
         for (int a = 0; a < 3; ++a) {
-          const int k = isLocal[j] ? axisAt(locals[j], a) : a;
-          const int64_t predicted = isLocal[j] ? predictAxis(locals[j], a, x, top) : std::clamp<int64_t>(predict(p, i0 + j, k, q, prevBase), 0, top);
-          const int64_t value = predicted + residuals[3 * j + size_t(a)];
+          const int64_t value = valueOf(j, a, &q[3 * size_t(p.order[i0 + j])]);
           if (value < 0 || value > top) throw offGrid(p.order[i0 + j]);
         }
-      }
     }
   }
   return q;
