@@ -20,6 +20,25 @@ namespace {
 constexpr int32_t kParallelBatch = LevelRings::kParallelBatch;
 constexpr int64_t kBatchGrain = LevelRings::kRun;
 
+// v's ordered ring (what LevelRings records: `fan` is orderedRing's result)
+// and from it v's neighbours in ascending order and whether v is on the
+// boundary.  Where the ring is one fan they are its vertices and whether it
+// is open; elsewhere LevelMesh's own queries answer (which give the same
+// values on a fan, so the checks decide as they always have).
+void ringAndNeighbours(const LevelMesh& level, int32_t v, std::vector<int32_t>& ring, bool& fan, bool& open,
+                       std::vector<int32_t>& nb, bool& boundary) {
+  open = false;
+  fan = level.orderedRing(v, ring, open);
+  if (fan) {
+    nb.assign(ring.begin(), ring.end());
+    std::sort(nb.begin(), nb.end());
+    boundary = open;
+  } else {
+    level.sortedNeighbours(v, nb);
+    boundary = level.isBoundaryVertex(v);
+  }
+}
+
 // Checks one batch of the record's collapses against the level before it
 // (which the checks only read), resolves their targets and records their
 // rings; the caller then applies the batch.  Marks: a vertex the batch
@@ -39,7 +58,7 @@ struct BatchCheck {
 
   // In order; throws naming the first invalid collapse.
   void sequential(const std::string& what, uint32_t b, int32_t i0, int32_t n) {
-    std::vector<int32_t> nb;
+    std::vector<int32_t> nb, ring;
     batch.clear();
     targets.clear();
     const int64_t tag = 2 * int64_t(b);
@@ -47,14 +66,15 @@ struct BatchCheck {
       const int32_t v = members[size_t(i)];
       auto where = [&] { return what + ": vertex " + std::to_string(v) + " in batch " + std::to_string(b); };
       if (flags[size_t(v)] & (kIsolated | kNonManifold)) throw Error(where() + " cannot be removed");
-      level.sortedNeighbours(v, nb);
+      bool fan = false, open = false, boundary = false;
+      ringAndNeighbours(level, v, ring, fan, open, nb, boundary);
       if (nb.empty()) throw Error(where() + ": vertex has no neighbours");
       const uint32_t k = recordTargets[size_t(i)];
       if (k >= nb.size())
         throw Error(where() + ": target index = " + std::to_string(k) + " exceeds " + std::to_string(nb.size() - 1));
       const int32_t u = nb[k];
       const char* reason = "";
-      if (!level.canCollapse(v, u, nb, level.isBoundaryVertex(v), &reason))
+      if (!level.canCollapse(v, u, nb, boundary, &reason))
         throw Error(where() + ": invalid collapse (" + reason + ")");
       bool disjoint = marked[size_t(v)] != tag;
       for (int32_t x : nb) disjoint = disjoint && marked[size_t(x)] != tag;
@@ -63,7 +83,7 @@ struct BatchCheck {
       for (int32_t x : nb) marked[size_t(x)] = tag;
       batch.push_back({v, u});
       targets.push_back(k);
-      if (rings) rings->recordCollapse(level, v);
+      if (rings) rings->recordCollapse(level, v, ring, fan, open);
     }
   }
 
@@ -79,7 +99,7 @@ struct BatchCheck {
     WorkPool::shared().parallelFor(
         runs, 1,
         [&](int64_t first, int64_t last) {
-          thread_local std::vector<int32_t> nb;
+          thread_local std::vector<int32_t> nb, ring;
           // A vertex two collapses touch: whichever marks it second sees the tag.
           auto mark = [&](int32_t x) { return __atomic_exchange_n(&marked[size_t(x)], tag, __ATOMIC_RELAXED) != tag; };
           for (int64_t run = first; run < last; ++run) {
@@ -89,17 +109,18 @@ struct BatchCheck {
               if (failed.load(std::memory_order_relaxed)) return;
               const int32_t v = members[size_t(i0 + k)];
               bool ok = !(flags[size_t(v)] & (kIsolated | kNonManifold));
-              if (ok) level.sortedNeighbours(v, nb);
+              bool fan = false, open = false, boundary = false;
+              if (ok) ringAndNeighbours(level, v, ring, fan, open, nb, boundary);
               ok = ok && targets[size_t(k)] < nb.size();
               const int32_t u = ok ? nb[targets[size_t(k)]] : -1;
-              ok = ok && level.canCollapse(v, u, nb, level.isBoundaryVertex(v)) && mark(v);
+              ok = ok && level.canCollapse(v, u, nb, boundary) && mark(v);
               for (size_t j = 0; ok && j < nb.size(); ++j) ok = mark(nb[j]);
               if (!ok) {
                 failed.store(true, std::memory_order_relaxed);
                 return;
               }
               batch[size_t(k)] = {v, u};
-              if (part) part->recordCollapse(level, v);
+              if (part) part->recordCollapse(level, v, ring, fan, open);
             }
           }
         },
@@ -161,7 +182,7 @@ ProgressiveHierarchy ProgressiveHierarchy::deserialize(const uint8_t* data, size
     if (n >= kParallelBatch && WorkPool::shared().threads() > 1) checked = check.parallel(b, i0, n);
     if (!checked) check.sequential(what, b, i0, n);
     res.targetIndex.insert(res.targetIndex.end(), check.targets.begin(), check.targets.end());
-    for (const Collapse& c : check.batch) level.collapse(c.vertex, c.target);
+    level.collapseBatch(check.batch.data(), check.batch.size());
     res.collapses.insert(res.collapses.end(), check.batch.begin(), check.batch.end());
     res.batchOffsets.push_back(int32_t(res.collapses.size()));
   }

@@ -1,6 +1,8 @@
 #include "mesh/LevelMesh.h"
 
+#include "awc/ProgressiveHierarchy.h"
 #include "memory/HugePages.h"
+#include "parallel/WorkPool.h"
 
 #include <algorithm>
 
@@ -38,15 +40,18 @@ LevelMesh::LevelMesh(const TriangleMesh& mesh) {
   aliveCount_ = V;
 }
 
+void LevelMesh::grow(int32_t v, int32_t room) {
+  const size_t k = size_t(v);
+  const int64_t from = start_[k];
+  start_[k] = int64_t(pool_.size());
+  capacity_[k] = std::max(2 * capacity_[k] + 4, room);
+  pool_.resize(pool_.size() + size_t(capacity_[k]));
+  std::copy(pool_.begin() + from, pool_.begin() + from + count_[k], pool_.begin() + start_[k]);
+}
+
 void LevelMesh::append(int32_t v, int32_t t) {
   const size_t k = size_t(v);
-  if (count_[k] == capacity_[k]) {
-    const int64_t from = start_[k];
-    start_[k] = int64_t(pool_.size());
-    capacity_[k] = 2 * capacity_[k] + 4;
-    pool_.resize(pool_.size() + size_t(capacity_[k]));
-    std::copy(pool_.begin() + from, pool_.begin() + from + count_[k], pool_.begin() + start_[k]);
-  }
+  if (count_[k] == capacity_[k]) grow(v, count_[k] + 1);
   pool_[size_t(start_[k] + count_[k]++)] = t;
 }
 
@@ -167,6 +172,48 @@ void LevelMesh::collapse(int32_t v, int32_t u) {
   count_[size_t(v)] = 0;
   alive_[size_t(v)] = 0;
   --aliveCount_;
+}
+
+void LevelMesh::collapseInPlace(int32_t v, int32_t u) {
+  // u's list has room, so nothing moves and v's list is read in place
+  // (remove() changes only the lists of v's neighbours).
+  for (int32_t t : trianglesOf(v)) {
+    auto& tr = triangles_[size_t(t)];
+    if (tr[0] == u || tr[1] == u || tr[2] == u) {
+      triangleAlive_[size_t(t)] = 0;
+      for (int32_t x : tr)
+        if (x != v) remove(x, t);
+    } else {
+      for (auto& x : tr)
+        if (x == v) x = u;
+      pool_[size_t(start_[size_t(u)] + count_[size_t(u)]++)] = t;
+    }
+  }
+  count_[size_t(v)] = 0;
+  alive_[size_t(v)] = 0;
+}
+
+void LevelMesh::collapseBatch(const Collapse* batch, size_t n) {
+  WorkPool& pool = WorkPool::shared();
+  if (n < kParallelBatch || pool.threads() == 1) {
+    for (size_t k = 0; k < n; ++k) collapse(batch[k].vertex, batch[k].target);
+    return;
+  }
+  // Room first, in order: u gains at most v's triangles.  Then the
+  // collapses on all threads, each writing only its own ring's lists and
+  // v's triangles, which no other collapse of the batch touches.
+  for (size_t k = 0; k < n; ++k) {
+    const int32_t v = batch[k].vertex, u = batch[k].target;
+    const int32_t room = count_[size_t(u)] + count_[size_t(v)];
+    if (room > capacity_[size_t(u)]) grow(u, room);
+  }
+  pool.parallelFor(
+      int64_t(n), 1024,
+      [&](int64_t first, int64_t last) {
+        for (int64_t k = first; k < last; ++k) collapseInPlace(batch[size_t(k)].vertex, batch[size_t(k)].target);
+      },
+      WorkPool::Split::ByThread);
+  aliveCount_ -= int32_t(n);
 }
 
 bool LevelMesh::isManifold() const {

@@ -14,6 +14,8 @@
 
 namespace awc {
 
+struct Collapse;
+
 class LevelMesh {
 public:
   // A vertex's triangles: a view into the mesh's pool, valid until the
@@ -65,6 +67,12 @@ public:
   // Half-edge collapse v -> u: triangles with both disappear, the others
   // replace v by u.  The caller has checked validity.
   void collapse(int32_t v, int32_t u);
+  // A batch of the hierarchy's collapses, which touch disjoint closed
+  // one-rings (each v and its neighbours belong to one collapse): the same
+  // mesh, lists in the same order, as collapsing them one by one; a batch
+  // of kParallelBatch or more on all threads (WorkPool::shared()).
+  void collapseBatch(const Collapse* batch, size_t n);
+  static constexpr size_t kParallelBatch = 4096;
 
   // Every edge in at most two triangles with opposite directions, and every
   // alive vertex's triangles one fan.  Used by tests and record validation.
@@ -81,6 +89,10 @@ private:
   std::vector<int64_t> start_;
   std::vector<int32_t> count_, capacity_;
   void append(int32_t v, int32_t t);
+  // Moves v's list to the pool's end with room for at least `room`.
+  void grow(int32_t v, int32_t room);
+  // collapse() where u's list has room for v's triangles (nothing moves).
+  void collapseInPlace(int32_t v, int32_t u);
   void remove(int32_t v, int32_t t);
   std::vector<uint8_t> alive_;
   int32_t aliveCount_ = 0;

@@ -71,6 +71,11 @@ void LevelRings::recordCollapse(const LevelMesh& level, int32_t v) {
   thread_local std::vector<int32_t> r;
   bool open = false;
   const bool fan = level.orderedRing(v, r, open);
+  recordCollapse(level, v, r, fan, open);
+}
+
+void LevelRings::recordCollapse(const LevelMesh& level, int32_t v, const std::vector<int32_t>& r, bool fan,
+                                bool open) {
   const size_t r0 = ring.size(), n = r.size();
   ring.insert(ring.end(), r.begin(), r.end());
   across.resize(r0 + n, -1);

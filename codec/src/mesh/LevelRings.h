@@ -73,6 +73,9 @@ struct LevelRings {
   // Appends the next collapse, of removed vertex v, on the level before
   // its batch is applied.
   void recordCollapse(const LevelMesh& level, int32_t v);
+  // The same where the caller has v's ordered ring from
+  // LevelMesh::orderedRing (its result `fan` and its `open`).
+  void recordCollapse(const LevelMesh& level, int32_t v, const std::vector<int32_t>& r, bool fan, bool open);
   // Empties the per-collapse arrays (keeping their room): a part that one
   // thread records a run of a batch's collapses into.
   void clearCollapses();

@@ -244,7 +244,7 @@ public:
       if (levelRings) levelRings->recordBatch(level_, chosen.data(), chosen.size(), parts);
       std::sort(chosenIndex.begin(), chosenIndex.end());
       for (const auto& vi : chosenIndex) out.targetIndex.push_back(vi.second);
-      for (const Collapse& c : chosen) level_.collapse(c.vertex, c.target);
+      level_.collapseBatch(chosen.data(), chosen.size());
       out.collapses.insert(out.collapses.end(), chosen.begin(), chosen.end());
       out.batchOffsets.push_back(int32_t(out.collapses.size()));
       alive.erase(std::remove_if(alive.begin(), alive.end(), [&](int32_t v) { return !level_.alive(v); }), alive.end());
@@ -294,8 +294,8 @@ void ProgressiveHierarchy::replay(const TriangleMesh& mesh,
   LevelMesh level(mesh);
   for (int32_t b = 0; b < numBatches(); ++b) {
     if (visit) visit(b, level);
-    for (int32_t i = batchOffsets_[size_t(b)]; i < batchOffsets_[size_t(b) + 1]; ++i)
-      level.collapse(collapses_[size_t(i)].vertex, collapses_[size_t(i)].target);
+    level.collapseBatch(collapses_.data() + batchOffsets_[size_t(b)],
+                        size_t(batchOffsets_[size_t(b) + 1] - batchOffsets_[size_t(b)]));
   }
   if (visit) visit(numBatches(), level);
 }
