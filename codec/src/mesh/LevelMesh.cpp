@@ -210,7 +210,11 @@ void LevelMesh::collapseBatch(const Collapse* batch, size_t n) {
   pool.parallelFor(
       int64_t(n), 1024,
       [&](int64_t first, int64_t last) {
-        for (int64_t k = first; k < last; ++k) collapseInPlace(batch[size_t(k)].vertex, batch[size_t(k)].target);
+        for (int64_t k = first; k < last; ++k) {
+          if (k + 16 < last) prefetchList(batch[size_t(k + 16)].vertex);
+          if (k + 8 < last) prefetchTriangles(batch[size_t(k + 8)].vertex);
+          collapseInPlace(batch[size_t(k)].vertex, batch[size_t(k)].target);
+        }
       },
       WorkPool::Split::ByThread);
   aliveCount_ -= int32_t(n);

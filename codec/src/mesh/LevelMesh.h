@@ -46,6 +46,13 @@ public:
   // Open ring (v on the boundary): a chain from one boundary neighbour to the
   // other.  Returns false if v's triangles do not form one fan.
   bool orderedRing(int32_t v, std::vector<int32_t>& ring, bool& boundary) const;
+  // Cache hints for a vertex a loop will visit soon: its list (give it a
+  // few vertices ahead), then its triangles (read the list, which should
+  // be in cache by then).
+  void prefetchList(int32_t v) const { __builtin_prefetch(pool_.data() + start_[size_t(v)]); }
+  void prefetchTriangles(int32_t v) const {
+    for (int32_t t : trianglesOf(v)) __builtin_prefetch(&triangles_[size_t(t)]);
+  }
   // Neighbours of v in ascending order.
   void sortedNeighbours(int32_t v, std::vector<int32_t>& out) const;
   bool isBoundaryVertex(int32_t v) const;
