@@ -6,6 +6,7 @@
 #include "mesh/Vec3.h"
 
 #include "memory/HugePages.h"
+#include "parallel/WorkPool.h"
 
 #include <algorithm>
 #include <array>
@@ -321,38 +322,50 @@ void TriangleMesh::classifyVertices(const std::vector<int32_t>& across, const st
       for (int s = 0; s < 3; ++s) vtList[size_t(fill[size_t(triangles_[3 * t + s])]++)] = t;
   }
   assignLarge(component_, size_t(V), int32_t(-1));
-  std::vector<int32_t> parent;
-  for (int32_t v = 0; v < V; ++v) {
-    const int32_t b = vtOffsets[size_t(v)], e = vtOffsets[size_t(v) + 1];
-    if (b == e) {
-      flags_[size_t(v)] |= kIsolated;
-      ++diagnostics_.isolatedVertices;
-      continue;
-    }
-    component_[size_t(v)] = triComponent[size_t(vtList[size_t(b)])];
-    const int32_t n = e - b;
-    parent.resize(size_t(n));
-    std::iota(parent.begin(), parent.end(), 0);
-    auto find = [&](int32_t x) {
-      while (parent[size_t(x)] != x) x = parent[size_t(x)] = parent[size_t(parent[size_t(x)])];
-      return x;
-    };
-    for (int32_t i = 0; i < n; ++i) {
-      const int32_t t = vtList[size_t(b + i)];
-      for (int s = 0; s < 3; ++s) {
-        const int32_t nb = across[size_t(3 * t + s)];
-        // Only the two edges of t that touch v connect fans around v.
-        if (nb < 0 || (triangles_[3 * t + s] != v && triangles_[3 * t + (s + 1) % 3] != v)) continue;
-        for (int32_t k = 0; k < n; ++k)
-          if (vtList[size_t(b + k)] == nb) parent[size_t(find(i))] = find(k);
+  // Each vertex alone (it writes only its own flags and component): in
+  // chunks on all threads, the counts added in order.
+  constexpr int64_t kGrain = 16384;
+  std::vector<std::array<int64_t, 2>> counts(size_t((V + kGrain - 1) / kGrain), {0, 0});
+  WorkPool::shared().parallelFor(V, kGrain, [&](int64_t v0, int64_t v1) {
+    std::vector<int32_t> parent;
+    int64_t isolated = 0, nonManifold = 0;
+    for (int32_t v = int32_t(v0); v < int32_t(v1); ++v) {
+      const int32_t b = vtOffsets[size_t(v)], e = vtOffsets[size_t(v) + 1];
+      if (b == e) {
+        flags_[size_t(v)] |= kIsolated;
+        ++isolated;
+        continue;
+      }
+      component_[size_t(v)] = triComponent[size_t(vtList[size_t(b)])];
+      const int32_t n = e - b;
+      parent.resize(size_t(n));
+      std::iota(parent.begin(), parent.end(), 0);
+      auto find = [&](int32_t x) {
+        while (parent[size_t(x)] != x) x = parent[size_t(x)] = parent[size_t(parent[size_t(x)])];
+        return x;
+      };
+      for (int32_t i = 0; i < n; ++i) {
+        const int32_t t = vtList[size_t(b + i)];
+        for (int s = 0; s < 3; ++s) {
+          const int32_t nb = across[size_t(3 * t + s)];
+          // Only the two edges of t that touch v connect fans around v.
+          if (nb < 0 || (triangles_[3 * t + s] != v && triangles_[3 * t + (s + 1) % 3] != v)) continue;
+          for (int32_t k = 0; k < n; ++k)
+            if (vtList[size_t(b + k)] == nb) parent[size_t(find(i))] = find(k);
+        }
+      }
+      int32_t fans = 0;
+      for (int32_t i = 0; i < n; ++i) fans += find(i) == i;
+      if (fans > 1) {
+        flags_[size_t(v)] |= kNonManifold;
+        ++nonManifold;
       }
     }
-    int32_t fans = 0;
-    for (int32_t i = 0; i < n; ++i) fans += find(i) == i;
-    if (fans > 1) {
-      flags_[size_t(v)] |= kNonManifold;
-      ++diagnostics_.nonManifoldVertices;
-    }
+    counts[size_t(v0 / kGrain)] = {isolated, nonManifold};
+  });
+  for (const auto& c : counts) {
+    diagnostics_.isolatedVertices += c[0];
+    diagnostics_.nonManifoldVertices += c[1];
   }
   for (uint8_t f : flags_) diagnostics_.boundaryVertices += (f & kBoundary) != 0;
 }
