@@ -3,12 +3,15 @@
 // record validated while its level rings are recorded, the parametric
 // frame, the wavelet model) and what a later step costs, on any .awc file.
 //
-//   awc_startup_benchmark FILE.awc [--repeat N]
+//   awc_startup_benchmark FILE.awc [--repeat N] [--fresh]
 //
 // Prints a Markdown table: each stage's median seconds over N runs (default
 // 3) in this process, then the awc::Decoder's first and second frame (the
 // way the reader gets them, every array decoded) and the peak resident
-// memory of the process (either path; each frees its data before the next).  Meant for the
+// memory of the process (either path; each frees its data before the next).
+// The later runs reuse memory the earlier ones freed; --fresh first times
+// the decoder's first frame once in the fresh process, as a reader's
+// first step meets it (every buffer faulted in anew).  Meant for the
 // million-vertex cloth (docs/BENCHMARKS.md, "Start-up at a million
 // vertices", has the commands that make it).  Single segment files; the
 // thread count follows AWC_NUM_THREADS like the reader's.
@@ -37,18 +40,30 @@ using awc_bench::since;
 
 int main(int argc, char** argv) {
   if (argc < 2 || std::strcmp(argv[1], "--help") == 0) {
-    std::fprintf(stderr, "usage: awc_startup_benchmark FILE.awc [--repeat N]\n");
+    std::fprintf(stderr, "usage: awc_startup_benchmark FILE.awc [--repeat N] [--fresh]\n");
     return 2;
   }
   const std::string path = argv[1];
   int repeat = 3;
-  for (int i = 2; i + 1 < argc; ++i)
-    if (std::strcmp(argv[i], "--repeat") == 0) repeat = std::max(1, std::atoi(argv[i + 1]));
+  bool fresh = false;
+  for (int i = 2; i < argc; ++i) {
+    if (i + 1 < argc && std::strcmp(argv[i], "--repeat") == 0) repeat = std::max(1, std::atoi(argv[i + 1]));
+    if (std::strcmp(argv[i], "--fresh") == 0) fresh = true;
+  }
   try {
     const char* names[] = {"read STAT", "cells", "triangle mesh", "hierarchy + rings", "parametric frame",
                            "wavelet model", "decoder: first frame", "decoder: second frame"};
     std::vector<std::vector<double>> t(8);
     int64_t points = 0, cells = 0;
+    double freshFirst = -1;
+    if (fresh) {
+      awc::Decoder d;
+      d.open(path);
+      const auto at = Clock::now();
+      awc::DecodedFrame f;
+      d.frame(0, awc::Budget{}, f);
+      freshFirst = since(at);
+    }
     for (int r = 0; r < repeat; ++r) {
       // The stages one by one, freed before the decoder runs.
       {
@@ -101,6 +116,7 @@ int main(int argc, char** argv) {
     std::printf("%s: %lld points, %lld cells, %d threads, median of %d runs\n\n", path.c_str(), (long long)points,
                 (long long)cells, awc::WorkPool::shared().threads(), repeat);
     std::printf("| stage | s |\n|---|---|\n");
+    if (freshFirst >= 0) std::printf("| decoder: first frame, fresh process | %.3f |\n", freshFirst);
     for (size_t k = 0; k < t.size(); ++k)
       if (!t[k].empty()) std::printf("| %s | %.3f |\n", names[k], median(t[k]));
     std::printf("\npeak resident memory: %.0f MB\n", double(usage.ru_maxrss) / 1024.0);
