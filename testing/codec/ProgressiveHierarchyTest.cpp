@@ -262,6 +262,33 @@ TEST(ProgressiveHierarchy, BuildRecordsTheRingsAReplayWould) {
   }
 }
 
+// LevelMesh::collapseBatch runs a large batch's collapses on all threads
+// (after making room in the targets' lists in order): after every batch
+// the mesh must be exactly what collapsing them one by one gives, each
+// vertex's triangles in the same order (the rings and stencils read them
+// in that order), on a grid whose first batches take the parallel path.
+TEST(ProgressiveHierarchy, BatchCollapsesOnAllThreadsGiveTheSequentialMesh) {
+  TriangleMesh m = awc_test::clothGrid(320, 320, false, 0.0, 0.3).triangulate();
+  ProgressiveHierarchy h = ProgressiveHierarchy::build(m);
+  ASSERT_GE(size_t(h.batchOffsets()[1] - h.batchOffsets()[0]), LevelMesh::kParallelBatch);
+  LevelMesh batched(m), oneByOne(m);
+  for (int32_t b = 0; b < h.numBatches(); ++b) {
+    const int32_t i0 = h.batchOffsets()[size_t(b)], i1 = h.batchOffsets()[size_t(b) + 1];
+    batched.collapseBatch(h.collapses().data() + i0, size_t(i1 - i0));
+    for (int32_t i = i0; i < i1; ++i) oneByOne.collapse(h.collapses()[size_t(i)].vertex, h.collapses()[size_t(i)].target);
+    ASSERT_EQ(batched.aliveVertexCount(), oneByOne.aliveVertexCount()) << "batch " << b;
+    ASSERT_TRUE(batched.listsWithinTheirRoom()) << "batch " << b;
+    for (int32_t v = 0; v < m.numVertices(); ++v) {
+      ASSERT_EQ(batched.alive(v), oneByOne.alive(v)) << "batch " << b << ", vertex " << v;
+      const LevelMesh::Triangles x = batched.trianglesOf(v), y = oneByOne.trianglesOf(v);
+      ASSERT_EQ(std::vector<int32_t>(x.begin(), x.end()), std::vector<int32_t>(y.begin(), y.end()))
+          << "batch " << b << ", vertex " << v;
+      for (int32_t t : x) ASSERT_EQ(batched.triangle(t), oneByOne.triangle(t)) << "batch " << b << ", triangle " << t;
+    }
+  }
+  EXPECT_TRUE(batched.isManifold());
+}
+
 TEST(ProgressiveHierarchy, LargeBatchesCheckedOnAllThreadsGiveTheSameHierarchyRingsAndErrors) {
   TriangleMesh m = awc_test::clothGrid(200, 200, false, 0.0, 0.3).triangulate();
   ProgressiveHierarchy h = ProgressiveHierarchy::build(m);

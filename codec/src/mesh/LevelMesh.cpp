@@ -175,19 +175,27 @@ void LevelMesh::collapse(int32_t v, int32_t u) {
 }
 
 void LevelMesh::collapseInPlace(int32_t v, int32_t u) {
-  // u's list has room, so nothing moves and v's list is read in place
-  // (remove() changes only the lists of v's neighbours).
-  for (int32_t t : trianglesOf(v)) {
+  // The triangles v shares with u go first, then the others join u's list:
+  // removing only ever takes triangles u's list held before, so the lists
+  // end as collapse() leaves them, and u's never holds more than it ends
+  // with, count(u) + count(v) - 2 at most (v and u share a triangle or
+  // two).  Nothing moves, so v's list is read in place (remove() changes
+  // only the lists of v's neighbours).
+  const Triangles own = trianglesOf(v);
+  auto hasU = [&](const std::array<int32_t, 3>& tr) { return tr[0] == u || tr[1] == u || tr[2] == u; };
+  for (int32_t t : own) {
+    const auto& tr = triangles_[size_t(t)];
+    if (!hasU(tr)) continue;
+    triangleAlive_[size_t(t)] = 0;
+    for (int32_t x : tr)
+      if (x != v) remove(x, t);
+  }
+  for (int32_t t : own) {
     auto& tr = triangles_[size_t(t)];
-    if (tr[0] == u || tr[1] == u || tr[2] == u) {
-      triangleAlive_[size_t(t)] = 0;
-      for (int32_t x : tr)
-        if (x != v) remove(x, t);
-    } else {
-      for (auto& x : tr)
-        if (x == v) x = u;
-      pool_[size_t(start_[size_t(u)] + count_[size_t(u)]++)] = t;
-    }
+    if (hasU(tr)) continue;
+    for (auto& x : tr)
+      if (x == v) x = u;
+    pool_[size_t(start_[size_t(u)] + count_[size_t(u)]++)] = t;
   }
   count_[size_t(v)] = 0;
   alive_[size_t(v)] = 0;
@@ -199,12 +207,13 @@ void LevelMesh::collapseBatch(const Collapse* batch, size_t n) {
     for (size_t k = 0; k < n; ++k) collapse(batch[k].vertex, batch[k].target);
     return;
   }
-  // Room first, in order: u gains at most v's triangles.  Then the
-  // collapses on all threads, each writing only its own ring's lists and
-  // v's triangles, which no other collapse of the batch touches.
+  // Room first, in order: u's list ends with at most count(u) + count(v)
+  // - 2 (collapseInPlace).  Then the collapses on all threads, each writing
+  // only its own ring's lists and v's triangles, which no other collapse
+  // of the batch touches.
   for (size_t k = 0; k < n; ++k) {
     const int32_t v = batch[k].vertex, u = batch[k].target;
-    const int32_t room = count_[size_t(u)] + count_[size_t(v)];
+    const int32_t room = count_[size_t(u)] + count_[size_t(v)] - 2;
     if (room > capacity_[size_t(u)]) grow(u, room);
   }
   pool.parallelFor(
@@ -218,6 +227,18 @@ void LevelMesh::collapseBatch(const Collapse* batch, size_t n) {
       },
       WorkPool::Split::ByThread);
   aliveCount_ -= int32_t(n);
+}
+
+bool LevelMesh::listsWithinTheirRoom() const {
+  std::vector<std::pair<int64_t, int64_t>> slots;  // [start, start + capacity) of every list
+  for (size_t v = 0; v < start_.size(); ++v) {
+    if (count_[v] > capacity_[v] || start_[v] + capacity_[v] > int64_t(pool_.size())) return false;
+    slots.emplace_back(start_[v], start_[v] + capacity_[v]);
+  }
+  std::sort(slots.begin(), slots.end());
+  for (size_t k = 1; k < slots.size(); ++k)
+    if (slots[k].first < slots[k - 1].second) return false;
+  return true;
 }
 
 bool LevelMesh::isManifold() const {

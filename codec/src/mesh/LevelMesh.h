@@ -84,6 +84,9 @@ public:
   // Every edge in at most two triangles with opposite directions, and every
   // alive vertex's triangles one fan.  Used by tests and record validation.
   bool isManifold() const;
+  // Every list within its slots and no two lists' slots overlapping: what
+  // a collapse that outgrew its room without moving would break.  Tests.
+  bool listsWithinTheirRoom() const;
 
 private:
   std::vector<std::array<int32_t, 3>> triangles_;
