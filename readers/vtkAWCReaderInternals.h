@@ -92,6 +92,10 @@ struct vtkAWCReader::Internals {
     }
     polysSegment = segment;
     polys = toCellArray(decoder->cells(step));
+    // The VTK cells are the reader's copy: the decoder's (64-bit, twice
+    // their size) go; a segment whose VTK cells were dropped decodes its
+    // cells again when it comes back.
+    decoder->releaseCells();
   }
 
   // VTK cells of `cells`, in 32-bit storage where every offset fits (half

@@ -353,3 +353,44 @@ TEST(Segment, ATearIsCodedOnThePreviousParametricFrame) {
   EXPECT_FALSE(so.segments[1].inheritedParametricFrame) << "a new body has no old surface to inherit";
   EXPECT_FALSE(so.segments[2].inheritedParametricFrame) << "a remeshed surface is not a continuation";
 }
+
+// The reader keeps its own copy of the cells and releases the decoder's
+// (Decoder::releaseCells): every frame must decode as before, a segment
+// whose cells are an edit of the released ones must load, and cells()
+// must give the segment's cells again, in playback and in random access.
+TEST(Segment, ReleasedCellsDecodeAgainAndFramesDoNotChange) {
+  TempDir dir;
+  for (const ChangingSequence& s : {awc_test::changingMesh(), awc_test::tearingCloth()}) {
+    const std::string path = dir.file("released.awc");
+    encode(s, path, pFrames(6), true);
+    Decoder ref;
+    ref.open(path);
+    std::vector<awc::DecodedFrame> frames;
+    std::vector<awc::PolygonCells> cells;
+    for (int64_t i = 0; i < ref.numFrames(); ++i) {
+      frames.push_back(ref.frame(i));
+      cells.push_back(ref.cells(i));
+    }
+    std::vector<int64_t> order;
+    for (int64_t i = 0; i < ref.numFrames(); ++i) order.push_back(i);
+    std::mt19937 rng(11);
+    for (int k = 0; k < 24; ++k) order.push_back(int64_t(rng() % uint32_t(ref.numFrames())));
+    Decoder d;
+    d.open(path);
+    for (size_t k = 0; k < order.size(); ++k) {
+      const int64_t i = order[k];
+      if (k % 3 == 0) {
+        const awc::PolygonCells& c = d.cells(i);
+        ASSERT_EQ(c.offsets, cells[size_t(i)].offsets) << "frame " << i;
+        ASSERT_EQ(c.connectivity, cells[size_t(i)].connectivity) << "frame " << i;
+      }
+      d.releaseCells();
+      const awc::DecodedFrame f = d.frame(i);
+      ASSERT_EQ(f.positions, frames[size_t(i)].positions) << "frame " << i;
+      ASSERT_EQ(f.arrays.size(), frames[size_t(i)].arrays.size());
+      for (size_t a = 0; a < f.arrays.size(); ++a) EXPECT_EQ(f.arrays[a].bytes, frames[size_t(i)].arrays[a].bytes);
+      d.releaseCells();
+      EXPECT_EQ(d.cells(i).connectivity, cells[size_t(i)].connectivity) << "frame " << i;
+    }
+  }
+}

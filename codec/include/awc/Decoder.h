@@ -113,6 +113,13 @@ public:
   // segment's static part).
   const PolygonCells& cells();
   const PolygonCells& cells(int64_t i);
+  // Frees the decoder's copy of the cells of the segments it holds, for a
+  // caller that has made its own (the reader's VTK cells): 67 MB at two
+  // million triangles.  cells() decodes them again from the file if asked
+  // (a segment's cells alone, without its model).  Frames decode as
+  // before.  A file of spatial blocks keeps its cells (its pieces are
+  // built from them).
+  void releaseCells();
 
   // The point and cell arrays of the series, with their coding.
   const std::vector<FieldInfo>& fields() const;

@@ -224,7 +224,23 @@ const PolygonCells& Decoder::cells(int64_t i) {
   }
   impl_->requireOpen();
   impl_->requireFrame(i, numFrames());
-  return impl_->segmentFor(i).cells;
+  DecoderSegment& s = impl_->segmentFor(i);
+  if (s.cellsReleased) {
+    s.cells = segmentCells(*impl_->file, s.index);
+    s.cellsReleased = false;
+  }
+  return s.cells;
+}
+void Decoder::releaseCells() {
+  if (blocked_) return;
+  impl_->requireOpen();
+  auto release = [](DecoderSegment* s) {
+    if (!s || s->cellsReleased) return;
+    s->cells = PolygonCells{};  // frees the arrays
+    s->cellsReleased = true;
+  };
+  release(impl_->seg.get());
+  for (auto& h : impl_->held) release(h.get());
 }
 const std::vector<FieldInfo>& Decoder::fields() const {
   if (blocked_) return blocked_->blocks.front()->fields();

@@ -70,6 +70,24 @@ void buildCoded(const StaticPart& sp, int64_t numPoints, TriangleMesh& mesh, Pro
   }
 }
 
+// The last segment at or before index whose cells are coded (format 5 on;
+// before it every segment's are).
+size_t codedCellsAtOrBefore(AwcFileReader& file, size_t index) {
+  if (file.header().major < 5) return index;
+  for (size_t base = index;; --base) {
+    std::vector<uint8_t> bytes;
+    file.readStaticPart(base, bytes);
+    CellSource cells;
+    ParametricSource frame;
+    try {
+      peekSources(bytes.data(), bytes.size(), cells, frame);
+    } catch (const Error&) {
+      throw Error(file.path() + ": " + sectionName(file, base) + ": unknown cell source (file corrupted)");
+    }
+    if (cells == CellSource::Coded || base == 0) return base;
+  }
+}
+
 // What a segment refers to of the previous one.
 struct Resolved {
   PolygonCells cells;
@@ -119,6 +137,16 @@ Resolved resolve(AwcFileReader& file, size_t index) {
 
 } // namespace
 
+PolygonCells segmentCells(AwcFileReader& file, size_t index) {
+  PolygonCells cells;
+  const size_t base = codedCellsAtOrBefore(file, index);
+  for (size_t k = base; k <= index; ++k) {
+    StaticPart sp = readStatic(file, k, k > base ? &cells : nullptr);
+    cells = std::move(sp.cells);
+  }
+  return cells;
+}
+
 // The progress fractions are each stage's share of a million-vertex
 // start-up (docs/BENCHMARKS.md, "decoder start-up").
 std::unique_ptr<DecoderSegment> DecoderSegment::load(AwcFileReader& file, size_t index, const DecoderSegment* previous,
@@ -134,7 +162,10 @@ std::unique_ptr<DecoderSegment> DecoderSegment::load(AwcFileReader& file, size_t
   const bool held = previous && previous->index + 1 == index;
   Resolved before;
   if (index > 0 && !held && h.major >= 5) before = resolve(file, index - 1);
-  const PolygonCells* previousCells = index == 0 ? nullptr : held ? &previous->cells : &before.cells;
+  // Held but its cells released: them alone from the file.
+  if (index > 0 && held && previous->cellsReleased && h.major >= 5) before.cells = segmentCells(file, index - 1);
+  const PolygonCells* previousCells =
+      index == 0 ? nullptr : held && !previous->cellsReleased ? &previous->cells : &before.cells;
   StaticPart sp = readStatic(file, index, previousCells);
   try {
     TriangleMesh mesh;

@@ -19,6 +19,10 @@
 
 namespace awc {
 
+// Segment `index`'s cells decoded from the file alone: from the last
+// segment at or before it whose cells are coded, through the edits.
+PolygonCells segmentCells(AwcFileReader& file, size_t index);
+
 struct DecoderSegment {
   // Field k's chain: the frame it last decoded, at which budget, and
   // states it passed through.  An array's entries form a chain from its
@@ -49,7 +53,10 @@ struct DecoderSegment {
   };
 
   size_t index = 0;  // in the file's segment table
+  // The user's cells; empty once released (Decoder::releaseCells), when
+  // `cellsReleased` says to decode them again from the file if asked.
   PolygonCells cells;
+  bool cellsReleased = false;
   // The sequence model without its mesh and hierarchy (released once the
   // transform and layout are built), and M_par's positions.
   SequenceModel model;
