@@ -117,6 +117,10 @@ TEST(SpatialBlocks, SerialReadIsTheUsersMeshWithinTheBounds) {
   EXPECT_EQ(d.numFrames(), int64_t(s.frames.size()));
   EXPECT_EQ(d.cells().offsets, s.mesh.cells.offsets);
   EXPECT_EQ(d.cells().connectivity, s.mesh.cells.connectivity);
+  // Released (as the reader does), they are gathered again from the blocks.
+  d.releaseCells();
+  EXPECT_EQ(d.cells().connectivity, s.mesh.cells.connectivity);
+  d.releaseCells();
   EXPECT_EQ(d.times(), s.times);
   const double D = d.diagonal();
   for (int64_t i = 0; i < d.numFrames(); ++i) {
@@ -142,6 +146,7 @@ TEST(SpatialBlocks, SerialReadIsTheUsersMeshWithinTheBounds) {
     std::memcpy(label.data(), f.arrays[1].bytes.data(), label.size() * 4);
     for (size_t c = 0; c < label.size(); ++c) ASSERT_EQ(label[c], int32_t(7 * int64_t(c) + i)) << "cell " << c;
   }
+  EXPECT_EQ(d.cells(d.numFrames() - 1).offsets, s.mesh.cells.offsets);
   // Same input, same options: the same bytes.
   const Written again = write(dir, s, 3, "again.awc");
   EXPECT_EQ(bytesOf(w.path), bytesOf(again.path));

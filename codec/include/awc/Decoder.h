@@ -117,8 +117,9 @@ public:
   // caller that has made its own (the reader's VTK cells): 67 MB at two
   // million triangles.  cells() decodes them again from the file if asked
   // (a segment's cells alone, without its model).  Frames decode as
-  // before.  A file of spatial blocks keeps its cells (its pieces are
-  // built from them).
+  // before.  A file of spatial blocks frees the user's cells it gathered
+  // from its blocks' and keeps the blocks' own (its pieces are built from
+  // them).
   void releaseCells();
 
   // The point and cell arrays of the series, with their coding.

@@ -232,7 +232,13 @@ const PolygonCells& Decoder::cells(int64_t i) {
   return s.cells;
 }
 void Decoder::releaseCells() {
-  if (blocked_) return;
+  if (blocked_) {
+    // The user's cells, gathered from the blocks' (which stay: pieces are
+    // built from them), are gathered again if asked.
+    blocked_->cells = PolygonCells{};
+    blocked_->cellsReady = false;
+    return;
+  }
   impl_->requireOpen();
   auto release = [](DecoderSegment* s) {
     if (!s || s->cellsReleased) return;
