@@ -108,10 +108,7 @@ struct BatchCheck {
             for (int64_t k = run * kBatchGrain; k < std::min<int64_t>(n, (run + 1) * kBatchGrain); ++k) {
               if (failed.load(std::memory_order_relaxed)) return;
               const int32_t v = members[size_t(i0 + k)];
-              // The check waits on the lists and triangles of each vertex
-              // (far apart on the coarse levels): ask for the next ones early.
-              if (k + 16 < n) level.prefetchList(members[size_t(i0 + k + 16)]);
-              if (k + 8 < n) level.prefetchTriangles(members[size_t(i0 + k + 8)]);
+              level.prefetchAhead(k, n, [&](int64_t j) { return members[size_t(i0 + j)]; });
               bool ok = !(flags[size_t(v)] & (kIsolated | kNonManifold));
               bool fan = false, open = false, boundary = false;
               if (ok) ringAndNeighbours(level, v, ring, fan, open, nb, boundary);

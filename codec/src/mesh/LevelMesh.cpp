@@ -49,12 +49,6 @@ void LevelMesh::grow(int32_t v, int32_t room) {
   std::copy(pool_.begin() + from, pool_.begin() + from + count_[k], pool_.begin() + start_[k]);
 }
 
-void LevelMesh::append(int32_t v, int32_t t) {
-  const size_t k = size_t(v);
-  if (count_[k] == capacity_[k]) grow(v, count_[k] + 1);
-  pool_[size_t(start_[k] + count_[k]++)] = t;
-}
-
 void LevelMesh::remove(int32_t v, int32_t t) {
   // Keeps the order: the rings and stencils read the lists in this order.
   int32_t* p = pool_.data() + start_[size_t(v)];
@@ -153,34 +147,23 @@ bool LevelMesh::isBoundaryVertex(int32_t v) const {
 }
 
 void LevelMesh::collapse(int32_t v, int32_t u) {
-  // v's list is read from a copy: appending to u's may move the pool.
-  thread_local std::vector<int32_t> vt;
-  const Triangles own = trianglesOf(v);
-  vt.assign(own.begin(), own.end());
-  for (int32_t t : vt) {
-    auto& tr = triangles_[size_t(t)];
-    if (tr[0] == u || tr[1] == u || tr[2] == u) {
-      triangleAlive_[size_t(t)] = 0;
-      for (int32_t x : tr)
-        if (x != v) remove(x, t);
-    } else {
-      for (auto& x : tr)
-        if (x == v) x = u;
-      append(u, t);
-    }
-  }
-  count_[size_t(v)] = 0;
-  alive_[size_t(v)] = 0;
+  makeRoom(v, u);
+  collapseInPlace(v, u);
   --aliveCount_;
+}
+
+void LevelMesh::makeRoom(int32_t v, int32_t u) {
+  const int32_t room = count_[size_t(u)] + count_[size_t(v)] - 2;
+  if (room > capacity_[size_t(u)]) grow(u, room);
 }
 
 void LevelMesh::collapseInPlace(int32_t v, int32_t u) {
   // The triangles v shares with u go first, then the others join u's list:
   // removing only ever takes triangles u's list held before, so the lists
-  // end as collapse() leaves them, and u's never holds more than it ends
-  // with, count(u) + count(v) - 2 at most (v and u share a triangle or
-  // two).  Nothing moves, so v's list is read in place (remove() changes
-  // only the lists of v's neighbours).
+  // end as they would with the triangles taken in their order, and u's
+  // never holds more than it ends with, count(u) + count(v) - 2 at most (v
+  // and u share a triangle or two: makeRoom).  Nothing moves, so v's list
+  // is read in place (remove() changes only the lists of v's neighbours).
   const Triangles own = trianglesOf(v);
   auto hasU = [&](const std::array<int32_t, 3>& tr) { return tr[0] == u || tr[1] == u || tr[2] == u; };
   for (int32_t t : own) {
@@ -207,21 +190,15 @@ void LevelMesh::collapseBatch(const Collapse* batch, size_t n) {
     for (size_t k = 0; k < n; ++k) collapse(batch[k].vertex, batch[k].target);
     return;
   }
-  // Room first, in order: u's list ends with at most count(u) + count(v)
-  // - 2 (collapseInPlace).  Then the collapses on all threads, each writing
-  // only its own ring's lists and v's triangles, which no other collapse
-  // of the batch touches.
-  for (size_t k = 0; k < n; ++k) {
-    const int32_t v = batch[k].vertex, u = batch[k].target;
-    const int32_t room = count_[size_t(u)] + count_[size_t(v)] - 2;
-    if (room > capacity_[size_t(u)]) grow(u, room);
-  }
+  // Room first, in order (a list that grows moves to the pool's end).
+  // Then the collapses on all threads, each writing only its own ring's
+  // lists and v's triangles, which no other collapse of the batch touches.
+  for (size_t k = 0; k < n; ++k) makeRoom(batch[k].vertex, batch[k].target);
   pool.parallelFor(
       int64_t(n), 1024,
       [&](int64_t first, int64_t last) {
         for (int64_t k = first; k < last; ++k) {
-          if (k + 16 < last) prefetchList(batch[size_t(k + 16)].vertex);
-          if (k + 8 < last) prefetchTriangles(batch[size_t(k + 8)].vertex);
+          prefetchAhead(k, last, [&](int64_t j) { return batch[size_t(j)].vertex; });
           collapseInPlace(batch[size_t(k)].vertex, batch[size_t(k)].target);
         }
       },

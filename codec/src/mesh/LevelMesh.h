@@ -46,12 +46,15 @@ public:
   // Open ring (v on the boundary): a chain from one boundary neighbour to the
   // other.  Returns false if v's triangles do not form one fan.
   bool orderedRing(int32_t v, std::vector<int32_t>& ring, bool& boundary) const;
-  // Cache hints for a vertex a loop will visit soon: its list (give it a
-  // few vertices ahead), then its triangles (read the list, which should
-  // be in cache by then).
-  void prefetchList(int32_t v) const { __builtin_prefetch(pool_.data() + start_[size_t(v)]); }
-  void prefetchTriangles(int32_t v) const {
-    for (int32_t t : trianglesOf(v)) __builtin_prefetch(&triangles_[size_t(t)]);
+  // Cache hints for a loop over vertices vertexAt(0 .. end - 1), at k: the
+  // list of the vertex 16 ahead, the triangles of the one 8 ahead (whose
+  // list the hint 8 steps before brought in).  The loops over a batch wait
+  // on these loads, far apart on the coarse levels.
+  template <class VertexAt>
+  void prefetchAhead(int64_t k, int64_t end, VertexAt vertexAt) const {
+    if (k + 16 < end) __builtin_prefetch(pool_.data() + start_[size_t(vertexAt(k + 16))]);
+    if (k + 8 < end)
+      for (int32_t t : trianglesOf(vertexAt(k + 8))) __builtin_prefetch(&triangles_[size_t(t)]);
   }
   // Neighbours of v in ascending order.
   void sortedNeighbours(int32_t v, std::vector<int32_t>& out) const;
@@ -79,6 +82,8 @@ public:
   // mesh, lists in the same order, as collapsing them one by one; a batch
   // of kParallelBatch or more on all threads (WorkPool::shared()).
   void collapseBatch(const Collapse* batch, size_t n);
+  // The size from which a batch's work goes to all threads (its collapses
+  // here, its checks and rings in the record's replay and LevelRings).
   static constexpr size_t kParallelBatch = 4096;
 
   // Every edge in at most two triangles with opposite directions, and every
@@ -98,10 +103,11 @@ private:
   std::vector<int32_t> pool_;
   std::vector<int64_t> start_;
   std::vector<int32_t> count_, capacity_;
-  void append(int32_t v, int32_t t);
   // Moves v's list to the pool's end with room for at least `room`.
   void grow(int32_t v, int32_t room);
-  // collapse() where u's list has room for v's triangles (nothing moves).
+  // Room in u's list for what the collapse v -> u leaves in it.
+  void makeRoom(int32_t v, int32_t u);
+  // The collapse v -> u once u's list has its room (nothing moves).
   void collapseInPlace(int32_t v, int32_t u);
   void remove(int32_t v, int32_t t);
   std::vector<uint8_t> alive_;

@@ -149,8 +149,7 @@ void LevelRings::recordBatch(const LevelMesh& level, const Collapse* batch, size
           LevelRings& part = parts[size_t(run)];
           part.clearCollapses();
           for (int64_t k = run * kRun; k < std::min<int64_t>(int64_t(n), (run + 1) * kRun); ++k) {
-            if (k + 16 < int64_t(n)) level.prefetchList(batch[size_t(k + 16)].vertex);
-            if (k + 8 < int64_t(n)) level.prefetchTriangles(batch[size_t(k + 8)].vertex);
+            level.prefetchAhead(k, int64_t(n), [&](int64_t j) { return batch[size_t(j)].vertex; });
             part.recordCollapse(level, batch[size_t(k)].vertex);
           }
         }

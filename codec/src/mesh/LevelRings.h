@@ -11,6 +11,8 @@
 // returned, so the stages compute the same bits as before.
 #pragma once
 
+#include "mesh/LevelMesh.h"
+
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -18,7 +20,6 @@
 
 namespace awc {
 
-class LevelMesh;
 struct Collapse;
 class ProgressiveHierarchy;
 class TriangleMesh;
@@ -57,7 +58,7 @@ struct LevelRings {
   // into a part appended in order: the same arrays as one thread's.  A
   // million-vertex hierarchy's first batches hold about a quarter of its
   // vertices, its last ones a few.
-  static constexpr int32_t kParallelBatch = 4096;
+  static constexpr int32_t kParallelBatch = int32_t(LevelMesh::kParallelBatch);
   static constexpr int64_t kRun = 2048;
 
   size_t numCollapses() const { return flags.size(); }

@@ -70,20 +70,26 @@ void buildCoded(const StaticPart& sp, int64_t numPoints, TriangleMesh& mesh, Pro
   }
 }
 
-// The last segment at or before index whose cells are coded (format 5 on;
-// before it every segment's are).
+// Segment k's cell and parametric frame sources, from its STAT's first
+// bytes (format 5 on).
+void sourcesOf(AwcFileReader& file, size_t k, CellSource& cells, ParametricSource& frame) {
+  std::vector<uint8_t> bytes;
+  file.readStaticPart(k, bytes);
+  try {
+    peekSources(bytes.data(), bytes.size(), cells, frame);
+  } catch (const Error&) {
+    throw Error(file.path() + ": " + sectionName(file, k) + ": unknown cell or parametric frame source (file corrupted)");
+  }
+}
+
+// The last segment at or before index whose cells are coded (before
+// format 5 every segment's are).
 size_t codedCellsAtOrBefore(AwcFileReader& file, size_t index) {
   if (file.header().major < 5) return index;
   for (size_t base = index;; --base) {
-    std::vector<uint8_t> bytes;
-    file.readStaticPart(base, bytes);
     CellSource cells;
     ParametricSource frame;
-    try {
-      peekSources(bytes.data(), bytes.size(), cells, frame);
-    } catch (const Error&) {
-      throw Error(file.path() + ": " + sectionName(file, base) + ": unknown cell source (file corrupted)");
-    }
+    sourcesOf(file, base, cells, frame);
     if (cells == CellSource::Coded || base == 0) return base;
   }
 }
@@ -103,15 +109,8 @@ Resolved resolve(AwcFileReader& file, size_t index) {
   std::vector<ParametricSource> frames(index + 1);
   size_t base = index;
   for (;; --base) {
-    std::vector<uint8_t> bytes;
-    file.readStaticPart(base, bytes);
     CellSource cells;
-    try {
-      peekSources(bytes.data(), bytes.size(), cells, frames[base]);
-    } catch (const Error& e) {
-      throw Error(file.path() + ": " + sectionName(file, base) +
-                  ": unknown cell or parametric frame source (file corrupted)");
-    }
+    sourcesOf(file, base, cells, frames[base]);
     if ((cells == CellSource::Coded && frames[base] == ParametricSource::Coded) || base == 0) break;
   }
   Resolved r;
