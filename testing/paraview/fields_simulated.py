@@ -10,7 +10,9 @@
 #    array (absolute bound) and keeps another lossless;
 #  - PointArrayStatus / CellArrayStatus leave unselected arrays out;
 #    FieldBitsPerValue reads less and says the bound is void;
-#  - `awc info` lists every array with its coding and bound.
+#  - `awc info` lists every array with its coding and bound;
+#  - `awc encode` writes the same bytes on one codec thread and on three
+#    (the encoder codes a frame's arrays and its geometry side by side).
 import os
 import subprocess
 import sys
@@ -120,6 +122,21 @@ info = subprocess.run([awc, "info", default, "--no-frames"], check=True, capture
 for name in ("Velocity", "Acceleration", "Stretch", "Pressure", "Contact", "AreaRatio"):
     test.check(name in info, "awc info does not list %s:\n%s" % (name, info))
 test.check("rel-max:0.001" in info and "lossless" in info, "awc info lacks the codings:\n" + info)
+
+# The same bytes on any thread count: a fixed rate (the I/P chain, the
+# geometry beside every frame's arrays) and an error target (groups of 8,
+# the geometry of a group beside its anchor's arrays).
+for options in (["--bpv", "4"], ["--rmse", "1e-4"]):
+    written = []
+    for threads in ("1", "3"):
+        out = os.path.join(tmp, "threads%s.awc" % threads)
+        env = dict(os.environ, AWC_NUM_THREADS=threads)
+        subprocess.run([awc, "encode", os.path.join(tmp, "ball.pvd"), out] + options, check=True, env=env,
+                       stdout=subprocess.DEVNULL)
+        with open(out, "rb") as f:
+            written.append(f.read())
+    test.check(written[0] == written[1], "awc encode %s: %d bytes on one thread, %d on three, or different bytes"
+               % (" ".join(options), len(written[0]), len(written[1])))
 
 Delete(series)
 test.done()

@@ -7,10 +7,12 @@
 #include "sequence/EncoderImpl.h"
 #include "blocks/BlockedEncoder.h"
 #include "mesh/LevelRings.h"
+#include "parallel/WorkPool.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <exception>
 
 namespace awc {
 namespace {
@@ -263,9 +265,10 @@ void Encoder::startSegment(const double* firstFrame, int64_t numPoints, const Po
   s.segments.back().staticOffset = s.writer->writeSection("STAT", stat);
 }
 
-// addFrame's passes, in order: checkFrame, (analysis), the stream at a
-// fixed rate and measureCuts, or encodeToTarget; recordStats, (reference),
-// encodeFields.
+// addFrame's passes: checkFrame; the arrays (encodeFields) and beside them,
+// where the frame is an anchor, the pending frames' geometry (codeFrame:
+// analysis, predictor, the stream at a fixed rate and measureCuts or
+// encodeToTarget, the reference); then those frames written in time order.
 
 void Encoder::Impl::checkFrame(size_t index, double time, const double* X, const std::vector<DataArray>& arrays,
                                const std::string& where) {
@@ -309,12 +312,44 @@ EncodedFrameStats Encoder::Impl::frameStats(const FrameRecord& rec) const {
   return fs;
 }
 
-// Each declared array's entry, appended to the payload in field order.
+// Each declared array's entry, appended to the payload in field order,
+// and `beside` (if given) with them.  The arrays are coded side by side,
+// one task each (each encoder has its own state; the transforms they share
+// are read only), and `beside` is one more task (the frames' geometry,
+// which reads and writes nothing an array's coding touches): their passes
+// are partly serial (a bit-plane stream, the error checks, the integer
+// coder), and one after the other they kept the second core idle for
+// about a third of a million-vertex frame.  The bytes are those of coding
+// them in order; an error is the first array's in field order, then
+// beside's, as when they ran in that order.
 void Encoder::Impl::encodeFields(bool intra, FrameRecord& rec, std::vector<uint8_t>& payload,
-                                 const std::string& where) {
+                                 const std::string& where, const std::function<void()>& beside) {
   const std::vector<FieldInfo>& table = header.fields;
-  for (size_t k = 0; k < table.size(); ++k) {
-    const FieldEntry e = fieldEncoders[k].encode(frameArrays[k], intra, payload, where + ": " + describeArray(table[k]));
+  const size_t n = table.size();
+  std::vector<FieldEntry> entries(n);
+  std::vector<std::vector<uint8_t>> bytes(n);
+  std::vector<std::exception_ptr> errors(n + 1);
+  // Task 0 is beside (the largest, so it starts first), task 1 + k array k.
+  auto task = [&](size_t t) {
+    try {
+      if (t == 0) {
+        if (beside) beside();
+      } else {
+        const size_t k = t - 1;
+        entries[k] = fieldEncoders[k].encode(frameArrays[k], intra, bytes[k], where + ": " + describeArray(table[k]));
+      }
+    } catch (...) {
+      errors[t == 0 ? n : t - 1] = std::current_exception();
+    }
+  };
+  WorkPool::shared().parallelFor(int64_t(n) + 1, 1, [&](int64_t b, int64_t e) {
+    for (int64_t t = b; t < e; ++t) task(size_t(t));
+  });
+  for (const std::exception_ptr& error : errors)
+    if (error) std::rethrow_exception(error);
+  for (size_t k = 0; k < n; ++k) {
+    const FieldEntry& e = entries[k];
+    payload.insert(payload.end(), bytes[k].begin(), bytes[k].end());
     rec.fields.push_back(e);
     EncodedFieldStats& fs = stats.fields[k];
     fs.bytes += e.size;
@@ -388,11 +423,16 @@ void Encoder::Impl::codeFrame(const PredictionStructure& ps, int64_t j) {
 
 // Codes the frames added since the last anchor, the last of them (frame
 // end - 1) an anchor: it first, then the B-frames between in bisection
-// order.  Then writes them in time order, and keeps as references only
-// what later frames can refer to: that anchor and the one before it (a
-// second-order predictor's R00).
+// order; keeps as references only what later frames can refer to: that
+// anchor and the one before it (a second-order predictor's R00).  Then
+// writes them in time order (writePending).
 void Encoder::Impl::codePending(int64_t end) {
   if (pending.empty()) return;
+  codePendingGeometry(end);
+  writePending();
+}
+
+void Encoder::Impl::codePendingGeometry(int64_t end) {
   const PredictionStructure ps(options, segmentFirst, end);
   const int64_t last = end - 1;
   codeFrame(ps, last);
@@ -406,6 +446,9 @@ void Encoder::Impl::codePending(int64_t end) {
   for (const auto& r : refs.entries())
     if (r->frame != last && r->frame != before) drop.push_back(r.get());
   for (StoredReference* r : drop) refs.release(r);
+}
+
+void Encoder::Impl::writePending() {
   for (PendingFrame& p : pending) writeFrame(p);
   pending.clear();
 }
@@ -430,15 +473,25 @@ void Encoder::addFrame(double time, const double* X, const std::vector<DataArray
   const PredictionStructure ps(s.options, s.segmentFirst, index + 1);
   const bool intra = ps.role(index).type == FrameType::I;
 
-  Impl::PendingFrame p;
+  s.pending.emplace_back();
+  Impl::PendingFrame& p = s.pending.back();
   p.X.assign(X, X + 3 * s.V);
   p.rec.time = time;
   p.rec.spread = bfloat16Down(float(frameSpread(X, s.V)));
-  // The arrays in time order, on their own chains (FieldCoder.h).
-  s.encodeFields(intra, p.rec, p.fields, where);
-  s.pending.push_back(std::move(p));
+  // The arrays in time order, on their own chains (FieldCoder.h); beside
+  // them, where this frame is an anchor, the geometry of the frames it
+  // completes (its own included: the geometry reads no array).
+  const bool anchor = ps.anchorByPosition(index);
+  std::function<void()> geometry;
+  if (anchor) geometry = [&s, index] { s.codePendingGeometry(index + 1); };
+  try {
+    s.encodeFields(intra, p.rec, p.fields, where, geometry);
+  } catch (...) {
+    s.pending.pop_back();
+    throw;
+  }
   ++s.added;
-  if (ps.anchorByPosition(index)) s.codePending(index + 1);
+  if (anchor) s.writePending();
 }
 
 const EncoderStats& Encoder::finish() {

@@ -29,6 +29,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <functional>
 
 namespace awc {
 
@@ -108,10 +109,13 @@ struct Encoder::Impl {
   void partCosts(double d, size_t parts, double* out);
   void codeFrame(const PredictionStructure& ps, int64_t j);
   void codePending(int64_t end);
+  void codePendingGeometry(int64_t end);
+  void writePending();
   void writeFrame(PendingFrame& p);
   double equalSlopeError(const std::vector<size_t>& cuts, const std::vector<TruncationPoint>& measured,
                          double allowed);
-  void encodeFields(bool intra, FrameRecord& rec, std::vector<uint8_t>& payload, const std::string& where);
+  void encodeFields(bool intra, FrameRecord& rec, std::vector<uint8_t>& payload, const std::string& where,
+                    const std::function<void()>& beside = {});
 };
 
 } // namespace awc

@@ -57,26 +57,29 @@ double FieldTransform::temporalWeight(const double* x, const double* prev) const
   const auto& dv = w_->detailVertex();
   // Sums per fixed run of details, added in order: the same bits on any
   // thread count (a serial pass was a tenth of a million-vertex array's
-  // encode).
+  // encode).  On the WorkPool, not OpenMP: the encoder codes a frame's
+  // arrays side by side, and inside a pool worker this runs on that
+  // thread instead of starting a second team on the same cores.
   constexpr int32_t kRun = 4096;
   const int32_t nd = w_->numDetails(), runs = (nd + kRun - 1) / kRun;
   std::vector<double> xys(size_t(runs), 0.0), yys(size_t(runs), 0.0);
-#pragma omp parallel for schedule(static) if (runs > 1)
-  for (int32_t r = 0; r < runs; ++r) {
-    double xy = 0, yy = 0;
-    for (int32_t i = r * kRun; i < std::min(nd, (r + 1) * kRun); ++i)
-      for (size_t a = 0; a < k; ++a) {
-        double dx = x[k * size_t(dv[size_t(i)]) + a], dy = prev[k * size_t(dv[size_t(i)]) + a];
-        for (int32_t s = so[size_t(i)]; s < so[size_t(i) + 1]; ++s) {
-          const size_t at = k * size_t(sv[size_t(s)]) + a;
-          dx -= sw[size_t(s)] * x[at];
-          dy -= sw[size_t(s)] * prev[at];
+  WorkPool::shared().parallelFor(runs, 1, [&](int64_t r0, int64_t r1) {
+    for (int32_t r = int32_t(r0); r < int32_t(r1); ++r) {
+      double xy = 0, yy = 0;
+      for (int32_t i = r * kRun; i < std::min(nd, (r + 1) * kRun); ++i)
+        for (size_t a = 0; a < k; ++a) {
+          double dx = x[k * size_t(dv[size_t(i)]) + a], dy = prev[k * size_t(dv[size_t(i)]) + a];
+          for (int32_t s = so[size_t(i)]; s < so[size_t(i) + 1]; ++s) {
+            const size_t at = k * size_t(sv[size_t(s)]) + a;
+            dx -= sw[size_t(s)] * x[at];
+            dy -= sw[size_t(s)] * prev[at];
+          }
+          xy += dx * dy;
+          yy += dy * dy;
         }
-        xy += dx * dy;
-        yy += dy * dy;
-      }
-    xys[size_t(r)] = xy, yys[size_t(r)] = yy;
-  }
+      xys[size_t(r)] = xy, yys[size_t(r)] = yy;
+    }
+  });
   double xy = 0, yy = 0;
   for (int32_t r = 0; r < runs; ++r) xy += xys[size_t(r)], yy += yys[size_t(r)];
   return yy > 0 ? std::min(1.0, std::max(0.0, xy / yy)) : 0.0;
@@ -95,9 +98,9 @@ void FieldTransform::analyze(const double* f, double* c) const {
   for (int32_t i = 0; i < nb; ++i)
     for (size_t a = 0; a < k; ++a) c[k * size_t(i) + a] = baseScale[size_t(i)] * f[k * size_t(bv[size_t(i)]) + a];
   double* det = c + k * size_t(nb);
-  // No update step: each detail depends on the original values only.
-#pragma omp parallel for schedule(static) if (nd >= WaveletTransform::kMinParallelLevel)
-  for (int32_t i = 0; i < nd; ++i) {
+  // No update step: each detail depends on the original values only (on
+  // the WorkPool, as temporalWeight).
+  auto one = [&](int32_t i) {
     double p[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
     double* out = det + k * size_t(i);
     const double* own = f + k * size_t(dv[size_t(i)]);
@@ -115,7 +118,14 @@ void FieldTransform::analyze(const double* f, double* c) const {
         out[a] = scale[size_t(i)] * (own[a] - q);
       }
     }
+  };
+  if (nd < WaveletTransform::kMinParallelLevel) {
+    for (int32_t i = 0; i < nd; ++i) one(i);
+    return;
   }
+  WorkPool::shared().parallelFor(nd, WaveletTransform::kParallelGrain, [&](int64_t i0, int64_t i1) {
+    for (int64_t i = i0; i < i1; ++i) one(int32_t(i));
+  });
 }
 
 inline void FieldTransform::synthesizeOne(int32_t i, const double* det, double* f) const {

@@ -202,13 +202,13 @@ double WaveletTransform::predictScalar(int32_t i, const double* g) const {
 }
 
 void WaveletTransform::analyze(const double* X, double* base, double* details) const {
-  const int32_t nb = numBase(), nd = numDetails();
+  const int32_t nb = numBase();
   for (int32_t i = 0; i < nb; ++i)
     for (int d = 0; d < 3; ++d) base[3 * i + d] = X[3 * size_t(baseVertex_[size_t(i)]) + d];
   // No update step: every detail depends on original positions only, so all
-  // levels are analysed at once.
-#pragma omp parallel for schedule(static)
-  for (int32_t i = 0; i < nd; ++i) analyzeOne(i, X, details);
+  // levels are analysed at once, on the WorkPool (the encoder codes a
+  // frame's geometry beside its arrays, on the pool's threads).
+  analyzeDetailsOnPool(X, details);
 }
 
 void WaveletTransform::analyzeDetailsOnPool(const double* X, double* details) const {

@@ -47,8 +47,8 @@ public:
   // base vertices in baseVertex() order).  details: 3 * numDetails, each
   // (tangent1, tangent2, normal) in the local frame, times scale.
   void analyze(const double* positions, double* base, double* details) const;
-  // The details alone, the same values, on the WorkPool instead of OpenMP
-  // (the decoder's threads never spin: DESIGN.md, "Threads").
+  // The details alone, the same values (analyze runs it too: the WorkPool,
+  // not OpenMP, whose threads spin; DESIGN.md, "Threads").
   void analyzeDetailsOnPool(const double* positions, double* details) const;
   // Inverse of analyze; vertices of a level in any order, levels of at least
   // kMinParallelLevel coefficients split across the WorkPool's threads in
