@@ -1,8 +1,8 @@
 // WorkPool: every index runs exactly once on any thread count and split,
 // under Split::ByThread each thread runs its own share first, exceptions
 // reach the caller, a dropped speculation never runs, a caller may run a
-// queued one itself, and nested loops on a worker run inline instead of
-// deadlocking.
+// queued one itself, and nested loops (on a worker: inline) finish at any
+// depth instead of deadlocking.
 #include "parallel/WorkPool.h"
 
 #include <gtest/gtest.h>
@@ -62,13 +62,22 @@ TEST(WorkPool, AnExceptionReachesTheCallerAfterEveryChunkRan) {
   EXPECT_EQ(ran, 100);
 }
 
-TEST(WorkPool, NestedLoopsOnAWorkerRunInline) {
-  WorkPool pool(2);
-  std::atomic<int64_t> inner{0};
-  pool.parallelFor(8, 1, [&](int64_t, int64_t) {
-    pool.parallelFor(100, 10, [&](int64_t b, int64_t e) { inner += e - b; });
-  });
-  EXPECT_EQ(inner, 800);
+TEST(WorkPool, NestedLoopsFinishOnAnyThreadCount) {
+  for (int threads : {2, 3, 4}) {
+    WorkPool pool(threads);
+    for (WorkPool::Split split : {WorkPool::Split::FirstCome, WorkPool::Split::ByThread}) {
+      std::atomic<int64_t> inner{0};
+      pool.parallelFor(8, 1, [&](int64_t, int64_t) {
+        pool.parallelFor(
+            100, 10,
+            [&](int64_t b, int64_t e) {
+              pool.parallelFor(e - b, 2, [&](int64_t c, int64_t d) { inner += d - c; });
+            },
+            split);
+      });
+      EXPECT_EQ(inner, 800) << threads;
+    }
+  }
 }
 
 TEST(WorkPool, ASpeculationEitherRanOrNeverWill) {
