@@ -15,7 +15,8 @@ namespace {
 const char* const kUsageText =
   "usage: awc <command> [arguments] [options]\n"
   "\n"
-  "Wavelet compression of time series of one surface mesh (fixed connectivity).\n"
+  "Wavelet compression of time series of a surface mesh (one hierarchy per run\n"
+  "of steps with the same points and cells; a changed mesh starts a new one).\n"
   "\n"
   "commands:\n"
   "  encode IN OUT.awc [options]   compress a .pvd series (or one .vtp) into OUT.awc\n"
