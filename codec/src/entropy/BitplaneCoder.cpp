@@ -112,11 +112,22 @@ bool decodeOffset(RangeDecoder& d, Models& md, int ctx, const Group& g, int& s) 
 // Buffers reused from call to call (one set per thread): the per-frame path
 // allocates nothing once they have grown to the mesh's size.
 struct EncoderWork {
-  std::vector<uint32_t> q, sigList;
+  // sigQ: the magnitudes of the significant coefficients in the order they
+  // became significant (the refinement passes read them in a row);
+  // planes: per block, bit p set where a coefficient's top bit is plane p,
+  // bit 31 where one is zero (never significant).
+  std::vector<uint32_t> q, sigQ, planes;
   std::vector<int8_t> msb;
   std::vector<uint8_t> significant, blockDone;
   Models models{1};
 };
+
+// A block's plane bits: which groups make any of its coefficients
+// significant (its flag), and whether all are once a group is done.
+constexpr uint32_t kZeroBit = 1u << 31;
+uint32_t planeBit(int8_t msb) { return msb >= 0 ? 1u << msb : kZeroBit; }
+uint32_t groupBits(const Group& g) { return ((2u << g.hi) - 1) & ~((1u << g.lo) - 1); }
+uint32_t belowBits(const Group& g) { return ((1u << g.lo) - 1) | kZeroBit; }
 
 struct DecoderWork {
   std::vector<uint32_t> mag, sigList;
@@ -163,13 +174,15 @@ std::vector<uint8_t> BitplaneEncoder::encode(const double* c, const BitplaneLayo
   EncoderWork& w = encoderWork();
   w.q.resize(n);
   w.msb.resize(n);
+  const size_t numBlocks = (n + kBlock - 1) / kBlock;
+  w.planes.assign(numBlocks, 0);
   for (size_t i = 0; i < n; ++i) {
     w.q[i] = uint32_t(std::min(kScale - 1, std::floor(std::fabs(c[i]) / maxAbs * kScale)));
     w.msb[i] = int8_t(msbIndex(w.q[i]));
+    w.planes[i / kBlock] |= planeBit(w.msb[i]);
   }
   w.significant.assign(n, 0);
-  w.sigList.clear();
-  const size_t numBlocks = (n + kBlock - 1) / kBlock;
+  w.sigQ.clear();
   w.blockDone.assign(numBlocks, 0);
   w.models.reset(layout.numContexts);
   const uint8_t* ctx = layout.context.data();
@@ -178,6 +191,10 @@ std::vector<uint8_t> BitplaneEncoder::encode(const double* c, const BitplaneLayo
   bool full = false;
   for (const Group& g : groups()) {
     const int kind = g.kind();
+    // A coefficient becomes significant in the group that holds its top
+    // bit, so "any insignificant one reaches plane lo" is "any top bit in
+    // lo..hi": the block's plane bits say it without reading the block.
+    const uint32_t inGroup = groupBits(g);
     for (size_t b = 0; b < numBlocks && !full; ++b) {
       if (b % kSuper == 0) {
         if (superBlockDone(w.blockDone, b)) {
@@ -186,9 +203,9 @@ std::vector<uint8_t> BitplaneEncoder::encode(const double* c, const BitplaneLayo
         }
         // Super-block flag: does anything in these blocks become significant
         // in this group?  Spares the block flags of quiet regions.
-        bool any = false;
-        for (size_t i = b * kBlock; i < std::min(n, (b + kSuper) * kBlock); ++i)
-          any |= !w.significant[i] && w.msb[i] >= g.lo;
+        uint32_t planes = 0;
+        for (size_t k = b; k < std::min(numBlocks, b + kSuper); ++k) planes |= w.planes[k];
+        const bool any = (planes & inGroup) != 0;
         enc.encodeBit(w.models.at(ctx[b * kBlock], Models::kSuperFlag + kind), any);
         if (!any) {
           b += kSuper - 1;
@@ -197,8 +214,7 @@ std::vector<uint8_t> BitplaneEncoder::encode(const double* c, const BitplaneLayo
       }
       if (w.blockDone[b]) continue;
       const size_t i0 = b * kBlock, i1 = std::min(n, i0 + kBlock);
-      bool any = false;
-      for (size_t i = i0; i < i1; ++i) any |= !w.significant[i] && w.msb[i] >= g.lo;
+      const bool any = (w.planes[b] & inGroup) != 0;
       enc.encodeBit(w.models.at(ctx[i0], Models::kBlockFlag + kind), any);
       if (any) {
         for (size_t i = i0; i < i1; ++i) {
@@ -211,18 +227,19 @@ std::vector<uint8_t> BitplaneEncoder::encode(const double* c, const BitplaneLayo
             encodeOffset(enc, w.models, ctx[i], g, w.msb[i] - g.lo + 1);
             enc.encodeBypassBit(c[i] < 0);
             w.significant[i] = 1;
-            w.sigList.push_back(uint32_t(i));
+            w.sigQ.push_back(w.q[i]);
           }
         }
-        bool allSig = true;
-        for (size_t i = i0; i < i1; ++i) allSig &= w.significant[i] != 0;
-        w.blockDone[b] = allSig;
+        // All significant now: no top bit below this group, no zero.
+        w.blockDone[b] = (w.planes[b] & belowBits(g)) == 0;
       }
       full = enc.bytesNeeded() >= maxBytes;
     }
+    // Refinement bits: plane p of each coefficient whose top bit is above
+    // it (q >= 2^(p+1)), in the order they became significant.
     for (int p = g.hi; p >= g.lo && !full; --p) {
-      for (uint32_t i : w.sigList)
-        if (w.msb[i] > p) enc.encodeBypassBit((w.q[i] >> p) & 1u);
+      for (uint32_t q : w.sigQ)
+        if (q >> (p + 1)) enc.encodeBypassBit((q >> p) & 1u);
       full = enc.bytesNeeded() >= maxBytes;
     }
     if (full || g.lo <= lowestPlane) break;
