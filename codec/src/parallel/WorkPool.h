@@ -1,6 +1,7 @@
 // WorkPool: the threads the decoder's work runs on (stream decoding of
 // chain frames, the next frame's stream beside this frame's synthesis,
-// synthesis levels, arrays).
+// synthesis levels, arrays), and the encoder's per frame (a frame's arrays
+// and geometry side by side, analysis, syntheses).
 //
 // Why not OpenMP here: an OpenMP region ends in a barrier that waits for
 // every thread of the team, and libgomp's idle threads spin.  Beside a
@@ -14,8 +15,8 @@
 //     scheduled in time takes nothing, and the caller finishes alone;
 //   - a speculative task (the next frame's stream) that no worker started
 //     by the time its result is wanted is dropped, not waited for.
-// The encoder's batch loops (analysis, hierarchy build) keep OpenMP: they
-// run alone, on large independent batches.
+// The hierarchy build keeps OpenMP: it runs alone, before the first frame,
+// on large independent batches.
 //
 // Thread count (codecThreads()): AWC_NUM_THREADS, else OMP_NUM_THREADS,
 // else the CPUs this process may run on divided by the MPI ranks on this

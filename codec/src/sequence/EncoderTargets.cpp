@@ -15,8 +15,10 @@ namespace awc {
 // what costs is each measurement: synthesis and error, ~1 ms there).
 //   The stream is coded up to 2.5x the last frame of its type (I or P):
 //   the size the target needs moves slowly from frame to frame.
-//   Pass 1 measures the truncationPoints largest cuts sqrt(2) apart; they
-//   become the truncation table below the chosen size.  If even the smallest meets
+//   Pass 1 takes the truncationPoints largest cuts sqrt(2) apart and
+//   measures them from the smallest up to the first that meets a
+//   per-frame target (every one under a whole-run target); those below
+//   the chosen size become the truncation table.  If even the smallest meets
 //   the target, it runs again below it; if the largest fails on a capped
 //   stream, the stream is coded whole and it runs again.
 //   Between the two cuts that bracket the target the error is close to a
@@ -105,7 +107,8 @@ std::vector<uint8_t> Encoder::Impl::encodeToTarget(const double* X, FrameRecord&
   if (!(ratio.back() <= 1))
     throw Error(where + ": the target error " + formatNumber(o.targetError) +
                 " is below what 31-bit coefficients can reach");
-  // The smallest measured cut from which every larger one meets it.
+  // The smallest cut from which every larger one meets it (those the pass
+  // left unmeasured above the first meeting one count as meeting).
   auto lowestMeeting = [&] {
     size_t h = cuts.size() - 1;
     while (h > 0 && ratio[h - 1] <= 1) --h;
