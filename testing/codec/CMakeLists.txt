@@ -24,6 +24,7 @@ add_executable(awc_codec_tests
   MeshPiecesTest.cpp
   SpatialBlocksTest.cpp
   BlockedEncodingTest.cpp
+  EncoderStateTest.cpp
   ParametricGeometryTest.cpp
   ${PROJECT_SOURCE_DIR}/testing/golden/GoldenFileTest.cpp
 )

@@ -25,6 +25,7 @@
 #include "awc/FieldCoding.h"
 #include "awc/TriangleMesh.h"
 
+#include <exception>
 #include <memory>
 #include <string>
 #include <vector>
@@ -103,6 +104,13 @@ public:
   // Writes the index and moves the file into place.
   const EncoderStats& finish();
   const EncoderStats& stats() const;
+  // After an error: a call refused for its input (a time that does not
+  // increase, an undeclared or misshapen array, a non-finite point, a new
+  // segment's mesh) leaves the encoder as it was, and the caller may go on.
+  // One that fails while frames are coded or written (a target the
+  // coefficients cannot reach, a full disk) stops the encoder: its
+  // temporary file is removed and every later call throws, naming that
+  // failure.
 
 private:
   friend class BlockStreamEncoder;  // sets its arrays' RMSE factors
@@ -110,6 +118,9 @@ private:
   struct Blocked;  // EncoderOptions::blocks > 1 (blocks/BlockedEncoder.h)
   std::unique_ptr<Impl> impl_;
   std::unique_ptr<Blocked> blocked_;
+  std::string failure_;  // why the encoder stopped (see above); empty while it works
+  void refuseIfStopped(const char* call) const;
+  void stop(const std::exception& why);
 };
 
 } // namespace awc

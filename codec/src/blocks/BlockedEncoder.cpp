@@ -34,8 +34,7 @@ void Encoder::Blocked::forEachBlock(const std::function<void(size_t)>& fn) {
     if (!e.empty()) throw Error(e);
 }
 
-void Encoder::Blocked::addFrame(double time, const double* X, const std::vector<DataArray>& arrays) {
-  file.addFrame(time, X, arrays);
+void Encoder::Blocked::codeFrame(double time, const double* X, const std::vector<DataArray>& arrays) {
   // In this process the shares go straight to the blocks' encoders (the
   // messages would copy them twice); they are what the messages carry.
   positionsOf.resize(streams.size());

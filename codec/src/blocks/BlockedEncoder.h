@@ -23,7 +23,9 @@ struct Encoder::Blocked {
 
   Blocked(const std::string& path, const double* firstFrame, int64_t numPoints, const PolygonCells& cells,
           const EncoderOptions& options, const std::vector<FieldInfo>& fields, int blocks);
-  void addFrame(double time, const double* X, const std::vector<DataArray>& arrays);
+  // The blocks' shares of a frame that file.addFrame took (checked and
+  // recorded), coded by their encoders.
+  void codeFrame(double time, const double* X, const std::vector<DataArray>& arrays);
   const EncoderStats& finish();
   const EncoderStats& stats() const { return stats_; }
   // fn(block) for every block, on the pool's threads; the first block's

@@ -52,7 +52,10 @@ struct BlockedFileEncoder::Impl {
   std::vector<std::vector<uint8_t>> seamRecords;
   std::vector<double> seam;
   EncoderStats stats;
+  std::vector<FieldInfo> fields;  // as declared, with their codings
+  std::vector<const DataArray*> found;
   int64_t frames = 0;
+  double lastTime = 0;
   bool finished = false;
 
   void removeStreams() {
@@ -129,6 +132,7 @@ BlockedFileEncoder::BlockedFileEncoder(const std::string& target, const double* 
     if (b >= 0) owned[size_t(b)] += 1;
   std::vector<FieldInfo> coded = fields;
   for (FieldInfo& f : coded) f.coding = codingFor(o, f);
+  s.fields = coded;
   std::vector<BlockOpening> plans(static_cast<size_t>(blocks));
   for (int b = 0; b < blocks; ++b) {
     BlockOpening& p = plans[size_t(b)];
@@ -180,23 +184,21 @@ std::vector<uint8_t> BlockedFileEncoder::openingMessage(int block) {
 void BlockedFileEncoder::addFrame(double time, const double* X, const std::vector<DataArray>& arrays) {
   Impl& s = *impl_;
   if (s.finished) throw Error("encoder: addFrame() needs an open encoder");
-  // What the blocks take of each array must be the whole array: a count the
-  // one-stream encoder would refuse is refused here, before it is cut.
-  for (const DataArray& a : arrays) {
-    const int64_t expected = a.association == Association::Point ? s.table.numPoints : s.table.numCells;
-    if (a.tuples != expected || a.components < 1 ||
-        a.bytes.size() != size_t(a.tuples) * size_t(a.components) * size_t(valueTypeSize(a.type)))
-      throw Error(describeStep(s.frames, time) + ": array " + quoteName(a.name) + " has " + std::to_string(a.tuples) +
-                  " tuples, the mesh " + std::to_string(expected) +
-                  (a.association == Association::Point ? " points" : " cells"));
-  }
-  checkCoordinates(X, s.table.numPoints, describeStep(s.frames, time));
+  // The frame is checked whole, as the one-stream encoder checks it, before
+  // anything is recorded: a refused frame leaves the file and every block's
+  // encoder as they were (a block's own check would come after this side
+  // had counted the frame, and name the block's points).
+  const std::string where = describeStep(s.frames, time);
+  checkFrameTime(time, s.frames > 0 ? &s.lastTime : nullptr, where);
+  checkFrameArrays(s.fields, arrays, s.table.numPoints, s.table.numCells, s.frames == 0, true, where, s.found);
+  checkCoordinates(X, s.table.numPoints, where);
   const std::vector<int64_t>& seamPoints = s.part.seamPoints;
   s.seam.resize(3 * seamPoints.size());
   for (size_t k = 0; k < seamPoints.size(); ++k)
     std::memcpy(&s.seam[3 * k], &X[3 * seamPoints[k]], 3 * sizeof(double));
   s.seamRecords.push_back(encodeSeamRecord(s.seam.data(), seamPoints.size(), s.table.seamBytes));
   ++s.frames;
+  s.lastTime = time;
 }
 
 std::vector<uint8_t> BlockedFileEncoder::frameMessage(int block, double time, const double* X,

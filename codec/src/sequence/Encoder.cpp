@@ -137,14 +137,17 @@ std::vector<uint8_t> Encoder::Impl::buildSegment(const double* firstFrame, int64
   sp.quadSplits = mesh.quadSplits();
   if (!inherits) sp.geometry = encodeParametricGeometry(q, hierarchy, rings, sp.quantizer.bits);
   sp.hierarchyRecord = hierarchy.serialize();
-  quantizer = sp.quantizer;
   StaticPartSizes sizes;
   // The cells as an edit of the previous segment's where that is smaller
   // (a tear changes a few in place): a segment costs what changed.
   std::vector<uint8_t> stat = encodeStaticPart(sp, sizes, segments.empty() ? nullptr : &this->cells);
-  this->cells = cells;
+  SequenceModel built = makeSequenceModel(std::move(mesh), std::move(hierarchy), rings, o.transform, o.contexts);
 
-  model = makeSequenceModel(std::move(mesh), std::move(hierarchy), rings, o.transform, o.contexts);
+  // Nothing above changed the encoder: a mesh refused there leaves it as
+  // it was (Encoder.h).  From here on the segment is the current one.
+  quantizer = sp.quantizer;
+  this->cells = cells;
+  model = std::move(built);
   seg.staticChecksum = valueChecksum(model.mesh.positions().data(), model.mesh.positions().size());
   V = numPoints;
   numCells = cells.numCells();
@@ -185,8 +188,26 @@ std::vector<uint8_t> Encoder::Impl::buildSegment(const double* firstFrame, int64
   return stat;
 }
 
+void Encoder::refuseIfStopped(const char* call) const {
+  if (!failure_.empty())
+    throw Error(std::string("encoder: ") + call + "() after an earlier error, which stopped the encoder and removed "
+                "its unfinished file: " + failure_);
+}
+
+// A failure while frames were coded or written: the state is part
+// advanced (arrays coded, references kept, sections written), so nothing
+// later could make a valid file of it.  The temporary goes at once.
+void Encoder::stop(const std::exception& why) {
+  failure_ = why.what();
+  if (failure_.empty()) failure_ = "an unnamed error";
+  blocked_.reset();
+  impl_->pending.clear();
+  impl_->writer.reset();
+}
+
 void Encoder::open(const std::string& path, const double* firstFrame, int64_t numPoints, const PolygonCells& cells,
                    const EncoderOptions& options, const std::vector<FieldInfo>& fields) {
+  refuseIfStopped("open");
   Impl& s = *impl_;
   if (s.writer || blocked_) throw Error("encoder: already open");
   validateOptions(options);
@@ -212,6 +233,7 @@ void Encoder::open(const std::string& path, const double* firstFrame, int64_t nu
     table.push_back(std::move(t));
   }
   s.records.clear();
+  s.segmentClosed = false;
   s.pending.clear();
   s.added = 0;
   s.segments.clear();
@@ -253,6 +275,7 @@ void Encoder::startSegment(const double* firstFrame, int64_t numPoints, const Po
                 std::to_string(numPoints) + " points); a file of " + std::to_string(blocked_->file.numBlocks()) +
                 " spatial blocks holds one mesh for the whole run: write it with one block");
   Impl& s = *impl_;
+  refuseIfStopped("startSegment");
   if (!s.writer || s.finished) throw Error("encoder: startSegment() needs an open encoder");
   const int64_t next = s.added;
   if (next == s.segmentFirst)
@@ -260,9 +283,23 @@ void Encoder::startSegment(const double* firstFrame, int64_t numPoints, const Po
                 ": the current segment has no frame yet (a segment holds at least one)");
   const std::string where = "segment " + std::to_string(s.segments.size()) + " (from time step " +
                             std::to_string(next) + ")";
-  s.codePending(s.added);  // the frames of the ending segment, its last one an anchor
+  try {
+    s.codePending(s.added);  // the frames of the ending segment, its last one an anchor
+  } catch (const std::exception& e) {
+    stop(e);
+    throw;
+  }
+  // The ending segment is closed (its last frame coded as an anchor): until
+  // a new one starts, no frame can join it.
+  s.segmentClosed = true;
   const std::vector<uint8_t> stat = s.buildSegment(firstFrame, numPoints, cells, where, inheritParametricFrame);
-  s.segments.back().staticOffset = s.writer->writeSection("STAT", stat);
+  try {
+    s.segments.back().staticOffset = s.writer->writeSection("STAT", stat);
+  } catch (const std::exception& e) {
+    stop(e);
+    throw;
+  }
+  s.segmentClosed = false;
 }
 
 // addFrame's passes: checkFrame; the arrays (encodeFields) and beside them,
@@ -272,30 +309,10 @@ void Encoder::startSegment(const double* firstFrame, int64_t numPoints, const Po
 
 void Encoder::Impl::checkFrame(size_t index, double time, const double* X, const std::vector<DataArray>& arrays,
                                const std::string& where) {
-  if (!std::isfinite(time)) throw Error(where + ": time value is not finite");
-  if (index > 0 && !(time > recordOf(int64_t(index) - 1).time))
-    throw Error(where + ": time values must increase (previous " + formatNumber(recordOf(int64_t(index) - 1).time) + ")");
+  const double previous = index > 0 ? recordOf(int64_t(index) - 1).time : 0.0;
+  checkFrameTime(time, index > 0 ? &previous : nullptr, where);
   checkCoordinates(X, V, where);
-  // Every array must be a declared field, at most once; the first frame
-  // carries them all.
-  const std::vector<FieldInfo>& table = header.fields;
-  frameArrays.assign(table.size(), nullptr);
-  for (const DataArray& a : arrays) {
-    validateArray(a, V, numCells, where);
-    size_t k = 0;
-    while (k < table.size() && !(table[k].name == a.name && table[k].association == a.association)) ++k;
-    const std::string what = where + ": " + describeArray(fieldInfoOf(a));
-    if (k == table.size()) throw Error(what + " was not declared when the file was opened");
-    if (frameArrays[k]) throw Error(what + " is given twice");
-    if (a.type != table[k].type || a.components != table[k].components)
-      throw Error(what + " changed its type or component count");
-    frameArrays[k] = &a;
-  }
-  if (int64_t(index) == segmentFirst)
-    for (size_t k = 0; k < table.size(); ++k)
-      if (!frameArrays[k])
-        throw Error(where + ": " + describeArray(table[k]) + " is missing from the first frame" +
-                    (index == 0 ? "" : " of a segment"));
+  checkFrameArrays(header.fields, arrays, V, numCells, int64_t(index) == segmentFirst, index == 0, where, frameArrays);
 }
 
 EncodedFrameStats Encoder::Impl::frameStats(const FrameRecord& rec) const {
@@ -464,43 +481,73 @@ void Encoder::Impl::writeFrame(PendingFrame& p) {
 }
 
 void Encoder::addFrame(double time, const double* X, const std::vector<DataArray>& arrays) {
-  if (blocked_) return blocked_->addFrame(time, X, arrays);
+  refuseIfStopped("addFrame");
+  if (blocked_) {
+    blocked_->file.addFrame(time, X, arrays);  // the checks, before it records the frame
+    try {
+      blocked_->codeFrame(time, X, arrays);
+    } catch (const std::exception& e) {
+      stop(e);
+      throw;
+    }
+    return;
+  }
   Impl& s = *impl_;
   if (!s.writer || s.finished) throw Error("encoder: addFrame() needs an open encoder");
   const int64_t index = s.added;
   const std::string where = describeStep(index, time);
-  s.checkFrame(size_t(index), time, X, arrays, where);
-  const PredictionStructure ps(s.options, s.segmentFirst, index + 1);
-  const bool intra = ps.role(index).type == FrameType::I;
-
-  s.pending.emplace_back();
-  Impl::PendingFrame& p = s.pending.back();
-  p.X.assign(X, X + 3 * s.V);
-  p.rec.time = time;
-  p.rec.spread = bfloat16Down(float(frameSpread(X, s.V)));
-  // The arrays in time order, on their own chains (FieldCoder.h); beside
-  // them, where this frame is an anchor, the geometry of the frames it
-  // completes (its own included: the geometry reads no array).
-  const bool anchor = ps.anchorByPosition(index);
-  std::function<void()> geometry;
-  if (anchor) geometry = [&s, index] { s.codePendingGeometry(index + 1); };
+  if (s.segmentClosed)
+    throw Error(where + ": the mesh given to startSegment() was refused, and the segment before it is closed: call "
+                "startSegment() again with the new mesh");
+  s.checkFrame(size_t(index), time, X, arrays, where);  // refuses before anything changes
   try {
+    const PredictionStructure ps(s.options, s.segmentFirst, index + 1);
+    const bool intra = ps.role(index).type == FrameType::I;
+
+    s.pending.emplace_back();
+    Impl::PendingFrame& p = s.pending.back();
+    p.X.assign(X, X + 3 * s.V);
+    p.rec.time = time;
+    p.rec.spread = bfloat16Down(float(frameSpread(X, s.V)));
+    // The arrays in time order, on their own chains (FieldCoder.h); beside
+    // them, where this frame is an anchor, the geometry of the frames it
+    // completes (its own included: the geometry reads no array).
+    const bool anchor = ps.anchorByPosition(index);
+    std::function<void()> geometry;
+    if (anchor) geometry = [&s, index] { s.codePendingGeometry(index + 1); };
     s.encodeFields(intra, p.rec, p.fields, where, geometry);
-  } catch (...) {
-    s.pending.pop_back();
+    ++s.added;
+    if (anchor) s.writePending();
+  } catch (const std::exception& e) {
+    stop(e);
     throw;
   }
-  ++s.added;
-  if (anchor) s.writePending();
 }
 
 const EncoderStats& Encoder::finish() {
-  if (blocked_) return blocked_->finish();
+  refuseIfStopped("finish");
+  if (blocked_) {
+    try {
+      return blocked_->finish();
+    } catch (const Error& e) {
+      if (blocked_->file.frames() == 0) throw;  // nothing to finish: still open
+      stop(e);
+      throw;
+    } catch (const std::exception& e) {
+      stop(e);
+      throw;
+    }
+  }
   Impl& s = *impl_;
   if (!s.writer || s.finished) throw Error("encoder: finish() needs an open encoder");
   if (s.added == 0) throw Error("encoder: no frames were added");
-  s.codePending(s.added);  // the last frames, the last one an anchor
-  s.writer->finish(encodeIndex(s.records, s.segments));
+  try {
+    s.codePending(s.added);  // the last frames, the last one an anchor
+    s.writer->finish(encodeIndex(s.records, s.segments));
+  } catch (const std::exception& e) {
+    stop(e);
+    throw;
+  }
   s.stats.fileBytes = s.writer->bytesWritten();
   s.finished = true;
   s.writer.reset();

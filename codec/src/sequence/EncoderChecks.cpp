@@ -2,6 +2,7 @@
 
 #include "mesh/Vec3.h"
 #include "sequence/FieldCoder.h"
+#include "entropy/StaticCodec.h"
 #include "awc/Error.h"
 
 #include <algorithm>
@@ -40,6 +41,34 @@ void checkCoordinates(const double* X, int64_t V, const std::string& where) {
       throw Error(where + ": vertex " + std::to_string(i / 3) + " has the coordinate " + formatNumber(X[i]) +
                   ", beyond the +-1e36 AWC can store errors for");
   }
+}
+
+void checkFrameTime(double time, const double* previous, const std::string& where) {
+  if (!std::isfinite(time)) throw Error(where + ": time value is not finite");
+  if (previous && !(time > *previous))
+    throw Error(where + ": time values must increase (previous " + formatNumber(*previous) + ")");
+}
+
+void checkFrameArrays(const std::vector<FieldInfo>& table, const std::vector<DataArray>& arrays, int64_t V,
+                      int64_t numCells, bool segmentStart, bool firstOfFile, const std::string& where,
+                      std::vector<const DataArray*>& found) {
+  found.assign(table.size(), nullptr);
+  for (const DataArray& a : arrays) {
+    validateArray(a, V, numCells, where);
+    size_t k = 0;
+    while (k < table.size() && !(table[k].name == a.name && table[k].association == a.association)) ++k;
+    const std::string what = where + ": " + describeArray(fieldInfoOf(a));
+    if (k == table.size()) throw Error(what + " was not declared when the file was opened");
+    if (found[k]) throw Error(what + " is given twice");
+    if (a.type != table[k].type || a.components != table[k].components)
+      throw Error(what + " changed its type or component count");
+    found[k] = &a;
+  }
+  if (segmentStart)
+    for (size_t k = 0; k < table.size(); ++k)
+      if (!found[k])
+        throw Error(where + ": " + describeArray(table[k]) + " is missing from the first frame" +
+                    (firstOfFile ? "" : " of a segment"));
 }
 
 // Options the codec cannot honour are refused with the value, before

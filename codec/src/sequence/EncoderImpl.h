@@ -57,6 +57,9 @@ struct Encoder::Impl {
   };
   std::vector<PendingFrame> pending;
   int64_t added = 0;  // frames given to addFrame
+  // startSegment closed the segment and then refused its new mesh: no
+  // frame may join the closed one (its last frame was coded as an anchor).
+  bool segmentClosed = false;
   FrameRecord& recordOf(int64_t j) {
     return j < int64_t(records.size()) ? records[size_t(j)] : pending[size_t(j) - records.size()].rec;
   }
