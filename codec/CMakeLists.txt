@@ -43,6 +43,7 @@ add_library(awc
   src/sequence/InheritedFrame.cpp
   src/sequence/Encoder.cpp
   src/sequence/EncoderPredictors.cpp
+  src/sequence/EncoderSegment.cpp
   src/sequence/EncoderTargets.cpp
   src/sequence/DecoderSegment.cpp
   src/sequence/Decoder.cpp
