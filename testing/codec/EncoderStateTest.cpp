@@ -180,3 +180,21 @@ TEST(EncoderState, ARefusedSegmentMeshKeepsTheRunWhole) {
   ASSERT_FALSE(clean.empty());
   EXPECT_TRUE(clean == run(dir.file("offered.awc"), true));
 }
+
+// A segment started and given no frame (its first one refused, say) cannot
+// end the file: finish() refuses it by name and the encoder stays open, so
+// a frame can still be added and the file finished.
+TEST(EncoderState, FinishRefusesASegmentWithoutFrames) {
+  awc_test::TempDir dir;
+  const awc_test::ChangingSequence s = awc_test::changingMesh();
+  awc::Encoder e;
+  e.open(dir.file("x.awc"), s.frames[0].data(), s.pointsAt(0), s.meshAt(0).cells);
+  e.addFrame(s.times[0], s.frames[0].data());
+  e.startSegment(s.frames[5].data(), s.pointsAt(5), s.meshAt(5).cells);
+  const std::string why = errorOf([&] { e.finish(); });
+  EXPECT_NE(why.find("segment 1 (from time step 1) has no frame"), std::string::npos) << why;
+  e.addFrame(s.times[5], s.frames[5].data());
+  const awc::EncoderStats st = e.finish();
+  EXPECT_EQ(st.frames.size(), 2u);
+  EXPECT_EQ(st.segments.size(), 2u);
+}

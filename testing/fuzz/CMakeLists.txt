@@ -29,7 +29,9 @@ get_target_property(awc_eigen_include Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIE
 
 # awc_add_fuzzer(NAME SOURCE [HEADERS...]): NAME built from SOURCE and every
 # codec source by one clang++ command (libFuzzer, ASan, UBSan); its path in
-# the variable NAME.
+# the variable NAME.  AWC_FUZZ_THRESHOLDS lowers the sizes from which the
+# codec's loops go to all threads (LevelMesh.h), so that the small fuzz
+# meshes run the parallel paths a million-vertex file takes.
 function(awc_add_fuzzer name source)
   set(out "${CMAKE_CURRENT_BINARY_DIR}/${name}")
   set(extra)
@@ -39,7 +41,7 @@ function(awc_add_fuzzer name source)
   add_custom_command(
     OUTPUT "${out}"
     COMMAND "${AWC_CLANGXX}" -std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined
-            -fno-sanitize-recover=undefined -fopenmp
+            -fno-sanitize-recover=undefined -fopenmp -DAWC_FUZZ_THRESHOLDS
             -I "${PROJECT_SOURCE_DIR}/codec/include" -I "${PROJECT_SOURCE_DIR}/codec/src"
             -I "${PROJECT_SOURCE_DIR}/testing/codec" -I "${awc_eigen_include}" ${awc_codec_sources}
             "${CMAKE_CURRENT_SOURCE_DIR}/${source}" -lzstd -o "${out}"

@@ -344,7 +344,7 @@ void run(const Spec& s, uint64_t seed) {
           g.mesh = segmentMesh(s, q.segments.back().mesh, *gs);
           pos = framePositions(s, g.mesh, f);
           g.first = segmentFirstFrame(s, g.mesh, *gs, pos);
-          g.firstFrame = f;
+          g.firstFrame = q.times.size();  // in the frames accepted
           g.inheritAsked = segmentInherits(*gs);
           g.diagonal = diagonalOf(g.first);
           e.startSegment(g.first.data(), g.mesh.numPoints, g.mesh.cells, g.inheritAsked);
@@ -357,7 +357,17 @@ void run(const Spec& s, uint64_t seed) {
         }
         const Mesh& m = q.segments.back().mesh;
         const std::vector<awc::DataArray> arrays = frameArrays(s, f, m, pos, gs && !(gs->flags & 4));
-        e.addFrame(times[f], pos.data(), arrays);
+        // A refused frame is left out and the series goes on: the encoder is
+        // as it was (or, after a failure while coding, refuses everything
+        // from then on and leaves no file), so the file must hold exactly
+        // the frames it accepted.
+        try {
+          e.addFrame(times[f], pos.data(), arrays);
+        } catch (const awc::Error& x) {
+          CHECK(x.what()[0] != 0, "awc::Error with an empty message");
+          if (std::getenv("AWC_FUZZ_VERBOSE")) std::fprintf(stderr, "frame %zu refused: %s\n", f, x.what());
+          continue;
+        }
         // Accepted: every array is a declared one, given once; a segment's
         // first frame gives them all (sized to its mesh: the old values are
         // gone).

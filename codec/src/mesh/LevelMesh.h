@@ -84,7 +84,14 @@ public:
   void collapseBatch(const Collapse* batch, size_t n);
   // The size from which a batch's work goes to all threads (its collapses
   // here, its checks and rings in the record's replay and LevelRings).
+  // The fuzzers' build (AWC_FUZZ_THRESHOLDS) lowers this and the other
+  // parallel thresholds (LevelRings::kRun, WaveletTransform's), so that
+  // their small meshes reach the parallel paths too.
+#ifdef AWC_FUZZ_THRESHOLDS
+  static constexpr size_t kParallelBatch = 4;
+#else
   static constexpr size_t kParallelBatch = 4096;
+#endif
 
   // Every edge in at most two triangles with opposite directions, and every
   // alive vertex's triangles one fan.  Used by tests and record validation.

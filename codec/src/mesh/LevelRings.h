@@ -59,7 +59,11 @@ struct LevelRings {
   // million-vertex hierarchy's first batches hold about a quarter of its
   // vertices, its last ones a few.
   static constexpr int32_t kParallelBatch = int32_t(LevelMesh::kParallelBatch);
+#ifdef AWC_FUZZ_THRESHOLDS
+  static constexpr int64_t kRun = 2;
+#else
   static constexpr int64_t kRun = 2048;
+#endif
 
   size_t numCollapses() const { return flags.size(); }
   int32_t ringSize(size_t i) const { return offsets[i + 1] - offsets[i]; }

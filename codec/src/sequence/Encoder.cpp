@@ -403,6 +403,9 @@ const EncoderStats& Encoder::finish() {
   Impl& s = *impl_;
   if (!s.writer || s.finished) throw Error("encoder: finish() needs an open encoder");
   if (s.added == 0) throw Error("encoder: no frames were added");
+  if (s.added == s.segmentFirst)  // a file's segments hold a frame at least
+    throw Error("encoder: segment " + std::to_string(s.segments.size() - 1) + " (from time step " +
+                std::to_string(s.added) + ") has no frame: add one before finish()");
   try {
     s.codePending(s.added);  // the last frames, the last one an anchor
     s.writer->finish(encodeIndex(s.records, s.segments));

@@ -53,8 +53,13 @@ public:
   // Inverse of analyze; vertices of a level in any order, levels of at least
   // kMinParallelLevel coefficients split across the WorkPool's threads in
   // chunks of kParallelGrain.
+#ifdef AWC_FUZZ_THRESHOLDS  // LevelMesh::kParallelBatch says why
+  static constexpr int32_t kMinParallelLevel = 4;
+  static constexpr int32_t kParallelGrain = 2;
+#else
   static constexpr int32_t kMinParallelLevel = 2048;
   static constexpr int32_t kParallelGrain = 1024;
+#endif
   void synthesize(const double* base, const double* details, double* positions) const;
   // The same, one vertex at a time in coefficient order; the reference the
   // parallel version is tested against.
