@@ -53,8 +53,10 @@ public:
   // What block b's encoder starts from: its options, arrays, first frame,
   // cells.  Made with the cut; handed out once per block.
   std::vector<uint8_t> openingMessage(int block);
-  // Checks a frame of the whole mesh and records its seams; once per frame,
-  // before its frameMessage()s.
+  // Checks a frame of the whole mesh (its time, points and arrays, as the
+  // one-stream encoder does) and records its seams; once per frame, before
+  // its frameMessage()s.  A refused frame is not recorded: the blocks'
+  // encoders never see it, and the next frame may follow.
   void addFrame(double time, const double* positions, const std::vector<DataArray>& arrays);
   // Block b's share of that frame.
   std::vector<uint8_t> frameMessage(int block, double time, const double* positions,
