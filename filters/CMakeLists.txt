@@ -14,6 +14,7 @@ vtk_module_add_module(AWC::Filters
   NOWRAP_CLASSES
     vtkAWCArrayAdapter
     vtkAWCBlocksOnRanks
+    vtkAWCEncodeAhead
     vtkAWCMeshAdapter
     vtkAWCSurfaceCells
   # The writer's parallel step and its options, more files of vtkAWCWriter.

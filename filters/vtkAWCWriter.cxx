@@ -226,7 +226,7 @@ void vtkAWCWriter::StartSeries(const std::string& where, double time, const awc_
   }
   s.encoder.reset(new awc::Encoder);
   s.encoder->open(this->FileName, positions.data(), numPoints, surface.cells, options, s.fields);
-  s.encoder->addFrame(time, positions.data(), arrays);
+  s.ahead.addFrame(*s.encoder, time, positions, std::move(arrays));
 }
 
 // A later step: on the previous step's mesh, or a new segment where the
@@ -274,6 +274,7 @@ void vtkAWCWriter::ContinueSeries(const std::string& where, double time, const a
     // A segment the user asked for re-parametrizes on this step's shape;
     // one the mesh change forces may keep the previous parametric frame
     // (where the new mesh continues the old one: a tear, a cut).
+    s.ahead.wait();  // the previous step's frame, and its error
     s.encoder->startSegment(positions.data(), numPoints, surface.cells, !asked);
     s.cells = surface.cells;
     s.numPoints = numPoints;
@@ -303,7 +304,7 @@ void vtkAWCWriter::ContinueSeries(const std::string& where, double time, const a
   if (s.blocksOnRanks) {
     s.blocksOnRanks->AddFrame(time, positions.data(), kept);
   } else {
-    s.encoder->addFrame(time, positions.data(), kept);
+    s.ahead.addFrame(*s.encoder, time, positions, std::move(kept));
   }
 }
 
@@ -327,6 +328,7 @@ void vtkAWCWriter::StepDone(vtkInformation* request, size_t step, size_t total) 
   }
   request->Remove(vtkStreamingDemandDrivenPipeline::CONTINUE_EXECUTING());
   if (s.encoder) { // in parallel, only rank 0 has one
+    s.ahead.wait();  // the last step's frame, and its error
     this->RecordWritten(&s.encoder->finish());
   }
   s.reset();

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "vtkAWCBlocksOnRanks.h"
+#include "vtkAWCEncodeAhead.h"
 #include "vtkAWCWriter.h"
 
 #include "awc/Encoder.h"
@@ -21,6 +22,9 @@ struct vtkAWCWriter::Internals {
   std::vector<double> timeSteps; // empty: only the step the pipeline gives
   size_t next = 0;               // step the next RequestData receives
   std::unique_ptr<awc::Encoder> encoder;
+  // The encoder's frames, coded one step behind the pipeline (after
+  // `encoder`: it is joined before the encoder goes).
+  awc_vtk::EncodeAhead ahead;
   // Under MPI with spatial blocks, instead of `encoder`: rank 0's side of
   // the file, and on every rank the blocks it encodes (vtkAWCBlocksOnRanks.h).
   int ranks = 1;
@@ -33,6 +37,7 @@ struct vtkAWCWriter::Internals {
   vtkNew<vtkDataArraySelection> pointSelection, cellSelection;
 
   void reset() {
+    ahead.drop();
     encoder.reset(); // an unfinished encoder leaves no file behind
     rankBlocks.reset();
     blocksOnRanks.reset();

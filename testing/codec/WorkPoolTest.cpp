@@ -1,8 +1,8 @@
 // WorkPool: every index runs exactly once on any thread count and split,
 // under Split::ByThread each thread runs its own share first, exceptions
 // reach the caller, a dropped speculation never runs, a caller may run a
-// queued one itself, and nested loops (on a worker: inline) finish at any
-// depth instead of deadlocking.
+// queued one itself, nested loops (on a worker: inline) finish at any
+// depth instead of deadlocking, and two outside callers can share a pool.
 #include "parallel/WorkPool.h"
 
 #include <gtest/gtest.h>
@@ -48,6 +48,42 @@ TEST(WorkPool, ManyShortLoopsInARowFinish) {
     total += sum;
   }
   EXPECT_EQ(total, 3000 * 64);
+}
+
+// Two outside threads on one pool at once (the writer codes a frame on its
+// own thread while the pipeline's thread reads the next step, which may be
+// an AWC reader decoding): each caller's loops, nested ones too, run every
+// index once and return.
+TEST(WorkPool, TwoCallersShareThePool) {
+  for (int threads : {2, 3}) {
+    WorkPool pool(threads);
+    auto caller = [&pool](int64_t n, int rounds, int64_t* bad) {
+      for (int r = 0; r < rounds; ++r) {
+        std::vector<std::atomic<int>> hits(static_cast<size_t>(n));
+        for (auto& h : hits) h = 0;
+        pool.parallelFor(
+            4, 1,
+            [&](int64_t b, int64_t e) {
+              for (int64_t t = b; t < e; ++t)
+                pool.parallelFor(n / 4, 16, [&](int64_t i0, int64_t i1) {
+                  for (int64_t i = i0; i < i1; ++i) hits[size_t(t * (n / 4) + i)]++;
+                });
+            });
+        pool.parallelFor(
+            n, 64, [&](int64_t b, int64_t e) {
+              for (int64_t i = b; i < e; ++i) hits[size_t(i)]++;
+            },
+            WorkPool::Split::ByThread);
+        for (int64_t i = 0; i < n; ++i) *bad += hits[size_t(i)] != 2;
+      }
+    };
+    int64_t bad1 = 0, bad2 = 0;
+    std::thread a(caller, int64_t(4096), 300, &bad1), b(caller, int64_t(2048), 500, &bad2);
+    a.join();
+    b.join();
+    EXPECT_EQ(bad1, 0) << threads << " threads";
+    EXPECT_EQ(bad2, 0) << threads << " threads";
+  }
 }
 
 TEST(WorkPool, AnExceptionReachesTheCallerAfterEveryChunkRan) {
