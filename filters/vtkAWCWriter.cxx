@@ -321,16 +321,20 @@ void vtkAWCWriter::WriteStep(const std::string& where, double time, const awc_vt
 void vtkAWCWriter::StepDone(vtkInformation* request, size_t step, size_t total) {
   Internals& s = *this->Internal;
   s.next = step + 1;
-  this->UpdateProgress(double(step + 1) / double(total));
   if (s.next < total) {
+    // The frames coded so far: this step's is still on its way (EncodeAhead;
+    // those before it are done).
+    this->UpdateProgress(double(s.encoder ? step : step + 1) / double(total));
     request->Set(vtkStreamingDemandDrivenPipeline::CONTINUE_EXECUTING(), 1);
     return;
   }
   request->Remove(vtkStreamingDemandDrivenPipeline::CONTINUE_EXECUTING());
   if (s.encoder) { // in parallel, only rank 0 has one
+    this->UpdateProgress(double(step) / double(total));
     s.ahead.wait();  // the last step's frame, and its error
     this->RecordWritten(&s.encoder->finish());
   }
+  this->UpdateProgress(1.0);
   s.reset();
 }
 

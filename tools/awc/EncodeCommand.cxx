@@ -323,7 +323,8 @@ int encodeCommand(const std::vector<std::string>& args) {
   }
   writer->SetInputConnection(reader->GetOutputPort());
   writer->SetFileName(out.c_str());
-  // The writer reports (step + 1) / steps after each step it codes.
+  // The writer reports the frames it has coded after each step (the last
+  // step's once the file is finished).
   reader->UpdateInformation();
   vtkInformation* outInfo = reader->GetOutputInformation(0);
   const size_t steps = outInfo->Has(vtkStreamingDemandDrivenPipeline::TIME_STEPS())
