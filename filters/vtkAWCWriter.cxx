@@ -183,7 +183,7 @@ std::vector<awc::DataArray> vtkAWCWriter::CollectArrays(vtkPolyData* mesh, const
 // The first step: what is dropped is said once, the encoder opens on this
 // step's mesh (the parametric frame) and arrays, and codes it.
 void vtkAWCWriter::StartSeries(const std::string& where, double time, const awc_vtk::SurfaceCells& surface,
-                               const std::vector<double>& positions, std::vector<awc::DataArray>& arrays,
+                               std::vector<double>& positions, std::vector<awc::DataArray>& arrays,
                                const std::vector<std::string>& skipped, bool float32Points) {
   Internals& s = *this->Internal;
   if (surface.cells.numCells() == 0) {
@@ -226,14 +226,14 @@ void vtkAWCWriter::StartSeries(const std::string& where, double time, const awc_
   }
   s.encoder.reset(new awc::Encoder);
   s.encoder->open(this->FileName, positions.data(), numPoints, surface.cells, options, s.fields);
-  s.ahead.addFrame(*s.encoder, time, positions, std::move(arrays));
+  s.ahead.addFrame(*s.encoder, time, std::move(positions), std::move(arrays));
 }
 
 // A later step: on the previous step's mesh, or a new segment where the
 // mesh changes (or the user asked for one); the first step's arrays (a new
 // one is dropped, a missing one keeps its values), each said once.
 void vtkAWCWriter::ContinueSeries(const std::string& where, double time, const awc_vtk::SurfaceCells& surface,
-                                  const std::vector<double>& positions, std::vector<awc::DataArray>& arrays) {
+                                  std::vector<double>& positions, std::vector<awc::DataArray>& arrays) {
   Internals& s = *this->Internal;
   const int64_t numPoints = int64_t(positions.size() / 3);
   if (!s.encoder && !s.blocksOnRanks) {
@@ -304,12 +304,12 @@ void vtkAWCWriter::ContinueSeries(const std::string& where, double time, const a
   if (s.blocksOnRanks) {
     s.blocksOnRanks->AddFrame(time, positions.data(), kept);
   } else {
-    s.ahead.addFrame(*s.encoder, time, positions, std::move(kept));
+    s.ahead.addFrame(*s.encoder, time, std::move(positions), std::move(kept));
   }
 }
 
 void vtkAWCWriter::WriteStep(const std::string& where, double time, const awc_vtk::SurfaceCells& surface,
-                             const std::vector<double>& positions, std::vector<awc::DataArray>& arrays,
+                             std::vector<double>& positions, std::vector<awc::DataArray>& arrays,
                              const std::vector<std::string>& skipped, bool float32Points) {
   if (this->Internal->next == 0) {
     this->StartSeries(where, time, surface, positions, arrays, skipped, float32Points);
@@ -417,7 +417,7 @@ int vtkAWCWriter::RequestData(vtkInformation* request, vtkInformationVector** in
                        "; .awc files store surface meshes (vtkPolyData): apply Extract Surface first");
     }
     const awc_vtk::SurfaceCells surface = awc_vtk::surfaceCells(mesh);
-    const std::vector<double> positions = awc_vtk::pointsAsDoubles(mesh->GetPoints());
+    std::vector<double> positions = awc_vtk::pointsAsDoubles(mesh->GetPoints());
     std::vector<std::string> skipped;
     std::vector<awc::DataArray> arrays = this->CollectArrays(mesh, surface, skipped);
     this->WriteStep(where, time, surface, positions, arrays, skipped,

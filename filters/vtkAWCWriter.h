@@ -238,14 +238,15 @@ protected:
   awc::EncoderOptions CodecOptions() const;
   std::vector<awc::DataArray> CollectArrays(vtkPolyData* mesh, const awc_vtk::SurfaceCells& surface,
                                             std::vector<std::string>& skipped);
+  // positions and arrays are taken (the frame is coded on its own thread).
   void StartSeries(const std::string& where, double time, const awc_vtk::SurfaceCells& surface,
-                   const std::vector<double>& positions, std::vector<awc::DataArray>& arrays,
+                   std::vector<double>& positions, std::vector<awc::DataArray>& arrays,
                    const std::vector<std::string>& skipped, bool float32Points);
   void ContinueSeries(const std::string& where, double time, const awc_vtk::SurfaceCells& surface,
-                      const std::vector<double>& positions, std::vector<awc::DataArray>& arrays);
+                      std::vector<double>& positions, std::vector<awc::DataArray>& arrays);
   // One step of the series (either path): the encoder's part.
   void WriteStep(const std::string& where, double time, const awc_vtk::SurfaceCells& surface,
-                 const std::vector<double>& positions, std::vector<awc::DataArray>& arrays,
+                 std::vector<double>& positions, std::vector<awc::DataArray>& arrays,
                  const std::vector<std::string>& skipped, bool float32Points);
   // The parallel step (vtkAWCWriterPieces.cxx): gather, merge on rank 0,
   // write there, and the same outcome on every rank.
