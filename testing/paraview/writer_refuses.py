@@ -7,7 +7,11 @@
 #     the step;
 #  2. a point count that changes (Refuse): likewise;
 #  3. an input with lines only (no surface);
-#  4. an input that is not vtkPolyData.
+#  4. an input that is not vtkPolyData;
+#  5. an error target below what the codec's 31-bit coefficients reach,
+#     which fails while a step is coded (on the writer's frame thread,
+#     one step behind the pipeline): the error names that step, whether
+#     the next step or the end of the series brings it back.
 # Afterwards the same writer proxy type still writes a good series.
 import os
 import sys
@@ -84,6 +88,21 @@ output.InsertNextCell(vtk.VTK_TETRA, 4, (0, 1, 2, 3))
 """
 grid = ProgrammableSource(OutputDataSetType="vtkUnstructuredGrid", Script=GRID)
 expect_refusal("unstructured grid", grid, "vtkUnstructuredGrid", "vtkPolyData")
+
+# 5. An unreachable target: the frame that fails is coded while the next
+# step is read, so its error comes back one step later (or at the end).
+for count in (len(support.TIMES), 9):
+    series = PVDReader(FileName=support.write_sheet_series(tmp, "tiny%d" % count, support.TIMES[:count]))
+    errors, path = write("tiny%d" % count, series, RateMode="Relative RMSE", TargetError=1e-13)
+    text = errors.text()
+    test.log("unreachable target, %d steps: %s" % (count, text.strip()))
+    test.check(errors.errors and "31-bit coefficients" in text, "%d steps: no error about the target" % count)
+    step = text.split("time step ")[1].split(" ")[0] if "time step " in text else ""
+    test.check(step.isdigit() and int(step) < count, "%d steps: the error names no step of the series" % count)
+    test.check(not os.path.exists(path), "%d steps: a file was left behind" % count)
+    test.check(not [f for f in os.listdir(tmp) if f.startswith("tiny%d.awc" % count)],
+               "%d steps: a temporary was left behind" % count)
+    Delete(series)
 
 # A refusal leaves nothing behind: a good series still writes.
 good = PVDReader(FileName=support.write_sheet_series(tmp, "good", support.TIMES[:4]))
