@@ -62,13 +62,7 @@ std::vector<uint8_t> smallFile(const awc_test::TempDir& dir, bool segmented = fa
   const awc::EncoderStats& st = e.finish();
   if (segmented && !(st.segments.size() == 3 && st.segments[2].editedCells && st.segments[2].inheritedParametricFrame))
     throw std::runtime_error("the segmented fixture no longer has edited cells and an inherited frame");
-  std::ifstream in(path, std::ios::binary);
-  return std::vector<uint8_t>((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
-
-void write(const std::string& path, const std::vector<uint8_t>& b) {
-  std::ofstream f(path, std::ios::binary);
-  f.write(reinterpret_cast<const char*>(b.data()), std::streamsize(b.size()));
+  return awc_test::fileBytes(path);
 }
 
 // Opens and decodes everything; returns the error message ("" if none).
@@ -97,7 +91,7 @@ TEST(BadFile, EveryTruncationIsRefused) {
   ASSERT_EQ(openAndDecode(dir.file("good.awc")), "");
   const std::string path = dir.file("cut.awc");
   for (size_t n = 0; n < good.size(); n += 1 + n / 64) {
-    write(path, std::vector<uint8_t>(good.begin(), good.begin() + long(n)));
+    awc_test::writeFileBytes(path, std::vector<uint8_t>(good.begin(), good.begin() + long(n)));
     const std::string m = openAndDecode(path);
     EXPECT_NE(m, "") << "a " << n << "-byte prefix was accepted";
     EXPECT_NE(m.find(path), std::string::npos) << m;
@@ -115,7 +109,7 @@ TEST(BadFile, EveryCorruptedByteIsDetectedAndNamed) {
     if (i == 10 || i == 11) continue;  // the minor version: a newer one is readable by design
     auto bad = good;
     bad[i] ^= 0x20;
-    write(path, bad);
+    awc_test::writeFileBytes(path, bad);
     const std::string m = openAndDecode(path);
     ASSERT_NE(m, "") << "flipping byte " << i << " went unnoticed";
     EXPECT_NE(m, "NON-FINITE OUTPUT");
@@ -129,15 +123,15 @@ TEST(BadFile, EveryCorruptedByteIsDetectedAndNamed) {
 
 TEST(BadFile, ForeignEmptyMissingAndNewerFiles) {
   awc_test::TempDir dir;
-  write(dir.file("empty.awc"), {});
+  awc_test::writeFileBytes(dir.file("empty.awc"), {});
   EXPECT_NE(openAndDecode(dir.file("empty.awc")).find("not an AWC file"), std::string::npos);
   const std::string text = "<?xml version=\"1.0\"?><VTKFile type=\"PolyData\"></VTKFile>\n";
-  write(dir.file("foreign.awc"), std::vector<uint8_t>(text.begin(), text.end()));
+  awc_test::writeFileBytes(dir.file("foreign.awc"), std::vector<uint8_t>(text.begin(), text.end()));
   EXPECT_NE(openAndDecode(dir.file("foreign.awc")).find("not an AWC file"), std::string::npos);
   EXPECT_NE(openAndDecode(dir.file("missing.awc")).find("cannot open"), std::string::npos);
   auto newer = smallFile(dir);
   newer[8] = uint8_t(awc::kFormatMajor + 1);  // the next major version
-  write(dir.file("newer.awc"), newer);
+  awc_test::writeFileBytes(dir.file("newer.awc"), newer);
   const std::string m = openAndDecode(dir.file("newer.awc"));
   EXPECT_NE(m.find("version " + std::to_string(awc::kFormatMajor + 1)), std::string::npos) << m;
   EXPECT_NE(m.find("newer"), std::string::npos) << m;
@@ -146,7 +140,7 @@ TEST(BadFile, ForeignEmptyMissingAndNewerFiles) {
   for (uint8_t version : {1, 2}) {
     auto older = smallFile(dir);
     older[8] = version;
-    write(dir.file("older.awc"), older);
+    awc_test::writeFileBytes(dir.file("older.awc"), older);
     const std::string o = openAndDecode(dir.file("older.awc"));
     EXPECT_NE(o.find("version " + std::to_string(version)), std::string::npos) << o;
     EXPECT_NE(o.find("encode the series again"), std::string::npos) << o;
@@ -159,13 +153,12 @@ TEST(BadFile, AChangedMajorVersionIsRefused) {
   awc_test::TempDir dir;
   auto file = smallFile(dir);
   file[8] = 3;  // a 4.0 file labelled 3
-  write(dir.file("relabelled.awc"), file);
+  awc_test::writeFileBytes(dir.file("relabelled.awc"), file);
   EXPECT_NE(openAndDecode(dir.file("relabelled.awc")), "");
-  std::ifstream in(std::string(AWC_GOLDEN_DIR) + "/v3.0/ip_fixed.awc", std::ios::binary);
-  std::vector<uint8_t> old((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<uint8_t> old = awc_test::fileBytes(std::string(AWC_GOLDEN_DIR) + "/v3.0/ip_fixed.awc");
   ASSERT_GT(old.size(), 16u);
   old[8] = 4;  // a 3.0 file labelled 4
-  write(dir.file("old.awc"), old);
+  awc_test::writeFileBytes(dir.file("old.awc"), old);
   const std::string m = openAndDecode(dir.file("old.awc"));
   EXPECT_NE(m.find("does not match the format version 4"), std::string::npos) << m;
 }
@@ -174,7 +167,7 @@ TEST(BadFile, ANewerMinorVersionIsRead) {
   awc_test::TempDir dir;
   auto file = smallFile(dir);
   file[10] = 7;  // minor version 7: sections it adds would be skipped
-  write(dir.file("minor.awc"), file);
+  awc_test::writeFileBytes(dir.file("minor.awc"), file);
   EXPECT_EQ(openAndDecode(dir.file("minor.awc")), "");
 }
 

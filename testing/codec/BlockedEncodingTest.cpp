@@ -23,15 +23,6 @@ namespace {
 
 using awc_test::Sequence;
 
-std::vector<uint8_t> bytesOf(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  return std::vector<uint8_t>(std::istreambuf_iterator<char>(f), {});
-}
-
-void writeBytes(const std::string& path, const std::vector<uint8_t>& b) {
-  std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(b.data()), std::streamsize(b.size()));
-}
-
 awc::EncoderOptions options() {
   awc::EncoderOptions o;
   o.rateMode = awc::RateMode::RelativeRmse;
@@ -95,11 +86,11 @@ TEST(BlockedEncoding, AcrossProcessesGivesTheOneProcessBytes) {
   std::vector<std::vector<uint8_t>> figures(K);
   for (int b = 0; b < K; ++b) {
     figures[size_t(b)] = remote[size_t(b)]->finish();
-    writeBytes(file.streamPath(b), bytesOf(remotePaths[size_t(b)]));  // carried back
+    awc_test::writeFileBytes(file.streamPath(b), awc_test::fileBytes(remotePaths[size_t(b)]));  // carried back
   }
   EXPECT_FALSE(std::filesystem::exists(target)) << "the file appeared before finish()";
   const awc::EncoderStats& stats = file.finish(figures);
-  EXPECT_EQ(bytesOf(target), bytesOf(serial)) << "the split encoding wrote other bytes than awc::Encoder";
+  EXPECT_EQ(awc_test::fileBytes(target), awc_test::fileBytes(serial)) << "the split encoding wrote other bytes than awc::Encoder";
   EXPECT_EQ(stats.fileBytes, std::filesystem::file_size(target));
   EXPECT_EQ(stats.frames.size(), s.frames.size());
   for (int b = 0; b < K; ++b) EXPECT_FALSE(std::filesystem::exists(file.streamPath(b))) << "stream " << b << " left behind";
@@ -187,7 +178,7 @@ TEST(BlockedEncoding, BadMessagesAndMissingStreamsAreRefusedByName) {
     EXPECT_NE(std::string(e.what()).find("twice"), std::string::npos) << e.what();
   }
   // Block 1's stream never arrived where the file looks for it.
-  writeBytes(file.streamPath(0), bytesOf(dir.file("zero.awc")));
+  awc_test::writeFileBytes(file.streamPath(0), awc_test::fileBytes(dir.file("zero.awc")));
   try {
     file.finish(figures);
     ADD_FAILURE() << "finish() without block 1's stream";

@@ -36,11 +36,6 @@ std::vector<awc::DataArray> arraysOf(const Sequence& s, size_t f) {
           awc_test::makeArray("Label", awc::Association::Cell, awc::ValueType::Int32, 1, label)};
 }
 
-std::vector<uint8_t> bytesOf(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  return std::vector<uint8_t>(std::istreambuf_iterator<char>(f), {});
-}
-
 awc::EncoderOptions optionsFor(int blocks, bool target) {
   awc::EncoderOptions o;
   o.blocks = blocks;
@@ -109,7 +104,7 @@ TEST(EncoderState, RefusedFramesLeaveTheEncoderAsItWas) {
         }
         e.finish();
       }
-      const std::vector<uint8_t> a = bytesOf(clean), b = bytesOf(offered);
+      const std::vector<uint8_t> a = awc_test::fileBytes(clean), b = awc_test::fileBytes(offered);
       ASSERT_FALSE(a.empty());
       EXPECT_TRUE(a == b) << a.size() << " against " << b.size() << " bytes";
     }
@@ -174,7 +169,7 @@ TEST(EncoderState, ARefusedSegmentMeshKeepsTheRunWhole) {
       e.addFrame(s.times[f], s.frames[f].data());
     }
     e.finish();
-    return bytesOf(path);
+    return awc_test::fileBytes(path);
   };
   const std::vector<uint8_t> clean = run(dir.file("clean.awc"), false);
   ASSERT_FALSE(clean.empty());

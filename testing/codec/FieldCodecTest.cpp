@@ -114,11 +114,6 @@ std::vector<double> runningRange(const FieldSequence& q, size_t k) {
   return out;
 }
 
-std::vector<uint8_t> readFile(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  return std::vector<uint8_t>((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-}
-
 } // namespace
 
 TEST(FieldCodec, GuaranteedBoundsHoldOnEveryValueOfEveryFrame) {
@@ -328,7 +323,7 @@ TEST(FieldCodec, UnselectedArraysAreNeverRead) {
   TempDir dir;
   const auto stats = encode(q, dir.file("s.awc"), {});
   // Damage the bytes of Velocity in every frame (its CRC no longer matches).
-  std::vector<uint8_t> bytes = readFile(dir.file("s.awc"));
+  std::vector<uint8_t> bytes = awc_test::fileBytes(dir.file("s.awc"));
   ASSERT_GT(stats.fields[0].bytes, 0u);
   // Flip a byte inside frame 1's Velocity stream, the first bytes after
   // the geometry stream in the frame's payload.
@@ -343,10 +338,7 @@ TEST(FieldCodec, UnselectedArraysAreNeverRead) {
   const size_t geometryBytes = size_t(std::llround(probe.storedBitsPerVertex(1) * double(q.s.mesh.numPoints()) / 8.0));
   const size_t velocityStart = at + 12 + geometryBytes;
   bytes[velocityStart] ^= 0x5a;
-  {
-    std::ofstream f(dir.file("s.awc"), std::ios::binary);
-    f.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
-  }
+  awc_test::writeFileBytes(dir.file("s.awc"), bytes);
   Decoder d;
   d.open(dir.file("s.awc"));
   std::vector<bool> selection(q.fields.size(), true);
@@ -409,7 +401,7 @@ TEST(FieldCodec, RandomAccessEqualsPlaybackAndThreadsDoNotChangeBytes) {
   omp_set_num_threads(1);
   encode(q, dir.file("one.awc"), o);
   omp_set_num_threads(threads);
-  EXPECT_EQ(readFile(dir.file("a.awc")), readFile(dir.file("one.awc")));
+  EXPECT_EQ(awc_test::fileBytes(dir.file("a.awc")), awc_test::fileBytes(dir.file("one.awc")));
   Decoder play, jump;
   play.open(dir.file("a.awc"));
   jump.open(dir.file("a.awc"));

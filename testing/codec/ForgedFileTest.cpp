@@ -24,11 +24,6 @@ namespace {
 
 using Bytes = std::vector<uint8_t>;
 
-Bytes readAll(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return Bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
-
 void writeAll(const std::string& path, const Bytes& b) {
   std::ofstream f(path, std::ios::binary);
   f.write(reinterpret_cast<const char*>(b.data()), std::streamsize(b.size()));
@@ -133,7 +128,7 @@ std::string clothFile(const awc_test::TempDir& dir, int frames, int32_t groupSiz
 TEST(ForgedFile, AlteredGeometryWithRecomputedCrcsIsDetected) {
   awc_test::TempDir dir;
   const std::string path = clothFile(dir, 4);
-  const Bytes good = readAll(path);
+  const Bytes good = awc_test::fileBytes(path);
   ASSERT_EQ(decodeAll(path), "");
   for (size_t frame = 0; frame < 4; ++frame) {
     Bytes bad = good;
@@ -157,7 +152,7 @@ TEST(ForgedFile, AlteredGeometryWithRecomputedCrcsIsDetected) {
 TEST(ForgedFile, AFrameSectionCopiedOverAnotherIsDetected) {
   awc_test::TempDir dir;
   const std::string path = clothFile(dir, 4);
-  Bytes bad = readAll(path);
+  Bytes bad = awc_test::fileBytes(path);
   const auto all = sections(bad);
   const Section a = find(all, "FRAM", 1), b = find(all, "FRAM", 2);
   ASSERT_EQ(a.length, b.length) << "the fixture should give P-frames of equal size";
@@ -173,7 +168,7 @@ TEST(ForgedFile, AFrameSectionCopiedOverAnotherIsDetected) {
 TEST(ForgedFile, AlteredStaticPartWithRecomputedCrcIsDetected) {
   awc_test::TempDir dir;
   const std::string path = clothFile(dir, 2);
-  const Bytes good = readAll(path);
+  const Bytes good = awc_test::fileBytes(path);
   const Section stat = find(sections(good), "STAT");
   int detected = 0, tried = 0;
   for (size_t at = 0; at < stat.length; at += 1 + stat.length / 40) {
@@ -212,7 +207,7 @@ TEST(ForgedFile, PredictorOptionsAreStoredAndUsed) {
     for (size_t f = 0; f < s.frames.size(); ++f) e.addFrame(s.times[f], s.frames[f].data());
     e.finish();
   }
-  EXPECT_NE(readAll(dir.file("custom.awc")), readAll(dir.file("default.awc")));
+  EXPECT_NE(awc_test::fileBytes(dir.file("custom.awc")), awc_test::fileBytes(dir.file("default.awc")));
   awc::Decoder d;
   d.open(dir.file("custom.awc"));
   EXPECT_EQ(d.options().transform.epsilonW, 0.4);
@@ -271,7 +266,7 @@ std::string segmentedFile(const awc_test::TempDir& dir) {
 TEST(ForgedFile, ForgedSegmentTablesAreRefused) {
   awc_test::TempDir dir;
   const std::string path = segmentedFile(dir);
-  const Bytes good = readAll(path);
+  const Bytes good = awc_test::fileBytes(path);
   ASSERT_EQ(decodeAll(path), "");
   const std::string forged = dir.file("forged.awc");
   using Frames = std::vector<awc::FrameRecord>;
@@ -312,7 +307,7 @@ TEST(ForgedFile, ForgedSegmentTablesAreRefused) {
 TEST(ForgedFile, DetailScaleExponentsOutOfRangeAreRefused) {
   awc_test::TempDir dir;
   const std::string path = clothFile(dir, 12, 8);
-  const Bytes original = readAll(path);
+  const Bytes original = awc_test::fileBytes(path);
   {
     awc::Decoder d;
     d.open(path);
@@ -342,7 +337,7 @@ TEST(ForgedFile, DetailScaleExponentsOutOfRangeAreRefused) {
 TEST(ForgedFile, FrameTypesThatContradictTheGroupStructureAreRefused) {
   awc_test::TempDir dir;
   const std::string path = clothFile(dir, 12, 8);  // anchors 0 (I), 8 and 11 (P)
-  const Bytes original = readAll(path);
+  const Bytes original = awc_test::fileBytes(path);
   // HEAD's group size (before the point precision and, format 13, the
   // detail scale exponent: 1 + 8 bytes) 8 -> 4, HEAD's CRC recomputed.
   Bytes forged = original;
@@ -406,7 +401,7 @@ TEST(ForgedFile, AnInheritedFrameWithForgedPointsIsRefusedBeforeItsCoordinates) 
 TEST(ForgedFile, IFrameMasksWhereTheyCannotBeAreRefused) {
   awc_test::TempDir dir;
   const std::string path = clothFile(dir, 12, 8);  // a curved first frame: its I-frame takes M_par's details
-  const Bytes original = readAll(path);
+  const Bytes original = awc_test::fileBytes(path);
   Bytes forged = original;
   uint32_t mask = 0;
   editIndex(forged, [&](std::vector<awc::FrameRecord>& f) {
@@ -439,7 +434,7 @@ TEST(ForgedFile, IFrameMasksWhereTheyCannotBeAreRefused) {
   EXPECT_NE(m.find("frame " + std::to_string(pFrame) + ": a parametric mask naming the base"), std::string::npos) << m;
   // A format 13 file as format 10, which had no such masks (a file of 14 on
   // cannot be relabelled: its parametric frame has 14's coder).
-  forged = readAll(std::string(AWC_GOLDEN_DIR) + "/v13.0/b_frames.awc");
+  forged = awc_test::fileBytes(std::string(AWC_GOLDEN_DIR) + "/v13.0/b_frames.awc");
   editIndex(forged, [](std::vector<awc::FrameRecord>& f) { f[0].parametricMask |= 2u; });
   ASSERT_EQ(forged[8] | (forged[9] << 8), 13);
   forged[8] = 10;
@@ -458,7 +453,7 @@ TEST(ForgedFile, IFrameMasksWhereTheyCannotBeAreRefused) {
 TEST(ForgedFile, QuadraticBFramePartsWhereTheyCannotBeAreRefused) {
   awc_test::TempDir dir;
   const std::string path = clothFile(dir, 12, 8);  // I 0, B 1-7, P 8, B 9-10, P 11
-  const Bytes original = readAll(path);
+  const Bytes original = awc_test::fileBytes(path);
   Bytes forged = original;
   editIndex(forged, [](std::vector<awc::FrameRecord>& f) {
     ASSERT_EQ(f[4].type, awc::FrameType::B);
@@ -474,7 +469,7 @@ TEST(ForgedFile, QuadraticBFramePartsWhereTheyCannotBeAreRefused) {
   // (frame 0, the anchor before its group), but not as format 11 (which
   // refuses the first such part, wherever it is).  A file
   // of 14 on cannot be relabelled: its parametric frame has 14's coder.
-  forged = readAll(std::string(AWC_GOLDEN_DIR) + "/v13.0/b_frames.awc");
+  forged = awc_test::fileBytes(std::string(AWC_GOLDEN_DIR) + "/v13.0/b_frames.awc");
   editIndex(forged, [](std::vector<awc::FrameRecord>& f) {
     ASSERT_EQ(f[6].type, awc::FrameType::B);
     f[6].predictorMask = (f[6].predictorMask & ~3u) | 3u;

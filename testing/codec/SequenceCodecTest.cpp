@@ -25,16 +25,6 @@ using awc_test::errorOf;
 
 namespace {
 
-std::vector<uint8_t> readFile(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  return std::vector<uint8_t>((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-}
-
-void writeFile(const std::string& path, const std::vector<uint8_t>& bytes) {
-  std::ofstream f(path, std::ios::binary);
-  f.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
-}
-
 // RMSE over the whole sequence relative to the diagonal.
 double sequenceRmse(Decoder& d, const Sequence& s, const Budget& b) {
   double se = 0;
@@ -385,7 +375,7 @@ TEST(SequenceCodec, SameInputGivesTheSameBytes) {
   omp_set_num_threads(std::max(2, threads));
   encode(s, dir.file("b.awc"), o);
   omp_set_num_threads(threads);
-  EXPECT_EQ(readFile(dir.file("a.awc")), readFile(dir.file("b.awc")));
+  EXPECT_EQ(awc_test::fileBytes(dir.file("a.awc")), awc_test::fileBytes(dir.file("b.awc")));
 }
 
 TEST(SequenceCodec, CellsArraysAndTimesRoundTripExactly) {

@@ -7,6 +7,9 @@
 #include "awc/Error.h"
 
 #include <cmath>
+#include <cstdint>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 #include <unistd.h>
@@ -148,6 +151,17 @@ std::string errorOf(F fn) {
     return e.what();
   }
   return "";
+}
+
+// A whole file's bytes (empty when it cannot be read), and bytes written
+// as a file.
+inline std::vector<uint8_t> fileBytes(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  return std::vector<uint8_t>(std::istreambuf_iterator<char>(f), {});
+}
+
+inline void writeFileBytes(const std::string& path, const std::vector<uint8_t>& b) {
+  std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(b.data()), std::streamsize(b.size()));
 }
 
 // A temporary directory removed with the object.

@@ -59,15 +59,6 @@ Written write(const awc_test::TempDir& dir, const Sequence& s, int blocks, const
   return w;
 }
 
-std::vector<uint8_t> bytesOf(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  return std::vector<uint8_t>(std::istreambuf_iterator<char>(f), {});
-}
-
-void writeBytes(const std::string& path, const std::vector<uint8_t>& b) {
-  std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(b.data()), std::streamsize(b.size()));
-}
-
 TEST(SpatialBlocks, PartitionCoversTheMeshInBalancedBlocks) {
   const Sequence s = awc_test::wavingCloth(40, 30, 1);
   const awc::SpatialPartition p = awc::partitionCells(s.frames[0].data(), s.mesh.numPoints(), s.mesh.cells, 3);
@@ -149,7 +140,7 @@ TEST(SpatialBlocks, SerialReadIsTheUsersMeshWithinTheBounds) {
   EXPECT_EQ(d.cells(d.numFrames() - 1).offsets, s.mesh.cells.offsets);
   // Same input, same options: the same bytes.
   const Written again = write(dir, s, 3, "again.awc");
-  EXPECT_EQ(bytesOf(w.path), bytesOf(again.path));
+  EXPECT_EQ(awc_test::fileBytes(w.path), awc_test::fileBytes(again.path));
 }
 
 TEST(SpatialBlocks, BlocksDecodeAloneAndMeetWithoutCracks) {
@@ -352,7 +343,7 @@ TEST(SpatialBlocks, DamagedBlockedFilesAreRefusedByName) {
   awc_test::TempDir dir;
   const Sequence s = awc_test::wavingCloth(24, 20, 3);
   const Written w = write(dir, s, 2, "blocked.awc");
-  const std::vector<uint8_t> good = bytesOf(w.path);
+  const std::vector<uint8_t> good = awc_test::fileBytes(w.path);
   const std::string bad = dir.file("bad.awc");
   auto decodeAll = [&](const std::string& path) {
     awc::Decoder d;
@@ -369,7 +360,7 @@ TEST(SpatialBlocks, DamagedBlockedFilesAreRefusedByName) {
   };
   const size_t before = openFiles();
   for (size_t keep : {size_t(10), size_t(100), good.size() / 2, good.size() - 20, good.size() - 1}) {
-    writeBytes(bad, std::vector<uint8_t>(good.begin(), good.begin() + long(keep)));
+    awc_test::writeFileBytes(bad, std::vector<uint8_t>(good.begin(), good.begin() + long(keep)));
     EXPECT_NE(awc_test::errorOf([&] { decodeAll(bad); }), "") << "kept " << keep;
   }
   EXPECT_EQ(openFiles(), before);
@@ -379,14 +370,14 @@ TEST(SpatialBlocks, DamagedBlockedFilesAreRefusedByName) {
   for (size_t at = 16; at < good.size(); at += 97) {
     std::vector<uint8_t> b = good;
     b[at] ^= 0x5a;
-    writeBytes(bad, b);
+    awc_test::writeFileBytes(bad, b);
     if (!awc_test::errorOf([&] { decodeAll(bad); }).empty()) ++refused;
   }
   EXPECT_GT(refused, 0);
   // The block table's checksum names the section.
   std::vector<uint8_t> b = good;
   b[good.size() - 16 - 4 - 10] ^= 0x01;
-  writeBytes(bad, b);
+  awc_test::writeFileBytes(bad, b);
   EXPECT_NE(awc_test::errorOf([&] { decodeAll(bad); }).find("BLKS"), std::string::npos);
 
   // The file header (no checksum covers it): the blocks flag is the only
@@ -396,7 +387,7 @@ TEST(SpatialBlocks, DamagedBlockedFilesAreRefusedByName) {
     std::vector<uint8_t> h = good;
     h[at] = value;
     if (at2) h[at2] = value2;
-    writeBytes(bad, h);
+    awc_test::writeFileBytes(bad, h);
     return awc_test::errorOf([&] { decodeAll(bad); });
   };
   ASSERT_EQ(good[12], 1);
