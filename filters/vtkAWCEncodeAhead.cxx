@@ -36,12 +36,10 @@ void EncodeAhead::wait() {
 }
 
 void EncodeAhead::drop() noexcept {
-  if (worker_.joinable()) {
-    worker_.join();
+  try {
+    this->wait();
+  } catch (...) {  // the write is abandoned: its error is not wanted
   }
-  error_ = nullptr;
-  positions_.clear();
-  arrays_.clear();
 }
 
 } // namespace awc_vtk

@@ -53,7 +53,6 @@ struct BlockedFileEncoder::Impl {
   std::vector<double> seam;
   EncoderStats stats;
   std::vector<FieldInfo> fields;  // as declared, with their codings
-  std::vector<const DataArray*> found;
   int64_t frames = 0;
   double lastTime = 0;
   bool finished = false;
@@ -190,7 +189,8 @@ void BlockedFileEncoder::addFrame(double time, const double* X, const std::vecto
   // had counted the frame, and name the block's points).
   const std::string where = describeStep(s.frames, time);
   checkFrameTime(time, s.frames > 0 ? &s.lastTime : nullptr, where);
-  checkFrameArrays(s.fields, arrays, s.table.numPoints, s.table.numCells, s.frames == 0, true, where, s.found);
+  std::vector<const DataArray*> found;
+  checkFrameArrays(s.fields, arrays, s.table.numPoints, s.table.numCells, s.frames == 0, true, where, found);
   checkCoordinates(X, s.table.numPoints, where);
   const std::vector<int64_t>& seamPoints = s.part.seamPoints;
   s.seam.resize(3 * seamPoints.size());
