@@ -87,3 +87,10 @@ target_compile_options(awc PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errn
 # the index holds of them, and the golden files' checksums) must be the same
 # bits on every IEEE platform, not only on x86-64 without FMA.
 target_compile_options(awc PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>)
+# The codec is position-independent code linked into the ParaView plugin,
+# where by default every call between its own global functions may be
+# interposed by another library: it goes through the PLT and is not
+# inlined.  Nothing interposes them, so let calls bind directly (the same
+# arithmetic, the same bits; the plugin's first step of a million-vertex
+# file 3.7-3.8 s instead of 3.9-4.1, docs/BENCHMARKS.md).
+target_compile_options(awc PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-semantic-interposition>)
