@@ -92,7 +92,7 @@ void encodeOffset(RangeEncoder& e, Models& md, int ctx, const Group& g, int s) {
   }
 }
 
-bool decodeOffset(RangeDecoder& d, Models& md, int ctx, const Group& g, int& s) {
+[[gnu::always_inline]] inline bool decodeOffset(RangeDecoder& d, Models& md, int ctx, const Group& g, int& s) {
   const int k = g.kind();
   if (k == 0) {
     int hi = 0, lo = 0;
@@ -273,7 +273,12 @@ void decodePasses(const uint8_t* data, size_t size, double maxAbs, const Bitplan
   w.mag.assign(n, 0);
   w.low.assign(n, 31);  // lowest plane known; 31: not significant
   w.negative.assign(n, 0);
-  w.sigList.clear();
+  // Sized once: a coefficient enters the list once.  Written through a
+  // pointer and a count, not push_back, whose call would let the range
+  // decoder's state escape and keep it in memory through the passes.
+  if (w.sigList.size() < n) w.sigList.resize(n);
+  uint32_t* const sigList = w.sigList.data();
+  size_t numSig = 0;
   const size_t numBlocks = (n + kBlock - 1) / kBlock;
   w.blockDone.assign(numBlocks, 0);
   w.models.reset(layout.numContexts);
@@ -347,7 +352,7 @@ void decodePasses(const uint8_t* data, size_t size, double maxAbs, const Bitplan
         mag[i] = 1u << m;
         low[i] = int8_t(m);
         negative[i] = uint8_t(sign);
-        w.sigList.push_back(uint32_t(i));
+        sigList[numSig++] = uint32_t(i);
       }
       if constexpr (Snapping) takeSnapshots(false);
     }
@@ -362,8 +367,6 @@ void decodePasses(const uint8_t* data, size_t size, double maxAbs, const Bitplan
   // Refinement pass of group g: one raw bit per plane for every coefficient
   // significant above it.  False when the stream ends.
   auto refinementPass = [&](const Group& g) {
-    const uint32_t* const sigList = w.sigList.data();
-    const size_t numSig = w.sigList.size();
     for (int p = g.hi; p >= g.lo; --p)
       for (size_t k = 0; k < numSig; ++k) {
         const uint32_t i = sigList[k];

@@ -77,17 +77,6 @@ void RangeEncoder::finish() {
   for (int i = 0; i < 5; ++i) shiftLow();
 }
 
-RangeDecoder::RangeDecoder(const uint8_t* data, size_t size) : data_(data), size_(size) {
-  // The encoder's first byte is always the initial (zero) cache byte.
-  if (size_ < 5) {
-    exhausted_ = true;
-    pos_ = size_;
-    return;
-  }
-  pos_ = 1;
-  for (int i = 0; i < 4; ++i) code_ = (code_ << 8) | data_[pos_++];
-}
-
 bool RangeDecoder::decode(AdaptiveModel& m, int& s) {
   if (exhausted_) return false;
   const uint32_t r = range_ / m.total();

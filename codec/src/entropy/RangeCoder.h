@@ -85,7 +85,18 @@ private:
 
 class RangeDecoder {
 public:
-  RangeDecoder(const uint8_t* data, size_t size);
+  // Inline, so that a caller's decoder does not escape into a call and can
+  // live in registers through its loops (the bit-plane passes).
+  RangeDecoder(const uint8_t* data, size_t size) : data_(data), size_(size) {
+    // The encoder's first byte is always the initial (zero) cache byte.
+    if (size_ < 5) {
+      exhausted_ = true;
+      pos_ = size_;
+      return;
+    }
+    pos_ = 1;
+    for (int i = 0; i < 4; ++i) code_ = (code_ << 8) | data_[pos_++];
+  }
   // Each returns false (and decodes nothing) once the stream is exhausted.
   bool decode(AdaptiveModel& m, int& symbol);
   bool decodeBit(BinaryModel& m, int& bit) {
