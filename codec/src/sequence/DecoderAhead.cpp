@@ -78,13 +78,13 @@ void Decoder::Impl::decodeAhead(int64_t i, const Budget& budget, bool iKept, con
     p.planned = j;
     p.budget = budget;
     p.running = true;
+    p.taskDecoded = false;
     pool.speculate(
         [this, &p, j, budget] {
           try {
             decodeReadStream(j, cutFor(j, budget), chainCutFor(j, budget), p.payload, p.values, p.chainValues);
-            p.frame = j;
+            p.taskDecoded = true;
           } catch (...) {
-            p.frame = -1;
           }
         },
         *p.task);

@@ -73,7 +73,11 @@ struct Decoder::Impl {
   // the segment's model); its bytes are read on the caller's thread.
   struct Prefetched {
     int64_t planned = -1;  // the stream its task decodes, set before it starts
-    int64_t frame = -1;    // that stream, once the task decoded it
+    int64_t frame = -1;    // that stream, once the task decoded it and was settled
+    // The task's only flag, read only by settle() after the task finished:
+    // the caller's fields are never written by the task (running and
+    // frame are read while it runs).
+    bool taskDecoded = false;
     Budget budget;
     std::vector<uint8_t> payload;
     std::vector<double> values, chainValues;
@@ -84,6 +88,7 @@ struct Decoder::Impl {
     // Waits for (or drops, if no worker started it) the slot's task.
     void settle() {
       task->finish();
+      if (running) frame = taskDecoded ? planned : -1;
       running = false;
     }
     void clear() {
