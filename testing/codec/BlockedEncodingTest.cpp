@@ -131,7 +131,17 @@ TEST(BlockedEncoding, BlocksCellsCostAboutTheWholeMeshs) {
     awc::Encoder e;
     e.open(dir.file("c.awc"), s.frames[0].data(), s.mesh.numPoints(), s.mesh.cells, o);
     e.addFrame(s.times[0], s.frames[0].data());
-    cellBytes[blocks - 1] = e.finish().connectivityBytes;
+    const awc::EncoderStats st = e.finish();
+    cellBytes[blocks - 1] = st.connectivityBytes;
+    // What `awc info` reads from the file: the parts the encoder counted,
+    // summed over the blocks' streams.
+    awc::Decoder d;
+    d.open(dir.file("c.awc"));
+    const awc::SegmentInfo g = d.segment(0);
+    EXPECT_EQ(g.connectivityBytes, st.connectivityBytes) << blocks;
+    EXPECT_EQ(g.parametricGeometryBytes, st.parametricGeometryBytes) << blocks;
+    EXPECT_EQ(g.hierarchyBytes, st.hierarchyBytes) << blocks;
+    EXPECT_EQ(g.staticBytes, st.staticBytes) << blocks;
   }
   EXPECT_LT(double(cellBytes[1]), 2.0 * double(cellBytes[0]))
     << "two blocks' cells " << cellBytes[1] << " bytes, the whole mesh's " << cellBytes[0];

@@ -333,6 +333,16 @@ TEST(Segment, ATearIsCodedOnThePreviousParametricFrame) {
   // rebuilds the inherited frames from the file) equals playback.
   Decoder play;
   play.open(dir.file("tear.awc"));
+  // The parts of each static part as the file gives them (`awc info`):
+  // those the encoder counted, coded and edited cells, coded and inherited
+  // frames alike, within the section.
+  for (size_t k = 0; k < st.segments.size(); ++k) {
+    const awc::SegmentInfo g = play.segment(int64_t(k));
+    EXPECT_EQ(g.connectivityBytes, st.segments[k].connectivityBytes) << k;
+    EXPECT_EQ(g.parametricGeometryBytes, st.segments[k].parametricGeometryBytes) << k;
+    EXPECT_EQ(g.hierarchyBytes, st.segments[k].hierarchyBytes) << k;
+    EXPECT_LT(g.connectivityBytes + g.parametricGeometryBytes + g.hierarchyBytes, g.staticBytes) << k;
+  }
   std::vector<awc::DecodedFrame> ref;
   for (int64_t i = 0; i < play.numFrames(); ++i) {
     ref.push_back(play.frame(i));

@@ -66,6 +66,19 @@ if pieces:
     as_json = json.loads(run("info", out, "--json"))
     test.check(static == sum(s["staticBytes"] for s in as_json["segments"]),
                "summary static part %d, awc info's STATs %s" % (static, [s["staticBytes"] for s in as_json["segments"]]))
+    # The pieces as awc info reads them from the file's length prefixes.
+    parts = [sum(s[k] for s in as_json["segments"])
+             for k in ("connectivityBytes", "parametricGeometryBytes", "hierarchyBytes")]
+    test.check(parts == [cells, frame, hierarchy], "awc info's static pieces %s, the summary's %s"
+               % (parts, [cells, frame, hierarchy]))
+    layout = re.search(r"layout +static part (\d+) bytes .*index (\d+) .*geometry streams (\d+) .*arrays (\d+) "
+                       r".*the rest (\d+)", run("info", out, "--no-frames"))
+    # The rest is the headers, HEAD and the sections' tags and CRCs: 16
+    # bytes a section (12 frames, HEAD, STAT, INDX), the file's header and
+    # trailer, HEAD's options and field table.
+    test.check(layout and int(layout.group(1)) == static and sum(int(g) for g in layout.groups()) == file_bytes
+               and int(layout.group(5)) < 16 * 15 + 1024,
+               "awc info's layout line does not add up to the file: %s" % (layout.group(0) if layout else None))
 info = run("info", out, "--bounds")
 for fragment in ("frames         12", "points         154", "12 bits per vertex", "keyframe interval 4",
                  "Temperature", "Material"):

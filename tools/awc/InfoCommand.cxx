@@ -25,9 +25,12 @@ const char* const kInfoHelp =
   "options, the overall rate and compression ratio (against float32 xyz per\n"
   "vertex per frame), the arrays (coding, bytes and bits per value over all\n"
   "frames, frames stored lossy / lossless / unchanged, the largest guaranteed\n"
-  "max error of any frame and the largest measured one, absolute), and a table\n"
-  "with one row per frame: time, type (I/P), stored and reference geometry bits\n"
-  "per vertex.  Reads only the header and index.\n"
+  "max error of any frame and the largest measured one, absolute), where the\n"
+  "file's bytes go (the static part with its cells, parametric frame and\n"
+  "hierarchy record, the index, the geometry streams, the arrays), and a table\n"
+  "with one row per frame: time, type (I/P/B), stored and reference geometry\n"
+  "bits per vertex.  Reads the header, the index and the static parts' length\n"
+  "prefixes; decodes nothing unless --bounds.\n"
   "\n"
   "  --json        the same as one JSON object on standard output\n"
   "  --bounds      also decode every frame at full budget and list the error\n"
@@ -114,6 +117,35 @@ std::string jsonString(const std::string& s) {
   return out + "\"";
 }
 
+// Where the file's bytes go: the static parts (with their parts, bits per
+// vertex of the segments' points), the index, the geometry streams, the
+// arrays, and the rest (file and section headers, checksums, seams).
+void printLayout(const awc::Decoder& d, const std::vector<ArraySummary>& arrays) {
+  uint64_t stat = 0, cells = 0, frame = 0, hierarchy = 0, geometry = 0, arrayBytes = 0;
+  double points = 0;
+  for (int64_t k = 0; k < d.numSegments(); ++k) {
+    const awc::SegmentInfo g = d.segment(k);
+    stat += g.staticBytes, cells += g.connectivityBytes, frame += g.parametricGeometryBytes;
+    hierarchy += g.hierarchyBytes, points += double(g.numPoints);
+  }
+  for (int64_t i = 0; i < d.numFrames(); ++i)
+    geometry += uint64_t(std::llround(d.storedBitsPerVertex(i) * double(d.numPoints(i)) / 8.0));
+  for (const ArraySummary& a : arrays) arrayBytes += a.bytes;
+  const uint64_t file = d.fileBytes(), index = d.indexBytes();
+  const uint64_t known = stat + index + geometry + arrayBytes;
+  auto share = [&](uint64_t b) { return 100.0 * double(b) / double(file); };
+  auto bpv = [&](uint64_t b) { return 8.0 * double(b) / points; };
+  std::printf("layout         static part %llu bytes (%.1f %%; %.1f bits per vertex", (unsigned long long)stat,
+              share(stat), bpv(stat));
+  if (cells + frame + hierarchy > 0)
+    std::printf(": cells %.1f, parametric frame %.1f, hierarchy %.1f", bpv(cells), bpv(frame), bpv(hierarchy));
+  std::printf("), index %llu (%.1f %%; %.1f bytes per frame), geometry streams %llu (%.1f %%), arrays %llu "
+              "(%.1f %%), the rest %llu (headers, checksums%s)\n",
+              (unsigned long long)index, share(index), double(index) / double(d.numFrames()),
+              (unsigned long long)geometry, share(geometry), (unsigned long long)arrayBytes, share(arrayBytes),
+              (unsigned long long)(file > known ? file - known : 0), d.numBlocks() > 1 ? ", seam records" : "");
+}
+
 void printJson(const awc::Decoder& d, const std::string& path) {
   uint64_t arrayBytes = 0, geometryBytes = 0;
   const std::vector<ArraySummary> arrays = summarizeArrays(d);
@@ -134,10 +166,14 @@ void printJson(const awc::Decoder& d, const std::string& path) {
   for (int64_t k = 0; k < d.numSegments(); ++k) {
     const awc::SegmentInfo g = d.segment(k);
     std::printf("%s\n  {\"firstFrame\": %lld, \"frames\": %lld, \"points\": %lld, \"cells\": %lld, "
-                "\"diagonal\": %.17g, \"staticBytes\": %llu, \"inheritedParametricFrame\": %s, \"editedCells\": %s}",
+                "\"diagonal\": %.17g, \"staticBytes\": %llu, \"connectivityBytes\": %llu, "
+                "\"parametricGeometryBytes\": %llu, \"hierarchyBytes\": %llu, \"inheritedParametricFrame\": %s, "
+                "\"editedCells\": %s}",
                 k ? "," : "", (long long)g.firstFrame, (long long)g.numFrames, (long long)g.numPoints,
                 (long long)g.numCells, g.diagonal, (unsigned long long)g.staticBytes,
-                g.inheritedParametricFrame ? "true" : "false", g.editedCells ? "true" : "false");
+                (unsigned long long)g.connectivityBytes, (unsigned long long)g.parametricGeometryBytes,
+                (unsigned long long)g.hierarchyBytes, g.inheritedParametricFrame ? "true" : "false",
+                g.editedCells ? "true" : "false");
   }
   std::printf("\n ],\n \"arrays\": [");
   for (size_t k = 0; k < arrays.size(); ++k) {
@@ -250,6 +286,7 @@ int infoCommand(const std::vector<std::string>& args) {
     const double raw = 12.0 * vertexFrames;
     std::printf("overall        %.3f bits per vertex per frame (whole file); float32 xyz: %.0f bytes, ratio %.1f:1\n",
                 8.0 * double(d.fileBytes()) / vertexFrames, raw, raw / double(d.fileBytes()));
+    printLayout(d, arrays);
     if (!frames) {
       return kOk;
     }

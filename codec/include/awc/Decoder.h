@@ -68,6 +68,10 @@ struct SegmentInfo {
   int64_t numPoints = 0, numCells = 0;
   double diagonal = 0;       // of its first frame (relative errors use the file's first frame's, diagonal())
   uint64_t staticBytes = 0;  // its STAT section (static part)
+  // Its parts, as the encoder's statistics count them (EncodedSegmentStats):
+  // cells with quad diagonals, parametric frame, hierarchy record; all 0
+  // where the section cannot be read (decoding it reports why).
+  uint64_t connectivityBytes = 0, parametricGeometryBytes = 0, hierarchyBytes = 0;
   // Format 5 and later: the segment continues the previous one's mesh (its
   // parametric frame inherited, its cells an edit of the previous ones).
   bool inheritedParametricFrame = false, editedCells = false;

@@ -118,6 +118,35 @@ void peekSources(const uint8_t* data, size_t size, CellSource& cells, Parametric
   frame = ParametricSource(data[1]);
 }
 
+StaticPartSizes peekStaticPartSizes(const uint8_t* data, size_t size, uint16_t major) {
+  ByteReader r(data, size, "section STAT");
+  StaticPartSizes sizes;
+  CellSource cells = CellSource::Coded;
+  ParametricSource frame = ParametricSource::Coded;
+  if (major >= 5) {
+    peekSources(data, size, cells, frame);
+    r.u8(), r.u8();
+  }
+  const size_t start = r.remaining();
+  sizes.cellsEdited = cells == CellSource::Edited;
+  if (sizes.cellsEdited) {
+    const uint64_t changed = r.varint(r.remaining(), "changed cells");
+    for (uint64_t k = 0; k < changed; ++k) r.varint(UINT64_MAX, "changed cell");
+  }
+  r.raw(size_t(r.varint(r.remaining(), "cells size")));
+  r.varint(UINT64_MAX, "bit count");
+  r.raw(size_t(r.varint(r.remaining(), "bits size")));
+  sizes.connectivity = start - r.remaining();
+  r.varint(1, "block count");
+  r.varint(0, "block vertex list");
+  r.raw(3 * 8 + 8 + 1);  // quantizer origin, step and bits
+  sizes.geometry = r.varint(r.remaining(), "geometry size");
+  r.raw(size_t(sizes.geometry));
+  sizes.hierarchy = r.varint(r.remaining(), "hierarchy size");
+  r.raw(size_t(sizes.hierarchy));
+  return sizes;
+}
+
 StaticPart decodeStaticPart(const uint8_t* data, size_t size, int64_t numPoints, int64_t numCells, uint16_t major,
                             const PreviousSegment& previous) {
   ByteReader r(data, size, "section STAT");

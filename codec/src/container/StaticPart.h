@@ -62,6 +62,11 @@ std::vector<uint8_t> encodeStaticPart(const StaticPart& s, StaticPartSizes& size
 // major: the file's format version (the source bytes exist from 5 on).
 StaticPart decodeStaticPart(const uint8_t* data, size_t size, int64_t numPoints, int64_t numCells, uint16_t major,
                             const PreviousSegment& previous);
+// The sizes of a STAT payload's parts (as encodeStaticPart reports them:
+// the cells with their quad diagonals, the parametric frame, the hierarchy
+// record), read from their length prefixes without decoding them.  Throws
+// on a payload whose prefixes do not fit.
+StaticPartSizes peekStaticPartSizes(const uint8_t* data, size_t size, uint16_t major);
 // The source bytes of a format-5 STAT payload, without decoding it.
 void peekSources(const uint8_t* data, size_t size, CellSource& cells, ParametricSource& frame);
 // Positions of an inherited parametric frame from the previous segment's.

@@ -117,7 +117,13 @@ SegmentInfo Decoder::segment(int64_t k) const {
     info.numPoints = blocked_->table.numPoints;
     info.numCells = blocked_->table.numCells;
     info.diagonal = blocked_->table.diagonal;
-    for (size_t b = 1; b < blocked_->blocks.size(); ++b) info.staticBytes += blocked_->blocks[b]->segment(0).staticBytes;
+    for (size_t b = 1; b < blocked_->blocks.size(); ++b) {
+      const SegmentInfo g = blocked_->blocks[b]->segment(0);
+      info.staticBytes += g.staticBytes;
+      info.connectivityBytes += g.connectivityBytes;
+      info.parametricGeometryBytes += g.parametricGeometryBytes;
+      info.hierarchyBytes += g.hierarchyBytes;
+    }
     return info;
   }
   impl_->requireOpen();
@@ -133,14 +139,23 @@ SegmentInfo Decoder::segment(int64_t k) const {
   // The STAT section runs from its offset to the segment's first frame
   // (tag, length and CRC are 16 bytes).
   info.staticBytes = impl_->record(sr.firstFrame).offset - sr.staticOffset - 16;
-  if (impl_->file->majorVersion() >= 5) {
-    std::vector<uint8_t> stat;
-    impl_->file->readStaticPart(size_t(k), stat);
+  std::vector<uint8_t> stat;
+  impl_->file->readStaticPart(size_t(k), stat);
+  const uint16_t major = impl_->file->majorVersion();
+  if (major >= 5) {
     CellSource cells = CellSource::Coded;
     ParametricSource frame = ParametricSource::Coded;
     peekSources(stat.data(), stat.size(), cells, frame);
     info.inheritedParametricFrame = frame == ParametricSource::Inherited;
     info.editedCells = cells == CellSource::Edited;
+  }
+  try {
+    const StaticPartSizes parts = peekStaticPartSizes(stat.data(), stat.size(), major);
+    info.connectivityBytes = parts.connectivity;
+    info.parametricGeometryBytes = parts.geometry;
+    info.hierarchyBytes = parts.hierarchy;
+  } catch (const Error&) {
+    // Left at 0: decoding the segment names what is wrong with it.
   }
   return info;
 }
