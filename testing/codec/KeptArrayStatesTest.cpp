@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 #include <utility>
 #include <vector>
@@ -25,10 +26,10 @@ namespace {
 
 // The waving cloth with a lossy point array (its heights), a lossy cell
 // array and a lossless integer one, keyframes every 16 frames.
-std::string writeFile(const TempDir& dir, const Sequence& s) {
+std::string writeFile(const TempDir& dir, const Sequence& s, int32_t keyframeInterval = 16) {
   awc::EncoderOptions o;
   o.bitsPerVertex = 4;
-  o.keyframeInterval = 16;
+  o.keyframeInterval = keyframeInterval;
   const std::vector<awc::FieldInfo> fields = {{"Height", Association::Point, ValueType::Float32, 1, {}},
                                               {"Area", Association::Cell, ValueType::Float64, 1, {}},
                                               {"Label", Association::Cell, ValueType::Int32, 1, {}}};
@@ -138,4 +139,33 @@ TEST(KeptArrayStates, FewKeptStatesDroppedLeastRecentlyUsedGiveTheSame) {
   const uint64_t perState = 8 * uint64_t(s.mesh.cells.numCells()) * 3;
   expectEveryCallAsAlone(path, 3 * 2 * perState);
   expectEveryCallAsAlone(path, 0);  // none kept: every jump from the keyframe
+}
+
+// An array's chain restarts every 8 frames (kArrayChainFrames), not only
+// at the keyframes: a jump into a run where nothing is decoded yet replays
+// at most 8 entries of each array, where it replayed up to a keyframe
+// interval's (32 here).
+TEST(KeptArrayStates, AJumpReplaysAtMostEightEntriesOfAnArray) {
+  const Sequence s = awc_test::wavingCloth(24, 20, 40);
+  TempDir dir;
+  const std::string path = writeFile(dir, s, 32);
+  for (size_t k = 0; k < 3; ++k) {
+    int64_t longest = 0;
+    for (int64_t i = 0; i < int64_t(s.frames.size()); ++i) {
+      Decoder d;
+      d.setReferenceMemory(0);
+      d.open(path);
+      std::vector<bool> only(3, false);
+      only[k] = true;
+      d.setFieldSelection(only);
+      d.frame(i);
+      const int64_t entries = d.fieldEntriesDecoded();
+      EXPECT_LE(entries, 8) << "array " << k << ", frame " << i;
+      EXPECT_GE(entries, 1) << "array " << k << ", frame " << i;
+      longest = std::max(longest, entries);
+    }
+    // The smooth point array is predicted from the frame before wherever
+    // it may be: its chains run the whole 8 frames.
+    if (k == 0) EXPECT_EQ(longest, 8) << "the point array's chains are shorter than 8";
+  }
 }

@@ -377,7 +377,11 @@ void Encoder::addFrame(double time, const double* X, const std::vector<DataArray
     const bool anchor = ps.anchorByPosition(index);
     std::function<void()> geometry;
     if (anchor) geometry = [&s, index] { s.codePendingGeometry(index + 1); };
-    s.encodeFields(intra, p.rec, p.fields, where, geometry);
+    // An array's chain restarts every kArrayChainFrames frames, not only
+    // at keyframes: a step reached by a jump replays its entries from
+    // there (docs/DESIGN.md, "Fields").
+    const bool arraysIntra = intra || (index - s.segmentFirst) % kArrayChainFrames == 0;
+    s.encodeFields(arraysIntra, p.rec, p.fields, where, geometry);
     ++s.added;
     if (anchor) s.writePending();
   } catch (const std::exception& e) {
