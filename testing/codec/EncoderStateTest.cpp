@@ -163,6 +163,12 @@ TEST(EncoderState, ARefusedSegmentMeshKeepsTheRunWhole) {
           const std::vector<double> flat(3 * size_t(s.pointsAt(f)), 0.5);
           EXPECT_NE(errorOf([&] { e.startSegment(flat.data(), s.pointsAt(f), s.meshAt(f).cells); }).find("coincide"),
                     std::string::npos);
+          // A parametric frame beyond what the index can store errors for
+          // (the encoder fuzzer's 1e150: its file was refused on reading).
+          std::vector<double> far = s.frames[f];
+          far[4] = 1e150;
+          EXPECT_NE(errorOf([&] { e.startSegment(far.data(), s.pointsAt(f), s.meshAt(f).cells); }).find("1e36"),
+                    std::string::npos);
         }
         e.startSegment(s.frames[f].data(), s.pointsAt(f), s.meshAt(f).cells);
       }
@@ -192,4 +198,20 @@ TEST(EncoderState, FinishRefusesASegmentWithoutFrames) {
   const awc::EncoderStats st = e.finish();
   EXPECT_EQ(st.frames.size(), 2u);
   EXPECT_EQ(st.segments.size(), 2u);
+}
+
+// open() refuses a parametric frame a frame would be refused for, so no
+// later frame is coded against it (the encoder fuzzer opened on 1e150 and
+// then added sane frames: the file's errors were infinite and its reader
+// refused it).
+TEST(EncoderState, OpenRefusesAParametricFrameBeyondTheStorableRange) {
+  awc_test::TempDir dir;
+  const Sequence s = awc_test::wavingCloth(12, 10, 2);
+  std::vector<double> far = s.frames[0];
+  far[1] = -1e150;
+  awc::Encoder e;
+  const std::string why = errorOf([&] { e.open(dir.file("far.awc"), far.data(), s.mesh.numPoints(), s.mesh.cells); });
+  EXPECT_NE(why.find("first frame: vertex 0"), std::string::npos) << why;
+  EXPECT_NE(why.find("1e36"), std::string::npos) << why;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("far.awc")));
 }

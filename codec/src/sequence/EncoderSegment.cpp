@@ -46,6 +46,11 @@ double Encoder::Impl::largestParametricStep(const SegmentRecord& seg) const {
 std::vector<uint8_t> Encoder::Impl::buildSegment(const double* firstFrame, int64_t numPoints,
                                                  const PolygonCells& cells, const std::string& where, bool inherit) {
   const EncoderOptions& o = options;
+  // The parametric frame's coordinates are refused as a frame's are: open()
+  // and startSegment() take it apart from the frames (the encoder fuzzer's
+  // series opened on 1e150 and then coded a sane first frame against it,
+  // writing an infinite error the reader refused).
+  checkCoordinates(firstFrame, numPoints, where);
   TriangleMesh mesh;
   try {
     mesh = TriangleMesh::fromPolygons(firstFrame, numPoints, cells);
