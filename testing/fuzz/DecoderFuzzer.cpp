@@ -41,6 +41,9 @@ void decodeFile(const std::string& path, const std::vector<uint8_t>& bytes) {
   try {
     awc::Decoder d;
     d.open(path);
+    // What `awc info` reads of every segment (its static part's pieces from
+    // their length prefixes) before anything is decoded.
+    for (int64_t k = 0; k < d.numSegments(); ++k) (void)d.segment(k);
     const int64_t frames = std::min<int64_t>(d.numFrames(), 6);
     for (int64_t i = 0; i < frames; ++i) {
       for (const awc::Budget& b : {awc::Budget{}, awc::Budget{awc::Budget::BitsPerVertex, 1.0},
