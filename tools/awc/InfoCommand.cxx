@@ -117,20 +117,40 @@ std::string jsonString(const std::string& s) {
   return out + "\"";
 }
 
+// Every segment's information, read once (each reads its static part's
+// length prefixes from the file).
+std::vector<awc::SegmentInfo> segmentsOf(const awc::Decoder& d) {
+  std::vector<awc::SegmentInfo> out;
+  for (int64_t k = 0; k < d.numSegments(); ++k) out.push_back(d.segment(k));
+  return out;
+}
+
+// The frames' geometry streams, from their stored rates.
+uint64_t geometryStreamBytes(const awc::Decoder& d) {
+  uint64_t bytes = 0;
+  for (int64_t i = 0; i < d.numFrames(); ++i)
+    bytes += uint64_t(std::llround(d.storedBitsPerVertex(i) * double(d.numPoints(i)) / 8.0));
+  return bytes;
+}
+
+uint64_t arrayBytesOf(const std::vector<ArraySummary>& arrays) {
+  uint64_t bytes = 0;
+  for (const ArraySummary& a : arrays) bytes += a.bytes;
+  return bytes;
+}
+
 // Where the file's bytes go: the static parts (with their parts, bits per
 // vertex of the segments' points), the index, the geometry streams, the
 // arrays, and the rest (file and section headers, checksums, seams).
-void printLayout(const awc::Decoder& d, const std::vector<ArraySummary>& arrays) {
-  uint64_t stat = 0, cells = 0, frame = 0, hierarchy = 0, geometry = 0, arrayBytes = 0;
+void printLayout(const awc::Decoder& d, const std::vector<awc::SegmentInfo>& segments,
+                 const std::vector<ArraySummary>& arrays) {
+  uint64_t stat = 0, cells = 0, frame = 0, hierarchy = 0;
   double points = 0;
-  for (int64_t k = 0; k < d.numSegments(); ++k) {
-    const awc::SegmentInfo g = d.segment(k);
+  for (const awc::SegmentInfo& g : segments) {
     stat += g.staticBytes, cells += g.connectivityBytes, frame += g.parametricGeometryBytes;
     hierarchy += g.hierarchyBytes, points += double(g.numPoints);
   }
-  for (int64_t i = 0; i < d.numFrames(); ++i)
-    geometry += uint64_t(std::llround(d.storedBitsPerVertex(i) * double(d.numPoints(i)) / 8.0));
-  for (const ArraySummary& a : arrays) arrayBytes += a.bytes;
+  const uint64_t geometry = geometryStreamBytes(d), arrayBytes = arrayBytesOf(arrays);
   const uint64_t file = d.fileBytes(), index = d.indexBytes();
   const uint64_t known = stat + index + geometry + arrayBytes;
   auto share = [&](uint64_t b) { return 100.0 * double(b) / double(file); };
@@ -147,12 +167,8 @@ void printLayout(const awc::Decoder& d, const std::vector<ArraySummary>& arrays)
 }
 
 void printJson(const awc::Decoder& d, const std::string& path) {
-  uint64_t arrayBytes = 0, geometryBytes = 0;
   const std::vector<ArraySummary> arrays = summarizeArrays(d);
-  for (const ArraySummary& a : arrays) arrayBytes += a.bytes;
-  for (int64_t i = 0; i < d.numFrames(); ++i) {
-    geometryBytes += uint64_t(std::llround(d.storedBitsPerVertex(i) * double(d.numPoints(i)) / 8.0));
-  }
+  const uint64_t arrayBytes = arrayBytesOf(arrays), geometryBytes = geometryStreamBytes(d);
   std::printf("{\"file\": %s, \"bytes\": %llu, \"frames\": %lld, \"points\": %lld, \"cells\": %lld,\n",
               jsonString(path).c_str(), (unsigned long long)d.fileBytes(), (long long)d.numFrames(),
               (long long)d.numPoints(), (long long)d.numCells());
@@ -163,8 +179,9 @@ void printJson(const awc::Decoder& d, const std::string& path) {
               (unsigned long long)geometryBytes, (unsigned long long)arrayBytes, (unsigned long long)d.indexBytes(),
               unsigned(d.formatVersion()), (long long)d.numBlocks(), d.diagonal(), d.options().groupSize, types.c_str());
   // points, cells and diagonal above are the first segment's.
-  for (int64_t k = 0; k < d.numSegments(); ++k) {
-    const awc::SegmentInfo g = d.segment(k);
+  const std::vector<awc::SegmentInfo> segments = segmentsOf(d);
+  for (size_t k = 0; k < segments.size(); ++k) {
+    const awc::SegmentInfo& g = segments[k];
     std::printf("%s\n  {\"firstFrame\": %lld, \"frames\": %lld, \"points\": %lld, \"cells\": %lld, "
                 "\"diagonal\": %.17g, \"staticBytes\": %llu, \"connectivityBytes\": %llu, "
                 "\"parametricGeometryBytes\": %llu, \"hierarchyBytes\": %llu, \"inheritedParametricFrame\": %s, "
@@ -239,7 +256,8 @@ int infoCommand(const std::vector<std::string>& args) {
     for (int64_t i = 0; i < n; ++i) {
       vertexFrames += double(d.numPoints(i));
     }
-    if (d.numSegments() == 1) {
+    const std::vector<awc::SegmentInfo> segments = segmentsOf(d);
+    if (segments.size() == 1) {
       std::printf("points         %lld\ncells          %lld\n", (long long)V, (long long)d.numCells());
       if (d.numBlocks() > 1)
         std::printf("blocks         %lld spatial blocks, %lld seam points stored exactly\n",
@@ -249,8 +267,7 @@ int infoCommand(const std::vector<std::string>& args) {
       // One line per stretch of frames on one mesh (docs/FORMAT.md, "Segments").
       std::printf("segments       %lld (the mesh changes; each has its own static part)\n", (long long)d.numSegments());
       std::printf("  %7s %7s %10s %10s %12s %12s\n", "first", "frames", "points", "cells", "diagonal", "static bytes");
-      for (int64_t k = 0; k < d.numSegments(); ++k) {
-        const awc::SegmentInfo g = d.segment(k);
+      for (const awc::SegmentInfo& g : segments) {
         std::printf("  %7lld %7lld %10lld %10lld %12g %12llu\n", (long long)g.firstFrame, (long long)g.numFrames,
                     (long long)g.numPoints, (long long)g.numCells, g.diagonal, (unsigned long long)g.staticBytes);
       }
@@ -286,7 +303,7 @@ int infoCommand(const std::vector<std::string>& args) {
     const double raw = 12.0 * vertexFrames;
     std::printf("overall        %.3f bits per vertex per frame (whole file); float32 xyz: %.0f bytes, ratio %.1f:1\n",
                 8.0 * double(d.fileBytes()) / vertexFrames, raw, raw / double(d.fileBytes()));
-    printLayout(d, arrays);
+    printLayout(d, segments, arrays);
     if (!frames) {
       return kOk;
     }

@@ -36,8 +36,8 @@ namespace awc {
 // Every this many frames of a segment (and at every keyframe) the arrays'
 // entries are coded without the previous frame, so a jump replays at most
 // this many entries of each array, as many frames as a group of B-frames
-// spans (docs/DESIGN.md, "Fields": +1.9-2.7 % bytes with the solver
-// arrays, jumps with nothing kept 1.7-1.9x faster).
+// spans (docs/DESIGN.md, "Fields": +1.9-4.0 % bytes with the Bullet
+// scenes' solver arrays, jumps with nothing kept 1.6-2.0x faster).
 constexpr int64_t kArrayChainFrames = 8;
 
 struct Encoder::Impl {
