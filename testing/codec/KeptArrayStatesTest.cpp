@@ -169,3 +169,30 @@ TEST(KeptArrayStates, AJumpReplaysAtMostEightEntriesOfAnArray) {
     if (k == 0) EXPECT_EQ(longest, 8) << "the point array's chains are shorter than 8";
   }
 }
+
+// A kept state is the array's values in its own type (and, after a
+// wavelet entry, its coefficients), not a double copy of them as well: a
+// float32 array's hierarchical states cost 4 bytes a value, so memory for
+// three of them per array keeps three, and a jump back into a chain goes
+// on from the one nearest before it.  (With a double copy in each state,
+// 12 bytes a value, the same memory kept one, and this jump replayed the
+// chain's 8 entries.)
+TEST(KeptArrayStates, AStateCostsTheArraysOwnBytes) {
+  const Sequence s = awc_test::wavingCloth(24, 20, 40);
+  TempDir dir;
+  const std::string path = writeFile(dir, s);
+  const uint64_t oneState = 4 * uint64_t(s.mesh.numPoints());  // Height, float32
+  Decoder d;
+  d.open(path);
+  d.setReferenceMemory(3 * 3 * oneState);  // three arrays share it
+  d.setFieldSelection({true, false, false});
+  d.frame(22);  // keeps the states of 16, 20 and 22
+  d.frame(10);  // keeps 8 and 10 in the room of 16 and 20
+  const int64_t before = d.fieldEntriesDecoded();
+  d.frame(23);
+  EXPECT_EQ(d.fieldEntriesDecoded() - before, 1) << "frame 23 did not go on from the kept state of frame 22";
+  Decoder alone;
+  alone.open(path);
+  alone.setFieldSelection({true, false, false});
+  EXPECT_TRUE(d.frame(23).arrays[0] == alone.frame(23).arrays[0]);
+}

@@ -37,6 +37,28 @@ double fieldRange(const double* v, int64_t tuples, int k) {
 
 // ------------------------------------------------------------------ decoder
 
+namespace {
+
+// One entry's work buffers, per thread: the arrays of a frame decode side
+// by side, each on one thread from start to end (WorkPool runs nothing
+// else on a thread inside an entry), so a thread's buffers serve every
+// array and file it decodes and stay faulted in from frame to frame.
+// values: the entry's doubles (a synthesis's output, a quantized entry's
+// values); residuals: a hierarchical entry's; ints: a quantized entry's.
+struct FieldWork {
+  std::vector<double> values, residuals;
+  std::vector<int64_t> ints;
+};
+
+// Not inlined: a thread_local's address is a call in the plugin (see
+// BitplaneCoder.cpp's decoderWork).
+[[gnu::noinline]] FieldWork& fieldWork() {
+  thread_local FieldWork w;
+  return w;
+}
+
+} // namespace
+
 FieldDecoder::FieldDecoder(const FieldInfo& info, const FieldTransform* transform, int64_t tuples)
     : info_(info), transform_(transform), tuples_(tuples), count_(size_t(tuples) * size_t(info.components)) {}
 
@@ -49,29 +71,40 @@ void FieldDecoder::reset() {
 void FieldDecoder::setFromBytes(const uint8_t* raw) {
   reserveLarge(bytes_, count_ * size_t(valueTypeSize(info_.type)));
   bytes_.assign(raw, raw + count_ * size_t(valueTypeSize(info_.type)));
-  if (isFloatingPoint(info_.type)) {
-    resizeLarge(values_, count_);
-    toDoubles(raw, info_.type, count_, values_.data());
+  dropCoefficients();
+}
+
+void FieldDecoder::valuesInto(std::vector<double>& out) const {
+  if (!isFloatingPoint(info_.type) || bytes_.size() != count_ * size_t(valueTypeSize(info_.type))) {
+    out.clear();
+    return;
   }
+  resizeLarge(out, count_);
+  toDoubles(bytes_.data(), info_.type, count_, out.data());
+}
+
+void FieldDecoder::dropCoefficients() {
   coefValid_ = false;
+  std::vector<double>().swap(coef_);
 }
 
 const std::vector<double>& FieldDecoder::referenceCoefficients() {
   if (!coefValid_) {
+    std::vector<double>& values = fieldWork().values;
+    valuesInto(values);
     resizeLarge(coef_, transform_->numCoefficients());
-    transform_->analyze(values_.data(), coef_.data());
+    transform_->analyze(values.data(), coef_.data());
     coefValid_ = true;
   }
   return coef_;
 }
 
-void FieldDecoder::adopt(const std::string& where) {
+void FieldDecoder::adopt(const double* values, const std::string& where) {
   // Valid files cannot decode to NaN; a forged one could: never hand it on
   // (the caller resets a decoder whose apply() threw).
-  if (!allFinite(values_.data(), count_)) throw Error(where + ": decoded values are not finite (file corrupted)");
+  if (!allFinite(values, count_)) throw Error(where + ": decoded values are not finite (file corrupted)");
   resizeLarge(bytes_, count_ * size_t(valueTypeSize(info_.type)));
-  fromDoubles(values_.data(), info_.type, count_, bytes_.data());
-  coefValid_ = false;
+  fromDoubles(values, info_.type, count_, bytes_.data());
 }
 
 void FieldDecoder::apply(const FieldEntry& e, const uint8_t* data, size_t cut, const std::string& where) {
@@ -101,39 +134,46 @@ void FieldDecoder::apply(const FieldEntry& e, const uint8_t* data, size_t cut, c
   case FieldEntry::WaveletIntra:
   case FieldEntry::WaveletPredicted: {
     // In place: coef_ (the reference, when predicted) becomes this frame's
-    // coefficients and values_ their synthesis, with no buffer per array
-    // beside the state (at a million vertices each was 8 MB per component).
+    // coefficients, their synthesis goes to the thread's work buffer.
     if (predicted) referenceCoefficients();
-    resizeLarge(values_, count_);
-    reconstructWavelet(data, std::min<size_t>(cut, e.size), e.scale, predicted, coef_, values_.data());
-    adopt(where);
+    std::vector<double>& values = fieldWork().values;
+    resizeLarge(values, count_);
+    reconstructWavelet(data, std::min<size_t>(cut, e.size), e.scale, predicted, coef_, values.data());
+    adopt(values.data(), where);
     coefValid_ = true;
     kind = 'W';
     break;
   }
   case FieldEntry::QuantizedIntra:
   case FieldEntry::QuantizedPredicted: {
-    resizeLarge(ints_, count_);
-    decodeIntegers(data, e.size, count_, ints_.data(), where);
+    FieldWork& w = fieldWork();
+    resizeLarge(w.ints, count_);
+    decodeIntegers(data, e.size, count_, w.ints.data(), where);
     if (!(e.scale > 0) || !std::isfinite(e.scale)) throw Error(where + ": bad quantizer step (file corrupted)");
     const size_t k = size_t(info_.components);
     // In place: value i reads its own previous value (predicted) or the
     // new value k before it (intra).
-    resizeLarge(values_, count_);
+    resizeLarge(w.values, count_);
+    if (predicted) toDoubles(bytes_.data(), info_.type, count_, w.values.data());
+    double* v = w.values.data();
+    const int64_t* q = w.ints.data();
     for (size_t i = 0; i < count_; ++i) {
-      const double p = predicted ? values_[i] : (i >= k ? values_[i - k] : 0.0);
-      values_[i] = castTo(info_.type, p + double(ints_[i]) * e.scale);
+      const double p = predicted ? v[i] : (i >= k ? v[i - k] : 0.0);
+      v[i] = castTo(info_.type, p + double(q[i]) * e.scale);
     }
-    adopt(where);
+    adopt(v, where);
+    dropCoefficients();
     kind = 'Q';
     break;
   }
   case FieldEntry::HierarchicalIntra:
   case FieldEntry::HierarchicalPredicted: {
-    resizeLarge(next_, count_);
-    reconstructHierarchical(e, data, cut, predicted ? values_.data() : nullptr, scratch_, next_.data());
-    values_.swap(next_);
-    adopt(where);
+    // The prediction reads the state (the previous frame) in its own type.
+    FieldWork& w = fieldWork();
+    resizeLarge(w.values, count_);
+    reconstructHierarchical(e, data, cut, predicted ? bytes_.data() : nullptr, w.residuals, w.values.data());
+    adopt(w.values.data(), where);
+    dropCoefficients();
     kind = 'H';
     break;
   }
@@ -149,24 +189,27 @@ void FieldDecoder::copyStateFrom(const FieldDecoder& o) {
   count_ = o.count_;
   ready_ = o.ready_;
   bytes_ = o.bytes_;
-  values_ = o.values_;
-  coef_ = o.coef_;
+  if (o.coefValid_)
+    coef_ = o.coef_;
+  else
+    std::vector<double>().swap(coef_);
   coefValid_ = o.coefValid_;
   report_ = o.report_;
 }
 
-void FieldDecoder::applyDecoded(const FieldEntry& e, std::vector<double>& values, std::vector<double>* coefficients,
-                                const std::string& where) {
+void FieldDecoder::applyDecoded(const FieldEntry& e, const std::vector<double>& values,
+                                std::vector<double>* coefficients, const std::string& where) {
   const bool wavelet = e.wavelet();
   if (!(wavelet || e.hierarchical()) || values.size() != count_ || wavelet != (coefficients != nullptr) ||
       (e.predicted() && !ready_))
     throw Error(where + ": internal error: decoded values that do not fit the entry");
   const bool previousBelow = report_.drift || report_.bytesRead < report_.bytesStored;
-  values_.swap(values);
-  adopt(where);
+  adopt(values.data(), where);
   if (wavelet) {
     coef_.swap(*coefficients);
     coefValid_ = true;
+  } else {
+    dropCoefficients();
   }
   record(e, e.size, previousBelow, wavelet ? 'W' : 'H');
 }
@@ -203,7 +246,7 @@ void FieldDecoder::reconstructWavelet(const uint8_t* data, size_t cut, double sc
 }
 
 void FieldDecoder::reconstructHierarchical(const FieldEntry& e, const uint8_t* data, size_t cut,
-                                           const double* previous, std::vector<double>& coef, double* out) const {
+                                           const uint8_t* previous, std::vector<double>& coef, double* out) const {
   if (!(e.scale > 0) || !std::isfinite(e.scale) || e.maxQ > (uint64_t(1) << 52))
     throw Error("bad quantizer of a hierarchical entry (file corrupted)");
   const size_t n = transform_->numCoefficients();
@@ -215,8 +258,15 @@ void FieldDecoder::reconstructHierarchical(const FieldEntry& e, const uint8_t* d
   const ValueType type = info_.type;
   const double* q = coef.data();
   if (e.weight > format::kTemporalWeightOne) throw Error("bad temporal weight of a hierarchical entry (file corrupted)");
-  transform_->predictClosedLoop(
-      previous, out, [=](size_t c, size_t, double p) { return castTo(type, p + q[c] * step); }, e.weight / double(format::kTemporalWeightOne));
+  auto value = [=](size_t c, size_t, double p) { return castTo(type, p + q[c] * step); };
+  const double weight = e.weight / double(format::kTemporalWeightOne);
+  // The state's bytes hold values of the array's type (memcpy'd there).
+  if (!previous)
+    transform_->predictClosedLoop(static_cast<const double*>(nullptr), out, value, weight);
+  else if (type == ValueType::Float32)
+    transform_->predictClosedLoop(reinterpret_cast<const float*>(previous), out, value, weight);
+  else
+    transform_->predictClosedLoop(reinterpret_cast<const double*>(previous), out, value, weight);
 }
 
 void FieldDecoder::output(DataArray& out) const {

@@ -78,19 +78,21 @@ public:
   // reconstructHierarchical of its whole stream, which apply() would
   // repeat): they become the state, swapped in.  coefficients: a wavelet
   // entry's, else nullptr.
-  void applyDecoded(const FieldEntry& e, std::vector<double>& values, std::vector<double>* coefficients,
+  void applyDecoded(const FieldEntry& e, const std::vector<double>& values, std::vector<double>* coefficients,
                     const std::string& where);
   // No frame applied yet (the state before a series' first entry).
   void reset();
 
   bool ready() const { return ready_; }
   // The bytes its state holds (what a kept copy of it costs; the work
-  // buffers of one entry's decoding are not state).
-  uint64_t memoryBytes() const { return bytes_.size() + 8 * (values_.size() + coef_.size()); }
+  // buffers of one entry's decoding are per thread, not state).
+  uint64_t memoryBytes() const { return bytes_.size() + 8 * coef_.size(); }
   // Becomes o's state (a kept copy, or one restored), reusing its own
-  // buffers and leaving out o's work buffers.
+  // buffers.
   void copyStateFrom(const FieldDecoder& o);
-  const std::vector<double>& values() const { return values_; }  // floating arrays
+  // The state's values as doubles (floating arrays; exact: a decoded value
+  // is already rounded to the array's type).  out is resized.
+  void valuesInto(std::vector<double>& out) const;
   void output(DataArray& out) const;
   const FieldReport& report() const { return report_; }
 
@@ -100,9 +102,11 @@ public:
 private:
   friend class FieldEncoder;
   void setFromBytes(const uint8_t* raw);
-  // values_ (this frame's decoded values) become the state: checked, and
-  // copied in the array's type.
-  void adopt(const std::string& where);
+  // This frame's decoded values (count_ doubles) become the state: checked,
+  // and stored in the array's type.
+  void adopt(const double* values, const std::string& where);
+  // The coefficients no longer describe the state: their memory goes too.
+  void dropCoefficients();
   // The report and readiness after entry e (cut bytes of it) was applied.
   void record(const FieldEntry& e, size_t cut, bool previousBelow, char kind);
   // What a reader reconstructs from the first `cut` bytes of an entry's
@@ -110,24 +114,25 @@ private:
   // (so the two cannot differ).  Wavelet: coef holds the reference
   // coefficients when predicted and receives reference + decoded (in
   // place).  Hierarchical: coef receives the residuals.  out: the values
-  // in the array's type.  previous: nullptr for intra entries.
+  // in the array's type.  previous: the state (bytes_ of the decoder
+  // predicted from, in the array's type), nullptr for intra entries.
   void reconstructWavelet(const uint8_t* data, size_t cut, double scale, bool predicted, std::vector<double>& coef,
                           double* out) const;
-  void reconstructHierarchical(const FieldEntry& e, const uint8_t* data, size_t cut, const double* previous,
+  void reconstructHierarchical(const FieldEntry& e, const uint8_t* data, size_t cut, const uint8_t* previous,
                                std::vector<double>& coef, double* out) const;
   FieldInfo info_;
   const FieldTransform* transform_ = nullptr;
   int64_t tuples_ = 0;
   size_t count_ = 0;  // tuples x components
   bool ready_ = false;
+  // The state is the values in the array's type and, after a wavelet
+  // entry, their coefficients (the next predicted entry's reference).  A
+  // double copy of the values would be the same numbers at twice the size
+  // (at a million vertices 25 MB per 3-component array, per kept copy):
+  // an entry's doubles live in its thread's work buffers (FieldCoder.cpp).
   std::vector<uint8_t> bytes_;   // current values in the array's type
-  std::vector<double> values_;   // the same as doubles (floating arrays)
-  std::vector<double> coef_;     // wavelet coefficients of values_ when coefValid_
+  std::vector<double> coef_;     // wavelet coefficients of bytes_ when coefValid_, else empty
   bool coefValid_ = false;
-  // Work buffers of one entry, not state: a hierarchical entry's residuals
-  // and output, a quantized entry's integers.
-  std::vector<double> scratch_, next_;
-  std::vector<int64_t> ints_;
   FieldReport report_;
 };
 
@@ -166,6 +171,7 @@ private:
   double rmseFactor_ = 1.0;
   std::vector<int64_t> q_;
   std::vector<uint8_t> previous_;  // the last frame's original bytes
+  std::vector<double> reference_;  // model_'s values as doubles (the prediction's reference)
   size_t lastCut_ = 0;              // bytes of the last wavelet entry
   int lastStepExponent_[2] = {-41, -41};  // a bits-per-value quantized entry's step, intra and predicted
   double runningRange_ = 0;         // the largest frame range so far

@@ -144,7 +144,7 @@ FieldEntry FieldEncoder::encodeQuantized(const double* x, double bound, bool pre
   const FieldMode mode = info_.coding.mode;
   const bool maxMode = mode == FieldMode::AbsoluteMax || mode == FieldMode::RelativeMax;
   const size_t k = size_t(info_.components);
-  const std::vector<double>& previous = model_.values();
+  const std::vector<double>& previous = reference_;
   q_.resize(count_);
   trialValues_.resize(count_);
   double maxErr = 0, rmse = 0;
@@ -241,7 +241,7 @@ FieldEntry FieldEncoder::encodeHierarchical(const double* x, double bound, bool 
   FieldEntry e;
   e.kind = predict ? FieldEntry::HierarchicalPredicted : FieldEntry::HierarchicalIntra;
   // How much of the previous frame's details to trust, in sixteenths.
-  e.weight = predict ? uint8_t(std::lround(double(format::kTemporalWeightOne) * transform_->temporalWeight(x, model_.values().data())))
+  e.weight = predict ? uint8_t(std::lround(double(format::kTemporalWeightOne) * transform_->temporalWeight(x, reference_.data())))
                      : uint8_t(format::kTemporalWeightOne);
   const double weight = e.weight / double(format::kTemporalWeightOne);
   // Half a step under the bound: every value within it by construction.
@@ -257,7 +257,7 @@ FieldEntry FieldEncoder::encodeHierarchical(const double* x, double bound, bool 
   std::vector<uint8_t> failed(n, 0);  // per coefficient: no step fits (parallel levels write their own)
   int64_t* q = q_.data();
   uint8_t* bad = failed.data();
-  transform_->predictClosedLoop(predict ? model_.values().data() : nullptr, trialValues_.data(),
+  transform_->predictClosedLoop(predict ? reference_.data() : nullptr, trialValues_.data(),
                                 [=](size_t c, size_t v, double p) {
                                   const double r = (x[v] - p) / step;
                                   if (!(std::fabs(r) < 4e15)) {
@@ -306,7 +306,7 @@ FieldEntry FieldEncoder::encodeHierarchical(const double* x, double bound, bool 
 bool FieldEncoder::verifyHierarchical(FieldEntry& e, const std::vector<uint8_t>& stream, const double* x,
                                       double bound) {
   trialValues_.resize(count_);
-  model_.reconstructHierarchical(e, stream.data(), stream.size(), e.predicted() ? model_.values().data() : nullptr,
+  model_.reconstructHierarchical(e, stream.data(), stream.size(), e.predicted() ? model_.bytes_.data() : nullptr,
                                  trial_, trialValues_.data());
   double maxErr = 0, rmse = 0;
   if (!meets(x, trialValues_.data(), bound, maxErr, rmse)) return false;
@@ -345,7 +345,7 @@ FieldEntry FieldEncoder::encode(const DataArray* a, bool intra, std::vector<uint
       if (mode == FieldMode::RelativeRmse) bound *= rmseFactor_;
       if (mode == FieldMode::BitsPerValue) bound = INFINITY;
       // Predict from the previous frame where its reconstruction is usable.
-      const bool predict = !intra && model_.ready() && allFinite(model_.values().data(), model_.values().size());
+      const bool predict = !intra && model_.ready() && allFinite(reference_.data(), reference_.size());
       const bool maxMode = mode == FieldMode::AbsoluteMax || mode == FieldMode::RelativeMax;
       const bool cell = info_.association == Association::Cell;
       // (a bound of 0 -- an array that has not varied yet -- is met only by
@@ -409,10 +409,13 @@ FieldEntry FieldEncoder::encode(const DataArray* a, bool intra, std::vector<uint
   // A wavelet or hierarchical entry comes only from the checks above, which
   // leave in trialValues_ (and trial_, a wavelet entry's coefficients) what
   // a reader decodes from it: the state takes them as they are.
-  if (e.wavelet() || e.hierarchical())
+  if (e.wavelet() || e.hierarchical()) {
     model_.applyDecoded(e, trialValues_, e.wavelet() ? &trial_ : nullptr, where);
-  else
+    reference_.swap(trialValues_);  // the same values, as doubles
+  } else {
     model_.apply(e, out.data() + start, e.size, where);
+    if (e.kind != FieldEntry::Unchanged) model_.valuesInto(reference_);
+  }
   return e;
 }
 

@@ -47,9 +47,10 @@ public:
   // reconstruct must be safe to call concurrently for different values.
   // temporalWeight scales the previous frame's detail in the prediction of
   // details (1: all of it; base values always predict from the previous
-  // value itself).
-  template <class Reconstruct>
-  void predictClosedLoop(const double* previous, double* out, Reconstruct reconstruct,
+  // value itself).  previous: float or double (a decoder reads its state
+  // in the array's own type; the values are the same).
+  template <class Prev, class Reconstruct>
+  void predictClosedLoop(const Prev* previous, double* out, Reconstruct reconstruct,
                          double temporalWeight = 1.0) const;
   // The least-squares weight of the previous frame's details in this
   // frame's (open loop, both from the values given), clamped to [0, 1].
@@ -88,8 +89,8 @@ private:
 // after base motion and base residuals) and the fields share it.
 void addParentContexts(const WaveletTransform& w, size_t first, size_t k, BitplaneLayout& layout);
 
-template <class Reconstruct>
-void FieldTransform::predictClosedLoop(const double* previous, double* out, Reconstruct reconstruct,
+template <class Prev, class Reconstruct>
+void FieldTransform::predictClosedLoop(const Prev* previous, double* out, Reconstruct reconstruct,
                                        double temporalWeight) const {
   const size_t k = size_t(k_), nb = size_t(w_->numBase());
   const auto& bv = w_->baseVertex();
@@ -101,7 +102,7 @@ void FieldTransform::predictClosedLoop(const double* previous, double* out, Reco
   for (size_t i = 0; i < nb; ++i)
     for (size_t a = 0; a < k; ++a) {
       const size_t value = k * size_t(bv[i]) + a;
-      out[value] = reconstruct(k * i + a, value, previous ? previous[value] : 0.0);
+      out[value] = reconstruct(k * i + a, value, previous ? double(previous[value]) : 0.0);
     }
   auto one = [&](int32_t i) {
     // One walk over the stencil for every component (k <= 9: vectors and
@@ -113,7 +114,7 @@ void FieldTransform::predictClosedLoop(const double* previous, double* out, Reco
       const double w = sw[size_t(s)];
       for (size_t a = 0; a < kk; ++a) p[a] += w * out[at + a];
       if (previous)
-        for (size_t a = 0; a < kk; ++a) q[a] += w * previous[at + a];
+        for (size_t a = 0; a < kk; ++a) q[a] += w * double(previous[at + a]);
     }
     const size_t base = k * size_t(dv[size_t(i)]);
     for (size_t a = 0; a < k; ++a) {
@@ -123,12 +124,12 @@ void FieldTransform::predictClosedLoop(const double* previous, double* out, Reco
         for (int32_t s = so[size_t(i)]; s < so[size_t(i) + 1]; ++s) {
           const size_t at = k * size_t(sv[size_t(s)]) + a;
           pa += sw[size_t(s)] * out[at];
-          if (previous) qa += sw[size_t(s)] * previous[at];
+          if (previous) qa += sw[size_t(s)] * double(previous[at]);
         }
       }
       const size_t value = base + a;
       out[value] =
-          reconstruct(k * (nb + size_t(i)) + a, value, previous ? pa + temporalWeight * (previous[value] - qa) : pa);
+          reconstruct(k * (nb + size_t(i)) + a, value, previous ? pa + temporalWeight * (double(previous[value]) - qa) : pa);
     }
   };
   const int32_t L = w_->numLevels();
