@@ -138,6 +138,19 @@ private:
 
 class FieldEncoder {
 public:
+  // One entry's buffers, per thread: the arrays of a frame are coded side
+  // by side, each on one thread from start to end, so the buffers serve
+  // every array a thread codes (at a million vertices 48 bytes a value of
+  // the largest array per thread, where each array held its own).
+  // x: the frame's values; c: their coefficients (or integers) to code;
+  // trial, values: a candidate's coefficients and values as a reader
+  // decodes them; q: quantized residuals; reference: the model's values,
+  // the prediction's reference.
+  struct Work {
+    std::vector<double> x, c, trial, values, reference;
+    std::vector<int64_t> q;
+  };
+
   FieldEncoder() = default;
   FieldEncoder(const FieldInfo& info, const FieldTransform* transform, int64_t tuples);
 
@@ -155,7 +168,7 @@ private:
   FieldEntry encodeWavelet(const double* x, double bound, bool predict, std::vector<uint8_t>& out);
   FieldEntry encodeQuantized(const double* x, double bound, bool predict, std::vector<uint8_t>& out);
   // A hierarchical entry and its stream (out, replaced), not yet checked:
-  // verifyHierarchical decodes it as a reader would (into trialValues_) and
+  // verifyHierarchical decodes it as a reader would (into the work's values) and
   // sets its measured errors.
   FieldEntry encodeHierarchical(const double* x, double bound, bool predict, std::vector<uint8_t>& out);
   bool verifyHierarchical(FieldEntry& e, const std::vector<uint8_t>& stream, const double* x, double bound);
@@ -167,11 +180,9 @@ private:
   int64_t tuples_ = 0;
   size_t count_ = 0;
   FieldDecoder model_;  // what a reader has after each entry
-  std::vector<double> x_, c_, trial_, trialValues_;
+  Work* w_ = nullptr;   // this thread's, during encode()
   double rmseFactor_ = 1.0;
-  std::vector<int64_t> q_;
   std::vector<uint8_t> previous_;  // the last frame's original bytes
-  std::vector<double> reference_;  // model_'s values as doubles (the prediction's reference)
   size_t lastCut_ = 0;              // bytes of the last wavelet entry
   int lastStepExponent_[2] = {-41, -41};  // a bits-per-value quantized entry's step, intra and predicted
   double runningRange_ = 0;         // the largest frame range so far

@@ -54,6 +54,12 @@ FieldEntry stored(FieldEntry e, const std::vector<uint8_t>& bytes, double maxErr
   return e;
 }
 
+// An entry's buffers, per thread (see FieldEncoder::Work).
+[[gnu::noinline]] FieldEncoder::Work& encoderWork() {
+  thread_local FieldEncoder::Work w;
+  return w;
+}
+
 } // namespace
 
 // ------------------------------------------------------------------ encoder
@@ -83,11 +89,11 @@ FieldEntry FieldEncoder::encodeLossless(const DataArray& a, std::vector<uint8_t>
 
 FieldEntry FieldEncoder::encodeWavelet(const double* x, double bound, bool predict, std::vector<uint8_t>& out) {
   const size_t n = transform_->numCoefficients();
-  c_.resize(n);
-  transform_->analyze(x, c_.data());
+  w_->c.resize(n);
+  transform_->analyze(x, w_->c.data());
   const std::vector<double>* ref = predict ? &model_.referenceCoefficients() : nullptr;
   if (ref)
-    for (size_t i = 0; i < n; ++i) c_[i] -= (*ref)[i];
+    for (size_t i = 0; i < n; ++i) w_->c[i] -= (*ref)[i];
   const bool fixed = info_.coding.mode == FieldMode::BitsPerValue;
   const size_t budget = fixed ? std::max<size_t>(1, budgetBytes(info_.coding.target, uint64_t(count_))) : SIZE_MAX;
   FieldEntry e;
@@ -97,22 +103,22 @@ FieldEntry FieldEncoder::encodeWavelet(const double* x, double bound, bool predi
   // bracket the search around it.  Only speed depends on this guess; every
   // cut is verified.
   const size_t cap = fixed || lastCut_ == 0 ? budget : 2 * lastCut_ + 64;
-  std::vector<uint8_t> stream = BitplaneEncoder::encode(c_.data(), transform_->layout(), e.scale, cap);
+  std::vector<uint8_t> stream = BitplaneEncoder::encode(w_->c.data(), transform_->layout(), e.scale, cap);
 
   // The values a reader gets from the first `cut` bytes.
-  trialValues_.resize(count_);
+  w_->values.resize(count_);
   double maxErr = 0, rmse = 0;
-  size_t probed = SIZE_MAX;  // the cut trial_ and trialValues_ hold
+  size_t probed = SIZE_MAX;  // the cut w_->trial and w_->values hold
   auto probe = [&](size_t cut) {
     probed = cut;
-    if (ref) trial_ = *ref;
-    model_.reconstructWavelet(stream.data(), cut, e.scale, ref != nullptr, trial_, trialValues_.data());
-    return meets(x, trialValues_.data(), bound, maxErr, rmse);
+    if (ref) w_->trial = *ref;
+    model_.reconstructWavelet(stream.data(), cut, e.scale, ref != nullptr, w_->trial, w_->values.data());
+    return meets(x, w_->values.data(), bound, maxErr, rmse);
   };
   size_t hi = stream.size();
   bool ok = probe(hi);
   if (!ok && cap != budget && stream.size() >= cap) {
-    stream = BitplaneEncoder::encode(c_.data(), transform_->layout(), e.scale, budget);
+    stream = BitplaneEncoder::encode(w_->c.data(), transform_->layout(), e.scale, budget);
     hi = stream.size();
     ok = probe(hi);
   }
@@ -144,14 +150,14 @@ FieldEntry FieldEncoder::encodeQuantized(const double* x, double bound, bool pre
   const FieldMode mode = info_.coding.mode;
   const bool maxMode = mode == FieldMode::AbsoluteMax || mode == FieldMode::RelativeMax;
   const size_t k = size_t(info_.components);
-  const std::vector<double>& previous = reference_;
-  q_.resize(count_);
-  trialValues_.resize(count_);
+  const std::vector<double>& previous = w_->reference;
+  w_->q.resize(count_);
+  w_->values.resize(count_);
   double maxErr = 0, rmse = 0;
   // Closed loop: each value is predicted from values as the reader has them.
   auto quantize = [&](double step) {
     for (size_t i = 0; i < count_; ++i) {
-      const double p = predict ? previous[i] : (i >= k ? trialValues_[i - k] : 0.0);
+      const double p = predict ? previous[i] : (i >= k ? w_->values[i - k] : 0.0);
       const double r = (x[i] - p) / step;
       if (!(std::fabs(r) < 4e15)) return false;
       int64_t q = std::llround(r);
@@ -166,10 +172,10 @@ FieldEntry FieldEncoder::encodeQuantized(const double* x, double bound, bool pre
         }
         if (std::fabs(y - x[i]) > bound) return false;
       }
-      q_[i] = q;
-      trialValues_[i] = y;
+      w_->q[i] = q;
+      w_->values[i] = y;
     }
-    return meets(x, trialValues_.data(), bound, maxErr, rmse);
+    return meets(x, w_->values.data(), bound, maxErr, rmse);
   };
   FieldEntry e;
   e.kind = predict ? FieldEntry::QuantizedPredicted : FieldEntry::QuantizedIntra;
@@ -191,7 +197,7 @@ FieldEntry FieldEncoder::encodeQuantized(const double* x, double bound, bool pre
     double keptMax = 0, keptRmse = 0;
     auto fits = [&](int p) {
       if (!quantize(range * std::ldexp(1.0, p))) return false;
-      trial = encodeIntegers(q_.data(), count_);
+      trial = encodeIntegers(w_->q.data(), count_);
       if (double(trial.size()) > budget && p != kCoarsest) return false;
       kept = p, keptMax = maxErr, keptRmse = rmse;
       bytes.swap(trial);
@@ -226,7 +232,7 @@ FieldEntry FieldEncoder::encodeQuantized(const double* x, double bound, bool pre
     for (int attempt = 0; attempt < 8 && !ok && step > 0; ++attempt, step *= 0.5) {
       if (!quantize(step)) continue;
       e.scale = step;
-      bytes = encodeIntegers(q_.data(), count_);
+      bytes = encodeIntegers(w_->q.data(), count_);
       ok = true;
     }
   }
@@ -241,7 +247,7 @@ FieldEntry FieldEncoder::encodeHierarchical(const double* x, double bound, bool 
   FieldEntry e;
   e.kind = predict ? FieldEntry::HierarchicalPredicted : FieldEntry::HierarchicalIntra;
   // How much of the previous frame's details to trust, in sixteenths.
-  e.weight = predict ? uint8_t(std::lround(double(format::kTemporalWeightOne) * transform_->temporalWeight(x, reference_.data())))
+  e.weight = predict ? uint8_t(std::lround(double(format::kTemporalWeightOne) * transform_->temporalWeight(x, w_->reference.data())))
                      : uint8_t(format::kTemporalWeightOne);
   const double weight = e.weight / double(format::kTemporalWeightOne);
   // Half a step under the bound: every value within it by construction.
@@ -252,12 +258,12 @@ FieldEntry FieldEncoder::encodeHierarchical(const double* x, double bound, bool 
   }
   const size_t n = transform_->numCoefficients();
   const ValueType type = info_.type;
-  q_.assign(n, 0);
-  trialValues_.resize(count_);
+  w_->q.assign(n, 0);
+  w_->values.resize(count_);
   std::vector<uint8_t> failed(n, 0);  // per coefficient: no step fits (parallel levels write their own)
-  int64_t* q = q_.data();
+  int64_t* q = w_->q.data();
   uint8_t* bad = failed.data();
-  transform_->predictClosedLoop(predict ? reference_.data() : nullptr, trialValues_.data(),
+  transform_->predictClosedLoop(predict ? w_->reference.data() : nullptr, w_->values.data(),
                                 [=](size_t c, size_t v, double p) {
                                   const double r = (x[v] - p) / step;
                                   if (!(std::fabs(r) < 4e15)) {
@@ -282,18 +288,18 @@ FieldEntry FieldEncoder::encodeHierarchical(const double* x, double bound, bool 
       e.kind = FieldEntry::Lossless;
       return e;
     }
-    maxQ = std::max<uint64_t>(maxQ, uint64_t(q_[c] < 0 ? -q_[c] : q_[c]));
+    maxQ = std::max<uint64_t>(maxQ, uint64_t(w_->q[c] < 0 ? -w_->q[c] : w_->q[c]));
   }
   if (maxQ > (uint64_t(1) << 52)) {
     e.kind = FieldEntry::Lossless;
     return e;
   }
   // Planes down to where a midpoint rounds to the integer: 2^lo max|q| / 2^31 <= 1/2.
-  c_.resize(n);
-  for (size_t c = 0; c < n; ++c) c_[c] = double(q_[c]);
+  w_->c.resize(n);
+  for (size_t c = 0; c < n; ++c) w_->c[c] = double(w_->q[c]);
   const int lowest = maxQ == 0 ? 30 : std::max(0, std::min(30, int(std::floor(30.0 - std::log2(double(maxQ))))));
   double scale = 0;
-  out = BitplaneEncoder::encode(c_.data(), transform_->layout(), scale, SIZE_MAX, lowest);
+  out = BitplaneEncoder::encode(w_->c.data(), transform_->layout(), scale, SIZE_MAX, lowest);
   e.scale = step;
   e.maxQ = maxQ;
   e.size = uint32_t(out.size());
@@ -301,21 +307,22 @@ FieldEntry FieldEncoder::encodeHierarchical(const double* x, double bound, bool 
 }
 
 // What a reader reconstructs from a hierarchical entry's bytes, into
-// trialValues_, against the bound.  The state does not change: the
+// w_->values, against the bound.  The state does not change: the
 // caller checks the candidate it keeps only.
 bool FieldEncoder::verifyHierarchical(FieldEntry& e, const std::vector<uint8_t>& stream, const double* x,
                                       double bound) {
-  trialValues_.resize(count_);
+  w_->values.resize(count_);
   model_.reconstructHierarchical(e, stream.data(), stream.size(), e.predicted() ? model_.bytes_.data() : nullptr,
-                                 trial_, trialValues_.data());
+                                 w_->trial, w_->values.data());
   double maxErr = 0, rmse = 0;
-  if (!meets(x, trialValues_.data(), bound, maxErr, rmse)) return false;
+  if (!meets(x, w_->values.data(), bound, maxErr, rmse)) return false;
   e.maxError = up(maxErr);
   e.rmse = up(rmse);
   return true;
 }
 
 FieldEntry FieldEncoder::encode(const DataArray* a, bool intra, std::vector<uint8_t>& out, const std::string& where) {
+  w_ = &encoderWork();
   FieldEntry e;
   const size_t start = out.size();
   const FieldMode mode = info_.coding.mode;
@@ -328,10 +335,10 @@ FieldEntry FieldEncoder::encode(const DataArray* a, bool intra, std::vector<uint
   } else if (!lossy) {
     e = encodeLossless(*a, out);
   } else {
-    x_.resize(count_);
-    toDoubles(a->bytes.data(), info_.type, count_, x_.data());
-    const bool finite = allFinite(x_.data(), count_);
-    if (finite) runningRange_ = std::max(runningRange_, fieldRange(x_.data(), tuples_, info_.components));
+    w_->x.resize(count_);
+    toDoubles(a->bytes.data(), info_.type, count_, w_->x.data());
+    const bool finite = allFinite(w_->x.data(), count_);
+    if (finite) runningRange_ = std::max(runningRange_, fieldRange(w_->x.data(), tuples_, info_.components));
     // NaN / Inf are kept exactly; so is an array whose range the index
     // cannot store (float32: beyond 3.4e38).
     if (!finite || !(runningRange_ <= double(std::numeric_limits<float>::max()))) {
@@ -345,7 +352,11 @@ FieldEntry FieldEncoder::encode(const DataArray* a, bool intra, std::vector<uint
       if (mode == FieldMode::RelativeRmse) bound *= rmseFactor_;
       if (mode == FieldMode::BitsPerValue) bound = INFINITY;
       // Predict from the previous frame where its reconstruction is usable.
-      const bool predict = !intra && model_.ready() && allFinite(reference_.data(), reference_.size());
+      if (model_.ready())
+        model_.valuesInto(w_->reference);
+      else
+        w_->reference.clear();
+      const bool predict = !intra && model_.ready() && allFinite(w_->reference.data(), w_->reference.size());
       const bool maxMode = mode == FieldMode::AbsoluteMax || mode == FieldMode::RelativeMax;
       const bool cell = info_.association == Association::Cell;
       // (a bound of 0 -- an array that has not varied yet -- is met only by
@@ -355,10 +366,10 @@ FieldEntry FieldEncoder::encode(const DataArray* a, bool intra, std::vector<uint
         // Temporal prediction adds the previous frame's noise to a noisy
         // field's residuals: code the frame both ways, keep the smaller.
         std::vector<uint8_t> intraBytes;
-        e = encodeQuantized(x_.data(), bound, false, intraBytes);
+        e = encodeQuantized(w_->x.data(), bound, false, intraBytes);
         if (predict) {
           std::vector<uint8_t> predictedBytes;
-          const FieldEntry p = encodeQuantized(x_.data(), bound, true, predictedBytes);
+          const FieldEntry p = encodeQuantized(w_->x.data(), bound, true, predictedBytes);
           if (p.kind != FieldEntry::Lossless && (e.kind == FieldEntry::Lossless || p.size <= e.size)) {
             e = p;
             intraBytes.swap(predictedBytes);
@@ -370,20 +381,20 @@ FieldEntry FieldEncoder::encode(const DataArray* a, bool intra, std::vector<uint
         // (the other, if the smaller one failed).  The check's values are
         // what a reader decodes from the entry: they become the state.
         std::vector<uint8_t> bytes[2];
-        FieldEntry c[2] = {encodeHierarchical(x_.data(), bound, false, bytes[0]), FieldEntry{}};
+        FieldEntry c[2] = {encodeHierarchical(w_->x.data(), bound, false, bytes[0]), FieldEntry{}};
         c[1].kind = FieldEntry::Lossless;
-        if (predict) c[1] = encodeHierarchical(x_.data(), bound, true, bytes[1]);
+        if (predict) c[1] = encodeHierarchical(w_->x.data(), bound, true, bytes[1]);
         const int first =
           c[1].kind != FieldEntry::Lossless && (c[0].kind == FieldEntry::Lossless || c[1].size <= c[0].size);
         e.kind = FieldEntry::Lossless;
         for (int k : {first, 1 - first})
-          if (c[k].kind != FieldEntry::Lossless && verifyHierarchical(c[k], bytes[k], x_.data(), bound)) {
+          if (c[k].kind != FieldEntry::Lossless && verifyHierarchical(c[k], bytes[k], w_->x.data(), bound)) {
             e = c[k];
             out.insert(out.end(), bytes[k].begin(), bytes[k].end());
             break;
           }
       } else {
-        e = encodeWavelet(x_.data(), bound, predict, out);
+        e = encodeWavelet(w_->x.data(), bound, predict, out);
       }
       if (e.kind != FieldEntry::Lossless) {
         e.range = float(range);
@@ -407,15 +418,13 @@ FieldEntry FieldEncoder::encode(const DataArray* a, bool intra, std::vector<uint
   if (a) previous_ = a->bytes;
   e.crc = crc32(out.data() + start, out.size() - start);
   // A wavelet or hierarchical entry comes only from the checks above, which
-  // leave in trialValues_ (and trial_, a wavelet entry's coefficients) what
+  // leave in w_->values (and w_->trial, a wavelet entry's coefficients) what
   // a reader decodes from it: the state takes them as they are.
-  if (e.wavelet() || e.hierarchical()) {
-    model_.applyDecoded(e, trialValues_, e.wavelet() ? &trial_ : nullptr, where);
-    reference_.swap(trialValues_);  // the same values, as doubles
-  } else {
+  if (e.wavelet() || e.hierarchical())
+    model_.applyDecoded(e, w_->values, e.wavelet() ? &w_->trial : nullptr, where);
+  else
     model_.apply(e, out.data() + start, e.size, where);
-    if (e.kind != FieldEntry::Unchanged) model_.valuesInto(reference_);
-  }
+  w_ = nullptr;
   return e;
 }
 
