@@ -3,6 +3,8 @@
 #include "vtkDataArray.h"
 #include "vtkType.h"
 
+#include "awc/HugePages.h"
+
 #include <cstring>
 
 namespace awc_vtk {
@@ -88,11 +90,19 @@ bool toCodecArray(vtkAbstractArray* abstract, awc::Association association,
   return true;
 }
 
+void sizeLarge(vtkDataArray* array, int64_t tuples) {
+  array->SetNumberOfTuples(vtkIdType(tuples));
+  if (tuples > 0) {
+    awc::adviseHugePages(array->GetVoidPointer(0), size_t(tuples) * size_t(array->GetNumberOfComponents()) *
+                                                     size_t(array->GetDataTypeSize()));
+  }
+}
+
 vtkSmartPointer<vtkDataArray> toVTKArray(const awc::DataArray& in) {
   auto array = vtkSmartPointer<vtkDataArray>::Take(vtkDataArray::CreateDataArray(vtkTypeOf(in.type)));
   array->SetName(in.name.c_str());
   array->SetNumberOfComponents(in.components);
-  array->SetNumberOfTuples(in.tuples);
+  sizeLarge(array, in.tuples);
   if (!in.bytes.empty()) {
     std::memcpy(array->GetVoidPointer(0), in.bytes.data(), in.bytes.size());
   }

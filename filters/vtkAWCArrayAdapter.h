@@ -37,4 +37,10 @@ AWCFILTERS_EXPORT bool toCodecArray(vtkAbstractArray* array, awc::Association as
 // A new VTK array holding a copy of a codec array.
 AWCFILTERS_EXPORT vtkSmartPointer<vtkDataArray> toVTKArray(const awc::DataArray& array);
 
+// Sizes a new (empty) VTK array to `tuples` and asks for huge pages on its
+// memory before anything writes it (awc/HugePages.h): the reader's output
+// arrays are fresh memory at every step, which a million-vertex step spent
+// as long faulting in as decoding.
+AWCFILTERS_EXPORT void sizeLarge(vtkDataArray* array, int64_t tuples);
+
 } // namespace awc_vtk

@@ -320,7 +320,7 @@ int vtkAWCReader::RequestData(vtkInformation*, vtkInformationVector**, vtkInform
     if (d.options().float32Points) {
       vtkNew<vtkFloatArray> c;
       c->SetNumberOfComponents(3);
-      c->SetNumberOfTuples(numPoints);
+      awc_vtk::sizeLarge(c, numPoints);
       double largest = 0;
       float* xyz = c->GetPointer(0);  // once: a call into VTK per value was 5 % of a small step
       for (size_t k = 0; k < f.positions.size(); ++k) {
@@ -332,7 +332,7 @@ int vtkAWCReader::RequestData(vtkInformation*, vtkInformationVector**, vtkInform
     } else {
       vtkNew<vtkDoubleArray> c;
       c->SetNumberOfComponents(3);
-      c->SetNumberOfTuples(numPoints);
+      awc_vtk::sizeLarge(c, numPoints);
       std::copy(f.positions.begin(), f.positions.end(), c->GetPointer(0));
       coordinates = c;
     }
@@ -344,10 +344,10 @@ int vtkAWCReader::RequestData(vtkInformation*, vtkInformationVector**, vtkInform
       // The user's indices: downstream filters match seams between ranks by them.
       vtkNew<vtkIdTypeArray> pointIds, cellIds;
       pointIds->SetName("GlobalIds");
-      pointIds->SetNumberOfValues(vtkIdType(s.layout.pointIds.size()));
+      awc_vtk::sizeLarge(pointIds, int64_t(s.layout.pointIds.size()));
       std::copy(s.layout.pointIds.begin(), s.layout.pointIds.end(), pointIds->GetPointer(0));
       cellIds->SetName("GlobalCellIds");
-      cellIds->SetNumberOfValues(vtkIdType(s.layout.cellIds.size()));
+      awc_vtk::sizeLarge(cellIds, int64_t(s.layout.cellIds.size()));
       std::copy(s.layout.cellIds.begin(), s.layout.cellIds.end(), cellIds->GetPointer(0));
       output->GetPointData()->SetGlobalIds(pointIds);
       output->GetCellData()->SetGlobalIds(cellIds);

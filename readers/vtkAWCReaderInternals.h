@@ -7,6 +7,7 @@
 
 #include "awc/Decoder.h"
 #include "awc/Error.h"
+#include "vtkAWCArrayAdapter.h"
 
 #include "vtkCallbackCommand.h"
 #include "vtkCellArray.h"
@@ -109,9 +110,9 @@ struct vtkAWCReader::Internals {
       std::all_of(cells.connectivity.begin(), cells.connectivity.end(),
                   [](int64_t v) { return v <= std::numeric_limits<int32_t>::max(); });
     auto fill = [&](auto* offsets, auto* connectivity) {
-      offsets->SetNumberOfValues(vtkIdType(cells.offsets.size()));
+      awc_vtk::sizeLarge(offsets, int64_t(cells.offsets.size()));
       std::copy(cells.offsets.begin(), cells.offsets.end(), offsets->GetPointer(0));
-      connectivity->SetNumberOfValues(vtkIdType(cells.connectivity.size()));
+      awc_vtk::sizeLarge(connectivity, int64_t(cells.connectivity.size()));
       std::copy(cells.connectivity.begin(), cells.connectivity.end(), connectivity->GetPointer(0));
       array->SetData(offsets, connectivity);
     };
