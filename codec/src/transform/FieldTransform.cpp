@@ -11,7 +11,6 @@ FieldTransform::FieldTransform(const WaveletTransform* geometry, int components)
   if (k_ < 1) throw Error("field transform: an array needs at least one component");
   if (w_->numBase() + w_->numDetails() != w_->numVertices())
     throw Error("field transform: the hierarchy does not cover every vertex");
-  for (double s : w_->detailScale()) invScale_.push_back(1.0 / s);
   for (double s : w_->baseScale()) invBaseScale_.push_back(1.0 / s);
 
   // The geometry's parent/sibling contexts; base values have no parent,
@@ -135,7 +134,7 @@ inline void FieldTransform::synthesizeOne(int32_t i, const double* det, double* 
   const auto& sw = w_->stencilWeights();
   double* own = f + k * size_t(w_->detailVertex()[size_t(i)]);
   const double* d = det + k * size_t(i);
-  const double inv = invScale_[size_t(i)];
+  const double inv = w_->inverseDetailScale()[size_t(i)];
   if (k == 1) {
     double p = 0;
     for (int32_t s = so[size_t(i)]; s < so[size_t(i) + 1]; ++s) p += sw[size_t(s)] * f[sv[size_t(s)]];

@@ -65,7 +65,7 @@ private:
   void synthesizeOne(int32_t i, const double* det, double* values) const;
   const WaveletTransform* w_ = nullptr;
   int k_ = 1;
-  std::vector<double> invScale_, invBaseScale_;
+  std::vector<double> invBaseScale_;  // 1 / the geometry's baseScale() (the details' inverse is the geometry's)
   BitplaneLayout layout_;
 };
 

@@ -71,6 +71,9 @@ public:
   const std::vector<int32_t>& detailVertex() const { return detailVertex_; }
   const std::vector<int32_t>& levelOffsets() const { return levelOffsets_; }
   const std::vector<double>& detailScale() const { return scale_; }
+  // 1 / detailScale(), what synthesis multiplies by (the field transforms
+  // share it: 8 MB per component count at a million vertices).
+  const std::vector<double>& inverseDetailScale() const { return invScale_; }
   // The same normalization for base vertices (their one-ring on the base
   // mesh; 1 for a vertex in no triangle), for coders that code base
   // coordinates beside the details.
