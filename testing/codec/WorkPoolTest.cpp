@@ -3,7 +3,10 @@
 // reach the caller, a dropped speculation never runs, a caller may run a
 // queued one itself, nested loops (on a worker: inline) finish at any
 // depth instead of deadlocking, and two outside callers can share a pool.
+// WorkShelf: loans held at once never share buffers, and a returned one
+// (its buffers grown) serves the next entry.
 #include "parallel/WorkPool.h"
+#include "parallel/WorkShelf.h"
 
 #include <gtest/gtest.h>
 
@@ -240,4 +243,38 @@ TEST(WorkPool, ACallerRunsAQueuedSpeculationNoWorkerStarted) {
 }
 
 } // namespace
+// The arrays of a frame decode side by side, each borrowing one entry's
+// buffers: two threads must never get the same ones, and what an entry grew
+// must serve the next (faulted in already) instead of a fresh allocation.
+TEST(WorkShelf, LoansHeldAtOnceAreDistinctAndReturnedOnesServeAgain) {
+  struct Work {
+    std::vector<double> values;
+  };
+  WorkShelf<Work> shelf;
+  const double* grown = nullptr;
+  {
+    WorkShelf<Work>::Loan a(&shelf), b(&shelf);
+    EXPECT_NE(&*a, &*b);
+    a->values.assign(1000, 1.0);
+    grown = a->values.data();
+  }
+  // Both are back: a loan now gets one of them, never a third.
+  WorkShelf<Work>::Loan c(&shelf), d(&shelf);
+  EXPECT_TRUE(c->values.data() == grown || d->values.data() == grown);
+  // Threads borrowing at once: each holds its own while it writes it.
+  WorkPool pool(4);
+  std::atomic<int> clashes{0};
+  pool.parallelFor(64, 1, [&](int64_t s, int64_t) {
+    WorkShelf<Work>::Loan w(&shelf);
+    w->values.assign(256, double(s));
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+    for (double v : w->values)
+      if (v != double(s)) ++clashes;
+  });
+  EXPECT_EQ(clashes.load(), 0);
+  // Without a shelf, a loan has buffers of its own.
+  WorkShelf<Work>::Loan alone(nullptr);
+  EXPECT_TRUE(alone->values.empty());
+}
+
 } // namespace awc

@@ -210,7 +210,8 @@ std::unique_ptr<DecoderSegment> DecoderSegment::load(AwcFileReader& file, size_t
   for (const FieldInfo& f : h.fields) {
     FieldChain c;
     c.decoder = FieldDecoder(f, s->fieldTransforms.forField(m.transform, f),
-                             f.association == Association::Point ? int64_t(seg.numPoints) : int64_t(seg.numCells));
+                             f.association == Association::Point ? int64_t(seg.numPoints) : int64_t(seg.numCells),
+                             &s->fieldShelf);
     s->fieldChains.push_back(std::move(c));
   }
   return s;

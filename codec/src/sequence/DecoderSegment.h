@@ -62,6 +62,7 @@ struct DecoderSegment {
   SequenceModel model;
   std::vector<double> parametric;
   FieldTransformSet fieldTransforms;  // the field decoders point into these
+  FieldDecoder::Shelf fieldShelf;     // ... and borrow their entries' buffers here
   std::vector<FieldChain> fieldChains;
   // Geometry: which frame is predicted from which (format 7; older files
   // have their chain's types in the index), and the decoded references

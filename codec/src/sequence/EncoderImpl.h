@@ -74,6 +74,10 @@ struct Encoder::Impl {
   // Fields: one transform per component count (they share the geometry's
   // stencils), one encoder per declared array.
   FieldTransformSet fieldTransforms;
+  // The buffers the arrays' entries borrow (about one per thread each),
+  // declared first so that they outlive the encoders that point to them.
+  FieldEncoder::Shelf fieldEncoderShelf;
+  FieldDecoder::Shelf fieldModelShelf;
   std::vector<FieldEncoder> fieldEncoders;
   std::vector<const DataArray*> frameArrays;
   ParametricQuantizer quantizer;  // the current segment's parametric quantizer

@@ -129,7 +129,8 @@ std::vector<uint8_t> Encoder::Impl::buildSegment(const double* firstFrame, int64
   fieldEncoders.clear();
   for (const FieldInfo& f : header.fields)
     fieldEncoders.emplace_back(f, fieldTransforms.forField(model.transform, f),
-                               f.association == Association::Point ? numPoints : numCells);
+                               f.association == Association::Point ? numPoints : numCells, &fieldEncoderShelf,
+                               &fieldModelShelf);
 
   EncodedSegmentStats ss;
   ss.firstFrame = seg.firstFrame;

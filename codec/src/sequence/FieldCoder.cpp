@@ -37,30 +37,10 @@ double fieldRange(const double* v, int64_t tuples, int k) {
 
 // ------------------------------------------------------------------ decoder
 
-namespace {
 
-// One entry's work buffers, per thread: the arrays of a frame decode side
-// by side, each on one thread from start to end (WorkPool runs nothing
-// else on a thread inside an entry), so a thread's buffers serve every
-// array and file it decodes and stay faulted in from frame to frame.
-// values: the entry's doubles (a synthesis's output, a quantized entry's
-// values); residuals: a hierarchical entry's; ints: a quantized entry's.
-struct FieldWork {
-  std::vector<double> values, residuals;
-  std::vector<int64_t> ints;
-};
-
-// Not inlined: a thread_local's address is a call in the plugin (see
-// BitplaneCoder.cpp's decoderWork).
-[[gnu::noinline]] FieldWork& fieldWork() {
-  thread_local FieldWork w;
-  return w;
-}
-
-} // namespace
-
-FieldDecoder::FieldDecoder(const FieldInfo& info, const FieldTransform* transform, int64_t tuples)
-    : info_(info), transform_(transform), tuples_(tuples), count_(size_t(tuples) * size_t(info.components)) {}
+FieldDecoder::FieldDecoder(const FieldInfo& info, const FieldTransform* transform, int64_t tuples, Shelf* shelf)
+    : info_(info), transform_(transform), tuples_(tuples), count_(size_t(tuples) * size_t(info.components)),
+      shelf_(shelf) {}
 
 void FieldDecoder::reset() {
   ready_ = false;
@@ -89,8 +69,14 @@ void FieldDecoder::dropCoefficients() {
 }
 
 const std::vector<double>& FieldDecoder::referenceCoefficients() {
+  if (coefValid_) return coef_;
+  Shelf::Loan w(shelf_);
+  return referenceCoefficients(*w);
+}
+
+const std::vector<double>& FieldDecoder::referenceCoefficients(Work& w) {
   if (!coefValid_) {
-    std::vector<double>& values = fieldWork().values;
+    std::vector<double>& values = w.values;
     valuesInto(values);
     resizeLarge(coef_, transform_->numCoefficients());
     transform_->analyze(values.data(), coef_.data());
@@ -134,9 +120,10 @@ void FieldDecoder::apply(const FieldEntry& e, const uint8_t* data, size_t cut, c
   case FieldEntry::WaveletIntra:
   case FieldEntry::WaveletPredicted: {
     // In place: coef_ (the reference, when predicted) becomes this frame's
-    // coefficients, their synthesis goes to the thread's work buffer.
-    if (predicted) referenceCoefficients();
-    std::vector<double>& values = fieldWork().values;
+    // coefficients, their synthesis goes to the entry's work buffer.
+    Shelf::Loan w(shelf_);
+    if (predicted) referenceCoefficients(*w);
+    std::vector<double>& values = w->values;
     resizeLarge(values, count_);
     reconstructWavelet(data, std::min<size_t>(cut, e.size), e.scale, predicted, coef_, values.data());
     adopt(values.data(), where);
@@ -146,7 +133,8 @@ void FieldDecoder::apply(const FieldEntry& e, const uint8_t* data, size_t cut, c
   }
   case FieldEntry::QuantizedIntra:
   case FieldEntry::QuantizedPredicted: {
-    FieldWork& w = fieldWork();
+    Shelf::Loan loan(shelf_);
+    Work& w = *loan;
     resizeLarge(w.ints, count_);
     decodeIntegers(data, e.size, count_, w.ints.data(), where);
     if (!(e.scale > 0) || !std::isfinite(e.scale)) throw Error(where + ": bad quantizer step (file corrupted)");
@@ -169,7 +157,8 @@ void FieldDecoder::apply(const FieldEntry& e, const uint8_t* data, size_t cut, c
   case FieldEntry::HierarchicalIntra:
   case FieldEntry::HierarchicalPredicted: {
     // The prediction reads the state (the previous frame) in its own type.
-    FieldWork& w = fieldWork();
+    Shelf::Loan loan(shelf_);
+    Work& w = *loan;
     resizeLarge(w.values, count_);
     reconstructHierarchical(e, data, cut, predicted ? bytes_.data() : nullptr, w.residuals, w.values.data());
     adopt(w.values.data(), where);
@@ -187,6 +176,7 @@ void FieldDecoder::copyStateFrom(const FieldDecoder& o) {
   transform_ = o.transform_;
   tuples_ = o.tuples_;
   count_ = o.count_;
+  shelf_ = o.shelf_;
   ready_ = o.ready_;
   bytes_ = o.bytes_;
   if (o.coefValid_)

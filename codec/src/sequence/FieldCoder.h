@@ -15,6 +15,7 @@
 // non-finite value) is stored losslessly instead.
 #pragma once
 
+#include "parallel/WorkShelf.h"
 #include "transform/FieldTransform.h"
 #include "awc/DataArray.h"
 #include "awc/FieldCoding.h"
@@ -67,8 +68,19 @@ double fieldRange(const double* values, int64_t tuples, int components);
 
 class FieldDecoder {
 public:
+  // One entry's buffers (lent by the owner's shelf): values, the entry's
+  // doubles (a synthesis's output, a quantized entry's values); residuals,
+  // a hierarchical entry's; ints, a quantized entry's.
+  struct Work {
+    std::vector<double> values, residuals;
+    std::vector<int64_t> ints;
+  };
+  using Shelf = WorkShelf<Work>;
+
   FieldDecoder() = default;
-  FieldDecoder(const FieldInfo& info, const FieldTransform* transform, int64_t tuples);
+  // shelf: where its entries borrow their buffers (must outlive it; nullptr:
+  // buffers of their own per entry).
+  FieldDecoder(const FieldInfo& info, const FieldTransform* transform, int64_t tuples, Shelf* shelf = nullptr);
 
   // Applies one frame's entry (`data`: its bytes, already checked against
   // its CRC).  cut: bytes of a wavelet stream to use (its size: all).
@@ -98,10 +110,12 @@ public:
 
   // The wavelet reference of a P entry: the coefficients of the current state.
   const std::vector<double>& referenceCoefficients();
+  Shelf* shelf() const { return shelf_; }
 
 private:
   friend class FieldEncoder;
   void setFromBytes(const uint8_t* raw);
+  const std::vector<double>& referenceCoefficients(Work& w);
   // This frame's decoded values (count_ doubles) become the state: checked,
   // and stored in the array's type.
   void adopt(const double* values, const std::string& where);
@@ -129,7 +143,8 @@ private:
   // entry, their coefficients (the next predicted entry's reference).  A
   // double copy of the values would be the same numbers at twice the size
   // (at a million vertices 25 MB per 3-component array, per kept copy):
-  // an entry's doubles live in its thread's work buffers (FieldCoder.cpp).
+  // an entry's doubles live in buffers lent for the entry (shelf_).
+  Shelf* shelf_ = nullptr;
   std::vector<uint8_t> bytes_;   // current values in the array's type
   std::vector<double> coef_;     // wavelet coefficients of bytes_ when coefValid_, else empty
   bool coefValid_ = false;
@@ -138,10 +153,10 @@ private:
 
 class FieldEncoder {
 public:
-  // One entry's buffers, per thread: the arrays of a frame are coded side
-  // by side, each on one thread from start to end, so the buffers serve
-  // every array a thread codes (at a million vertices 48 bytes a value of
-  // the largest array per thread, where each array held its own).
+  // One entry's buffers, lent by the encoder's shelf: the arrays of a frame
+  // are coded side by side, each on one thread from start to end, so the
+  // shelf holds about one per thread (at a million vertices 48 bytes a
+  // value of the largest array each, where each array held its own).
   // x: the frame's values; c: their coefficients (or integers) to code;
   // trial, values: a candidate's coefficients and values as a reader
   // decodes them; q: quantized residuals; reference: the model's values,
@@ -150,9 +165,13 @@ public:
     std::vector<double> x, c, trial, values, reference;
     std::vector<int64_t> q;
   };
+  using Shelf = WorkShelf<Work>;
 
   FieldEncoder() = default;
-  FieldEncoder(const FieldInfo& info, const FieldTransform* transform, int64_t tuples);
+  // The shelves lend its entries' buffers and its model's (they must
+  // outlive it; nullptr: buffers of its own per entry).
+  FieldEncoder(const FieldInfo& info, const FieldTransform* transform, int64_t tuples, Shelf* shelf = nullptr,
+               FieldDecoder::Shelf* modelShelf = nullptr);
 
   // Codes one frame's array (nullptr: missing from the frame, unchanged).
   // intra: the geometry frame is an I-frame (lossy entries refer to nothing
@@ -180,7 +199,8 @@ private:
   int64_t tuples_ = 0;
   size_t count_ = 0;
   FieldDecoder model_;  // what a reader has after each entry
-  Work* w_ = nullptr;   // this thread's, during encode()
+  Shelf* shelf_ = nullptr;
+  Work* w_ = nullptr;   // the entry's loan, during encode()
   double rmseFactor_ = 1.0;
   std::vector<uint8_t> previous_;  // the last frame's original bytes
   size_t lastCut_ = 0;              // bytes of the last wavelet entry

@@ -54,19 +54,14 @@ FieldEntry stored(FieldEntry e, const std::vector<uint8_t>& bytes, double maxErr
   return e;
 }
 
-// An entry's buffers, per thread (see FieldEncoder::Work).
-[[gnu::noinline]] FieldEncoder::Work& encoderWork() {
-  thread_local FieldEncoder::Work w;
-  return w;
-}
-
 } // namespace
 
 // ------------------------------------------------------------------ encoder
 
-FieldEncoder::FieldEncoder(const FieldInfo& info, const FieldTransform* transform, int64_t tuples)
+FieldEncoder::FieldEncoder(const FieldInfo& info, const FieldTransform* transform, int64_t tuples, Shelf* shelf,
+                           FieldDecoder::Shelf* modelShelf)
     : info_(info), transform_(transform), tuples_(tuples), count_(size_t(tuples) * size_t(info.components)),
-      model_(info, transform, tuples) {}
+      model_(info, transform, tuples, modelShelf), shelf_(shelf) {}
 
 bool FieldEncoder::meets(const double* x, const double* y, double bound, double& maxErr, double& rmse) const {
   double m = 0, s = 0;
@@ -322,7 +317,8 @@ bool FieldEncoder::verifyHierarchical(FieldEntry& e, const std::vector<uint8_t>&
 }
 
 FieldEntry FieldEncoder::encode(const DataArray* a, bool intra, std::vector<uint8_t>& out, const std::string& where) {
-  w_ = &encoderWork();
+  Shelf::Loan loan(shelf_);
+  w_ = &*loan;
   FieldEntry e;
   const size_t start = out.size();
   const FieldMode mode = info_.coding.mode;
