@@ -88,8 +88,9 @@ public:
   // The same for an entry whose decoded values the caller already has
   // (the encoder's check of it: reconstructWavelet or
   // reconstructHierarchical of its whole stream, which apply() would
-  // repeat): they become the state, swapped in.  coefficients: a wavelet
-  // entry's, else nullptr.
+  // repeat): they become the state (the values stored in the array's
+  // type, the coefficients swapped in).  coefficients: a wavelet entry's,
+  // else nullptr.
   void applyDecoded(const FieldEntry& e, const std::vector<double>& values, std::vector<double>* coefficients,
                     const std::string& where);
   // No frame applied yet (the state before a series' first entry).
@@ -97,7 +98,7 @@ public:
 
   bool ready() const { return ready_; }
   // The bytes its state holds (what a kept copy of it costs; the work
-  // buffers of one entry's decoding are per thread, not state).
+  // buffers of one entry's decoding are lent, not state).
   uint64_t memoryBytes() const { return bytes_.size() + 8 * coef_.size(); }
   // Becomes o's state (a kept copy, or one restored), reusing its own
   // buffers.
@@ -110,7 +111,6 @@ public:
 
   // The wavelet reference of a P entry: the coefficients of the current state.
   const std::vector<double>& referenceCoefficients();
-  Shelf* shelf() const { return shelf_; }
 
 private:
   friend class FieldEncoder;
