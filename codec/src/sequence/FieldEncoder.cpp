@@ -347,12 +347,14 @@ FieldEntry FieldEncoder::encode(const DataArray* a, bool intra, std::vector<uint
       if (mode == FieldMode::RelativeMax || mode == FieldMode::RelativeRmse) bound *= range;
       if (mode == FieldMode::RelativeRmse) bound *= rmseFactor_;
       if (mode == FieldMode::BitsPerValue) bound = INFINITY;
-      // Predict from the previous frame where its reconstruction is usable.
-      if (model_.ready())
+      // Predict from the previous frame where its reconstruction is usable
+      // (its values as doubles only then: an intra entry reads none).
+      const bool previousFrame = !intra && model_.ready();
+      if (previousFrame)
         model_.valuesInto(w_->reference);
       else
         w_->reference.clear();
-      const bool predict = !intra && model_.ready() && allFinite(w_->reference.data(), w_->reference.size());
+      const bool predict = previousFrame && allFinite(w_->reference.data(), w_->reference.size());
       const bool maxMode = mode == FieldMode::AbsoluteMax || mode == FieldMode::RelativeMax;
       const bool cell = info_.association == Association::Cell;
       // (a bound of 0 -- an array that has not varied yet -- is met only by
