@@ -196,3 +196,42 @@ TEST(KeptArrayStates, AStateCostsTheArraysOwnBytes) {
   alone.setFieldSelection({true, false, false});
   EXPECT_TRUE(d.frame(23).arrays[0] == alone.frame(23).arrays[0]);
 }
+
+// A step's arrays decode side by side on the pool's threads (from a few
+// thousand values, counted over the entries a jump replays) and one after
+// the other below that; an array selected alone always decodes on the
+// caller.  Each array's values must not depend on which: every call's
+// arrays, all selected, against decoders that follow the same calls with
+// one array selected each, and with no states kept.
+TEST(KeptArrayStates, ArraysDecodedSideBySideGiveWhatEachGivesAlone) {
+  const Sequence s = awc_test::wavingCloth(24, 20, 40);
+  TempDir dir;
+  const std::string path = writeFile(dir, s);
+  for (uint64_t memory : {Decoder::kDefaultReferenceMemory, uint64_t(0)}) {
+    Decoder all;
+    all.open(path);
+    all.setReferenceMemory(memory);
+    std::vector<Decoder> alone(3);
+    for (size_t k = 0; k < alone.size(); ++k) {
+      alone[k].open(path);
+      alone[k].setReferenceMemory(memory);
+      std::vector<bool> only(3, false);
+      only[k] = true;
+      alone[k].setFieldSelection(only);
+    }
+    size_t n = 0;
+    for (const Call& c : callsFor(all.numFrames())) {
+      all.setFieldBudget(0, c.heightBudget);
+      alone[0].setFieldBudget(0, c.heightBudget);
+      const awc::DecodedFrame got = all.frame(c.frame);
+      ASSERT_EQ(got.arrays.size(), 3u);
+      for (size_t k = 0; k < alone.size(); ++k) {
+        const awc::DecodedFrame want = alone[k].frame(c.frame);
+        ASSERT_EQ(want.arrays.size(), 1u);
+        EXPECT_TRUE(got.arrays[k] == want.arrays[0]) << "memory " << memory << ", call " << n << ": frame "
+                                                     << c.frame << ", array " << k;
+      }
+      ++n;
+    }
+  }
+}

@@ -16,7 +16,18 @@
 #include <string>
 
 namespace awc {
+namespace {
 
+// A step's arrays decode side by side from this many values (summed over
+// the entries each array applies).  Waking a pool thread costs a few
+// microseconds: the 991-vertex ball's arrays (about 10k values a step) took
+// 0.37 ms a step in playback one after the other and 0.24 ms side by side
+// (a jump into a chain 1.17 -> 0.76 ms), the flag's (27k) 1.38 -> 0.79 ms,
+// and the same beside a busy core (0.38 -> 0.37, 1.47 -> 1.43 ms); the
+// bound had been 65,536 values.
+constexpr size_t kParallelArrayValues = 4096;
+
+} // namespace
 
 Decoder::Decoder() : impl_(new Impl) {}
 Decoder::~Decoder() = default;
@@ -318,18 +329,24 @@ void Decoder::arrays(int64_t i, DecodedFrame& out) {
   s.requireFrame(i, numFrames());
   DecoderSegment& g = s.segmentFor(i);
   std::vector<size_t> chosen;
-  size_t work = 0;  // values to decode; a thread team costs more than small arrays do
   for (size_t k = 0; k < s.selected.size(); ++k)
-    if (s.selected[k]) {
-      chosen.push_back(k);
-      const FieldInfo& f = s.header().fields[k];
-      work += size_t(f.association == Association::Point ? numPoints(i) : numCells(i)) * size_t(f.components);
-    }
+    if (s.selected[k]) chosen.push_back(k);
+  // Where each chain goes on from, and the values it decodes on the way: a
+  // step in playback decodes one entry per array, a jump replays up to a
+  // chain of them.
+  std::vector<Impl::FieldStart> starts(chosen.size());
+  std::vector<size_t> work(chosen.size());
+  size_t total = 0;
+  for (size_t j = 0; j < chosen.size(); ++j) {
+    starts[j] = s.fieldStart(chosen[j], i);
+    work[j] = s.fieldWork(chosen[j], i, starts[j]);
+    total += work[j];
+  }
   std::vector<std::string> errors(chosen.size());
   std::mutex fileMu;  // one reader of the file at a time
   auto decodeOne = [&](size_t j) {
     try {
-      s.decodeField(chosen[j], i, [&](auto readPart) {
+      s.decodeField(chosen[j], i, starts[j], [&](auto readPart) {
         std::lock_guard<std::mutex> g(fileMu);
         readPart();
       });
@@ -337,13 +354,20 @@ void Decoder::arrays(int64_t i, DecodedFrame& out) {
       errors[j] = e.what();
     }
   };
-  // A thread costs more than small arrays do.
-  if (chosen.size() > 1 && work >= 65536)
+  // The arrays side by side, largest first (so that the last to start is a
+  // small one; each array's chain is its own, so the values do not depend
+  // on the order), unless there are too few values to pay for waking a
+  // thread (kParallelArrayValues).
+  if (chosen.size() > 1 && total >= kParallelArrayValues) {
+    std::vector<size_t> order(chosen.size());
+    for (size_t j = 0; j < order.size(); ++j) order[j] = j;
+    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return work[a] > work[b]; });
     WorkPool::shared().parallelFor(int64_t(chosen.size()), 1, [&](int64_t a, int64_t b) {
-      for (int64_t j = a; j < b; ++j) decodeOne(size_t(j));
+      for (int64_t j = a; j < b; ++j) decodeOne(order[size_t(j)]);
     });
-  else
+  } else {
     for (size_t j = 0; j < chosen.size(); ++j) decodeOne(j);
+  }
   for (const std::string& e : errors)
     if (!e.empty()) throw Error(e);
   out.arrays.resize(chosen.size());

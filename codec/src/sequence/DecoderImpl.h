@@ -192,27 +192,57 @@ struct Decoder::Impl {
     return sectionOf(i) + ": " + describeArray(header().fields[k]);
   }
 
-  // Brings field k's chain to frame i (in the current segment): on from
-  // where it is when that lies on the way at the same budget, else from the
-  // entry that starts frame i's chain (an I-frame or lossless entry; every
-  // segment's first frame is one).  `read` serializes file access.
-  template <class Read>
-  void decodeField(size_t k, int64_t i, Read read) {
+  // Where field k's chain goes on from to reach frame i: from where it is
+  // when that lies on the way at the same budget, else from the nearest
+  // state of it kept (`kept`: copied in first), else from the entry that
+  // starts frame i's chain (an I-frame or lossless entry; every segment's
+  // first frame is one).
+  struct FieldStart {
+    int64_t from = 0;
+    const DecoderSegment::FieldChain::Kept* kept = nullptr;
+    bool live = false, playback = false;
+  };
+  FieldStart fieldStart(size_t k, int64_t i) {
     DecoderSegment::FieldChain& c = seg->fieldChains[k];
     const double b = fieldBudget[k];
     const int64_t start = chainStart[k][size_t(i)];
-    int64_t from = start;
-    const bool live = c.at >= start && c.at <= i && c.budget == b && c.decoder.ready();
-    const bool playback = live && c.at == i - 1;
-    const DecoderSegment::FieldChain::Kept* kept = playback ? nullptr : c.nearest(start, i, b);
-    if (kept && (!live || kept->frame > c.at)) {
-      c.decoder.copyStateFrom(kept->state);
-      from = kept->frame + 1;
-    } else if (live) {
-      from = c.at + 1;
-    } else {
-      c.decoder.reset();
+    FieldStart s;
+    s.from = start;
+    s.live = c.at >= start && c.at <= i && c.budget == b && c.decoder.ready();
+    s.playback = s.live && c.at == i - 1;
+    const DecoderSegment::FieldChain::Kept* kept = s.playback ? nullptr : c.nearest(start, i, b);
+    if (kept && (!s.live || kept->frame > c.at)) {
+      s.kept = kept;
+      s.from = kept->frame + 1;
+    } else if (s.live) {
+      s.from = c.at + 1;
     }
+    return s;
+  }
+  // Values field k decodes on its way to frame i from s: each entry that
+  // changes the array counts its values (a jump replays a chain).
+  size_t fieldWork(size_t k, int64_t i, const FieldStart& s) const {
+    const FieldInfo& f = header().fields[k];
+    const SegmentRecord& sr = segmentRecord(i);
+    const size_t count = size_t(f.association == Association::Point ? sr.numPoints : sr.numCells) * size_t(f.components);
+    size_t entries = 0;
+    for (int64_t j = s.from; j <= i; ++j) entries += record(j).fields[k].kind != FieldEntry::Unchanged;
+    return count * entries;
+  }
+
+  // Brings field k's chain to frame i from s (fieldStart).  `read`
+  // serializes file access.
+  template <class Read>
+  void decodeField(size_t k, int64_t i, const FieldStart& s, Read read) {
+    DecoderSegment::FieldChain& c = seg->fieldChains[k];
+    const double b = fieldBudget[k];
+    const int64_t start = chainStart[k][size_t(i)];
+    const int64_t from = s.from;
+    const bool playback = s.playback;
+    if (s.kept)
+      c.decoder.copyStateFrom(s.kept->state);
+    else if (!s.live)
+      c.decoder.reset();
     c.at = -1;  // stays invalid if anything below throws
     const FieldInfo& f = header().fields[k];
     const SegmentRecord& sr = segmentRecord(i);
