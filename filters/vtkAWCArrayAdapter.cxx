@@ -98,11 +98,16 @@ void sizeLarge(vtkDataArray* array, int64_t tuples) {
   }
 }
 
+vtkSmartPointer<vtkDataArray> makeVTKArray(const awc::DataArray& described) {
+  auto array = vtkSmartPointer<vtkDataArray>::Take(vtkDataArray::CreateDataArray(vtkTypeOf(described.type)));
+  array->SetName(described.name.c_str());
+  array->SetNumberOfComponents(described.components);
+  sizeLarge(array, described.tuples);
+  return array;
+}
+
 vtkSmartPointer<vtkDataArray> toVTKArray(const awc::DataArray& in) {
-  auto array = vtkSmartPointer<vtkDataArray>::Take(vtkDataArray::CreateDataArray(vtkTypeOf(in.type)));
-  array->SetName(in.name.c_str());
-  array->SetNumberOfComponents(in.components);
-  sizeLarge(array, in.tuples);
+  vtkSmartPointer<vtkDataArray> array = makeVTKArray(in);
   if (!in.bytes.empty()) {
     std::memcpy(array->GetVoidPointer(0), in.bytes.data(), in.bytes.size());
   }

@@ -36,6 +36,10 @@ AWCFILTERS_EXPORT bool toCodecArray(vtkAbstractArray* array, awc::Association as
 
 // A new VTK array holding a copy of a codec array.
 AWCFILTERS_EXPORT vtkSmartPointer<vtkDataArray> toVTKArray(const awc::DataArray& array);
+// An array of the type, components and tuples described (its values not
+// set; in huge pages as sizeLarge gives them), for a decoder to write into
+// (awc::Decoder::setArrayDestination).
+AWCFILTERS_EXPORT vtkSmartPointer<vtkDataArray> makeVTKArray(const awc::DataArray& described);
 
 // Sizes a new (empty) VTK array to `tuples` and asks for huge pages on its
 // memory before anything writes it (awc/HugePages.h): the reader's output

@@ -293,6 +293,12 @@ int vtkAWCReader::RequestData(vtkInformation*, vtkInformationVector**, vtkInform
       this->SetProgressText(text.c_str());
       this->UpdateProgress(0.9 * fraction);
     });
+    s.stepArrays.clear();
+    d.setArrayDestination([&s](size_t j, const awc::DataArray& described) -> void* {
+      if (s.stepArrays.size() <= j) s.stepArrays.resize(j + 1);
+      s.stepArrays[j] = awc_vtk::makeVTKArray(described);
+      return s.stepArrays[j]->GetVoidPointer(0);
+    });
     if (byBlocks) {
       const int ghostLevels =
         outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_GHOST_LEVELS())
@@ -382,12 +388,13 @@ int vtkAWCReader::RequestData(vtkInformation*, vtkInformationVector**, vtkInform
       const awc::DataArray& a = f.arrays[size_t(k)];
       (a.association == awc::Association::Point ? static_cast<vtkFieldData*>(output->GetPointData())
                                                 : output->GetCellData())
-        ->AddArray(awc_vtk::toVTKArray(a));
+        ->AddArray(s.stepArrays[size_t(k)]);
       arrayBounds->SetComponentName(k, a.name.c_str());
       arrayDrift->SetComponentName(k, a.name.c_str());
       arrayBounds->SetComponent(0, k, boundOrNaN(f.fieldReports[size_t(k)].maxErrorBound));
       arrayDrift->SetComponent(0, k, f.fieldReports[size_t(k)].drift ? 1 : 0);
     }
+    s.stepArrays.clear();  // the output holds them now
 
     // Field data: the figures of this step a user plots against time (Plot
     // Global Variables Over Time), and nothing else, since ParaView lists

@@ -26,6 +26,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <vector>
 
 // The decoder and what the output shares between steps.  Cells never change
 // within a segment, so every step of a segment references the same VTK
@@ -39,6 +40,10 @@ struct vtkAWCReader::Internals {
   vtkSmartPointer<vtkCellArray> polys, sparePolys;
   int64_t polysSegment = -1, spareSegment = -1;
   awc::DecodedFrame frame;   // reused: its buffers keep their capacity
+  // The step's arrays: the decoder writes their values straight into
+  // them (frame's arrays keep only their description), so each is held
+  // once, not also as a copy for the reader to convert.
+  std::vector<vtkSmartPointer<vtkDataArray>> stepArrays;
   vtkNew<vtkDataArraySelection> pointSelection, cellSelection;
   vtkNew<vtkCallbackCommand> selectionObserver;
   bool driftWarned = false;  // the drift warning is given once per opened file

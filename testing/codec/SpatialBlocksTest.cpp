@@ -448,3 +448,65 @@ TEST(SpatialBlocks, NonFinitePointsAreRefusedByTheUsersIndex) {
 }
 
 } // namespace
+
+// Decoder::setArrayDestination: the values go into the caller's memory
+// (the reader's VTK arrays) and the DecodedFrame keeps each array's
+// description only.  The values must be what the default path puts in the
+// arrays' bytes, one block or several, whole frames, arrays alone and
+// pieces; and a destination that gives no memory is an error, not a
+// write through a null pointer.
+TEST(SpatialBlocks, ArraysGoWhereTheDestinationSaysAsTheyWouldIntoTheFrame) {
+  awc_test::TempDir dir;
+  const Sequence s = awc_test::wavingCloth(40, 30, 6);
+  for (int blocks : {1, 3}) {
+    const Written w = write(dir, s, blocks, "dest" + std::to_string(blocks) + ".awc");
+    awc::Decoder plain, given;
+    plain.open(w.path);
+    given.open(w.path);
+    std::vector<std::vector<uint8_t>> memory;
+    given.setArrayDestination([&](size_t j, const awc::DataArray& a) -> void* {
+      EXPECT_TRUE(a.bytes.empty()) << "array " << j << " described with its values";
+      if (memory.size() <= j) memory.resize(j + 1);
+      memory[j].assign(size_t(a.tuples) * size_t(a.components) * size_t(awc::valueTypeSize(a.type)), 0xEE);
+      return memory[j].data();
+    });
+    auto expectSame = [&](const awc::DecodedFrame& want, const awc::DecodedFrame& got, const std::string& what) {
+      ASSERT_EQ(want.arrays.size(), got.arrays.size()) << what;
+      ASSERT_EQ(memory.size(), got.arrays.size()) << what;
+      for (size_t j = 0; j < got.arrays.size(); ++j) {
+        EXPECT_EQ(got.arrays[j].name, want.arrays[j].name) << what;
+        EXPECT_EQ(got.arrays[j].tuples, want.arrays[j].tuples) << what;
+        EXPECT_TRUE(got.arrays[j].bytes.empty()) << what << ": array " << j << " copied into the frame too";
+        EXPECT_TRUE(memory[j] == want.arrays[j].bytes) << what << ": array " << j;
+      }
+      EXPECT_TRUE(got.positions == want.positions) << what;
+    };
+    for (int64_t i : {int64_t(0), int64_t(4), int64_t(1), int64_t(5)}) {
+      memory.clear();
+      const awc::DecodedFrame want = plain.frame(i);
+      awc::DecodedFrame got;
+      given.frame(i, {}, got);
+      expectSame(want, got, std::to_string(blocks) + " blocks, frame " + std::to_string(i));
+      memory.clear();
+      awc::DecodedFrame wantArrays, gotArrays;
+      plain.arrays(i, wantArrays);
+      given.arrays(i, gotArrays);
+      expectSame(wantArrays, gotArrays, std::to_string(blocks) + " blocks, arrays of frame " + std::to_string(i));
+    }
+    if (blocks > 1) {
+      awc::Decoder::PieceLayout a, b;
+      awc::DecodedFrame want, got;
+      memory.clear();
+      plain.piece(1, 3, 1, 3, {}, a, want);
+      given.piece(1, 3, 1, 3, {}, b, got);
+      expectSame(want, got, "a piece of blocks 1-2");
+    }
+    given.setArrayDestination([](size_t, const awc::DataArray&) -> void* { return nullptr; });
+    EXPECT_THROW(given.frame(2), awc::Error) << blocks << " blocks: no memory given, no error";
+    given.setArrayDestination({});
+    const awc::DecodedFrame again = given.frame(2), want = plain.frame(2);
+    ASSERT_EQ(again.arrays.size(), want.arrays.size());
+    for (size_t j = 0; j < want.arrays.size(); ++j)
+      EXPECT_TRUE(again.arrays[j] == want.arrays[j]) << blocks << " blocks: the default path after a destination";
+  }
+}

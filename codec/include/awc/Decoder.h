@@ -216,6 +216,18 @@ public:
   // Only the selected arrays of frame i (out.arrays, out.fieldReports and
   // out.time; the geometry is neither read nor decoded).
   void arrays(int64_t i, DecodedFrame& out);
+
+  // Where frame(), piece() and arrays() put the selected arrays' values:
+  // by default into DecodedFrame::arrays' bytes.  With a destination, the
+  // decoder asks it for memory for each array, described by out.arrays[j]
+  // (name, association, type, components, tuples; its bytes left empty),
+  // and writes the values there: a caller that keeps its own arrays (the
+  // ParaView reader's VTK arrays) holds each one once instead of twice
+  // (39 MB for the million-vertex cloth's five arrays).  The memory must
+  // hold tuples x components values of the type; a null pointer is an
+  // error.  An empty function restores the default.
+  using ArrayDestination = std::function<void*(size_t j, const DataArray& described)>;
+  void setArrayDestination(ArrayDestination destination);
   DecodedFrame frame(int64_t i, const Budget& budget = {});
 
 private:
@@ -227,6 +239,9 @@ private:
   std::unique_ptr<Blocked> blocked_;
   uint64_t referenceMemory_ = kDefaultReferenceMemory;
   ProgressReport progress_;
+  ArrayDestination arrayDestination_;
+  // Hands a blocked file's gathered arrays to the destination.
+  void deliverArrays(DecodedFrame& out) const;
   std::thread::id progressThread_;  // where setProgressReport was called
   void applyProgressReport();
 };

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <exception>
 #include <thread>
 #include <mutex>
@@ -323,7 +324,10 @@ FieldReport Decoder::storedField(int64_t i, size_t k) const {
 }
 
 void Decoder::arrays(int64_t i, DecodedFrame& out) {
-  if (blocked_) return blocked_->arrays(i, out);
+  if (blocked_) {
+    blocked_->arrays(i, out);
+    return deliverArrays(out);
+  }
   Impl& s = *impl_;
   s.requireOpen();
   s.requireFrame(i, numFrames());
@@ -373,11 +377,34 @@ void Decoder::arrays(int64_t i, DecodedFrame& out) {
   out.arrays.resize(chosen.size());
   out.fieldReports.resize(chosen.size());
   for (size_t j = 0; j < chosen.size(); ++j) {
-    g.fieldChains[chosen[j]].decoder.output(out.arrays[j]);
-    out.fieldReports[j] = g.fieldChains[chosen[j]].decoder.report();
+    const FieldDecoder& fd = g.fieldChains[chosen[j]].decoder;
+    if (arrayDestination_) {
+      fd.describe(out.arrays[j]);
+      void* to = arrayDestination_(j, out.arrays[j]);
+      if (!to && fd.valueBytes() > 0)
+        throw Error("decoder: no memory given for " + describeArray(s.header().fields[chosen[j]]));
+      fd.copyValues(to);
+    } else {
+      fd.output(out.arrays[j]);
+    }
+    out.fieldReports[j] = fd.report();
   }
 
   out.time = s.record(i).time;
+}
+
+void Decoder::setArrayDestination(ArrayDestination destination) { arrayDestination_ = std::move(destination); }
+
+void Decoder::deliverArrays(DecodedFrame& out) const {
+  if (!arrayDestination_) return;
+  for (size_t j = 0; j < out.arrays.size(); ++j) {
+    DataArray& a = out.arrays[j];
+    std::vector<uint8_t> bytes;
+    bytes.swap(a.bytes);
+    void* to = arrayDestination_(j, a);
+    if (!to && !bytes.empty()) throw Error("decoder: no memory given for array '" + a.name + "'");
+    if (!bytes.empty()) std::memcpy(to, bytes.data(), bytes.size());
+  }
 }
 
 int64_t Decoder::fieldEntriesDecoded() const {
@@ -428,6 +455,7 @@ void Decoder::piece(int64_t first, int64_t last, int ghostLevels, int64_t i, con
     throw Error("decoder: invalid budget");
   if (ghostLevels < 0 || ghostLevels > 16) throw Error("decoder: " + std::to_string(ghostLevels) + " ghost levels");
   blocked_->piece(first, last, ghostLevels, i, budget, layout, out);
+  deliverArrays(out);
 }
 
 DecodedFrame Decoder::frame(int64_t i, const Budget& budget) {
@@ -441,7 +469,8 @@ void Decoder::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
     blocked_->requireFrame(i);
     if (budget.kind > Budget::MaxError || !std::isfinite(budget.value) || budget.value < 0)
       throw Error("decoder: invalid budget");
-    return blocked_->frame(i, budget, out);
+    blocked_->frame(i, budget, out);
+    return deliverArrays(out);
   }
   Impl& s = *impl_;
   s.requireOpen();

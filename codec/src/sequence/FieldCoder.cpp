@@ -268,4 +268,18 @@ void FieldDecoder::output(DataArray& out) const {
   out.bytes = bytes_;
 }
 
+void FieldDecoder::describe(DataArray& out) const {
+  out.name = info_.name;
+  out.association = info_.association;
+  out.type = info_.type;
+  out.components = info_.components;
+  out.tuples = tuples_;
+  out.bytes.clear();
+  out.bytes.shrink_to_fit();  // what an earlier call put there goes
+}
+
+void FieldDecoder::copyValues(void* to) const {
+  if (!bytes_.empty()) std::memcpy(to, bytes_.data(), bytes_.size());
+}
+
 } // namespace awc

@@ -100,6 +100,7 @@ public:
   // The bytes its state holds (what a kept copy of it costs; the work
   // buffers of one entry's decoding are lent, not state).
   uint64_t memoryBytes() const { return bytes_.size() + 8 * coef_.size(); }
+  size_t valueBytes() const { return bytes_.size(); }  // what copyValues writes
   // Becomes o's state (a kept copy, or one restored), reusing its own
   // buffers.
   void copyStateFrom(const FieldDecoder& o);
@@ -107,6 +108,10 @@ public:
   // is already rounded to the array's type).  out is resized.
   void valuesInto(std::vector<double>& out) const;
   void output(DataArray& out) const;
+  // out as output() would make it, without the values (bytes empty), and
+  // the values written to `to` (tuples x components of the type).
+  void describe(DataArray& out) const;
+  void copyValues(void* to) const;
   const FieldReport& report() const { return report_; }
 
   // The wavelet reference of a P entry: the coefficients of the current state.
