@@ -6,7 +6,10 @@
 #include "vtkCellArrayIterator.h"
 #include "vtkPolyData.h"
 #include "vtkSmartPointer.h"
+#include "vtkTypeInt32Array.h"
+#include "vtkTypeInt64Array.h"
 
+#include <algorithm>
 #include <numeric>
 
 namespace awc_vtk {
@@ -59,6 +62,41 @@ SurfaceCells surfaceCells(vtkPolyData* polyData) {
     }
   }
   return out;
+}
+
+namespace {
+
+template <class Offsets, class Connectivity>
+bool sameArrays(Offsets* offsets, Connectivity* connectivity, const awc::PolygonCells& cells) {
+  const size_t numOffsets = size_t(offsets->GetNumberOfValues());
+  const size_t numIds = size_t(connectivity->GetNumberOfValues());
+  if (numOffsets != cells.offsets.size() || numIds != cells.connectivity.size()) {
+    return false;
+  }
+  const auto* o = offsets->GetPointer(0);
+  const auto* c = connectivity->GetPointer(0);
+  return std::equal(cells.offsets.begin(), cells.offsets.end(), o, [](int64_t a, auto b) { return a == int64_t(b); }) &&
+    std::equal(cells.connectivity.begin(), cells.connectivity.end(), c, [](int64_t a, auto b) { return a == int64_t(b); });
+}
+
+} // namespace
+
+bool keepsTheSameCells(vtkPolyData* polyData, const awc::PolygonCells& cells) {
+  if (!polyData || polyData->GetNumberOfVerts() > 0 || polyData->GetNumberOfLines() > 0 ||
+      polyData->GetNumberOfStrips() > 0) {
+    return false;
+  }
+  vtkCellArray* polys = polyData->GetPolys();
+  if (!polys) {
+    return cells.numCells() == 0;
+  }
+  // VTK keeps offsets 0, e_1, ..., e_n as PolygonCells does.
+  if (cells.offsets.empty()) {
+    return polys->GetNumberOfCells() == 0;
+  }
+  return polys->IsStorage64Bit()
+    ? sameArrays(polys->GetOffsetsArray64(), polys->GetConnectivityArray64(), cells)
+    : sameArrays(polys->GetOffsetsArray32(), polys->GetConnectivityArray32(), cells);
 }
 
 } // namespace awc_vtk

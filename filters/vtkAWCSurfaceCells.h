@@ -30,8 +30,19 @@ struct SurfaceCells {
   int64_t stripTriangles = 0;     // triangles made from them (degenerate ones dropped)
   int64_t droppedVertexCells = 0; // vertex cells left out
   int64_t droppedLineCells = 0;   // line cells left out
+  // A later step whose cells are the previous step's (keepsTheSameCells):
+  // `cells` is left empty, the writer's encoder holds them.
+  bool sameAsPrevious = false;
 };
 
 AWCFILTERS_EXPORT SurfaceCells surfaceCells(vtkPolyData* polyData);
+
+// Whether the cells surfaceCells(polyData) would keep are exactly `cells`
+// (polys only, the same ones in the same order), read from the VTK cells
+// in place: a writer checks every later step against the first without a
+// copy of each step's cells (67 MB at two million triangles).  False where
+// anything differs, or where the input has vertex, line or strip cells
+// (surfaceCells then says what it keeps).
+AWCFILTERS_EXPORT bool keepsTheSameCells(vtkPolyData* polyData, const awc::PolygonCells& cells);
 
 } // namespace awc_vtk

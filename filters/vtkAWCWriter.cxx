@@ -213,7 +213,6 @@ void vtkAWCWriter::StartSeries(const std::string& where, double time, const awc_
   const int64_t numPoints = int64_t(positions.size() / 3);
   awc::EncoderOptions options = this->CodecOptions();
   options.float32Points = float32Points;
-  s.cells = surface.cells;
   s.numPoints = numPoints;
   // Under MPI the ranks encode the blocks (rank 0 only cuts, stores the
   // seams and puts the file together): the same bytes as one process.
@@ -222,10 +221,12 @@ void vtkAWCWriter::StartSeries(const std::string& where, double time, const awc_
                                                      options, s.fields, blocks, s.ranks));
     s.rankBlocks.reset(new awc_vtk::RankBlocks(this->FileName));
     s.blocksOnRanks->AddFrame(time, positions.data(), arrays);
+    s.keepCells(surface.cells);
     return;
   }
   s.encoder.reset(new awc::Encoder);
   s.encoder->open(this->FileName, positions.data(), numPoints, surface.cells, options, s.fields);
+  s.keepCells(surface.cells);
   s.ahead.addFrame(*s.encoder, time, std::move(positions), std::move(arrays));
 }
 
@@ -242,6 +243,11 @@ void vtkAWCWriter::ContinueSeries(const std::string& where, double time, const a
   if (numPoints == 0) {
     throw awc::Error(where + " has no points (an empty step: is a file of the series missing?)");
   }
+  // A step on the previous cells carries none of its own (RequestData
+  // compared them in place); a new segment on them takes a copy, since
+  // the encoder's own are what it replaces.
+  const awc::PolygonCells& previous = s.segmentCells();
+  const awc::PolygonCells& cells = surface.sameAsPrevious ? previous : surface.cells;
   const bool refuse = this->ChangingMesh == REFUSE_CHANGING_MESH;
   const std::string advice = "; set ChangingMesh to 'New segment' to write a series whose mesh changes";
   bool changed = numPoints != s.numPoints;
@@ -249,13 +255,13 @@ void vtkAWCWriter::ContinueSeries(const std::string& where, double time, const a
     throw awc::Error(where + " has " + std::to_string(numPoints) + " points, the previous step " +
                      std::to_string(s.numPoints) + advice);
   }
-  if (const int64_t c = changed ? -1 : firstDifferentCell(s.cells, surface.cells); c >= 0) {
+  if (const int64_t c = changed || surface.sameAsPrevious ? -1 : firstDifferentCell(previous, cells); c >= 0) {
     changed = true;
     if (refuse) {
-      const std::string counts = surface.cells.numCells() == s.cells.numCells()
+      const std::string counts = cells.numCells() == previous.numCells()
         ? ""
-        : " (" + std::to_string(surface.cells.numCells()) + " cells, the previous step " +
-          std::to_string(s.cells.numCells()) + ")";
+        : " (" + std::to_string(cells.numCells()) + " cells, the previous step " +
+          std::to_string(previous.numCells()) + ")";
       throw awc::Error("connectivity changes at " + where + ": cell " + std::to_string(c) +
                        " differs from the previous step" + counts + advice);
     }
@@ -268,15 +274,16 @@ void vtkAWCWriter::ContinueSeries(const std::string& where, double time, const a
                      " spatial blocks holds one mesh for the whole run: write it with one block");
   }
   if (changed || asked) {
-    if (surface.cells.numCells() == 0) {
+    if (cells.numCells() == 0) {
       throw awc::Error(where + " has no polygons; .awc files store surfaces");
     }
+    const awc::PolygonCells next = cells;  // `cells` may be the encoder's, which this replaces
     // A segment the user asked for re-parametrizes on this step's shape;
     // one the mesh change forces may keep the previous parametric frame
     // (where the new mesh continues the old one: a tear, a cut).
     s.ahead.wait();  // the previous step's frame, and its error
-    s.encoder->startSegment(positions.data(), numPoints, surface.cells, !asked);
-    s.cells = surface.cells;
+    s.encoder->startSegment(positions.data(), numPoints, next, !asked);
+    s.keepCells(next);
     s.numPoints = numPoints;
   }
   std::vector<awc::DataArray> kept;
@@ -416,7 +423,13 @@ int vtkAWCWriter::RequestData(vtkInformation* request, vtkInformationVector** in
       throw awc::Error(std::string("the input is ") + (input ? input->GetClassName() : "missing") +
                        "; .awc files store surface meshes (vtkPolyData): apply Extract Surface first");
     }
-    const awc_vtk::SurfaceCells surface = awc_vtk::surfaceCells(mesh);
+    // A later step on the same cells is checked in place, not copied.
+    awc_vtk::SurfaceCells surface;
+    if (s.next > 0 && (s.encoder || s.blocksOnRanks) && awc_vtk::keepsTheSameCells(mesh, s.segmentCells())) {
+      surface.sameAsPrevious = true;
+    } else {
+      surface = awc_vtk::surfaceCells(mesh);
+    }
     std::vector<double> positions = awc_vtk::pointsAsDoubles(mesh->GetPoints());
     std::vector<std::string> skipped;
     std::vector<awc::DataArray> arrays = this->CollectArrays(mesh, surface, skipped);

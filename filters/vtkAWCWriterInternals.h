@@ -30,7 +30,18 @@ struct vtkAWCWriter::Internals {
   int ranks = 1;
   std::unique_ptr<awc_vtk::BlocksOnRanks> blocksOnRanks;
   std::unique_ptr<awc_vtk::RankBlocks> rankBlocks;
-  awc::PolygonCells cells;       // first step's kept cells
+  // The current segment's kept cells, which later steps are checked
+  // against: the encoder's own copy where it holds one, else (spatial
+  // blocks, under MPI or not) `cells`.
+  awc::PolygonCells cells;
+  const awc::PolygonCells& segmentCells() const {
+    const awc::PolygonCells* held = encoder ? encoder->segmentCells() : nullptr;
+    return held ? *held : cells;
+  }
+  // Keeps c as `cells` only where the encoder holds none.
+  void keepCells(const awc::PolygonCells& c) {
+    cells = encoder && encoder->segmentCells() ? awc::PolygonCells{} : c;
+  }
   int64_t numPoints = 0;
   std::vector<awc::FieldInfo> fields; // the first step's arrays
   std::set<std::string> missingWarned, extraWarned;

@@ -101,6 +101,11 @@ public:
   // unchanged mesh whose shape has moved far from the parametric frame).
   void startSegment(const double* firstFrame, int64_t numPoints, const PolygonCells& cells,
                     bool inheritParametricFrame = true);
+  // The current segment's cells as the encoder holds them (given to open()
+  // or startSegment()), for a caller that checks later frames against them
+  // instead of keeping its own copy; null for a file of spatial blocks,
+  // whose blocks hold their own.
+  const PolygonCells* segmentCells() const;
   // Writes the index and moves the file into place.
   const EncoderStats& finish();
   const EncoderStats& stats() const;

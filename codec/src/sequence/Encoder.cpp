@@ -130,6 +130,11 @@ void Encoder::open(const std::string& path, const double* firstFrame, int64_t nu
   }
 }
 
+const PolygonCells* Encoder::segmentCells() const {
+  if (blocked_ || !impl_ || impl_->segments.empty()) return nullptr;
+  return &impl_->cells;
+}
+
 void Encoder::startSegment(const double* firstFrame, int64_t numPoints, const PolygonCells& cells,
                            bool inheritParametricFrame) {
   if (blocked_)
