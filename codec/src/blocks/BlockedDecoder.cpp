@@ -28,14 +28,14 @@ bool relativeBudget(Budget::Kind k) { return k == Budget::RelativeRmse || k == B
 
 // Array j of a block's frame into the user's array (tuples `ids`).
 void scatterTuples(const DataArray& in, const std::vector<int64_t>& ids, const std::vector<int64_t>* only,
-                   DataArray& out) {
+                   uint8_t* out) {
   const size_t tuple = size_t(in.components) * size_t(valueTypeSize(in.type));
   if (only) {
     for (int64_t local : *only)
-      std::memcpy(out.bytes.data() + size_t(ids[size_t(local)]) * tuple, in.bytes.data() + size_t(local) * tuple, tuple);
+      std::memcpy(out + size_t(ids[size_t(local)]) * tuple, in.bytes.data() + size_t(local) * tuple, tuple);
   } else {
     for (size_t local = 0; local < ids.size(); ++local)
-      std::memcpy(out.bytes.data() + size_t(ids[local]) * tuple, in.bytes.data() + local * tuple, tuple);
+      std::memcpy(out + size_t(ids[local]) * tuple, in.bytes.data() + local * tuple, tuple);
   }
 }
 
@@ -200,7 +200,7 @@ void Decoder::Blocked::pool(size_t b, const DecodedFrame& f, double& squares, De
   out.streamsDecoded += f.streamsDecoded;
 }
 
-void Decoder::Blocked::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
+void Decoder::Blocked::frame(int64_t i, const Budget& budget, DecodedFrame& out, const ArrayDestination* to) {
   const int64_t N = table.numPoints;
   // The blocks are independent streams: one per pool thread (a block's own
   // parallel loops then run on its thread alone), each into its own frame.
@@ -214,7 +214,7 @@ void Decoder::Blocked::frame(int64_t i, const Budget& budget, DecodedFrame& out)
     const std::vector<int64_t>& ids = table.localPointIds[b];
     for (int64_t local : ownedLocal[b])
       std::memcpy(&out.positions[3 * size_t(ids[size_t(local)])], &f.positions[3 * size_t(local)], 3 * sizeof(double));
-  });
+  }, to);
   out.maxErrorBound = 0;
   out.bytesUsed = 0;
   out.drift = false;
@@ -234,35 +234,47 @@ void Decoder::Blocked::frame(int64_t i, const Budget& budget, DecodedFrame& out)
   out.kgBound = INFINITY;
 }
 
-void Decoder::Blocked::arrays(int64_t i, DecodedFrame& out) {
+void Decoder::Blocked::arrays(int64_t i, DecodedFrame& out, const ArrayDestination* to) {
   scratchOf.resize(blocks.size());
   WorkPool::shared().parallelFor(int64_t(blocks.size()), 1, [&](int64_t a, int64_t z) {
     for (int64_t b = a; b < z; ++b) blocks[size_t(b)]->arrays(i, scratchOf[size_t(b)]);
   });
-  gatherArrays(out, [](size_t) {});
+  gatherArrays(out, [](size_t) {}, to);
   out.time = scratchOf.front().time;
 }
 
-void Decoder::Blocked::gatherArrays(DecodedFrame& out, const std::function<void(size_t)>& alsoPerBlock) {
+void Decoder::Blocked::gatherArrays(DecodedFrame& out, const std::function<void(size_t)>& alsoPerBlock,
+                                    const ArrayDestination* to) {
   // Every point has one owner and every cell one block: each tuple of the
   // output is written exactly once, by its block, so the blocks scatter in
-  // parallel into arrays that need no clearing.
+  // parallel into arrays that need no clearing (the caller's memory, where
+  // it gives it).
   const DecodedFrame& first = scratchOf.front();
   out.arrays.resize(first.arrays.size());
+  std::vector<uint8_t*> into(first.arrays.size());
   for (size_t j = 0; j < first.arrays.size(); ++j) {
     DataArray& a = out.arrays[j];
     const DataArray& in = first.arrays[j];
     a.name = in.name, a.association = in.association, a.type = in.type, a.components = in.components;
     a.tuples = in.association == Association::Point ? table.numPoints : table.numCells;
-    a.bytes.resize(size_t(a.tuples) * size_t(a.components) * size_t(valueTypeSize(a.type)));
+    const size_t bytes = size_t(a.tuples) * size_t(a.components) * size_t(valueTypeSize(a.type));
+    if (to && *to) {
+      a.bytes.clear();
+      a.bytes.shrink_to_fit();
+      into[j] = static_cast<uint8_t*>((*to)(j, a));
+      if (!into[j] && bytes > 0) throw Error("decoder: no memory given for array '" + a.name + "'");
+    } else {
+      a.bytes.resize(bytes);
+      into[j] = a.bytes.data();
+    }
   }
   WorkPool::shared().parallelFor(int64_t(blocks.size()), 1, [&](int64_t a, int64_t z) {
     for (size_t b = size_t(a); b < size_t(z); ++b) {
       const DecodedFrame& f = scratchOf[b];
       for (size_t j = 0; j < f.arrays.size() && j < out.arrays.size(); ++j) {
         const DataArray& in = f.arrays[j];
-        if (in.association == Association::Point) scatterTuples(in, table.localPointIds[b], &ownedLocal[b], out.arrays[j]);
-        else scatterTuples(in, table.cellIds[b], nullptr, out.arrays[j]);
+        if (in.association == Association::Point) scatterTuples(in, table.localPointIds[b], &ownedLocal[b], into[j]);
+        else scatterTuples(in, table.cellIds[b], nullptr, into[j]);
       }
       alsoPerBlock(b);
     }

@@ -49,14 +49,18 @@ struct Decoder::Blocked {
   void requireFrame(int64_t i) const;
   Budget blockBudget(size_t b, const Budget& budget) const;
   void readSeams(int64_t i);
-  void frame(int64_t i, const Budget& budget, DecodedFrame& out);
-  void arrays(int64_t i, DecodedFrame& out);
+  // `to`: the caller's array destination (Decoder::setArrayDestination),
+  // into which the blocks' arrays are gathered directly; null or empty,
+  // into out.arrays' bytes.
+  void frame(int64_t i, const Budget& budget, DecodedFrame& out, const ArrayDestination* to = nullptr);
+  void arrays(int64_t i, DecodedFrame& out, const ArrayDestination* to = nullptr);
   void blockFrame(int64_t k, int64_t i, const Budget& budget, DecodedFrame& out);
   // blockFrame with frame i's seam record already read (readSeams(i)).
   void blockFrameWithSeams(int64_t k, int64_t i, const Budget& budget, DecodedFrame& out);
   // The user's arrays from the blocks' (scratchOf), and their reports
   // merged; alsoPerBlock(b) runs beside block b's share, on its thread.
-  void gatherArrays(DecodedFrame& out, const std::function<void(size_t)>& alsoPerBlock);
+  void gatherArrays(DecodedFrame& out, const std::function<void(size_t)>& alsoPerBlock,
+                    const ArrayDestination* to = nullptr);
   void piece(int64_t first, int64_t last, int ghostLevels, int64_t i, const Budget& budget, PieceLayout& layout,
              DecodedFrame& out);
   void buildLayout(int64_t first, int64_t last, int ghostLevels, PieceLayout& layout);

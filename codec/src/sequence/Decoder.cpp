@@ -324,10 +324,7 @@ FieldReport Decoder::storedField(int64_t i, size_t k) const {
 }
 
 void Decoder::arrays(int64_t i, DecodedFrame& out) {
-  if (blocked_) {
-    blocked_->arrays(i, out);
-    return deliverArrays(out);
-  }
+  if (blocked_) return blocked_->arrays(i, out, &arrayDestination_);
   Impl& s = *impl_;
   s.requireOpen();
   s.requireFrame(i, numFrames());
@@ -469,8 +466,7 @@ void Decoder::frame(int64_t i, const Budget& budget, DecodedFrame& out) {
     blocked_->requireFrame(i);
     if (budget.kind > Budget::MaxError || !std::isfinite(budget.value) || budget.value < 0)
       throw Error("decoder: invalid budget");
-    blocked_->frame(i, budget, out);
-    return deliverArrays(out);
+    return blocked_->frame(i, budget, out, &arrayDestination_);
   }
   Impl& s = *impl_;
   s.requireOpen();
