@@ -394,6 +394,10 @@ void Decoder::setArrayDestination(ArrayDestination destination) { arrayDestinati
 
 void Decoder::deliverArrays(DecodedFrame& out) const {
   if (!arrayDestination_) return;
+  // A piece gathers its arrays before they are handed over; their
+  // buffers keep their capacity for the next step (clear(), not freed:
+  // the peak holds both either way, and a fresh buffer every step faults
+  // its pages in again).
   for (size_t j = 0; j < out.arrays.size(); ++j) {
     DataArray& a = out.arrays[j];
     std::vector<uint8_t> bytes;
@@ -401,6 +405,8 @@ void Decoder::deliverArrays(DecodedFrame& out) const {
     void* to = arrayDestination_(j, a);
     if (!to && !bytes.empty()) throw Error("decoder: no memory given for array '" + a.name + "'");
     if (!bytes.empty()) std::memcpy(to, bytes.data(), bytes.size());
+    bytes.clear();
+    a.bytes.swap(bytes);
   }
 }
 
