@@ -235,3 +235,38 @@ TEST(KeptArrayStates, ArraysDecodedSideBySideGiveWhatEachGivesAlone) {
     }
   }
 }
+
+// Where a state of every frame fits the arrays' memory (small arrays),
+// playback keeps them too: a looped animation's second pass goes on from
+// them and decodes no entry, and gives what a fresh decoder gives.  Where
+// they do not all fit, playback keeps none (an LRU store smaller than the
+// loop would be evicted before the loop came back) and decodes an entry
+// per changed array and frame, as before.
+TEST(KeptArrayStates, ALoopedPlaybackOfSmallArraysDecodesNothingAgain) {
+  const Sequence s = awc_test::wavingCloth(24, 20, 40);
+  TempDir dir;
+  const std::string path = writeFile(dir, s);
+  const int64_t F = int64_t(s.frames.size());
+  for (bool roomy : {true, false}) {
+    Decoder d;
+    d.open(path);
+    // Every state: Height 4 bytes a point, Area 8 a cell, Label 4 a cell.
+    const uint64_t oneFrame = 4 * uint64_t(s.mesh.numPoints()) + 12 * uint64_t(s.mesh.cells.numCells());
+    d.setReferenceMemory(roomy ? 3 * oneFrame * uint64_t(F) * 2 : oneFrame * 3);
+    for (int64_t i = 0; i < F; ++i) d.frame(i);
+    const int64_t afterFirst = d.fieldEntriesDecoded();
+    for (int64_t i = 0; i < F; ++i) {
+      const awc::DecodedFrame got = d.frame(i);
+      Decoder alone;
+      alone.open(path);
+      const awc::DecodedFrame want = alone.frame(i);
+      for (size_t j = 0; j < got.arrays.size(); ++j)
+        EXPECT_TRUE(got.arrays[j] == want.arrays[j]) << (roomy ? "roomy" : "tight") << ", frame " << i << ", array " << j;
+    }
+    const int64_t again = d.fieldEntriesDecoded() - afterFirst;
+    if (roomy)
+      EXPECT_EQ(again, 0) << "a second pass in order decoded array entries again";
+    else
+      EXPECT_GE(again, F) << "a second pass with little memory decoded fewer entries than frames";
+  }
+}

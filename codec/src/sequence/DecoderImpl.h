@@ -192,6 +192,14 @@ struct Decoder::Impl {
     return sectionOf(i) + ": " + describeArray(header().fields[k]);
   }
 
+  // Frames in frame i's segment.
+  int64_t segmentFrames(int64_t i) const {
+    const size_t k = file->segmentOf(size_t(i));
+    const auto& segs = file->segments();
+    const int64_t end = k + 1 < segs.size() ? segs[k + 1].firstFrame : int64_t(file->frames().size());
+    return end - segs[k].firstFrame;
+  }
+
   // Where field k's chain goes on from to reach frame i: from where it is
   // when that lies on the way at the same budget, else from the nearest
   // state of it kept (`kept`: copied in first), else from the entry that
@@ -210,7 +218,10 @@ struct Decoder::Impl {
     s.from = start;
     s.live = c.at >= start && c.at <= i && c.budget == b && c.decoder.ready();
     s.playback = s.live && c.at == i - 1;
-    const DecoderSegment::FieldChain::Kept* kept = s.playback ? nullptr : c.nearest(start, i, b);
+    // Playback looks for a state of frame i itself only where it keeps one
+    // for every frame (a looped animation of small arrays).
+    const bool lookUp = !s.playback || c.keepsEveryFrame(segmentFrames(i));
+    const DecoderSegment::FieldChain::Kept* kept = lookUp ? c.nearest(start, i, b) : nullptr;
     if (kept && (!s.live || kept->frame > c.at)) {
       s.kept = kept;
       s.from = kept->frame + 1;
@@ -239,6 +250,7 @@ struct Decoder::Impl {
     const int64_t start = chainStart[k][size_t(i)];
     const int64_t from = s.from;
     const bool playback = s.playback;
+    const int64_t frames = segmentFrames(i);
     if (s.kept)
       c.decoder.copyStateFrom(s.kept->state);
     else if (!s.live)
@@ -255,7 +267,8 @@ struct Decoder::Impl {
       const size_t cut = e.embedded() && b > 0 ? std::min<size_t>(e.size, budgetBytes(b, count)) : size_t(e.size);
       c.decoder.apply(e, c.bytes.data(), cut, file->path() + ": " + part);
       ++fieldEntries.n;
-      if (!playback && (j == i || (j - start) % DecoderSegment::FieldChain::kKeepStride == 0)) c.keep(j, b);
+      if (c.keepsEveryFrame(frames) || (!playback && (j == i || (j - start) % DecoderSegment::FieldChain::kKeepStride == 0)))
+        c.keep(j, b);
     }
     c.at = i;
     c.budget = b;

@@ -227,7 +227,7 @@ const DecoderSegment::FieldChain::Kept* DecoderSegment::FieldChain::nearest(int6
 
 void DecoderSegment::FieldChain::keep(int64_t j, double b) {
   const uint64_t one = std::max<uint64_t>(1, decoder.memoryBytes());
-  const size_t capacity = size_t(std::min<uint64_t>(keptLimit / one, 4096));
+  const size_t capacity = size_t(std::min<uint64_t>(keptLimit / one, uint64_t(kMaxKept)));
   if (capacity == 0) return;
   for (const Kept& k : kept)
     if (k.frame == j && k.budget == b) return;

@@ -14,6 +14,7 @@
 #include "transform/FieldTransform.h"
 #include "awc/Decoder.h"
 
+#include <algorithm>
 #include <memory>
 #include <vector>
 
@@ -50,6 +51,15 @@ struct DecoderSegment {
     const Kept* nearest(int64_t start, int64_t i, double b);
     // Keeps the decoder's state as frame j's at budget b, where it fits.
     void keep(int64_t j, double b);
+    // Whether a state for every one of `frames` frames fits (small arrays):
+    // then playback keeps them too, and a looped playback goes on from
+    // them instead of decoding each entry again.  Fewer slots than frames
+    // would be evicted, least recently used, before a loop came back.
+    bool keepsEveryFrame(int64_t frames) const {
+      const uint64_t one = std::max<uint64_t>(1, decoder.memoryBytes());
+      return decoder.ready() && frames <= kMaxKept && keptLimit / one >= uint64_t(frames);
+    }
+    static constexpr int64_t kMaxKept = 4096;
   };
 
   size_t index = 0;  // in the file's segment table
