@@ -240,9 +240,6 @@ private:
   uint64_t referenceMemory_ = kDefaultReferenceMemory;
   ProgressReport progress_;
   ArrayDestination arrayDestination_;
-  // Hands a piece's gathered arrays to the destination (frame() and
-  // arrays() of a blocked file gather into it directly).
-  void deliverArrays(DecodedFrame& out) const;
   std::thread::id progressThread_;  // where setProgressReport was called
   void applyProgressReport();
 };

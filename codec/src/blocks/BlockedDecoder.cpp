@@ -367,7 +367,7 @@ void Decoder::Blocked::finishLayout(int64_t first, int64_t last, int ghostLevels
 }
 
 void Decoder::Blocked::piece(int64_t first, int64_t last, int ghostLevels, int64_t i, const Budget& budget,
-                             PieceLayout& layout, DecodedFrame& out) {
+                             PieceLayout& layout, DecodedFrame& out, const ArrayDestination* to) {
   if (first < 0 || last > table.numBlocks() || first >= last)
     throw Error("decoder: no blocks " + std::to_string(first) + " to " + std::to_string(last - 1));
   if (layout.first != first || layout.last != last || layout.ghostLevels != ghostLevels)
@@ -380,6 +380,8 @@ void Decoder::Blocked::piece(int64_t first, int64_t last, int ghostLevels, int64
   out.drift = false;
   out.streamsDecoded = 0;
   DecodedFrame& f = scratch;
+  std::vector<uint8_t*> into;  // where each array's tuples go
+  size_t cellAt = 0;           // the piece's cells taken so far
   readSeams(i);  // once for all the piece's blocks
   for (size_t p = 0; p < layout.parts.size(); ++p) {
     const PieceLayout::Part& part = layout.parts[p];
@@ -388,27 +390,40 @@ void Decoder::Blocked::piece(int64_t first, int64_t last, int ghostLevels, int64
     for (size_t v = 0; v < at.size(); ++v)
       if (at[v] >= 0) std::memcpy(&out.positions[3 * size_t(at[v])], &f.positions[3 * v], 3 * sizeof(double));
     if (p == 0) {
+      // The piece's arrays: its points' tuples, and its cells' in the
+      // parts' order (the caller's memory, where it gives it).
+      size_t cells = 0;
+      for (const PieceLayout::Part& q : layout.parts) cells += q.cells.size();
       out.arrays.resize(f.arrays.size());
       out.fieldReports = f.fieldReports;
+      into.assign(f.arrays.size(), nullptr);
       for (size_t j = 0; j < f.arrays.size(); ++j) {
         const DataArray& in = f.arrays[j];
-        out.arrays[j] = DataArray{in.name, in.association, in.type, in.components, 0, {}};
-        if (in.association == Association::Point) {
-          out.arrays[j].tuples = int64_t(n);
-          out.arrays[j].bytes.resize(n * size_t(in.components) * size_t(valueTypeSize(in.type)));
+        DataArray& a = out.arrays[j];
+        a.name = in.name, a.association = in.association, a.type = in.type, a.components = in.components;
+        a.tuples = int64_t(in.association == Association::Point ? n : cells);
+        const size_t bytes = size_t(a.tuples) * size_t(in.components) * size_t(valueTypeSize(in.type));
+        if (to && *to) {
+          a.bytes.clear();
+          a.bytes.shrink_to_fit();
+          into[j] = static_cast<uint8_t*>((*to)(j, a));
+          if (!into[j] && bytes > 0) throw Error("decoder: no memory given for array '" + a.name + "'");
+        } else {
+          a.bytes.resize(bytes);
+          into[j] = a.bytes.data();
         }
       }
+      cellAt = 0;
     }
     for (size_t j = 0; j < f.arrays.size() && j < out.arrays.size(); ++j) {
       const DataArray& in = f.arrays[j];
-      DataArray& a = out.arrays[j];
       const size_t tuple = size_t(in.components) * size_t(valueTypeSize(in.type));
       if (in.association == Association::Point) {
         for (size_t v = 0; v < at.size(); ++v)
-          if (at[v] >= 0) std::memcpy(&a.bytes[size_t(at[v]) * tuple], &in.bytes[v * tuple], tuple);
+          if (at[v] >= 0) std::memcpy(into[j] + size_t(at[v]) * tuple, &in.bytes[v * tuple], tuple);
       } else {
-        for (int64_t c : part.cells) a.bytes.insert(a.bytes.end(), &in.bytes[size_t(c) * tuple], &in.bytes[size_t(c) * tuple] + tuple);
-        a.tuples += int64_t(part.cells.size());
+        for (size_t k = 0; k < part.cells.size(); ++k)
+          std::memcpy(into[j] + (cellAt + k) * tuple, &in.bytes[size_t(part.cells[k]) * tuple], tuple);
       }
       if (p > 0) mergeReport(out.fieldReports[j], f.fieldReports[j]);
     }
@@ -419,6 +434,7 @@ void Decoder::Blocked::piece(int64_t first, int64_t last, int ghostLevels, int64
     out.drift = out.drift || f.drift;
     out.streamsDecoded += f.streamsDecoded;
     out.time = f.time;
+    cellAt += part.cells.size();
   }
   out.bitsPerVertex = n > 0 ? 8.0 * out.bytesUsed / double(n) : 0.0;
 }

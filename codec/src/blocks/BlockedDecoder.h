@@ -62,7 +62,7 @@ struct Decoder::Blocked {
   void gatherArrays(DecodedFrame& out, const std::function<void(size_t)>& alsoPerBlock,
                     const ArrayDestination* to = nullptr);
   void piece(int64_t first, int64_t last, int ghostLevels, int64_t i, const Budget& budget, PieceLayout& layout,
-             DecodedFrame& out);
+             DecodedFrame& out, const ArrayDestination* to = nullptr);
   void buildLayout(int64_t first, int64_t last, int ghostLevels, PieceLayout& layout);
   // Two ghost levels or more (GhostRings.cpp): the piece's blocks' own
   // cells, then the other blocks' cells within the rings, from their streams.

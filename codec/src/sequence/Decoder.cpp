@@ -392,24 +392,6 @@ void Decoder::arrays(int64_t i, DecodedFrame& out) {
 
 void Decoder::setArrayDestination(ArrayDestination destination) { arrayDestination_ = std::move(destination); }
 
-void Decoder::deliverArrays(DecodedFrame& out) const {
-  if (!arrayDestination_) return;
-  // A piece gathers its arrays before they are handed over; their
-  // buffers keep their capacity for the next step (clear(), not freed:
-  // the peak holds both either way, and a fresh buffer every step faults
-  // its pages in again).
-  for (size_t j = 0; j < out.arrays.size(); ++j) {
-    DataArray& a = out.arrays[j];
-    std::vector<uint8_t> bytes;
-    bytes.swap(a.bytes);
-    void* to = arrayDestination_(j, a);
-    if (!to && !bytes.empty()) throw Error("decoder: no memory given for array '" + a.name + "'");
-    if (!bytes.empty()) std::memcpy(to, bytes.data(), bytes.size());
-    bytes.clear();
-    a.bytes.swap(bytes);
-  }
-}
-
 int64_t Decoder::fieldEntriesDecoded() const {
   if (!blocked_) return impl_->fieldEntries.n.load();
   int64_t n = 0;
@@ -457,8 +439,7 @@ void Decoder::piece(int64_t first, int64_t last, int ghostLevels, int64_t i, con
   if (budget.kind > Budget::MaxError || !std::isfinite(budget.value) || budget.value < 0)
     throw Error("decoder: invalid budget");
   if (ghostLevels < 0 || ghostLevels > 16) throw Error("decoder: " + std::to_string(ghostLevels) + " ghost levels");
-  blocked_->piece(first, last, ghostLevels, i, budget, layout, out);
-  deliverArrays(out);
+  blocked_->piece(first, last, ghostLevels, i, budget, layout, out, &arrayDestination_);
 }
 
 DecodedFrame Decoder::frame(int64_t i, const Budget& budget) {
