@@ -39,6 +39,25 @@ void scatterTuples(const DataArray& in, const std::vector<int64_t>& ids, const s
   }
 }
 
+// Array j of the user's frame, shaped as `in` with `tuples` tuples: where
+// its values go, the caller's memory where it gives it (a's bytes left
+// empty: the array's description only), else a's own bytes.
+uint8_t* arrayMemory(DataArray& a, size_t j, const DataArray& in, int64_t tuples,
+                     const Decoder::ArrayDestination* to) {
+  a.name = in.name, a.association = in.association, a.type = in.type, a.components = in.components;
+  a.tuples = tuples;
+  const size_t bytes = size_t(tuples) * size_t(in.components) * size_t(valueTypeSize(in.type));
+  if (!to || !*to) {
+    a.bytes.resize(bytes);
+    return a.bytes.data();
+  }
+  a.bytes.clear();
+  a.bytes.shrink_to_fit();
+  uint8_t* memory = static_cast<uint8_t*>((*to)(j, a));
+  if (!memory && bytes > 0) throw Error("decoder: no memory given for array '" + a.name + "'");
+  return memory;
+}
+
 // One array's report of a frame from its blocks' reports: sizes add up,
 // bounds and errors are the largest, and it is lossless ('L') only where
 // every block's entry is (a block may code an array losslessly that another
@@ -253,20 +272,9 @@ void Decoder::Blocked::gatherArrays(DecodedFrame& out, const std::function<void(
   out.arrays.resize(first.arrays.size());
   std::vector<uint8_t*> into(first.arrays.size());
   for (size_t j = 0; j < first.arrays.size(); ++j) {
-    DataArray& a = out.arrays[j];
     const DataArray& in = first.arrays[j];
-    a.name = in.name, a.association = in.association, a.type = in.type, a.components = in.components;
-    a.tuples = in.association == Association::Point ? table.numPoints : table.numCells;
-    const size_t bytes = size_t(a.tuples) * size_t(a.components) * size_t(valueTypeSize(a.type));
-    if (to && *to) {
-      a.bytes.clear();
-      a.bytes.shrink_to_fit();
-      into[j] = static_cast<uint8_t*>((*to)(j, a));
-      if (!into[j] && bytes > 0) throw Error("decoder: no memory given for array '" + a.name + "'");
-    } else {
-      a.bytes.resize(bytes);
-      into[j] = a.bytes.data();
-    }
+    into[j] = arrayMemory(out.arrays[j], j, in,
+                          in.association == Association::Point ? table.numPoints : table.numCells, to);
   }
   WorkPool::shared().parallelFor(int64_t(blocks.size()), 1, [&](int64_t a, int64_t z) {
     for (size_t b = size_t(a); b < size_t(z); ++b) {
@@ -399,19 +407,7 @@ void Decoder::Blocked::piece(int64_t first, int64_t last, int ghostLevels, int64
       into.assign(f.arrays.size(), nullptr);
       for (size_t j = 0; j < f.arrays.size(); ++j) {
         const DataArray& in = f.arrays[j];
-        DataArray& a = out.arrays[j];
-        a.name = in.name, a.association = in.association, a.type = in.type, a.components = in.components;
-        a.tuples = int64_t(in.association == Association::Point ? n : cells);
-        const size_t bytes = size_t(a.tuples) * size_t(in.components) * size_t(valueTypeSize(in.type));
-        if (to && *to) {
-          a.bytes.clear();
-          a.bytes.shrink_to_fit();
-          into[j] = static_cast<uint8_t*>((*to)(j, a));
-          if (!into[j] && bytes > 0) throw Error("decoder: no memory given for array '" + a.name + "'");
-        } else {
-          a.bytes.resize(bytes);
-          into[j] = a.bytes.data();
-        }
+        into[j] = arrayMemory(out.arrays[j], j, in, int64_t(in.association == Association::Point ? n : cells), to);
       }
       cellAt = 0;
     }

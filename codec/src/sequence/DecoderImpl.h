@@ -233,12 +233,15 @@ struct Decoder::Impl {
   // Values field k decodes on its way to frame i from s: each entry that
   // changes the array counts its values (a jump replays a chain).
   size_t fieldWork(size_t k, int64_t i, const FieldStart& s) const {
-    const FieldInfo& f = header().fields[k];
-    const SegmentRecord& sr = segmentRecord(i);
-    const size_t count = size_t(f.association == Association::Point ? sr.numPoints : sr.numCells) * size_t(f.components);
     size_t entries = 0;
     for (int64_t j = s.from; j <= i; ++j) entries += record(j).fields[k].kind != FieldEntry::Unchanged;
-    return count * entries;
+    return fieldValues(k, i) * entries;
+  }
+  // Values of field k in frame i (tuples x components).
+  size_t fieldValues(size_t k, int64_t i) const {
+    const FieldInfo& f = header().fields[k];
+    const SegmentRecord& sr = segmentRecord(i);
+    return size_t(f.association == Association::Point ? sr.numPoints : sr.numCells) * size_t(f.components);
   }
 
   // Brings field k's chain to frame i from s (fieldStart).  `read`
@@ -256,9 +259,7 @@ struct Decoder::Impl {
     else if (!s.live)
       c.decoder.reset();
     c.at = -1;  // stays invalid if anything below throws
-    const FieldInfo& f = header().fields[k];
-    const SegmentRecord& sr = segmentRecord(i);
-    const size_t count = size_t(f.association == Association::Point ? sr.numPoints : sr.numCells) * size_t(f.components);
+    const size_t count = fieldValues(k, i);
     for (int64_t j = from; j <= i; ++j) {
       const FrameRecord& r = record(j);
       const FieldEntry& e = r.fields[k];

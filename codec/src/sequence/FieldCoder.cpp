@@ -260,22 +260,22 @@ void FieldDecoder::reconstructHierarchical(const FieldEntry& e, const uint8_t* d
 }
 
 void FieldDecoder::output(DataArray& out) const {
-  out.name = info_.name;
-  out.association = info_.association;
-  out.type = info_.type;
-  out.components = info_.components;
-  out.tuples = tuples_;
+  describeAs(out);
   out.bytes = bytes_;
 }
 
 void FieldDecoder::describe(DataArray& out) const {
+  describeAs(out);
+  out.bytes.clear();
+  out.bytes.shrink_to_fit();  // what an earlier call put there goes
+}
+
+void FieldDecoder::describeAs(DataArray& out) const {
   out.name = info_.name;
   out.association = info_.association;
   out.type = info_.type;
   out.components = info_.components;
   out.tuples = tuples_;
-  out.bytes.clear();
-  out.bytes.shrink_to_fit();  // what an earlier call put there goes
 }
 
 void FieldDecoder::copyValues(void* to) const {

@@ -118,6 +118,8 @@ public:
   const std::vector<double>& referenceCoefficients();
 
 private:
+  // out's name, association, type, components and tuples (not its bytes).
+  void describeAs(DataArray& out) const;
   friend class FieldEncoder;
   void setFromBytes(const uint8_t* raw);
   const std::vector<double>& referenceCoefficients(Work& w);
